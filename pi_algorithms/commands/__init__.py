@@ -1,0 +1,1 @@
+"""Sub-commands of the ``pibench`` CLI (see ``pi_algorithms.cli``)."""

@@ -1,0 +1,37 @@
+"""Shared test fixtures: paths of the bundled data and access to the services CI starts."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SAMPLE_DATA = REPO / "sample_data"
+#: experiment folder: REEM-C robot files + one folder per real sit-to-stand trial
+STS_EXPERIMENT = SAMPLE_DATA / "reemc_sts"
+REEMC_ROBOT_YAML = STS_EXPERIMENT / "robot.yaml"
+STS_TRIALS = ("477_104", "498_125")
+#: the original EUROBENCH tool's per-frame outputs for the trials above
+STS_REFERENCE = REPO / "tests" / "data" / "sts_reference"
+
+
+def service_url(env_var: str) -> str:
+    """URL of a service CI starts (PostgreSQL, Redis); skip locally, fail in CI when missing."""
+    url = os.environ.get(env_var)
+    if not url:
+        if os.environ.get("PIBENCH_REQUIRE_SERVICES"):
+            pytest.fail(f"{env_var} is not set but PIBENCH_REQUIRE_SERVICES is")
+        pytest.skip(f"{env_var} not set (.ci/run starts the service and sets it)")
+    return url
+
+
+@pytest.fixture(scope="session")
+def reemc_robot_yaml() -> Path:
+    return REEMC_ROBOT_YAML
+
+
+@pytest.fixture(scope="session", params=STS_TRIALS)
+def sts_trial(request) -> str:
+    return request.param
