@@ -1,0 +1,79 @@
+# syntax=docker/dockerfile:1
+# pibench: one image for the service (API + workers) and for the PI programs.
+#
+#   docker build -t pibench:0.1.0 .                                    # service + generic PI image
+#   docker build --target pi --build-arg PI_NAME=zmp -t pibench-pi-zmp:0.1.0 .   # one image per PI
+#
+#   docker run --rm -v $PWD/in:/in:ro -v $PWD/out:/out pibench:0.1.0 run_pi <PI_NAME> /in/pos.csv ... /out
+#   docker run --rm -v $PWD/in:/in:ro -v $PWD/out:/out pibench-pi-zmp:0.1.0 run_pi /in/pos.csv ... /out
+#
+# Dependencies are the exact versions of constraints.txt (docker/freeze_constraints.py). The base
+# image is pinned to the interpreter the test suite runs on; see docs/deployment.md for pinning it
+# by digest as well.
+
+ARG PYTHON_IMAGE=python:3.11.7-slim-bookworm
+
+# ---------------------------------------------------------------- build: a virtualenv with pins
+FROM ${PYTHON_IMAGE} AS build
+ENV PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1 \
+    PYTHONDONTWRITEBYTECODE=1
+RUN python -m venv /opt/venv
+ENV PATH=/opt/venv/bin:$PATH
+WORKDIR /opt/pibench
+# dependencies first: this layer is rebuilt only when the pins change
+COPY constraints.txt ./
+RUN pip install --only-binary=:all: -r constraints.txt
+# the project itself, at the path the runtime stage keeps (repo-relative data: protocols/, sample_data/)
+COPY pyproject.toml README.md ./
+COPY pi_algorithms ./pi_algorithms
+COPY simulation ./simulation
+COPY app ./app
+COPY protocols ./protocols
+COPY sample_data ./sample_data
+RUN pip install --no-deps --no-build-isolation -c constraints.txt -e . \
+ && python -m compileall -q /opt/pibench \
+ && run_pi --help >/dev/null
+
+# ---------------------------------------------------------------- runtime: non-root, no build files
+FROM ${PYTHON_IMAGE} AS runtime
+ARG PIBENCH_UID=10001
+ENV PATH=/opt/venv/bin:$PATH \
+    PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    MPLCONFIGDIR=/tmp/matplotlib \
+    PIBENCH_DATA_DIR=/data
+RUN groupadd --system --gid ${PIBENCH_UID} pibench \
+ && useradd --system --uid ${PIBENCH_UID} --gid pibench --home-dir /home/pibench --create-home \
+      --shell /usr/sbin/nologin pibench \
+ && mkdir -p /data /in /out \
+ && chown pibench:pibench /data /out
+COPY --from=build /opt/venv /opt/venv
+COPY --from=build /opt/pibench /opt/pibench
+WORKDIR /opt/pibench
+USER ${PIBENCH_UID}:${PIBENCH_UID}
+LABEL org.opencontainers.image.title="pibench" \
+      org.opencontainers.image.description="Humanoid benchmarking PIs (EUROBENCH run_pi) and their service" \
+      org.opencontainers.image.licenses="BSD-2-Clause"
+
+# ---------------------------------------------------------------- pi: one image per PI (EUROBENCH)
+# `run_pi /in/... /out` runs the PI baked in; `run_pi <PI_NAME> /in/... /out` works as well.
+FROM runtime AS pi
+ARG PI_NAME
+SHELL ["/bin/bash", "-o", "pipefail", "-c"]
+RUN test -n "${PI_NAME}" || { echo "build with --build-arg PI_NAME=<name> (see 'pibench list-pis')" >&2; exit 1; } \
+ && pibench list-pis | grep "^${PI_NAME}:" >/dev/null
+COPY --chmod=0755 docker/run_pi_one.sh /opt/pi/bin/run_pi
+ENV PATH=/opt/pi/bin:$PATH \
+    PIBENCH_PI_NAME=${PI_NAME}
+LABEL org.eurobench.pi="${PI_NAME}"
+WORKDIR /out
+HEALTHCHECK NONE
+CMD ["run_pi", "--help"]
+
+# ---------------------------------------------------------------- service (default target)
+FROM runtime AS service
+EXPOSE 8000
+HEALTHCHECK --interval=15s --timeout=5s --start-period=30s --retries=3 \
+  CMD ["python", "-c", "import urllib.request, sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8000/api/v1/health', timeout=4).status != 200)"]
+CMD ["pibench", "serve", "--host", "0.0.0.0", "--port", "8000"]

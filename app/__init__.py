@@ -1,0 +1,1 @@
+"""pibench service: FastAPI API, SQL metadata, content-addressed file store and the PI manager."""

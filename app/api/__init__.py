@@ -1,0 +1,1 @@
+"""HTTP layer: thin routes under /api/v1 that call app.services."""

@@ -1,0 +1,39 @@
+"""FastAPI dependencies: the process runtime, a database session per request, pagination."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Annotated
+
+from fastapi import Depends, Query, Request
+from sqlalchemy.orm import Session
+
+from app.runtime import Runtime
+
+PAGE_LIMIT_MAX = 500
+
+
+def get_runtime(request: Request) -> Runtime:
+    return request.app.state.runtime
+
+
+def get_session(runtime: Annotated[Runtime, Depends(get_runtime)]) -> Iterator[Session]:
+    with runtime.sessions() as session:
+        yield session
+
+
+@dataclass(frozen=True)
+class PageParams:
+    limit: int
+    offset: int
+
+
+def page_params(limit: Annotated[int, Query(ge=1, le=PAGE_LIMIT_MAX)] = 50,
+                offset: Annotated[int, Query(ge=0)] = 0) -> PageParams:
+    return PageParams(limit, offset)
+
+
+RuntimeDep = Annotated[Runtime, Depends(get_runtime)]
+SessionDep = Annotated[Session, Depends(get_session)]
+PageDep = Annotated[PageParams, Depends(page_params)]

@@ -1,0 +1,11 @@
+"""Route modules; ``api_router`` collects them under /api/v1."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from app.api.routes import experiments, health, jobs, protocols, robots, runs
+
+api_router = APIRouter(prefix="/api/v1")
+for module in (health, robots, protocols, experiments, runs, jobs):
+    api_router.include_router(module.router)

@@ -1,0 +1,55 @@
+from __future__ import annotations
+
+from typing import Literal
+
+from fastapi import APIRouter
+from fastapi.responses import FileResponse, Response
+from starlette.concurrency import run_in_threadpool
+
+from app.api.deps import RuntimeDep, SessionDep
+from app.schemas.resources import RunOut, RunResults
+from app.services import results as service
+from app.services import views
+
+router = APIRouter(prefix="/runs", tags=["runs"])
+
+
+async def _view(runtime, name: str, run_id: int, media_type: str) -> Response:
+    """A cached run view: from memory when fresh, else checked in the thread pool."""
+    body = views.cached_view(name, run_id)
+    if body is None:
+        body = await run_in_threadpool(views.view, runtime.sessions, name, run_id)
+    return Response(body, media_type=media_type)
+
+
+@router.get("/{run_id}", response_model=RunOut)
+async def read_run(run_id: int, runtime: RuntimeDep):
+    """The run with its status (from its jobs; may lag by up to 1 s), files and jobs."""
+    return await _view(runtime, "run", run_id, "application/json")
+
+
+@router.get("/{run_id}/results", response_model=RunResults,
+            responses={200: {"content": {"text/csv": {}}}})
+async def read_results(run_id: int, runtime: RuntimeDep, format: Literal["json", "csv"] = "json"):
+    """Every PI value of the run (EUROBENCH documents, type preserved), or escaped CSV."""
+    if format == "csv":
+        return await _view(runtime, "results.csv", run_id, "text/csv")
+    return await _view(runtime, "results", run_id, "application/json")
+
+
+@router.get("/{run_id}/metrics", responses={200: {"content": {"text/csv": {}}}})
+def read_metrics(run_id: int, session: SessionDep, runtime: RuntimeDep,
+                 format: Literal["json", "csv"] = "json"):
+    """The per-frame metrics table (SI units, see pi_algorithms.outputs.metrics_table)."""
+    text, table = service.metrics_table(session, runtime.store, run_id)
+    if format == "csv":
+        return Response(text, media_type="text/csv")
+    return table
+
+
+@router.get("/{run_id}/files/{name}")
+def read_file(run_id: int, name: str, session: SessionDep, runtime: RuntimeDep):
+    """An input file of the run, or a file its PI programs wrote."""
+    link = service.run_file(session, run_id, name)
+    return FileResponse(runtime.store.path(link.file.storage_key), media_type=link.file.media_type,
+                        filename=link.name)

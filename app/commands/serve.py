@@ -1,0 +1,41 @@
+"""``pibench serve [--host H] [--port P]``: the API plus an in-process worker (embedded default)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner by default)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1)")
+    parser.add_argument("--port", type=int, default=8000, help="port (default 8000)")
+    parser.add_argument("--data-dir", type=Path, default=None,
+                        help="file store + SQLite folder (default: $PIBENCH_DATA_DIR or ./pibench-data)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="in-process worker threads (default: $PIBENCH_WORKERS or 2)")
+    parser.add_argument("--no-samples", action="store_true",
+                        help="do not load the bundled REEM-C robot and sit-to-stand experiment")
+
+
+def main(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from app.core.config import Settings
+    from app.main import create_app
+    from app.runtime import Runtime
+    from app.services.samples import load_sample_experiment
+
+    overrides = {}
+    if args.data_dir is not None:
+        overrides["data_dir"] = args.data_dir
+    if args.workers is not None:
+        overrides["workers"] = args.workers
+    runtime = Runtime.create(Settings(**overrides))
+    if not args.no_samples:
+        load_sample_experiment(runtime)
+    print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
+          f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
+    uvicorn.run(create_app(runtime=runtime), host=args.host, port=args.port, log_level="info")
+    return 0

@@ -1,0 +1,75 @@
+"""Service settings from environment variables (prefix ``PIBENCH_``) and an optional ``.env`` file.
+
+Sizes are in bytes, durations in seconds.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+MiB = 1024 * 1024
+
+
+class Settings(BaseSettings):
+    """All knobs of the service; every field maps to ``PIBENCH_<FIELD>`` (case-insensitive)."""
+
+    model_config = SettingsConfigDict(env_prefix="PIBENCH_", env_file=".env", extra="ignore")
+
+    data_dir: Path = Field(Path("pibench-data"), description="file store + default SQLite database")
+    database_url: str | None = Field(None, description="SQLAlchemy URL; default sqlite:///<data_dir>/pibench.db")
+    protocols_dir: Path = REPO_ROOT / "protocols"
+
+    # uploads
+    max_file_bytes: int = 64 * MiB
+    max_request_bytes: int = 256 * MiB
+    max_files_per_request: int = 64
+
+    # PI manager
+    job_backend: Literal["embedded", "celery", "none"] = "embedded"
+    workers: int = Field(2, ge=0, description="in-process worker threads of the embedded backend")
+    runner: Literal["local", "docker"] = "local"
+    #: programs run on every run besides the protocol's ``pi_algo`` ones (``balance`` writes the
+    #: per-frame metrics table and the balance PIs of ``pibench compute``)
+    base_programs: list[str] = ["balance"]
+    #: local runner: the command prefix; the runner appends ``PI_NAME <inputs...> <out_dir>``
+    pi_command: list[str] = [sys.executable, "-m", "pi_algorithms.cli", "run_pi"]
+    #: docker runner: the image holding ``run_pi``
+    pi_image: str = "pibench/pi:latest"
+    job_timeout: float = 600.0
+    job_memory_bytes: int = 2048 * MiB
+    job_output_bytes: int = 128 * MiB
+    job_log_bytes: int = 256 * 1024
+    job_cpus: float = 1.0
+    job_pids: int = 256
+    lease_seconds: float = 30.0
+    heartbeat_seconds: float = 5.0
+    sweep_seconds: float = 5.0
+    poll_seconds: float = 0.5
+    max_attempts: int = 3
+
+    # pagination
+    page_limit_default: int = 50
+    page_limit_max: int = 500
+
+    @property
+    def db_url(self) -> str:
+        """The database URL actually used."""
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(self.data_dir / 'pibench.db').resolve()}"
+
+    @property
+    def store_dir(self) -> Path:
+        """Root of the content-addressed file store."""
+        return self.data_dir / "store"
+
+
+def get_settings() -> Settings:
+    """Settings read from the environment now (not cached: tests and commands build their own)."""
+    return Settings()

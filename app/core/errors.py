@@ -1,0 +1,37 @@
+"""Errors the service layers raise; the API maps each to its HTTP status (never a 500)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+class ServiceError(Exception):
+    """Base: ``message`` for people, ``detail`` (JSON-ready) for programs."""
+
+    status_code = 400
+
+    def __init__(self, message: str, **detail: Any) -> None:
+        super().__init__(message)
+        self.message = message
+        self.detail = detail
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"message": self.message, **self.detail}
+
+
+class NotFound(ServiceError):
+    status_code = 404
+
+
+class Invalid(ServiceError):
+    """Bad input (names the file/row/column/key where known)."""
+
+    status_code = 422
+
+
+class TooLarge(ServiceError):
+    status_code = 413
+
+
+class Conflict(ServiceError):
+    status_code = 409

@@ -1,0 +1,36 @@
+"""Alembic environment: online migrations only; PostgreSQL serialises concurrent upgrades."""
+
+from __future__ import annotations
+
+from alembic import context
+from sqlalchemy import text
+
+from app.db import models  # noqa: F401  (registers the tables)
+from app.db.base import Base
+from app.db.session import make_engine
+
+#: arbitrary key of the advisory lock held while migrating on PostgreSQL
+_LOCK_KEY = 774_211_505
+
+
+def run_migrations_online() -> None:
+    url = context.config.get_main_option("sqlalchemy.url")
+    engine = make_engine(url)
+    with engine.connect() as conn:
+        postgres = conn.dialect.name == "postgresql"
+        if postgres:
+            conn.execute(text("SELECT pg_advisory_lock(:k)"), {"k": _LOCK_KEY})
+            conn.commit()
+        try:
+            context.configure(connection=conn, target_metadata=Base.metadata,
+                              render_as_batch=conn.dialect.name == "sqlite")
+            with context.begin_transaction():
+                context.run_migrations()
+        finally:
+            if postgres:
+                conn.execute(text("SELECT pg_advisory_unlock(:k)"), {"k": _LOCK_KEY})
+                conn.commit()
+    engine.dispose()
+
+
+run_migrations_online()

@@ -1,0 +1,137 @@
+"""Tables: files, robots (+ robot_files), protocols, experiments, runs (+ run_files), jobs, results."""
+
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from sqlalchemy import BigInteger, ForeignKey, Index, String, Text, UniqueConstraint
+from sqlalchemy.orm import Mapped, mapped_column, relationship
+
+from app.db.base import Base, utcnow
+
+
+class StoredFile(Base):
+    """One blob of the content-addressed store (deduplicated by sha256)."""
+
+    __tablename__ = "files"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    sha256: Mapped[str] = mapped_column(String(64), unique=True)
+    size: Mapped[int] = mapped_column(BigInteger)
+    media_type: Mapped[str] = mapped_column(String(100))
+    storage_key: Mapped[str] = mapped_column(String(200))
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Robot(Base):
+    __tablename__ = "robots"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), index=True)
+    #: derived facts: mass (kg), dof, joints, foot frames
+    facts: Mapped[dict[str, Any]]
+    #: the parsed robot.yaml
+    config: Mapped[dict[str, Any]]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    files: Mapped[list[RobotFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+
+class RobotFile(Base):
+    __tablename__ = "robot_files"
+    __table_args__ = (UniqueConstraint("robot_id", "name"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    robot_id: Mapped[int] = mapped_column(ForeignKey("robots.id", ondelete="CASCADE"), index=True)
+    file_id: Mapped[int] = mapped_column(ForeignKey("files.id"))
+    #: validated client file name (never used to build a store path)
+    name: Mapped[str] = mapped_column(String(128))
+    role: Mapped[str] = mapped_column(String(20))  # robot_yaml | urdf | mesh
+    file: Mapped[StoredFile] = relationship(lazy="joined")
+
+
+class Protocol(Base):
+    """A protocol definition synchronised from ``protocols/*.yaml``."""
+
+    __tablename__ = "protocols"
+    id: Mapped[str] = mapped_column(String(100), primary_key=True)
+    title: Mapped[str] = mapped_column(String(300))
+    definition: Mapped[dict[str, Any]]
+    pi_programs: Mapped[list[Any]]
+    sha256: Mapped[str] = mapped_column(String(64))
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Experiment(Base):
+    __tablename__ = "experiments"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    protocol_id: Mapped[str] = mapped_column(ForeignKey("protocols.id"), index=True)
+    robot_id: Mapped[int] = mapped_column(ForeignKey("robots.id"), index=True)
+    meta: Mapped[dict[str, Any]] = mapped_column("metadata")
+    created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
+
+
+class Run(Base):
+    __tablename__ = "runs"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
+    #: the run's condition (e.g. chair_height_pct, repetition)
+    condition: Mapped[dict[str, Any]]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    files: Mapped[list[RunFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+    jobs: Mapped[list[Job]] = relationship(lazy="selectin", order_by="Job.id")
+
+
+class RunFile(Base):
+    """An input file of a run (``kind='input'``, no job) or a file a job produced (``'output'``)."""
+
+    __tablename__ = "run_files"
+    __table_args__ = (UniqueConstraint("run_id", "kind", "job_id", "name"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    run_id: Mapped[int] = mapped_column(ForeignKey("runs.id", ondelete="CASCADE"), index=True)
+    file_id: Mapped[int] = mapped_column(ForeignKey("files.id"))
+    job_id: Mapped[int | None] = mapped_column(ForeignKey("jobs.id"))
+    name: Mapped[str] = mapped_column(String(128))
+    kind: Mapped[str] = mapped_column(String(10))
+    file: Mapped[StoredFile] = relationship(lazy="joined")
+
+
+class Job(Base):
+    """One PI program on one run. The database is the source of truth for its state."""
+
+    __tablename__ = "jobs"
+    __table_args__ = (Index("ix_jobs_status_id", "status", "id"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    run_id: Mapped[int] = mapped_column(ForeignKey("runs.id"), index=True)
+    pi_program: Mapped[str] = mapped_column(String(100))
+    status: Mapped[str] = mapped_column(String(12), default="queued")
+    attempts: Mapped[int] = mapped_column(default=0)
+    max_attempts: Mapped[int] = mapped_column(default=3)
+    lease_owner: Mapped[str | None] = mapped_column(String(200))
+    lease_expires_at: Mapped[datetime | None]
+    heartbeat_at: Mapped[datetime | None]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    started_at: Mapped[datetime | None]
+    finished_at: Mapped[datetime | None]
+    exit_code: Mapped[int | None]
+    runner: Mapped[str | None] = mapped_column(String(20))
+    #: the exact command (local) or image (docker)
+    program: Mapped[str | None] = mapped_column(Text)
+    #: pibench version (local) or image digest (docker)
+    program_version: Mapped[str | None] = mapped_column(String(200))
+    log: Mapped[str | None] = mapped_column(Text)
+    error: Mapped[str | None] = mapped_column(Text)
+
+
+class Result(Base):
+    """One EUROBENCH PI value a job produced (the YAML document, type preserved); unique per job,
+    so a job's results are stored once however often it is re-run."""
+
+    __tablename__ = "results"
+    __table_args__ = (UniqueConstraint("job_id", "pi_name"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    run_id: Mapped[int] = mapped_column(ForeignKey("runs.id"), index=True)
+    job_id: Mapped[int] = mapped_column(ForeignKey("jobs.id"))
+    pi_program: Mapped[str] = mapped_column(String(100))
+    pi_name: Mapped[str] = mapped_column(String(128))
+    pi_type: Mapped[str] = mapped_column(String(30))
+    value: Mapped[dict[str, Any]]
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)

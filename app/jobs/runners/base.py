@@ -1,0 +1,61 @@
+"""The runner contract and helpers shared by the local and docker runners."""
+
+from __future__ import annotations
+
+import threading
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One PI program on one run: ``inputs`` all lie in one folder, ``out_dir`` is empty."""
+
+    pi_program: str
+    inputs: list[Path]
+    out_dir: Path
+    #: set by the worker when the job is cancelled or its lease is lost: stop now
+    cancel: threading.Event
+
+
+@dataclass(frozen=True)
+class RunnerResult:
+    exit_code: int | None
+    log: str
+    program: str  # exact command (local) or image (docker)
+    program_version: str | None  # package version (local) or image digest (docker)
+    error: str | None  # None: exit 0 within the limits
+
+
+class Runner(ABC):
+    name: str
+
+    @abstractmethod
+    def run(self, spec: RunSpec) -> RunnerResult:
+        """Run the program to completion, timeout, cancellation or a limit; never raises for
+        failures of the program itself."""
+
+
+def dir_size(path: Path) -> int:
+    """Total bytes of the regular files below ``path``."""
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file() and not p.is_symlink())
+
+
+def cap_text(data: bytes, limit: int) -> str:
+    """``data`` as text, keeping the head and tail when it exceeds ``limit`` bytes."""
+    if len(data) > limit:
+        half = limit // 2
+        data = data[:half] + f"\n[... {len(data) - limit} bytes cut ...]\n".encode() + data[-half:]
+    return data.decode("utf-8", errors="replace")
+
+
+def exit_error(exit_code: int | None) -> str | None:
+    """The error message for a program's exit code (0: none)."""
+    if exit_code == 0:
+        return None
+    if exit_code == 2:
+        return "the PI program rejected its input (exit code 2, see the log)"
+    if exit_code is not None and exit_code < 0:
+        return f"the PI program was killed by signal {-exit_code}"
+    return f"the PI program failed with exit code {exit_code}"

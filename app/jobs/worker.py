@@ -1,0 +1,48 @@
+"""The worker loop: sweep expired leases now and then, claim a job, execute it, repeat."""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+
+from app.jobs.backend import JobBackend
+from app.jobs.executor import JobExecutor
+
+log = logging.getLogger("pibench.worker")
+
+
+def worker_name(suffix: str = "") -> str:
+    """A worker id unique across hosts and processes."""
+    return f"{socket.gethostname()}:{os.getpid()}{':' + suffix if suffix else ''}"
+
+
+class Worker:
+    def __init__(self, backend: JobBackend, executor: JobExecutor, worker_id: str,
+                 poll_seconds: float, sweep_seconds: float) -> None:
+        self.backend, self.executor, self.worker_id = backend, executor, worker_id
+        self.poll_seconds, self.sweep_seconds = poll_seconds, sweep_seconds
+
+    def run_once(self) -> bool:
+        """Claim and execute one job; False when none was queued."""
+        claim = self.backend.claim(self.worker_id)
+        if claim is None:
+            return False
+        log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
+        self.executor.execute(claim, self.backend)
+        return True
+
+    def run(self, stop: threading.Event) -> None:
+        last_sweep = float("-inf")
+        while not stop.is_set():
+            try:
+                if time.monotonic() - last_sweep >= self.sweep_seconds:
+                    self.backend.sweep()
+                    last_sweep = time.monotonic()
+                if not self.run_once():
+                    self.backend.wait(self.poll_seconds)
+            except Exception:  # database down or similar: log, back off, keep serving
+                log.exception("worker loop error")
+                stop.wait(self.poll_seconds)

@@ -1,0 +1,65 @@
+"""Wiring of one service process: settings -> engine, sessions, file store, job queue, backend."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sqlalchemy import Engine
+from sqlalchemy.orm import sessionmaker
+
+from app.core.config import Settings
+from app.db.migrate import upgrade
+from app.db.session import make_engine, make_sessionmaker
+from app.jobs.backend import EmbeddedBackend, JobBackend, PollingBackend
+from app.jobs.executor import JobExecutor
+from app.jobs.queue import JobQueue
+from app.jobs.runners import make_runner
+from app.jobs.worker import Worker, worker_name
+from app.services.protocols import sync_protocols
+from app.storage.filestore import FileStore
+
+
+@dataclass
+class Runtime:
+    settings: Settings
+    engine: Engine
+    sessions: sessionmaker
+    store: FileStore
+    queue: JobQueue
+    backend: JobBackend
+
+    @classmethod
+    def create(cls, settings: Settings, workers: int | None = None) -> Runtime:
+        """Migrate the database, sync the protocols and build the backend (not started yet)."""
+        settings.data_dir.mkdir(parents=True, exist_ok=True)
+        upgrade(settings.db_url)
+        engine = make_engine(settings.db_url)
+        sessions = make_sessionmaker(engine)
+        store = FileStore(settings.store_dir)
+        queue = JobQueue(sessions, settings.lease_seconds)
+        with sessions() as session:
+            sync_protocols(session, settings.protocols_dir)
+        runtime = cls(settings, engine, sessions, store, queue, PollingBackend(queue))
+        runtime.backend = make_backend(runtime, settings.workers if workers is None else workers)
+        return runtime
+
+    def make_worker(self, backend: JobBackend, suffix: str = "") -> Worker:
+        executor = JobExecutor(self.sessions, self.store, self.settings, make_runner(self.settings))
+        return Worker(backend, executor, worker_name(suffix), self.settings.poll_seconds,
+                      self.settings.sweep_seconds)
+
+    def close(self) -> None:
+        self.backend.stop()
+        self.engine.dispose()
+
+
+def make_backend(runtime: Runtime, workers: int) -> JobBackend:
+    """The backend chosen by ``settings.job_backend``."""
+    kind = runtime.settings.job_backend
+    if kind == "celery":
+        from app.jobs.celery_backend import CeleryBackend
+
+        return CeleryBackend(runtime.queue, runtime.settings)
+    if kind == "embedded" and workers > 0:
+        return EmbeddedBackend(runtime.queue, runtime.make_worker, workers)
+    return PollingBackend(runtime.queue)

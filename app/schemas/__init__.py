@@ -1,0 +1,1 @@
+"""Pydantic response/request models of the API."""

@@ -1,0 +1,38 @@
+"""Shared response shapes: pages, errors, UTC timestamps."""
+
+from __future__ import annotations
+
+from datetime import datetime, timezone
+from typing import Annotated, Any, Generic, TypeVar
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict
+
+
+def _utc(value: Any) -> Any:
+    if isinstance(value, datetime) and value.tzinfo is None:
+        return value.replace(tzinfo=timezone.utc)
+    return value
+
+
+#: a timestamp, always with its UTC offset
+UTCDateTime = Annotated[datetime, BeforeValidator(_utc)]
+
+T = TypeVar("T")
+
+
+class ORMModel(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+
+class Page(BaseModel, Generic[T]):
+    items: list[T]
+    total: int
+    limit: int
+    offset: int
+
+
+class ErrorBody(BaseModel):
+    """Every 4xx body: ``detail`` is the message; file/row/column/key where they apply."""
+
+    detail: str
+    error: dict[str, Any] = {}

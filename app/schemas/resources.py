@@ -1,0 +1,120 @@
+"""Response models of robots, protocols, experiments, runs, jobs."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, Field
+
+from app.schemas.common import ORMModel, UTCDateTime
+
+
+class FileInfo(ORMModel):
+    name: str
+    sha256: str
+    size: int = Field(description="bytes")
+    media_type: str
+
+
+class RobotOut(ORMModel):
+    id: int
+    name: str
+    facts: dict[str, Any] = Field(description="mass_model/mass_nominal (kg), dof, joints, foot frames")
+    files: list[FileInfo]
+    created_at: UTCDateTime
+
+
+class ProtocolOut(ORMModel):
+    id: str
+    title: str
+    pi_programs: list[str]
+    definition: dict[str, Any]
+    updated_at: UTCDateTime
+
+
+class ExperimentIn(BaseModel):
+    protocol_id: str
+    robot_id: int
+    name: str = Field(min_length=1, max_length=200)
+    metadata: dict[str, Any] = {}
+
+
+class ExperimentOut(ORMModel):
+    id: int
+    name: str
+    protocol_id: str
+    robot_id: int
+    metadata: dict[str, Any]
+    created_at: UTCDateTime
+
+
+class JobOut(ORMModel):
+    id: int
+    run_id: int
+    pi_program: str
+    status: str = Field(description="queued | running | succeeded | failed | cancelled")
+    attempts: int
+    max_attempts: int
+    created_at: UTCDateTime
+    started_at: UTCDateTime | None
+    finished_at: UTCDateTime | None
+    heartbeat_at: UTCDateTime | None
+    lease_expires_at: UTCDateTime | None
+    exit_code: int | None
+    runner: str | None
+    program: str | None = Field(description="exact command (local) or image (docker)")
+    program_version: str | None = Field(description="package version (local) or image digest")
+    error: str | None
+    log: str | None
+
+
+class JobBrief(ORMModel):
+    id: int
+    pi_program: str
+    status: str
+    attempts: int
+
+
+class RunOut(BaseModel):
+    id: int
+    experiment_id: int
+    condition: dict[str, Any]
+    status: str = Field(description="queued | running | succeeded | failed (from its jobs)")
+    created_at: UTCDateTime
+    inputs: list[FileInfo]
+    outputs: list[FileInfo]
+    jobs: list[JobBrief]
+
+
+class RunResults(BaseModel):
+    run_id: int
+    status: str
+    pis: dict[str, dict[str, Any]] = Field(
+        description="PI name -> EUROBENCH value (type kept; NaN as null); where programs overlap, "
+                    "the protocol's programs win in pi_algo order")
+    by_program: dict[str, dict[str, dict[str, Any]]] = Field(
+        description="program -> PI name -> value, as each PI program wrote it")
+
+
+def file_info(link) -> FileInfo:
+    """A robot/run file link with its blob's facts."""
+    return FileInfo(name=link.name, sha256=link.file.sha256, size=link.file.size,
+                    media_type=link.file.media_type)
+
+
+def robot_out(robot) -> RobotOut:
+    return RobotOut(id=robot.id, name=robot.name, facts=robot.facts, created_at=robot.created_at,
+                    files=[file_info(f) for f in robot.files])
+
+
+def experiment_out(exp) -> ExperimentOut:
+    return ExperimentOut(id=exp.id, name=exp.name, protocol_id=exp.protocol_id,
+                         robot_id=exp.robot_id, metadata=exp.meta, created_at=exp.created_at)
+
+
+def run_out(run, status: str) -> RunOut:
+    return RunOut(id=run.id, experiment_id=run.experiment_id, condition=run.condition,
+                  status=status, created_at=run.created_at,
+                  inputs=[file_info(f) for f in run.files if f.kind == "input"],
+                  outputs=[file_info(f) for f in run.files if f.kind == "output"],
+                  jobs=[JobBrief.model_validate(j) for j in run.jobs])

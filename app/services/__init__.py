@@ -1,0 +1,1 @@
+"""Business logic between the API routes and storage/jobs; routes only translate HTTP."""

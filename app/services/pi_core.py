@@ -1,0 +1,75 @@
+"""The PI core seen from the service: robot/run validation with the core's own readers.
+
+Every ``InputError`` becomes an ``Invalid`` (HTTP 422) carrying its file/row/column/key.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+from app.core.errors import Invalid
+from app.storage.filestore import FileStore
+from pi_algorithms.errors import InputError
+
+
+def materialize(store: FileStore, files: Iterable[tuple[str, str]], dest: Path) -> list[Path]:
+    """Copy ``(name, storage_key)`` blobs into ``dest`` under their (already validated) names."""
+    dest.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, key in files:
+        path = dest / name
+        store.copy_to(key, path)
+        paths.append(path)
+    return paths
+
+
+def invalid_from(exc: InputError) -> Invalid:
+    return Invalid(str(exc), **{k: v for k, v in exc.to_dict().items() if k != "message"})
+
+
+def robot_facts(robot_yaml: Path) -> dict[str, Any]:
+    """Load ``robot.yaml`` + its URDF as the PI core does; facts: mass (kg), dof, joints, feet."""
+    from pi_algorithms.ingest.robot_config import load_robot_config
+    from pi_algorithms.model.robot_model import RobotModel
+
+    try:
+        cfg = load_robot_config(robot_yaml)
+        model = RobotModel.from_config(cfg)
+    except InputError as exc:
+        raise invalid_from(exc) from None
+    return model_facts(cfg, model)
+
+
+def model_facts(cfg, model) -> dict[str, Any]:
+    """JSON-ready facts of a loaded robot: masses in kg, lengths in m, frame names."""
+    frame = lambda fid: model.model.frames[fid].name  # noqa: E731
+    return {
+        "robotname": cfg.robotname,
+        "mass_model": model.model_mass,
+        "mass_nominal": float(cfg.mass),
+        "dof": int(model.nv),
+        "actuated_joints": len(model.joint_names),
+        "joints": list(model.joint_names),
+        "foot_frames": {"left": frame(model.foot_frames["l"]), "right": frame(model.foot_frames["r"])},
+        "wrench_frames": {"left": frame(model.wrench_frames["l"]),
+                          "right": frame(model.wrench_frames["r"])},
+        "leg_length": float(cfg.leg_length),
+        "knee_height": None if cfg.knee_height is None else float(cfg.knee_height),
+    }
+
+
+def validate_run(robot_yaml: Path, run_dir: Path) -> dict[str, Any]:
+    """Check the files' roles as PI programs will (by name), then read the run with the core's
+    reader; returns a few facts (frames, duration in s)."""
+    from pi_algorithms.ingest import read_run
+    from pi_algorithms.model.robot_model import RobotModel
+    from pi_algorithms.registry import classify_inputs
+
+    try:
+        classify_inputs(sorted(run_dir.iterdir()))
+        run = read_run(run_dir, RobotModel.from_config(robot_yaml))
+    except InputError as exc:
+        raise invalid_from(exc) from None
+    return {"frames": int(len(run.time)), "duration": float(run.time[-1] - run.time[0])}

@@ -1,0 +1,58 @@
+"""Protocols: synchronised from ``protocols/*.yaml`` into the database, then queried."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import yaml
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.core.errors import NotFound
+from app.db.base import utcnow
+from app.db.models import Protocol
+from app.services.pagination import Page, paginate
+
+
+def sync_protocols(session: Session, protocols_dir: Path) -> list[str]:
+    """Insert or update every protocol file of ``protocols_dir``; returns the protocol ids."""
+    from pi_algorithms.protocol import load_protocol
+
+    ids = []
+    for path in sorted(Path(protocols_dir).glob("*.yaml")):
+        protocol = load_protocol(path)  # the core's validation: a broken file fails at start
+        data = path.read_bytes()
+        pid = protocol.id
+        sha = hashlib.sha256(data).hexdigest()
+        row = session.get(Protocol, pid)
+        if row is None:
+            row = Protocol(id=pid)
+            session.add(row)
+        if row.sha256 != sha:
+            row.title = protocol.name
+            row.definition = yaml.safe_load(data)
+            row.pi_programs = [algo.name for algo in protocol.pi_algo]
+            row.sha256 = sha
+            row.updated_at = utcnow()
+        ids.append(pid)
+    session.commit()
+    return ids
+
+
+def parsed_protocol(row: Protocol):
+    """The core's ``Protocol`` object of a stored definition."""
+    from pi_algorithms.protocol.schema import parse_protocol
+
+    return parse_protocol(row.definition, Path(f"{row.id}.yaml"))
+
+
+def get_protocol(session: Session, protocol_id: str) -> Protocol:
+    row = session.get(Protocol, protocol_id)
+    if row is None:
+        raise NotFound(f"protocol {protocol_id!r} does not exist", protocol_id=protocol_id)
+    return row
+
+
+def list_protocols(session: Session, limit: int, offset: int) -> Page:
+    return paginate(session, select(Protocol).order_by(Protocol.id), limit, offset)

@@ -1,0 +1,112 @@
+"""Stored PI values and output files of runs, as JSON or escaped CSV.
+
+Several PI programs of one run may write a PI of the same name (``sit_to_stand`` repeats the
+``balance`` PIs over its phases): every value is kept per program; the merged view prefers the
+protocol's programs in ``pi_algo`` order, then the service's base programs.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.core.errors import NotFound
+from app.db.models import Experiment, Protocol, Result, Run, RunFile
+from app.services.experiments import get_experiment
+from app.services.export import results_csv
+from app.services.runs import get_run
+from app.storage.filestore import FileStore
+from app.storage.names import safe_name
+
+METRICS_CSV = "metrics.csv"
+
+
+def precedence(session: Session, run: Run) -> list[str]:
+    """The run's programs, most authoritative first."""
+    protocol_id = session.scalar(select(Experiment.protocol_id).where(Experiment.id == run.experiment_id))
+    preferred = session.get(Protocol, protocol_id).pi_programs
+    return [*preferred, *(j.pi_program for j in run.jobs if j.pi_program not in preferred)]
+
+
+def merge(by_program: dict[str, dict[str, dict]], order: list[str]) -> dict[str, dict]:
+    """One value per PI name: the first program of ``order`` that wrote it wins."""
+    merged: dict[str, dict] = {}
+    for program in order:
+        for name, value in by_program.get(program, {}).items():
+            merged.setdefault(name, value)
+    return dict(sorted(merged.items()))
+
+
+def _by_program(session: Session, run_ids: list[int]) -> dict[int, dict[str, dict[str, dict]]]:
+    out: dict[int, dict[str, dict[str, dict]]] = {rid: {} for rid in run_ids}
+    stmt = select(Result).where(Result.run_id.in_(run_ids)).order_by(Result.pi_name)
+    for row in session.scalars(stmt):
+        out[row.run_id].setdefault(row.pi_program, {})[row.pi_name] = row.value
+    return out
+
+
+def run_results(session: Session, run_id: int) -> tuple[dict[str, dict], dict[str, dict[str, dict]]]:
+    """``(merged PI values, values by program)`` of a run (EUROBENCH documents, type kept)."""
+    run = get_run(session, run_id)
+    by_program = _by_program(session, [run_id])[run_id]
+    return merge(by_program, precedence(session, run)), by_program
+
+
+def merged_results(session: Session, runs: list[Run]) -> dict[int, dict[str, dict]]:
+    """Merged PI values of several runs (one query)."""
+    if not runs:
+        return {}
+    by_run = _by_program(session, [r.id for r in runs])
+    return {run.id: merge(by_run[run.id], precedence(session, run)) for run in runs}
+
+
+def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
+    conditions = {run.id: run.condition for run in runs}
+    stmt = (select(Result).where(Result.run_id.in_(list(conditions)))
+            .order_by(Result.run_id, Result.pi_program, Result.pi_name))
+    return [{"run_id": r.run_id, "condition": conditions[r.run_id], "program": r.pi_program,
+             "pi": r.pi_name, "value": r.value} for r in session.scalars(stmt)]
+
+
+def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
+    return _rows(session, [get_run(session, run_id)])
+
+
+def experiment_rows(session: Session, experiment_id: int) -> list[dict[str, Any]]:
+    get_experiment(session, experiment_id)
+    return _rows(session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id))))
+
+
+def to_csv(rows: list[dict[str, Any]]) -> str:
+    return results_csv(rows)
+
+
+def run_file(session: Session, run_id: int, name: str) -> RunFile:
+    """A file of the run by name: the input, else the output of the most authoritative program."""
+    name = safe_name(name, field="name")
+    run = get_run(session, run_id)
+    rank = {program: i for i, program in enumerate(precedence(session, run))}
+    programs = {job.id: job.pi_program for job in run.jobs}
+    matches = sorted((f for f in run.files if f.name == name),
+                     key=lambda f: -1 if f.kind == "input" else rank[programs[f.job_id]])
+    if not matches:
+        raise NotFound(f"run {run_id} has no file {name!r}", run_id=run_id, file=name)
+    return matches[0]
+
+
+def metrics_table(session: Session, store: FileStore, run_id: int) -> tuple[str, dict[str, Any]]:
+    """The run's ``metrics.csv`` as text and as JSON columns (NaN -> null)."""
+    from pi_algorithms.outputs.metrics_table import read_metrics_csv
+
+    try:
+        link = run_file(session, run_id, METRICS_CSV)
+    except NotFound:
+        get_run(session, run_id)
+        raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id) from None
+    path = store.path(link.file.storage_key)
+    frame = read_metrics_csv(path)
+    columns = {name: [None if math.isnan(v) else v for v in frame[name].tolist()] for name in frame}
+    return path.read_text(), {"run_id": run_id, "frames": len(frame), "columns": columns}

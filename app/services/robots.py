@@ -1,0 +1,91 @@
+"""Robots: upload (robot.yaml + URDF [+ meshes or a zip]), derived facts, queries."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path, PurePosixPath
+from typing import BinaryIO
+
+import yaml
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.core.config import Settings
+from app.core.errors import Invalid, NotFound
+from app.db.models import Robot, RobotFile
+from app.services import pi_core
+from app.services.files import register_blob
+from app.services.pagination import Page, paginate
+from app.storage.filestore import FileStore
+from app.storage.names import safe_name
+from app.storage.uploads import NamedBlob, store_uploads
+
+Upload = tuple[str | None, BinaryIO]
+ROBOT_YAML = "robot.yaml"
+
+
+def _urdf_name(robot_yaml: bytes) -> str:
+    """The URDF's name inside the robot folder: the file name ``robotmodel`` refers to."""
+    try:
+        doc = yaml.safe_load(robot_yaml)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise Invalid(f"robot.yaml: invalid YAML: {exc}", file=ROBOT_YAML,
+                      row=mark.line + 1 if mark else None) from None
+    if not isinstance(doc, dict):
+        raise Invalid("robot.yaml: expected a mapping of keys", file=ROBOT_YAML)
+    model = doc.get("robotmodel")
+    if not isinstance(model, str) or not model:
+        raise Invalid("robot.yaml: required key missing", file=ROBOT_YAML, key="robotmodel")
+    name = PurePosixPath(model).name
+    if not name.lower().endswith(".urdf"):
+        raise Invalid(f"robot.yaml: robotmodel must name a .urdf file, got {model!r}",
+                      file=ROBOT_YAML, key="robotmodel")
+    return safe_name(name, field="robotmodel")
+
+
+def create_robot(session: Session, store: FileStore, settings: Settings, robot_yaml: Upload,
+                 urdf: Upload, extras: list[Upload]) -> Robot:
+    """Store and validate a robot; nothing is recorded unless the PI core loads it."""
+    yaml_blob = store.put(robot_yaml[1], settings.max_file_bytes, ROBOT_YAML)
+    yaml_bytes = store.read_bytes(yaml_blob.key)
+    urdf_name = _urdf_name(yaml_bytes)
+    if not (urdf[0] or "").lower().endswith(".urdf"):
+        raise Invalid(f"urdf: expected a .urdf file, got {urdf[0]!r}", field="urdf", file=urdf[0])
+    files = [NamedBlob(ROBOT_YAML, yaml_blob),
+             NamedBlob(urdf_name, store.put(urdf[1], settings.max_file_bytes, urdf_name))]
+    files += store_uploads(store, extras, settings.max_file_bytes, settings.max_files_per_request,
+                           field="meshes")
+    names = [f.name for f in files]
+    if len(set(names)) != len(names):
+        raise Invalid("file names of robot.yaml, the URDF and the meshes must differ", field="meshes")
+    with tempfile.TemporaryDirectory(prefix="pibench-robot-") as tmp:
+        pi_core.materialize(store, [(f.name, f.blob.key) for f in files], Path(tmp))
+        facts = pi_core.robot_facts(Path(tmp) / ROBOT_YAML)
+    robot = Robot(name=facts["robotname"], facts=facts, config=yaml.safe_load(yaml_bytes))
+    roles = {ROBOT_YAML: "robot_yaml", urdf_name: "urdf"}
+    for item in files:
+        robot.files.append(RobotFile(name=item.name, role=roles.get(item.name, "mesh"),
+                                     file=register_blob(session, item.blob, item.name)))
+    session.add(robot)
+    session.commit()
+    return robot
+
+
+def get_robot(session: Session, robot_id: int) -> Robot:
+    robot = session.get(Robot, robot_id)
+    if robot is None:
+        raise NotFound(f"robot {robot_id} does not exist", robot_id=robot_id)
+    return robot
+
+
+def list_robots(session: Session, limit: int, offset: int, name: str | None = None) -> Page:
+    stmt = select(Robot).order_by(Robot.id)
+    if name:
+        stmt = stmt.where(Robot.name == name)
+    return paginate(session, stmt, limit, offset)
+
+
+def robot_file_keys(robot: Robot) -> list[tuple[str, str]]:
+    """``(name, storage_key)`` of the robot's files, for materialising its folder."""
+    return [(f.name, f.file.storage_key) for f in robot.files]

@@ -1,0 +1,125 @@
+"""Runs: upload + validation with the PI core's reader, one queued job per PI program, queries."""
+
+from __future__ import annotations
+
+import fnmatch
+import math
+import tempfile
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import yaml
+from sqlalchemy.orm import Session
+
+from app.core.config import Settings
+from app.core.errors import Invalid, NotFound
+from app.db.models import Job, Protocol, Run, RunFile
+from app.services import pi_core
+from app.services.experiments import get_experiment
+from app.services.files import register_blob
+from app.services.protocols import parsed_protocol
+from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys
+from app.storage.filestore import FileStore
+from app.storage.uploads import store_uploads
+
+CONDITION_YAML = "condition.yaml"
+ACTIVE = ("queued", "running")
+
+
+def parse_condition_value(text: str) -> Any:
+    """A form field of the condition: an int or float when it reads as one, else the string."""
+    for kind in (int, float):
+        try:
+            value = kind(text)
+        except ValueError:
+            continue
+        if isinstance(value, float) and not math.isfinite(value):
+            break
+        return value
+    return text
+
+
+def _condition_from_file(data: bytes) -> dict[str, Any]:
+    try:
+        doc = yaml.safe_load(data)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise Invalid(f"condition.yaml: invalid YAML: {exc}", file=CONDITION_YAML,
+                      row=mark.line + 1 if mark else None) from None
+    if doc is None:
+        return {}
+    if not isinstance(doc, dict):
+        raise Invalid("condition.yaml: expected a mapping of keys", file=CONDITION_YAML)
+    return doc
+
+
+def _check_condition(protocol, condition: dict[str, Any]) -> None:
+    """The condition must give the variables the protocol's score is computed over."""
+    for name in (protocol.scoring.variable, *protocol.scoring.group_by):
+        if name not in condition:
+            raise Invalid(f"the condition lacks {name!r} (a form field or a key of condition.yaml), "
+                          f"which protocol {protocol.id!r} scores by", key=name, field=name)
+
+
+def _check_required_files(protocol, names: list[str]) -> None:
+    """Every ``input_files.required`` pattern of the protocol must match a file of the job."""
+    for pattern in protocol.required_files:
+        if not any(fnmatch.fnmatchcase(name, pattern) for name in names):
+            raise Invalid(f"protocol {protocol.id!r} requires {pattern!r} but no such file was given",
+                          file=pattern, field="files")
+
+
+def create_run(session: Session, store: FileStore, settings: Settings, experiment_id: int,
+               uploads: list[tuple[str | None, BinaryIO]], condition: dict[str, Any]) -> Run:
+    """Store, validate and record a run with its queued jobs (all or nothing)."""
+    experiment = get_experiment(session, experiment_id)
+    if not uploads:
+        raise Invalid("no files: send the run's files in the repeatable field 'files'", field="files")
+    files = store_uploads(store, uploads, settings.max_file_bytes, settings.max_files_per_request)
+    given = {f.name: f for f in files}
+    if CONDITION_YAML in given:
+        condition = {**_condition_from_file(store.read_bytes(given.pop(CONDITION_YAML).blob.key)),
+                     **condition}
+    protocol = session.get(Protocol, experiment.protocol_id)
+    spec = parsed_protocol(protocol)
+    _check_condition(spec, condition)
+    robot = get_robot(session, experiment.robot_id)
+    _check_required_files(spec, [*given, CONDITION_YAML, *(f.name for f in robot.files)])
+    with tempfile.TemporaryDirectory(prefix="pibench-run-") as tmp:
+        robot_dir, run_dir = Path(tmp) / "robot", Path(tmp) / "run"
+        pi_core.materialize(store, robot_file_keys(robot), robot_dir)
+        pi_core.materialize(store, [(f.name, f.blob.key) for f in given.values()], run_dir)
+        (run_dir / CONDITION_YAML).write_text(yaml.safe_dump(condition))
+        pi_core.validate_run(robot_dir / ROBOT_YAML, run_dir)
+    run = Run(experiment_id=experiment.id, condition=condition)
+    for item in given.values():
+        run.files.append(RunFile(name=item.name, kind="input",
+                                 file=register_blob(session, item.blob, item.name)))
+    session.add(run)
+    session.flush()
+    for program in dict.fromkeys([*settings.base_programs, *protocol.pi_programs]):
+        session.add(Job(run_id=run.id, pi_program=program, max_attempts=settings.max_attempts))
+    session.commit()
+    session.refresh(run)
+    return run
+
+
+def get_run(session: Session, run_id: int) -> Run:
+    run = session.get(Run, run_id)
+    if run is None:
+        raise NotFound(f"run {run_id} does not exist", run_id=run_id)
+    return run
+
+
+def run_status(jobs: list[Job]) -> str:
+    """``succeeded`` when every job did; ``queued``/``running`` while any is active; else ``failed``."""
+    statuses = {job.status for job in jobs}
+    if not jobs or statuses == {"succeeded"}:
+        return "succeeded"
+    if statuses & set(ACTIVE):
+        return "running" if statuses - {"queued"} else "queued"
+    return "failed"
+
+
+def run_input_keys(run: Run) -> list[tuple[str, str]]:
+    return [(f.name, f.file.storage_key) for f in run.files if f.kind == "input"]

@@ -1,0 +1,75 @@
+"""Experiment summaries (inter-run aggregates + protocol score) and protocol leaderboards."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.db.models import Experiment, Robot, Run
+from app.services.experiments import get_experiment
+from app.services.protocols import get_protocol, parsed_protocol
+from app.services.results import merged_results
+from app.services.runs import run_status
+
+
+def _finished_runs(session: Session, experiment_id: int) -> tuple[list[tuple[dict, dict]], dict]:
+    """``(condition, pis)`` of the experiment's succeeded runs, and counts of runs by status."""
+    runs = list(session.scalars(select(Run).where(Run.experiment_id == experiment_id).order_by(Run.id)))
+    statuses = [run_status(run.jobs) for run in runs]
+    counts = dict(Counter(statuses))
+    finished = [run for run, status in zip(runs, statuses) if status == "succeeded"]
+    pis = merged_results(session, finished)
+    return [(run.condition, pis[run.id]) for run in finished], counts
+
+
+def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
+    """``summarize_experiment`` over the runs whose jobs all succeeded; others are counted."""
+    from pi_algorithms.protocol import summarize_experiment
+
+    experiment = get_experiment(session, experiment_id)
+    protocol = parsed_protocol(get_protocol(session, experiment.protocol_id))
+    runs, counts = _finished_runs(session, experiment_id)
+    summary = summarize_experiment(protocol, runs)
+    return {"experiment_id": experiment.id, "robot_id": experiment.robot_id, "runs": counts,
+            "complete": set(counts) <= {"succeeded"}, **summary}
+
+
+def leaderboard(session: Session, protocol_id: str) -> dict[str, Any]:
+    """Robots ranked by their best experiment's score, with the PI aggregates of that level."""
+    protocol_row = get_protocol(session, protocol_id)
+    protocol = parsed_protocol(protocol_row)
+    harder_lower = protocol.scoring.harder == "lower"
+    best: dict[int, dict] = {}
+    experiments = session.scalars(select(Experiment).where(Experiment.protocol_id == protocol_id)
+                                  .order_by(Experiment.id))
+    for experiment in experiments:
+        summary = experiment_summary(session, experiment.id)
+        score = summary["score"]["value"]
+        entry = {"robot_id": experiment.robot_id, "experiment_id": experiment.id, "score": score,
+                 "unit": summary["score"]["unit"],
+                 "explained_by": next((c for c in summary["conditions"] if c["level"] == score), None)}
+        current = best.get(experiment.robot_id)
+        if current is None or _better(score, current["score"], harder_lower):
+            best[experiment.robot_id] = entry
+    names = dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(best))).all())
+    ranked = sorted(best.values(), key=lambda e: _rank_key(e["score"], harder_lower))
+    for rank, entry in enumerate(ranked, start=1):
+        entry["rank"] = rank
+        entry["robot_name"] = names[entry["robot_id"]]
+    return {"protocol_id": protocol_id, "difficulty": {"variable": protocol.scoring.variable,
+                                                       "harder": protocol.scoring.harder},
+            "entries": ranked}
+
+
+def _better(score, other, harder_lower: bool) -> bool:
+    return _rank_key(score, harder_lower) < _rank_key(other, harder_lower)
+
+
+def _rank_key(score, harder_lower: bool) -> tuple:
+    """Sort key: robots with a score first, the hardest level first."""
+    if score is None:
+        return (1, 0.0)
+    return (0, score if harder_lower else -score)

@@ -1,0 +1,111 @@
+"""Serialized JSON/CSV views of a run, cached per run state.
+
+A run's views change only when one of its jobs changes state, so an entry is keyed by the run
+and remembers its jobs' ``(id, status, attempts, finished_at)``. An entry checked against the
+database less than ``ttl`` seconds ago is served from memory (no query, no serialization); an
+older one costs one indexed query, and is rebuilt only if a job changed. Views may therefore lag
+the jobs by at most ``ttl`` (1 s).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session, sessionmaker
+
+from app.core.errors import NotFound
+from app.db.models import Job, Run
+from app.schemas.resources import RunResults, run_out
+from app.services import results
+from app.services.runs import get_run, run_status
+
+TTL_SECONDS = 1.0
+MAX_ENTRIES = 256
+
+
+@dataclass
+class _Entry:
+    version: tuple
+    body: bytes
+    checked: float  # time.monotonic() of the last check against the database
+
+
+class ViewCache:
+    """A thread-safe LRU of run views."""
+
+    def __init__(self, ttl: float = TTL_SECONDS, size: int = MAX_ENTRIES) -> None:
+        self.ttl, self.size = ttl, size
+        self._items: OrderedDict[tuple, _Entry] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def fresh(self, key: tuple) -> bytes | None:
+        """The body if it was checked less than ``ttl`` ago (no database access)."""
+        with self._lock:
+            entry = self._items.get(key)
+            if entry is not None and time.monotonic() - entry.checked < self.ttl:
+                self._items.move_to_end(key)
+                return entry.body
+        return None
+
+    def get(self, key: tuple, version: tuple, make: Callable[[], bytes]) -> bytes:
+        with self._lock:
+            entry = self._items.get(key)
+            if entry is not None and entry.version == version:
+                entry.checked = time.monotonic()
+                return entry.body
+        body = make()
+        with self._lock:
+            self._items[key] = _Entry(version, body, time.monotonic())
+            self._items.move_to_end(key)
+            while len(self._items) > self.size:
+                self._items.popitem(last=False)
+        return body
+
+
+_cache = ViewCache()
+
+
+def _version(session: Session, run_id: int) -> tuple:
+    rows = session.execute(select(Job.id, Job.status, Job.attempts, Job.finished_at)
+                           .where(Job.run_id == run_id).order_by(Job.id)).all()
+    if not rows and session.get(Run, run_id) is None:
+        raise NotFound(f"run {run_id} does not exist", run_id=run_id)
+    return tuple(tuple(r) for r in rows)
+
+
+def _run(session: Session, run_id: int) -> bytes:
+    run = get_run(session, run_id)
+    return run_out(run, run_status(run.jobs)).model_dump_json().encode()
+
+
+def _results(session: Session, run_id: int) -> bytes:
+    run = get_run(session, run_id)
+    pis, by_program = results.run_results(session, run_id)
+    return RunResults(run_id=run_id, status=run_status(run.jobs), pis=pis,
+                      by_program=by_program).model_dump_json().encode()
+
+
+def _results_csv(session: Session, run_id: int) -> bytes:
+    return results.to_csv(results.run_rows(session, run_id)).encode()
+
+
+#: view name -> builder
+VIEWS: dict[str, Callable[[Session, int], bytes]] = {
+    "run": _run, "results": _results, "results.csv": _results_csv}
+
+
+def cached_view(name: str, run_id: int) -> bytes | None:
+    """The view from memory if it is fresh, else None (then call :func:`view`)."""
+    return _cache.fresh((name, run_id))
+
+
+def view(sessions: sessionmaker, name: str, run_id: int) -> bytes:
+    """The view, checked against the run's jobs and rebuilt when they changed."""
+    with sessions() as session:
+        return _cache.get((name, run_id), _version(session, run_id),
+                          lambda: VIEWS[name](session, run_id))

@@ -1,0 +1,1 @@
+"""Content-addressed file store, safe client file names, upload expansion (zip)."""

@@ -1,0 +1,69 @@
+"""Expand a request's uploaded files (plain files or one zip) into named blobs in the store."""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass
+from pathlib import PurePosixPath
+from typing import BinaryIO
+
+from app.core.errors import Invalid, TooLarge
+from app.storage.filestore import Blob, FileStore
+from app.storage.names import safe_name
+
+
+@dataclass(frozen=True)
+class NamedBlob:
+    name: str
+    blob: Blob
+
+
+def _zip_member_name(info: zipfile.ZipInfo, archive: str) -> str | None:
+    """Plain file name of a zip member (folders inside the zip are dropped); None to skip it."""
+    path = PurePosixPath(info.filename.replace("\\", "/"))
+    if info.is_dir() or path.name.startswith(".") or "__MACOSX" in path.parts:
+        return None
+    if path.is_absolute() or ".." in path.parts:
+        raise Invalid(f"zip member {info.filename!r} has an unsafe path", file=archive)
+    return safe_name(path.name, field=archive)
+
+
+def store_uploads(store: FileStore, uploads: list[tuple[str | None, BinaryIO]],
+                  max_file_bytes: int, max_files: int, field: str = "files") -> list[NamedBlob]:
+    """Store each upload; a ``*.zip`` upload is expanded into its members. Names must be unique."""
+    out: list[NamedBlob] = []
+    for client_name, fileobj in uploads:
+        name = safe_name(client_name, field)
+        if name.lower().endswith(".zip"):
+            out.extend(_expand_zip(store, name, fileobj, max_file_bytes))
+        else:
+            out.append(NamedBlob(name, store.put(fileobj, max_file_bytes, name)))
+    if len(out) > max_files:
+        raise TooLarge(f"too many files ({len(out)} > {max_files})", field=field)
+    seen: set[str] = set()
+    for item in out:
+        if item.name in seen:
+            raise Invalid(f"file {item.name!r} given twice", field=field, file=item.name)
+        seen.add(item.name)
+    return out
+
+
+def _expand_zip(store: FileStore, name: str, fileobj: BinaryIO, max_file_bytes: int) -> list[NamedBlob]:
+    try:
+        archive = zipfile.ZipFile(fileobj)
+    except zipfile.BadZipFile as exc:
+        raise Invalid(f"{name} is not a valid zip archive: {exc}", file=name) from None
+    members = []
+    with archive:
+        for info in archive.infolist():
+            member = _zip_member_name(info, name)
+            if member is None:
+                continue
+            try:
+                with archive.open(info) as src:  # size checked while streaming: no zip bombs
+                    members.append(NamedBlob(member, store.put(src, max_file_bytes, member)))
+            except (zipfile.BadZipFile, RuntimeError, NotImplementedError) as exc:
+                raise Invalid(f"cannot read {info.filename!r} from {name}: {exc}", file=name) from None
+    if not members:
+        raise Invalid(f"{name} contains no files", file=name)
+    return members

@@ -1,0 +1,63 @@
+"""A real uvicorn server on loopback in a child process, for browser tests, screenshots and the
+page-latency benchmark: ``with running_server(data_dir) as base_url: ...``."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@contextlib.contextmanager
+def running_server(data_dir: Path, env: dict[str, str] | None = None,
+                   startup_timeout: float = 60.0) -> Iterator[str]:
+    """Start ``uvicorn app.main:create_app`` with ``PIBENCH_DATA_DIR=data_dir`` (plus ``env``),
+    wait until ``/api/v1/health`` answers, yield the base URL, then stop the server.
+
+    The server's output goes to ``data_dir/server.log`` (shown in the error when it dies).
+    """
+    port = free_port()
+    data_dir.mkdir(parents=True, exist_ok=True)
+    log_path = data_dir / "server.log"
+    child_env = {**os.environ, "PIBENCH_DATA_DIR": str(data_dir), **(env or {})}
+    command = [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app",
+               "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"]
+    with open(log_path, "wb") as log:
+        process = subprocess.Popen(command, cwd=REPO, env=child_env, stdout=log, stderr=subprocess.STDOUT)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + startup_timeout
+        while True:
+            if process.poll() is not None:
+                raise RuntimeError(f"server exited with {process.returncode}:\n{log_path.read_text()[-3000:]}")
+            try:
+                with urllib.request.urlopen(base + "/api/v1/health", timeout=2) as response:
+                    if response.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"server not healthy after {startup_timeout} s:\n{log_path.read_text()[-3000:]}")
+            time.sleep(0.2)
+        yield base
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()

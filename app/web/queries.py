@@ -1,0 +1,71 @@
+"""Read-only queries the pages need beyond ``app.services`` (recent items, runs of an experiment),
+and the run plots' data: the plotted columns of ``metrics.csv`` plus the overlay derived from the
+run's stored files, serialised once per content and cached."""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from functools import lru_cache
+from pathlib import Path
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from app.db.models import Experiment, Robot, Run
+from app.services.pi_core import invalid_from, materialize
+from app.services.robots import ROBOT_YAML
+from app.storage.filestore import FileStore
+from pi_algorithms.errors import InputError
+
+#: metrics.csv columns the run plots draw (chair* columns are added when present)
+PLOT_COLUMNS = ("time", "zmp_x", "zmp_y", "cop_x", "cop_y", "cp_x", "cp_y", "fpe_x", "fpe_y",
+                "d_bos_zmp", "d_bos_cop", "d_bos_cp", "d_bos_fpe", "am_x", "am_y", "am_z")
+
+
+def recent_experiments(session: Session, limit: int) -> list[Experiment]:
+    """The ``limit`` most recently created experiments, newest first."""
+    return list(session.scalars(select(Experiment).order_by(Experiment.created_at.desc(),
+                                                            Experiment.id.desc()).limit(limit)))
+
+
+def robot_names(session: Session, ids: set[int]) -> dict[int, str]:
+    return dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(ids))).all()) if ids else {}
+
+
+def experiment_runs(session: Session, experiment_id: int) -> list[Run]:
+    """Runs of an experiment in upload order."""
+    return list(session.scalars(select(Run).where(Run.experiment_id == experiment_id).order_by(Run.id)))
+
+
+@lru_cache(maxsize=16)
+def plot_data(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, str], ...],
+              run_files: tuple[tuple[str, str], ...]) -> str:
+    """JSON text ``{"columns": {name: [...]}, "bos": ..., "chair": ..., "chair_alignment": ...}``:
+    the plotted metrics columns (SI units, NaN -> null) and ``run_overlay``'s fields."""
+    from pi_algorithms.outputs.metrics_table import read_metrics_csv
+
+    frame = read_metrics_csv(store.path(metrics_key))
+    names = [c for c in frame.columns if c in PLOT_COLUMNS or c.startswith("chair")]
+    columns = json.loads(frame[names].to_json(orient="split", double_precision=6))
+    data = {"columns": {name: [row[i] for row in columns["data"]] for i, name in enumerate(columns["columns"])}}
+    data.update(run_overlay(store, robot_files, run_files))
+    return json.dumps(data, separators=(",", ":"))
+
+
+def run_overlay(store: FileStore, robot_files: tuple[tuple[str, str], ...],
+                run_files: tuple[tuple[str, str], ...]) -> dict:
+    """``app.web.overlay.run_overlay`` on the stored files (``(name, storage_key)`` pairs).
+
+    Called through ``plot_data``, cached per content: storage keys are content addresses.
+    """
+    from app.web.overlay import run_overlay as compute
+
+    with tempfile.TemporaryDirectory(prefix="pibench-web-") as tmp:
+        robot_dir, run_dir = Path(tmp) / "robot", Path(tmp) / "run"
+        materialize(store, robot_files, robot_dir)
+        materialize(store, run_files, run_dir)
+        try:
+            return compute(robot_dir / ROBOT_YAML, run_dir)
+        except InputError as exc:
+            raise invalid_from(exc) from None

@@ -1,0 +1,196 @@
+"""Page routes of the web front end (server-rendered Jinja2; small JS talks to /api/v1).
+
+Route functions only fetch through ``app.services`` and render; uploads, live status and plot
+data go from the browser to the REST API. See docs/web.md for the pages.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from fastapi import APIRouter, Request
+from fastapi.routing import APIRoute
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from fastapi.templating import Jinja2Templates
+from jinja2 import pass_context
+
+from app.api.deps import RuntimeDep, SessionDep
+from app.core.errors import NotFound, ServiceError
+from app.schemas.resources import experiment_out, robot_out, run_out
+from app.services import experiments, protocols, results, robots, runs, summary
+from app.web import queries, views
+
+HERE = Path(__file__).resolve().parent
+STATIC_DIR = HERE / "static"
+#: the Plotly bundle shipped inside the installed ``plotly`` package (no CDN)
+PLOTLY_JS = "plotly.min.js"
+#: run page: status polling period while jobs are active, ms
+POLL_MS = 1000
+RECENT_EXPERIMENTS = 10
+LIST_LIMIT = 500
+
+templates = Jinja2Templates(directory=HERE / "templates")
+templates.env.filters.update(views.FILTERS)
+
+
+@pass_context
+def path_for(context, name: str, **params) -> str:
+    """Root-relative path of a route (links keep working behind a proxy, unlike absolute URLs)."""
+    return context["request"].app.url_path_for(name, **params)
+
+
+templates.env.globals["path_for"] = path_for
+
+
+class PageRoute(APIRoute):
+    """A page route: service errors (404, 422, ...) become an HTML page telling what to do next;
+    routes that answer JSON or images answer errors as the API does (``detail`` + ``error``)."""
+
+    def get_route_handler(self):
+        handler = super().get_route_handler()
+        html = isinstance(self.response_class, type) and issubclass(self.response_class, HTMLResponse)
+
+        async def handle(request: Request) -> Response:
+            try:
+                return await handler(request)
+            except ServiceError as exc:
+                if html:
+                    return page(request, "error.html", status_code=exc.status_code, message=exc.message,
+                                status=exc.status_code)
+                return JSONResponse({"detail": exc.message, "error": exc.to_dict()}, status_code=exc.status_code)
+
+        return handle
+
+
+router = APIRouter(include_in_schema=False, route_class=PageRoute)
+
+
+def page(request: Request, name: str, status_code: int = 200, **context) -> HTMLResponse:
+    return templates.TemplateResponse(request, name, context, status_code=status_code)
+
+
+def protocol_view(row) -> dict:
+    """A protocol row as the pages use it: its YAML definition plus id and name."""
+    return {**row.definition, "id": row.id, "name": row.title}
+
+
+@router.get("/", name="web_home", response_class=HTMLResponse)
+def home(request: Request, session: SessionDep):
+    protocol_rows = protocols.list_protocols(session, LIST_LIMIT, 0).items
+    recent = queries.recent_experiments(session, RECENT_EXPERIMENTS)
+    names = queries.robot_names(session, {e.robot_id for e in recent})
+    return page(request, "home.html", nav="home", protocols=[protocol_view(p) for p in protocol_rows],
+                experiments=[experiment_out(e).model_dump() for e in recent], robot_names=names)
+
+
+@router.get("/robots", name="web_robots", response_class=HTMLResponse)
+def robot_list(request: Request, session: SessionDep):
+    items = robots.list_robots(session, LIST_LIMIT, 0).items
+    return page(request, "robots.html", nav="robots", robots=[robot_out(r).model_dump() for r in items])
+
+
+@router.get("/robots/{robot_id}", name="web_robot", response_class=HTMLResponse)
+def robot_page(request: Request, robot_id: int, session: SessionDep):
+    robot = robot_out(robots.get_robot(session, robot_id)).model_dump()
+    scalars, lists = views.split_facts(robot["facts"])
+    return page(request, "robot.html", nav="robots", robot=robot, facts_scalar=scalars, facts_lists=lists)
+
+
+@lru_cache(maxsize=32)
+def _tree_svg(urdf_path: Path, labels: tuple[tuple[str, str], ...]) -> str:
+    from app.web.kinematic_tree import render_kinematic_tree_svg
+
+    return render_kinematic_tree_svg(urdf_path, dict(labels))
+
+
+@router.get("/robots/{robot_id}/kinematic-tree.svg", name="web_robot_tree")
+def robot_tree(robot_id: int, session: SessionDep, runtime: RuntimeDep):
+    robot = robots.get_robot(session, robot_id)
+    urdf = next(f for f in robot.files if f.role == "urdf")
+    feet = robot.facts.get("foot_frames", {})
+    labels = tuple((name, f"{side} foot") for side, name in sorted(feet.items()) if name)
+    svg = _tree_svg(runtime.store.path(urdf.file.storage_key), labels)
+    return Response(svg, media_type="image/svg+xml", headers={"Cache-Control": "max-age=3600"})
+
+
+@router.get("/experiments/new", name="web_experiment_new", response_class=HTMLResponse)
+def experiment_new(request: Request, session: SessionDep, protocol_id: str | None = None,
+                   robot_id: int | None = None):
+    return page(request, "experiment_new.html", nav="new",
+                protocols=[protocol_view(p) for p in protocols.list_protocols(session, LIST_LIMIT, 0).items],
+                robots=[robot_out(r).model_dump() for r in robots.list_robots(session, LIST_LIMIT, 0).items],
+                selected_protocol=protocol_id, selected_robot=robot_id)
+
+
+@router.get("/experiments/{experiment_id}", name="web_experiment", response_class=HTMLResponse)
+def experiment_page(request: Request, experiment_id: int, session: SessionDep, runtime: RuntimeDep):
+    experiment = experiments.get_experiment(session, experiment_id)
+    protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
+    run_rows = [run_out(r, runs.run_status(r.jobs)).model_dump() for r in queries.experiment_runs(session, experiment_id)]
+    scoring = protocol.get("scoring", {})
+    variables = {v["name"]: v for v in protocol.get("controlled_variables", [])}
+    difficulty = {"name": scoring.get("variable", ""), "unit": scoring.get("unit")
+                  or variables.get(scoring.get("variable"), {}).get("unit", "")}
+    context = {"summary_url": f"/api/v1/experiments/{experiment_id}/summary",
+               "plot_pis": protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:4]}
+    return page(request, "experiment.html", experiment=experiment_out(experiment).model_dump(),
+                protocol=protocol, robot=robot_out(robots.get_robot(session, experiment.robot_id)).model_dump(),
+                runs=run_rows, difficulty=difficulty, context_json=context,
+                required_files=views.run_files(protocol.get("input_files", {}).get("required", [])),
+                max_file_bytes=runtime.settings.max_file_bytes)
+
+
+@router.get("/runs/{run_id}", name="web_run", response_class=HTMLResponse)
+def run_page(request: Request, run_id: int, session: SessionDep):
+    run = runs.get_run(session, run_id)
+    status = runs.run_status(run.jobs)
+    experiment = experiments.get_experiment(session, run.experiment_id)
+    protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
+    values = results.run_results(session, run_id)[0] if status not in runs.ACTIVE else {}
+    has_metrics = any(f.kind == "output" and f.name == results.METRICS_CSV for f in run.files)
+    main_pis, other_pis = views.pi_rows(values, protocol.get("pis", [])) if values else ([], [])
+    seat_off = views.scalar_value(values, views.SEAT_OFF_PI)
+    jobs = [{"id": j.id, "pi_program": j.pi_program, "status": j.status, "attempts": j.attempts,
+             "duration": views.job_duration(j.started_at, j.finished_at), "exit_code": j.exit_code,
+             "program_version": j.program_version, "log": j.log, "error": j.error} for j in run.jobs]
+    context = {"run_id": run_id, "status": status, "poll_ms": POLL_MS, "seat_off": seat_off,
+               "data_url": request.app.url_path_for("web_run_plot_data", run_id=run_id)}
+    return page(request, "run.html", run=run_out(run, status).model_dump(), experiment=experiment_out(experiment).model_dump(),
+                jobs=jobs, pis=main_pis, other_pis=other_pis, seat_off=seat_off, has_metrics=has_metrics,
+                context_json=context)
+
+
+@router.get("/runs/{run_id}/plot-data.json", name="web_run_plot_data")
+def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep):
+    """What the run plots draw: metrics columns, base of support, chair force (app.web.queries)."""
+    run = runs.get_run(session, run_id)
+    metrics = next((f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None)
+    if metrics is None:
+        raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id)
+    robot = robots.get_robot(session, experiments.get_experiment(session, run.experiment_id).robot_id)
+    text = queries.plot_data(runtime.store, metrics.file.storage_key, tuple(robots.robot_file_keys(robot)),
+                             tuple(runs.run_input_keys(run)))
+    return Response(text, media_type="application/json", headers={"Cache-Control": "max-age=3600"})
+
+
+@router.get("/protocols/{protocol_id}/leaderboard", name="web_leaderboard", response_class=HTMLResponse)
+def leaderboard_page(request: Request, protocol_id: str, session: SessionDep):
+    protocol = protocol_view(protocols.get_protocol(session, protocol_id))
+    board = summary.leaderboard(session, protocol_id)
+    return page(request, "leaderboard.html", protocol=protocol, board=board,
+                units={p["name"]: p.get("unit", "") for p in protocol.get("pis", [])})
+
+
+@router.get("/static/{path}", name="web_static")
+def static(path: str):
+    """The pages' CSS/JS from app/web/static, and Plotly from the installed package."""
+    if path == PLOTLY_JS:
+        import plotly
+
+        file = Path(plotly.__file__).parent / "package_data" / PLOTLY_JS
+        return FileResponse(file, media_type="text/javascript", headers={"Cache-Control": "max-age=86400"})
+    file = STATIC_DIR / path
+    if "/" in path or not file.is_file():
+        raise NotFound(f"no static file {path!r}")
+    return FileResponse(file, headers={"Cache-Control": "max-age=300"})

@@ -1,0 +1,71 @@
+/* Shared helpers of the pibench pages: JSON fetches and error normalisation. */
+"use strict";
+window.pibench = window.pibench || {};
+
+/** Fetch a JSON resource of the REST API; throws an Error carrying .status and .body on non-2xx. */
+pibench.api = async function (path, options) {
+  const response = await fetch(path, Object.assign({ headers: { Accept: "application/json" } }, options || {}));
+  const text = await response.text();
+  let body = null;
+  try { body = text ? JSON.parse(text) : null; } catch (e) { body = text; }
+  if (!response.ok) {
+    const error = new Error(pibench.describe(body) || response.statusText);
+    error.status = response.status;
+    error.body = body;
+    throw error;
+  }
+  return body;
+};
+
+/**
+ * The problems of an error response as a list of {file, row, column, key, message}.
+ * Accepts the service's InputError form ({detail: {file, row, column, message}}), lists of
+ * them (detail: [...] or detail: {errors: [...]}) and FastAPI's own validation errors ({loc, msg}).
+ */
+pibench.problems = function (body) {
+  if (body && typeof body === "object" && body.error && typeof body.error === "object" && !Array.isArray(body.error)) {
+    const nested = Array.isArray(body.error.errors) ? body.error.errors : [Object.assign({ message: body.detail }, body.error)];
+    return pibench.problems(nested);
+  }
+  let detail = body && typeof body === "object" && "detail" in body ? body.detail : body;
+  if (detail && typeof detail === "object" && !Array.isArray(detail) && Array.isArray(detail.errors)) detail = detail.errors;
+  const items = Array.isArray(detail) ? detail : [detail];
+  return items.filter((x) => x !== null && x !== undefined).map((item) => {
+    if (typeof item === "string") return { message: item };
+    if (item.loc && item.msg) return { key: item.loc.filter((p) => p !== "body").join("."), message: item.msg };
+    return { file: item.file, row: item.row, column: item.column, key: item.key || item.field, message: item.message || item.detail || JSON.stringify(item) };
+  });
+};
+
+/** One line per problem: "pos.csv, row 12, column 'time': message". */
+pibench.describe = function (body) {
+  return pibench.problems(body).map(pibench.where).join("\n");
+};
+
+pibench.where = function (p) {
+  const message = String(p.message);
+  const parts = [];
+  if (p.file) parts.push(p.file);
+  if (p.row !== undefined && p.row !== null) parts.push("row " + p.row);
+  if (p.column) parts.push("column '" + p.column + "'");
+  if (p.key) parts.push("key '" + p.key + "'");
+  const missing = parts.filter((part) => !message.includes(part));  // the service may have located it already
+  return (missing.length ? missing.join(", ") + ": " : "") + message;
+};
+
+/** Show a message in a live region element (role=alert / aria-live) with a kind: ok | error. */
+pibench.say = function (element, message, kind) {
+  element.hidden = !message;
+  element.className = "alert " + (kind || "error");
+  element.textContent = message || "";
+};
+
+/** Plotly, loaded asynchronously (<script async id="plotly-js">) so that it never delays the page. */
+pibench.plotly = function () {
+  return new Promise((resolve, reject) => {
+    if (window.Plotly) { resolve(window.Plotly); return; }
+    const script = document.getElementById("plotly-js");
+    script.addEventListener("load", () => resolve(window.Plotly));
+    script.addEventListener("error", () => reject(new Error("the plotting library could not be loaded")));
+  });
+};

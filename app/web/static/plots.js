@@ -1,0 +1,100 @@
+/*
+ * Run page plots (Plotly, served locally). Data from /runs/{id}/plot-data.json: the plotted
+ * columns of the per-frame table (SI units, metres, world frame z up), the base of support
+ * polygon(s) and the chair force; the seat-off time (s) from the page context.
+ * After drawing, window.pibench.plots[divId] lists {name, points} per trace (read by tests).
+ */
+"use strict";
+(function () {
+  const COLOURS = { zmp: "#0072B2", cop: "#D55E00", cp: "#009E73", fpe: "#CC79A7", com: "#555555" };
+  const LABELS = { zmp: "ZMP", cop: "CoP", cp: "capture point", fpe: "FPE", com: "CoM (ground projection)" };
+  const LAYOUT = { margin: { l: 60, r: 20, t: 40, b: 40 }, height: 440, font: { size: 13 },
+    legend: { orientation: "h", x: 0, y: -0.26, yanchor: "top" } };
+  const CONFIG = { responsive: true, displaylogo: false };
+
+  function seatOffShapes(seatOff) {
+    if (seatOff === null || seatOff === undefined) return [];
+    return [{ type: "line", xref: "x", yref: "paper", x0: seatOff, x1: seatOff, y0: 0, y1: 1, line: { dash: "dash", color: "#000", width: 1.5 } }];
+  }
+
+  function seatOffNote(seatOff) {
+    if (seatOff === null || seatOff === undefined) return [];
+    return [{ x: seatOff, y: 1, xref: "x", yref: "paper", text: "seat-off", showarrow: false, xanchor: "left", yanchor: "bottom" }];
+  }
+
+  function record(id, traces) {
+    pibench.plots[id] = traces.map((t) => ({ name: t.name, points: (t.x || []).length }));
+  }
+
+  function draw(id, traces, layout) {
+    const element = document.getElementById(id);
+    if (!traces.some((t) => t.x && t.x.length)) {
+      element.classList.add("empty");
+      element.textContent = layout.empty;
+      record(id, []);
+      return;
+    }
+    Plotly.newPlot(element, traces, Object.assign({}, LAYOUT, layout), CONFIG);
+    record(id, traces);
+  }
+
+  function line(cols, x, y, name, colour, extra) {
+    return Object.assign({ type: "scatter", mode: "lines", x: cols[x], y: cols[y], name: name, line: { color: colour, width: 1.8 } }, extra || {});
+  }
+
+  function trajectories(cols, bos) {
+    const traces = (bos || []).map((support, i) => ({
+      type: "scatter", mode: "lines", fill: "toself", fillcolor: "rgba(120,120,120,0.15)",
+      x: support.polygon.map((p) => p[0]).concat([support.polygon[0][0]]),
+      y: support.polygon.map((p) => p[1]).concat([support.polygon[0][1]]),
+      name: support.label, line: { color: "#444", width: 1, dash: i ? "dot" : "solid" },
+    }));
+    for (const key of ["zmp", "cop", "cp", "fpe"]) {
+      if (cols[key + "_x"]) traces.push(line(cols, key + "_x", key + "_y", LABELS[key], COLOURS[key]));
+    }
+    return traces;
+  }
+
+  async function main() {
+    const context = JSON.parse(document.getElementById("run-context").textContent);
+    pibench.plots = {};
+    let data;
+    try {
+      [data] = await Promise.all([pibench.api(context.data_url), pibench.plotly()]);
+    } catch (error) {
+      document.getElementById("plots-h").insertAdjacentHTML("afterend", '<p class="alert error"></p>');
+      document.querySelector("#plots-h + .alert").textContent = "The plot data could not be loaded: " + error.message;
+      return;
+    }
+    const cols = data.columns;
+    const time = cols.time;
+    const seatOff = context.seat_off;
+    draw("plot-bos", trajectories(cols, data.bos), {
+      title: { text: "Trajectories over the base of support" }, empty: "No ZMP/CoP/CP/FPE columns in the per-frame table.",
+      xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" }, scaleanchor: "x", scaleratio: 1 },
+    });
+    const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k]).map((k) =>
+      Object.assign(line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]), { x: time }));
+    draw("plot-dist", dist, {
+      title: { text: "Signed distance to the base of support (> 0 inside)" }, empty: "No BoS distance columns in the per-frame table.",
+      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
+      shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
+    });
+    const am = ["am_x", "am_y", "am_z"].filter((k) => cols[k]).map((k, i) =>
+      line(cols, "time", k, "L" + k.slice(3), ["#0072B2", "#D55E00", "#009E73"][i]));
+    draw("plot-am", am, {
+      title: { text: "Centroidal angular momentum / (m l²)" }, empty: "No angular momentum columns in the per-frame table.",
+      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "[1/s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
+    });
+    const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
+    const chair = chairKey ? [line(cols, "time", chairKey, "chair force", "#333")]
+      : data.chair ? [{ type: "scatter", mode: "lines", x: data.chair.time, y: data.chair.force_z, name: "chair force", line: { color: "#333" } }] : [];
+    draw("plot-chair", chair, {
+      title: { text: "Vertical chair force" }, empty: "This run has no chair force (not a sit-to-stand run, or no chair file uploaded).",
+      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "force [N]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
+    });
+    document.body.dataset.plotsReady = "1";
+  }
+
+  document.addEventListener("DOMContentLoaded", main);
+})();

@@ -1,0 +1,80 @@
+/*
+ * Experiment summary: the protocol score, the levels walked, and the protocol's main PIs
+ * (inter-run mean ± std per level) against the difficulty level, from
+ * GET /api/v1/experiments/{id}/summary (pi_algorithms.protocol.summarize_experiment's document).
+ */
+"use strict";
+(function () {
+  function fmt(x) { return x === null || x === undefined ? "—" : (Number.isInteger(x) ? String(x) : Number(x).toPrecision(4)); }
+
+  function levelsTable(conditions) {
+    const body = document.querySelector("#levels tbody");
+    if (!conditions.length) return;  // keep the server's "no run has succeeded yet" row
+    body.innerHTML = "";
+    for (const c of conditions) {
+      const tr = document.createElement("tr");
+      for (const [text, cls] of [[fmt(c.level), "num"], [c.n_runs, "num"], [c.successes, "num"], [c.achieved ? "yes" : "no", ""]]) {
+        const td = document.createElement("td");
+        td.textContent = text;
+        td.className = cls;
+        tr.appendChild(td);
+      }
+      body.appendChild(tr);
+    }
+  }
+
+  function levelPlot(summary, names) {
+    const element = document.getElementById("plot-levels");
+    const conditions = summary.conditions || [];
+    const shown = names.filter((n) => conditions.some((c) => c.pis && c.pis[n] && typeof c.pis[n].mean === "number"));
+    pibench.plots = pibench.plots || {};
+    if (!shown.length) {
+      element.classList.add("empty");
+      element.textContent = "No PI value yet: the plot appears when the runs' PIs are computed.";
+      pibench.plots["plot-levels"] = [];
+      return;
+    }
+    const traces = shown.map((name, i) => {
+      const rows = conditions.filter((c) => c.pis[name] && typeof c.pis[name].mean === "number");
+      return {
+        type: "scatter", mode: "lines+markers", name: name, xaxis: "x", yaxis: i ? "y" + (i + 1) : "y",
+        x: rows.map((c) => c.level), y: rows.map((c) => c.pis[name].mean),
+        error_y: { type: "data", array: rows.map((c) => c.pis[name].std || 0), visible: true },
+      };
+    });
+    const layout = {
+      title: { text: "Main PIs against " + summary.difficulty.variable }, showlegend: false, height: 170 * shown.length + 80,
+      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 70, r: 20, t: 40, b: 50 },
+    };
+    shown.forEach((name, i) => {
+      const unit = (conditions.find((c) => c.pis[name] && c.pis[name].unit) || { pis: { [name]: {} } }).pis[name].unit;
+      layout["yaxis" + (i ? i + 1 : "")] = { title: { text: name + (unit ? " [" + unit + "]" : ""), font: { size: 11 } } };
+    });
+    layout["xaxis"] = { title: { text: summary.difficulty.variable + " [" + (summary.difficulty.unit || "") + "]" },
+      autorange: summary.difficulty.harder === "lower" ? "reversed" : true };
+    Plotly.newPlot(element, traces, layout, { responsive: true, displaylogo: false });
+    pibench.plots["plot-levels"] = traces.map((t) => ({ name: t.name, points: t.x.length }));
+  }
+
+  async function main() {
+    const context = JSON.parse(document.getElementById("experiment-context").textContent);
+    const score = document.getElementById("score");
+    let summary;
+    try {
+      [summary] = await Promise.all([pibench.api(context.summary_url), pibench.plotly()]);
+    } catch (error) {
+      score.textContent = "not available";
+      document.getElementById("score-rule").textContent = error.message;
+      return;
+    }
+    summary = summary.summary || summary;
+    const value = summary.score ? summary.score.value : null;
+    score.textContent = value === null || value === undefined ? "no level achieved yet" : fmt(value) + " " + (summary.score.unit || "");
+    document.getElementById("score-rule").textContent = summary.score ? summary.score.rule : "";
+    levelsTable(summary.conditions || []);
+    levelPlot(summary, context.plot_pis);
+    document.body.dataset.plotsReady = "1";
+  }
+
+  document.addEventListener("DOMContentLoaded", main);
+})();

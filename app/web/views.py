@@ -1,0 +1,139 @@
+"""Template helpers: Jinja filters and the shaping of service objects into what pages show."""
+
+from __future__ import annotations
+
+import math
+from datetime import datetime
+from numbers import Real
+from typing import Any
+
+#: EUROBENCH vector/matrix values longer than this are summarised, not listed
+MAX_LISTED = 6
+#: the scalar PI (s, kinematic clock) whose instant the run plots mark
+SEAT_OFF_PI = "sts_seat_off_time"
+
+
+def num(value: Any, digits: int = 3) -> Any:
+    """A number with ``digits`` significant digits ('—' for None/NaN); other values unchanged."""
+    if value is None:
+        return "—"
+    if isinstance(value, bool) or not isinstance(value, Real):
+        return value
+    if isinstance(value, int):
+        return str(value)
+    if not math.isfinite(value):
+        return "—"
+    return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.{digits}e}"
+
+
+def when(value: datetime | str | None) -> str:
+    """A timestamp as 'YYYY-MM-DD HH:MM' (UTC as stored)."""
+    if value is None:
+        return "—"
+    if isinstance(value, str):
+        value = datetime.fromisoformat(value)
+    return value.strftime("%Y-%m-%d %H:%M")
+
+
+def label(key: str) -> str:
+    """'chair_height_pct' -> 'Chair height pct'."""
+    text = str(key).replace("_", " ").strip()
+    return text[:1].upper() + text[1:]
+
+
+def display_value(pi: dict) -> str:
+    """A EUROBENCH PI value as one short string (vectors listed up to MAX_LISTED entries)."""
+    kind = pi.get("type")
+    if kind == "scalar":
+        return num(pi.get("value"), 4)
+    if kind == "string":
+        return str(pi.get("value"))
+    if kind == "vector":
+        values = list(pi.get("value") or [])
+        labels = pi.get("label") or [None] * len(values)
+        if len(values) > MAX_LISTED:
+            finite = [v for v in values if isinstance(v, Real) and math.isfinite(v)]
+            span = f", {num(min(finite))} … {num(max(finite))}" if finite else ""
+            return f"{len(values)} values{span}"
+        return ", ".join(f"{lab}: {num(v)}" if lab else num(v) for lab, v in zip(labels, values))
+    if kind == "matrix":
+        rows = pi.get("value") or []
+        return f"{len(rows)} × {len(rows[0]) if rows else 0} matrix"
+    if kind == "vector_of_vector":
+        return f"{len(pi.get('values') or [])} vectors"
+    if kind == "vector_of_matrix":
+        return f"{len(pi.get('value') or [])} matrices"
+    return str(pi.get("value", ""))
+
+
+def pi_rows(results: dict[str, dict], protocol_pis: list[dict]) -> tuple[list[dict], list[dict]]:
+    """The PI table: (rows of the protocol's PIs in its order, rows of every other stored PI).
+
+    A row is name, type, display value, unit (the value's own, else the protocol's); a protocol PI
+    with no stored value gets the value 'not computed'.
+    """
+    def row(name: str, pi: dict | None, unit: str = "") -> dict:
+        if pi is None:
+            return {"name": name, "type": "—", "display": "not computed", "unit": unit}
+        return {"name": name, "type": pi.get("type", "?"), "display": display_value(pi),
+                "unit": pi.get("unit") or unit}
+
+    listed = [p["name"] for p in protocol_pis]
+    main = [row(p["name"], results.get(p["name"]), p.get("unit", "")) for p in protocol_pis]
+    others = [row(name, pi) for name, pi in sorted(results.items()) if name not in listed]
+    return main, others
+
+
+#: captions (with units) of the robot facts the service derives; others get label(key)
+FACT_LABELS = {
+    "robotname": "Name (robot.yaml)",
+    "mass_model": "Mass, URDF [kg]",
+    "mass_nominal": "Mass, nominal (robot.yaml) [kg]",
+    "dof": "Degrees of freedom (nv, incl. 6 of the base)",
+    "actuated_joints": "Actuated joints",
+    "leg_length": "Leg length [m]",
+    "knee_height": "Knee height [m]",
+}
+
+
+def split_facts(facts: dict) -> tuple[list[tuple[str, Any]], list[tuple[str, list]]]:
+    """Robot facts as (scalars, lists) of (caption, value): dicts become one scalar per entry
+    ('Foot frames left'), lists are kept whole."""
+    scalars, lists = [], []
+    for key, value in facts.items():
+        caption = FACT_LABELS.get(key, label(key))
+        if isinstance(value, dict):
+            scalars += [(f"{caption} {sub}", v) for sub, v in value.items()]
+        elif isinstance(value, (list, tuple)):
+            lists.append((caption, list(value)))
+        else:
+            scalars.append((caption, value))
+    return scalars, lists
+
+
+def scalar_value(results: dict[str, dict], name: str) -> float | None:
+    """The value of scalar PI ``name`` when present and finite, else None."""
+    pi = results.get(name) or {}
+    value = pi.get("value")
+    if pi.get("type") == "scalar" and isinstance(value, Real) and math.isfinite(value):
+        return float(value)
+    return None
+
+
+#: inputs a protocol requires that come with the robot or the condition form, not the run upload
+NOT_UPLOADED_WITH_RUN = ("robot.yaml", "*.urdf", "condition.yaml")
+
+
+def run_files(required: list[str]) -> list[str]:
+    """The protocol's required inputs a user uploads per run (robot files and condition excluded)."""
+    return [name for name in required if name not in NOT_UPLOADED_WITH_RUN]
+
+
+def job_duration(started: datetime | None, finished: datetime | None) -> float | None:
+    """Seconds between start and end of a job, None while unknown."""
+    if started is None or finished is None:
+        return None
+    return (finished - started).total_seconds()
+
+
+FILTERS = {"num": num, "when": when, "label": label}

@@ -1,0 +1,152 @@
+"""Page load times of the web front end on loopback, for a run of 2,000 frames (target < 300 ms).
+
+Starts a real server (uvicorn, temp data dir, local runner), uploads the REEM-C robot and a
+REEM-C sit-to-stand trial resampled to ``--frames`` frames, waits for its jobs, then measures
+
+- server: the HTML of every main page, the JSON the run and experiment pages fetch
+  overlay), ``--repeats`` sequential requests each, p50 / p95 in ms;
+- browser: headless Chromium (PIBENCH_CHROMIUM or /usr/bin/chromium), warm cache, navigation
+  start to the load event, and for the pages with plots to the moment every plot is drawn
+  (``body[data-plots-ready]``), p50 / max in ms.
+
+    python3 benchmarks/page_latency.py [--frames 2000] [--repeats 20] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from app.web.devserver import running_server  # noqa: E402
+
+SAMPLE = REPO / "sample_data" / "reemc_sts"
+TRIAL = SAMPLE / "498_125"
+RESAMPLED = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
+TARGET_MS = 300.0
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def resampled_run(frames: int, out: Path) -> Path:
+    """The trial with its time series linearly interpolated onto ``frames`` uniform samples over
+    the same time span (same motion, a finer clock); the chair file is copied unchanged."""
+    out.mkdir(parents=True, exist_ok=True)
+    span = pd.read_csv(TRIAL / "pos.csv", sep=";")["time"]
+    clock = np.linspace(span.iloc[0], span.iloc[-1], frames)
+    for name in RESAMPLED:
+        table = pd.read_csv(TRIAL / name, sep=";")
+        data = {"time": clock}
+        data.update({c: np.interp(clock, table["time"], table[c]) for c in table.columns if c != "time"})
+        pd.DataFrame(data).to_csv(out / name, sep=";", index=False, float_format="%.9g")
+    (out / "chair_z_pre.csv").write_bytes((TRIAL / "chair_z_pre.csv").read_bytes())
+    return out
+
+
+def setup(client, run_dir: Path) -> dict:
+    """Upload robot, experiment and run; wait for the jobs; return the ids."""
+    robot = client.post("/api/v1/robots", files={
+        "robot_yaml": ("robot.yaml", (SAMPLE / "robot.yaml").read_bytes()),
+        "urdf": ("reemc_identified.urdf", (SAMPLE / "reemc_identified.urdf").read_bytes())}).json()
+    experiment = client.post("/api/v1/experiments", json={
+        "protocol_id": "sts_chair_height", "robot_id": robot["id"], "name": "latency benchmark"}).json()
+    files = [("files", (p.name, p.read_bytes())) for p in sorted(run_dir.iterdir())]
+    response = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files,
+                           data={"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"})
+    response.raise_for_status()
+    run = response.json()
+    deadline = time.monotonic() + 300
+    while run["status"] in ("queued", "running"):
+        if time.monotonic() > deadline:
+            raise RuntimeError("jobs did not finish within 300 s")
+        time.sleep(0.5)
+        run = client.get(f"/api/v1/runs/{run['id']}").json()
+    return {"robot": robot["id"], "experiment": experiment["id"], "run": run["id"], "status": run["status"]}
+
+
+def server_times(client, paths: dict[str, str], repeats: int) -> dict[str, dict]:
+    out = {}
+    for label, path in paths.items():
+        client.get(path).raise_for_status()  # warm caches (plot data, kinematic tree)
+        samples = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            client.get(path).raise_for_status()
+            samples.append((time.perf_counter() - start) * 1e3)
+        out[label] = {"p50_ms": statistics.median(samples),
+                      "p95_ms": float(np.percentile(samples, 95)), "n": repeats}
+    return out
+
+
+def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -> dict[str, dict]:
+    from playwright.sync_api import sync_playwright
+
+    chromium = os.environ.get("PIBENCH_CHROMIUM", "/usr/bin/chromium")
+    out = {}
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        for label, (path, plots) in pages.items():
+            samples = []
+            for i in range(repeats + 1):  # the first load fills the cache
+                page.goto(base + path, wait_until="load")
+                if plots:
+                    page.wait_for_selector("body[data-plots-ready='1']", timeout=60_000)
+                elapsed = page.evaluate("performance.now()") if plots else page.evaluate(
+                    "performance.getEntriesByType('navigation')[0].loadEventEnd")
+                if i:
+                    samples.append(elapsed)
+            out[label] = {"p50_ms": statistics.median(samples), "max_ms": max(samples), "n": repeats,
+                          "until": "plots drawn" if plots else "load event"}
+        browser.close()
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=2000)
+    parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--browser-repeats", type=int, default=5)
+    parser.add_argument("--json", type=Path, help="also write the figures to this file")
+    args = parser.parse_args(argv)
+    import httpx
+
+    with tempfile.TemporaryDirectory(prefix="pibench-latency-") as tmp:
+        run_dir = resampled_run(args.frames, Path(tmp) / "run")
+        with running_server(Path(tmp) / "data") as base, httpx.Client(base_url=base, timeout=300) as client:
+            ids = setup(client, run_dir)
+            run, exp, robot = ids["run"], ids["experiment"], ids["robot"]
+            html = {"home": "/", "robots": "/robots", "robot": f"/robots/{robot}",
+                    "experiment": f"/experiments/{exp}", "run": f"/runs/{run}",
+                    "leaderboard": "/protocols/sts_chair_height/leaderboard"}
+            data = {"run plot data JSON": f"/runs/{run}/plot-data.json",
+                    "experiment summary": f"/api/v1/experiments/{exp}/summary",
+                    "API metrics JSON": f"/api/v1/runs/{run}/metrics?format=json"}
+            figures = {"frames": args.frames, "run_status": ids["status"],
+                       "server": server_times(client, {**html, **data}, args.repeats),
+                       "browser": browser_times(base, {k: (v, k in ("run", "experiment")) for k, v in html.items()},
+                                                args.browser_repeats)}
+    print(f"page latency on loopback, run of {args.frames} frames (jobs: {figures['run_status']}), target < {TARGET_MS:.0f} ms")
+    for kind, rows in (("server", figures["server"]), ("browser", figures["browser"])):
+        for label, row in rows.items():
+            spread = f"p95 {row['p95_ms']:7.1f}" if "p95_ms" in row else f"max {row['max_ms']:7.1f}"
+            print(f"  {kind:7s} {label:18s} p50 {row['p50_ms']:7.1f} ms  {spread} ms  {row.get('until', '')}")
+    if args.json:
+        args.json.write_text(json.dumps(figures, indent=2))
+    worst = max(r["p50_ms"] for r in figures["browser"].values())
+    return 0 if worst < TARGET_MS else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

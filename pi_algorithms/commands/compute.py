@@ -1,0 +1,53 @@
+"""``pibench compute --robot ROBOT_YAML RUN_DIR OUT_DIR``: all balance PIs of one run."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from pi_algorithms.commands._errors import report_input_errors
+from pi_algorithms.errors import InputError
+
+HELP = "compute every balance PI of one run folder: <pi>.yaml files and metrics.csv in OUT_DIR"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", required=True, type=Path, help="robot.yaml (names the URDF)")
+    parser.add_argument("run_dir", type=Path,
+                        help="run folder: pos/vel/acc.csv [trq, ftl, ftr, chair*, condition.yaml]")
+    parser.add_argument("out_dir", type=Path, help="output folder (created)")
+    parser.add_argument("--mode", choices=("physical", "reference"), default="physical",
+                        help="physical (default): ZMP at sole height, contact-aware BoS; "
+                             "reference: as the original EUROBENCH tool (plane z = 0)")
+    parser.add_argument("--phases", nargs="*", default=[], metavar="NAME=T0:T1",
+                        help="also aggregate over these time intervals (s), e.g. before=0:9.6")
+
+
+def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
+    """``NAME=T0:T1`` strings -> {name: (t0, t1)}; ``InputError`` (key ``--phases``) otherwise."""
+    phases = {}
+    for item in items:
+        name, _, interval = item.partition("=")
+        t0, _, t1 = interval.partition(":")
+        try:
+            phases[name.strip()] = (float(t0), float(t1))
+        except ValueError:
+            raise InputError(f"expected NAME=T0:T1 (seconds), got {item!r}", key="--phases") from None
+    return phases
+
+
+def main(args: argparse.Namespace) -> int:
+    def work() -> int:
+        from pi_algorithms.pipeline import compute_run, write_run_outputs
+
+        start = time.perf_counter()
+        result = compute_run(args.robot, args.run_dir, mode=args.mode,
+                             phases=parse_phases(args.phases), progress=True)
+        paths = write_run_outputs(result, args.out_dir)
+        print(f"{result.run.n_frames} frames, {len(paths) - 1} PI files + metrics.csv in "
+              f"{args.out_dir} ({time.perf_counter() - start:.2f} s, mode {args.mode})", file=sys.stderr)
+        return 0
+
+    return report_input_errors(work)

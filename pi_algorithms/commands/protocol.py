@@ -1,0 +1,48 @@
+"""``pibench protocol PROTOCOL_ID EXPERIMENT_DIR OUT_DIR``: a whole experiment under one protocol.
+
+Every PI program of the protocol runs on every run folder (a folder with ``condition.yaml``);
+then the inter-run aggregates per condition, the score, EUROBENCH YAML, summary.csv/json and a PNG
+plot are written to OUT_DIR (layout: ``pi_algorithms.protocol.report``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pi_algorithms.commands._errors import report_input_errors
+
+HELP = "compute every PI of an experiment (runs x conditions), the inter-run aggregates and the score"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("protocol", help="protocol id (protocols/<id>.yaml) or a protocol YAML path")
+    parser.add_argument("experiment_dir", type=Path, help="robot.yaml + URDF + one folder per run")
+    parser.add_argument("out_dir", type=Path, help="output folder")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def main(args: argparse.Namespace) -> int:
+    def work() -> int:
+        from tqdm import tqdm
+
+        from pi_algorithms.protocol import load_protocol, summarize_experiment
+        from pi_algorithms.protocol.report import write_report
+        from pi_algorithms.protocol.runner import compute_runs, find_runs
+
+        protocol = load_protocol(args.protocol)
+        runs = find_runs(args.experiment_dir, protocol)
+        bar = tqdm(runs, desc=protocol.id, unit="run", disable=args.no_progress)
+        runs = compute_runs(protocol, bar, args.out_dir)
+        summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
+        write_report(summary, protocol, args.out_dir, {r.name: r.errors for r in runs if r.errors})
+        for run in runs:
+            for error in run.errors:
+                print(f"warning: {run.name}: {error}")
+        score = summary["score"]
+        groups = "".join(f"\n  {g['group']}: {g['value']}" for g in score["groups"])
+        print(f"{protocol.id}: {len(runs)} runs, {len(summary['conditions'])} conditions, "
+              f"score {score['value']} {score['unit']}{groups}\nresults in {Path(args.out_dir)}")
+        return 0
+
+    return report_input_errors(work)

@@ -1,0 +1,106 @@
+"""Read one CSV time series of the unified format into a validated numeric table.
+
+The separator (``;`` or ``,``) is detected from the header line. Every value must be a finite
+number; the ``time`` column (s), when present, must be strictly increasing. Errors name the file,
+the 1-based line number (header = line 1) and the column.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pi_algorithms.errors import InputError
+
+
+@dataclass(frozen=True)
+class Table:
+    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column ``columns[j]``."""
+
+    path: Path
+    columns: list[str]
+    values: np.ndarray
+
+    def index(self, name: str) -> int:
+        try:
+            return self.columns.index(name)
+        except ValueError:
+            raise InputError("missing column", file=self.path, column=name) from None
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.index(name)]
+
+    def select(self, names: list[str]) -> np.ndarray:
+        """The columns ``names`` in that order, (N, len(names))."""
+        return self.values[:, [self.index(n) for n in names]]
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.column("time")
+
+
+def detect_separator(header: str) -> str:
+    """``;`` or ``,``: whichever the header line uses (``;`` wins a tie, as in EUROBENCH data)."""
+    return "," if header.count(",") > header.count(";") else ";"
+
+
+def read_table(path: str | Path, required: list[str] | tuple[str, ...] = ()) -> Table:
+    """Read ``path`` (header row, numeric rows) and check ``required`` columns exist.
+
+    Raises ``InputError`` for a missing file, an empty file, a missing or duplicated column,
+    a non-numeric/empty/NaN/inf cell (with its line and column) and non-increasing ``time``.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("file not found", file=path)
+    with path.open(encoding="utf-8-sig") as handle:
+        header = handle.readline().strip()
+    if not header:
+        raise InputError("empty file (a header row is expected)", file=path, row=1)
+    sep = detect_separator(header)
+    try:
+        frame = pd.read_csv(path, sep=sep, dtype=str, keep_default_na=False, skipinitialspace=True,
+                            encoding="utf-8-sig")
+    except pd.errors.ParserError as exc:
+        match = re.search(r"line (\d+)", str(exc))
+        raise InputError(f"malformed row: {exc}", file=path,
+                         row=int(match.group(1)) if match else None) from None
+    columns = [c.strip() for c in frame.columns]
+    duplicated = sorted({c for c in columns if columns.count(c) > 1})
+    if duplicated:
+        raise InputError("duplicated column", file=path, column=duplicated[0])
+    for name in required:
+        if name not in columns:
+            raise InputError("missing column", file=path, column=name)
+    if frame.empty:
+        raise InputError("no data rows", file=path, row=2)
+    values = _to_float(frame, columns, path)
+    table = Table(path=path, columns=columns, values=values)
+    if "time" in columns:
+        check_increasing(table.time, path, "time")
+    return table
+
+
+def _to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
+    """Parse all cells as floats; report the first non-numeric or non-finite cell."""
+    values = frame.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)
+    bad = ~np.isfinite(values)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        cell = frame.iat[row, col].strip()
+        what = "empty value" if cell == "" else f"not a finite number: {cell!r}"
+        raise InputError(what, file=path, row=int(row) + 2, column=columns[col])
+    return values
+
+
+def check_increasing(time: np.ndarray, path: Path, column: str = "time") -> None:
+    """Raise ``InputError`` at the first row whose time is not larger than the previous one."""
+    steps = np.diff(time)
+    if (steps <= 0).any():
+        row = int(np.argmax(steps <= 0)) + 1
+        raise InputError(f"time not increasing ({time[row - 1]!r} then {time[row]!r})",
+                         file=path, row=row + 2, column=column)

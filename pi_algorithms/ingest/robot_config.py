@@ -1,0 +1,165 @@
+"""``robot.yaml``: the robot description of the original EUROBENCH tool, validated.
+
+Required keys: ``robotmodel`` (URDF path relative to robot.yaml's folder), ``base_link`` (the 6
+base column names: translation x, y, z in m, then 3 Euler angles in rad in the order of
+``base_rotation_order``), ``leg_length`` (m), ``mass`` (kg, used for normalisation), ``gravity``
+(3 floats, m/s², world frame), ``foot_l``/``foot_r`` (a URDF joint name, meaning its child link,
+or a frame name), ``sole_shape_l``/``sole_shape_r`` (>= 3 sole corners in the foot frame, m, in
+order around the sole) and ``sole_pos`` (sole centre in the foot frame, m).
+
+Optional: ``robotname``, ``base_rotation_order`` (default ``zyx``: R = Rz(rz) Ry(ry) Rx(rx)),
+``knee_height`` (m), ``torso_link``, ``sole_frame_l``/``sole_frame_r`` (frames whose axes express
+the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default 0),
+``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its centre),
+``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like ``sole_shape``),
+``friction`` and ``compliance`` (kept raw for the stability PIs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from pi_algorithms.errors import InputError
+
+REQUIRED_KEYS = ("robotmodel", "base_link", "leg_length", "mass", "gravity", "foot_l", "foot_r",
+                 "sole_shape_l", "sole_shape_r", "sole_pos")
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """Validated robot.yaml. Lengths in m, mass in kg, gravity in m/s² (world frame, z up)."""
+
+    path: Path
+    urdf_path: Path
+    robotname: str
+    base_columns: tuple[str, ...]
+    base_rotation_order: str
+    leg_length: float
+    mass: float
+    gravity: np.ndarray
+    foot_l: str
+    foot_r: str
+    sole_shape_l: np.ndarray
+    sole_shape_r: np.ndarray
+    sole_pos: np.ndarray
+    knee_height: float | None = None
+    torso_link: str | None = None
+    sole_frame_l: str | None = None
+    sole_frame_r: str | None = None
+    ft_sensor_height: float = 0.0
+    bos_scale: float | None = None
+    bos_polygon_l: np.ndarray | None = None
+    bos_polygon_r: np.ndarray | None = None
+    friction: Any = None
+    compliance: Any = None
+    raw: dict = field(default_factory=dict, repr=False)
+
+
+def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> RobotConfig:
+    """Read and validate ``robot.yaml``; every problem is an ``InputError`` naming the key.
+
+    ``urdf_path`` (optional) replaces the ``robotmodel`` file (e.g. a URDF given to ``run_pi``).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("file not found", file=path)
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        raise InputError(f"invalid YAML: {exc}", file=path,
+                         row=mark.line + 1 if mark is not None else None) from None
+    if not isinstance(doc, dict):
+        raise InputError("expected a mapping of keys", file=path)
+    for key in REQUIRED_KEYS:
+        if key not in doc:
+            raise InputError("required key missing", file=path, key=key)
+    get = _Getter(path, doc)
+    urdf_path = Path(urdf_path) if urdf_path is not None else path.parent / get.string("robotmodel")
+    urdf_path = urdf_path.resolve()
+    if not urdf_path.is_file():
+        raise InputError(f"robot model not found: {urdf_path}", file=path, key="robotmodel")
+    order = str(doc.get("base_rotation_order", "zyx")).lower()
+    if sorted(order) != ["x", "y", "z"]:
+        raise InputError(f"must be a permutation of 'xyz', got {order!r}", file=path,
+                         key="base_rotation_order")
+    base = doc["base_link"]
+    if not (isinstance(base, list) and len(base) == 6 and all(isinstance(b, str) for b in base)):
+        raise InputError("must list the 6 base column names", file=path, key="base_link")
+    bos_scale = get.number("bos_scale") if "bos_scale" in doc else None
+    if bos_scale is not None and not 0.0 < bos_scale <= 1.0:
+        raise InputError("must be in (0, 1]", file=path, key="bos_scale")
+    return RobotConfig(
+        path=path,
+        urdf_path=urdf_path,
+        robotname=str(doc.get("robotname", urdf_path.stem)),
+        base_columns=tuple(base),
+        base_rotation_order=order,
+        leg_length=get.positive("leg_length"),
+        mass=get.positive("mass"),
+        gravity=get.points("gravity", shape=(3,)),
+        foot_l=get.string("foot_l"),
+        foot_r=get.string("foot_r"),
+        sole_shape_l=get.points("sole_shape_l", shape=(-1, 3)),
+        sole_shape_r=get.points("sole_shape_r", shape=(-1, 3)),
+        sole_pos=get.points("sole_pos", shape=(3,)),
+        knee_height=get.positive("knee_height") if "knee_height" in doc else None,
+        torso_link=get.string("torso_link") if "torso_link" in doc else None,
+        sole_frame_l=get.string("sole_frame_l") if "sole_frame_l" in doc else None,
+        sole_frame_r=get.string("sole_frame_r") if "sole_frame_r" in doc else None,
+        ft_sensor_height=get.number("ft_sensor_height") if "ft_sensor_height" in doc else 0.0,
+        bos_scale=bos_scale,
+        bos_polygon_l=get.points("bos_polygon_l", shape=(-1, 3)) if "bos_polygon_l" in doc else None,
+        bos_polygon_r=get.points("bos_polygon_r", shape=(-1, 3)) if "bos_polygon_r" in doc else None,
+        friction=doc.get("friction"),
+        compliance=doc.get("compliance"),
+        raw=doc,
+    )
+
+
+class _Getter:
+    """Typed access to robot.yaml keys, raising ``InputError`` with the key path."""
+
+    def __init__(self, path: Path, doc: dict):
+        self.path, self.doc = path, doc
+
+    def _fail(self, key: str, message: str) -> InputError:
+        return InputError(message, file=self.path, key=key)
+
+    def string(self, key: str) -> str:
+        value = self.doc[key]
+        if not isinstance(value, str) or not value:
+            raise self._fail(key, f"must be a non-empty string, got {value!r}")
+        return value
+
+    def number(self, key: str) -> float:
+        value = self.doc[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+            raise self._fail(key, f"must be a finite number, got {value!r}")
+        return float(value)
+
+    def positive(self, key: str) -> float:
+        value = self.number(key)
+        if value <= 0:
+            raise self._fail(key, f"must be positive, got {value!r}")
+        return value
+
+    def points(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
+        """A list (shape (3,)) or list of lists (shape (-1, 3), at least 3 rows) of numbers."""
+        value = self.doc[key]
+        try:
+            array = np.array(value, dtype=float)
+        except (TypeError, ValueError):
+            raise self._fail(key, f"must be numbers, got {value!r}") from None
+        if len(shape) == 1 and array.shape != shape:
+            raise self._fail(key, f"must be a list of {shape[0]} numbers, got {value!r}")
+        if len(shape) == 2 and (array.ndim != 2 or array.shape[1] != shape[1] or len(array) < 3):
+            raise self._fail(key, f"must be a list of at least 3 points [x, y, z], got {value!r}")
+        if not np.isfinite(array).all():
+            raise self._fail(key, "must be finite numbers")
+        return array

@@ -1,0 +1,29 @@
+"""PI outputs: EUROBENCH PI YAML files (``eurobench``) and the per-frame table (``metrics_table``)."""
+
+from pi_algorithms.outputs.eurobench import (
+    matrix,
+    read_pi,
+    scalar,
+    string,
+    validate_pi,
+    vector,
+    vector_of_matrix,
+    vector_of_vector,
+    write_pi,
+)
+from pi_algorithms.outputs.metrics_table import METRICS_COLUMNS, read_metrics_csv, write_metrics_csv
+
+__all__ = [
+    "METRICS_COLUMNS",
+    "matrix",
+    "read_metrics_csv",
+    "read_pi",
+    "scalar",
+    "string",
+    "validate_pi",
+    "vector",
+    "vector_of_matrix",
+    "vector_of_vector",
+    "write_metrics_csv",
+    "write_pi",
+]

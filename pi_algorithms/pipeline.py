@@ -1,0 +1,263 @@
+"""One run end to end: ingest -> model -> dynamics -> metrics -> aggregates -> outputs.
+
+Modes (``MODES``):
+
+- ``physical`` (default): ZMP and combined CoP on the ground plane through the sole centres of the
+  feet in contact (normal = −g/|g|); a foot is in contact when its sole centre is at most
+  ``CONTACT_HEIGHT`` above the lowest one; base accelerations are derived from the base velocity
+  when acc.csv has none (see ``dynamics.base_acceleration``).
+- ``reference``: what the original EUROBENCH tool computes where it is right: accelerations as
+  given, ZMP and CoP on the plane z = 0, both feet always in contact.
+
+In both modes the base of support is the convex hull of the usable sole polygons
+(``bos_polygon_*`` / ``bos_scale`` of robot.yaml, else the soles) of the feet in contact.
+
+The CoP sums the foot wrenches in world axes before taking the zero tangential
+moment point (correct in double support), the capture point uses the full horizontal CoM
+velocity and the CP/FPE ground height is that of the contact sole centres (as the original tool).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from pi_algorithms import aggregates
+from pi_algorithms.dynamics import MODES, FrameQuantities, compute_frame_quantities
+from pi_algorithms.ingest import RunData, read_run, read_run_files
+from pi_algorithms.metrics import (capture_point, cop_in_sensor_frame, cop_of_wrenches,
+                                   foot_placement_estimator, signed_distance_to_hull, torque_usage,
+                                   wrench_to_world, zmp_on_plane)
+from pi_algorithms.model import SIDES, RobotModel
+from pi_algorithms.outputs import scalar, string, vector, write_metrics_csv, write_pi
+
+#: a foot whose sole centre is at most this far (m) above the lowest sole centre is in contact
+CONTACT_HEIGHT = 0.03
+
+#: a foot carries load when its sensor normal force exceeds this fraction of the robot's weight;
+#: unloaded feet (incl. sensor offsets below it, e.g. REEM-C's left sensor reads −61 N when seated)
+#: are left out of the combined CoP
+LOADED_FRACTION = 0.02
+
+#: aggregated metric name -> (metrics.csv column, unit, is a signed BoS distance)
+AGGREGATED = {
+    "zmp_bos_distance": ("d_bos_zmp", "m", True),
+    "cop_bos_distance": ("d_bos_cop", "m", True),
+    "cp_bos_distance": ("d_bos_cp", "m", True),
+    "fpe_bos_distance": ("d_bos_fpe", "m", True),
+    "com_velocity_norm": ("com_v_norm", "m/s", False),
+    "angular_momentum_norm": ("am_norm", "1/s", False),
+    "torque_usage_max": ("torque_usage_max", "1", False),
+}
+
+
+@dataclass
+class RunResult:
+    """Result of ``compute_run``: the per-frame table ``metrics`` (SI units, one row per frame of
+    the kinematic clock) and the EUROBENCH PI values ``pis`` (name -> dict)."""
+
+    robot: RobotModel
+    run: RunData
+    quantities: FrameQuantities
+    mode: str
+    metrics: pd.DataFrame
+    pis: dict[str, dict] = field(default_factory=dict)
+
+
+def load_robot(robot: RobotModel | str | Path) -> RobotModel:
+    """A ``RobotModel`` as is, or one built from a robot.yaml path."""
+    return robot if isinstance(robot, RobotModel) else RobotModel.from_config(robot)
+
+
+def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict[str, Path],
+                mode: str = "physical",
+                phases: dict[str, tuple[float, float]] | None = None,
+                progress: bool = False) -> RunResult:
+    """Compute every per-frame metric and the aggregate PIs of one run.
+
+    Args:
+        robot: a ``RobotModel`` or the path of robot.yaml.
+        run: a run folder, a role -> file mapping (see ``ingest.find_run_files``) or ``RunData``.
+        mode: ``physical`` or ``reference`` (module docstring).
+        phases: ``name: (t0, t1)`` intervals in s on the kinematic clock; each aggregate is
+            also given per phase (suffix ``_<name>``).
+        progress: show a progress bar of the Pinocchio pass on stderr.
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    robot = load_robot(robot)
+    if not isinstance(run, RunData):
+        run = read_run_files(run, robot) if isinstance(run, dict) else read_run(run, robot)
+    quantities = compute_frame_quantities(robot, run, mode, progress=progress)
+    metrics = per_frame_metrics(robot, run, quantities, mode)
+    result = RunResult(robot=robot, run=run, quantities=quantities, mode=mode, metrics=metrics)
+    result.pis = aggregate_pis(result, phases)
+    return result
+
+
+def _place(rotation: np.ndarray, position: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """World coordinates (N, K, 3) of points ``local`` (K, 3) of a frame placed at (R, p) (N, ...)."""
+    n = len(rotation)
+    rotated = (rotation.reshape(3 * n, 3) @ local.T).reshape(n, 3, len(local))  # one GEMM
+    return position[:, None, :] + rotated.transpose(0, 2, 1)
+
+
+def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> pd.DataFrame:
+    """The per-frame table (see ``outputs.metrics_table``; extra columns documented in docs/pi_core.md)."""
+    cfg = robot.config
+    g_norm = float(np.linalg.norm(cfg.gravity))
+    up = -cfg.gravity / g_norm
+    n = run.n_frames
+    sole = {s: _place(fq.foot_rotation[s], fq.foot_position[s], cfg.sole_pos[None])[:, 0] for s in SIDES}
+    if mode == "reference":
+        contact = {s: np.ones(n, dtype=bool) for s in SIDES}
+    else:
+        height = {s: sole[s] @ up for s in SIDES}
+        lowest = np.minimum(height["l"], height["r"])
+        contact = {s: height[s] <= lowest + CONTACT_HEIGHT for s in SIDES}
+    weight = np.stack([contact[s] for s in SIDES], axis=1).astype(float)
+    ground = np.einsum("ns,snk->nk", weight, np.stack([sole[s] for s in SIDES])) / weight.sum(1)[:, None]
+    plane = np.zeros(3) if mode == "reference" else ground
+
+    zmp = zmp_on_plane(fq.com, fq.com_acc, fq.ang_mom_rate, fq.mass, cfg.gravity, plane, up)
+    cop, cop_feet = _centre_of_pressure(robot, run, fq, contact, plane, up)
+    cp = capture_point(fq.com, fq.com_vel, g_norm, ground[:, 2])
+    fpe = foot_placement_estimator(fq.com, fq.com_vel, fq.ang_mom, fq.inertia_com, fq.mass, g_norm,
+                                   ground[:, 2])
+    support = np.concatenate(
+        [np.where(contact[s][:, None, None],
+                  _place(fq.foot_rotation[s], fq.foot_position[s], robot.bos_polygons[s])[:, :, :2],
+                  np.nan)
+         for s in SIDES], axis=1)
+
+    am = fq.ang_mom / (cfg.mass * cfg.leg_length**2)
+    table = {"time": run.time}
+    table.update(_columns("com", fq.com, "xyz"))
+    table.update(_columns("com_v", fq.com_vel, "xyz", sep=""))
+    table.update(_columns("am", am, "xyz"))
+    table.update(_columns("zmp", zmp[:, :2], "xy"))
+    table.update(_columns("cop", cop[:, :2], "xy"))
+    table.update(_columns("cp", cp, "xy"))
+    table.update(_columns("fpe", fpe, "xy"))
+    points = {"zmp": zmp[:, :2], "cop": cop[:, :2], "cp": cp, "fpe": fpe}
+    distances = signed_distance_to_hull(np.stack(list(points.values()), axis=1), support)
+    table.update({f"d_bos_{name}": distances[:, k] for k, name in enumerate(points)})
+    table.update(_columns("com_a", fq.com_acc, "xyz", sep=""))
+    table.update(_columns("am_raw", fq.ang_mom, "xyz"))
+    table.update(_columns("zmp", zmp[:, 2:], "z"))
+    for side in SIDES:
+        table.update(_columns(f"cop_{side}", cop_feet[side][:, :2], "xy"))
+        table[f"contact_{side}"] = contact[side].astype(float)
+    table["ground_z"] = ground[:, 2]
+    # 1 where a point is undefined (no support force, CoM not above the ground, no F/T data)
+    table.update({f"undefined_{name}": np.isnan(point).any(axis=1).astype(float)
+                  for name, point in points.items()})
+    table["com_v_norm"] = np.linalg.norm(fq.com_vel, axis=1)
+    table["am_norm"] = np.linalg.norm(am, axis=1)
+    if run.tau is not None:
+        usage = torque_usage(run.tau, robot.effort_limit)
+        limited = np.isfinite(usage).any(axis=0)
+        table["torque_usage_max"] = (np.nanmax(usage[:, limited], axis=1) if limited.any()
+                                     else np.full(n, np.nan))
+        table.update({f"tu_{j}": usage[:, k] for k, j in enumerate(robot.joint_names)})
+    if run.chair_force is not None:
+        table["chair_force"] = run.chair_force
+    return pd.DataFrame(table)
+
+
+def _columns(prefix: str, values: np.ndarray, axes: str, sep: str = "_") -> dict[str, np.ndarray]:
+    return {f"{prefix}{sep}{axis}": values[:, k] for k, axis in enumerate(axes)}
+
+
+def _centre_of_pressure(robot, run, fq, contact, plane, up):
+    """Combined CoP (N, 3) of the loaded feet in contact and per-foot CoPs {side: (N, 3)}, world, m.
+
+    The F/T wrench of a side is expressed in its ``wrench_frames`` axes with the sensor origin
+    ``ft_sensor_height`` above that frame's origin along its z axis. NaN without F/T data.
+    """
+    n = run.n_frames
+    cfg = robot.config
+    d = cfg.ft_sensor_height
+    threshold = LOADED_FRACTION * cfg.mass * float(np.linalg.norm(cfg.gravity))
+    wrenches = {"l": run.wrench_l, "r": run.wrench_r}
+    world, feet = [], {s: np.full((n, 3), np.nan) for s in SIDES}
+    for side in SIDES:
+        if wrenches[side] is None:
+            continue
+        rot = fq.wrench_rotation[side]
+        origin = fq.wrench_position[side] + rot[:, :, 2] * d
+        local = cop_in_sensor_frame(wrenches[side], d, min_normal_force=threshold)
+        loaded = contact[side] & (wrenches[side][:, 2] > threshold)
+        feet[side] = origin + np.einsum("nij,nj->ni", rot, np.column_stack([local, np.full(n, -d)]))
+        world.append(np.where(loaded[:, None],
+                              wrench_to_world(wrenches[side], rot, origin), 0.0))
+    if not world:
+        return np.full((n, 3), np.nan), feet
+    return cop_of_wrenches(world, plane, up), feet
+
+
+def _stat_unit(unit: str, stat: str) -> str:
+    if stat in ("percent_inside", "percent_outside"):
+        return "%"
+    if stat in ("n_frames", "n_nan"):
+        return "frames"
+    if stat == "duration":
+        return "s"
+    if stat == "integral":
+        return "s" if unit == "1" else f"{unit}*s"
+    if stat == "l2_per_duration":
+        return "s^-1/2" if unit == "1" else f"{unit}*s^-1/2"
+    return unit
+
+
+def aggregate_pis(result: RunResult, phases: dict[str, tuple[float, float]] | None = None) -> dict[str, dict]:
+    """EUROBENCH PI values: the aggregates of ``AGGREGATED`` (per run and per phase), the peak
+    torque usage per joint and a ``computation_notes`` string."""
+    table, time = result.metrics, result.metrics["time"].to_numpy()
+    pis: dict[str, dict] = {}
+    for metric, (column, unit, bos) in AGGREGATED.items():
+        if column not in table:
+            continue
+        stats = aggregates.SERIES_STATS + (aggregates.BOS_STATS if bos else ())
+        stat_of = {aggregates.pi_name(metric, stat, phase): stat
+                   for stat in stats for phase in (None, *(phases or {}))}
+        flat = aggregates.aggregate_phases(metric, table[column].to_numpy(), time, phases,
+                                           bos_distance=bos)
+        pis.update({name: scalar(value, unit=_stat_unit(unit, stat_of[name]))
+                    for name, value in flat.items()})
+    joints = [c for c in table.columns if c.startswith("tu_")]
+    if joints:
+        usage = table[joints].to_numpy()
+        peak = np.full(len(joints), np.nan)
+        finite = np.isfinite(usage).any(axis=0)
+        peak[finite] = np.nanmax(usage[:, finite], axis=0)
+        pis["torque_usage_peak"] = vector(peak, label=[c[3:] for c in joints], unit="1")
+    pis["computation_notes"] = string(_notes(result))
+    return pis
+
+
+def _notes(result: RunResult) -> str:
+    run, fq = result.run, result.quantities
+    notes = [f"mode {result.mode}"]
+    if fq.base_acc_differentiated:
+        notes.append("base accelerations of acc.csv were all zero: derived from the base velocity")
+    if run.wrench_l is None or run.wrench_r is None:
+        notes.append("foot F/T data incomplete: CoP uses the feet given")
+    if run.chair_force is not None:
+        notes.append(f"chair force {run.chair_alignment}")
+    return "; ".join(notes)
+
+
+def write_run_outputs(result: RunResult, out_dir: str | Path, names: list[str] | None = None,
+                      metrics_csv: bool = True) -> list[Path]:
+    """Write one ``<pi>.yaml`` per PI (all, or those in ``names``) and ``metrics.csv`` to ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    selected = result.pis if names is None else {k: result.pis[k] for k in names if k in result.pis}
+    paths = [write_pi(out_dir, name, doc) for name, doc in selected.items()]
+    if metrics_csv:
+        paths.append(write_metrics_csv(out_dir / "metrics.csv", result.metrics))
+    return paths

@@ -1,0 +1,56 @@
+"""The balance PI programs of the PI core, all on one code path (``pipeline.compute_run``).
+
+``balance`` writes every aggregate PI and ``metrics.csv``; the smaller programs write the subset
+named by their PI-name prefixes (and no table).
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from pathlib import Path
+
+from pi_algorithms.ingest import load_robot_config
+from pi_algorithms.model import RobotModel
+from pi_algorithms.pipeline import compute_run, write_run_outputs
+from pi_algorithms.registry import PIProgram
+
+REQUIRED = ("robot", "pos", "vel", "acc")
+OPTIONAL = ("urdf", "trq", "ftl", "ftr", "chair", "condition")
+RUN_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "condition")
+
+
+def run_balance(inputs: dict[str, Path], out_dir: Path, prefixes: tuple[str, ...] | None = None,
+                mode: str = "physical") -> None:
+    """Compute the run given by ``inputs`` and write the PIs starting with ``prefixes`` (all when
+    None, then also metrics.csv) to ``out_dir``."""
+    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
+    result = compute_run(robot, {r: Path(p) for r, p in inputs.items() if r in RUN_ROLES}, mode=mode)
+    names = None if prefixes is None else [n for n in result.pis if n.startswith(prefixes)]
+    write_run_outputs(result, out_dir, names=names, metrics_csv=prefixes is None)
+
+
+def _program(name: str, description: str, prefixes: tuple[str, ...] | None,
+             mode: str = "physical") -> PIProgram:
+    outputs = ("*", "metrics.csv") if prefixes is None else tuple(f"{p}*" for p in prefixes)
+    return PIProgram(name=name, description=description, required_inputs=REQUIRED,
+                     optional_inputs=OPTIONAL, outputs=outputs,
+                     run=partial(run_balance, prefixes=prefixes, mode=mode))
+
+
+PI_PROGRAMS: list[PIProgram] = [
+    _program("balance", "all per-frame balance metrics (metrics.csv) and their aggregates", None),
+    _program("balance_reference", "as balance, computed as the original EUROBENCH tool does "
+             "(ZMP/CoP on z = 0, full soles, accelerations as given)", None, mode="reference"),
+    _program("zmp", "zero moment point: signed distance to the base of support, aggregates",
+             ("zmp_",)),
+    _program("center_of_pressure", "centre of pressure from the foot F/T sensors: BoS distance",
+             ("cop_",)),
+    _program("capture_point", "capture point: signed distance to the base of support", ("cp_",)),
+    _program("foot_placement_estimator", "foot placement estimator (3-D): BoS distance",
+             ("fpe_",)),
+    _program("center_of_mass", "CoM velocity norm aggregates (m/s)", ("com_",)),
+    _program("angular_momentum", "centroidal angular momentum normalized by m·l² (1/s)",
+             ("angular_momentum_",)),
+    _program("torque_usage", "joint torque usage |τ|/τ_max vs URDF effort limits",
+             ("torque_usage_",)),
+]

@@ -1,0 +1,77 @@
+"""Experiment runner: every PI program of a protocol on every run of an experiment folder.
+
+An experiment folder holds ``robot.yaml`` (+ its URDF) and one folder per run, found at any depth
+as the folders containing a ``condition.yaml`` (e.g. ``<controller>/<run>/`` as the generator
+writes them). A run folder may carry its own ``robot.yaml``, which then takes precedence.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import find_run_files
+from pi_algorithms.ingest.run import read_condition
+from pi_algorithms.outputs import read_pi
+from pi_algorithms.protocol.schema import Protocol
+from pi_algorithms.registry import check_inputs, get_program
+
+
+@dataclass
+class ExperimentRun:
+    """One run: its name (path relative to the experiment), condition and input files by role."""
+
+    name: str
+    condition: dict
+    inputs: dict[str, Path]
+    pis: dict[str, dict] = field(default_factory=dict)
+    errors: list[str] = field(default_factory=list)
+
+
+def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> list[ExperimentRun]:
+    """The runs of an experiment folder, sorted by name; InputError when there are none.
+
+    With ``protocol``, runs whose condition.yaml names another ``protocol`` (not its id or one of
+    its aliases) are left out.
+    """
+    root = Path(experiment_dir)
+    if not root.is_dir():
+        raise InputError("experiment folder not found", file=root)
+    runs = []
+    for condition_file in sorted(root.rglob("condition.yaml")):
+        folder = condition_file.parent
+        robot = next((d / "robot.yaml" for d in (folder, root) if (d / "robot.yaml").is_file()), None)
+        if robot is None:
+            raise InputError("no robot.yaml in the run folder nor in the experiment folder", file=folder)
+        condition = read_condition(condition_file)
+        if protocol is not None and condition.get("protocol", protocol.id) not in protocol.names():
+            continue
+        inputs = find_run_files(folder)
+        inputs["robot"] = robot
+        runs.append(ExperimentRun(folder.relative_to(root).as_posix(), condition, inputs))
+    if not runs:
+        raise InputError("no run folder (a folder with condition.yaml)"
+                         + (f" for protocol {protocol.id}" if protocol else "") + " in the experiment", file=root)
+    return runs
+
+
+def compute_runs(protocol: Protocol, runs: Iterable[ExperimentRun], out_dir: str | Path) -> list[ExperimentRun]:
+    """Run each ``pi_algo`` program of ``protocol`` on each run, writing ``out_dir/<run>/<pi>.yaml``
+    and reading the protocol's PIs back into ``run.pis``. A program whose required inputs are missing, or
+    that raises InputError, is recorded in ``run.errors`` and the others go on."""
+    done = []
+    for run in runs:
+        run_out = Path(out_dir) / run.name
+        for algo in protocol.pi_algo:
+            program = get_program(algo.name)
+            try:
+                check_inputs(program, run.inputs)
+                program.run(run.inputs, run_out)
+            except InputError as exc:
+                run.errors.append(f"{algo.name}: {exc}")
+        files = {spec.name: run_out / f"{spec.name}.yaml" for spec in protocol.pis}
+        run.pis = {name: read_pi(path) for name, path in files.items() if path.is_file()}
+        done.append(run)
+    return done

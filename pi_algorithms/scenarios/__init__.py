@@ -1,0 +1,1 @@
+"""Scenario PIs: sit-to-stand, push recovery, heavy interaction."""

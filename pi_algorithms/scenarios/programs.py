@@ -1,0 +1,202 @@
+"""The scenario PI programs (``run_pi sit_to_stand|push_recovery|interaction <inputs...> <out_dir>``).
+
+Each program reads the run with the PI core (``pipeline.compute_run``), computes its scenario PIs
+(``sit_to_stand``, ``push_recovery``, ``interaction`` modules) and writes one ``<pi>.yaml`` each.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import RunData, load_robot_config, read_run_files
+from pi_algorithms.ingest.csv_reader import read_table
+from pi_algorithms.model import RobotModel
+from pi_algorithms.outputs import scalar, string, vector, write_pi
+from pi_algorithms.pipeline import RunResult, compute_run
+from pi_algorithms.programs import REQUIRED, RUN_ROLES
+from pi_algorithms.registry import PIProgram
+from pi_algorithms.scenarios import interaction, push_recovery, sit_to_stand as sts
+
+KINEMATICS = REQUIRED
+FORCES = ("trq", "ftl", "ftr", "urdf", "condition")
+
+
+def load_run(inputs: dict[str, Path]) -> tuple[RobotModel, RunData]:
+    """The robot model (``robot`` input, ``urdf`` overriding its model file) and the run."""
+    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
+    return robot, read_run_files({r: Path(p) for r, p in inputs.items() if r in RUN_ROLES}, robot)
+
+
+def write_pis(pis: dict[str, dict], out_dir: Path) -> None:
+    for name, doc in pis.items():
+        write_pi(out_dir, name, doc)
+
+
+def feet_normal_force(run: RunData) -> np.ndarray | None:
+    """Summed normal force (N,) N of both foot F/T sensors (sensor z axes), None without F/T data."""
+    if run.wrench_l is None or run.wrench_r is None:
+        return None
+    return run.wrench_l[:, 2] + run.wrench_r[:, 2]
+
+
+def _number(condition: dict, key: str, default: float | None, file) -> float:
+    value = condition.get(key, default)
+    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(f"expected a number, got {value!r}", file=file, key=key)
+    return float(value)
+
+
+# -- sit-to-stand -------------------------------------------------------------------------------
+
+def _reference_motion(run: RunData, robot: RobotModel, joints: list[str]):
+    """Reference joint trajectory named by condition.yaml ``reference_motion`` (a pos.csv-like file
+    beside condition.yaml, time from the reference's start), or None."""
+    name = run.condition.get("reference_motion")
+    if name is None:
+        return None
+    path = Path(run.files["condition"]).parent / str(name)
+    table = read_table(path, required=("time", *joints))
+    return table.time, table.select(joints)
+
+
+def sit_to_stand_pis(robot: RobotModel, run: RunData) -> tuple[dict[str, dict], RunResult]:
+    """Every sit-to-stand PI of a run (see ``scenarios.sit_to_stand``) plus the PI core's aggregates
+    for the phases ``motion`` (start-end), ``phase1`` (start-seat-off) and ``phase2`` (seat-off-end)."""
+    if run.chair_force is None:
+        raise InputError("sit-to-stand needs the chair force (chair*.csv)", file="chair.csv")
+    idx = sts.motion_joints(robot.joint_names, robot.config.raw.get("sts_joints"))
+    names = [robot.joint_names[i] for i in idx]
+    q = run.q[:, robot.joint_q_indices[idx]]
+    v = run.v[:, robot.joint_v_indices[idx]]
+    given = run.condition.get("motion_start_time")
+    if given is not None:
+        given = _number(run.condition, "motion_start_time", None, run.files.get("condition"))
+    events, off = sts.detect_events(run.time, q, v, run.chair_force, start=given)
+    bounds = {"motion": (events.start, events.end), "phase1": (events.start, events.seat_off),
+              "phase2": (events.seat_off, events.end)}
+    phases = {k: b for k, b in bounds.items() if np.all(np.isfinite(b))}
+    result = compute_run(robot, run, phases=phases)
+    pis = dict(result.pis)
+    feet = feet_normal_force(run)
+    weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
+    success = sts.sts_success(events, run.time, run.q[:, 2], robot.config.leg_length, feet, weight)
+    pis.update({
+        "sts_success": scalar(float(success), unit="1"),
+        "sts_motion_start": scalar(events.start, unit="s"),
+        "sts_seat_off_time": scalar(events.seat_off, unit="s"),
+        "sts_phase1_duration": scalar(events.phase1, unit="s"),
+        "sts_phase2_duration": scalar(events.phase2, unit="s"),
+        "sts_duration": scalar(events.duration, unit="s"),
+        "chair_max_load": scalar(sts.window_max(run.time, run.chair_force, events.start, events.end), unit="N"),
+        "foot_max_impact_force": scalar(
+            sts.window_max(run.time, feet, events.seat_off, events.end) if feet is not None else np.nan, unit="N"),
+        "sts_notes": string(
+            f"motion start {'from condition.yaml motion_start_time' if given is not None else 'detected'}; "
+            f"seat-off threshold {off.threshold:.1f} N (seated {off.seated:.1f} N, unloaded {off.unloaded:.1f} N); "
+            f"{len(names)} motion joints (robot.yaml sts_joints, else all but head/hand/wrist); chair force {run.chair_alignment}"),
+    })
+    reference = _reference_motion(run, robot, names)
+    if reference is None:
+        pis["joint_deviation_notes"] = string("no reference motion given (condition.yaml reference_motion)")
+    else:
+        mean, l2 = sts.joint_deviation(run.time, q, reference[0], reference[1], events.start)
+        pis["joint_deviation_mean"] = vector(mean, label=names, unit="rad")
+        pis["joint_deviation_l2"] = vector(l2, label=names, unit="rad*s^-1/2")
+    return pis, result
+
+
+def run_sit_to_stand(inputs: dict[str, Path], out_dir: Path) -> None:
+    robot, run = load_run(inputs)
+    write_pis(sit_to_stand_pis(robot, run)[0], out_dir)
+
+
+# -- push recovery ------------------------------------------------------------------------------
+
+def push_recovery_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
+    """Recovered (0/1), CoM excursion and recovery time of a push run; the push start is
+    condition.yaml ``push_time`` (s, default: the first frame), its length ``push_duration``."""
+    file = run.files.get("condition")
+    push_time = _number(run.condition, "push_time", float(run.time[0]), file)
+    push_duration = _number(run.condition, "push_duration", 0.0, file)
+    fq = compute_run(robot, run).quantities
+    tilt = push_recovery.base_tilt(run.q[:, 3:7])
+    rec_time = push_recovery.recovery_time(run.time, fq.com_vel, push_time, push_duration)
+    fell = push_recovery.fell(run.time, fq.com, tilt, push_time)
+    return {
+        "push_recovered": scalar(float(not fell and np.isfinite(rec_time)), unit="1"),
+        "push_com_excursion": scalar(push_recovery.com_excursion(run.time, fq.com, push_time), unit="m"),
+        "push_recovery_time": scalar(rec_time if not fell else np.nan, unit="s"),
+    }
+
+
+def run_push_recovery(inputs: dict[str, Path], out_dir: Path) -> None:
+    robot, run = load_run(inputs)
+    write_pis(push_recovery_pis(robot, run), out_dir)
+
+
+# -- heavy interaction --------------------------------------------------------------------------
+
+def hand_force(run: RunData, gravity: float) -> np.ndarray:
+    """Total hand force (N,) N from condition.yaml: ``hand_force`` (N per hand, both hands) or
+    ``payload_mass`` (kg, its weight), acting from ``load_time`` (s, default: the first frame)."""
+    file = run.files.get("condition")
+    if "hand_force" in run.condition:
+        total = 2.0 * _number(run.condition, "hand_force", None, file)
+    elif "payload_mass" in run.condition:
+        total = gravity * _number(run.condition, "payload_mass", None, file)
+    else:
+        raise InputError("needs hand_force (N per hand) or payload_mass (kg)", file=file, key="hand_force")
+    start = _number(run.condition, "load_time", float(run.time[0]), file)
+    return np.where(run.time >= start, total, 0.0)
+
+
+def interaction_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
+    """Balance kept (0/1) and the max sustained hand force (N) of a heavy-interaction run."""
+    g = float(np.linalg.norm(robot.config.gravity))
+    fq = compute_run(robot, run).quantities
+    kept = interaction.balance_kept(fq.com[:, 2], feet_normal_force(run), robot.config.mass * g)
+    return {
+        "interaction_balance_kept": scalar(float(kept[-1]), unit="1"),
+        "interaction_max_sustained_force": scalar(
+            interaction.max_sustained_force(run.time, hand_force(run, g), kept), unit="N"),
+    }
+
+
+def run_interaction(inputs: dict[str, Path], out_dir: Path) -> None:
+    robot, run = load_run(inputs)
+    write_pis(interaction_pis(robot, run), out_dir)
+
+
+PI_PROGRAMS = [
+    PIProgram(
+        name="sit_to_stand",
+        description="sit-to-stand: motion start, seat-off, T1/T2/duration, success, chair and foot loads, "
+                    "joint deviation from a reference, BoS aggregates per phase",
+        required_inputs=(*KINEMATICS, "chair"),
+        optional_inputs=FORCES,
+        outputs=("sts_success", "sts_motion_start", "sts_seat_off_time", "sts_phase1_duration",
+                 "sts_phase2_duration", "sts_duration", "chair_max_load", "foot_max_impact_force",
+                 "sts_notes", "joint_deviation_mean", "joint_deviation_l2", "joint_deviation_notes",
+                 "*_motion", "*_phase1", "*_phase2"),
+        run=run_sit_to_stand,
+    ),
+    PIProgram(
+        name="push_recovery",
+        description="push recovery: recovered, CoM excursion, recovery time",
+        required_inputs=(*KINEMATICS, "condition"),
+        optional_inputs=("trq", "ftl", "ftr", "urdf"),
+        outputs=("push_recovered", "push_com_excursion", "push_recovery_time"),
+        run=run_push_recovery,
+    ),
+    PIProgram(
+        name="interaction",
+        description="heavy interaction: balance kept, max sustained hand force",
+        required_inputs=(*KINEMATICS, "condition"),
+        optional_inputs=("trq", "ftl", "ftr", "urdf"),
+        outputs=("interaction_balance_kept", "interaction_max_sustained_force"),
+        run=run_interaction,
+    ),
+]

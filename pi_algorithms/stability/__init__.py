@@ -1,0 +1,1 @@
+"""Stability margins: contact wrench cone (``wrench_cone``) and Lyapunov energy margin (``lyapunov``)."""

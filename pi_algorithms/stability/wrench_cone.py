@@ -1,0 +1,283 @@
+"""Contact wrench cone (CWC) in face form and the gravito-inertial wrench margin.
+
+Conventions (all arrays in the world frame, SI units):
+
+- A wrench is ``w = [f; tau]`` (6,): force [N] first, then the moment [N m] about a stated point.
+- A cone in face form is a matrix ``A`` (F, 6) with unit rows: ``w`` is inside iff ``A @ w <= 0``.
+- The contact wrench that holds the robot is ``w_c = -w_gi`` where the gravito-inertial wrench at P is
+  ``w_gi = [m (g - c_dd); (c - P) x m (g - c_dd) - L_dot]`` (``L_dot``: rate of angular momentum
+  about the CoM). Balance is possible iff ``w_c`` lies in the cone of the active contacts.
+- Face distances (Abi-Farraj et al. 2019, eq. 9 with b = 0 for a cone): ``d_i = -A_i w_c / |A_i|``
+  [N or N m, mixed]: positive inside, the margin is ``min_i d_i`` and ``H = sum_i 1 / d_i``.
+
+A rectangular contact has a closed-form 16-row face matrix (Caron, Pham, Nakamura, ICRA 2015:
+4 friction rows, 4 CoP rows, 8 yaw-torque rows; ``friction`` is the pyramid coefficient). The cone
+of several contacts is spanned by all their generators moved to one point; its face form comes from
+the convex hull of the origin plus the normalized rays, keeping the facets through the origin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+#: two face normals closer than this (after normalisation) are the same face
+_FACE_TOL = 1e-9
+#: a hull facet is a cone face when its plane passes this close to the origin
+_ORIGIN_TOL = 1e-9
+#: Qhull options tried in turn: exact merging, then allowing wide merges of nearly coplanar facets
+#: (Q12), then joggled input (QJ, faces exact to ~1e-11)
+_QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
+#: contact geometry is rounded to this (m for positions, unit vectors for rotations) to reuse cones
+GEOMETRY_RESOLUTION = 1e-3
+
+
+def skew(r: np.ndarray) -> np.ndarray:
+    """Cross-product matrix ``[r]x`` (3, 3) with ``[r]x @ f == r x f``."""
+    x, y, z = r
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def rectangle_face_matrix(half_length: float, half_width: float, friction: float) -> np.ndarray:
+    """Closed-form CWC face matrix (16, 6) of a rectangle in its own frame (Caron et al. 2015).
+
+    The contact frame has z along the contact normal (pointing into the robot), x along the
+    length; the wrench ``[f; tau]`` is taken at the rectangle centre, in that frame.
+    ``half_length`` X and ``half_width`` Y in m; ``friction`` mu is the friction-pyramid
+    coefficient (|f_x|, |f_y| <= mu f_z). Rows are NOT normalised (see :func:`normalize_rows`).
+    """
+    X, Y, mu = float(half_length), float(half_width), float(friction)
+    if X <= 0 or Y <= 0 or mu <= 0:
+        raise ValueError("rectangle half sizes and friction must be positive")
+    rows = [
+        # fx  fy   fz             tau_x tau_y tau_z
+        [-1, 0, -mu, 0, 0, 0],
+        [+1, 0, -mu, 0, 0, 0],
+        [0, -1, -mu, 0, 0, 0],
+        [0, +1, -mu, 0, 0, 0],
+        [0, 0, -Y, -1, 0, 0],
+        [0, 0, -Y, +1, 0, 0],
+        [0, 0, -X, 0, -1, 0],
+        [0, 0, -X, 0, +1, 0],
+        [-Y, -X, -(X + Y) * mu, +mu, +mu, -1],
+        [-Y, +X, -(X + Y) * mu, +mu, -mu, -1],
+        [+Y, -X, -(X + Y) * mu, -mu, +mu, -1],
+        [+Y, +X, -(X + Y) * mu, -mu, -mu, -1],
+        [+Y, +X, -(X + Y) * mu, +mu, +mu, +1],
+        [+Y, -X, -(X + Y) * mu, +mu, -mu, +1],
+        [-Y, +X, -(X + Y) * mu, -mu, +mu, +1],
+        [-Y, -X, -(X + Y) * mu, -mu, -mu, +1],
+    ]
+    return np.array(rows, dtype=float)
+
+
+def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Matrix (6, 6) mapping a world wrench at ``point`` to the contact-frame wrench at ``origin``.
+
+    ``rotation`` is world_R_contact; ``tau_origin = tau_point - (origin - point) x f``.
+    """
+    R = np.asarray(rotation, dtype=float)
+    shift = np.eye(6)
+    shift[3:, :3] = -skew(np.asarray(origin, dtype=float) - np.asarray(point, dtype=float))
+    rot = np.zeros((6, 6))
+    rot[:3, :3] = R.T
+    rot[3:, 3:] = R.T
+    return rot @ shift
+
+
+def normalize_rows(A: np.ndarray) -> np.ndarray:
+    """Rows scaled to unit Euclidean norm (zero rows dropped)."""
+    norms = np.linalg.norm(A, axis=1)
+    keep = norms > 0
+    return A[keep] / norms[keep, None]
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A flat contact: corner points (k, 3) in the world, normal = world_R_contact[:, 2], friction mu.
+
+    A point contact has one corner; a rectangle has four (any order around the rectangle).
+    """
+
+    corners: np.ndarray
+    rotation: np.ndarray
+    friction: float
+
+    @classmethod
+    def rectangle(cls, centre, rotation, half_length, half_width, friction) -> "Contact":
+        """Rectangle of half sizes (m) along the contact frame's x and y, centred at ``centre``."""
+        R = np.asarray(rotation, dtype=float)
+        signs = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float)
+        local = signs * [half_length, half_width]
+        corners = np.asarray(centre, dtype=float) + local @ R[:, :2].T
+        return cls(corners=corners, rotation=R, friction=float(friction))
+
+    @classmethod
+    def point(cls, position, normal, friction) -> "Contact":
+        """Point contact with friction at ``position`` (m), unit ``normal`` into the robot."""
+        n = np.asarray(normal, dtype=float)
+        n = n / np.linalg.norm(n)
+        helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        t1 = np.cross(n, helper)
+        t1 /= np.linalg.norm(t1)
+        R = np.column_stack([t1, np.cross(n, t1), n])
+        return cls(corners=np.asarray(position, dtype=float).reshape(1, 3), rotation=R, friction=float(friction))
+
+    @classmethod
+    def polygon(cls, corners, friction) -> "Contact":
+        """Flat polygon of corners (k >= 3, 3) in the world, in order around it; normal points up."""
+        corners = np.asarray(corners, dtype=float)
+        k = len(corners)
+        n = np.cross(corners[k // 2] - corners[0], corners[(3 * k) // 4] - corners[k // 4])
+        n = n if n[2] >= 0 else -n
+        return cls(corners=corners, rotation=cls.point(corners[0], n, friction).rotation, friction=float(friction))
+
+    def force_rays(self) -> np.ndarray:
+        """Edges (4, 3) of the friction pyramid in the world frame."""
+        mu = self.friction
+        local = np.array([[mu, mu, 1], [mu, -mu, 1], [-mu, -mu, 1], [-mu, mu, 1]], dtype=float)
+        return local @ self.rotation.T
+
+    def generators(self, point: np.ndarray) -> np.ndarray:
+        """Cone generators (4k, 6): each pyramid edge at each corner, as a wrench at ``point``."""
+        rays = self.force_rays()
+        forces = np.tile(rays, (len(self.corners), 1))
+        arms = np.repeat(self.corners - np.asarray(point, dtype=float), len(rays), axis=0)
+        return np.hstack([forces, np.cross(arms, forces)])
+
+
+def rectangle_cone_at(contact_centre, rotation, half_length, half_width, friction, point) -> np.ndarray:
+    """Unit-row face matrix (16, 6) of one rectangle for world wrenches taken at ``point``."""
+    local = rectangle_face_matrix(half_length, half_width, friction)
+    return normalize_rows(local @ wrench_transform(rotation, contact_centre, point))
+
+
+def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:
+    """Face form (F, 6), unit rows, of the cone spanned by ``generators`` (k, 6).
+
+    Convex hull of the origin and the normalized rays; the facets through the origin are the
+    cone's faces (Qhull triangulates, so coplanar pieces are merged). The cone must be pointed
+    and 6-dimensional (e.g. two feet, or a foot plus other contacts).
+    """
+    rays = normalize_rows(np.asarray(generators, dtype=float))
+    points = np.vstack([np.zeros(6), rays])
+    hull = None
+    for options in _QHULL_OPTIONS:
+        try:
+            hull = ConvexHull(points, qhull_options=options)
+            break
+        except QhullError as exc:
+            error = exc
+    if hull is None:
+        raise ValueError(f"wrench cone is degenerate (not 6-dimensional): {str(error).splitlines()[0]}")
+    eq = hull.equations
+    faces = eq[np.abs(eq[:, -1]) < _ORIGIN_TOL, :-1]
+    faces = normalize_rows(faces)
+    return _unique_rows(faces)
+
+
+def _unique_rows(A: np.ndarray) -> np.ndarray:
+    keys = np.round(A / _FACE_TOL ** 0.5, 0)
+    _, index = np.unique(keys, axis=0, return_index=True)
+    return A[np.sort(index)]
+
+
+def contact_wrench_cone(contacts: list[Contact], point: np.ndarray) -> np.ndarray:
+    """Face matrix (F, 6) of the total contact wrench, taken at ``point`` (world), of all contacts."""
+    if not contacts:
+        raise ValueError("no active contact")
+    gens = np.vstack([c.generators(point) for c in contacts])
+    return face_matrix_from_generators(gens)
+
+
+def gravito_inertial_wrench(mass, com, com_acc, dL, point, gravity=(0.0, 0.0, -9.81)) -> np.ndarray:
+    """Gravito-inertial wrench (N, 6) at ``point``: ``[m (g - c_dd); (c - P) x m (g - c_dd) - L_dot]``.
+
+    ``com`` (N, 3) m, ``com_acc`` (N, 3) m/s^2, ``dL`` (N, 3) N m (rate of angular momentum about
+    the CoM, world axes), ``point`` (3,) or (N, 3) m, ``gravity`` (3,) m/s^2.
+    """
+    f = float(mass) * (np.asarray(gravity, dtype=float) - np.asarray(com_acc, dtype=float))
+    arm = np.asarray(com, dtype=float) - np.asarray(point, dtype=float)
+    return np.hstack([f, np.cross(arm, f) - np.asarray(dL, dtype=float)])
+
+
+def face_distances(faces: np.ndarray, contact_wrench: np.ndarray) -> np.ndarray:
+    """Distances (N, F) ``d_i = -A_i w / |A_i|`` of contact wrenches (N, 6) to the faces (F, 6).
+
+    ``faces`` may also be (N, F, 6): one face matrix per frame (same F). Positive = inside.
+    """
+    A = np.asarray(faces, dtype=float)
+    w = np.atleast_2d(np.asarray(contact_wrench, dtype=float))
+    norms = np.linalg.norm(A, axis=-1)
+    if A.ndim == 2:
+        return -(w @ A.T) / norms
+    return -np.einsum("nfk,nk->nf", A, w) / norms
+
+
+@dataclass(frozen=True)
+class ConeMargin:
+    """Per-frame margin ``min_i d_i`` (N,), potential ``H = sum 1/d_i`` (N,; inf outside) and inside flags."""
+
+    margin: np.ndarray
+    potential: np.ndarray
+    inside: np.ndarray
+
+    @property
+    def percent_inside(self) -> float:
+        """Share of frames whose contact wrench lies strictly inside the cone, in %."""
+        return float(100.0 * np.mean(self.inside)) if self.inside.size else float("nan")
+
+
+def cone_margin(distances: np.ndarray) -> ConeMargin:
+    """Margin, H and inside flags from face distances (N, F); NaN rows (no contact) stay NaN/False."""
+    d = np.atleast_2d(np.asarray(distances, dtype=float))
+    margin = np.min(d, axis=1)
+    inside = margin > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        potential = np.where(inside, np.sum(1.0 / d, axis=1), np.inf)
+    potential[np.isnan(margin)] = np.nan
+    return ConeMargin(margin=margin, potential=potential, inside=inside)
+
+
+def _local_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple[tuple, list[Contact]]:
+    """Contacts in the frame (``centre``, world_R ``frame``) and a key of their geometry rounded to
+    GEOMETRY_RESOLUTION (the contacts themselves stay exact: rounding breaks their flatness)."""
+    local = [Contact(corners=(c.corners - centre) @ frame, rotation=frame.T @ c.rotation, friction=c.friction)
+             for c in contacts]
+    q = GEOMETRY_RESOLUTION
+    key = tuple((np.round(c.corners / q).tobytes(), np.round(c.rotation / q).tobytes(), c.friction) for c in local)
+    return key, local
+
+
+def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81)) -> ConeMargin:
+    """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be empty).
+
+    The wrench of frame k is taken at the centroid of its contact corners. Cones are computed in
+    the frame of the first contact placed at that centroid, once per distinct relative geometry
+    (rounded to GEOMETRY_RESOLUTION), so feet that keep their relative placement cost one convex
+    hull per run while they move. Frames without contact get NaN margin and ``inside=False``.
+    """
+    com = np.asarray(com, dtype=float)
+    n = len(com)
+    centres = np.full((n, 3), np.nan)
+    frames = np.tile(np.eye(3), (n, 1, 1))
+    groups: dict[tuple, tuple[list[Contact], list[int]]] = {}
+    for k, contacts in enumerate(contacts_per_frame):
+        if not contacts:
+            continue
+        centres[k] = np.vstack([c.corners for c in contacts]).mean(axis=0)
+        frames[k] = contacts[0].rotation
+        key, local = _local_key(contacts, centres[k], frames[k])
+        groups.setdefault(key, (local, []))[1].append(k)
+    w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
+    w_local = np.hstack([np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])])
+    margin = np.full(n, np.nan)
+    potential = np.full(n, np.nan)
+    for local, members in groups.values():
+        idx = np.asarray(members)
+        m = cone_margin(face_distances(contact_wrench_cone(local, np.zeros(3)), w_local[idx]))
+        margin[idx] = m.margin
+        potential[idx] = m.potential
+    return ConeMargin(margin=margin, potential=potential, inside=np.nan_to_num(margin, nan=-1.0) > 0)

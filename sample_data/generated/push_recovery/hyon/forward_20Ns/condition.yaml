@@ -1,0 +1,8 @@
+controller: hyon
+push_impulse: 20.0
+push_direction: forward
+push_time: 1.0
+push_duration: 0.1
+push_body: base_link
+success: true
+real_time_factor: 4.91

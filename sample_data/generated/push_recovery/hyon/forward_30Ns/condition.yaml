@@ -1,0 +1,8 @@
+controller: hyon
+push_impulse: 30.0
+push_direction: forward
+push_time: 1.0
+push_duration: 0.1
+push_body: base_link
+success: false
+real_time_factor: 4.42

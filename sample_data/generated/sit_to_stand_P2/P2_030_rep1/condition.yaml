@@ -1,0 +1,27 @@
+protocol: P2
+chair_height_pct: 120
+foot_position_pct: 30
+repetition: 1
+chair_height: 0.49659
+ankle_distance: 0.12507
+knee_height: 0.415
+seed: 0
+t1_planned: 0.4095
+t2_planned: 1.2484
+motion_start_time: 0.5
+chair_start_time: 0.0
+success: true
+outcome: standing
+seat_off_time: 0.3
+fall_time: null
+max_torque_ratio:
+  hip: 1.0
+  knee: 0.3872
+  ankle: 0.5179
+saturation_fraction:
+  hip: 0.091
+  knee: 0.0
+  ankle: 0.0
+min_cop_margin: -0.0003
+final_base_height: 0.8313
+final_tilt: 0.0191

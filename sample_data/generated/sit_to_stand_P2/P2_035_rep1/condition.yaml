@@ -1,0 +1,27 @@
+protocol: P2
+chair_height_pct: 120
+foot_position_pct: 35
+repetition: 1
+chair_height: 0.49832
+ankle_distance: 0.14348
+knee_height: 0.415
+seed: 0
+t1_planned: 0.5214
+t2_planned: 1.2635
+motion_start_time: 0.5
+chair_start_time: 0.0
+success: false
+outcome: fell forward
+seat_off_time: 0.34
+fall_time: 2.08
+max_torque_ratio:
+  hip: 1.0
+  knee: 0.9788
+  ankle: 0.6327
+saturation_fraction:
+  hip: 0.8501
+  knee: 0.0
+  ankle: 0.0
+min_cop_margin: 0.0005
+final_base_height: -0.084
+final_tilt: 3.0765

@@ -1,0 +1,222 @@
+"""Passivity-based balancing with a wrench-distribution QP and the GIWC potential (Abi-Farraj et al. 2019).
+
+Paper: F. Abi-Farraj, B. Henze, C. Ott, P. Robuffo Giordano, M. A. Roa, "Torque-based balancing for a
+humanoid robot performing high-force interaction tasks", IEEE RA-L 4(2), 2019
+(``papers/abi-farraj-...``); the balancing framework is Henze, Roa, Ott, IJRR 2016.
+
+Conventions (world frame, z up, SI units; the paper's signs are restated physically):
+
+- ``F_bal`` (12,): the wrenches ``[f; τ]`` the floor applies *to* the left and right sole, world axes,
+  moments about each sole centre. ``p`` (3,) per hand: the force the hand compliance commands the
+  hand to apply *to the environment* (the paper's F_int, eq. 9, "commanded, not measured").
+- CoM wrench balance (eq. 5): ``Σ Ad_k F_k = F_c − [m g; 0] + Σ Ad_h [p_h; 0]`` about the CoM, where
+  ``Ad_k`` moves a wrench from sole centre k to the CoM and ``F_c`` is the compliance wrench.
+- Joint torques (eq. 7): ``τ = −J̄_balᵀ F_bal + J̄_intᵀ p − D q̇`` with J̄ the CoM-relative Jacobians
+  (:class:`simulation.controllers.hyon.SupportKinematics`).
+- GIWC (eqs. 8-14): the cone ξ of the total floor wrench at a fixed world point P is the face
+  matrix of :mod:`pi_algorithms.stability.wrench_cone` (``A w ≤ 0``, unit rows, so ``b = 0`` and
+  ``|A_i| = 1``); the quasi-static balancing wrench (eq. 12) is
+  ``w(c) = −[m g; (c − P) × m g] + Σ_h [p_h; (x_h − P) × p_h]``, ``d_i = −A_i w`` (eq. 11),
+  ``H = Σ 1/d_i`` (eq. 13) and ``∂H/∂c_xy = Σ_i A_i ∂w/∂c_xy / d_i²`` (eq. 14) with
+  ``∂w/∂c = [0; [m g]×]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import quadprog
+
+from pi_algorithms.stability.wrench_cone import (
+    Contact, contact_wrench_cone, face_distances, rectangle_face_matrix, skew)
+from simulation.controllers.hyon import GRAVITY, SupportKinematics, SupportState
+
+
+@dataclass
+class AbiFarrajGains:
+    """Gains and contact-model parameters.
+
+    ``stiffness`` [N/m]: the gradient gain k_b (eq. 15) is set so that k_b ∇²H at the start
+    equals this horizontal CoM stiffness; ``damping_xy`` [N s/m]: D_c,b (eq. 15); ``kz``/``dz``
+    [N/m, N s/m]: CoM height compliance (F_c,i); ``k_rot``/``d_rot`` [N m/rad, N m s/rad]: pelvis
+    attitude compliance (F_c,i); ``joint_damping`` [N m s/rad]; ``friction`` μ̃ and ``cop_scale``
+    (share of the sole half-sizes allowed for the CoP) of eq. 6; ``min_normal`` f_z^min [N] (eq. 6,
+    the paper uses 50 N); ``moment_weight``: Q weight of the moments relative to the forces (eq. 4).
+    ``hand_stiffness``/``hand_damping`` [N/m, N s/m]: Cartesian compliance of the hands.
+    """
+
+    stiffness: float = 1500.0
+    damping_xy: float = 300.0
+    kz: float = 5000.0
+    dz: float = 500.0
+    k_rot: float = 400.0
+    d_rot: float = 40.0
+    joint_damping: float = 2.0
+    friction: float = 0.7
+    cop_scale: float = 0.9
+    min_normal: float = 20.0
+    moment_weight: float = 50.0
+    hand_stiffness: float = 2000.0
+    hand_damping: float = 100.0
+
+
+@dataclass
+class AbiFarrajStep:
+    """Diagnostics of the last step: CoM wrench F_c (6,), floor wrenches F_bal (2, 6), hand forces
+    p (h, 3), GIWC potential H, margin min d_i, whether the QP equality held (False: relaxed)."""
+
+    F_c: np.ndarray
+    F_bal: np.ndarray
+    hand_forces: np.ndarray
+    potential: float
+    margin: float
+    exact: bool
+
+
+class AbiFarrajController:
+    """Balancing controller of eqs. 4-7 with the CoM driven by the GIWC potential (eqs. 13-15).
+
+    ``kinematics``: support geometry; ``q_ref`` (nq,): start configuration (CoM height and pelvis
+    attitude targets; feet assumed static as in the paper, so the GIWC is computed once);
+    ``hand_frames``: frame names of hands under Cartesian compliance, whose targets are their
+    positions at ``q_ref`` unless set with :meth:`set_hand_targets`.
+    """
+
+    def __init__(self, kinematics: SupportKinematics, q_ref: np.ndarray,
+                 gains: AbiFarrajGains | None = None, hand_frames: tuple[str, ...] = ()):
+        self.kin = kinematics
+        self.gains = g = gains or AbiFarrajGains()
+        model = kinematics.model
+        self.q_ref = np.asarray(q_ref, dtype=float).copy()
+        s0 = kinematics.update(self.q_ref, np.zeros(model.nv))
+        self.com_z = s0.com[2]
+        self.R_ref = kinematics.data.oMi[1].rotation.copy()
+        self.hand_ids = [model.getFrameId(n) for n in hand_frames]
+        self.hand_targets = np.array([kinematics.data.oMf[i].translation for i in self.hand_ids]).reshape(-1, 3)
+        self.point = s0.centres.mean(axis=0)
+        half = 0.5 * np.ptp(self._local_sole(kinematics), axis=1) * g.cop_scale  # (2, 2): X, Y per foot
+        contacts = [Contact.rectangle(c, R, hx, hy, g.friction)
+                    for c, R, (hx, hy) in zip(s0.centres, s0.rotations, half)]
+        self.faces = contact_wrench_cone(contacts, self.point)  # eq. 8, constant for static feet
+        self._foot_faces = [rectangle_face_matrix(hx, hy, g.friction) for hx, hy in half]
+        self._dw_dc = np.zeros((6, 2))
+        self._dw_dc[3:] = skew(kinematics.mass * GRAVITY)[:, :2]
+        self._Q = np.diag([1.0] * 3 + [g.moment_weight] * 3 + [1.0] * 3 + [g.moment_weight] * 3)
+        self._F_def = np.tile([0.0, 0.0, 0.5 * kinematics.mass * -GRAVITY[2], 0.0, 0.0, 0.0], 2)
+        self.k_b = 1.0
+        self.k_b = g.stiffness / np.mean(np.diag(self._potential_hessian(s0.com, np.zeros_like(self.hand_targets))))
+        self.last: AbiFarrajStep | None = None
+
+    @staticmethod
+    def _local_sole(kin: SupportKinematics) -> np.ndarray:
+        """Sole corners (2, k, 2) in each sole frame (x, y)."""
+        rel = kin.local_corners - kin.local_centres[:, None]
+        return np.einsum("fkj,fji->fki", rel, kin.local_rotations)[..., :2]
+
+    def set_hand_targets(self, targets: np.ndarray) -> None:
+        """Hand compliance set-points (h, 3) [m, world]."""
+        self.hand_targets = np.asarray(targets, dtype=float).reshape(-1, 3)
+
+    # -- GIWC potential (eqs. 11-14) ----------------------------------------------------------
+    def balancing_wrench(self, com: np.ndarray, hand_pos: np.ndarray, hand_forces: np.ndarray) -> np.ndarray:
+        """Quasi-static floor wrench (6,) at the cone point needed to hold the robot (eq. 12)."""
+        mg = self.kin.mass * GRAVITY
+        w = -np.concatenate([mg, skew(com - self.point) @ mg])
+        for x, p in zip(hand_pos, hand_forces):
+            w += np.concatenate([p, skew(x - self.point) @ p])
+        return w
+
+    def potential(self, w: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """H (eq. 13), its gradient over c_xy (eq. 14) and the distances d_i (eq. 11) of wrench w."""
+        d = face_distances(self.faces, w)[0]
+        if np.any(d <= 0):
+            return float("inf"), np.zeros(2), d
+        grad = (self.faces / d[:, None] ** 2).sum(axis=0) @ self._dw_dc
+        return float(np.sum(1.0 / d)), grad, d
+
+    def _potential_hessian(self, com: np.ndarray, hand_forces: np.ndarray, step: float = 1e-4) -> np.ndarray:
+        hands = self.hand_targets
+        cols = []
+        for k in range(2):
+            e = np.zeros(3)
+            e[k] = step
+            g_plus = self.potential(self.balancing_wrench(com + e, hands, hand_forces))[1]
+            g_minus = self.potential(self.balancing_wrench(com - e, hands, hand_forces))[1]
+            cols.append((g_plus - g_minus) / (2 * step))
+        return np.column_stack(cols)
+
+    # -- control step -------------------------------------------------------------------------
+    def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Joint torques (n,) [N m] at the Pinocchio state ``q``, ``v``."""
+        g, kin = self.gains, self.kin
+        s = kin.update(q, v)
+        hand_pos, hand_J, hand_vel = self._hands(v, s)
+        hand_forces = g.hand_stiffness * (self.hand_targets - hand_pos) - g.hand_damping * hand_vel
+        H, grad, d = self.potential(self.balancing_wrench(s.com, hand_pos, hand_forces))
+        F_c = np.zeros(6)
+        F_c[:2] = -self.k_b * grad - g.damping_xy * s.vcom[:2]  # eq. 15
+        F_c[2] = g.kz * (self.com_z - s.com[2]) - g.dz * s.vcom[2]
+        R = kin.data.oMi[1].rotation
+        F_c[3:] = -g.k_rot * pin.log3(R @ self.R_ref.T) - g.d_rot * (R @ v[3:6])
+        F_bal, exact = self._distribute(s, F_c, hand_pos, hand_forces)
+        tau = -np.einsum("kin,ki->n", s.J_centres, F_bal.reshape(2, 6))  # eq. 7
+        if len(hand_forces):
+            tau += np.einsum("kin,ki->n", hand_J, hand_forces)
+        tau -= g.joint_damping * v[6:]
+        self.last = AbiFarrajStep(F_c=F_c, F_bal=F_bal.reshape(2, 6), hand_forces=hand_forces,
+                                  potential=H, margin=float(np.min(d)), exact=exact)
+        return tau
+
+    def logged(self) -> dict[str, float]:
+        """Per-step values for the ground truth: GIWC potential H (eq. 13) and margin min d_i."""
+        return {"giwc_potential": self.last.potential, "giwc_margin": self.last.margin}
+
+    def _hands(self, v: np.ndarray, s: SupportState):
+        """Hand positions (h, 3), CoM-relative translational Jacobians (h, 3, n), velocities (h, 3)."""
+        if not self.hand_ids:
+            return np.zeros((0, 3)), np.zeros((0, 3, self.kin.n_joints)), np.zeros((0, 3))
+        model, data = self.kin.model, self.kin.data
+        pos, jac, vel = [], [], []
+        J_com_full = data.Jcom  # filled by SupportKinematics.update
+        for fid in self.hand_ids:
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            pos.append(data.oMf[fid].translation.copy())
+            vel.append(J @ v)
+            jac.append(J[:, 6:] - J_com_full[:, 6:])
+        return np.array(pos), np.array(jac), np.array(vel)
+
+    def _distribute(self, s: SupportState, F_c: np.ndarray, hand_pos: np.ndarray,
+                    hand_forces: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Wrench distribution QP (eqs. 4-6); relaxes eq. 5 to a heavy penalty when infeasible."""
+        g = self.gains
+        target = F_c - np.concatenate([self.kin.mass * GRAVITY, np.zeros(3)])
+        for x, p in zip(hand_pos, hand_forces):
+            target += np.concatenate([p, skew(x - s.com) @ p])
+        A_eq = np.hstack([_to_com(c - s.com) for c in s.centres])  # (6, 12)
+        rows, b_in = [], []
+        for k, (R, faces) in enumerate(zip(s.rotations, self._foot_faces)):
+            local = np.zeros((17, 12))
+            local[:16, 6 * k:6 * k + 3] = -faces[:, :3] @ R.T  # eq. 6: friction, CoP, yaw: -A w >= 0
+            local[:16, 6 * k + 3:6 * k + 6] = -faces[:, 3:] @ R.T
+            local[16, 6 * k:6 * k + 3] = R[:, 2]  # normal force >= f_min
+            rows.append(local)
+            b_in += [0.0] * 16 + [g.min_normal]
+        C_in, b_in = np.vstack(rows), np.array(b_in)
+        a = self._Q @ self._F_def
+        try:
+            x = quadprog.solve_qp(self._Q, a, np.vstack([A_eq, C_in]).T, np.concatenate([target, b_in]), 6)[0]
+            return x, True
+        except ValueError:
+            w = 1e4
+            G = self._Q + w * A_eq.T @ A_eq
+            x = quadprog.solve_qp(G, a + w * A_eq.T @ target, C_in.T, b_in)[0]
+            return x, False
+
+
+def _to_com(arm: np.ndarray) -> np.ndarray:
+    """Ad (6, 6): a wrench [f; τ] at a point ``arm`` from the CoM -> the same wrench about the CoM."""
+    Ad = np.eye(6)
+    Ad[3:, :3] = skew(arm)
+    return Ad

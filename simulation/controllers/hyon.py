@@ -1,0 +1,264 @@
+"""Gravity-compensating, passivity-based full-body force control (Hyon, Hale, Cheng 2007).
+
+Paper: S.-H. Hyon, J. G. Hale, G. Cheng, "Full-body compliant human-humanoid interaction: balancing in
+the presence of unknown external forces", IEEE T-RO 23(5), 2007 (``papers/hyon-2007-...``).
+
+Conventions (world frame, z up, SI units):
+
+- ``f_S`` (eq. 19-27) are the forces the robot *applies to* the ground at its contact points (the
+  paper's "applied" forces, minus the ground reaction); the gross applied force (GAF) is
+  ``f_P = sum f_S`` (eq. 20). Standing still, ``f_P = m g`` points down.
+- ``J_S`` (eq. 28) is the Jacobian of the contact points *relative to the CoM* with respect to the
+  joint angles, the base attitude held fixed (Pinocchio free-flyer model, world-aligned axes):
+  ``J_S = J_point - J_com`` restricted to the joint columns. Gravity enters only through
+  ``f_P``: ``J_S^T f_S`` with ``sum f_S = m g`` contains the generalized gravity of the joints.
+
+This module also holds the kinematic pass shared by the whole-body controllers of this package
+(:class:`SupportKinematics`): the CoM, the sole corners and sole centres and their CoM-relative
+Jacobians, from one forward-kinematics pass per control step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import quadprog
+from scipy.spatial import ConvexHull
+
+
+#: world gravity [m/s^2]
+GRAVITY = np.array([0.0, 0.0, -9.81])
+
+
+@dataclass(frozen=True)
+class SupportState:
+    """Kinematic quantities of one control step (world frame, m, m/s).
+
+    ``corners`` (α, 3): sole corner points; ``J_corners`` (α, 3, n): their CoM-relative
+    translational Jacobians over the n joint velocities. ``centres`` (2, 3) and ``rotations``
+    (2, 3, 3): sole centre points and world_R_sole (z up) of the left and right foot;
+    ``J_centres`` (2, 6, n): CoM-relative wrench Jacobians (rows: linear, angular) of the sole
+    centres. ``com``/``vcom`` (3,): CoM position and velocity.
+    """
+
+    com: np.ndarray
+    vcom: np.ndarray
+    corners: np.ndarray
+    J_corners: np.ndarray
+    centres: np.ndarray
+    rotations: np.ndarray
+    J_centres: np.ndarray
+
+
+class SupportKinematics:
+    """Forward kinematics of the two soles of a free-flyer Pinocchio model.
+
+    ``foot_frames``: names of the left and right foot link frames; ``sole_corners`` (2, k, 3): the
+    sole polygon corners in those frames (robot.yaml ``sole_shape_l/_r``) [m]. The sole frame of a
+    foot has its origin at the corners' mean, z along the outward normal of the sole (pointing
+    from the ground into the robot) and x along the first polygon edge.
+    """
+
+    def __init__(self, model: pin.Model, foot_frames: tuple[str, str], sole_corners: np.ndarray):
+        self.model = model
+        self.data = model.createData()
+        self.mass = float(pin.computeTotalMass(model))
+        self.frame_ids = [model.getFrameId(name) for name in foot_frames]
+        for name, fid in zip(foot_frames, self.frame_ids):
+            if fid >= model.nframes:
+                raise ValueError(f"frame '{name}' is not in the model")
+        self.local_corners = np.asarray(sole_corners, dtype=float)
+        self.local_centres = self.local_corners.mean(axis=1)
+        self.local_rotations = np.stack([_sole_rotation(c) for c in self.local_corners])
+
+    @classmethod
+    def from_robot(cls, robot) -> "SupportKinematics":
+        """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole polygons)."""
+        names = [robot.model.frames[robot.foot_frames[s]].name for s in "lr"]
+        return cls(robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in "lr"]))
+
+    @property
+    def n_joints(self) -> int:
+        return self.model.nv - 6
+
+    def update(self, q: np.ndarray, v: np.ndarray) -> SupportState:
+        """One kinematic pass at Pinocchio ``q`` (nq,) and ``v`` (nv,)."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        J_com_full = pin.jacobianCenterOfMass(model, data, False)
+        com = data.com[0].copy()
+        vcom = J_com_full @ v
+        J_com = J_com_full[:, 6:]
+        # per foot: the corners and the centre, all as points on the foot body
+        locals_ = np.concatenate([self.local_corners, self.local_centres[:, None]], axis=1)  # (2, k+1, 3)
+        points, jacobians, rotations = [], [], []
+        for fid, local, R_local in zip(self.frame_ids, locals_, self.local_rotations):
+            placement = data.oMf[fid]
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:, 6:]
+            arms = local @ placement.rotation.T
+            # J_point = J_lin - [r]x J_ang = J_lin + J_ang x r, minus the CoM Jacobian (eq. 28)
+            J_pts = J[None, :3] + _cross_columns(J[3:], arms) - J_com[None]
+            points.append(placement.translation + arms)
+            jacobians.append((J_pts, J[3:]))
+            rotations.append(placement.rotation @ R_local)
+        k = self.local_corners.shape[1]
+        return SupportState(
+            com=com,
+            vcom=vcom,
+            corners=np.concatenate([p[:k] for p in points]),
+            J_corners=np.concatenate([J[:k] for J, _ in jacobians]),
+            centres=np.array([p[k] for p in points]),
+            rotations=np.array(rotations),
+            J_centres=np.array([np.vstack([J[k], J_ang]) for J, J_ang in jacobians]),
+        )
+
+
+def _cross_columns(W: np.ndarray, arms: np.ndarray) -> np.ndarray:
+    """``w_j x r_i`` for every column w_j of ``W`` (3, n) and every row r_i of ``arms`` (k, 3): (k, 3, n)."""
+    r = arms[:, :, None]
+    return np.stack([W[1] * r[:, 2] - W[2] * r[:, 1],
+                     W[2] * r[:, 0] - W[0] * r[:, 2],
+                     W[0] * r[:, 1] - W[1] * r[:, 0]], axis=1)
+
+
+def _sole_rotation(corners: np.ndarray) -> np.ndarray:
+    """foot_R_sole (3, 3) of a planar polygon given in the foot frame: z = outward normal.
+
+    The corners of robot.yaml run around the sole; the normal is oriented towards the foot frame
+    origin (the ankle), i.e. out of the ground into the robot.
+    """
+    centre = corners.mean(axis=0)
+    x = corners[1] - corners[0]
+    x /= np.linalg.norm(x)
+    n = np.cross(corners[1] - corners[0], corners[2] - corners[1])
+    n /= np.linalg.norm(n)
+    if np.dot(n, -centre) < 0:
+        n = -n
+    y = np.cross(n, x)
+    return np.column_stack([x, y, n])
+
+
+def hull_order(points_xy: np.ndarray) -> np.ndarray:
+    """Indices of the convex-hull vertices of ``points_xy`` (k, 2), counter-clockwise."""
+    return ConvexHull(np.asarray(points_xy, dtype=float)).vertices
+
+
+def project_into_polygon(point: np.ndarray, vertices: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Closest point (2,) to ``point`` inside the convex polygon ``vertices`` (k, 2, counter-clockwise)
+    shrunk by ``margin`` [m]; the point itself when it already lies inside.
+
+    Solved exactly as a 2-variable QP over the edge half-planes. When the shrunk polygon is empty
+    (feet lifting or crossed while falling) the vertices' mean is returned.
+    """
+    v = np.asarray(vertices, dtype=float)
+    edges = np.roll(v, -1, axis=0) - v
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.linalg.norm(edges, axis=1)[:, None]
+    offsets = -np.einsum("ij,ij->i", normals, v)  # n.x + b <= 0 inside (outward unit normals)
+    p = np.asarray(point, dtype=float)
+    if np.all(normals @ p + offsets <= -margin):
+        return p.copy()
+    try:  # min |x - p|^2  s.t.  -n.x >= b + margin
+        return quadprog.solve_qp(np.eye(2), p, -normals.T, offsets + margin)[0]
+    except ValueError:
+        return v.mean(axis=0)
+
+
+def _right_pinv_apply(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A^# b`` with the right pseudo-inverse ``A^# = A^T (A A^T)^-1`` (minimum-norm solution)."""
+    return A.T @ np.linalg.solve(A @ A.T, b)
+
+
+def distribute_gaf(points_xy: np.ndarray, cop: np.ndarray, f_P: np.ndarray) -> np.ndarray:
+    """Optimal distribution of the gross applied force over contact points (eqs. 21-27).
+
+    ``points_xy`` (α, 2) contact point coordinates [m], ``cop`` (2,) the desired CoP [m] (inside
+    their convex hull), ``f_P`` (3,) the desired GAF [N]. Returns ``f_S`` (α, 3) [N]: the
+    minimum-L2-norm forces with ``sum f_S = f_P`` (eq. 20) and ``sum r_xy f_zS = cop f_zP`` (eq. 19),
+    the tangential forces distributed with the same CoP weighting (eqs. 23-26).
+    """
+    x, y = np.asarray(points_xy, dtype=float).T
+    ones = np.ones_like(x)
+    A_z = np.vstack([x, y, ones])  # eq. 21
+    A_x = np.vstack([x, ones])  # eq. 23
+    A_y = np.vstack([y, ones])  # eq. 24
+    f = np.empty((len(x), 3))
+    f[:, 2] = _right_pinv_apply(A_z, np.array([cop[0], cop[1], 1.0]) * f_P[2])  # eq. 22
+    f[:, 0] = _right_pinv_apply(A_x, np.array([cop[0], 1.0]) * f_P[0])  # eq. 25
+    f[:, 1] = _right_pinv_apply(A_y, np.array([cop[1], 1.0]) * f_P[1])  # eq. 26
+    return f
+
+
+@dataclass
+class HyonGains:
+    """Gains of the CoP-constrained balancer (eq. 29) and the damping injection (eq. 15).
+
+    ``kp``/``kd`` (3,): CoM stiffness [N/m] and damping [N s/m] along x, y, z (the paper uses
+    (100, 50) horizontally and (5000, 500) vertically on the 94 kg CB robot).
+    ``damping`` [N m s/rad]: joint-wise damping D of eq. 15, the same for every joint (the paper
+    uses 2 on the legs and 8 on the torso; a joint-space posture spring added to ζ was tried and
+    makes standing worse, so the null-space posture is left free, as in the paper).
+    ``cop_margin`` [m]: the desired CoP is kept this far inside the support hull (eq. 31-32).
+    ``min_normal`` [N]: lower bound of the desired normal force (text after eq. 29).
+    """
+
+    kp: tuple[float, float, float] = (1500.0, 1500.0, 5000.0)
+    kd: tuple[float, float, float] = (300.0, 300.0, 500.0)
+    damping: float = 2.0
+    cop_margin: float = 0.015
+    min_normal: float = 50.0
+
+
+@dataclass
+class HyonStep:
+    """Diagnostics of the last control step: desired GRF sum (3,) [N], desired CoP (2,) [m],
+    distributed contact forces f_S (α, 3) [N] (applied by the robot), torques (n,) [N m]."""
+
+    grf: np.ndarray
+    cop: np.ndarray
+    f_S: np.ndarray
+    tau: np.ndarray
+
+
+class HyonController:
+    """τ = J_S^T f_S + ζ (eq. 28) with f_S from the CoP-constrained balancer (eqs. 29-32, 22-27).
+
+    ``kinematics``: the support geometry; ``q_ref`` (nq,): the reference configuration whose CoM
+    (ground projection and height) is the balance target r̄_C; ``ground_z`` [m]: floor height.
+    The support hull's vertex order is taken at ``q_ref`` (feet flat, both in contact).
+    """
+
+    def __init__(self, kinematics: SupportKinematics, q_ref: np.ndarray, gains: HyonGains | None = None,
+                 ground_z: float = 0.0):
+        self.kin = kinematics
+        self.gains = gains or HyonGains()
+        self.q_ref = np.asarray(q_ref, dtype=float).copy()
+        self.com_ref = pin.centerOfMass(kinematics.model, kinematics.data, self.q_ref).copy()
+        self.ground_z = float(ground_z)
+        self._hull = hull_order(kinematics.update(self.q_ref, np.zeros(kinematics.model.nv)).corners[:, :2])
+        self.last: HyonStep | None = None
+
+    def desired_grf(self, com: np.ndarray, vcom: np.ndarray) -> np.ndarray:
+        """Desired total ground reaction [N]: G-comp plus the CoM PD law (eq. 29, f_P = -GRF)."""
+        g = self.gains
+        grf = -self.kin.mass * GRAVITY + np.asarray(g.kp) * (self.com_ref - com) - np.asarray(g.kd) * vcom
+        grf[2] = max(grf[2], g.min_normal)
+        return grf
+
+    def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Joint torques (n,) [N m] at Pinocchio state ``q``, ``v``."""
+        s = self.kin.update(q, v)
+        grf = self.desired_grf(s.com, s.vcom)
+        height = s.com[2] - self.ground_z
+        # eq. 31 (ZMP with dL = 0), restricted to the support hull (eq. 32): the modified GAF keeps
+        # its moment about the CoM zero, so its horizontal part follows the clamped CoP.
+        zmp = s.com[:2] - height * grf[:2] / grf[2]
+        cop = project_into_polygon(zmp, s.corners[self._hull, :2], self.gains.cop_margin)
+        grf[:2] = (s.com[:2] - cop) * grf[2] / height
+        f_S = distribute_gaf(s.corners[:, :2], cop, -grf)
+        zeta = -self.gains.damping * v[6:]  # eq. 15
+        tau = np.einsum("kin,ki->n", s.J_corners, f_S) + zeta  # eq. 28
+        self.last = HyonStep(grf=grf, cop=cop, f_S=f_S, tau=tau)
+        return tau

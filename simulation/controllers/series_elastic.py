@@ -1,0 +1,254 @@
+"""Series-elastic joints and the gravity-compensation controller with motor and link feedback.
+
+Paper: E. Spyrakos-Papastavridis, N. Perrin, N. G. Tsagarakis, J. S. Dai, D. G. Caldwell, "Lyapunov
+stability margins for humanoid robot balancing" (``papers/lyapunov-...``), on COMAN.
+
+Model (eqs. 1-2, one drive per joint here, n_i = 1): the sagittal leg joints (hip pitch, knee,
+ankle pitch of both legs, :data:`ELASTIC_JOINTS`) get a motor DoF θ: a rotor body on the world
+with a hinge of inertia J (``armature``) and damping D, coupled to the link joint q by a fixed
+tendon ``q − θ`` of stiffness P (MuJoCo tendon spring: torque ``−P (q − θ)`` on the link,
+``+P (q − θ)`` on the motor). The rotor hangs on the world, so the motor dynamics are exactly
+``J θ̈ + D θ̇ + P (θ − q) = u`` (eq. 2 with V_TG = I: the command is a motor torque [N m]); the
+link side keeps MuJoCo's joint damping N and armature. The other joints stay rigid.
+
+Controller (eqs. 5-6) on the elastic joints: ``u = K_m1 (q_d − θ) − K_m2 θ̇ − K_j2 q̇ + u_gc`` with
+``u_gc = (I + K_m1 P⁻¹) g_d`` (eq. 6; ``g_d`` = the joint torques holding q_d in double support,
+contact forces included, so that θ_d = q_d + P⁻¹ g_d, eq. 8); on the rigid joints the same desired
+gravity compensation with link PD, ``τ = K_p (q_d − q) − K_d q̇ + g_d``.
+
+Closed-loop Lyapunov energy (eq. 10, written for the whole floating-base robot) [J]:
+``V_T = ½ vᵀ(M + armature) v + ½ J θ̇² + ½ Σ_E [P (q̃ − θ̃)² + K_m1 θ̃²] + ½ Σ_R K_p q̃²
++ U_g(q) − U_g(q_d) − g_dᵀ q̃`` with q̃ = q − q_d, θ̃ = θ − θ_d. Without disturbance it cannot grow:
+``dV_T/dt = −N q̇² − (D + K_m2) θ̇² − K_j2 q̇ θ̇ − K_d q̇_R² − contact losses ≤ 0`` when
+γ = N (D + K_m2) − K_j2²/4 > 0 (eq. 9).
+
+Trigger energies (eq. 36) for the paper's sagittal double-support model (3 DoF ankle, knee, hip,
+n_max = 2 drives each): ``|X_CoP − X_CoP,d| ≤ √(2(n_max+1)) ‖G S_mᵀ P‖ / (√δ m g) · √V_T`` with
+δ = λ_min(T_D) − α (eq. 35), T_D of eq. 7 and α the norm of the gravity Hessian of the sagittal
+model at q_d (feet fixed; eq. 4 asks for a global bound, the local value is used). Setting
+X_CoP to the front/rear sole edges gives E_F, E_B: below them the CoP provably stays inside.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from simulation.scene import Scene
+
+#: joints with series elasticity (sagittal: hip pitch, knee, ankle pitch), per side
+ELASTIC_JOINTS = ("leg_left_3_joint", "leg_left_4_joint", "leg_left_5_joint",
+                  "leg_right_3_joint", "leg_right_4_joint", "leg_right_5_joint")
+#: sagittal model DoFs (ankle, knee, hip) -> the two drives (left, right) of each
+SAGITTAL_DRIVES = (("leg_left_5_joint", "leg_right_5_joint"), ("leg_left_4_joint", "leg_right_4_joint"),
+                   ("leg_left_3_joint", "leg_right_3_joint"))
+
+
+@dataclass(frozen=True)
+class ElasticDrive:
+    """Drive parameters: spring stiffness P [N m/rad], rotor inertia J [kg m²] and damping D [N m s/rad]."""
+
+    stiffness: float = 8000.0
+    inertia: float = 0.3
+    damping: float = 5.0
+
+
+class SeriesElasticScene(Scene):
+    """:class:`Scene` whose :data:`ELASTIC_JOINTS` are driven through a motor DoF and a spring.
+
+    The actuator named after an elastic joint drives its motor (``motor_<joint>``); recorded
+    torques (:meth:`frame`) are the link-side spring torques ``P (θ − q)`` for those joints.
+    """
+
+    def __init__(self, robot_yaml, drive: ElasticDrive = ElasticDrive(), elastic=ELASTIC_JOINTS, **kwargs):
+        self.drive = drive
+        self.elastic = tuple(elastic)
+        super().__init__(robot_yaml, **kwargs)
+        m = self.model
+        self.motor_qpos = np.array([m.jnt_qposadr[m.joint(f"motor_{j}").id] for j in self.elastic])
+        self.motor_dof = np.array([m.jnt_dofadr[m.joint(f"motor_{j}").id] for j in self.elastic])
+        self.elastic_index = np.array([self.joint_names.index(j) for j in self.elastic])
+
+    def _build_spec(self) -> mujoco.MjSpec:
+        spec = super()._build_spec()
+        d = self.drive
+        for joint in self.elastic:
+            rotor = spec.worldbody.add_body(name=f"rotor_{joint}", mass=1e-6, inertia=[1e-9] * 3)
+            rotor.add_joint(name=f"motor_{joint}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 0, 1],
+                            armature=d.inertia, damping=[d.damping, 0, 0])
+            tendon = spec.add_tendon(name=f"spring_{joint}", stiffness=[d.stiffness, 0, 0],
+                                     springlength=[0.0, 0.0])
+            tendon.wrap_joint(joint, 1.0)
+            tendon.wrap_joint(f"motor_{joint}", -1.0)
+            spec.actuator(joint).target = f"motor_{joint}"
+        return spec
+
+    def motor_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Motor positions θ [rad] and velocities θ̇ [rad/s], in :attr:`elastic` order."""
+        return self.data.qpos[self.motor_qpos].copy(), self.data.qvel[self.motor_dof].copy()
+
+    def set_motors(self, theta: np.ndarray) -> None:
+        """Set the motor positions (at rest) and recompute the kinematics."""
+        self.data.qpos[self.motor_qpos] = theta
+        self.data.qvel[self.motor_dof] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+        self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
+
+    def frame(self):
+        """As :meth:`Scene.frame`, with the link-side spring torques for the elastic joints."""
+        frame = super().frame()
+        qpos = frame.qpos
+        link = qpos[self.qpos_adr[self.elastic_index]]
+        frame.tau = frame.tau.copy()
+        frame.tau[self.elastic_index] = self.drive.stiffness * (qpos[self.motor_qpos] - link)
+        return frame
+
+
+@dataclass
+class SeriesElasticGains:
+    """``k_m1``, ``k_m2``, ``k_j2`` (eq. 5: motor position [N m/rad], motor velocity and link velocity
+    [N m s/rad] gains, elastic joints); ``kp``/``kd``: link PD of the rigid joints."""
+
+    k_m1: float = 8000.0
+    k_m2: float = 40.0
+    k_j2: float = 2.0
+    kp: float = 600.0
+    kd: float = 15.0
+
+
+class SeriesElasticController:
+    """Desired-gravity-compensation controller (eqs. 5-6) with the Lyapunov energy of eq. 10.
+
+    ``scene``: the :class:`SeriesElasticScene` (motor states are read from it); ``q_d`` (nq,): the
+    desired standing configuration, feet on the floor. Call :meth:`initialize` to put the motors
+    at θ_d (eq. 8) before simulating.
+    """
+
+    def __init__(self, scene: SeriesElasticScene, q_d: np.ndarray, gains: SeriesElasticGains | None = None):
+        self.scene = scene
+        self.gains = g = gains or SeriesElasticGains()
+        self.model = model = scene.pin_model
+        self.data = model.createData()
+        self.q_d = np.asarray(q_d, dtype=float).copy()
+        self.E = scene.elastic_index
+        self.R = np.setdiff1d(np.arange(model.nv - 6), self.E)
+        self.P = scene.drive.stiffness
+        self.g_d = self._static_torques(self.q_d)
+        self.theta_d = self.q_d[7 + self.E] + self.g_d[self.E] / self.P  # eq. 8
+        self.u_gc = (1.0 + g.k_m1 / self.P) * self.g_d[self.E]  # eq. 6
+        self.armature = np.concatenate([np.zeros(6), np.full(model.nv - 6, scene.options.armature)])
+        self.U_d = self._gravity_potential(self.q_d)
+        self.mass = float(pin.computeTotalMass(model))
+        damping = scene.options.damping
+        self.gamma = damping * (scene.drive.damping + g.k_m2) - g.k_j2 ** 2 / 4  # eq. 9
+        self._energy = 0.0
+
+    def initialize(self) -> None:
+        """Put the scene at q_d with the motors at θ_d (the closed loop's equilibrium)."""
+        self.scene.set_state(self.q_d)
+        self.scene.set_motors(self.theta_d)
+
+    # -- statics ----------------------------------------------------------------------------
+    def _static_torques(self, q: np.ndarray) -> np.ndarray:
+        """g_d (n,) [N m]: joint torques holding q in double support (min-norm foot wrenches)."""
+        model, data = self.model, self.data
+        grav = pin.computeGeneralizedGravity(model, data, q)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        J = np.vstack([pin.getFrameJacobian(model, data, self.scene.robot.foot_frames[s],
+                                            pin.LOCAL_WORLD_ALIGNED) for s in "lr"])
+        wrenches = np.linalg.lstsq(J[:, :6].T, grav[:6], rcond=None)[0]  # base rows: J_bᵀ λ = g_b
+        return grav[6:] - J[:, 6:].T @ wrenches
+
+    def _gravity_potential(self, q: np.ndarray) -> float:
+        c = pin.centerOfMass(self.model, self.data, q)
+        return float(-pin.computeTotalMass(self.model) * self.model.gravity.linear @ c)
+
+    # -- control ----------------------------------------------------------------------------
+    def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Actuator commands (n,) [N m], Pinocchio joint order: motor torques u (eq. 5) on the
+        elastic joints, link torques on the rigid ones. Also evaluates V_T (eq. 10)."""
+        g, E, R = self.gains, self.E, self.R
+        theta, dtheta = self.scene.motor_state()
+        q_j, dq = q[7:], v[6:]
+        q_dj = self.q_d[7:]
+        tau = np.empty(len(q_j))
+        tau[E] = g.k_m1 * (q_dj[E] - theta) - g.k_m2 * dtheta - g.k_j2 * dq[E] + self.u_gc  # eq. 5
+        tau[R] = g.kp * (q_dj[R] - q_j[R]) - g.kd * dq[R] + self.g_d[R]
+        self._energy = self.lyapunov_energy(q, v, theta, dtheta)
+        return tau
+
+    def lyapunov_energy(self, q, v, theta, dtheta) -> float:
+        """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇)."""
+        g, E, R = self.gains, self.E, self.R
+        M = pin.crba(self.model, self.data, q)
+        kinetic = 0.5 * v @ (M @ v) + 0.5 * self.armature @ v ** 2 + 0.5 * self.scene.drive.inertia * dtheta @ dtheta
+        qe = q[7:] - self.q_d[7:]
+        te = theta - self.theta_d
+        springs = 0.5 * self.P * np.sum((qe[E] - te) ** 2) + 0.5 * g.k_m1 * te @ te + 0.5 * g.kp * qe[R] @ qe[R]
+        gravity = self._gravity_potential(q) - self.U_d - self.g_d @ qe
+        return float(kinetic + springs + gravity)
+
+    def logged(self) -> dict[str, float]:
+        """Per-step value for the ground truth: the Lyapunov energy V_T [J] of the last step."""
+        return {"lyapunov_energy": self._energy}
+
+    # -- eq. 36 -----------------------------------------------------------------------------
+    def sagittal_alpha(self, step: float = 1e-3) -> float:
+        """α (eq. 4): 2-norm of the gravity Hessian [N m/rad] of the sagittal model at q_d.
+
+        Both legs move together; the left foot is held at its q_d pose (double support)."""
+        model, data = self.model, self.data
+        foot = self.scene.robot.foot_frames["l"]
+        idx = [[model.joints[model.getJointId(j)].idx_q for j in pair] for pair in SAGITTAL_DRIVES]
+        pin.framesForwardKinematics(model, data, self.q_d)
+        foot_d = data.oMf[foot].copy()
+
+        def potential(delta):
+            q = self.q_d.copy()
+            for k, pair in enumerate(idx):
+                q[pair] += delta[k]
+            q[:7] = pin.neutral(model)[:7]
+            pin.framesForwardKinematics(model, data, q)
+            base = foot_d * data.oMf[foot].inverse()
+            q[:3] = base.translation
+            q[3:7] = pin.Quaternion(base.rotation).coeffs()
+            return self._gravity_potential(q)
+
+        H = np.zeros((3, 3))
+        eye = np.eye(3) * step
+        for i in range(3):
+            for j in range(3):
+                H[i, j] = (potential(eye[i] + eye[j]) - potential(eye[i] - eye[j])
+                           - potential(-eye[i] + eye[j]) + potential(-eye[i] - eye[j])) / (4 * step ** 2)
+        return float(np.linalg.norm(H, 2))
+
+    def support_trigger_energies(self) -> dict[str, float]:
+        """:meth:`trigger_energies` for the sole polygons' front/rear x edges at q_d and X_CoP,d = the
+        CoM's ground projection at q_d (static CoP)."""
+        robot, model, data = self.scene.robot, self.model, self.data
+        pin.framesForwardKinematics(model, data, self.q_d)
+        x = np.concatenate([(data.oMf[robot.foot_frames[s]].translation
+                             + robot.sole_polygons[s] @ data.oMf[robot.foot_frames[s]].rotation.T)[:, 0]
+                            for s in "lr"])
+        x_d = pin.centerOfMass(model, data, self.q_d)[0]
+        return self.trigger_energies(float(x.max()), float(x.min()), float(x_d))
+
+    def trigger_energies(self, x_front: float, x_back: float, x_d: float) -> dict[str, float]:
+        """E_F, E_B [J] (eq. 36) for CoP limits ``x_front`` > ``x_d`` > ``x_back`` [m] (same origin),
+        with δ (eq. 35), λ_min(T_D) (eq. 7) and α (eq. 4) of the sagittal model."""
+        n_max = 2
+        S_m = np.kron(np.eye(3), np.ones((2, 1)))  # 6 drives x 3 DoF
+        P = np.eye(6) * self.P
+        T_D = np.block([[S_m.T @ P @ S_m, -S_m.T @ P], [-P @ S_m, np.eye(6) * self.gains.k_m1 + P]])
+        lam = float(np.linalg.eigvalsh(T_D).min())
+        alpha = self.sagittal_alpha()
+        delta = lam - alpha
+        G_row = (S_m.T @ P)[0]  # ankle row of S_mᵀ P
+        k = np.sqrt(2 * (n_max + 1)) * np.linalg.norm(G_row) / (np.sqrt(delta) * self.mass * 9.81)
+        return {"trigger_energy_front": float(((x_front - x_d) / k) ** 2),
+                "trigger_energy_back": float(((x_d - x_back) / k) ** 2),
+                "lambda_min_TD": lam, "alpha": alpha, "delta": float(delta), "gamma": float(self.gamma)}

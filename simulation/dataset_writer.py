@@ -1,0 +1,193 @@
+"""Write simulated runs as folders of the unified format, plus the simulator's ground truth.
+
+A run folder holds (all CSV ``;``-separated, header row, ``time`` in s from the run start):
+
+- ``pos.csv``, ``vel.csv``, ``acc.csv``: ``time``, the 6 base columns of robot.yaml (translation of
+  the base origin in world, m; Euler angles in ``base_rotation_order``, rad) and one column per
+  joint (rad). vel/acc hold the time derivatives of the same coordinates: world linear velocity
+  and acceleration of the base origin and Euler-angle RATES (the inverse of the conversion in
+  ``pi_algorithms.ingest.base_motion``), so ``read_run`` recovers the simulator's free-flyer state.
+- ``trq.csv``: joint torques applied by the actuators (N m, after the effort limits); the base
+  columns are 0 (no actuator acts on the floating base).
+- ``ftl.csv``, ``ftr.csv``: foot F/T readings ``force_x..torque_z`` (N, N m): the wrench the floor
+  applies to the foot, in the sensor frame the PI core uses (robot.yaml ``sole_frame_*``, z up,
+  origin ``ft_sensor_height`` above the sole), about its origin.
+- ``chair.csv`` (when the scene has a chair): ``time;force_z``, vertical force (N) the chair
+  carries, on the kinematic clock.
+- ``ground_truth.csv``: ``time, cop_x, cop_y`` (CoP of all floor contacts on z = 0, m, world),
+  ``floor_f{x,y,z}`` (N), per foot ``{l,r}foot_f{x,y,z}, {l,r}foot_m{x,y,z}`` (floor-on-foot
+  wrench, world axes, moment about the F/T sensor origin), ``chair_f{x,y,z}`` (chair on robot),
+  ``{l,r}hand_f{x,y,z}`` (objects on the hands; scenes with objects only), ``com_{x,y,z}`` (MuJoCo subtree CoM, m), then
+  any scenario extras (e.g. controller energy).
+- ``condition.yaml``: the controlled variables and outcome given by the scenario;
+- ``robot.yaml`` + the URDF, copied (``copy_robot``).
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import yaml
+from scipy.spatial.transform import Rotation
+
+from pi_algorithms.ingest.base_motion import axis_rotation
+from simulation.scene import Frame, Scene
+
+_AXES = "xyz"
+CSV_FORMAT = "%.6g"
+WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+
+
+def _unit(axis: str) -> np.ndarray:
+    return np.eye(3)[_AXES.index(axis)]
+
+
+def euler_coordinates(q: np.ndarray, v: np.ndarray, a: np.ndarray, order: str = "zyx"):
+    """Free-flyer (q, v, a) -> base columns of pos/vel/acc.csv, each (N, 6).
+
+    Inverse of ``pi_algorithms.ingest.base_motion.base_velocity_acceleration``. With
+    R = R_a(θa) R_b(θb) R_c(θc) (intrinsic ``order`` = abc), ω = E θ̇ where
+    E = [R_cᵀ R_bᵀ e_a, R_cᵀ e_b, e_c]; and E θ̈ = ω̇ − R_cᵀ(w2 × e_b θ̇b) − ω × e_c θ̇c with
+    w2 = R_bᵀ e_a θ̇a + e_b θ̇b. Translation rates: ṗ = R v_lin, p̈ = R (a_lin + ω × v_lin).
+
+    Args:
+        q: (N, 7) [p (m, world), quaternion xyzw]; v: (N, 6) [Rᵀṗ, ω] (base frame);
+        a: (N, 6) spatial acceleration [Rᵀp̈ − ω × Rᵀṗ, ω̇] (base frame).
+    Returns:
+        (pos, vel, acc) base columns: [p, θa, θb, θc] and their first / second time derivatives
+        (m, rad; m/s, rad/s; m/s², rad/s²).
+    """
+    a_ax, b_ax, c_ax = order
+    rot = Rotation.from_quat(q[:, 3:7])
+    angles = rot.as_euler(order.upper())
+    rot_b = axis_rotation(b_ax, angles[:, 1])
+    rot_c = axis_rotation(c_ax, angles[:, 2])
+    e_a, e_b, e_c = _unit(a_ax), _unit(b_ax), _unit(c_ax)
+    rc_t = rot_c.transpose(0, 2, 1)
+    rb_t_ea = rot_b.transpose(0, 2, 1) @ e_a
+    col_a = np.einsum("nij,nj->ni", rc_t, rb_t_ea)
+    col_b = rc_t @ e_b
+    jac = np.stack([col_a, col_b, np.broadcast_to(e_c, col_a.shape)], axis=2)  # (N, 3, 3)
+    omega, domega = v[:, 3:6], a[:, 3:6]
+    rates = np.linalg.solve(jac, omega[:, :, None])[:, :, 0]
+    w2 = rb_t_ea * rates[:, :1] + e_b * rates[:, 1:2]
+    bias = (np.einsum("nij,nj->ni", rc_t, np.cross(w2, e_b * rates[:, 1:2]))
+            + np.cross(omega, e_c * rates[:, 2:3]))
+    accels = np.linalg.solve(jac, (domega - bias)[:, :, None])[:, :, 0]
+    lin_vel = rot.apply(v[:, :3])
+    lin_acc = rot.apply(a[:, :3] + np.cross(omega, v[:, :3]))
+    return (np.hstack([q[:, :3], angles]), np.hstack([lin_vel, rates]),
+            np.hstack([lin_acc, accels]))
+
+
+class RunRecorder:
+    """Collects :class:`~simulation.scene.Frame` snapshots of a scene and writes a run folder.
+
+    Usage: ``rec = RunRecorder(scene)``; after each output step ``rec.record(scene.frame(),
+    energy=...)``; finally ``rec.write(run_dir, condition)``. Extras are float columns appended
+    to ground_truth.csv (same keys at every record)."""
+
+    def __init__(self, scene: Scene):
+        self.scene = scene
+        self.frames: list[Frame] = []
+        self.extras: dict[str, list[float]] = {}
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def record(self, frame: Frame, **extra: float) -> None:
+        self.frames.append(frame)
+        for key, value in extra.items():
+            self.extras.setdefault(key, []).append(float(value))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Stacked records: time (N,), q/v/a (Pinocchio), tau (N, nj), com (N, 3), and the
+        contact fields of :class:`~simulation.scene.Contacts` stacked along axis 0."""
+        frames = self.frames
+        q, v, a = self.scene.state_to_pinocchio(np.array([f.qpos for f in frames]),
+                                                np.array([f.qvel for f in frames]),
+                                                np.array([f.qacc for f in frames]))
+        out = {"time": np.array([f.time for f in frames]), "q": q, "v": v, "a": a,
+               "tau": np.array([f.tau for f in frames]), "com": np.array([f.com for f in frames])}
+        for name in ("foot_wrench", "sensor_wrench", "floor_force", "cop", "chair_force",
+                     "hand_force"):
+            out[name] = np.array([getattr(f.contacts, name) for f in frames])
+        return out
+
+    def write(self, run_dir: str | Path, condition: dict, copy_robot: bool = True) -> Path:
+        """Write the run folder (see module docstring) and return its path."""
+        run_dir = Path(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        scene, rec = self.scene, self.arrays()
+        time = rec["time"] - rec["time"][0]
+        cfg = scene.config
+        columns = ["time", *cfg.base_columns, *scene.joint_names]
+        base_pos, base_vel, base_acc = euler_coordinates(rec["q"][:, :7], rec["v"][:, :6],
+                                                         rec["a"][:, :6], cfg.base_rotation_order)
+        nj = len(scene.joint_names)
+        tables = {
+            "pos": np.hstack([base_pos, rec["q"][:, 7:]]),
+            "vel": np.hstack([base_vel, rec["v"][:, 6:]]),
+            "acc": np.hstack([base_acc, rec["a"][:, 6:]]),
+            "trq": np.hstack([np.zeros((len(time), 6)), rec["tau"][:, :nj]]),
+        }
+        for name, values in tables.items():
+            _write_csv(run_dir / f"{name}.csv", columns, time, values)
+        for k, name in enumerate(("ftl", "ftr")):
+            _write_csv(run_dir / f"{name}.csv", ["time", *WRENCH_COLUMNS], time,
+                       rec["sensor_wrench"][:, k])
+        if scene.chair is not None:
+            _write_csv(run_dir / "chair.csv", ["time", "force_z"], time,
+                       rec["chair_force"][:, 2:3])
+        truth_cols, truth = _ground_truth(rec, hands=bool(scene.objects))
+        for key, values in self.extras.items():
+            truth_cols.append(key)
+            truth.append(np.asarray(values)[:, None])
+        _write_csv(run_dir / "ground_truth.csv", ["time", *truth_cols], time, np.hstack(truth))
+        (run_dir / "condition.yaml").write_text(yaml.safe_dump(_plain(condition), sort_keys=False))
+        if copy_robot:
+            copy_robot_files(scene, run_dir)
+        return run_dir
+
+
+def copy_robot_files(scene: Scene, folder: str | Path) -> None:
+    """Copy robot.yaml and its URDF into ``folder`` (an experiment or run folder)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for path in (scene.robot_yaml, scene.urdf):
+        shutil.copy2(path, folder / path.name)
+
+
+def _ground_truth(rec: dict[str, np.ndarray], hands: bool):
+    cols = ["cop_x", "cop_y", "floor_fx", "floor_fy", "floor_fz"]
+    parts = [rec["cop"], rec["floor_force"]]
+    for k, side in enumerate("lr"):
+        cols += [f"{side}foot_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
+        parts.append(rec["foot_wrench"][:, k])
+    cols += ["chair_fx", "chair_fy", "chair_fz"]
+    parts.append(rec["chair_force"])
+    for k, side in enumerate("lr" if hands else ""):
+        cols += [f"{side}hand_{c}" for c in ("fx", "fy", "fz")]
+        parts.append(rec["hand_force"][:, k])
+    cols += ["com_x", "com_y", "com_z"]
+    parts.append(rec["com"])
+    return cols, parts
+
+
+def _write_csv(path: Path, columns: list[str], time: np.ndarray, values: np.ndarray) -> None:
+    table = np.hstack([time[:, None], values])
+    fmt = ["%.6f"] + [CSV_FORMAT] * values.shape[1]
+    np.savetxt(path, table, fmt=fmt, delimiter=";", header=";".join(columns), comments="")
+
+
+def _plain(value):
+    """numpy scalars/arrays -> plain Python for yaml.safe_dump."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

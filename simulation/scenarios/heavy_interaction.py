@@ -1,0 +1,140 @@
+"""``pibench generate heavy-interaction``: lifting a payload, pushing a table, with the Abi-Farraj controller.
+
+The hands are under Cartesian compliance (Abi-Farraj et al. 2019, F_int of eq. 9): the controller
+does not know the payload or the table, it sees only the compliance forces its hands command.
+
+- ``lift``: a free box of ``payload_mass`` [kg] between both hands is held still until
+  ``load_time``, when each hand grasps it (a MuJoCo ``connect`` equality between the hand link
+  origin and the box, :class:`GraspScene`) and it is released; the hands hold their set-points
+  compliantly and the CoM shifts back (eq. 15).
+- ``push``: a table (a box welded to the world) stands just in front of the hands; from
+  ``load_time`` the hand set-points move into it over 1 s so that each hand presses with
+  ``hand_force`` [N] (set-point offset = force / hand stiffness).
+
+Success = no fall (:func:`simulation.scenarios.push_recovery.has_fallen`) and, for ``lift``, the
+payload still on the hands at the end. condition.yaml: ``task, payload_mass`` or ``hand_force,
+success``, the controller and the GIWC potential summary.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from tqdm import tqdm
+
+from simulation.dataset_writer import RunRecorder
+from simulation.scenarios.push_recovery import DEFAULT_ROBOT, make_abi_farraj, simulate
+from simulation.scene import SIDES, BoxObject, Scene, SceneOptions
+
+HELP = "lifting a payload / pushing a table of increasing load, Abi-Farraj controller"
+HAND_FRAMES = ("hand_left_mrl_link", "hand_right_mrl_link")
+#: hand sphere radius of the scene (SceneOptions.hand_radius) [m] and gap to the table [m]
+HAND_RADIUS = SceneOptions().hand_radius
+TABLE_GAP = 0.01
+#: hand positions at the standing posture (world, m), from the standing configuration
+HANDS_X, HANDS_Y, HANDS_Z = 0.267, 0.29, 0.816
+
+
+class GraspScene(Scene):
+    """:class:`Scene` with an inactive ``connect`` equality ``grasp_<side>`` from each hand link to
+    the ``payload`` box; :meth:`grasp` anchors them where the hands are and activates them.
+
+    The box's CoM lies on the line through both grasp points (no gravity moment about it) and the
+    box does not collide (it is carried by the two grasps only)."""
+
+    def _build_spec(self) -> mujoco.MjSpec:
+        spec = super()._build_spec()
+        box = spec.geom("payload")
+        box.contype, box.conaffinity = 2, 2  # no common bit with the robot and the floor (1)
+        for side, link in zip(SIDES, self.options.hand_links):
+            spec.add_equality(name=f"grasp_{side}", type=mujoco.mjtEq.mjEQ_CONNECT, name1=link,
+                              name2="payload", objtype=mujoco.mjtObj.mjOBJ_BODY, active=False)
+        return spec
+
+    def grasp(self) -> None:
+        m, d = self.model, self.data
+        box = m.body("payload").id
+        R, p = d.xmat[box].reshape(3, 3), d.xpos[box]
+        for side, link in zip(SIDES, self.options.hand_links):
+            eq = m.equality(f"grasp_{side}").id
+            m.eq_data[eq, :3] = 0.0  # the hand link origin ...
+            m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)  # ... stays where it is on the box
+            d.eq_active[eq] = 1
+
+
+def payload(mass: float) -> BoxObject:
+    """A bar-like box between both hands, centred at the hands' midpoint."""
+    return BoxObject("payload", pos=(HANDS_X, 0.0, HANDS_Z),
+                     half_size=(0.08, HANDS_Y + 0.07, 0.02), mass=float(mass))
+
+
+def table() -> BoxObject:
+    """A table top welded to the world, its near face TABLE_GAP in front of the hand spheres."""
+    depth = 0.3
+    return BoxObject("table", pos=(HANDS_X + HAND_RADIUS + TABLE_GAP + depth, 0.0, HANDS_Z),
+                     half_size=(depth, 0.6, 0.05), mass=None)
+
+
+def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
+                    duration: float = 3.0, load_time: float = 0.5, timestep: float = 0.002):
+    """Simulate one ``lift`` (load = payload mass, kg) or ``push`` (load = force per hand, N) run."""
+    lift = task == "lift"
+    scene, ctrl = make_abi_farraj(Path(robot_yaml), SceneOptions(timestep=timestep),
+                                  (payload(load),) if lift else (table(),), HAND_FRAMES,
+                                  GraspScene if lift else Scene)
+    start = ctrl.hand_targets.copy()
+    if lift:
+        # the payload is held still until load_time, then grasped and released
+        adr = scene.model.joint("payload_free").qposadr[0]
+        dof = scene.model.joint("payload_free").dofadr[0]
+        rest = scene.data.qpos[adr:adr + 7].copy()
+
+        def on_step(t: float) -> None:
+            if t < load_time:
+                scene.data.qpos[adr:adr + 7] = rest
+                scene.data.qvel[dof:dof + 6] = 0.0
+            elif not scene.data.eq_active.any():
+                scene.grasp()
+    else:
+        offset = TABLE_GAP + load / ctrl.gains.hand_stiffness
+
+        def on_step(t: float) -> None:
+            ramp = np.clip((t - load_time) / 1.0, 0.0, 1.0)
+            ctrl.set_hand_targets(start + [offset * ramp, 0.0, 0.0])
+    recorder = RunRecorder(scene)
+    outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step)
+    success = outcome.success
+    if task == "lift" and success:
+        box_z = scene.data.xpos[scene.model.body("payload").id][2]
+        success = bool(box_z > HANDS_Z - 0.2)
+    key = "payload_mass" if task == "lift" else "hand_force"
+    condition = {"task": task, key: float(load), "controller": "abi-farraj", "success": success,
+                 **outcome.energy, "real_time_factor": round(outcome.real_time_factor, 2)}
+    recorder.write(run_dir, condition)
+    return success
+
+
+def load_ladder(task: str, quick: bool) -> list[float]:
+    """Payload masses [kg] (lift) or forces per hand [N] (push)."""
+    if task == "lift":
+        return [5.0, 15.0] if quick else [5.0, 10.0, 15.0, 20.0, 25.0, 30.0]
+    return [20.0, 60.0] if quick else [20.0, 40.0, 60.0, 80.0, 100.0, 120.0]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("out_dir", type=Path, help="folder receiving <task>_<load>/ run folders")
+    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
+    parser.add_argument("--task", action="append", choices=("lift", "push"), help="default: both")
+    parser.add_argument("--duration", type=float, default=3.0, help="run length [s]")
+    parser.add_argument("--quick", action="store_true", help="two loads per task")
+
+
+def run(args: argparse.Namespace) -> int:
+    jobs = [(t, x) for t in (args.task or ["lift", "push"]) for x in load_ladder(t, args.quick)]
+    for task, load in tqdm(jobs, desc="heavy-interaction", unit="run"):
+        unit = "kg" if task == "lift" else "N"
+        run_interaction(task, load, args.out_dir / f"{task}_{load:g}{unit}", args.robot, args.duration)
+    return 0

@@ -1,0 +1,236 @@
+"""``pibench generate push-recovery``: pushes of increasing impulse on the pelvis or torso, per controller.
+
+Each run: the robot stands in the standing posture under one of the balancing controllers of
+``simulation.controllers`` (Hyon 2007, Abi-Farraj 2019, series-elastic gravity compensation), a
+rectangular force pulse of ``impulse / duration`` newtons acts at the CoM of the pushed body from
+``push_time`` on, and the run goes on until ``duration`` s or a fall. Success = no fall: the CoM
+stays above ``FALL_HEIGHT_RATIO`` of its initial height and the pelvis tilts less than
+``FALL_TILT`` [rad]. A run folder (unified format + ground_truth.csv) is written per push with
+``condition.yaml``: ``controller, push_impulse (N s), push_direction, push_time (s),
+push_duration (s), push_body, success`` and, where the controller defines one, its energy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+from tqdm import tqdm
+
+from simulation.dataset_writer import RunRecorder
+from simulation.scene import BoxObject, Scene, SceneOptions
+
+HELP = "pushes of increasing impulse on a standing robot, per balancing controller"
+DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
+#: fall: CoM below this share of its initial height, or pelvis tilt above FALL_TILT (rad)
+FALL_HEIGHT_RATIO = 0.8
+FALL_TILT = 0.6
+DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
+#: standing posture (rad): knees bent, feet flat (hip + knee + ankle pitch = 0), arms down
+STANDING_JOINTS = {
+    "leg_left_3_joint": -0.32, "leg_left_4_joint": 0.66, "leg_left_5_joint": -0.34,
+    "leg_right_3_joint": -0.32, "leg_right_4_joint": 0.66, "leg_right_5_joint": -0.34,
+    "arm_left_1_joint": 0.05, "arm_left_2_joint": 0.13, "arm_left_4_joint": 0.88,
+    "arm_right_1_joint": 0.05, "arm_right_2_joint": 0.13, "arm_right_4_joint": 0.88,
+}
+
+
+def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) -> np.ndarray:
+    """Pinocchio q (nq,) of ``robot`` (RobotModel) in the given joint posture, soles on z = 0 and the
+    feet's midpoint at the world origin (unlisted joints at 0)."""
+    model = robot.model
+    q = pin.neutral(model)
+    for name, value in joints.items():
+        if model.existJointName(name):
+            q[model.joints[model.getJointId(name)].idx_q] = value
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in "lr"])
+    feet = [data.oMf[robot.foot_frames[s]] for s in "lr"]
+    corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T for f, s in zip(feet, "lr")])
+    q[0] -= soles[:, 0].mean()
+    q[1] -= soles[:, 1].mean()
+    q[2] -= corners[:, 2].min()
+    return q
+
+
+@dataclass
+class Push:
+    """A rectangular force pulse: ``impulse`` [N s] over ``duration`` [s] from ``start`` [s], in the
+    horizontal ``direction`` (a key of :data:`DIRECTIONS`, world axes), on ``body``."""
+
+    impulse: float
+    direction: str = "forward"
+    start: float = 1.0
+    duration: float = 0.1
+    body: str = "base_link"
+
+    def force(self, t: float) -> np.ndarray:
+        """World force [N] at time ``t`` [s]."""
+        if self.start <= t < self.start + self.duration:
+            return np.array([*DIRECTIONS[self.direction], 0.0]) * self.impulse / self.duration
+        return np.zeros(3)
+
+
+@dataclass
+class Outcome:
+    """Result of one simulated run: success flag, simulated time [s], wall time [s], energy summary."""
+
+    success: bool
+    sim_time: float
+    wall_time: float
+    energy: dict = field(default_factory=dict)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def has_fallen(scene: Scene, com_z0: float) -> bool:
+    """Fall criterion of this module (CoM height ratio, pelvis tilt)."""
+    d = scene.data
+    R = d.xmat[scene.root_body].reshape(3, 3)
+    tilt = np.arccos(np.clip(R[2, 2], -1.0, 1.0))
+    return bool(scene.mujoco_com()[2] < FALL_HEIGHT_RATIO * com_z0 or tilt > FALL_TILT)
+
+
+def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
+             record_every: int = 5, force: Callable[[float], np.ndarray] | None = None,
+             push_body: str = "base_link", on_step: Callable[[float], None] | None = None) -> Outcome:
+    """Run the closed loop from the scene's current state for ``duration`` [s] or until a fall.
+
+    ``controller.torques(q, v)`` gives joint torques from the Pinocchio state; a controller with a
+    ``logged()`` method (name -> float after each step, e.g. its energy) has those values written as
+    ground-truth columns and their maximum and final values in the outcome. ``force(t)``: external
+    force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each step (e.g. to move
+    hand targets). Every ``record_every``-th step is recorded.
+    """
+    com_z0 = scene.mujoco_com()[2]
+    logged = getattr(controller, "logged", None)
+    history: dict[str, list[float]] = {}
+    steps = int(round(duration / scene.model.opt.timestep))
+    start = time.perf_counter()
+    fallen = False
+    for k in range(steps):
+        t = scene.data.time
+        if on_step is not None:
+            on_step(t)
+        q, v = scene.robot_state()
+        scene.apply_torques(controller.torques(q, v))
+        if force is not None:
+            scene.push(force(t), push_body)
+        scene.step()
+        values = logged() if logged is not None else {}
+        for key, value in values.items():
+            history.setdefault(key, []).append(value)
+        if recorder is not None and k % record_every == 0:
+            recorder.record(scene.frame(), **values)
+        if has_fallen(scene, com_z0):
+            fallen = True
+            break
+    wall = time.perf_counter() - start
+    summary = {}
+    for key, series in history.items():
+        finite = np.asarray(series)[np.isfinite(series)]
+        summary[f"{key}_max"] = float(finite.max()) if finite.size else float("inf")
+        summary[f"{key}_final"] = float(series[-1])
+    return Outcome(success=not fallen, sim_time=scene.data.time, wall_time=wall, energy=summary)
+
+
+# -- controllers ------------------------------------------------------------------------------
+def make_hyon(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()):
+    """Scene + Hyon 2007 controller standing in :data:`STANDING_JOINTS`."""
+    from simulation.controllers.hyon import HyonController, SupportKinematics
+
+    scene = Scene(robot_yaml, objects=objects, options=options)
+    q0 = standing_configuration(scene.robot)
+    scene.set_state(q0)
+    return scene, HyonController(SupportKinematics.from_robot(scene.robot), q0)
+
+
+def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = (),
+                    hand_frames: tuple[str, ...] = (), scene_class: type[Scene] = Scene):
+    """Scene (of ``scene_class``) + Abi-Farraj 2019 controller standing in :data:`STANDING_JOINTS`,
+    the ``hand_frames`` under Cartesian compliance."""
+    from simulation.controllers.abi_farraj import AbiFarrajController
+    from simulation.controllers.hyon import SupportKinematics
+
+    scene = scene_class(robot_yaml, objects=objects, options=options)
+    q0 = standing_configuration(scene.robot)
+    scene.set_state(q0)
+    kin = SupportKinematics.from_robot(scene.robot)
+    return scene, AbiFarrajController(kin, q0, hand_frames=hand_frames)
+
+
+def make_series_elastic(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()):
+    """Series-elastic scene + gravity-compensation controller, motors at their equilibrium."""
+    from simulation.controllers.series_elastic import SeriesElasticController, SeriesElasticScene
+
+    scene = SeriesElasticScene(robot_yaml, objects=objects, options=options)
+    controller = SeriesElasticController(scene, standing_configuration(scene.robot))
+    controller.initialize()
+    return scene, controller
+
+
+#: controller name -> factory(robot_yaml, scene options, objects) -> (scene, controller)
+CONTROLLERS: dict[str, Callable] = {"hyon": make_hyon, "abi-farraj": make_abi_farraj,
+                                    "series-elastic": make_series_elastic}
+
+
+def push_ladder(quick: bool) -> list[float]:
+    """Push impulses [N s]: 10..40 by 10 with --quick, else 5..60 by 5."""
+    return [10.0, 20.0, 30.0, 40.0] if quick else [float(i) for i in range(5, 65, 5)]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("out_dir", type=Path, help="folder receiving <controller>/<run>/ folders")
+    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
+    parser.add_argument("--controller", action="append", choices=sorted(CONTROLLERS),
+                        help="controller(s) to run (repeatable; default: all)")
+    parser.add_argument("--direction", choices=sorted(DIRECTIONS), default="forward")
+    parser.add_argument("--body", default="base_link", help="pushed link (base_link or torso_2_link)")
+    parser.add_argument("--impulse", type=float, action="append", help="push impulse(s) [N s]")
+    parser.add_argument("--push-time", type=float, default=1.0, help="push start [s]")
+    parser.add_argument("--push-duration", type=float, default=0.1, help="push length [s]")
+    parser.add_argument("--duration", type=float, default=None, help="run length [s] (3, quick 2.5)")
+    parser.add_argument("--timestep", type=float, default=0.002, help="physics step [s]")
+    parser.add_argument("--quick", action="store_true", help="small ladder, short runs")
+
+
+def run(args: argparse.Namespace) -> int:
+    controllers = args.controller or sorted(CONTROLLERS)
+    impulses = args.impulse or push_ladder(args.quick)
+    duration = args.duration or (2.5 if args.quick else 3.0)
+    jobs = [(c, i) for c in controllers for i in impulses]
+    for name, impulse in tqdm(jobs, desc="push-recovery", unit="run"):
+        push = Push(impulse, args.direction, args.push_time, args.push_duration, args.body)
+        run_push(name, push, args.out_dir / name / f"{args.direction}_{impulse:g}Ns", args.robot,
+                 duration, args.timestep)
+    return 0
+
+
+def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
+             duration: float = 3.0, timestep: float = 0.002) -> Outcome:
+    """Simulate one push with ``controller`` and write its run folder; returns the outcome."""
+    scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), SceneOptions(timestep=timestep))
+    recorder = RunRecorder(scene)
+    outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
+    condition = {
+        "controller": controller,
+        "push_impulse": push.impulse,
+        "push_direction": push.direction,
+        "push_time": push.start,
+        "push_duration": push.duration,
+        "push_body": push.body,
+        "success": outcome.success,
+        **outcome.energy,
+        **(ctrl.support_trigger_energies() if hasattr(ctrl, "support_trigger_energies") else {}),
+        "real_time_factor": round(outcome.real_time_factor, 2),
+    }
+    recorder.write(run_dir, condition)
+    return outcome

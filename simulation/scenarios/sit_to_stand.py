@@ -1,0 +1,555 @@
+"""Sit-to-stand from an instrumented chair (Aller et al. 2022, papers/aller-2022-...).
+
+Setting (paper §2.2, Fig. 3): the sitting contact p_s on the thigh rests on a horizontal cylinder
+at height d(p_s, p_g) (``chair_height_pct`` % of the knee height); the ankle is d(p_g, p_a)
+(``foot_position_pct`` % of the knee height) in front of it. Protocols: P1 lowers the chair from
+120 % in 5 % steps (ankle 25 %), P2 moves the ankles from 25 % in 5 % steps (chair 120 %); three
+repetitions per level; the score is the last level where every repetition succeeds.
+
+Motion (paper §3: a two-phase OCP; here a parametric trajectory with the same phases, timed by
+Table 1 per level, tracked by joint PD + contact-consistent gravity compensation under the URDF
+torque limits, ``simulation.controllers.joint_pd``):
+
+- seated posture: feet flat at the origin, thigh point ``THIGH_CONTACT`` on the cylinder, trunk
+  as at the start of the real REEM-C trials (solved by least squares on Pinocchio kinematics);
+- phase 1 (T1, on the chair): lean forward with the hips, torso and arms along ``LEAN`` until the
+  static CoM is ``COM_SEAT_OFF`` (m) from the ankle, the lower CoP bound of the paper's OCP
+  (−1.5 cm); supports for the gravity compensation: feet + thighs;
+- phase 2 (T2, off the chair): knees, ankles, torso and arms follow minimum-jerk profiles to the
+  real trials' final standing posture while the hip angle is solved at each knot so that the static
+  CoM moves from ``COM_SEAT_OFF`` to its standing position (quasi-static balance); supports: feet.
+
+Nothing in the plan checks torques: at low chairs / far ankles the hip pitch (55.7 N m) saturates
+and the trunk folds forward, the CoP runs to the toes and the robot falls — the failure is the
+simulator's. Success: after T1 + T2 + ``HOLD`` s the base is within 5 cm of its standing height,
+its orientation within 0.25 rad of the standing one, both feet carry ≥ 10 % of the weight, the
+chair nothing, and nothing but the soles touched the floor.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import yaml
+from scipy.interpolate import CubicSpline
+from scipy.optimize import brentq, least_squares
+from scipy.spatial import ConvexHull
+from tqdm import tqdm
+
+from simulation.controllers.joint_pd import JointPD, Support
+from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.scene import Chair, Scene, SceneOptions
+
+DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
+
+#: Table 1 of the paper: (protocol, level %) -> (T1, T2) s; levels beyond use the last row
+TABLE1 = {
+    "P1": {120: (0.35, 1.19), 115: (1.20, 0.39), 110: (1.22, 0.41), 105: (1.28, 0.95),
+           100: (0.90, 1.31)},
+    "P2": {25: (0.35, 1.19), 30: (0.41, 1.25), 35: (0.52, 1.26), 40: (0.40, 1.47)},
+}
+FIRST_LEVEL = {"P1": 120, "P2": 25}
+STEP_PCT = {"P1": -5, "P2": 5}
+BASE_CHAIR_PCT, BASE_FOOT_PCT = 120, 25
+
+#: REEM-C sagittal joints ({s} = left/right) and postures of the real trials (sample_data 477_104)
+HIP, KNEE, ANKLE = "leg_{s}_3_joint", "leg_{s}_4_joint", "leg_{s}_5_joint"
+THIGH_LINK = "leg_{s}_3_link"
+SEATED_UPPER = {"torso_2_joint": 0.1, "arm_{s}_1_joint": 0.23, "arm_{s}_2_joint": 0.13,
+                "arm_{s}_4_joint": 1.0}
+SEATED_BASE_PITCH = 0.131
+STANDING = {"torso_2_joint": 0.0, "arm_{s}_1_joint": 0.05, "arm_{s}_2_joint": 0.13,
+            "arm_{s}_4_joint": 0.88, HIP: -0.32, KNEE: 0.66, ANKLE: -0.32}
+#: lean direction per unit of lean (rad): hips flex, torso pitches, arms reach forward
+LEAN = {HIP: -1.0, "torso_2_joint": 0.3, "arm_{s}_1_joint": 0.6, "arm_{s}_4_joint": -0.4}
+#: sitting contact in the thigh link frame (m): 0.11 m from the hip along the thigh, 0.09 m
+#: behind its axis (thigh capsule 0.06 + chair radius 0.03); fits both real trials' seated poses
+THIGH_CONTACT = np.array([0.11, 0.09, 0.0])
+COM_SEAT_OFF = -0.015
+#: the seated joint reference puts the sitting contact this far (m) below the real cylinder, so
+#: that the stiff position-controlled legs press the thighs onto the chair (seated REEM-C trials:
+#: the chair carries ~70 % of the weight) instead of standing on the feet alone
+SEAT_PRELOAD = 0.004
+SETTLE, HOLD = 0.5, 1.0
+KP, KD = 1500.0, 30.0
+
+
+@dataclass(frozen=True)
+class Level:
+    """One ladder level: percentages of the knee height and the metric values (m, s)."""
+
+    protocol: str
+    chair_height_pct: int
+    foot_position_pct: int
+    chair_height: float
+    ankle_distance: float
+    t1: float
+    t2: float
+
+    @property
+    def pct(self) -> int:
+        return self.chair_height_pct if self.protocol == "P1" else self.foot_position_pct
+
+
+def ladder(protocol: str, knee_height: float, n_levels: int) -> list[Level]:
+    """The first ``n_levels`` levels of P1 or P2 (timing from Table 1, last row beyond it)."""
+    table = TABLE1[protocol]
+    levels = []
+    for k in range(n_levels):
+        pct = FIRST_LEVEL[protocol] + k * STEP_PCT[protocol]
+        chair = pct if protocol == "P1" else BASE_CHAIR_PCT
+        foot = pct if protocol == "P2" else BASE_FOOT_PCT
+        t1, t2 = table[pct] if pct in table else list(table.values())[-1]
+        levels.append(Level(protocol, chair, foot, chair / 100 * knee_height,
+                            foot / 100 * knee_height, t1, t2))
+    return levels
+
+
+def _min_jerk(u: np.ndarray | float):
+    """Minimum-jerk blend s(u) = 10u³ − 15u⁴ + 6u⁵ and ds/du, u in [0, 1]."""
+    u = np.clip(u, 0.0, 1.0)
+    return 10 * u**3 - 15 * u**4 + 6 * u**5, 30 * u**2 - 60 * u**3 + 30 * u**4
+
+
+class SitToStandPlan:
+    """Joint references of one trial (see module docstring); times from the motion start (s)."""
+
+    def __init__(self, scene: Scene, chair_height: float, ankle_distance: float,
+                 t1: float, t2: float, com_seat_off: float = COM_SEAT_OFF, knots: int = 41,
+                 seat_preload: float = SEAT_PRELOAD):
+        self.scene, self.t1, self.t2 = scene, t1, t2
+        self.model = scene.pin_model
+        self.data = self.model.createData()
+        self.index = {n: 7 + i for i, n in enumerate(scene.joint_names)}
+        self.sole = scene.robot.wrench_frames["l"]
+        self.thigh = self.model.getFrameId(THIGH_LINK.format(s="left"))
+        radius = scene.chair.radius if scene.chair else 0.0
+        self.q_init = self._seated(-ankle_distance, chair_height - radius)
+        self.q_seated_ref = self._seated(-ankle_distance, chair_height - radius - seat_preload)
+        self.q_lean = self._lean(com_seat_off)
+        self.q_stand = self._standing()
+        self._rise = self._rise_spline(com_seat_off, knots)
+
+    # -- postures (Pinocchio q) ---------------------------------------------------------------
+    def _set(self, q: np.ndarray, values: dict) -> np.ndarray:
+        q = q.copy()
+        for pattern, value in values.items():
+            for side in ("left", "right"):
+                q[self.index[pattern.format(s=side)]] = value
+        return q
+
+    def _get(self, q: np.ndarray, pattern: str) -> float:
+        return float(q[self.index[pattern.format(s="left")]])
+
+    def _place(self, q: np.ndarray, frame: int, placement: pin.SE3) -> np.ndarray:
+        """q with the base moved so that ``frame`` is at ``placement`` (world)."""
+        q = q.copy()
+        q[:7] = [0, 0, 0, 0, 0, 0, 1]
+        pin.framesForwardKinematics(self.model, self.data, q)
+        base = placement * self.data.oMf[frame].inverse()
+        q[:3], q[3:7] = base.translation, pin.Quaternion(base.rotation).coeffs()
+        return q
+
+    def _com(self, q: np.ndarray) -> np.ndarray:
+        return pin.centerOfMass(self.model, self.data, q)
+
+    def _seated(self, chair_x: float, chair_z: float) -> np.ndarray:
+        """Feet flat at x = 0, thigh contact point on the cylinder axis (x, z), base pitch fixed."""
+        upper = self._set(pin.neutral(self.model), SEATED_UPPER)
+        upper[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0, SEATED_BASE_PITCH, 0)).coeffs()
+
+        def pose(x):
+            q = self._set(upper, {HIP: x[2], KNEE: x[3], ANKLE: x[4]})
+            q[0], q[2] = x[0], x[1]
+            return q
+
+        def residual(x):
+            pin.framesForwardKinematics(self.model, self.data, pose(x))
+            sole, contact = self.data.oMf[self.sole], self.data.oMf[self.thigh].act(THIGH_CONTACT)
+            return [sole.translation[0], sole.translation[2], sole.rotation[2, 0],
+                    contact[0] - chair_x, contact[2] - chair_z]
+
+        sol = least_squares(residual, [-0.1, 0.73, -1.0, 1.2, -0.3])
+        if sol.cost > 1e-12:
+            raise ValueError(f"no seated posture for chair ({chair_x:.3f}, {chair_z:.3f}) m")
+        return pose(sol.x)
+
+    def _lean(self, com_x: float) -> np.ndarray:
+        """Lean along ``LEAN`` with the thighs fixed on the chair until the CoM x is ``com_x``."""
+        pin.framesForwardKinematics(self.model, self.data, self.q_init)
+        thigh = self.data.oMf[self.thigh].copy()
+
+        def pose(amount):
+            values = {k: self._get(self.q_init, k) + amount * v for k, v in LEAN.items()}
+            return self._place(self._set(self.q_init, values), self.thigh, thigh)
+
+        excess = lambda amount: self._com(pose(amount))[0] - com_x  # noqa: E731
+        amount = brentq(excess, 0.0, 1.2) if excess(0.0) < 0 < excess(1.2) else 0.0
+        return pose(amount)
+
+    def _standing(self) -> np.ndarray:
+        q = self._set(self.q_init, STANDING)
+        return self._place(q, self.sole, pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.0])))
+
+    def _on_feet(self, q: np.ndarray) -> np.ndarray:
+        return self._place(q, self.sole, pin.SE3.Identity())
+
+    def _rise_spline(self, com_seat_off: float, knots: int) -> CubicSpline:
+        """Knots of phase 2: min-jerk joints, hip solved for the static CoM path."""
+        com_stand = self._com(self.q_stand)[0]
+        hip_lo, hip_hi = -2.4, 0.3
+        u = np.linspace(0.0, 1.0, knots)
+        rows = []
+        for w in _min_jerk(u)[0]:
+            q = self.q_lean.copy()
+            q[7:] = (1 - w) * self.q_lean[7:] + w * self.q_stand[7:]
+            target = (1 - w) * com_seat_off + w * com_stand
+            excess = lambda hip: self._com(self._on_feet(self._set(q, {HIP: hip})))[0] - target  # noqa: E731,B023
+            if excess(hip_lo) * excess(hip_hi) < 0:
+                q = self._set(q, {HIP: brentq(excess, hip_lo, hip_hi)})
+            rows.append(q[7:])
+        return CubicSpline(u, np.array(rows), bc_type="clamped")
+
+    # -- references -----------------------------------------------------------------------------
+    @property
+    def duration(self) -> float:
+        return self.t1 + self.t2
+
+    def reference(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Joint position (rad) and velocity (rad/s) references at ``t`` s from the motion start
+        (t < 0: seated; t > T1 + T2: standing); ``t`` scalar or (N,) -> (30,) or (N, 30)."""
+        t = np.asarray(t, dtype=float)
+        sit, lean = self.q_seated_ref[7:], self.q_lean[7:]
+        w, dw = _min_jerk(t / self.t1)
+        q1 = sit + w[..., None] * (lean - sit)
+        qd1 = ((dw / self.t1) * (t >= 0))[..., None] * (lean - sit)
+        u = np.clip((t - self.t1) / self.t2, 0.0, 1.0)
+        q2 = self._rise(u)
+        qd2 = self._rise(u, 1) / self.t2 * (u < 1.0)[..., None]
+        first = (t < self.t1)[..., None]
+        return np.where(first, q1, q2), np.where(first, qd1, qd2)
+
+
+@dataclass
+class TrialResult:
+    """Outcome of one trial (written to condition.yaml) and its recorder."""
+
+    condition: dict
+    recorder: RunRecorder = field(repr=False)
+
+
+def _perturbed(rng: np.random.Generator) -> dict:
+    """Small seeded perturbations: chair ±2 mm, timing ±3 %, gains ±5 %, posture 0.01 rad."""
+    return {"chair_dz": rng.uniform(-0.002, 0.002), "chair_dx": rng.uniform(-0.002, 0.002),
+            "time_scale": rng.uniform(0.97, 1.03), "gain_scale": rng.uniform(0.95, 1.05),
+            "posture_noise": 0.01}
+
+
+def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = DEFAULT_ROBOT,
+                   rate_hz: float = 100.0, timestep: float = 0.002) -> TrialResult:
+    """Simulate one sit-to-stand trial; returns its condition (outcome) and recorded frames."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, int(level.protocol[1]),
+                                                        level.pct, repetition]))
+    pert = _perturbed(rng)
+    chair_height = level.chair_height + pert["chair_dz"]
+    ankle_distance = level.ankle_distance + pert["chair_dx"]
+    scene = Scene(robot_yaml, chair=Chair(chair_height, -ankle_distance),
+                  options=SceneOptions(timestep=timestep))
+    plan = SitToStandPlan(scene, chair_height, ankle_distance,
+                          level.t1 * pert["time_scale"], level.t2 * pert["time_scale"])
+    q0 = plan.q_init.copy()
+    q0[7:] += rng.normal(0.0, pert["posture_noise"], len(q0) - 7) * _upper_body_mask(scene)
+    scene.set_state(q0)
+    model = scene.pin_model
+    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr")
+    thighs = tuple(Support(model.getFrameId(THIGH_LINK.format(s=side)), False,
+                           tuple(THIGH_CONTACT)) for side in ("left", "right"))
+    controller = JointPD(scene, kp=KP * pert["gain_scale"], kd=KD * pert["gain_scale"],
+                         supports=feet + thighs)
+    monitor = _Monitor(scene, plan)
+    recorder = RunRecorder(scene)
+    every = max(1, round(1.0 / (rate_hz * timestep)))
+    n_steps = round((SETTLE + plan.duration + HOLD) / timestep)
+    q_ref, qd_ref = plan.reference(np.arange(n_steps) * timestep - SETTLE)
+    for step in range(n_steps):
+        t = step * timestep - SETTLE
+        if t >= plan.t1:
+            controller.supports = feet
+        monitor.torques(t, controller.control(q_ref[step], qd_ref[step]))
+        scene.step()
+        if step % every:
+            continue
+        frame = scene.frame()
+        monitor.update(t, frame)
+        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_now)
+        if monitor.fallen and t > monitor.fall_time + 0.3:
+            break
+    condition = {"protocol": level.protocol, "chair_height_pct": level.chair_height_pct,
+                 "foot_position_pct": level.foot_position_pct, "repetition": repetition,
+                 "chair_height": round(chair_height, 5), "ankle_distance": round(ankle_distance, 5),
+                 "knee_height": scene.config.knee_height, "seed": seed,
+                 "t1_planned": round(plan.t1, 4), "t2_planned": round(plan.t2, 4),
+                 "motion_start_time": SETTLE, "chair_start_time": 0.0,
+                 **monitor.outcome()}
+    return TrialResult(condition=condition, recorder=recorder)
+
+
+def _upper_body_mask(scene: Scene) -> np.ndarray:
+    """1 for torso/arm/head joints (perturbed initial posture), 0 for the legs."""
+    return np.array([0.0 if n.startswith("leg_") else 1.0 for n in scene.joint_names])
+
+
+def _phase(t: float, plan: SitToStandPlan) -> int:
+    """0 seated, 1 lean (T1), 2 rise (T2), 3 hold."""
+    return 0 if t < 0 else 1 if t < plan.t1 else 2 if t < plan.duration else 3
+
+
+class _Monitor:
+    """Seat-off, falls, torque saturation and CoP margin during one trial."""
+
+    def __init__(self, scene: Scene, plan: SitToStandPlan):
+        self.scene, self.plan = scene, plan
+        self.weight = scene.robot_mass * float(np.linalg.norm(scene.config.gravity))
+        self.seat_off_time = None
+        self.fall_time = None
+        self.fallen = False
+        self.saturated_now = 0
+        self.ratio_max = np.zeros(len(scene.joint_names))
+        self.saturation_steps = np.zeros(len(scene.joint_names))
+        self.rise_steps = 0
+        self.min_cop_margin = np.inf
+        self.last = None
+        self._hull = None
+        self._soles = [scene.config.sole_shape_l, scene.config.sole_shape_r]
+        self.stand_z = plan.q_stand[2]
+        self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
+
+    def torques(self, t: float, tau: np.ndarray) -> None:
+        """Every step: torque ratios |τ|/τ_max and saturation counts (from the motion start)."""
+        ratio = np.abs(tau) / self.scene.effort_limit
+        saturated = ratio >= 1.0 - 1e-9
+        self.saturated_now = int(saturated.sum())
+        if t >= 0:
+            self.ratio_max = np.maximum(self.ratio_max, ratio)
+            self.saturation_steps += saturated
+            self.rise_steps += 1
+
+    def update(self, t: float, frame) -> None:
+        """At each output frame: seat-off (chair force < 1 % of the weight), CoP margin, falls."""
+        contacts = frame.contacts
+        if t >= 0:
+            if self.seat_off_time is None and contacts.chair_force[2] < 0.01 * self.weight:
+                self.seat_off_time = t
+            if (self.seat_off_time is not None and not self.fallen
+                    and np.isfinite(contacts.cop).all()):
+                self.min_cop_margin = min(self.min_cop_margin, self._cop_margin(contacts.cop))
+        if not self.fallen and self._is_fallen(frame):
+            self.fallen, self.fall_time = True, t
+        self.last = frame
+
+    def _support_polygon(self) -> np.ndarray:
+        """Convex hull (counter-clockwise, world xy) of both soles, taken at seat-off (the feet
+        stay put while they carry the robot)."""
+        if self._hull is not None:
+            return self._hull
+        d = self.scene.data
+        points = []
+        for body, sole in zip(self.scene.foot_body, self._soles):
+            points.append(d.xpos[body] + np.asarray(sole) @ d.xmat[body].reshape(3, 3).T)
+        xy = np.vstack(points)[:, :2]
+        self._hull = xy[ConvexHull(xy).vertices]
+        return self._hull
+
+    def _cop_margin(self, cop: np.ndarray) -> float:
+        """Signed distance (m) of the CoP to the support polygon edges, positive inside."""
+        hull = self._support_polygon()  # counter-clockwise: outward normal of edge (dx, dy) is (dy, -dx)
+        edges = np.roll(hull, -1, axis=0) - hull
+        normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        return float(np.min(np.einsum("ij,ij->i", hull - cop, normals)))
+
+    def _is_fallen(self, frame) -> bool:
+        """Base below 45 % of its standing height, or a robot geom other than a sole on the floor."""
+        s = self.scene
+        geoms = s.data.contact.geom[:s.data.ncon]
+        on_floor = (geoms == s.floor_geom).any(axis=1)
+        other = np.where(geoms[:, 0] == s.floor_geom, geoms[:, 1], geoms[:, 0])
+        not_sole = s.geom_group[other] >= 2
+        return frame.qpos[2] < 0.45 * self.stand_z or bool((on_floor & not_sole).any())
+
+    def outcome(self) -> dict:
+        """The outcome keys of condition.yaml."""
+        s, frame = self.scene, self.last
+        c = frame.contacts
+        rot = pin.Quaternion(np.asarray(frame.qpos[[4, 5, 6, 3]])).matrix()
+        tilt = float(np.arccos(np.clip((np.trace(self.stand_rot.T @ rot) - 1) / 2, -1, 1)))
+        feet_loaded = bool((c.foot_wrench[:, 2] > 0.1 * self.weight).all())
+        height_ok = abs(frame.qpos[2] - self.stand_z) < 0.05
+        seated = c.chair_force[2] > 0.01 * self.weight
+        success = bool(not self.fallen and height_ok and tilt < 0.25 and feet_loaded
+                       and not seated)
+        if success:
+            reason = "standing"
+        elif self.fallen or not height_ok and not seated:
+            reason = "fell " + ("forward" if frame.com[0] > 0 else "backward")
+        elif seated:
+            reason = "stayed on the chair"
+        else:
+            reason = "not standing upright"
+        names = s.joint_names
+        group = {"hip": HIP, "knee": KNEE, "ankle": ANKLE}
+        idx = {g: [names.index(p.format(s=side)) for side in ("left", "right")]
+               for g, p in group.items()}
+        steps = max(self.rise_steps, 1)
+        return {
+            "success": success,
+            "outcome": reason,
+            "seat_off_time": None if self.seat_off_time is None else round(self.seat_off_time, 4),
+            "fall_time": None if self.fall_time is None else round(self.fall_time, 4),
+            "max_torque_ratio": {g: round(float(self.ratio_max[i].max()), 4) for g, i in idx.items()},
+            "saturation_fraction": {g: round(float(self.saturation_steps[i].max() / steps), 4)
+                                    for g, i in idx.items()},
+            "min_cop_margin": (None if not np.isfinite(self.min_cop_margin)
+                               else round(self.min_cop_margin, 4)),
+            "final_base_height": round(float(frame.qpos[2]), 4),
+            "final_tilt": round(tilt, 4),
+        }
+
+
+# -- experiment and CLI -----------------------------------------------------------------------
+def run_protocol(protocol: str, out_dir: Path, seed: int = 0, repetitions: int = 3,
+                 max_levels: int = 8, rate_hz: float = 100.0, robot_yaml: Path = DEFAULT_ROBOT,
+                 stop_at_failure: bool = True, progress: bool = True) -> dict:
+    """Run a ladder into the experiment folder ``out_dir`` (robot files + one folder per run +
+    ``summary.yaml``); returns the summary (levels, outcomes, score)."""
+    out_dir = Path(out_dir)
+    scene = Scene(robot_yaml)
+    copy_robot_files(scene, out_dir)
+    knee = scene.config.knee_height
+    if knee is None:
+        raise ValueError(f"{robot_yaml}: knee_height is required for the sit-to-stand ladders")
+    levels = ladder(protocol, knee, max_levels)
+    summary = {"protocol": protocol, "seed": seed, "repetitions": repetitions, "levels": []}
+    bar = tqdm(total=len(levels) * repetitions, desc=f"sit-to-stand {protocol}", disable=not progress)
+    for level in levels:
+        runs = []
+        for rep in range(1, repetitions + 1):
+            result = simulate_trial(level, rep, seed, robot_yaml, rate_hz)
+            name = f"{protocol}_{level.pct:03d}_rep{rep}"
+            result.recorder.write(out_dir / name, result.condition, copy_robot=False)
+            runs.append({"run": name, **{k: result.condition[k] for k in
+                                         ("success", "outcome", "seat_off_time", "max_torque_ratio",
+                                          "min_cop_margin")}})
+            bar.update()
+        ok = all(r["success"] for r in runs)
+        summary["levels"].append({"level_pct": level.pct, "chair_height_pct": level.chair_height_pct,
+                                  "foot_position_pct": level.foot_position_pct, "success": ok,
+                                  "runs": runs})
+        if stop_at_failure and not ok:
+            break
+    bar.close()
+    passed = [lv["level_pct"] for lv in summary["levels"] if lv["success"]]
+    first_fail = next((i for i, lv in enumerate(summary["levels"]) if not lv["success"]), None)
+    reached = summary["levels"][:first_fail] if first_fail is not None else summary["levels"]
+    summary["score"] = reached[-1]["level_pct"] if reached else None
+    summary["levels_passed"] = passed
+    (out_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+    return summary
+
+
+def plot_ladder(experiment: Path, png: Path) -> Path:
+    """Figure of one ladder from its experiment folder: hip pitch torque usage |τ|/τ_max and the
+    simulator's CoP (x, world) against the soles' heel/toe lines, time from the motion start, one
+    line per run (dashed: failed, with the PI core's model ZMP dotted), dots at seat-off."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pandas as pd
+
+    from pi_algorithms.ingest import read_run
+    from pi_algorithms.model import RobotModel
+    from pi_algorithms.pipeline import compute_run
+
+    experiment = Path(experiment)
+    summary = yaml.safe_load((experiment / "summary.yaml").read_text())
+    robot = RobotModel.from_config(experiment / "robot.yaml")
+    hips = [robot.joint_names.index(HIP.format(s=side)) for side in ("left", "right")]
+    fig, (ax_tau, ax_cop) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    colors = plt.cm.viridis(np.linspace(0, 0.9, len(summary["levels"])))
+    data = robot.model.createData()
+    for level, color in zip(summary["levels"], colors):
+        for entry in level["runs"]:
+            run_dir = experiment / entry["run"]
+            run = read_run(run_dir, robot)
+            truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+            t = run.time - run.condition["motion_start_time"]
+            style = "-" if entry["success"] else "--"
+            label = f"{level['level_pct']} %" + ("" if entry["success"] else f" ({entry['outcome']})")
+            usage = np.abs(run.tau[:, hips]).max(axis=1) / robot.effort_limit[hips[0]]
+            ax_tau.plot(t, usage, style, color=color, label=label)
+            ax_cop.plot(t, truth.cop_x, style, color=color)
+            if not entry["success"] and entry["seat_off_time"] is not None:
+                zmp = compute_run(robot, run).metrics.zmp_x.to_numpy()
+                off = t >= entry["seat_off_time"]  # before, the chair carries part of the load
+                ax_cop.plot(t[off], zmp[off], ":", color=color,
+                            label=f"{level['level_pct']} %: model ZMP after seat-off")
+            if entry["seat_off_time"] is not None:
+                k = int(np.searchsorted(t, entry["seat_off_time"]))
+                ax_tau.plot(t[k], usage[k], "o", color=color)
+                ax_cop.plot(t[k], truth.cop_x[k], "o", color=color)
+    pin.framesForwardKinematics(robot.model, data, run.q[0])
+    foot = data.oMf[robot.foot_frames["l"]]
+    sole_x = (foot.translation + robot.sole_polygons["l"] @ foot.rotation.T)[:, 0]
+    for x, name in ((sole_x.max(), "toe"), (sole_x.min(), "heel")):
+        ax_cop.axhline(x, color="k", lw=0.8)
+        ax_cop.text(t[0], x, f" {name}", va="bottom", fontsize=8)
+    ax_tau.axhline(1.0, color="r", lw=0.8)
+    ax_tau.set_ylabel("hip pitch |τ| / τ_max")
+    ax_tau.legend(fontsize=7, ncol=2)
+    ax_cop.set_ylabel("contact CoP x (m, world)")
+    ax_cop.legend(fontsize=7, loc="lower right")
+    ax_cop.set_xlabel("time from motion start (s)")
+    ax_cop.set_ylim(sole_x.min() - 0.05, sole_x.max() + 0.05)
+    ax_cop.set_xlim(-0.3, None)
+    fig.suptitle(f"Simulated REEM-C sit-to-stand {summary['protocol']}: score {summary['score']}")
+    fig.tight_layout()
+    png = Path(png)
+    png.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--protocol", choices=("P1", "P2"), default="P1",
+                        help="P1: chair height ladder; P2: ankle distance ladder")
+    parser.add_argument("--out", type=Path, required=True, help="experiment folder to write")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repetitions", type=int, default=None,
+                        help="repetitions per level (default 3, --quick: 1)")
+    parser.add_argument("--quick", action="store_true",
+                        help="1 repetition per level, 50 Hz output (small sample data)")
+    parser.add_argument("--max-levels", type=int, default=8)
+    parser.add_argument("--all-levels", action="store_true",
+                        help="continue after the first failed level")
+    parser.add_argument("--rate", type=float, default=None,
+                        help="output rate in Hz (default 200, --quick: 50)")
+    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml")
+    parser.add_argument("--plot", type=Path, default=None,
+                        help="also save the ladder figure (hip torque usage, CoP) to this PNG")
+
+
+def run(args: argparse.Namespace) -> int:
+    repetitions = args.repetitions or (1 if args.quick else 3)
+    rate = args.rate or (50.0 if args.quick else 200.0)
+    summary = run_protocol(args.protocol, args.out, args.seed, repetitions, args.max_levels, rate,
+                           args.robot, stop_at_failure=not args.all_levels)
+    print(f"{args.protocol} score: {summary['score']} (levels passed: {summary['levels_passed']})")
+    if args.plot is not None:
+        print(f"figure: {plot_ladder(args.out, args.plot)}")
+    return 0

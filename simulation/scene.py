@@ -1,0 +1,460 @@
+"""MuJoCo scene built from the robot files (robot.yaml + URDF), with name-based maps to Pinocchio.
+
+Frames and conventions (REFERENCE.md §5):
+
+- World: z up, floor plane z = 0, gravity from robot.yaml.
+- MuJoCo free joint: ``qpos = [p_world, quat_wxyz, joints(MuJoCo order)]``,
+  ``qvel = [dp/dt in world axes, omega in base axes, joints]``.
+- Pinocchio free flyer: ``q = [p_world, quat_xyzw, joints(Pinocchio order)]``,
+  ``v = [R^T dp/dt, omega in base axes, joints]``; spatial acceleration
+  ``a = [R^T d2p/dt2 - omega x (R^T dp/dt), domega/dt, joints]``.
+- ``Scene.joint_names`` is the Pinocchio (= URDF, = pos.csv) order; actuator ``k`` drives
+  ``joint_names[k]``, so ``data.ctrl`` is a torque vector in that order (N m).
+
+Contact bookkeeping: every robot collision geom belongs to a group (``left_foot``, ``right_foot``,
+``thigh``, ``left_hand``, ``right_hand``) and every environment geom to an object (``floor``,
+``chair``, the names of :class:`BoxObject`). :meth:`Scene.contacts` sums the simulator's contact
+forces per group and object.
+
+Time consistency: :meth:`Scene.step` remembers the state *before* ``mj_step``; after the step,
+``data.qacc``, the contact forces, ``data.actuator_force`` and ``data.subtree_com`` all belong to
+that remembered state. :meth:`Scene.frame` returns that consistent set.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from pi_algorithms.errors import InputError
+from pi_algorithms.model import RobotModel
+
+ROBOT_GROUPS = ("left_foot", "right_foot", "thigh", "left_hand", "right_hand")
+SIDES = ("left", "right")
+#: geom thickness of the sole boxes (m), above the sole plane
+SOLE_THICKNESS = 0.02
+
+
+@dataclass(frozen=True)
+class Chair:
+    """Instrumented chair: a rigid horizontal cylinder along world y (sit-to-stand paper, Fig. 7).
+
+    ``seat_height``: height of the cylinder's top line above the floor = the sitting contact
+    height d(p_s, p_g) (m). ``x``: world x of the cylinder axis (m). Its vertical force is
+    measured from the simulator's contact forces (:attr:`Contacts.chair_force`).
+    """
+
+    seat_height: float
+    x: float
+    radius: float = 0.03
+    half_length: float = 0.4
+    friction: float = 0.8
+
+
+@dataclass(frozen=True)
+class BoxObject:
+    """A box the hands act on: a payload (``mass`` > 0, free), a table (free, heavy) or a wall
+    (``mass`` None: welded to the world). ``pos`` (m, world) is the box centre, ``half_size`` (m)."""
+
+    name: str
+    pos: tuple[float, float, float]
+    half_size: tuple[float, float, float]
+    mass: float | None = None
+    friction: float = 0.8
+
+
+@dataclass(frozen=True)
+class SceneOptions:
+    """Simulation settings. ``timestep`` (s); ``cone``: friction cone, ``pyramidal`` (default,
+    ~4x cheaper per contact step) or ``elliptic``; ``armature`` (kg m^2) and ``damping`` (N m s/rad) are
+    per joint (rotor inertia, viscous friction: joint-space terms that leave the base's
+    Newton-Euler equations, hence the contact CoP, unchanged); ``thigh_links`` and ``hand_links``
+    get capsule/sphere collision geoms for the chair and the objects."""
+
+    timestep: float = 0.002
+    cone: str = "pyramidal"
+    armature: float = 0.05
+    damping: float = 0.5
+    foot_friction: float = 1.0
+    thigh_links: tuple[str, str] = ("leg_left_3_link", "leg_right_3_link")
+    thigh_radius: float = 0.06
+    hand_links: tuple[str, str] = ("hand_left_mrl_link", "hand_right_mrl_link")
+    hand_radius: float = 0.04
+
+
+@dataclass
+class Contacts:
+    """Contact forces of one instant, from the simulator (world axes, N and N m).
+
+    ``foot_wrench[k]`` (k = 0 left, 1 right): force and moment the floor applies to that foot,
+    moment about the foot's sensor site. ``floor_force``/``floor_moment``: sum over ALL floor
+    contacts, moment about the world origin. ``cop``: their centre of pressure on z = 0 (NaN when
+    unloaded). ``chair_force``: force the chair applies to the robot. ``hand_force[k]``: force the
+    objects apply to the left/right hand. ``object_force``: force the robot applies to each object.
+    """
+
+    foot_wrench: np.ndarray
+    floor_force: np.ndarray
+    floor_moment: np.ndarray
+    cop: np.ndarray
+    sensor_wrench: np.ndarray
+    chair_force: np.ndarray
+    hand_force: np.ndarray
+    object_force: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+@dataclass
+class Frame:
+    """A consistent snapshot (see module docstring): time (s), MuJoCo qpos/qvel/qacc, joint torques
+    applied (N m, Pinocchio joint order), CoM (m, world) and the contacts."""
+
+    time: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qacc: np.ndarray
+    tau: np.ndarray
+    com: np.ndarray
+    contacts: Contacts
+
+
+def _urdf_for_mujoco(urdf_path: Path) -> str:
+    """URDF text with package:// paths made relative and MuJoCo's compiler flags added."""
+    text = re.sub(r"package://[^/\"]+/", "", urdf_path.read_text())
+    flags = ('<mujoco><compiler strippath="false" fusestatic="false" discardvisual="true"/>'
+             "</mujoco>")
+    return re.sub(r"(<robot\b[^>]*>)", r"\1" + flags, text, count=1)
+
+
+def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.ndarray:
+    """Rotate ``vec`` (..., 3) by unit quaternions (..., 4) xyzw (or by their inverse):
+    v' = v + 2w (u × v) + 2 u × (u × v), u = (x, y, z)."""
+    if quat_xyzw.ndim == 1:  # one vector: MuJoCo's C routine, ~30x faster than numpy here
+        wxyz = quat_xyzw[[3, 0, 1, 2]]
+        if inverse:
+            wxyz[1:] *= -1
+        out = np.empty(3)
+        mujoco.mju_rotVecQuat(out, np.ascontiguousarray(vec, dtype=float), wxyz)
+        return out
+    u, w = quat_xyzw[..., :3] * (-1.0 if inverse else 1.0), quat_xyzw[..., 3:4]
+    uv = np.cross(u, vec)
+    return vec + 2.0 * w * uv + 2.0 * np.cross(u, uv)
+
+
+def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
+    """Box (centre, half sizes, quat wxyz) in the foot frame whose bottom face is the sole polygon.
+
+    ``points``: (n, 3) sole corners in the foot frame, in order around the sole. The outward
+    normal is the polygon's plane normal pointing away from the foot frame origin; the box spans
+    the polygon's extent along its first edge and across it, and ``thickness`` inward."""
+    centre = points.mean(axis=0)
+    normal = np.linalg.svd(points - centre)[2][2]
+    if normal @ centre < 0:
+        normal = -normal
+    u = points[1] - points[0]
+    u = u - (u @ normal) * normal
+    u /= np.linalg.norm(u)
+    w = np.cross(normal, u)
+    proj = (points - centre) @ np.stack([u, w]).T
+    lo, hi = proj.min(axis=0), proj.max(axis=0)
+    box_centre = centre + u * (lo[0] + hi[0]) / 2 + w * (lo[1] + hi[1]) / 2 - normal * thickness / 2
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.column_stack([u, w, normal]).ravel())
+    return box_centre, np.array([(hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, thickness / 2]), quat
+
+
+class Scene:
+    """REEM-C-like humanoid on a floor, with optional chair and boxes, and Pinocchio maps.
+
+    Attributes: ``model``/``data`` (MuJoCo), ``pin_model``/``pin_data`` (Pinocchio free flyer),
+    ``config`` (robot.yaml dict), ``robot_yaml``/``urdf`` (paths), ``joint_names`` (Pinocchio
+    order), ``effort_limit`` (N m, that order), ``qpos_adr``/``dof_adr`` (MuJoCo addresses of
+    those joints), ``foot_body``/``sensor_site`` (MuJoCo ids, left then right), ``root_body``.
+    """
+
+    def __init__(self, robot_yaml: str | Path, chair: Chair | None = None,
+                 objects: tuple[BoxObject, ...] = (), options: SceneOptions = SceneOptions()):
+        self.robot = RobotModel.from_config(robot_yaml)
+        self.config = self.robot.config
+        self.robot_yaml = self.config.path
+        self.urdf = self.config.urdf_path
+        self.options = options
+        self.chair = chair
+        self.objects = tuple(objects)
+
+        self.pin_model = self.robot.model
+        self.pin_model.gravity.linear = np.asarray(self.config.gravity, dtype=float)
+        self.pin_data = self.pin_model.createData()
+        if not (np.array_equal(self.robot.joint_q_indices, np.arange(7, self.pin_model.nq))
+                and np.array_equal(self.robot.joint_v_indices, np.arange(6, self.pin_model.nv))):
+            raise InputError("only 1-DoF joints below the free flyer are supported", file=self.urdf)
+        self.joint_names = tuple(self.robot.joint_names)
+        self.effort_limit = self.robot.effort_limit.copy()
+
+        frames = self.pin_model.frames
+        self._foot_links = [frames[self.robot.foot_frames[s]].name for s in "lr"]
+        self.model = self._build_spec().compile()
+        self.data = mujoco.MjData(self.model)
+        self._index()
+        self.set_state(pin.neutral(self.pin_model))
+
+    # -- building ---------------------------------------------------------------------------
+    def _build_spec(self) -> mujoco.MjSpec:
+        opt = self.options
+        spec = mujoco.MjSpec.from_string(_urdf_for_mujoco(self.urdf))
+        spec.modelfiledir = str(self.urdf.parent)
+        spec.option.timestep = opt.timestep
+        spec.option.gravity = np.asarray(self.config.gravity, dtype=float)
+        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        spec.option.cone = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL,
+                            "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}[opt.cone]
+        for geom in list(spec.geoms):  # replaced by the robot.yaml sole boxes below
+            spec.delete(geom)
+        root = spec.body(self._root_link(spec))
+        root.add_freejoint(name="root")
+        for joint in spec.joints:
+            if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
+                joint.armature = opt.armature
+                joint.damping = [opt.damping, 0, 0]
+        for name, limit in zip(self.joint_names, self.effort_limit):
+            spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                              ctrllimited=True, ctrlrange=[-limit, limit])
+
+        spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10, 10, 0.1],
+                                friction=[opt.foot_friction, 0.005, 0.0001])
+        for k, (side, link) in enumerate(zip(SIDES, self._foot_links)):
+            sole = (self.config.sole_shape_l, self.config.sole_shape_r)[k]
+            centre, half, quat = sole_box(np.asarray(sole, dtype=float))
+            body = spec.body(link)
+            body.add_geom(name=f"{side}_sole", type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre,
+                          size=half, quat=quat, friction=[opt.foot_friction, 0.005, 0.0001])
+            site = self._sensor_placement("lr"[k])
+            body.add_site(name=f"{side}_ft", pos=site.translation,
+                          quat=pin.Quaternion(site.rotation).coeffs()[[3, 0, 1, 2]])
+        for link in opt.thigh_links:
+            body = spec.body(link)
+            child = body.first_body()
+            body.add_geom(name=f"{link}_thigh", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                          fromto=[0, 0, 0, *child.pos], size=[opt.thigh_radius, 0, 0])
+        if self.objects:
+            for side, link in zip(SIDES, opt.hand_links):
+                spec.body(link).add_geom(name=f"{side}_hand", type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                                         size=[opt.hand_radius, 0, 0])
+        if self.chair is not None:
+            c = self.chair
+            spec.worldbody.add_geom(name="chair", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                                    pos=[c.x, 0, c.seat_height - c.radius],
+                                    quat=[np.sqrt(0.5), -np.sqrt(0.5), 0, 0],
+                                    size=[c.radius, c.half_length, 0],
+                                    friction=[c.friction, 0.005, 0.0001])
+        for obj in self.objects:
+            if obj.mass is None:
+                spec.worldbody.add_geom(name=obj.name, type=mujoco.mjtGeom.mjGEOM_BOX,
+                                        pos=obj.pos, size=obj.half_size,
+                                        friction=[obj.friction, 0.005, 0.0001])
+            else:
+                body = spec.worldbody.add_body(name=obj.name, pos=obj.pos)
+                body.add_freejoint(name=f"{obj.name}_free")
+                body.add_geom(name=obj.name, type=mujoco.mjtGeom.mjGEOM_BOX, size=obj.half_size,
+                              mass=obj.mass, friction=[obj.friction, 0.005, 0.0001])
+        return spec
+
+    @staticmethod
+    def _root_link(spec: mujoco.MjSpec) -> str:
+        roots = [b for b in spec.worldbody.bodies]
+        if len(roots) != 1:
+            raise InputError("the URDF must have one root link")
+        return roots[0].name
+
+    def _sensor_placement(self, side: str) -> pin.SE3:
+        """Pose of the F/T sensor in the foot body: the frame the PI core reads wrenches in
+        (``RobotModel.wrench_frames``, robot.yaml ``sole_frame_*``: z up, origin
+        ``ft_sensor_height`` above the sole)."""
+        frames = self.pin_model.frames
+        foot, sensor = frames[self.robot.foot_frames[side]], frames[self.robot.wrench_frames[side]]
+        if sensor.parentJoint != foot.parentJoint:
+            raise InputError(f"sensor frame '{sensor.name}' is not on the foot link",
+                             file=self.robot_yaml, key=f"sole_frame_{side}")
+        return foot.placement.inverse() * sensor.placement
+
+    def _index(self) -> None:
+        m = self.model
+        jid = [m.joint(n).id for n in self.joint_names]
+        self.qpos_adr = m.jnt_qposadr[jid].copy()
+        self.dof_adr = m.jnt_dofadr[jid].copy()
+        self.root_body = m.joint("root").bodyid[0]
+        self.foot_body = np.array([m.body(n).id for n in self._foot_links])
+        self.sensor_site = np.array([m.site(f"{s}_ft").id for s in SIDES])
+        self.floor_geom = m.geom("floor").id
+        self.chair_geom = m.geom("chair").id if self.chair is not None else -1
+        groups = {m.geom(f"{s}_sole").id: k for k, s in enumerate(SIDES)}
+        groups.update({m.geom(f"{link}_thigh").id: 2 for link in self.options.thigh_links})
+        if self.objects:
+            groups.update({m.geom(f"{s}_hand").id: 3 + k for k, s in enumerate(SIDES)})
+        #: geom id -> index into ROBOT_GROUPS (-1: environment)
+        self.geom_group = np.full(m.ngeom, -1)
+        self.geom_group[list(groups)] = list(groups.values())
+        self.object_geom = {obj.name: m.geom(obj.name).id for obj in self.objects}
+
+    # -- state maps -------------------------------------------------------------------------
+    def pinocchio_to_mujoco(self, q: np.ndarray, v: np.ndarray | None = None):
+        """Pinocchio (q, v) -> MuJoCo (qpos, qvel) of the robot (objects not included)."""
+        q = np.asarray(q, dtype=float)
+        qpos = np.zeros(self.model.nq)
+        qpos[:3] = q[:3]
+        qpos[3:7] = q[[6, 3, 4, 5]]
+        qpos[self.qpos_adr] = q[7:]
+        qvel = np.zeros(self.model.nv)
+        if v is not None:
+            v = np.asarray(v, dtype=float)
+            qvel[:3] = rotate(q[3:7], v[:3])
+            qvel[3:6] = v[3:6]
+            qvel[self.dof_adr] = v[6:]
+        return qpos, qvel
+
+    def state_to_pinocchio(self, qpos: np.ndarray, qvel: np.ndarray | None = None,
+                           qacc: np.ndarray | None = None):
+        """MuJoCo (qpos, qvel, qacc), one row or (N, n) arrays -> Pinocchio (q, v, a).
+
+        Returns a tuple with ``v``/``a`` None when not given. Frames: see module docstring."""
+        qpos = np.asarray(qpos, dtype=float)
+        q = np.concatenate([qpos[..., :3], qpos[..., [4, 5, 6, 3]], qpos[..., self.qpos_adr]],
+                           axis=-1)
+        quat = q[..., 3:7]
+        v = a = None
+        if qvel is not None:
+            qvel = np.asarray(qvel, dtype=float)
+            v_lin = rotate(quat, qvel[..., :3], inverse=True)
+            omega = qvel[..., 3:6]
+            v = np.concatenate([v_lin, omega, qvel[..., self.dof_adr]], axis=-1)
+            if qacc is not None:
+                qacc = np.asarray(qacc, dtype=float)
+                a_lin = rotate(quat, qacc[..., :3], inverse=True) - np.cross(omega, v_lin)
+                a = np.concatenate([a_lin, qacc[..., 3:6], qacc[..., self.dof_adr]], axis=-1)
+        return q, v, a
+
+    def set_state(self, q: np.ndarray, v: np.ndarray | None = None) -> None:
+        """Set the robot to Pinocchio (q, v) and recompute the MuJoCo kinematics (mj_forward)."""
+        qpos, qvel = self.pinocchio_to_mujoco(q, v)
+        robot_nq = 7 + len(self.joint_names)
+        self.data.qpos[:robot_nq] = qpos[:robot_nq]
+        self.data.qvel[:robot_nq - 1] = qvel[:robot_nq - 1]
+        self.reset_objects()
+        mujoco.mj_forward(self.model, self.data)
+        self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
+
+    def reset_objects(self) -> None:
+        """Put the free boxes back at their initial poses, at rest."""
+        for obj in self.objects:
+            if obj.mass is not None:
+                jnt = self.model.joint(f"{obj.name}_free")
+                adr, dof = jnt.qposadr[0], jnt.dofadr[0]
+                self.data.qpos[adr:adr + 7] = [*obj.pos, 1, 0, 0, 0]
+                self.data.qvel[dof:dof + 6] = 0
+
+    def robot_state(self):
+        """Current Pinocchio (q, v) of the robot."""
+        qpos, qvel = self.data.qpos, self.data.qvel
+        q = np.empty(self.pin_model.nq)
+        q[:3] = qpos[:3]
+        q[3:6], q[6] = qpos[4:7], qpos[3]
+        q[7:] = qpos[self.qpos_adr]
+        v = np.empty(self.pin_model.nv)
+        v[:3] = rotate(q[3:7], qvel[:3], inverse=True)
+        v[3:6] = qvel[3:6]
+        v[6:] = qvel[self.dof_adr]
+        return q, v
+
+    # -- stepping ---------------------------------------------------------------------------
+    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
+        """Set joint torques (N m, Pinocchio joint order), clipped to the URDF effort limits;
+        returns the clipped torques."""
+        tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+        self.data.ctrl[:] = tau
+        return tau
+
+    def push(self, force: np.ndarray, body: str = "base_link") -> None:
+        """Apply an external force (N, world axes) at the CoM of ``body`` until changed; zero
+        to release (push applicator on the pelvis ``base_link`` or torso ``torso_2_link``)."""
+        self.data.xfrc_applied[:] = 0
+        self.data.xfrc_applied[self.model.body(body).id, :3] = force
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps, remembering the state before the last one (see module)."""
+        for _ in range(n):
+            self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
+            mujoco.mj_step(self.model, self.data)
+
+    def frame(self) -> Frame:
+        """Consistent snapshot of the state before the last step and the physics computed at it."""
+        time, qpos, qvel = self._prev
+        return Frame(time=time, qpos=qpos, qvel=qvel, qacc=self.data.qacc.copy(),
+                     tau=self.data.actuator_force.copy(),
+                     com=self.data.subtree_com[self.root_body].copy(), contacts=self.contacts())
+
+    # -- contacts ---------------------------------------------------------------------------
+    def contacts(self) -> Contacts:
+        """Sum the simulator's contact forces (mj_contactForce) per robot group and object."""
+        m, d = self.model, self.data
+        n = d.ncon
+        geoms = d.contact.geom[:n]
+        pos = d.contact.pos[:n]
+        forces = np.zeros((n, 3))
+        f6 = np.zeros(6)
+        for i in range(n):
+            mujoco.mj_contactForce(m, d, i, f6)
+            forces[i] = f6[:3] @ d.contact.frame[i].reshape(3, 3)  # world force on geom2
+        group = self.geom_group[geoms]
+        # force on the robot side of each contact (robot geom as geom2: as computed; else negated)
+        robot_is_2 = group[:, 1] >= 0
+        on_robot = np.where(robot_is_2[:, None], forces, -forces)
+        robot_group = np.where(robot_is_2, group[:, 1], group[:, 0])
+        other = np.where(robot_is_2, geoms[:, 0], geoms[:, 1])
+
+        sites = d.site_xpos[self.sensor_site]
+        foot_wrench = np.zeros((2, 6))
+        for k in range(2):
+            sel = (robot_group == k) & (other == self.floor_geom)
+            foot_wrench[k, :3] = on_robot[sel].sum(axis=0)
+            foot_wrench[k, 3:] = np.cross(pos[sel] - sites[k], on_robot[sel]).sum(axis=0)
+        floor = (other == self.floor_geom) & (robot_group >= 0)
+        floor_force = on_robot[floor].sum(axis=0)
+        floor_moment = np.cross(pos[floor], on_robot[floor]).sum(axis=0)
+        loaded = floor_force[2] > 1e-6
+        cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2] if loaded
+               else np.full(2, np.nan))
+        chair_force = on_robot[other == self.chair_geom].sum(axis=0)
+        hand_force = np.array([on_robot[robot_group == 3 + k].sum(axis=0) for k in range(2)])
+        object_force = {name: -on_robot[(other == g) & (robot_group >= 0)].sum(axis=0)
+                        for name, g in self.object_geom.items()}
+        return Contacts(foot_wrench=foot_wrench, floor_force=floor_force,
+                        floor_moment=floor_moment, cop=cop,
+                        sensor_wrench=self.sensor_wrench(foot_wrench), chair_force=chair_force,
+                        hand_force=hand_force, object_force=object_force)
+
+    def sensor_wrench(self, foot_wrench: np.ndarray) -> np.ndarray:
+        """(2, 6) foot F/T readings [force, torque] (N, N m) in the sensor site frames (= the PI
+        core's ``RobotModel.wrench_frames``): the wrench the floor applies to each foot, about the
+        site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``)."""
+        rot = self.data.site_xmat[self.sensor_site].reshape(2, 3, 3)
+        f = np.einsum("kji,kj->ki", rot, foot_wrench[:, :3])
+        t = np.einsum("kji,kj->ki", rot, foot_wrench[:, 3:])
+        return np.concatenate([f, t], axis=1)
+
+    # -- Pinocchio helpers ------------------------------------------------------------------
+    def pin_com(self, q: np.ndarray) -> np.ndarray:
+        """CoM (m, world) from Pinocchio for a Pinocchio configuration."""
+        return pin.centerOfMass(self.pin_model, self.pin_data, np.asarray(q, dtype=float))
+
+    def mujoco_com(self) -> np.ndarray:
+        """CoM (m, world) of the robot subtree at the current MuJoCo state (after mj_forward)."""
+        return self.data.subtree_com[self.root_body].copy()
+
+    @property
+    def robot_mass(self) -> float:
+        """Total robot mass (kg) in MuJoCo."""
+        return float(self.model.body_subtreemass[self.root_body])

@@ -1,0 +1,104 @@
+"""End to end through the HTTP API (ASGI client, real app, real workers and PI programs):
+upload the REEM-C robot and a real sit-to-stand run, wait for the jobs, and find exactly what
+``pibench compute`` writes for the same files. Runs on SQLite and PostgreSQL."""
+
+from __future__ import annotations
+
+import csv
+import io
+import subprocess
+import sys
+
+import pytest
+import yaml
+from fastapi.testclient import TestClient
+
+from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from test_api_fixtures import (TRIAL_FILES, create_experiment, db_url, make_settings, upload_robot,  # noqa: F401
+                               upload_run, wait_run)
+
+from app.jobs.outputs import json_safe
+from app.main import create_app
+
+TRIAL = STS_EXPERIMENT / "477_104"
+
+
+@pytest.fixture(scope="module")
+def computed(tmp_path_factory) -> dict[str, dict]:
+    """``pibench compute`` on the trial: PI name -> value (NaN as None, as the API serves it)."""
+    out = tmp_path_factory.mktemp("compute")
+    run_dir = out / "run"
+    run_dir.mkdir()
+    for name in TRIAL_FILES:
+        (run_dir / name).write_bytes((TRIAL / name).read_bytes())
+    (run_dir / "condition.yaml").write_text(yaml.safe_dump(
+        {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1}))
+    subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "compute", "--robot",
+                    str(REEMC_ROBOT_YAML), str(run_dir), str(out / "pis")], check=True,
+                   capture_output=True)
+    pis = {p.stem: json_safe(yaml.safe_load(p.read_text())) for p in (out / "pis").glob("*.yaml")}
+    return {"pis": pis, "metrics": (out / "pis" / "metrics.csv").read_text()}
+
+
+def test_upload_run_results_equal_pibench_compute(tmp_path, db_url, computed):  # noqa: F811
+    with TestClient(create_app(make_settings(tmp_path, db_url))) as client:
+        assert client.get("/api/v1/health").json()["status"] == "ok"
+        robot = upload_robot(client)
+        assert robot.status_code == 201, robot.text
+        facts = robot.json()["facts"]
+        assert facts["dof"] == 36 and facts["actuated_joints"] == 30
+        assert facts["mass_model"] == pytest.approx(77.6, abs=1e-3)
+        assert facts["mass_nominal"] == 77.5
+        assert facts["foot_frames"] == {"left": "leg_left_6_link", "right": "leg_right_6_link"}
+
+        experiment = create_experiment(client, robot.json()["id"])
+        response = upload_run(client, experiment["id"], TRIAL)
+        assert response.status_code == 201, response.text
+        run = response.json()
+        assert run["condition"] == {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1}
+        assert [j["pi_program"] for j in run["jobs"]][0] == "balance"
+        assert {f["name"] for f in run["inputs"]} == set(TRIAL_FILES)
+
+        run = wait_run(client, run["id"])
+        for brief in run["jobs"]:
+            job = client.get(f"/api/v1/jobs/{brief['id']}").json()
+            assert job["status"] == "succeeded", job
+            assert job["exit_code"] == 0 and job["attempts"] == 1 and job["runner"] == "local"
+            assert job["program"].endswith(f"run_pi {job['pi_program']}")
+            assert job["program_version"].startswith("pibench ")
+            assert job["started_at"] <= job["finished_at"]
+        assert run["status"] == "succeeded"
+
+        results = client.get(f"/api/v1/runs/{run['id']}/results").json()
+        assert results["status"] == "succeeded"
+        expected = computed["pis"]
+        assert len(expected) > 50
+        assert results["by_program"]["balance"] == expected
+        # sit_to_stand repeats the balance PIs (same pipeline, other code path) and wins the merge
+        sts = results["by_program"]["sit_to_stand"]
+        assert results["pis"]["sts_success"] == sts["sts_success"]
+        assert results["pis"]["cwc_inside_pct"] == results["by_program"]["wrench_cone_margin"][
+            "cwc_inside_pct"]
+        for name, value in expected.items():
+            assert results["pis"][name] == sts.get(name, value)
+            if name in sts and value["type"] == "scalar" and value["value"] is not None:
+                assert sts[name]["value"] == pytest.approx(value["value"], rel=1e-9, abs=1e-12)
+
+        metrics_csv = client.get(f"/api/v1/runs/{run['id']}/metrics?format=csv")
+        assert metrics_csv.status_code == 200 and metrics_csv.text == computed["metrics"]
+        metrics = client.get(f"/api/v1/runs/{run['id']}/metrics").json()
+        first = next(csv.DictReader(io.StringIO(computed["metrics"])))
+        assert metrics["frames"] == 774
+        assert metrics["columns"]["com_x"][0] == float(first["com_x"])
+
+        pos = client.get(f"/api/v1/runs/{run['id']}/files/pos.csv")
+        assert pos.status_code == 200 and pos.content == (TRIAL / "pos.csv").read_bytes()
+        raw = client.get(f"/api/v1/runs/{run['id']}/files/zmp_bos_distance_mean.yaml")
+        assert raw.status_code == 200
+        assert json_safe(yaml.safe_load(raw.text)) == results["pis"]["zmp_bos_distance_mean"]
+
+        summary = client.get(f"/api/v1/experiments/{experiment['id']}/summary").json()
+        assert summary["runs"] == {"succeeded": 1} and summary["complete"] is True
+        assert [c["condition"]["chair_height_pct"] for c in summary["conditions"]] == [100.0]
+        board = client.get("/api/v1/protocols/sts_chair_height/leaderboard").json()
+        assert [e["robot_id"] for e in board["entries"]] == [robot.json()["id"]]

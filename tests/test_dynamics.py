@@ -1,0 +1,177 @@
+"""The Pinocchio pass: analytic rigid body, static pose, agreement with an independent algorithm."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from pi_algorithms.dynamics import compute_frame_quantities
+from pi_algorithms.ingest import read_run
+from pi_algorithms.ingest.base_motion import base_rotation, base_velocity_acceleration
+from pi_algorithms.model import RobotModel
+from pi_algorithms.pipeline import compute_run
+from test_ingest import _trajectory
+
+MASS = 2.0
+COM_LOCAL = np.array([0.1, -0.05, 0.2])
+INERTIA = np.array([[0.3, 0.01, -0.02], [0.01, 0.2, 0.03], [-0.02, 0.03, 0.1]])
+BASE = ["tx", "ty", "tz", "rz", "ry", "rx"]
+
+URDF = f"""<robot name="brick">
+  <link name="body">
+    <inertial>
+      <origin xyz="{' '.join(map(str, COM_LOCAL))}" rpy="0 0 0"/>
+      <mass value="{MASS}"/>
+      <inertia ixx="0.3" ixy="0.01" ixz="-0.02" iyy="0.2" iyz="0.03" izz="0.1"/>
+    </inertial>
+  </link>
+</robot>
+"""
+
+
+def _brick(tmp_path: Path, t: np.ndarray) -> tuple[RobotModel, Path]:
+    (tmp_path / "brick.urdf").write_text(URDF)
+    sole = [[-0.1, -0.05, 0.0], [0.1, -0.05, 0.0], [0.1, 0.05, 0.0], [-0.1, 0.05, 0.0]]
+    doc = {"robotmodel": "brick.urdf", "base_link": BASE, "leg_length": 0.5, "mass": MASS,
+           "gravity": [0, 0, -9.81], "foot_l": "body", "foot_r": "body", "sole_shape_l": sole,
+           "sole_shape_r": sole, "sole_pos": [0, 0, 0]}
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc))
+    run = tmp_path / "run"
+    run.mkdir()
+    for name, values in zip(("pos", "vel", "acc"), _trajectory(t)):
+        rows = "\n".join(";".join(f"{x:.17g}" for x in (ti, *row)) for ti, row in zip(t, values))
+        (run / f"{name}.csv").write_text(";".join(["time", *BASE]) + "\n" + rows + "\n")
+    return RobotModel.from_config(tmp_path / "robot.yaml"), run
+
+
+def test_rigid_body_with_known_motion(tmp_path):
+    """c = p + R c_b, ċ = R (v + ω × c_b), c̈ = R (a + ω × v + ω̇ × c_b + ω × (ω × c_b)),
+    L = R I ω, L̇ = R (I ω̇ + ω × I ω) for one rigid body with the base motion of the CSVs."""
+    t = np.linspace(0.0, 3.0, 31)
+    robot, run_dir = _brick(tmp_path, t)
+    fq = compute_frame_quantities(robot, read_run(run_dir, robot), "reference")
+    pos, vel, acc = _trajectory(t)
+    rot = base_rotation(pos[:, 3:], "zyx")
+    twist, accel = base_velocity_acceleration(pos, vel, acc, "zyx")
+    v, w, a, dw = twist[:, :3], twist[:, 3:], accel[:, :3], accel[:, 3:]
+    c = np.broadcast_to(COM_LOCAL, v.shape)
+    world = lambda x: np.einsum("nij,nj->ni", rot, x)  # noqa: E731
+    np.testing.assert_allclose(fq.com, pos[:, :3] + world(c), atol=1e-12)
+    np.testing.assert_allclose(fq.com_vel, world(v + np.cross(w, c)), atol=1e-12)
+    com_acc = a + np.cross(w, v) + np.cross(dw, c) + np.cross(w, np.cross(w, c))
+    np.testing.assert_allclose(fq.com_acc, world(com_acc), atol=1e-11)
+    iw = w @ INERTIA.T
+    np.testing.assert_allclose(fq.ang_mom, world(iw), atol=1e-12)
+    np.testing.assert_allclose(fq.ang_mom_rate, world(dw @ INERTIA.T + np.cross(w, iw)), atol=1e-11)
+    np.testing.assert_allclose(fq.inertia_com, rot @ INERTIA @ rot.transpose(0, 2, 1), atol=1e-12)
+    assert fq.mass == MASS
+
+
+@pytest.fixture(scope="module")
+def reemc_run():
+    robot = RobotModel.from_config(REEMC_ROBOT_YAML)
+    return robot, read_run(STS_EXPERIMENT / "498_125", robot)
+
+
+def test_matches_pinocchio_centroidal_time_variation(reemc_run):
+    """dccrba-based momentum and rate = computeCentroidalMomentumTimeVariation (another algorithm)."""
+    robot, run = reemc_run
+    fq = compute_frame_quantities(robot, run, "reference")
+    data = robot.model.createData()
+    for i in (0, 300, 500, 650, len(run.time) - 1):
+        pin.computeCentroidalMomentumTimeVariation(robot.model, data, run.q[i], run.v[i], run.a[i])
+        np.testing.assert_allclose(fq.com[i], data.com[0], atol=1e-13)
+        np.testing.assert_allclose(fq.com_vel[i], data.vcom[0], atol=1e-12)
+        np.testing.assert_allclose(fq.ang_mom[i], data.hg.angular, atol=1e-11)
+        np.testing.assert_allclose(fq.com_acc[i] * fq.mass, data.dhg.linear, atol=1e-9)
+        np.testing.assert_allclose(fq.ang_mom_rate[i], data.dhg.angular, atol=1e-9)
+        pin.framesForwardKinematics(robot.model, data, run.q[i])
+        foot = data.oMf[robot.foot_frames["r"]]
+        np.testing.assert_allclose(fq.foot_rotation["r"][i], foot.rotation, atol=1e-14)
+        np.testing.assert_allclose(fq.foot_position["r"][i], foot.translation, atol=1e-14)
+
+
+def test_static_pose_zmp_is_com_ground_projection(reemc_run):
+    """At rest the ZMP (physical mode, plane through the soles) is the CoM's vertical projection."""
+    robot, run = reemc_run
+    run.v[:] = 0.0
+    run.a[:] = 0.0
+    still = compute_run(robot, run)
+    table = still.metrics
+    np.testing.assert_allclose(table[["zmp_x", "zmp_y"]], table[["com_x", "com_y"]], atol=1e-12)
+    np.testing.assert_allclose(table["zmp_z"], table["ground_z"], atol=1e-15)
+    np.testing.assert_allclose(table[["cp_x", "cp_y"]], table[["com_x", "com_y"]], atol=1e-12)
+    np.testing.assert_allclose(table[["fpe_x", "fpe_y"]], table[["com_x", "com_y"]], atol=1e-12)
+
+
+def test_zero_base_acceleration_is_derived_in_physical_mode_only(reemc_run):
+    robot, run = reemc_run
+    run = read_run(STS_EXPERIMENT / "498_125", robot)
+    given = run.a[:, :6].copy()
+    run.a[:, :6] = 0.0
+    run.base_acc_all_zero = True
+    physical = compute_frame_quantities(robot, run, "physical")
+    reference = compute_frame_quantities(robot, run, "reference")
+    assert physical.base_acc_differentiated and not reference.base_acc_differentiated
+    derived = np.gradient(run.v[:, :6], run.time, axis=0)
+    # the central difference of the recorded base velocity tracks the recorded base acceleration
+    assert np.median(np.abs(derived - given)) < 0.1 * np.median(np.abs(given))
+    assert np.abs(physical.com_acc - reference.com_acc).max() > 0.01
+
+
+def test_free_fall_gives_nan_and_flags_not_a_crash(tmp_path):
+    """A brick in free fall: no contact force, so ZMP (and, without F/T, CoP) are undefined; turned
+    upside down, its CoM is below its sole (the ground), so the CP and FPE are undefined too."""
+    t = np.linspace(0.0, 0.5, 11)
+    robot, run_dir = _brick(tmp_path, t)
+    run = read_run(run_dir, robot)
+    run.q[:, :3] = [0.0, 0.0, 0.3]
+    run.q[:, 2] -= 0.5 * 9.81 * t**2
+    run.q[:, 3:7] = [0.0, 0.0, 0.0, 1.0]
+    run.v[:] = 0.0
+    run.v[:, 2] = -9.81 * t
+    run.a[:] = 0.0
+    run.a[:, 2] = -9.81
+    table = compute_run(robot, run).metrics
+    assert table["undefined_zmp"].all() and table["zmp_x"].isna().all()
+    assert table["undefined_cop"].all() and table["d_bos_cop"].isna().all()
+    assert (table["com_z"] > table["ground_z"]).all()
+    assert table[["cp_x", "fpe_x", "d_bos_cp"]].notna().all().all()
+    assert not table[["undefined_cp", "undefined_fpe"]].any().any()
+    run.q[:, 3:7] = [1.0, 0.0, 0.0, 0.0]         # 180° about x: CoM 0.2 m below the sole
+    table = compute_run(robot, run).metrics
+    assert (table["com_z"] < table["ground_z"]).all()
+    assert table[["undefined_cp", "undefined_fpe"]].all().all() and table["fpe_y"].isna().all()
+
+
+def test_double_support_cop_from_sensor_frames(reemc_run):
+    """Synthetic F/T wrenches in the sole frames: each foot's CoP is where its sensor says, and the
+    combined CoP is a point of the ground plane about which the total contact wrench has no
+    horizontal moment (computed here from the per-foot wrenches, independently)."""
+    robot, run = reemc_run
+    run = read_run(STS_EXPERIMENT / "498_125", robot)
+    n = run.n_frames
+    run.wrench_l = np.tile([5.0, -3.0, 300.0, 4.0, -6.0, 0.5], (n, 1))   # CoP (0.02, 0.0133) in sole frame
+    run.wrench_r = np.tile([-2.0, 1.0, 150.0, -3.0, 1.5, -0.2], (n, 1))  # CoP (-0.01, -0.02)
+    result = compute_run(robot, run)
+    fq, m = result.quantities, result.metrics
+    total_f, total_m, = np.zeros((n, 3)), np.zeros((n, 3))
+    for side, wrench in (("l", run.wrench_l), ("r", run.wrench_r)):
+        rot, origin = fq.wrench_rotation[side], fq.wrench_position[side]
+        local = np.array([-wrench[0, 4] / wrench[0, 2], wrench[0, 3] / wrench[0, 2], 0.0])
+        np.testing.assert_allclose(m[[f"cop_{side}_x", f"cop_{side}_y"]],
+                                   (origin + rot @ local)[:, :2], atol=1e-12)
+        force = rot @ wrench[0, :3]
+        total_f += force
+        total_m += rot @ wrench[0, 3:] + np.cross(origin, force)
+    cop = np.column_stack([m["cop_x"], m["cop_y"], m["ground_z"]])
+    moment_at_cop = total_m - np.cross(cop, total_f)
+    assert np.abs(moment_at_cop[:, :2]).max() < 1e-10
+    # it lies between the feet, 2:1 towards the left one
+    left, right = fq.wrench_position["l"][:, 1], fq.wrench_position["r"][:, 1]
+    np.testing.assert_allclose(m["cop_y"], (2 * left + right) / 3, atol=0.01)

@@ -1,0 +1,287 @@
+"""Ingestion: CSV reader, robot.yaml, Euler-rate conversion, run reading and time alignment."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import load_robot_config, read_run
+from pi_algorithms.ingest.base_motion import base_configuration, base_rotation, base_velocity_acceleration
+from pi_algorithms.ingest.csv_reader import read_table
+from pi_algorithms.ingest.robot_config import REQUIRED_KEYS
+from pi_algorithms.model import RobotModel
+
+TRIAL = STS_EXPERIMENT / "477_104"
+ROBOT_FILES = ("robot.yaml", "reemc_identified.urdf")
+RUN_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
+
+
+# ------------------------------------------------------------------ helpers shared with test_cli_compute
+
+
+def small_trial(dest: Path, rows: int = 80, start: int = 480) -> Path:
+    """Copy robot files to ``dest`` and rows [start, start+rows) of the trial's CSVs to ``dest/run``
+    (around seat-off, so the chair unloading is inside)."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in ROBOT_FILES:
+        shutil.copy(STS_EXPERIMENT / name, dest / name)
+    run = dest / "run"
+    run.mkdir(exist_ok=True)
+    for name in RUN_FILES:
+        lines = (TRIAL / name).read_text().splitlines()
+        (run / name).write_text("\n".join([lines[0], *lines[1 + start:1 + start + rows]]) + "\n")
+    return run
+
+
+def edit_cell(path: Path, line: int, column: str, text: str) -> None:
+    """Replace the cell of ``column`` on 1-based ``line`` of a ';' CSV with ``text``."""
+    lines = path.read_text().splitlines()
+    header = lines[0].split(";")
+    cells = lines[line - 1].split(";")
+    cells[header.index(column)] = text
+    lines[line - 1] = ";".join(cells)
+    path.write_text("\n".join(lines) + "\n")
+
+
+def drop_column(path: Path, column: str) -> None:
+    rows = [line.split(";") for line in path.read_text().splitlines()]
+    k = rows[0].index(column)
+    path.write_text("\n".join(";".join(r[:k] + r[k + 1:]) for r in rows) + "\n")
+
+
+def rename_column(path: Path, old: str, new: str) -> None:
+    lines = path.read_text().splitlines()
+    lines[0] = ";".join(new if c == old else c for c in lines[0].split(";"))
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.fixture(scope="module")
+def robot() -> RobotModel:
+    return RobotModel.from_config(REEMC_ROBOT_YAML)
+
+
+# ------------------------------------------------------------------ CSV reader
+
+
+def test_reader_detects_separator_and_reads_values(tmp_path):
+    semi, comma = tmp_path / "a.csv", tmp_path / "b.csv"
+    semi.write_text("time;x\n0;1.5\n0.1;2\n")
+    comma.write_text("time, x\n0, 1.5\n0.1, 2\n")
+    for path in (semi, comma):
+        table = read_table(path, required=("time", "x"))
+        assert table.columns == ["time", "x"]
+        np.testing.assert_array_equal(table.values, [[0.0, 1.5], [0.1, 2.0]])
+
+
+@pytest.mark.parametrize("body, row, column, words", [
+    ("time;x\n0;1\n0.1;abc\n", 3, "x", "not a finite number"),
+    ("time;x\n0;1\n0.1;nan\n", 3, "x", "not a finite number"),
+    ("time;x\n0;inf\n0.1;1\n", 2, "x", "not a finite number"),
+    ("time;x\n0;1\n0.1;\n", 3, "x", "empty value"),
+    ("time;x\n0;1\n0.2;1\n0.2;1\n", 4, "time", "not increasing"),
+    ("time;x\n0;1\n0.2;1\n0.1;1\n", 4, "time", "not increasing"),
+])
+def test_reader_errors_name_row_and_column(tmp_path, body, row, column, words):
+    path = tmp_path / "f.csv"
+    path.write_text(body)
+    with pytest.raises(InputError) as err:
+        read_table(path)
+    assert (err.value.row, err.value.column) == (row, column)
+    assert words in err.value.message and "f.csv" in str(err.value)
+
+
+def test_reader_missing_file_and_column(tmp_path):
+    with pytest.raises(InputError, match="file not found"):
+        read_table(tmp_path / "nope.csv")
+    path = tmp_path / "f.csv"
+    path.write_text("time;x\n0;1\n")
+    with pytest.raises(InputError) as err:
+        read_table(path, required=("time", "y"))
+    assert err.value.column == "y"
+
+
+# ------------------------------------------------------------------ robot.yaml
+
+
+def _write_robot(tmp_path: Path, **changes) -> Path:
+    doc = yaml.safe_load(REEMC_ROBOT_YAML.read_text())
+    for key, value in changes.items():
+        if value is None:
+            doc.pop(key)
+        else:
+            doc[key] = value
+    shutil.copy(STS_EXPERIMENT / "reemc_identified.urdf", tmp_path / "reemc_identified.urdf")
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_robot_config_values():
+    cfg = load_robot_config(REEMC_ROBOT_YAML)
+    assert cfg.base_columns[3:] == ("base_link_rz", "base_link_ry", "base_link_rx")
+    assert cfg.base_rotation_order == "zyx"
+    assert (cfg.mass, cfg.leg_length, cfg.knee_height) == (77.5, 0.85853, 0.415)
+    assert cfg.sole_shape_l.shape == (4, 3) and cfg.urdf_path.name == "reemc_identified.urdf"
+    assert cfg.bos_scale is None and cfg.friction is None
+
+
+@pytest.mark.parametrize("key", REQUIRED_KEYS)
+def test_robot_config_missing_key(tmp_path, key):
+    with pytest.raises(InputError) as err:
+        load_robot_config(_write_robot(tmp_path, **{key: None}))
+    assert err.value.key == key and "robot.yaml" in str(err.value)
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"bos_scale": 1.5}, "bos_scale"),
+    ({"leg_length": -1}, "leg_length"),
+    ({"sole_shape_l": [[0, 0, 0], [1, 0, 0]]}, "sole_shape_l"),
+    ({"gravity": [0, -9.81]}, "gravity"),
+    ({"base_rotation_order": "zzx"}, "base_rotation_order"),
+    ({"robotmodel": "missing.urdf"}, "robotmodel"),
+])
+def test_robot_config_bad_values(tmp_path, changes, key):
+    with pytest.raises(InputError) as err:
+        load_robot_config(_write_robot(tmp_path, **changes))
+    assert err.value.key == key
+
+
+def test_robot_config_optional_keys_kept(tmp_path):
+    cfg = load_robot_config(_write_robot(tmp_path, bos_scale=0.75, friction={"mu": 0.7},
+                                         compliance={"kp": [1, 2]}))
+    assert cfg.bos_scale == 0.75 and cfg.friction == {"mu": 0.7} and cfg.compliance == {"kp": [1, 2]}
+
+
+# ------------------------------------------------------------------ Euler rates -> free-flyer
+
+
+def _trajectory(t: np.ndarray):
+    """Smooth base trajectory: (pos, vel, acc) base columns (N, 6), analytic derivatives."""
+    amp = np.array([0.3, -0.2, 0.1, 0.9, 0.6, -0.7])
+    freq = np.array([1.1, 0.7, 1.9, 1.3, 0.9, 1.7])
+    phase = np.array([0.2, 1.0, -0.5, 0.3, -1.2, 0.8])
+    arg = freq * t[:, None] + phase
+    return amp * np.sin(arg), amp * freq * np.cos(arg), -amp * freq**2 * np.sin(arg)
+
+
+@pytest.mark.parametrize("order", ["zyx", "xyz", "yxz"])
+def test_base_velocity_and_acceleration_match_finite_differences(order):
+    """ω from Rᵀ Ṙ, v_lin = Rᵀ ṗ and the spatial acceleration d/dt (Rᵀ ṗ, ω), by central differences."""
+    t = np.linspace(0.0, 2.0, 9)
+    h = 1e-5
+    pos, vel, acc = _trajectory(t)
+    v, a = base_velocity_acceleration(pos, vel, acc, order)
+    rot = base_rotation(pos[:, 3:], order)
+    rot_p = base_rotation(_trajectory(t + h)[0][:, 3:], order)
+    rot_m = base_rotation(_trajectory(t - h)[0][:, 3:], order)
+    omega_x = rot.transpose(0, 2, 1) @ (rot_p - rot_m) / (2 * h)
+    omega = np.stack([omega_x[:, 2, 1], omega_x[:, 0, 2], omega_x[:, 1, 0]], axis=1)
+    np.testing.assert_allclose(v[:, 3:], omega, atol=1e-8)
+    np.testing.assert_allclose(v[:, :3], np.einsum("nji,nj->ni", rot, vel[:, :3]), atol=1e-12)
+    v_p = base_velocity_acceleration(*_trajectory(t + h), order)[0]
+    v_m = base_velocity_acceleration(*_trajectory(t - h)[:2], np.zeros((len(t), 6)), order)[0]
+    np.testing.assert_allclose(a, (v_p - v_m) / (2 * h), atol=1e-7)
+
+
+def test_base_configuration_integrates_with_pinocchio():
+    """pin.integrate(q(t), v(t) dt) reaches q(t + dt): the free-flyer velocity is in the base frame."""
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    t = np.array([0.4, 0.4 + 1e-6])
+    pos, vel, acc = _trajectory(t)
+    q = base_configuration(pos, "zyx")
+    v, _ = base_velocity_acceleration(pos, vel, acc, "zyx")
+    stepped = pin.integrate(model, q[0], v[0] * 1e-6)
+    assert np.abs(pin.difference(model, stepped, q[1])).max() < 1e-11
+
+
+# ------------------------------------------------------------------ run reading
+
+
+def test_read_sample_run(robot):
+    run = read_run(TRIAL, robot)
+    assert run.q.shape == (774, robot.nq) and run.v.shape == (774, robot.nv)
+    assert run.tau.shape == (774, 30) and run.wrench_l.shape == (774, 6)
+    np.testing.assert_allclose(np.linalg.norm(run.q[:, 3:7], axis=1), 1.0, atol=1e-12)
+    # a joint lands at its model index: leg_right_4_joint is model joint 11 (q index 7 + 9)
+    pos = read_table(TRIAL / "pos.csv")
+    k = robot.joint_names.index("leg_right_4_joint")
+    np.testing.assert_array_equal(run.q[:, robot.joint_q_indices[k]], pos.column("leg_right_4_joint"))
+    assert run.chair_force is not None and "own signal" in run.chair_alignment
+
+
+def test_columns_are_mapped_by_name(tmp_path, robot):
+    run_dir = small_trial(tmp_path)
+    before = read_run(run_dir, robot)
+    for name in ("pos.csv", "vel.csv", "acc.csv", "trq.csv"):
+        rows = [line.split(";") for line in (run_dir / name).read_text().splitlines()]
+        order = [0, *range(len(rows[0]) - 1, 0, -1)]  # time first, the rest reversed
+        (run_dir / name).write_text("\n".join(";".join(r[k] for k in order) for r in rows) + "\n")
+    after = read_run(run_dir, robot)
+    for field in ("q", "v", "a", "tau"):
+        np.testing.assert_array_equal(getattr(before, field), getattr(after, field))
+
+
+def test_force_torque_interpolated_on_the_kinematic_clock(tmp_path, robot):
+    run_dir = small_trial(tmp_path)
+    ft = read_table(run_dir / "ftl.csv")
+    shifted = ft.values.copy()
+    shifted[:, 0] += 0.004                       # F/T stamps 4 ms late, one row fewer
+    body = "\n".join(";".join(f"{x:.17g}" for x in row) for row in shifted[:-1])
+    (run_dir / "ftl.csv").write_text(";".join(ft.columns) + "\n" + body + "\n")
+    run = read_run(run_dir, robot)
+    expected = np.interp(run.time, shifted[:-1, 0], shifted[:-1, 3])
+    np.testing.assert_allclose(run.wrench_l[1:, 2], expected[1:], rtol=0, atol=1e-12)
+    # the first kinematic frame is 4 ms before the first F/T row: within one step, edge held
+    assert run.wrench_l[0, 2] == shifted[0, 3]
+
+
+def test_degrees_are_rejected(tmp_path, robot):
+    run_dir = small_trial(tmp_path)
+    edit_cell(run_dir / "pos.csv", 5, "leg_left_4_joint", "72.5")
+    with pytest.raises(InputError) as err:
+        read_run(run_dir, robot)
+    assert (err.value.row, err.value.column) == (5, "leg_left_4_joint")
+    assert "degrees" in err.value.message
+
+
+def test_chair_start_time_from_condition(tmp_path, robot):
+    run_dir = small_trial(tmp_path)
+    t0 = read_table(run_dir / "pos.csv").time[0]
+    (run_dir / "chair_z_pre.csv").write_text(
+        "secs;nsecs;force_z\n1619687774;900000000;500\n1619687775;400000000;0\n")
+    (run_dir / "condition.yaml").write_text(f"chair_start_time: {t0 + 0.1}\nchair_height: 0.44\n")
+    run = read_run(run_dir, robot)
+    expected = np.interp(run.time - t0 - 0.1, [0.0, 0.5], [500.0, 0.0])
+    inside = (run.time >= t0 + 0.1) & (run.time <= t0 + 0.6)
+    np.testing.assert_allclose(run.chair_force[inside], expected[inside], atol=1e-9)
+    assert np.isnan(run.chair_force[run.time < t0 + 0.1 - 0.5]).all()
+    assert run.condition["chair_height"] == 0.44 and "condition.yaml" in run.chair_alignment
+
+
+def test_chair_aligned_by_its_own_signal(tmp_path, robot):
+    """A chair force built as weight − foot load, stamped on a wall clock: the offset is recovered."""
+    run_dir = small_trial(tmp_path)
+    base = read_run(run_dir, robot)
+    feet = base.wrench_l[:, 2] + base.wrench_r[:, 2]
+    t_chair = np.arange(base.time[0], base.time[-1], 1 / 80)
+    chair = 77.5 * 9.81 - np.interp(t_chair, base.time, feet)
+    wall = t_chair + 1619687774.37
+    secs = np.floor(wall).astype(int)
+    nsecs = np.round((wall - secs) * 1e9).astype(int)
+    rows = "\n".join(f"{s};{ns};{f:.17g}" for s, ns, f in zip(secs, nsecs, chair))
+    (run_dir / "chair_z_pre.csv").write_text("secs;nsecs;force_z\n" + rows + "\n")
+    run = read_run(run_dir, robot)
+    offset = float(run.chair_alignment.split("offset ")[1].split(" s")[0])
+    recovered = t_chair[0] - (wall[0] - secs[0])  # true offset from (stamps - secs[0]) to kinematic
+    assert abs(offset - recovered) < 1 / 80
+    ok = np.isfinite(run.chair_force)
+    assert ok.sum() > 60
+    assert np.abs(run.chair_force[ok] - (77.5 * 9.81 - feet[ok])).max() < 0.1 * np.ptp(chair)

@@ -1,0 +1,207 @@
+"""Runners: the local subprocess runner against real limits (timeout, memory, output cap,
+cancellation, minimal environment), and the docker runner's exact container arguments and its
+code path up to the Docker SDK (no engine here: a stand-in client records the calls)."""
+
+from __future__ import annotations
+
+import os
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from app.jobs.runners.base import RunSpec, cap_text
+from app.jobs.runners.docker import DockerRunner
+from app.jobs.runners.local import LocalRunner
+
+PROGRAM = textwrap.dedent('''
+    import os, sys, time
+    name, *inputs, out = sys.argv[1:]
+    print("inputs", *[os.path.basename(p) for p in inputs], flush=True)
+    if name == "ok":
+        open(os.path.join(out, "x.yaml"), "w").write("type: scalar\\nvalue: 1.5\\n")
+        print("env", sorted(os.environ), flush=True)
+    elif name == "sleep":
+        time.sleep(60)
+    elif name == "memory":
+        blob = bytearray(600 * 1024 * 1024)
+    elif name == "spam":
+        with open(os.path.join(out, "big.bin"), "wb") as f:
+            for _ in range(200):
+                f.write(b"0" * 1024 * 1024)
+                f.flush()
+                time.sleep(0.01)
+    elif name == "fail":
+        print("something broke", file=sys.stderr)
+        sys.exit(3)
+''')
+
+
+@pytest.fixture
+def job_dir(tmp_path) -> Path:
+    (tmp_path / "in").mkdir()
+    (tmp_path / "out").mkdir()
+    (tmp_path / "in" / "pos.csv").write_text("time\n0\n")
+    (tmp_path / "in" / "robot.yaml").write_text("mass: 1\n")
+    return tmp_path
+
+
+@pytest.fixture
+def runner(tmp_path_factory) -> LocalRunner:
+    script = tmp_path_factory.mktemp("prog") / "fake_run_pi.py"
+    script.write_text(PROGRAM)
+    return LocalRunner([sys.executable, str(script)], timeout=20, memory_bytes=400 * 2**20,
+                       output_bytes=20 * 2**20, log_bytes=4096)
+
+
+def spec(job_dir: Path, name: str, cancel: threading.Event | None = None) -> RunSpec:
+    return RunSpec(name, sorted((job_dir / "in").iterdir()), job_dir / "out",
+                   cancel or threading.Event())
+
+
+def test_local_success_logs_and_minimal_environment(runner, job_dir, monkeypatch):
+    monkeypatch.setenv("PIBENCH_DATABASE_URL", "postgresql://secret@db/x")
+    result = runner.run(spec(job_dir, "ok"))
+    assert result.exit_code == 0 and result.error is None
+    assert "inputs pos.csv robot.yaml" in result.log
+    assert "PIBENCH_DATABASE_URL" not in result.log and "'OMP_NUM_THREADS'" in result.log
+    assert result.program.endswith("fake_run_pi.py ok")
+    assert (job_dir / "out" / "x.yaml").read_text().startswith("type: scalar")
+
+
+def test_local_failure_keeps_log(runner, job_dir):
+    result = runner.run(spec(job_dir, "fail"))
+    assert result.exit_code == 3 and "exit code 3" in result.error
+    assert "something broke" in result.log
+
+
+def test_local_timeout_kills_the_process_group(runner, job_dir):
+    runner.timeout = 1.0
+    started = time.monotonic()
+    result = runner.run(spec(job_dir, "sleep"))
+    assert time.monotonic() - started < 5
+    assert result.error == "timed out after 1 s" and result.exit_code == -9
+
+
+def test_local_memory_limit(runner, job_dir):
+    result = runner.run(spec(job_dir, "memory"))
+    assert result.exit_code not in (0, None) and "MemoryError" in result.log
+
+
+def test_local_output_cap(runner, job_dir):
+    result = runner.run(spec(job_dir, "spam"))
+    assert result.error == f"output exceeds the cap of {20 * 2**20} bytes"
+    assert result.exit_code == -9
+
+
+def test_local_cancel(runner, job_dir):
+    cancel = threading.Event()
+    threading.Timer(0.5, cancel.set).start()
+    result = runner.run(spec(job_dir, "sleep", cancel))
+    assert "cancelled" in result.error and result.exit_code == -9
+
+
+def test_cap_text_keeps_head_and_tail():
+    text = cap_text(b"A" * 100 + b"B" * 1000 + b"C" * 100, 200)
+    assert text.startswith("A" * 100) and text.endswith("C" * 100) and "1000 bytes cut" in text
+
+
+class FakeContainer:
+    def __init__(self, client, exit_code: int | None):
+        self.client, self.exit_code = client, exit_code
+
+    def wait(self, timeout):
+        import requests
+
+        self.client.calls.append(("wait", timeout))
+        if self.exit_code is None:
+            time.sleep(timeout)
+            raise requests.exceptions.ReadTimeout()
+        return {"StatusCode": self.exit_code}
+
+    def logs(self, stdout, stderr):
+        self.client.calls.append(("logs", stdout, stderr))
+        return b"container log"
+
+    def kill(self):
+        self.client.calls.append(("kill",))
+
+    def remove(self, force):
+        self.client.calls.append(("remove", force))
+
+
+class FakeDockerClient:
+    """Records the SDK calls the runner makes (the engine is not available on this machine)."""
+
+    def __init__(self, exit_code: int | None = 0):
+        self.calls: list = []
+        self.exit_code = exit_code
+        client = self
+
+        class Images:
+            def get(self, name):
+                client.calls.append(("images.get", name))
+                return type("Image", (), {"id": "sha256:abc", "attrs": {
+                    "RepoDigests": ["pibench/pi@sha256:0123"]}})()
+
+        class Containers:
+            def run(self, **kwargs):
+                client.calls.append(("containers.run", kwargs))
+                return FakeContainer(client, client.exit_code)
+
+        self.images, self.containers = Images(), Containers()
+
+
+def docker_runner(client, timeout=30.0) -> DockerRunner:
+    return DockerRunner("pibench/pi:1", timeout=timeout, memory_bytes=2**30, cpus=1.5, pids=128,
+                        output_bytes=2**20, log_bytes=4096, client_factory=lambda: client, poll=0.1)
+
+
+def test_docker_container_arguments(job_dir):
+    runner = docker_runner(FakeDockerClient())
+    args = runner.container_args(spec(job_dir, "balance"))
+    assert args == {
+        "image": "pibench/pi:1",
+        "command": ["run_pi", "balance", "/in/pos.csv", "/in/robot.yaml", "/out"],
+        "volumes": {str(job_dir / "in"): {"bind": "/in", "mode": "ro"},
+                    str(job_dir / "out"): {"bind": "/out", "mode": "rw"}},
+        "working_dir": "/out",
+        "network_disabled": True,
+        "cap_drop": ["ALL"],
+        "security_opt": ["no-new-privileges"],
+        "read_only": True,
+        "tmpfs": {"/tmp": "rw,size=64m"},
+        "user": f"{os.getuid()}:{os.getgid()}",
+        "mem_limit": 2**30,
+        "memswap_limit": 2**30,
+        "nano_cpus": 1_500_000_000,
+        "pids_limit": 128,
+        "environment": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "HOME": "/tmp"},
+        "labels": {"pibench.pi_program": "balance"},
+        "detach": True,
+    }
+
+
+def test_docker_run_records_digest_and_always_removes(job_dir):
+    client = FakeDockerClient(exit_code=0)
+    result = docker_runner(client).run(spec(job_dir, "balance"))
+    assert (result.exit_code, result.error, result.log) == (0, None, "container log")
+    assert (result.program, result.program_version) == ("pibench/pi:1", "pibench/pi@sha256:0123")
+    assert [c[0] for c in client.calls] == ["images.get", "containers.run", "wait", "logs", "remove"]
+    assert client.calls[-1] == ("remove", True)
+
+
+def test_docker_timeout_kills_and_force_removes(job_dir):
+    client = FakeDockerClient(exit_code=None)
+    result = docker_runner(client, timeout=0.3).run(spec(job_dir, "balance"))
+    assert result.error == "timed out after 0.3 s" and result.exit_code is None
+    names = [c[0] for c in client.calls]
+    assert names[-3:] == ["kill", "logs", "remove"] and client.calls[-1] == ("remove", True)
+
+
+def test_docker_program_failure(job_dir):
+    result = docker_runner(FakeDockerClient(exit_code=2)).run(spec(job_dir, "balance"))
+    assert result.exit_code == 2 and "rejected its input" in result.error

@@ -1,0 +1,60 @@
+"""Push-recovery and heavy-interaction scenarios: run folders, conditions, ground truth."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+import yaml
+
+from pi_algorithms.ingest import read_run
+from pi_algorithms.model import RobotModel
+from simulation.scenarios import heavy_interaction, push_recovery
+from simulation.scenarios.push_recovery import DEFAULT_ROBOT, Push, run_push
+
+
+def _truth(run_dir):
+    return np.genfromtxt(run_dir / "ground_truth.csv", delimiter=";", names=True)
+
+
+def test_push_run_folder_is_unified_format_with_truth(tmp_path):
+    run_dir = tmp_path / "hyon_12"
+    outcome = run_push("hyon", Push(12.0, "backward", start=0.5), run_dir, duration=1.5)
+    assert outcome.success
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    assert condition["controller"] == "hyon" and condition["success"] is True
+    assert condition["push_impulse"] == 12.0 and condition["push_direction"] == "backward"
+    assert condition["push_time"] == 0.5
+    run = read_run(run_dir, RobotModel.from_config(run_dir / "robot.yaml"))
+    truth = _truth(run_dir)
+    assert len(truth) == len(run.time) == 150
+    # the push is backward: the true CoP moves behind its start during the push response
+    assert truth["cop_x"][50:80].min() < truth["cop_x"][:40].mean() - 0.01
+    # the floor carries the weight while standing (before the push)
+    np.testing.assert_allclose(truth["floor_fz"][20:45], 77.6 * 9.81, rtol=0.02)
+
+
+def test_push_command_series_elastic_huge_push_fails_and_logs_energy(tmp_path):
+    parser = argparse.ArgumentParser()
+    push_recovery.add_arguments(parser)
+    args = parser.parse_args([str(tmp_path), "--controller", "series-elastic", "--impulse", "80",
+                              "--duration", "1.5", "--push-time", "0.3"])
+    assert push_recovery.run(args) == 0
+    run_dir = tmp_path / "series-elastic" / "forward_80Ns"
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    assert condition["success"] is False
+    assert condition["lyapunov_energy_max"] > condition["trigger_energy_front"] > 0
+    energy = _truth(run_dir)["lyapunov_energy"]
+    assert energy[-1] > 10 * max(energy[0], 1e-3)  # the push injects energy
+
+
+def test_table_push_hand_force_matches_condition(tmp_path):
+    run_dir = tmp_path / "push_40N"
+    assert heavy_interaction.run_interaction("push", 40.0, run_dir, duration=2.5)
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    assert condition["task"] == "push" and condition["hand_force"] == 40.0
+    truth = _truth(run_dir)
+    # the table pushes back on each hand with about the commanded force (compliance offset)
+    for side in ("l", "r"):
+        assert -50.0 < truth[f"{side}hand_fx"][-20:].mean() < -30.0  # 40 N ± 25 %
+    assert DEFAULT_ROBOT.exists()

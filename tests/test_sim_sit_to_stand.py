@@ -1,0 +1,115 @@
+"""Sit-to-stand generator: ladders (Table 1), seated posture vs the real trials, simulated
+outcomes (easy level stands, hard level really fails), determinism and the experiment folder."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from pi_algorithms.ingest import read_run
+from pi_algorithms.ingest.csv_reader import read_table
+from simulation.command import SCENARIOS
+from simulation.scenarios import sit_to_stand as sts
+from simulation.scene import Chair, Scene
+
+
+@pytest.fixture(scope="module")
+def easy_trial():
+    return sts.simulate_trial(sts.ladder("P1", 0.415, 1)[0], 1, seed=0, rate_hz=50)
+
+
+def test_ladders_follow_table_1():
+    p1 = sts.ladder("P1", 0.415, 6)
+    assert [lv.chair_height_pct for lv in p1] == [120, 115, 110, 105, 100, 95]
+    np.testing.assert_allclose([lv.chair_height for lv in p1[:5]],
+                               [0.498, 0.477, 0.457, 0.436, 0.415], atol=1e-3)
+    assert {lv.foot_position_pct for lv in p1} == {25}
+    assert (p1[1].t1, p1[1].t2) == (1.20, 0.39) and (p1[5].t1, p1[5].t2) == (0.90, 1.31)
+    p2 = sts.ladder("P2", 0.415, 5)
+    np.testing.assert_allclose([lv.ankle_distance for lv in p2[:4]],
+                               [0.104, 0.125, 0.145, 0.166], atol=1e-3)
+    assert [lv.pct for lv in p2] == [25, 30, 35, 40, 45] and p2[4].t2 == 1.47
+
+
+@pytest.mark.parametrize("trial, chair_height, ankle_distance",
+                         [("477_104", 0.477, 0.104), ("498_125", 0.498, 0.125)])
+def test_seated_posture_matches_the_real_trials(trial, chair_height, ankle_distance):
+    """The thigh-on-cylinder geometry reproduces REEM-C's recorded seated leg angles."""
+    scene = Scene(REEMC_ROBOT_YAML, chair=Chair(chair_height, -ankle_distance))
+    plan = sts.SitToStandPlan(scene, chair_height, ankle_distance, 0.4, 1.2)
+    pos = read_table(STS_EXPERIMENT / trial / "pos.csv")
+    for joint, tol in (("leg_left_3_joint", 0.01), ("leg_left_4_joint", 0.01),
+                       ("leg_left_5_joint", 0.035)):
+        assert plan.q_init[7 + scene.joint_names.index(joint)] == pytest.approx(
+            pos.column(joint)[0], abs=tol)
+    assert plan.q_init[2] == pytest.approx(pos.column("base_link_tz")[0], abs=0.005)
+
+
+def test_plan_phases_are_continuous_and_balanced():
+    scene = Scene(REEMC_ROBOT_YAML, chair=Chair(0.498, -0.104))
+    plan = sts.SitToStandPlan(scene, 0.498, 0.104, 0.35, 1.19)
+    before, after = plan.reference(plan.t1 - 1e-6)[0], plan.reference(plan.t1 + 1e-6)[0]
+    np.testing.assert_allclose(before, after, atol=1e-4)
+    np.testing.assert_allclose(plan.reference(-1.0)[0], plan.q_seated_ref[7:])
+    np.testing.assert_allclose(plan.reference(10.0)[0], plan.q_stand[7:], atol=1e-9)
+    assert plan._com(plan.q_lean)[0] == pytest.approx(sts.COM_SEAT_OFF, abs=1e-6)
+    for t in np.linspace(plan.t1, plan.duration, 7):  # static CoM stays over the feet
+        q = plan.q_lean.copy()
+        q[7:] = plan.reference(t)[0]
+        assert -0.03 < plan._com(plan._on_feet(q))[0] < 0.03
+
+
+def test_easy_level_stands_up(easy_trial):
+    c = easy_trial.condition
+    assert c["success"] is True and c["outcome"] == "standing"
+    assert 0.0 < c["seat_off_time"] < c["t1_planned"] + c["t2_planned"]
+    assert c["fall_time"] is None and c["final_base_height"] == pytest.approx(0.831, abs=0.01)
+    rec = easy_trial.recorder.arrays()
+    weight = 77.6 * 9.81
+    seated = rec["time"] < c["motion_start_time"] - 0.1
+    np.testing.assert_allclose((rec["chair_force"][:, 2] + rec["floor_force"][:, 2])[seated][-5:],
+                               weight, rtol=0.02)  # chair + floor carry the seated robot
+    assert rec["chair_force"][seated, 2][-1] > 0.3 * weight
+    assert np.all(rec["chair_force"][-50:, 2] == 0) and np.all(rec["foot_wrench"][-50:, :, 2] > 0.3 * weight)
+
+
+def test_hard_level_really_fails_by_hip_saturation():
+    level = sts.ladder("P1", 0.415, 8)[7]  # 85 % of the knee height
+    c = sts.simulate_trial(level, 1, seed=0, rate_hz=50).condition
+    assert c["success"] is False and c["outcome"].startswith("fell")
+    assert c["max_torque_ratio"]["hip"] == pytest.approx(1.0)
+    assert c["saturation_fraction"]["hip"] > 0.2
+    assert c["min_cop_margin"] < 0.005  # the CoP reached the edge of the support polygon
+
+
+def test_trials_are_deterministic_per_seed_and_repetition(easy_trial):
+    level = sts.ladder("P1", 0.415, 1)[0]
+    again = sts.simulate_trial(level, 1, seed=0, rate_hz=50)
+    assert again.condition == easy_trial.condition
+    np.testing.assert_array_equal(again.recorder.arrays()["q"], easy_trial.recorder.arrays()["q"])
+    other = sts.simulate_trial(level, 2, seed=0, rate_hz=50).condition
+    assert other["chair_height"] != easy_trial.condition["chair_height"]
+
+
+def test_generate_command_writes_an_experiment(tmp_path):
+    from pi_algorithms.cli import main
+
+    assert SCENARIOS["sit-to-stand"] == "simulation.scenarios.sit_to_stand"
+    out = tmp_path / "exp"
+    code = main(["generate", "sit-to-stand", "--protocol", "P2", "--quick", "--max-levels", "1",
+                 "--out", str(out)])
+    assert code == 0
+    summary = yaml.safe_load((out / "summary.yaml").read_text())
+    assert summary["score"] == 25 and summary["levels_passed"] == [25]
+    run_dir = out / "P2_025_rep1"
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    for key in ("chair_height_pct", "foot_position_pct", "repetition", "success", "seat_off_time"):
+        assert key in condition
+    assert (condition["chair_height_pct"], condition["foot_position_pct"]) == (120, 25)
+    assert (out / "robot.yaml").is_file() and not (run_dir / "robot.yaml").exists()
+    from pi_algorithms.model import RobotModel
+
+    run = read_run(run_dir, RobotModel.from_config(out / "robot.yaml"))
+    assert run.chair_force.max() > 100 and run.n_frames == pytest.approx(50 * 3.04, abs=2)

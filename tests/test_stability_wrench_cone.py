@@ -1,0 +1,113 @@
+"""Contact wrench cone: closed form vs double description, analytic margins, ZMP-BoS sign agreement."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.optimize import nnls
+from scipy.spatial.transform import Rotation
+
+from pi_algorithms.metrics import signed_distance_to_hull, zmp_on_plane
+from pi_algorithms.stability.wrench_cone import (
+    Contact,
+    cone_margin,
+    contact_wrench_cone,
+    face_distances,
+    gravito_inertial_wrench,
+    margin_over_frames,
+    rectangle_cone_at,
+)
+
+G = np.array([0.0, 0.0, -9.81])
+X, Y, MU = 0.0775, 0.053, 0.7  # REEM-C usable sole half sizes (15.5 x 10.6 cm)
+
+
+def same_faces(a: np.ndarray, b: np.ndarray) -> bool:
+    """Both unit-row matrices hold the same set of rows."""
+    return a.shape == b.shape and np.allclose((a @ b.T).max(axis=1), 1.0) and np.allclose((b @ a.T).max(axis=1), 1.0)
+
+
+def feet(dy: float = 0.1, yaw_deg: float = 0.0, dz: float = 0.0) -> list[Contact]:
+    right = Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix()
+    return [Contact.rectangle([0, dy, 0], np.eye(3), X, Y, MU),
+            Contact.rectangle([0, -dy, dz], right, X, Y, MU)]
+
+
+def test_closed_form_equals_double_description_for_a_placed_rectangle():
+    rot = Rotation.from_euler("xyz", [0.1, -0.2, 0.7]).as_matrix()
+    centre, point = np.array([0.3, -0.1, 0.05]), np.array([0.1, 0.2, 0.9])
+    closed = rectangle_cone_at(centre, rot, X, Y, MU, point)
+    hull = contact_wrench_cone([Contact.rectangle(centre, rot, X, Y, MU)], point)
+    assert closed.shape == (16, 6)
+    assert same_faces(closed, hull)
+
+
+def test_face_counts_of_two_feet():
+    assert contact_wrench_cone(feet(), np.zeros(3)).shape[0] == 16  # REFERENCE.md §4
+    assert contact_wrench_cone(feet(yaw_deg=20.0), np.zeros(3)).shape[0] > 100
+
+
+def test_generators_are_inside_and_random_wrenches_agree_with_conic_combinations():
+    contacts = feet(yaw_deg=15.0, dz=0.01)
+    point = np.array([0.02, 0.0, 0.8])
+    faces = contact_wrench_cone(contacts, point)
+    gens = np.vstack([c.generators(point) for c in contacts])
+    assert np.all(faces @ gens.T <= 1e-9)
+    rng = np.random.default_rng(0)
+    for w in rng.normal(size=(40, 6)) * [30, 30, 0, 10, 10, 5] + [0, 0, 700, 0, 0, 0]:
+        _, residual = nnls(gens.T, w)  # w = sum of generators with >= 0 weights?
+        inside = bool(np.all(faces @ w <= 1e-9))
+        assert inside == (residual < 1e-6 * np.linalg.norm(w))
+
+
+def test_static_margin_of_one_rectangle_is_the_nearest_face():
+    m, centre = 60.0, np.zeros(3)
+    w_c = -gravito_inertial_wrench(m, [[0.0, 0.0, 0.8]], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], centre, G)
+    assert np.allclose(w_c, [[0, 0, m * 9.81, 0, 0, 0]])
+    faces = rectangle_cone_at(centre, np.eye(3), X, Y, MU, centre)
+    d = face_distances(faces, w_c)[0]
+    fz = m * 9.81
+    expected = {  # |A_i w| / |A_i| for each row family of Caron et al.
+        "friction": MU * fz / np.sqrt(1 + MU**2),
+        "cop_y": Y * fz / np.sqrt(1 + Y**2),
+        "cop_x": X * fz / np.sqrt(1 + X**2),
+        "yaw": (X + Y) * MU * fz / np.sqrt(X**2 + Y**2 + ((X + Y) * MU) ** 2 + 2 * MU**2 + 1),
+    }
+    assert np.allclose(np.sort(d), np.sort([expected["friction"]] * 4 + [expected["cop_y"]] * 2
+                                           + [expected["cop_x"]] * 2 + [expected["yaw"]] * 8))
+    margin = cone_margin(d[None])
+    assert margin.margin[0] == pytest.approx(min(expected.values()))
+    assert margin.potential[0] == pytest.approx(np.sum(1.0 / d))
+    assert margin.percent_inside == 100.0
+
+
+def test_cone_margin_sign_agrees_with_zmp_bos_distance_frame_by_frame():
+    """Coplanar feet, CoM sweeping across and out of the BoS, no friction limit reached."""
+    m, n = 70.0, 400
+    t = np.linspace(0.0, 2.0, n)
+    com = np.column_stack([0.08 * np.sin(2.0 * t), 0.1 * np.sin(3.1 * t + 0.5), 0.8 + 0.02 * np.sin(5 * t)])
+    com_acc = np.column_stack([-0.32 * np.sin(2.0 * t), -0.961 * np.sin(3.1 * t + 0.5), -0.5 * np.sin(5 * t)])
+    d_l = np.zeros((n, 3))
+    contacts = feet(dy=0.1)
+    margin = margin_over_frames(m, com, com_acc, d_l, [contacts] * n, G).margin
+
+    zmp = zmp_on_plane(com, com_acc, d_l, m, G, np.zeros(3), np.array([0.0, 0.0, 1.0]))
+    corners = np.vstack([c.corners for c in contacts])[:, :2]
+    d_bos = signed_distance_to_hull(zmp[:, :2], corners)
+    clear = np.abs(d_bos) > 1e-3
+    assert clear.sum() > 0.9 * n and (d_bos < -1e-3).sum() > 50 and (d_bos > 1e-3).sum() > 50
+    np.testing.assert_array_equal(np.sign(margin[clear]), np.sign(d_bos[clear]))
+
+
+def test_frames_without_contact_and_moving_feet():
+    m, n = 50.0, 6
+    com = np.tile([0.0, 0.0, 0.7], (n, 1))
+    zeros = np.zeros((n, 3))
+    walking = [feet(dy=0.1)] * 2 + [[]] + [
+        [Contact.rectangle(c.corners.mean(axis=0) + [0.3, 0.0, 0.0], c.rotation, X, Y, MU) for c in feet(dy=0.1)]
+    ] * 3
+    com[3:, 0] = 0.3  # the robot moved with its feet: same margin as before
+    result = margin_over_frames(m, com, zeros, zeros, walking, G)
+    assert np.isnan(result.margin[2]) and not result.inside[2]
+    assert np.allclose(result.margin[[0, 1, 3, 4, 5]], result.margin[0])
+    assert result.margin[0] > 0
