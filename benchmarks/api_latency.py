@@ -91,20 +91,28 @@ def upload_to_results(client: httpx.Client, trial: str) -> tuple[int, dict]:
                     "jobs": {j["pi_program"]: j["status"] for j in jobs}}
 
 
-async def query_latencies(url: str, paths: list[str], clients: int, requests: int) -> list[float]:
-    """``clients`` concurrent connections, each issuing ``requests`` GETs; latencies in ms."""
+async def query_latencies(url: str, paths: list[str], clients: int, requests: int
+                          ) -> tuple[list[float], int]:
+    """``clients`` concurrent connections, each issuing ``requests`` GETs: latencies (ms) of the
+    successful ones and the number of failed requests."""
     latencies: list[float] = []
+    errors = 0
     limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
     async with httpx.AsyncClient(base_url=url, limits=limits, timeout=30) as client:
         async def one_client(k: int) -> None:
+            nonlocal errors
             for i in range(requests):
                 t0 = time.perf_counter()
-                response = await client.get(paths[(k + i) % len(paths)])
+                try:
+                    response = await client.get(paths[(k + i) % len(paths)])
+                    response.raise_for_status()
+                except httpx.HTTPError:
+                    errors += 1
+                    continue
                 latencies.append((time.perf_counter() - t0) * 1e3)
-                response.raise_for_status()
 
         await asyncio.gather(*(one_client(k) for k in range(clients)))
-    return latencies
+    return latencies, errors
 
 
 def percentile(values: list[float], q: float) -> float:
@@ -129,17 +137,18 @@ def main() -> int:
                  f"/api/v1/runs/{run_id}/results?format=csv"]
         asyncio.run(query_latencies(url, paths, 5, 4))  # warm-up
         started = time.perf_counter()
-        latencies = asyncio.run(query_latencies(url, paths, args.clients, args.requests))
+        latencies, errors = asyncio.run(query_latencies(url, paths, args.clients, args.requests))
         wall = time.perf_counter() - started
     report = {
         "upload_to_results": e2e,
-        "queries": {"clients": args.clients, "requests": len(latencies), "paths": paths,
+        "queries": {"clients": args.clients, "requests": len(latencies), "errors": errors,
+                    "paths": paths,
                     "p50_ms": statistics.median(latencies), "p99_ms": percentile(latencies, 99),
                     "max_ms": max(latencies), "throughput_rps": len(latencies) / wall},
         "targets": {"p99_ms": TARGET_P99_MS, "upload_to_results_s": TARGET_UPLOAD_S},
         "cpus": os.cpu_count(), "load_average_1min": os.getloadavg()[0],
     }
-    report["met"] = {"p99": report["queries"]["p99_ms"] < TARGET_P99_MS,
+    report["met"] = {"p99": report["queries"]["p99_ms"] < TARGET_P99_MS and not errors,
                      "upload_to_results": e2e["upload_to_results_s"] < TARGET_UPLOAD_S}
     if args.json:
         print(json.dumps(report, indent=2))
@@ -148,7 +157,8 @@ def main() -> int:
         print(f"upload-to-results ({args.trial}): {e2e['upload_to_results_s']:.2f} s "
               f"(upload + validation {e2e['upload_s']:.2f} s; jobs {e2e['jobs']}), "
               f"target < {TARGET_UPLOAD_S:g} s")
-        print(f"result queries, {q['clients']} clients, {q['requests']} requests: p50 {q['p50_ms']:.1f} ms, "
+        print(f"result queries, {q['clients']} clients, {q['requests']} requests ({q['errors']} failed): "
+              f"p50 {q['p50_ms']:.1f} ms, "
               f"p99 {q['p99_ms']:.1f} ms, max {q['max_ms']:.1f} ms, {q['throughput_rps']:.0f} req/s, "
               f"target p99 < {TARGET_P99_MS:g} ms")
         print(f"machine: {report['cpus']} CPUs, load average {report['load_average_1min']:.1f}")

@@ -100,9 +100,7 @@ def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict
 
 def _place(rotation: np.ndarray, position: np.ndarray, local: np.ndarray) -> np.ndarray:
     """World coordinates (N, K, 3) of points ``local`` (K, 3) of a frame placed at (R, p) (N, ...)."""
-    n = len(rotation)
-    rotated = (rotation.reshape(3 * n, 3) @ local.T).reshape(n, 3, len(local))  # one GEMM
-    return position[:, None, :] + rotated.transpose(0, 2, 1)
+    return position[:, None, :] + local @ rotation.transpose(0, 2, 1)
 
 
 def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> pd.DataFrame:

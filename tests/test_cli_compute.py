@@ -24,8 +24,8 @@ def _pibench(*args: str) -> subprocess.CompletedProcess:
 
 def test_compute_subprocess_writes_pis_and_metrics(tmp_path):
     out = tmp_path / "out"
-    done = _pibench("compute", "--robot", REEMC_ROBOT_YAML, TRIAL, out, "--phases", "seated=0:9",
-                    "rising=9:20")
+    done = _pibench("compute", "--phase", "seated=0:9", "--robot", REEMC_ROBOT_YAML, TRIAL, out,
+                    "--phase", "rising=9:20")
     assert done.returncode == 0, done.stderr
     table = read_metrics_csv(out / "metrics.csv")
     assert list(table.columns[:len(METRICS_COLUMNS)]) == list(METRICS_COLUMNS)

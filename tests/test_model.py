@@ -65,12 +65,13 @@ def _area(points: np.ndarray) -> float:
 def test_usable_bos_scaled_or_explicit(tmp_path, robot):
     # full sole: 21 x 14 cm (foot frame y, z span the sole plane x = 0.12)
     assert _area(robot.sole_polygons["l"][:, 1:]) == pytest.approx(0.21 * 0.14)
-    scaled = RobotModel.from_config(_write_robot(tmp_path, bos_scale=0.75))
+    full_soles = {"bos_polygon_l": None, "bos_polygon_r": None}  # the sample robot.yaml has both
+    scaled = RobotModel.from_config(_write_robot(tmp_path, bos_scale=0.75, **full_soles))
     assert _area(scaled.bos_polygons["l"][:, 1:]) == pytest.approx(0.75**2 * 0.21 * 0.14)
     np.testing.assert_allclose(scaled.bos_polygons["l"].mean(0), robot.sole_polygons["l"].mean(0))
     usable = [[0.12, 0.053, -0.0775], [0.12, 0.053, 0.0775], [0.12, -0.053, 0.0775],
               [0.12, -0.053, -0.0775]]
-    explicit = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_r=usable))
+    explicit = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=usable))
     assert _area(explicit.bos_polygons["r"][:, 1:]) == pytest.approx(0.155 * 0.106)
     np.testing.assert_allclose(explicit.bos_polygons["l"], robot.sole_polygons["l"], atol=1e-15)
 

@@ -124,34 +124,31 @@ def test_double_support_cop_differs_by_defect_1(trial, robot):
     assert _errors(np.column_stack([x, y, sole["r"][:, 2]]), cop_ref[:, 1:4])[1] < 1e-9
 
 
-#: REEM-C's usable base of support (paper: 15.5 x 10.6 cm) in the foot frame (x down, y left,
-#: z forward): heel -8.0 cm, toe +7.5 cm from the ankle axis (fitted to the reference distances),
-#: laterally centred on the sole
-USABLE_BOS = {
-    "bos_polygon_l": [[0.12, 0.063, -0.08], [0.12, 0.063, 0.075], [0.12, -0.043, 0.075],
-                      [0.12, -0.043, -0.08]],
-    "bos_polygon_r": [[0.12, -0.063, -0.08], [0.12, -0.063, 0.075], [0.12, 0.043, 0.075],
-                      [0.12, 0.043, -0.08]],
-}
 BOS_REFERENCES = (("d_bos_zmp", "zero_moment_point_dist"), ("d_bos_cp", "capture_point_dist"),
                   ("d_bos_fpe", "foot_placement_estimator_dist"))
 
 
-def test_bos_distances_with_full_soles_are_far_off(trial):
+@pytest.mark.parametrize("name", STS_TRIALS)
+def test_bos_distances_with_full_soles_are_far_off(tmp_path, name):
     """With the full 21 x 14 cm soles the distances differ by up to 4.6 cm (RMS 2.2-2.4 cm):
     the original measured against the smaller usable base of support."""
-    result, ref = trial
+    robot = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=None))
+    result = compute_run(robot, STS_EXPERIMENT / name, mode="reference")
     for ours, stem in BOS_REFERENCES:
-        rms, worst = _errors(result.metrics[ours], ref(stem)[:, 1])
+        theirs = np.loadtxt(STS_REFERENCE / name / f"{stem}.csv", delimiter=",")[:, 1]
+        rms, worst = _errors(result.metrics[ours], theirs)
         assert 0.015 < rms < 0.025 and 0.04 < worst < 0.047, (ours, rms, worst)
 
 
 @pytest.mark.parametrize("name", STS_TRIALS)
-def test_bos_distances_with_the_usable_polygon(tmp_path, name):
-    """With the usable polygon, ZMP and FPE distances: RMS < 0.1 mm, max < 0.4 mm; the rest is the
+def test_bos_distances_with_the_usable_polygon(name):
+    """With the usable polygon of the sample robot.yaml (15.5 x 10.6 cm, the paper's; heel -8.0 cm,
+    toe +7.5 cm from the ankle axis, fitted to the reference distances), ZMP and FPE distances:
+    RMS < 0.1 mm, max < 0.4 mm; the rest is the
     polygon placement (its lateral edge is determined to a few mm only) and the original's
     projection in the first foot's frame (defect 6). CP distances differ as the CP does (defect 9)."""
-    robot = RobotModel.from_config(_write_robot(tmp_path, **USABLE_BOS))
+    robot = RobotModel.from_config(REEMC_ROBOT_YAML)
+    assert robot.config.bos_polygon_l is not None and robot.config.bos_polygon_r is not None
     result = compute_run(robot, STS_EXPERIMENT / name, mode="reference")
     bounds = {"d_bos_zmp": (1e-4, 4e-4), "d_bos_fpe": (1e-4, 4e-4), "d_bos_cp": (1.5e-3, 2e-2)}
     for ours, stem in BOS_REFERENCES:

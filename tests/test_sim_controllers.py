@@ -130,7 +130,7 @@ def test_abi_farraj_qp_meets_wrench_balance_and_contact_model():
     total = np.zeros(6)
     for c, F in zip(s.centres, step.F_bal):
         total += np.concatenate([F[:3], F[3:] + np.cross(c - s.com, F[:3])])
-    expected = step.F_c - np.concatenate([ctrl.kin.mass * np.array([0, 0, -9.81]), np.zeros(3)])
+    expected = step.F_c - np.concatenate([ctrl.kin.mass * ctrl.kin.gravity, np.zeros(3)])
     np.testing.assert_allclose(total, expected, atol=1e-6)
     for F, R in zip(step.F_bal, s.rotations):
         f_local, t_local = R.T @ F[:3], R.T @ F[3:]

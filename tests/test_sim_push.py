@@ -25,6 +25,7 @@ def test_push_run_folder_is_unified_format_with_truth(tmp_path):
     assert condition["controller"] == "hyon" and condition["success"] is True
     assert condition["push_impulse"] == 12.0 and condition["push_direction"] == "backward"
     assert condition["push_time"] == 0.5
+    assert (run_dir / "robot.yaml").exists() and (run_dir / "reemc_identified.urdf").exists()
     run = read_run(run_dir, RobotModel.from_config(run_dir / "robot.yaml"))
     truth = _truth(run_dir)
     assert len(truth) == len(run.time) == 150
@@ -34,13 +35,17 @@ def test_push_run_folder_is_unified_format_with_truth(tmp_path):
     np.testing.assert_allclose(truth["floor_fz"][20:45], 77.6 * 9.81, rtol=0.02)
 
 
-def test_push_command_series_elastic_huge_push_fails_and_logs_energy(tmp_path):
+def test_push_command_series_elastic_ladder_summary_and_energy(tmp_path):
     parser = argparse.ArgumentParser()
     push_recovery.add_arguments(parser)
     args = parser.parse_args([str(tmp_path), "--controller", "series-elastic", "--impulse", "80",
-                              "--duration", "1.5", "--push-time", "0.3"])
+                              "--impulse", "8", "--duration", "1.5", "--push-time", "0.3"])
     assert push_recovery.run(args) == 0
-    run_dir = tmp_path / "series-elastic" / "forward_80Ns"
+    experiment = tmp_path / "series-elastic"
+    summary = yaml.safe_load((experiment / "summary.yaml").read_text())
+    assert summary["max_push_impulse_survived"] == 8.0
+    assert (experiment / "robot.yaml").exists() and not (experiment / "forward_8Ns" / "robot.yaml").exists()
+    run_dir = experiment / "forward_80Ns"
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
     assert condition["success"] is False
     assert condition["lyapunov_energy_max"] > condition["trigger_energy_front"] > 0
@@ -58,3 +63,18 @@ def test_table_push_hand_force_matches_condition(tmp_path):
     for side in ("l", "r"):
         assert -50.0 < truth[f"{side}hand_fx"][-20:].mean() < -30.0  # 40 N ± 25 %
     assert DEFAULT_ROBOT.exists()
+
+
+def test_lift_payload_grasp_carries_its_weight_and_com_moves_back(tmp_path):
+    run_dir = tmp_path / "lift_10kg"
+    assert heavy_interaction.run_interaction("lift", 10.0, run_dir, duration=2.5)
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    assert condition["task"] == "lift" and condition["payload_mass"] == 10.0
+    truth = _truth(run_dir)
+    late = slice(-20, None)
+    # after the hand-over the two grasps carry the whole weight (payload on hands: downward)
+    carried = truth["lgrasp_fz"][late] + truth["rgrasp_fz"][late]
+    np.testing.assert_allclose(carried, -10.0 * 9.81, rtol=0.05)
+    # the floor carries robot + payload, and the GIWC gradient moved the CoM back (eq. 15)
+    np.testing.assert_allclose(truth["floor_fz"][late], (77.6 + 10.0) * 9.81, rtol=0.03)
+    assert truth["com_x"][late].mean() < truth["com_x"][:40].mean() - 0.01

@@ -4,6 +4,7 @@ outcomes (easy level stands, hard level really fails), determinism and the exper
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import yaml
 
@@ -11,7 +12,9 @@ from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.csv_reader import read_table
 from simulation.command import SCENARIOS
+from simulation.controllers.joint_pd import JointPD, Support, support_jacobian
 from simulation.scenarios import sit_to_stand as sts
+from simulation.scenarios.push_recovery import standing_configuration
 from simulation.scene import Chair, Scene
 
 
@@ -31,6 +34,32 @@ def test_ladders_follow_table_1():
     np.testing.assert_allclose([lv.ankle_distance for lv in p2[:4]],
                                [0.104, 0.125, 0.145, 0.166], atol=1e-3)
     assert [lv.pct for lv in p2] == [25, 30, 35, 40, 45] and p2[4].t2 == 1.47
+
+
+@pytest.mark.parametrize("supported, max_speed", [(True, 0.02), (False, None)])
+def test_gravity_compensation_alone_holds_a_standing_robot(supported, max_speed):
+    """Zero PD gains, 0.2 s of physics: the contact-consistent feed-forward holds the posture;
+    the free-floating gravity rows (legs compensated as if hanging from the pelvis) do not."""
+    scene = Scene(REEMC_ROBOT_YAML)
+    q0 = standing_configuration(scene.robot)
+    scene.set_state(q0)
+    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr") if supported else ()
+    controller = JointPD(scene, kp=0.0, kd=0.0, supports=feet)
+    if supported:  # static equilibrium of the base rows: g_b = J_bᵀ f, τ = g_j − J_jᵀ f
+        g = np.concatenate([np.zeros(6), controller.gravity_torque(q0)])
+        jac = support_jacobian(scene, q0, feet)
+        residual = pin.computeGeneralizedGravity(scene.pin_model, scene.pin_data, q0) - g
+        f = np.linalg.lstsq(jac.T, residual, rcond=None)[0]
+        np.testing.assert_allclose(jac.T @ f, residual, atol=1e-8)
+        assert f[2] + f[8] == pytest.approx(scene.robot_mass * 9.81, rel=1e-9)
+    for _ in range(100):
+        controller.control(q0[7:])
+        scene.step()
+    speed = np.abs(scene.robot_state()[1][6:]).max()
+    if supported:
+        assert speed < max_speed
+    else:
+        assert speed > 1.0
 
 
 @pytest.mark.parametrize("trial, chair_height, ankle_distance",
@@ -91,6 +120,14 @@ def test_trials_are_deterministic_per_seed_and_repetition(easy_trial):
     np.testing.assert_array_equal(again.recorder.arrays()["q"], easy_trial.recorder.arrays()["q"])
     other = sts.simulate_trial(level, 2, seed=0, rate_hz=50).condition
     assert other["chair_height"] != easy_trial.condition["chair_height"]
+
+
+def test_generate_command_rejects_an_unknown_scenario(capsys):
+    from pi_algorithms.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["generate", "sit-to-sleep"])
+    assert exit_.value.code == 2 and "sit-to-stand" in capsys.readouterr().err
 
 
 def test_generate_command_writes_an_experiment(tmp_path):

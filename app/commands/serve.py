@@ -37,5 +37,6 @@ def main(args: argparse.Namespace) -> int:
         load_sample_experiment(runtime)
     print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
           f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
-    uvicorn.run(create_app(runtime=runtime), host=args.host, port=args.port, log_level="info")
+    uvicorn.run(create_app(runtime=runtime), host=args.host, port=args.port, log_level="info",
+                timeout_keep_alive=30)
     return 0

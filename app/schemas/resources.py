@@ -75,15 +75,18 @@ class JobBrief(ORMModel):
     attempts: int
 
 
-class RunOut(BaseModel):
+class RunBrief(BaseModel):
     id: int
     experiment_id: int
     condition: dict[str, Any]
     status: str = Field(description="queued | running | succeeded | failed (from its jobs)")
     created_at: UTCDateTime
+    jobs: list[JobBrief]
+
+
+class RunOut(RunBrief):
     inputs: list[FileInfo]
     outputs: list[FileInfo]
-    jobs: list[JobBrief]
 
 
 class RunResults(BaseModel):
@@ -110,6 +113,12 @@ def robot_out(robot) -> RobotOut:
 def experiment_out(exp) -> ExperimentOut:
     return ExperimentOut(id=exp.id, name=exp.name, protocol_id=exp.protocol_id,
                          robot_id=exp.robot_id, metadata=exp.meta, created_at=exp.created_at)
+
+
+def run_brief(run, status: str) -> RunBrief:
+    return RunBrief(id=run.id, experiment_id=run.experiment_id, condition=run.condition,
+                    status=status, created_at=run.created_at,
+                    jobs=[JobBrief.model_validate(j) for j in run.jobs])
 
 
 def run_out(run, status: str) -> RunOut:

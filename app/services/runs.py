@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, BinaryIO
 
 import yaml
+from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings
@@ -17,6 +18,7 @@ from app.db.models import Job, Protocol, Run, RunFile
 from app.services import pi_core
 from app.services.experiments import get_experiment
 from app.services.files import register_blob
+from app.services.pagination import Page, paginate
 from app.services.protocols import parsed_protocol
 from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys
 from app.storage.filestore import FileStore
@@ -109,6 +111,12 @@ def get_run(session: Session, run_id: int) -> Run:
     if run is None:
         raise NotFound(f"run {run_id} does not exist", run_id=run_id)
     return run
+
+
+def list_runs(session: Session, experiment_id: int, limit: int, offset: int) -> Page:
+    get_experiment(session, experiment_id)
+    stmt = select(Run).where(Run.experiment_id == experiment_id).order_by(Run.id)
+    return paginate(session, stmt, limit, offset)
 
 
 def run_status(jobs: list[Job]) -> str:

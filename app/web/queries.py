@@ -9,6 +9,7 @@ import tempfile
 from functools import lru_cache
 from pathlib import Path
 
+import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -41,31 +42,26 @@ def experiment_runs(session: Session, experiment_id: int) -> list[Run]:
 @lru_cache(maxsize=16)
 def plot_data(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, str], ...],
               run_files: tuple[tuple[str, str], ...]) -> str:
-    """JSON text ``{"columns": {name: [...]}, "bos": ..., "chair": ..., "chair_alignment": ...}``:
-    the plotted metrics columns (SI units, NaN -> null) and ``run_overlay``'s fields."""
+    """JSON text ``{"columns": {name: [...]}, "bos": [{"label", "polygon"}, ...]}``: the plotted
+    metrics columns (SI units, NaN -> null) and the base of support (``app.web.overlay``).
+
+    Cached per content: storage keys are content addresses, so equal keys mean equal files.
+    """
+    from app.web.overlay import support_polygons
     from pi_algorithms.outputs.metrics_table import read_metrics_csv
 
     frame = read_metrics_csv(store.path(metrics_key))
     names = [c for c in frame.columns if c in PLOT_COLUMNS or c.startswith("chair")]
-    columns = json.loads(frame[names].to_json(orient="split", double_precision=6))
-    data = {"columns": {name: [row[i] for row in columns["data"]] for i, name in enumerate(columns["columns"])}}
-    data.update(run_overlay(store, robot_files, run_files))
-    return json.dumps(data, separators=(",", ":"))
-
-
-def run_overlay(store: FileStore, robot_files: tuple[tuple[str, str], ...],
-                run_files: tuple[tuple[str, str], ...]) -> dict:
-    """``app.web.overlay.run_overlay`` on the stored files (``(name, storage_key)`` pairs).
-
-    Called through ``plot_data``, cached per content: storage keys are content addresses.
-    """
-    from app.web.overlay import run_overlay as compute
-
+    split = json.loads(frame[names].to_json(orient="split", double_precision=6))
+    columns = {name: [row[i] for row in split["data"]] for i, name in enumerate(split["columns"])}
+    contact = {side: frame[f"contact_{side}"].to_numpy() > 0.5 if f"contact_{side}" in frame
+               else np.ones(len(frame), dtype=bool) for side in ("l", "r")}
     with tempfile.TemporaryDirectory(prefix="pibench-web-") as tmp:
         robot_dir, run_dir = Path(tmp) / "robot", Path(tmp) / "run"
         materialize(store, robot_files, robot_dir)
         materialize(store, run_files, run_dir)
         try:
-            return compute(robot_dir / ROBOT_YAML, run_dir)
+            bos = support_polygons(robot_dir / ROBOT_YAML, run_dir, contact)
         except InputError as exc:
             raise invalid_from(exc) from None
+    return json.dumps({"columns": columns, "bos": bos}, separators=(",", ":"))

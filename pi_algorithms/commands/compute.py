@@ -21,12 +21,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=("physical", "reference"), default="physical",
                         help="physical (default): ZMP at sole height, contact-aware BoS; "
                              "reference: as the original EUROBENCH tool (plane z = 0)")
-    parser.add_argument("--phases", nargs="*", default=[], metavar="NAME=T0:T1",
-                        help="also aggregate over these time intervals (s), e.g. before=0:9.6")
+    parser.add_argument("--phase", dest="phases", action="append", default=[], metavar="NAME=T0:T1",
+                        help="also aggregate over this time interval (s), e.g. --phase before=0:9.6; "
+                             "repeatable")
 
 
 def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
-    """``NAME=T0:T1`` strings -> {name: (t0, t1)}; ``InputError`` (key ``--phases``) otherwise."""
+    """``NAME=T0:T1`` strings -> {name: (t0, t1)}; ``InputError`` (key ``--phase``) otherwise."""
     phases = {}
     for item in items:
         name, _, interval = item.partition("=")
@@ -34,7 +35,7 @@ def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
         try:
             phases[name.strip()] = (float(t0), float(t1))
         except ValueError:
-            raise InputError(f"expected NAME=T0:T1 (seconds), got {item!r}", key="--phases") from None
+            raise InputError(f"expected NAME=T0:T1 (seconds), got {item!r}", key="--phase") from None
     return phases
 
 

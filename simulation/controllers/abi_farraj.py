@@ -31,7 +31,7 @@ import quadprog
 
 from pi_algorithms.stability.wrench_cone import (
     Contact, contact_wrench_cone, face_distances, rectangle_face_matrix, skew)
-from simulation.controllers.hyon import GRAVITY, SupportKinematics, SupportState
+from simulation.controllers.hyon import SupportKinematics, SupportState
 
 
 @dataclass
@@ -45,6 +45,9 @@ class AbiFarrajGains:
     (share of the sole half-sizes allowed for the CoP) of eq. 6; ``min_normal`` f_z^min [N] (eq. 6,
     the paper uses 50 N); ``moment_weight``: Q weight of the moments relative to the forces (eq. 4).
     ``hand_stiffness``/``hand_damping`` [N/m, N s/m]: Cartesian compliance of the hands.
+    ``posture_kp``/``posture_kd`` [N m/rad, N m s/rad]: joint compliance of the trunk and head
+    (joints named ``posture_prefixes``) to their start angles, the null-space posture task of
+    Henze's framework [5]; without it the torso bows under a payload until a hip saturates.
     """
 
     stiffness: float = 1500.0
@@ -60,6 +63,9 @@ class AbiFarrajGains:
     moment_weight: float = 50.0
     hand_stiffness: float = 2000.0
     hand_damping: float = 100.0
+    posture_kp: float = 300.0
+    posture_kd: float = 20.0
+    posture_prefixes: tuple[str, ...] = ("torso", "head")
 
 
 @dataclass
@@ -93,6 +99,8 @@ class AbiFarrajController:
         s0 = kinematics.update(self.q_ref, np.zeros(model.nv))
         self.com_z = s0.com[2]
         self.R_ref = kinematics.data.oMi[1].rotation.copy()
+        names = [model.names[j] for j in range(2, model.njoints)]
+        self.posture = np.array([i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)], dtype=int)
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
         self.hand_targets = np.array([kinematics.data.oMf[i].translation for i in self.hand_ids]).reshape(-1, 3)
         self.point = s0.centres.mean(axis=0)
@@ -102,10 +110,9 @@ class AbiFarrajController:
         self.faces = contact_wrench_cone(contacts, self.point)  # eq. 8, constant for static feet
         self._foot_faces = [rectangle_face_matrix(hx, hy, g.friction) for hx, hy in half]
         self._dw_dc = np.zeros((6, 2))
-        self._dw_dc[3:] = skew(kinematics.mass * GRAVITY)[:, :2]
+        self._dw_dc[3:] = skew(kinematics.mass * kinematics.gravity)[:, :2]
         self._Q = np.diag([1.0] * 3 + [g.moment_weight] * 3 + [1.0] * 3 + [g.moment_weight] * 3)
-        self._F_def = np.tile([0.0, 0.0, 0.5 * kinematics.mass * -GRAVITY[2], 0.0, 0.0, 0.0], 2)
-        self.k_b = 1.0
+        self._F_def = np.tile([0.0, 0.0, -0.5 * kinematics.mass * kinematics.gravity[2], 0.0, 0.0, 0.0], 2)
         self.k_b = g.stiffness / np.mean(np.diag(self._potential_hessian(s0.com, np.zeros_like(self.hand_targets))))
         self.last: AbiFarrajStep | None = None
 
@@ -122,7 +129,7 @@ class AbiFarrajController:
     # -- GIWC potential (eqs. 11-14) ----------------------------------------------------------
     def balancing_wrench(self, com: np.ndarray, hand_pos: np.ndarray, hand_forces: np.ndarray) -> np.ndarray:
         """Quasi-static floor wrench (6,) at the cone point needed to hold the robot (eq. 12)."""
-        mg = self.kin.mass * GRAVITY
+        mg = self.kin.mass * self.kin.gravity
         w = -np.concatenate([mg, skew(com - self.point) @ mg])
         for x, p in zip(hand_pos, hand_forces):
             w += np.concatenate([p, skew(x - self.point) @ p])
@@ -152,7 +159,7 @@ class AbiFarrajController:
         """Joint torques (n,) [N m] at the Pinocchio state ``q``, ``v``."""
         g, kin = self.gains, self.kin
         s = kin.update(q, v)
-        hand_pos, hand_J, hand_vel = self._hands(v, s)
+        hand_pos, hand_J, hand_vel = self._hands(v)
         hand_forces = g.hand_stiffness * (self.hand_targets - hand_pos) - g.hand_damping * hand_vel
         H, grad, d = self.potential(self.balancing_wrench(s.com, hand_pos, hand_forces))
         F_c = np.zeros(6)
@@ -165,6 +172,8 @@ class AbiFarrajController:
         if len(hand_forces):
             tau += np.einsum("kin,ki->n", hand_J, hand_forces)
         tau -= g.joint_damping * v[6:]
+        j = self.posture
+        tau[j] += g.posture_kp * (self.q_ref[7 + j] - q[7 + j]) - g.posture_kd * v[6 + j]
         self.last = AbiFarrajStep(F_c=F_c, F_bal=F_bal.reshape(2, 6), hand_forces=hand_forces,
                                   potential=H, margin=float(np.min(d)), exact=exact)
         return tau
@@ -173,13 +182,13 @@ class AbiFarrajController:
         """Per-step values for the ground truth: GIWC potential H (eq. 13) and margin min d_i."""
         return {"giwc_potential": self.last.potential, "giwc_margin": self.last.margin}
 
-    def _hands(self, v: np.ndarray, s: SupportState):
+    def _hands(self, v: np.ndarray):
         """Hand positions (h, 3), CoM-relative translational Jacobians (h, 3, n), velocities (h, 3)."""
         if not self.hand_ids:
             return np.zeros((0, 3)), np.zeros((0, 3, self.kin.n_joints)), np.zeros((0, 3))
         model, data = self.kin.model, self.kin.data
         pos, jac, vel = [], [], []
-        J_com_full = data.Jcom  # filled by SupportKinematics.update
+        J_com_full = data.Jcom  # filled by SupportKinematics.update of this step
         for fid in self.hand_ids:
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
             pos.append(data.oMf[fid].translation.copy())
@@ -191,7 +200,7 @@ class AbiFarrajController:
                     hand_forces: np.ndarray) -> tuple[np.ndarray, bool]:
         """Wrench distribution QP (eqs. 4-6); relaxes eq. 5 to a heavy penalty when infeasible."""
         g = self.gains
-        target = F_c - np.concatenate([self.kin.mass * GRAVITY, np.zeros(3)])
+        target = F_c - np.concatenate([self.kin.mass * self.kin.gravity, np.zeros(3)])
         for x, p in zip(hand_pos, hand_forces):
             target += np.concatenate([p, skew(x - s.com) @ p])
         A_eq = np.hstack([_to_com(c - s.com) for c in s.centres])  # (6, 12)

@@ -28,9 +28,6 @@ import quadprog
 from scipy.spatial import ConvexHull
 
 
-#: world gravity [m/s^2]
-GRAVITY = np.array([0.0, 0.0, -9.81])
-
 
 @dataclass(frozen=True)
 class SupportState:
@@ -65,6 +62,8 @@ class SupportKinematics:
         self.model = model
         self.data = model.createData()
         self.mass = float(pin.computeTotalMass(model))
+        #: gravity (3,) [m/s^2] of the model (robot.yaml ``gravity``, set by the scene)
+        self.gravity = model.gravity.linear.copy()
         self.frame_ids = [model.getFrameId(name) for name in foot_frames]
         for name, fid in zip(foot_frames, self.frame_ids):
             if fid >= model.nframes:
@@ -243,7 +242,7 @@ class HyonController:
     def desired_grf(self, com: np.ndarray, vcom: np.ndarray) -> np.ndarray:
         """Desired total ground reaction [N]: G-comp plus the CoM PD law (eq. 29, f_P = -GRF)."""
         g = self.gains
-        grf = -self.kin.mass * GRAVITY + np.asarray(g.kp) * (self.com_ref - com) - np.asarray(g.kd) * vcom
+        grf = -self.kin.mass * self.kin.gravity + np.asarray(g.kp) * (self.com_ref - com) - np.asarray(g.kd) * vcom
         grf[2] = max(grf[2], g.min_normal)
         return grf
 

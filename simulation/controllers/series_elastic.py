@@ -140,8 +140,8 @@ class SeriesElasticController:
         self.theta_d = self.q_d[7 + self.E] + self.g_d[self.E] / self.P  # eq. 8
         self.u_gc = (1.0 + g.k_m1 / self.P) * self.g_d[self.E]  # eq. 6
         self.armature = np.concatenate([np.zeros(6), np.full(model.nv - 6, scene.options.armature)])
-        self.U_d = self._gravity_potential(self.q_d)
         self.mass = float(pin.computeTotalMass(model))
+        self.U_d = self._gravity_potential(self.q_d)
         damping = scene.options.damping
         self.gamma = damping * (scene.drive.damping + g.k_m2) - g.k_j2 ** 2 / 4  # eq. 9
         self._energy = 0.0
@@ -164,8 +164,9 @@ class SeriesElasticController:
         return grav[6:] - J[:, 6:].T @ wrenches
 
     def _gravity_potential(self, q: np.ndarray) -> float:
+        """U_g(q) = −m g·c [J]."""
         c = pin.centerOfMass(self.model, self.data, q)
-        return float(-pin.computeTotalMass(self.model) * self.model.gravity.linear @ c)
+        return float(-self.mass * self.model.gravity.linear @ c)
 
     # -- control ----------------------------------------------------------------------------
     def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -248,7 +249,7 @@ class SeriesElasticController:
         alpha = self.sagittal_alpha()
         delta = lam - alpha
         G_row = (S_m.T @ P)[0]  # ankle row of S_mᵀ P
-        k = np.sqrt(2 * (n_max + 1)) * np.linalg.norm(G_row) / (np.sqrt(delta) * self.mass * 9.81)
+        k = np.sqrt(2 * (n_max + 1)) * np.linalg.norm(G_row) / (np.sqrt(delta) * self.mass * np.linalg.norm(self.model.gravity.linear))
         return {"trigger_energy_front": float(((x_front - x_d) / k) ** 2),
                 "trigger_energy_back": float(((x_d - x_back) / k) ** 2),
                 "lambda_min_TD": lam, "alpha": alpha, "delta": float(delta), "gamma": float(self.gamma)}

@@ -5,15 +5,17 @@ does not know the payload or the table, it sees only the compliance forces its h
 
 - ``lift``: a free box of ``payload_mass`` [kg] between both hands is held still until
   ``load_time``, when each hand grasps it (a MuJoCo ``connect`` equality between the hand link
-  origin and the box, :class:`GraspScene`) and it is released; the hands hold their set-points
-  compliantly and the CoM shifts back (eq. 15).
+  origin and the box, :class:`GraspScene`) and handed over: an upward support force on the box
+  fades from its weight to zero over ``HANDOVER`` s (as a person passing a box, paper Exp. 1).
+  The hands hold their set-points compliantly and the CoM shifts back (eq. 15).
 - ``push``: a table (a box welded to the world) stands just in front of the hands; from
   ``load_time`` the hand set-points move into it over 1 s so that each hand presses with
   ``hand_force`` [N] (set-point offset = force / hand stiffness).
 
 Success = no fall (:func:`simulation.scenarios.push_recovery.has_fallen`) and, for ``lift``, the
 payload still on the hands at the end. condition.yaml: ``task, payload_mass`` or ``hand_force,
-success``, the controller and the GIWC potential summary.
+success``, the controller and the GIWC potential summary. ``pibench generate heavy-interaction OUT``
+writes one experiment folder per task (robot files, run folders, ``summary.yaml``).
 """
 
 from __future__ import annotations
@@ -25,8 +27,8 @@ import mujoco
 import numpy as np
 from tqdm import tqdm
 
-from simulation.dataset_writer import RunRecorder
-from simulation.scenarios.push_recovery import DEFAULT_ROBOT, make_abi_farraj, simulate
+from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.scenarios.push_recovery import DEFAULT_ROBOT, make_abi_farraj, simulate, write_summary
 from simulation.scene import SIDES, BoxObject, Scene, SceneOptions
 
 HELP = "lifting a payload / pushing a table of increasing load, Abi-Farraj controller"
@@ -34,6 +36,8 @@ HAND_FRAMES = ("hand_left_mrl_link", "hand_right_mrl_link")
 #: hand sphere radius of the scene (SceneOptions.hand_radius) [m] and gap to the table [m]
 HAND_RADIUS = SceneOptions().hand_radius
 TABLE_GAP = 0.01
+#: time over which the payload's weight is handed over to the hands [s]
+HANDOVER = 1.0
 #: hand positions at the standing posture (world, m), from the standing configuration
 HANDS_X, HANDS_Y, HANDS_Z = 0.267, 0.29, 0.816
 
@@ -64,6 +68,19 @@ class GraspScene(Scene):
             m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)  # ... stays where it is on the box
             d.eq_active[eq] = 1
 
+    def grasp_forces(self) -> dict[str, float]:
+        """Force (N, world) the payload applies to each hand through the grasp, as ground-truth
+        columns ``{l,r}grasp_f{x,y,z}`` (MuJoCo's constraint force on the hand body)."""
+        m, d = self.model, self.data
+        out = {}
+        for side in SIDES:
+            eq = m.equality(f"grasp_{side}").id
+            rows = np.where((d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+                            & (d.efc_id[:d.nefc] == eq))[0]
+            force = d.efc_force[rows] if len(rows) == 3 else np.zeros(3)
+            out.update({f"{side[0]}grasp_f{a}": float(f) for a, f in zip("xyz", force)})
+        return out
+
 
 def payload(mass: float) -> BoxObject:
     """A bar-like box between both hands, centred at the hands' midpoint."""
@@ -79,8 +96,10 @@ def table() -> BoxObject:
 
 
 def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
-                    duration: float = 3.0, load_time: float = 0.5, timestep: float = 0.002):
-    """Simulate one ``lift`` (load = payload mass, kg) or ``push`` (load = force per hand, N) run."""
+                    duration: float = 3.0, load_time: float = 0.5, timestep: float = 0.002,
+                    experiment: Path | None = None) -> bool:
+    """Simulate one ``lift`` (load = payload mass, kg) or ``push`` (load = force per hand, N) run,
+    write its folder (robot files in it, or in ``experiment`` when given) and return success."""
     lift = task == "lift"
     scene, ctrl = make_abi_farraj(Path(robot_yaml), SceneOptions(timestep=timestep),
                                   (payload(load),) if lift else (table(),), HAND_FRAMES,
@@ -92,12 +111,18 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
         dof = scene.model.joint("payload_free").dofadr[0]
         rest = scene.data.qpos[adr:adr + 7].copy()
 
+        box = scene.model.body("payload").id
+        weight = -load * scene.model.opt.gravity[2]
+
         def on_step(t: float) -> None:
             if t < load_time:
                 scene.data.qpos[adr:adr + 7] = rest
                 scene.data.qvel[dof:dof + 6] = 0.0
-            elif not scene.data.eq_active.any():
+                return
+            if not scene.data.eq_active.any():
                 scene.grasp()
+            # handed over: a helper's upward support fades out over HANDOVER s
+            scene.data.xfrc_applied[box, 2] = weight * max(0.0, 1.0 - (t - load_time) / HANDOVER)
     else:
         offset = TABLE_GAP + load / ctrl.gains.hand_stiffness
 
@@ -105,23 +130,26 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
             ramp = np.clip((t - load_time) / 1.0, 0.0, 1.0)
             ctrl.set_hand_targets(start + [offset * ramp, 0.0, 0.0])
     recorder = RunRecorder(scene)
-    outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step)
+    outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step,
+                       probe=scene.grasp_forces if lift else None)
     success = outcome.success
-    if task == "lift" and success:
+    if lift and success:
         box_z = scene.data.xpos[scene.model.body("payload").id][2]
         success = bool(box_z > HANDS_Z - 0.2)
     key = "payload_mass" if task == "lift" else "hand_force"
     condition = {"task": task, key: float(load), "controller": "abi-farraj", "success": success,
-                 **outcome.energy, "real_time_factor": round(outcome.real_time_factor, 2)}
-    recorder.write(run_dir, condition)
+                 **outcome.energy}
+    recorder.write(run_dir, condition, copy_robot=experiment is None)
+    if experiment is not None:
+        copy_robot_files(scene, experiment)
     return success
 
 
 def load_ladder(task: str, quick: bool) -> list[float]:
     """Payload masses [kg] (lift) or forces per hand [N] (push)."""
     if task == "lift":
-        return [5.0, 15.0] if quick else [5.0, 10.0, 15.0, 20.0, 25.0, 30.0]
-    return [20.0, 60.0] if quick else [20.0, 40.0, 60.0, 80.0, 100.0, 120.0]
+        return [10.0, 40.0] if quick else [10.0, 20.0, 30.0, 40.0, 50.0]
+    return [20.0, 50.0] if quick else [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -133,8 +161,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    jobs = [(t, x) for t in (args.task or ["lift", "push"]) for x in load_ladder(t, args.quick)]
-    for task, load in tqdm(jobs, desc="heavy-interaction", unit="run"):
-        unit = "kg" if task == "lift" else "N"
-        run_interaction(task, load, args.out_dir / f"{task}_{load:g}{unit}", args.robot, args.duration)
+    """One experiment folder ``OUT/<task>/`` per task (robot files, run folders, summary.yaml)."""
+    tasks = args.task or ["lift", "push"]
+    bar = tqdm(total=sum(len(load_ladder(t, args.quick)) for t in tasks), desc="heavy-interaction",
+               unit="run")
+    for task in tasks:
+        key, unit = ("payload_mass", "kg") if task == "lift" else ("hand_force", "N")
+        experiment = args.out_dir / task
+        runs = []
+        for load in load_ladder(task, args.quick):
+            name = f"{task}_{load:g}{unit}"
+            ok = run_interaction(task, load, experiment / name, args.robot, args.duration,
+                                 experiment=experiment)
+            runs.append({"run": name, key: load, "success": ok})
+            bar.update()
+        write_summary(experiment, {"task": task, "controller": "abi-farraj"}, runs, key)
+    bar.close()
     return 0

@@ -20,9 +20,10 @@ from typing import Callable
 
 import numpy as np
 import pinocchio as pin
+import yaml
 from tqdm import tqdm
 
-from simulation.dataset_writer import RunRecorder
+from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.scene import BoxObject, Scene, SceneOptions
 
 HELP = "pushes of increasing impulse on a standing robot, per balancing controller"
@@ -101,14 +102,16 @@ def has_fallen(scene: Scene, com_z0: float) -> bool:
 
 def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
              record_every: int = 5, force: Callable[[float], np.ndarray] | None = None,
-             push_body: str = "base_link", on_step: Callable[[float], None] | None = None) -> Outcome:
+             push_body: str = "base_link", on_step: Callable[[float], None] | None = None,
+             probe: Callable[[], dict[str, float]] | None = None) -> Outcome:
     """Run the closed loop from the scene's current state for ``duration`` [s] or until a fall.
 
     ``controller.torques(q, v)`` gives joint torques from the Pinocchio state; a controller with a
     ``logged()`` method (name -> float after each step, e.g. its energy) has those values written as
     ground-truth columns and their maximum and final values in the outcome. ``force(t)``: external
     force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each step (e.g. to move
-    hand targets). Every ``record_every``-th step is recorded.
+    hand targets); ``probe()``: scenario values (name -> float) recorded as further ground-truth
+    columns. Every ``record_every``-th step is recorded.
     """
     com_z0 = scene.mujoco_com()[2]
     logged = getattr(controller, "logged", None)
@@ -129,7 +132,7 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         for key, value in values.items():
             history.setdefault(key, []).append(value)
         if recorder is not None and k % record_every == 0:
-            recorder.record(scene.frame(), **values)
+            recorder.record(scene.frame(), **values, **(probe() if probe is not None else {}))
         if has_fallen(scene, com_z0):
             fallen = True
             break
@@ -188,7 +191,7 @@ def push_ladder(quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("out_dir", type=Path, help="folder receiving <controller>/<run>/ folders")
+    parser.add_argument("out_dir", type=Path, help="folder receiving one experiment folder per controller")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
     parser.add_argument("--controller", action="append", choices=sorted(CONTROLLERS),
                         help="controller(s) to run (repeatable; default: all)")
@@ -203,20 +206,45 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """One experiment folder per controller (robot files, a run folder per push, summary.yaml)."""
     controllers = args.controller or sorted(CONTROLLERS)
-    impulses = args.impulse or push_ladder(args.quick)
+    impulses = sorted(args.impulse or push_ladder(args.quick))
     duration = args.duration or (2.5 if args.quick else 3.0)
-    jobs = [(c, i) for c in controllers for i in impulses]
-    for name, impulse in tqdm(jobs, desc="push-recovery", unit="run"):
-        push = Push(impulse, args.direction, args.push_time, args.push_duration, args.body)
-        run_push(name, push, args.out_dir / name / f"{args.direction}_{impulse:g}Ns", args.robot,
-                 duration, args.timestep)
+    bar = tqdm(total=len(controllers) * len(impulses), desc="push-recovery", unit="run")
+    for name in controllers:
+        experiment = args.out_dir / name
+        runs = []
+        for impulse in impulses:
+            push = Push(impulse, args.direction, args.push_time, args.push_duration, args.body)
+            run_name = f"{args.direction}_{impulse:g}Ns"
+            outcome = run_push(name, push, experiment / run_name, args.robot, duration,
+                               args.timestep, experiment=experiment)
+            runs.append({"run": run_name, "push_impulse": impulse, "success": outcome.success})
+            bar.update()
+        write_summary(experiment, {"controller": name, "push_direction": args.direction,
+                                   "push_body": args.body}, runs, "push_impulse")
+    bar.close()
     return 0
 
 
+def write_summary(experiment: Path, header: dict, runs: list[dict], load_key: str) -> dict:
+    """``summary.yaml`` of an experiment: the runs and ``max_<load_key>_survived``, the largest load
+    below the first failure (None when the first fails)."""
+    survived = None
+    for entry in sorted(runs, key=lambda r: r[load_key]):
+        if not entry["success"]:
+            break
+        survived = entry[load_key]
+    summary = {**header, f"max_{load_key}_survived": survived, "runs": runs}
+    (experiment / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+    return summary
+
+
 def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
-             duration: float = 3.0, timestep: float = 0.002) -> Outcome:
-    """Simulate one push with ``controller`` and write its run folder; returns the outcome."""
+             duration: float = 3.0, timestep: float = 0.002, experiment: Path | None = None) -> Outcome:
+    """Simulate one push with ``controller`` and write its run folder; returns the outcome.
+
+    The robot files go into the run folder, or into ``experiment`` (its parent) when given."""
     scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), SceneOptions(timestep=timestep))
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
@@ -230,7 +258,8 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
         "success": outcome.success,
         **outcome.energy,
         **(ctrl.support_trigger_energies() if hasattr(ctrl, "support_trigger_energies") else {}),
-        "real_time_factor": round(outcome.real_time_factor, 2),
     }
-    recorder.write(run_dir, condition)
+    recorder.write(run_dir, condition, copy_robot=experiment is None)
+    if experiment is not None:
+        copy_robot_files(scene, experiment)
     return outcome

@@ -10,10 +10,11 @@ from starlette.concurrency import run_in_threadpool
 from app.api.deps import PageDep, RuntimeDep, SessionDep
 from app.api.forms import read_run_form, RUN_FORM_OPENAPI
 from app.schemas.common import Page
-from app.schemas.resources import ExperimentIn, ExperimentOut, RunOut, experiment_out, run_out
+from app.schemas.resources import (ExperimentIn, ExperimentOut, RunBrief, RunOut, experiment_out,
+                                   run_brief, run_out)
 from app.services import experiments as service
 from app.services import results as results_service
-from app.services.runs import create_run, run_status
+from app.services import runs as runs_service
 from app.services.summary import experiment_summary
 
 router = APIRouter(prefix="/experiments", tags=["experiments"])
@@ -51,13 +52,20 @@ async def upload_run(experiment_id: int, request: Request, runtime: RuntimeDep):
 
     def store() -> RunOut:
         with runtime.sessions() as session:
-            run = create_run(session, runtime.store, runtime.settings, experiment_id, uploads,
-                             condition)
-            return run_out(run, run_status(run.jobs))
+            run = runs_service.create_run(session, runtime.store, runtime.settings, experiment_id,
+                                          uploads, condition)
+            return run_out(run, runs_service.run_status(run.jobs))
 
     out = await run_in_threadpool(store)
     runtime.backend.enqueue([job.id for job in out.jobs])
     return out
+
+
+@router.get("/{experiment_id}/runs", response_model=Page[RunBrief])
+def list_runs(experiment_id: int, session: SessionDep, page: PageDep):
+    result = runs_service.list_runs(session, experiment_id, page.limit, page.offset)
+    return Page(items=[run_brief(r, runs_service.run_status(r.jobs)) for r in result.items],
+                total=result.total, limit=result.limit, offset=result.offset)
 
 
 @router.get("/{experiment_id}/summary")

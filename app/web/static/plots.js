@@ -1,7 +1,7 @@
 /*
  * Run page plots (Plotly, served locally). Data from /runs/{id}/plot-data.json: the plotted
- * columns of the per-frame table (SI units, metres, world frame z up), the base of support
- * polygon(s) and the chair force; the seat-off time (s) from the page context.
+ * columns of the per-frame table (SI units, metres, world frame z up; chair_force in N) and
+ * the base of support polygon(s); the seat-off time (s) from the page context.
  * After drawing, window.pibench.plots[divId] lists {name, points} per trace (read by tests).
  */
 "use strict";
@@ -63,7 +63,9 @@
       [data] = await Promise.all([pibench.api(context.data_url), pibench.plotly()]);
     } catch (error) {
       document.getElementById("plots-h").insertAdjacentHTML("afterend", '<p class="alert error"></p>');
-      document.querySelector("#plots-h + .alert").textContent = "The plot data could not be loaded: " + error.message;
+      document.querySelector("#plots-h + .alert").textContent = "The plot data could not be loaded: " + error.message +
+        ". Reload the page; if it persists, check the job logs above.";
+      document.querySelector(".grid.plots").hidden = true;
       return;
     }
     const cols = data.columns;
@@ -76,7 +78,7 @@
     const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k]).map((k) =>
       Object.assign(line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]), { x: time }));
     draw("plot-dist", dist, {
-      title: { text: "Signed distance to the base of support (> 0 inside)" }, empty: "No BoS distance columns in the per-frame table.",
+      title: { text: "Distance to the BoS (> 0 inside)" }, empty: "No BoS distance columns in the per-frame table.",
       xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
       shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
     });
@@ -87,8 +89,7 @@
       xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "[1/s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
     });
     const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
-    const chair = chairKey ? [line(cols, "time", chairKey, "chair force", "#333")]
-      : data.chair ? [{ type: "scatter", mode: "lines", x: data.chair.time, y: data.chair.force_z, name: "chair force", line: { color: "#333" } }] : [];
+    const chair = chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [];
     draw("plot-chair", chair, {
       title: { text: "Vertical chair force" }, empty: "This run has no chair force (not a sit-to-stand run, or no chair file uploaded).",
       xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "force [N]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),

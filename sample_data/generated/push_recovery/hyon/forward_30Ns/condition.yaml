@@ -5,4 +5,3 @@ push_time: 1.0
 push_duration: 0.1
 push_body: base_link
 success: false
-real_time_factor: 4.42

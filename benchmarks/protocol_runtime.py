@@ -1,0 +1,88 @@
+"""Runtime of a whole protocol: 24 sit-to-stand runs of 2 s at 200 Hz (target < 10 s).
+
+The experiment is synthesized from the real REEM-C trial 498_125 (sample_data): the 2.02 s around
+its sit-to-stand motion, resampled to 200 Hz, the chair force put on the kinematic clock
+(``chair.csv``), labelled with the 8 levels x 3 repetitions of protocol P1. The timed part is what
+``pibench protocol sts_chair_height`` does: every PI program of the protocol on every run
+(sit_to_stand, wrench_cone_margin), the inter-run aggregates, the score and the report files.
+
+    python3 benchmarks/protocol_runtime.py [--keep DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from pi_algorithms.ingest import read_run
+from pi_algorithms.ingest.run import interpolate_rows
+from pi_algorithms.model import RobotModel
+from pi_algorithms.protocol import load_protocol, summarize_experiment
+from pi_algorithms.protocol.report import write_report
+from pi_algorithms.protocol.runner import compute_runs, find_runs
+
+REPO = Path(__file__).resolve().parents[1]
+SOURCE = REPO / "sample_data" / "reemc_sts"
+TRIAL, WINDOW, MOTION_START = "498_125", (12.60, 14.62), 12.74
+RATE = 200.0
+LEVELS = (120, 115, 110, 105, 100, 95, 90, 85)
+REPETITIONS = 3
+
+
+def synthesize(out: Path) -> int:
+    """Write the experiment folder; returns the number of frames per run."""
+    out.mkdir(parents=True, exist_ok=True)
+    for name in ("robot.yaml", "reemc_identified.urdf"):
+        shutil.copy(SOURCE / name, out)
+    grid = np.arange(WINDOW[0], WINDOW[1], 1.0 / RATE)
+    tables = {}
+    for name in ("pos", "vel", "acc", "trq", "ftl", "ftr"):
+        frame = pd.read_csv(SOURCE / TRIAL / f"{name}.csv", sep=";")
+        values = interpolate_rows(frame["time"].to_numpy(), frame.drop(columns="time").to_numpy(), grid, 0.0)
+        tables[name] = pd.DataFrame(values, columns=frame.columns[1:]).assign(time=grid - grid[0])
+    chair = read_run(SOURCE / TRIAL, RobotModel.from_config(SOURCE / "robot.yaml")).chair_force
+    pos_time = pd.read_csv(SOURCE / TRIAL / "pos.csv", sep=";", usecols=["time"])["time"].to_numpy()
+    force = np.interp(grid, pos_time, np.nan_to_num(chair, nan=float(np.nanmin(chair))))
+    tables["chair"] = pd.DataFrame({"time": grid - grid[0], "force_z": force})
+    for level in LEVELS:
+        for rep in range(1, REPETITIONS + 1):
+            run = out / f"P1_{level:03d}_rep{rep}"
+            run.mkdir()
+            for name, table in tables.items():
+                cols = ["time", *[c for c in table.columns if c != "time"]]
+                table[cols].to_csv(run / f"{name}.csv", sep=";", index=False)
+            condition = {"protocol": "P1", "chair_height_pct": level, "foot_position_pct": 25,
+                         "repetition": rep, "motion_start_time": round(MOTION_START - WINDOW[0], 4)}
+            (run / "condition.yaml").write_text(yaml.safe_dump(condition, sort_keys=False))
+    return len(grid)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
+    args = parser.parse_args()
+    root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
+    experiment, results = root / "experiment", root / "results"
+    frames = synthesize(experiment)
+    protocol = load_protocol("sts_chair_height")
+    start = time.perf_counter()
+    runs = compute_runs(protocol, find_runs(experiment, protocol), results)
+    summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
+    write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
+    elapsed = time.perf_counter() - start
+    print(f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
+          f"programs {', '.join(a.name for a in protocol.pi_algo)}: {elapsed:.2f} s "
+          f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 10 s); score {summary['score']['value']}")
+    if args.keep is None:
+        shutil.rmtree(root)
+
+
+if __name__ == "__main__":
+    main()
