@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from sqlalchemy import Engine
 from sqlalchemy.orm import sessionmaker
@@ -16,6 +16,7 @@ from app.jobs.queue import JobQueue
 from app.jobs.runners import make_runner
 from app.jobs.worker import Worker, worker_name
 from app.services.protocols import sync_protocols
+from app.services.views import ViewCache
 from app.storage.filestore import FileStore
 
 
@@ -27,6 +28,8 @@ class Runtime:
     store: FileStore
     queue: JobQueue
     backend: JobBackend
+    #: serialized run views of this process (see app.services.views)
+    views: ViewCache = field(default_factory=ViewCache)
 
     @classmethod
     def create(cls, settings: Settings, workers: int | None = None) -> Runtime:

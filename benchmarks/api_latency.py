@@ -2,10 +2,12 @@
 (p50/p99) of result queries under 50 concurrent clients.
 
 Starts ``pibench serve --no-samples`` (SQLite, local runner, in-process workers) in a fresh data
-dir, or uses ``--url`` of a running service. Targets: p99 < 50 ms for queries, < 3 s from upload
-to stored results.
+dir, or uses ``--url`` of a running service. The queries (run, results JSON and CSV, cycled) run
+twice: open loop (every client polls at ``--rate`` req/s) and closed loop (back to back, the
+saturation throughput; its latency is clients / throughput). Targets: p99 < 50 ms for queries,
+< 3 s from upload to stored results.
 
-    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--trial 477_104] [--json]
+    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--rate 4] [--trial 477_104] [--json]
 """
 
 from __future__ import annotations
@@ -43,8 +45,7 @@ def served(workers: int):
     """``pibench serve`` on a free loopback port with a temporary data dir; yields its URL."""
     port = free_port()
     with tempfile.TemporaryDirectory(prefix="pibench-bench-") as data:
-        env = dict(os.environ, PIBENCH_DATA_DIR=data, PIBENCH_WORKERS=str(workers),
-                   PIBENCH_POLL_SECONDS="0.05")
+        env = dict(os.environ, PIBENCH_DATA_DIR=data, PIBENCH_WORKERS=str(workers))
         proc = subprocess.Popen([sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples",
                                  "--port", str(port)], env=env, cwd=REPO,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -91,27 +92,69 @@ def upload_to_results(client: httpx.Client, trial: str) -> tuple[int, dict]:
                     "jobs": {j["pi_program"]: j["status"] for j in jobs}}
 
 
-async def query_latencies(url: str, paths: list[str], clients: int, requests: int
+class Connection:
+    """A minimal keep-alive HTTP/1.1 GET client on asyncio streams: it costs the client far less
+    CPU than a full client library, so on a small machine the latency measured is the server's."""
+
+    def __init__(self, host: str, port: int) -> None:
+        self.host, self.port = host, port
+        self.reader = self.writer = None
+
+    async def get(self, path: str) -> int:
+        """GET ``path``; returns the status (the body is read and dropped)."""
+        if self.writer is None:
+            self.reader, self.writer = await asyncio.open_connection(self.host, self.port)
+        self.writer.write(f"GET {path} HTTP/1.1\r\nHost: {self.host}\r\n\r\n".encode())
+        await self.writer.drain()
+        head = await self.reader.readuntil(b"\r\n\r\n")
+        lines = head.decode("latin-1").split("\r\n")
+        headers = dict(line.split(": ", 1) for line in lines[1:] if ": " in line)
+        length = int({k.lower(): v for k, v in headers.items()}.get("content-length", 0))
+        await self.reader.readexactly(length)
+        return int(lines[0].split()[1])
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
+
+
+async def query_latencies(url: str, paths: list[str], clients: int, requests: int, rate: float = 0.0
                           ) -> tuple[list[float], int]:
-    """``clients`` concurrent connections, each issuing ``requests`` GETs: latencies (ms) of the
-    successful ones and the number of failed requests."""
+    """``clients`` concurrent connections, each issuing ``requests`` GETs, back to back
+    (``rate`` 0: a closed loop, i.e. saturation) or ``rate`` per second each on a fixed schedule
+    (an open loop, e.g. dashboards polling). Latencies (ms) of the successful ones and the number
+    of failed requests."""
+    host, port = url.removeprefix("http://").split(":")
     latencies: list[float] = []
     errors = 0
-    limits = httpx.Limits(max_connections=clients, max_keepalive_connections=clients)
-    async with httpx.AsyncClient(base_url=url, limits=limits, timeout=30) as client:
-        async def one_client(k: int) -> None:
-            nonlocal errors
+
+    async def one_client(k: int) -> None:
+        nonlocal errors
+        conn = Connection(host, int(port))
+        await conn.get(paths[0])  # all clients connect first, then start together
+        await asyncio.sleep(max(0.0, t_start - time.perf_counter()))
+        start = t_start + (k / clients) / rate if rate else 0.0
+        try:
             for i in range(requests):
+                if rate:
+                    await asyncio.sleep(max(0.0, start + i / rate - time.perf_counter()))
                 t0 = time.perf_counter()
                 try:
-                    response = await client.get(paths[(k + i) % len(paths)])
-                    response.raise_for_status()
-                except httpx.HTTPError:
+                    status = await conn.get(paths[(k + i) % len(paths)])
+                except (OSError, asyncio.IncompleteReadError):
+                    errors += 1
+                    conn.close()
+                    conn = Connection(host, int(port))
+                    continue
+                if status != 200:
                     errors += 1
                     continue
                 latencies.append((time.perf_counter() - t0) * 1e3)
+        finally:
+            conn.close()
 
-        await asyncio.gather(*(one_client(k) for k in range(clients)))
+    t_start = time.perf_counter() + 1.0 + clients * 0.01
+    await asyncio.gather(*(one_client(k) for k in range(clients)))
     return latencies, errors
 
 
@@ -125,6 +168,8 @@ def main() -> int:
     parser.add_argument("--url", help="a running service (default: start pibench serve)")
     parser.add_argument("--clients", type=int, default=50)
     parser.add_argument("--requests", type=int, default=40, help="per client")
+    parser.add_argument("--rate", type=float, default=4.0,
+                        help="per-client request rate of the open-loop run (req/s)")
     parser.add_argument("--workers", type=int, default=3, help="in-process PI workers of the server")
     parser.add_argument("--trial", default="477_104")
     parser.add_argument("--json", action="store_true", help="print the report as JSON only")
@@ -136,31 +181,36 @@ def main() -> int:
         paths = [f"/api/v1/runs/{run_id}/results", f"/api/v1/runs/{run_id}",
                  f"/api/v1/runs/{run_id}/results?format=csv"]
         asyncio.run(query_latencies(url, paths, 5, 4))  # warm-up
-        started = time.perf_counter()
-        latencies, errors = asyncio.run(query_latencies(url, paths, args.clients, args.requests))
-        wall = time.perf_counter() - started
+        runs = {}
+        for name, rate in (("open_loop", args.rate), ("closed_loop", 0.0)):
+            started = time.perf_counter()
+            latencies, errors = asyncio.run(query_latencies(url, paths, args.clients, args.requests, rate))
+            wall = time.perf_counter() - started
+            runs[name] = {"clients": args.clients, "rate_per_client": rate or None,
+                          "requests": len(latencies), "errors": errors,
+                          "p50_ms": statistics.median(latencies), "p99_ms": percentile(latencies, 99),
+                          "max_ms": max(latencies), "throughput_rps": len(latencies) / wall}
     report = {
         "upload_to_results": e2e,
-        "queries": {"clients": args.clients, "requests": len(latencies), "errors": errors,
-                    "paths": paths,
-                    "p50_ms": statistics.median(latencies), "p99_ms": percentile(latencies, 99),
-                    "max_ms": max(latencies), "throughput_rps": len(latencies) / wall},
+        "paths": paths,
+        "queries": runs,
         "targets": {"p99_ms": TARGET_P99_MS, "upload_to_results_s": TARGET_UPLOAD_S},
         "cpus": os.cpu_count(), "load_average_1min": os.getloadavg()[0],
     }
-    report["met"] = {"p99": report["queries"]["p99_ms"] < TARGET_P99_MS and not errors,
-                     "upload_to_results": e2e["upload_to_results_s"] < TARGET_UPLOAD_S}
+    report["met"] = {name: q["p99_ms"] < TARGET_P99_MS and not q["errors"] for name, q in runs.items()}
+    report["met"]["upload_to_results"] = e2e["upload_to_results_s"] < TARGET_UPLOAD_S
     if args.json:
         print(json.dumps(report, indent=2))
     else:
-        q = report["queries"]
         print(f"upload-to-results ({args.trial}): {e2e['upload_to_results_s']:.2f} s "
               f"(upload + validation {e2e['upload_s']:.2f} s; jobs {e2e['jobs']}), "
               f"target < {TARGET_UPLOAD_S:g} s")
-        print(f"result queries, {q['clients']} clients, {q['requests']} requests ({q['errors']} failed): "
-              f"p50 {q['p50_ms']:.1f} ms, "
-              f"p99 {q['p99_ms']:.1f} ms, max {q['max_ms']:.1f} ms, {q['throughput_rps']:.0f} req/s, "
-              f"target p99 < {TARGET_P99_MS:g} ms")
+        for name, q in runs.items():
+            load = f"{q['rate_per_client']:g} req/s each" if q["rate_per_client"] else "back to back"
+            print(f"result queries, {name} ({q['clients']} clients, {load}; {q['requests']} requests, "
+                  f"{q['errors']} failed): p50 {q['p50_ms']:.1f} ms, p99 {q['p99_ms']:.1f} ms, "
+                  f"max {q['max_ms']:.1f} ms, {q['throughput_rps']:.0f} req/s; target p99 < "
+                  f"{TARGET_P99_MS:g} ms")
         print(f"machine: {report['cpus']} CPUs, load average {report['load_average_1min']:.1f}")
     return 0
 

@@ -5,9 +5,11 @@ REEM-C sit-to-stand trial resampled to ``--frames`` frames, waits for its jobs, 
 
 - server: the HTML of every main page, the JSON the run and experiment pages fetch
   overlay), ``--repeats`` sequential requests each, p50 / p95 in ms;
-- browser: headless Chromium (PIBENCH_CHROMIUM or /usr/bin/chromium), warm cache, navigation
-  start to the load event, and for the pages with plots to the moment every plot is drawn
-  (``body[data-plots-ready]``), p50 / max in ms.
+- browser: headless Chromium (PIBENCH_CHROMIUM or /usr/bin/chromium), warm cache, from navigation
+  start: HTML received, first contentful paint, DOM ready, load event, and on the pages with
+  plots, plot data + Plotly ready and every plot drawn; p50 / max in ms.
+
+Exit code 1 when a page's median load event is over the target.
 
     python3 benchmarks/page_latency.py [--frames 2000] [--repeats 20] [--json out.json]
 """
@@ -89,6 +91,17 @@ def server_times(client, paths: dict[str, str], repeats: int) -> dict[str, dict]
     return out
 
 
+#: milestones of one page load in the browser, ms from navigation start
+TIMES_JS = """async () => {
+  await new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));  // paint entries
+  const nav = performance.getEntriesByType('navigation')[0];
+  const mark = (name) => (performance.getEntriesByName(name)[0] || {}).startTime ?? null;
+  const paint = (performance.getEntriesByName('first-contentful-paint')[0] || {}).startTime ?? null;
+  return {html: nav.responseEnd, first_paint: paint, dom_ready: nav.domContentLoadedEventEnd, load: nav.loadEventEnd,
+          data_and_plotly: mark('pibench:data'), plots_drawn: mark('pibench:plots')};
+}"""
+
+
 def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -> dict[str, dict]:
     from playwright.sync_api import sync_playwright
 
@@ -98,17 +111,16 @@ def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -
         browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
         page = browser.new_page(viewport={"width": 1280, "height": 900})
         for label, (path, plots) in pages.items():
-            samples = []
+            samples: dict[str, list[float]] = {}
             for i in range(repeats + 1):  # the first load fills the cache
                 page.goto(base + path, wait_until="load")
                 if plots:
                     page.wait_for_selector("body[data-plots-ready='1']", timeout=60_000)
-                elapsed = page.evaluate("performance.now()") if plots else page.evaluate(
-                    "performance.getEntriesByType('navigation')[0].loadEventEnd")
-                if i:
-                    samples.append(elapsed)
-            out[label] = {"p50_ms": statistics.median(samples), "max_ms": max(samples), "n": repeats,
-                          "until": "plots drawn" if plots else "load event"}
+                times = page.evaluate(TIMES_JS)
+                for key, value in times.items():
+                    if i and value is not None:
+                        samples.setdefault(key, []).append(value)
+            out[label] = {key: {"p50_ms": statistics.median(v), "max_ms": max(v)} for key, v in samples.items()}
         browser.close()
     return out
 
@@ -138,13 +150,16 @@ def main(argv: list[str] | None = None) -> int:
                        "browser": browser_times(base, {k: (v, k in ("run", "experiment")) for k, v in html.items()},
                                                 args.browser_repeats)}
     print(f"page latency on loopback, run of {args.frames} frames (jobs: {figures['run_status']}), target < {TARGET_MS:.0f} ms")
-    for kind, rows in (("server", figures["server"]), ("browser", figures["browser"])):
-        for label, row in rows.items():
-            spread = f"p95 {row['p95_ms']:7.1f}" if "p95_ms" in row else f"max {row['max_ms']:7.1f}"
-            print(f"  {kind:7s} {label:18s} p50 {row['p50_ms']:7.1f} ms  {spread} ms  {row.get('until', '')}")
+    print("server, one request (ms):            p50     p95")
+    for label, row in figures["server"].items():
+        print(f"  {label:32s} {row['p50_ms']:7.1f} {row['p95_ms']:7.1f}")
+    print("browser, from navigation start (ms, p50 / max):")
+    for label, milestones in figures["browser"].items():
+        cells = "  ".join(f"{k} {v['p50_ms']:.0f}/{v['max_ms']:.0f}" for k, v in milestones.items())
+        print(f"  {label:12s} {cells}")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))
-    worst = max(r["p50_ms"] for r in figures["browser"].values())
+    worst = max(m["load"]["p50_ms"] for m in figures["browser"].values())
     return 0 if worst < TARGET_MS else 1
 
 

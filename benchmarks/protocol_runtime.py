@@ -6,7 +6,7 @@ its sit-to-stand motion, resampled to 200 Hz, the chair force put on the kinemat
 ``pibench protocol sts_chair_height`` does: every PI program of the protocol on every run
 (sit_to_stand, wrench_cone_margin), the inter-run aggregates, the score and the report files.
 
-    python3 benchmarks/protocol_runtime.py [--keep DIR]
+    python3 benchmarks/protocol_runtime.py [--jobs N] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -67,18 +67,20 @@ def synthesize(out: Path) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
+    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)")
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
     experiment, results = root / "experiment", root / "results"
     frames = synthesize(experiment)
     protocol = load_protocol("sts_chair_height")
-    start = time.perf_counter()
-    runs = compute_runs(protocol, find_runs(experiment, protocol), results)
+    start, cpu = time.perf_counter(), time.process_time()
+    runs = compute_runs(protocol, find_runs(experiment, protocol), results, jobs=args.jobs)
     summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
     write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
     print(f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
-          f"programs {', '.join(a.name for a in protocol.pi_algo)}: {elapsed:.2f} s "
+          f"programs {', '.join(a.name for a in protocol.pi_algo)}, {args.jobs} job(s): {elapsed:.2f} s wall, "
+          f"{cpu:.2f} s CPU of this process "
           f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 10 s); score {summary['score']['value']}")
     if args.keep is None:
         shutil.rmtree(root)

@@ -113,10 +113,10 @@ def test_multi_stage_with_service_default_and_pi_target(stages):
     names = [s["name"] for s in stages[1:]]
     assert {"build", "runtime", "pi", "service"} <= set(names)
     assert names[-1] == "service", "the default (last) target must be the service image"
-    # runtime stages copy the virtualenv from the build stage, not the build tools
-    assert any("--from=build" in a for a in _args(_stage(stages, "runtime"), "COPY"))
-    assert not _args(_stage(stages, "runtime"), "RUN") or all(
-        "pip install" not in a for a in _args(_stage(stages, "runtime"), "RUN"))
+    # the runtime copies the virtualenv from the build stage and installs nothing itself
+    runtime = _stage(stages, "runtime")
+    assert "--from=build /opt/venv /opt/venv" in _args(runtime, "COPY")
+    assert all("pip " not in run and "apt-get" not in run for run in _args(runtime, "RUN"))
 
 
 @pytest.mark.parametrize("target", ["pi", "service"])
@@ -349,15 +349,18 @@ def test_celery_app_named_by_compose_is_set_up_for_redelivery(compose):
 
     module = importlib.import_module(compose["services"]["worker"]["command"][2])
     assert module.celery_app.main == "pibench" and "pibench.run_job" in module.celery_app.tasks
-    app = make_celery(Settings(job_timeout=100.0), CelerySettings(broker_url="redis://h:1/2", queue="q"))
+    app = make_celery(Settings(job_timeout=100.0),
+                      CelerySettings(broker_url="redis://h:1/2", queue="q", max_retries=7))
     conf = app.conf
     assert conf.task_acks_late and conf.task_reject_on_worker_lost and conf.worker_prefetch_multiplier == 1
     assert 100 < conf.task_soft_time_limit < conf.task_time_limit
     assert conf.broker_transport_options["visibility_timeout"] > conf.task_time_limit
     assert conf.broker_url == "redis://h:1/2" and conf.task_default_queue == "q"
     assert conf.accept_content == ["json"]
+    other = make_celery(Settings(), CelerySettings(max_retries=3))  # made before `app` is finalized
     task = app.tasks["pibench.run_job"]
-    assert task.acks_late and task.retry_backoff and task.max_retries == CelerySettings().max_retries
+    assert task.acks_late and task.retry_backoff and task.max_retries == 7  # each app its own task
+    assert other.tasks["pibench.run_job"].max_retries == 3
     assert any(step.__name__ == "SweeperStep" for step in app.steps["worker"])
 
 

@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -86,3 +87,37 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
         assert all(n == distinct for _, n, distinct in per_job)
         results = client.get(f"/api/v1/runs/{run['id']}/results").json()
         assert results["pis"]["zmp_bos_distance_mean"]["type"] == "scalar"
+
+
+def test_cancel_stops_a_running_job(tmp_path, db_url):  # noqa: F811
+    """Cancel through the API: the worker's heartbeat sees it and kills the program at once."""
+    from app.jobs.backend import PollingBackend
+    from app.jobs.executor import JobExecutor
+    from app.jobs.runners.local import LocalRunner
+
+    slow = tmp_path / "slow_run_pi.py"
+    slow.write_text("import time\ntime.sleep(60)\n")
+    settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
+                             pi_command=[sys.executable, str(slow)],
+                             protocols_dir=one_program_protocol(tmp_path / "protocols"))
+    with TestClient(create_app(settings)) as client:
+        runtime = client.app.state.runtime
+        experiment = create_experiment(client, upload_robot(client).json()["id"], "sts_balance_only")
+        run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
+        backend = PollingBackend(runtime.queue)
+        claim = backend.claim("test-worker", run["jobs"][0]["id"])
+        executor = JobExecutor(runtime.sessions, runtime.store, settings,
+                               LocalRunner.from_settings(settings))
+        stored: list[bool] = []
+        worker = threading.Thread(target=lambda: stored.append(executor.execute(claim, backend)))
+        worker.start()
+        time.sleep(1.0)
+        assert client.get(f"/api/v1/jobs/{claim.job_id}").json()["status"] == "running"
+        started = time.monotonic()
+        assert client.post(f"/api/v1/jobs/{claim.job_id}/cancel").json()["status"] == "cancelled"
+        worker.join(timeout=10)
+        assert not worker.is_alive() and time.monotonic() - started < 5
+        assert stored == [False]
+        job = client.get(f"/api/v1/jobs/{claim.job_id}").json()
+        assert job["status"] == "cancelled"
+        assert client.get(f"/api/v1/runs/{run['id']}/results").json()["pis"] == {}

@@ -8,7 +8,7 @@ import pytest
 
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.scenarios import interaction, push_recovery
-from pi_algorithms.scenarios.programs import load_run, push_recovery_pis
+from pi_algorithms.scenarios.programs import interaction_pis, load_result, push_recovery_pis
 
 T = np.arange(0.0, 3.0, 0.01)
 
@@ -66,8 +66,9 @@ def pushes(tmp_path_factory):
 @pytest.mark.parametrize("impulse", [12.0, 80.0])
 def test_push_pis_against_the_simulator_ground_truth(pushes, impulse):
     run_dir = pushes[impulse]
-    robot, run = load_run({**find_run_files(run_dir), "robot": run_dir / "robot.yaml"})
-    pis = push_recovery_pis(robot, run)
+    result = load_result({**find_run_files(run_dir), "robot": run_dir / "robot.yaml"})
+    run = result.run
+    pis = push_recovery_pis(result)
     assert pis["push_recovered"]["value"] == float(run.condition["success"])
     truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
     com = truth[["com_x", "com_y", "com_z"]].to_numpy()
@@ -79,3 +80,21 @@ def test_push_pis_against_the_simulator_ground_truth(pushes, impulse):
         assert pis["push_recovery_time"]["value"] == pytest.approx(expected, abs=0.03)
     else:
         assert np.isnan(pis["push_recovery_time"]["value"])
+
+
+def test_table_push_interaction_against_the_simulator(tmp_path):
+    """A simulated table push (40 N per hand, Abi-Farraj controller): balance kept, and the held
+    force from condition.yaml within 10 % of the hands' measured contact force held for 1 s."""
+    from simulation.scenarios.heavy_interaction import run_interaction
+
+    run_dir = tmp_path / "push_40N"
+    run_interaction("push", 40.0, run_dir, duration=2.5)
+    result = load_result({**find_run_files(run_dir), "robot": run_dir / "robot.yaml"})
+    pis = interaction_pis(result)
+    assert pis["interaction_balance_kept"]["value"] == float(result.run.condition["success"]) == 1.0
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+    hands = sum(truth[[f"{side}hand_f{axis}" for axis in "xyz"]].to_numpy() for side in "lr")
+    t = truth["time"].to_numpy()
+    measured = interaction.max_sustained_force(t, np.linalg.norm(hands, axis=1), np.ones(len(t), dtype=bool))
+    assert pis["interaction_max_sustained_force"]["value"] == 80.0
+    assert measured == pytest.approx(80.0, rel=0.1)

@@ -9,7 +9,7 @@ from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.scenarios import sit_to_stand as sts
-from pi_algorithms.scenarios.programs import load_run, sit_to_stand_pis
+from pi_algorithms.scenarios.programs import load_result, sit_to_stand_pis
 
 DT = 0.005
 T = np.arange(0.0, 4.0, DT)
@@ -88,7 +88,7 @@ def trial_pis():
     out = {}
     for trial in ("477_104", "498_125"):
         inputs = {**find_run_files(STS_EXPERIMENT / trial), "robot": STS_EXPERIMENT / "robot.yaml"}
-        out[trial] = sit_to_stand_pis(*load_run(inputs))[0]
+        out[trial] = sit_to_stand_pis(load_result(inputs))
     return out
 
 
@@ -115,4 +115,4 @@ def test_run_without_chair_is_an_input_error():
     inputs = {**find_run_files(STS_EXPERIMENT / "477_104"), "robot": STS_EXPERIMENT / "robot.yaml"}
     del inputs["chair"]
     with pytest.raises(InputError, match="chair"):
-        sit_to_stand_pis(*load_run(inputs))
+        sit_to_stand_pis(load_result(inputs))

@@ -1,4 +1,4 @@
-"""The papers' balancing controllers in MuJoCo on REEM-C: standing, force distribution, energy, pushes."""
+"""The papers' balancing controllers in MuJoCo on REEM-C: standing, distribution, energy, pushes."""
 
 from __future__ import annotations
 
@@ -19,13 +19,14 @@ def _setup(name):
     return CONTROLLERS[name](DEFAULT_ROBOT, SceneOptions(timestep=0.002))
 
 
-def _sole_hull(scene):
-    """World (x, y) corners of both soles at the scene's current state (k, 2)."""
+def _support_hull(scene):
+    """World (x, y) corners (k, 2) of both feet's usable base of support (robot.yaml
+    ``bos_polygon_*``, smaller than the soles) at the scene's current state."""
     d = scene.data
     corners = []
     for side, body in zip("lr", scene.foot_body):
         R, p = d.xmat[body].reshape(3, 3), d.xpos[body]
-        corners.append(p + scene.robot.sole_polygons[side] @ R.T)
+        corners.append(p + scene.robot.bos_polygons[side] @ R.T)
     return np.vstack(corners)[:, :2]
 
 
@@ -93,9 +94,9 @@ def test_cop_projection_into_shrunk_hull():
 def test_controller_keeps_reemc_standing_with_cop_inside(name):
     scene, controller = _setup(name)
     com0 = scene.mujoco_com()
-    hull = _sole_hull(scene)
+    hull = _support_hull(scene)
     rec = RunRecorder(scene)
-    outcome = simulate(scene, controller, 2.0, rec, record_every=10)
+    outcome = simulate(scene, controller, 3.0, rec, record_every=10)
     assert outcome.success
     data = rec.arrays()
     assert np.all(_inside_hull(data["cop"], hull))
@@ -136,7 +137,8 @@ def test_abi_farraj_qp_meets_wrench_balance_and_contact_model():
         f_local, t_local = R.T @ F[:3], R.T @ F[3:]
         assert f_local[2] >= ctrl.gains.min_normal - 1e-9
         assert np.all(np.abs(f_local[:2]) <= ctrl.gains.friction * f_local[2] + 1e-9)
-        assert abs(t_local[1] / f_local[2]) <= 0.105 + 1e-9 and abs(t_local[0] / f_local[2]) <= 0.07 + 1e-9
+        assert abs(t_local[1] / f_local[2]) <= 0.105 + 1e-9  # CoP along the sole
+        assert abs(t_local[0] / f_local[2]) <= 0.07 + 1e-9  # across
 
 
 def test_series_elastic_energy_non_increasing_without_disturbance():
@@ -160,6 +162,28 @@ def test_series_elastic_trigger_energies_eq36():
     # E ∝ (edge distance)²: the ratio of the two equals the ratio of squared CoP distances
     s = ctrl.trigger_energies(0.2, -0.1, 0.0)
     assert s["trigger_energy_front"] == pytest.approx(4 * s["trigger_energy_back"])
+
+
+def test_series_elastic_cop_bound_eq36_holds_in_simulation():
+    """|X_CoP − X_CoP,d| ≤ k √V_T (eq. 36) for the simulator's true CoP at every frame after a push.
+
+    Energies are taken relative to the settled pre-push value (contact compliance lets the robot
+    sink by a fraction of a mm below q_d, V_0 ≈ −0.4 J). During the push itself the bound does not
+    apply (an external force moves the CoP directly)."""
+    scene, ctrl = _setup("series-elastic")
+    push = Push(18.0, "backward", start=0.6, duration=0.1)
+    rec = RunRecorder(scene)
+    assert simulate(scene, ctrl, 1.8, rec, record_every=5, force=push.force).success
+    data = rec.arrays()
+    t, cop = data["time"], data["cop"][:, 0]
+    energy = np.asarray(rec.extras["lyapunov_energy"])
+    before = (t > 0.3) & (t < 0.6)
+    after = t >= 0.7
+    x_d, V_0 = cop[before].mean(), energy[before].mean()
+    bound = ctrl.cop_bound()["k"] * np.sqrt(np.clip(energy[after] - V_0, 0.0, None))
+    deviation = np.abs(cop[after] - x_d)
+    assert deviation.max() > 0.03  # the push really moved the CoP
+    assert np.all(deviation <= bound)
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)

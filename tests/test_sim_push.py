@@ -5,8 +5,10 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+import pytest
 import yaml
 
+from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.model import RobotModel
 from simulation.scenarios import heavy_interaction, push_recovery
@@ -44,13 +46,20 @@ def test_push_command_series_elastic_ladder_summary_and_energy(tmp_path):
     experiment = tmp_path / "series-elastic"
     summary = yaml.safe_load((experiment / "summary.yaml").read_text())
     assert summary["max_push_impulse_survived"] == 8.0
-    assert (experiment / "robot.yaml").exists() and not (experiment / "forward_8Ns" / "robot.yaml").exists()
+    assert (experiment / "robot.yaml").exists()
+    assert not (experiment / "forward_8Ns" / "robot.yaml").exists()
     run_dir = experiment / "forward_80Ns"
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
     assert condition["success"] is False
     assert condition["lyapunov_energy_max"] > condition["trigger_energy_front"] > 0
     energy = _truth(run_dir)["lyapunov_energy"]
     assert energy[-1] > 10 * max(energy[0], 1e-3)  # the push injects energy
+
+
+def test_push_on_unknown_link_is_an_input_error(tmp_path):
+    with pytest.raises(InputError, match="no link 'pelvis'") as err:
+        run_push("series-elastic", Push(5.0, body="pelvis"), tmp_path / "run", duration=0.1)
+    assert err.value.key == "--body" and err.value.file.name == "reemc_identified.urdf"
 
 
 def test_table_push_hand_force_matches_condition(tmp_path):

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import shutil
-
 import numpy as np
+import pandas as pd
+import pinocchio as pin
 import pytest
 import yaml
 
@@ -26,8 +26,8 @@ def compliance(**changes) -> lyapunov.Compliance:
 def test_energy_is_zero_at_the_equilibrium_and_quadratic_around_it():
     c = compliance()
     q_d = np.array([0.1, -0.2, 0.3])
-    g_d = np.array([20.0, -10.0, 5.0])  # generalized gravity at q_d, N m
-    theta_d = q_d - g_d / c.stiffness
+    g_d = np.array([20.0, -10.0, 5.0])  # joint torques holding q_d, N m
+    theta_d = q_d + g_d / c.stiffness
     zero = lyapunov.closed_loop_energy(np.zeros(1), np.zeros((1, 3)), q_d[None], theta_d[None], c, q_d, g_d,
                                        np.array([100.0]), 100.0)
     assert zero[0] == pytest.approx(0.0, abs=1e-12)
@@ -77,19 +77,6 @@ def test_bad_compliance_sections_name_the_key(changes, key):
     assert err.value.key == key
 
 
-@pytest.fixture(scope="module")
-def reemc_trial(tmp_path_factory):
-    """The REEM-C trial 477_104 with a robot.yaml copy that declares series-elastic legs."""
-    folder = tmp_path_factory.mktemp("compliant")
-    shutil.copy(STS_EXPERIMENT / "reemc_identified.urdf", folder)
-    doc = yaml.safe_load((STS_EXPERIMENT / "robot.yaml").read_text())
-    legs = [f"leg_{s}_{i}_joint" for s in ("left", "right") for i in (3, 4, 5)]
-    doc["compliance"] = {"joints": legs, "stiffness": 3000.0, "motor_inertia": 0.05, "kp_motor": 2000.0,
-                         "ankle_joints": ["leg_left_5_joint", "leg_right_5_joint"]}
-    (folder / "robot.yaml").write_text(yaml.safe_dump(doc))
-    return folder / "robot.yaml"
-
-
 def test_reemc_without_compliance_says_so():
     result = compute_run(STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "477_104")
     pis = lyapunov_pis(result)
@@ -97,13 +84,53 @@ def test_reemc_without_compliance_says_so():
                                        "value": "not available: robot.yaml has no 'compliance' section"}}
 
 
-def test_reemc_with_declared_compliance(reemc_trial):
-    pis = lyapunov_pis(compute_run(reemc_trial, STS_EXPERIMENT / "477_104"))
+@pytest.fixture(scope="module")
+def series_elastic_push(tmp_path_factory):
+    """A MuJoCo push on REEM-C with series-elastic legs (simulation.controllers.series_elastic), which
+    logs its own V_T; robot.yaml gets the matching compliance section."""
+    from simulation.controllers.series_elastic import ELASTIC_JOINTS, ElasticDrive, SeriesElasticGains
+    from simulation.scenarios.push_recovery import Push, run_push
+    from simulation.scene import SceneOptions
+
+    run_dir = tmp_path_factory.mktemp("series_elastic") / "forward_10Ns"
+    run_push("series-elastic", Push(10.0, "forward", start=0.5), run_dir, duration=1.5)
+    drive, gains = ElasticDrive(), SeriesElasticGains()
+    doc = yaml.safe_load((run_dir / "robot.yaml").read_text())
+    doc["compliance"] = {"joints": list(ELASTIC_JOINTS), "stiffness": drive.stiffness,
+                         "motor_inertia": drive.inertia, "kp_motor": gains.k_m1,
+                         "ankle_joints": ["leg_left_5_joint", "leg_right_5_joint"]}
+    (run_dir / "robot.yaml").write_text(yaml.safe_dump(doc))
+    rigid_terms = {"kp": gains.kp, "armature": SceneOptions().armature}
+    return run_dir, rigid_terms
+
+
+def test_energy_matches_the_simulated_controller(series_elastic_push):
+    run_dir, rigid = series_elastic_push
+    result = compute_run(run_dir / "robot.yaml", run_dir)
+    pis = lyapunov_pis(result)
     assert pis["lyapunov_status"]["value"].startswith("ok")
-    e_f, e_b = pis["lyapunov_trigger_energy_front"]["value"], pis["lyapunov_trigger_energy_rear"]["value"]
-    assert e_f > 0 and e_b > 0
-    # standing up is far from the seated equilibrium: the energy exceeds both triggers ...
-    assert pis["lyapunov_energy_max"]["value"] > max(e_f, e_b)
-    assert pis["lyapunov_margin_min"]["value"] < 0
-    # ... and the bound of eq. 36, conservative, still holds for the measured CoP at every frame
-    assert pis["lyapunov_cop_within_bound_pct"]["value"] == 100.0
+    run, robot = result.run, result.robot
+    c = lyapunov.parse_compliance(robot.config.compliance, robot.joint_names)
+    idx = np.array([robot.joint_names.index(j) for j in c.joints])
+    q, tau = run.q[:, robot.joint_q_indices[idx]], run.tau[:, idx]
+    theta, theta_dot = lyapunov.motor_state(q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness)
+    data = robot.model.createData()
+    kinetic = np.array([pin.computeKineticEnergy(robot.model, data, qk, vk) for qk, vk in zip(run.q, run.v)])
+    potential = result.quantities.mass * 9.81 * result.quantities.com[:, 2]
+    v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0])
+    assert pis["lyapunov_energy_max"]["value"] == pytest.approx(v_t.max())
+    # the controller's V_T also holds its rigid joints' PD springs and the joint armature
+    others = np.setdiff1d(np.arange(len(robot.joint_names)), idx)
+    q_rigid = run.q[:, robot.joint_q_indices[others]]
+    extra = 0.5 * rigid["kp"] * np.sum((q_rigid - q_rigid[0]) ** 2, axis=1) \
+        + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:] ** 2, axis=1)
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")["lyapunov_energy"].to_numpy()
+    before = run.time < 0.5
+    # settling before the push (V_T falls 0.4 J): within 10 mJ
+    np.testing.assert_allclose(v_t[before] + extra[before], truth[before], atol=0.01)
+    # after the push theta_dot comes from differentiated torques (100 Hz): same peak time, and the
+    # energy the push injects agrees within 30 %
+    ours = v_t + extra
+    assert abs(run.time[np.argmax(ours)] - run.time[np.argmax(truth)]) <= 0.05
+    rise = np.max(ours) - ours[before].mean()
+    assert rise == pytest.approx(np.max(truth) - truth[before].mean(), rel=0.3)

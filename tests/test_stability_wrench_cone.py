@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
+import yaml
 from scipy.optimize import nnls
 from scipy.spatial.transform import Rotation
 
+from conftest import SAMPLE_DATA
 from pi_algorithms.metrics import signed_distance_to_hull, zmp_on_plane
+from pi_algorithms.pipeline import compute_run
+from pi_algorithms.stability.programs import wrench_cone_pis
 from pi_algorithms.stability.wrench_cone import (
     Contact,
     cone_margin,
@@ -111,3 +117,31 @@ def test_frames_without_contact_and_moving_feet():
     assert np.isnan(result.margin[2]) and not result.inside[2]
     assert np.allclose(result.margin[[0, 1, 3, 4, 5]], result.margin[0])
     assert result.margin[0] > 0
+
+
+GENERATED_P1 = SAMPLE_DATA / "generated" / "sit_to_stand_P1"
+
+
+@pytest.fixture(scope="module")
+def seated_robot_yaml(tmp_path_factory):
+    """The generated experiment's robot.yaml plus the simulator's seat contacts and friction."""
+    if not GENERATED_P1.is_dir():
+        pytest.skip("sample_data/generated/sit_to_stand_P1 not generated")
+    folder = tmp_path_factory.mktemp("seated")
+    shutil.copy(GENERATED_P1 / "reemc_identified.urdf", folder)
+    doc = yaml.safe_load((GENERATED_P1 / "robot.yaml").read_text())
+    doc["chair_contact"] = {"frames": ["leg_left_3_link", "leg_right_3_link"], "point": [0.11, 0.09, 0.0]}
+    doc["friction"] = 0.8  # simulation.scene default
+    (folder / "robot.yaml").write_text(yaml.safe_dump(doc))
+    return folder / "robot.yaml"
+
+
+def test_simulated_sit_to_stand_stays_in_the_cone_with_the_chair(seated_robot_yaml):
+    """MuJoCo held the robot on chair + feet, so its contact wrench is inside the cone while seated."""
+    stood = wrench_cone_pis(compute_run(seated_robot_yaml, GENERATED_P1 / "P1_120_rep1"))
+    assert "37 seated frames with the chair contacts" in stood["cwc_notes"]["value"]
+    assert stood["cwc_inside_pct"]["value"] >= 99.0
+    without = wrench_cone_pis(compute_run(GENERATED_P1 / "robot.yaml", GENERATED_P1 / "P1_120_rep1"))
+    assert "left out" in without["cwc_notes"]["value"]
+    fell = wrench_cone_pis(compute_run(seated_robot_yaml, GENERATED_P1 / "P1_090_rep1"))  # fell forward
+    assert fell["cwc_inside_pct"]["value"] < 90.0 and fell["cwc_margin_min"]["value"] < 0

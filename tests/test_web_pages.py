@@ -1,8 +1,9 @@
 """The web front end in a real headless Chromium against a real uvicorn server on loopback.
 
 One browser journey, in order (module-scoped server and data dir): home empty state, robot upload
-with a rejected robot.yaml first, experiment creation, a run rejected with its row/column shown
-next to the file, the real REEM-C run uploaded by drag-and-drop, live status until the PIs are
+with a rejected robot.yaml first, experiment creation, a run rejected (unknown file flagged in the
+browser, missing condition and a bad cell flagged by the server next to the field / file with its
+row and column), the real REEM-C run uploaded by drag-and-drop, live status until the PIs are
 stored, plots checked for data, summary, leaderboard. Screenshots go to docs/screenshots/.
 """
 
@@ -13,6 +14,7 @@ import re
 import shutil
 from pathlib import Path
 
+import httpx
 import pytest
 
 from app.web.devserver import running_server
@@ -92,6 +94,7 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     message.wait_for()
     assert "robotmodel" in message.inner_text()
     assert page.get_attribute("#robot_yaml", "aria-invalid") == "true"
+    shoot(page, "robot-upload-error")
 
     page.set_input_files("#robot_yaml", str(STS_EXPERIMENT / "robot.yaml"))
     page.click("button[type=submit]")
@@ -110,6 +113,7 @@ def test_experiment_creation(page):
     page.select_option("#protocol_id", "sts_chair_height")
     page.fill("#name", "REEM-C chair height, browser test")
     page.fill("#metadata", '{"lab": "test"}')
+    shoot(page, "experiment-new")
     page.click("button[type=submit]")
     page.wait_for_url(re.compile(r"/experiments/\d+$"))
     assert "No run yet" in page.locator("#summary-h + .empty").inner_text()
@@ -123,7 +127,6 @@ def test_run_validation_error_is_shown_next_to_the_file(page):
     lines[5] = ";".join(cells)
     files["pos.csv"] = "\n".join(lines) + "\n"
     files["notes.txt"] = "not a run file"
-    page.fill("#cond-chair_height_pct", "100")
     drop_files(page, ".dropzone", files)
     page.wait_for_selector("#run-upload[data-checked='1']")
     client_side = page.locator('li[data-file="notes.txt"] .file-error')
@@ -131,6 +134,12 @@ def test_run_validation_error_is_shown_next_to_the_file(page):
     page.click('li[data-file="notes.txt"] button')
     page.wait_for_selector("#run-upload[data-checked='1']")
     assert page.locator("ul.files li.has-error").count() == 0  # the bad cell is for the server to find
+    page.click("#run-upload button[type=submit]")  # without the chair height the protocol scores by
+    missing = page.locator("#cond-chair_height_pct ~ .file-error")
+    missing.wait_for()
+    assert "chair_height_pct" in missing.inner_text()
+    assert page.get_attribute("#cond-chair_height_pct", "aria-invalid") == "true"
+    page.fill("#cond-chair_height_pct", "100")
     page.click("#run-upload button[type=submit]")
     marked = page.locator('li[data-file="pos.csv"] .file-error')
     marked.wait_for()
@@ -150,9 +159,14 @@ def test_real_run_upload_status_results_and_plots(page):
     assert page.locator("ul.files li.has-error").count() == 0
     page.click("#run-upload button[type=submit]")
     page.wait_for_url(re.compile(r"/runs/\d+$"))
+    assert page.inner_text("#run-status") in ("queued", "running")  # jobs take seconds
+    assert "updates by itself" in page.inner_text("#live-note")
+    polls = []
+    page.on("request", lambda request: polls.append(request.url) if "/api/v1/runs/" in request.url else None)
     # the status badge updates by polling, then the page reloads with the results
     page.wait_for_selector("#run-status.succeeded, #run-status.failed", timeout=180_000)
     assert page.inner_text("#run-status") == "succeeded", page.inner_text("#jobs")
+    assert polls, "the status was not polled"
     page.wait_for_selector("body[data-plots-ready='1']")
     plots = page.evaluate("pibench.plots")
     trajectories = {t["name"]: t["points"] for t in plots["plot-bos"]}
@@ -176,12 +190,28 @@ def test_real_run_upload_status_results_and_plots(page):
     assert not page.js_errors, page.js_errors
 
 
-def test_summary_and_leaderboard(page):
+def test_summary_follows_new_runs_and_leaderboard(page, base_url):
     page.click("text=← REEM-C chair height, browser test")
     page.wait_for_selector("body[data-plots-ready='1']")
     assert page.inner_text("#score") not in ("…", "not available")
     assert page.locator("#levels tbody tr").count() == 1
-    assert sum(t["points"] for t in page.evaluate("pibench.plots['plot-levels']")) >= 1
+    # a second trial arrives through the API: the page follows its status and refreshes the summary
+    experiment = re.search(r"/experiments/(\d+)$", page.url).group(1)
+    second = STS_EXPERIMENT / "498_125"
+    response = httpx.post(f"{base_url}/api/v1/experiments/{experiment}/runs", timeout=60,
+                          files=[("files", (n, (second / n).read_bytes())) for n in RUN_FILES],
+                          data={"chair_height_pct": "105", "foot_position_pct": "25", "repetition": "1"})
+    assert response.status_code == 201, response.text
+    page.reload()
+    page.evaluate("window.notReloaded = true")
+    badge = f"tr[data-run='{response.json()['id']}'] .badge"
+    assert page.inner_text(badge) in ("queued", "running")
+    page.wait_for_function(f"document.querySelector(\"{badge}\").textContent === 'succeeded'", timeout=120_000)
+    page.wait_for_function("document.querySelectorAll('#levels tbody tr').length === 2")
+    assert page.evaluate("window.notReloaded")
+    levels = [page.locator("#levels tbody tr").nth(i).locator("td").first.inner_text() for i in range(2)]
+    assert levels == ["105", "100"]  # easiest level first (lower is harder)
+    assert all(t["points"] == 2 for t in page.evaluate("pibench.plots['plot-levels']"))
     shoot(page, "experiment-summary")
     page.click("text=Sit-to-stand, decreasing chair height (P1)")
     page.wait_for_url(re.compile(r"/protocols/sts_chair_height/leaderboard$"))

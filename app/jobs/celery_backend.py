@@ -98,6 +98,15 @@ _runtime_pid: int | None = None
 _runtime_lock = threading.Lock()
 
 
+def _fresh_lock_after_fork() -> None:
+    """A pool process forked while the sweeper thread held the lock must not inherit it held."""
+    global _runtime_lock
+    _runtime_lock = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_fresh_lock_after_fork)
+
+
 def connect(settings: Settings, app: Celery) -> Runtime:
     """The service wiring for a worker process, without migrating (the API migrates on start)."""
     engine = make_engine(settings.db_url)
@@ -179,7 +188,7 @@ def register(app: Celery) -> None:
     """Add the ``pibench.run_job`` task and the sweeper to ``app``."""
     celery_settings = app.pibench_celery_settings
 
-    @app.task(name=RUN_JOB, acks_late=True, autoretry_for=TRANSIENT, retry_backoff=True,
+    @app.task(name=RUN_JOB, shared=False, acks_late=True, autoretry_for=TRANSIENT, retry_backoff=True,
               retry_backoff_max=celery_settings.retry_backoff_max, retry_jitter=True,
               max_retries=celery_settings.max_retries)
     def _run_job(job_id: int) -> str:

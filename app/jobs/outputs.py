@@ -9,6 +9,7 @@ from app.core.errors import Invalid
 from app.storage.filestore import Blob, FileStore
 from app.storage.names import safe_name
 from pi_algorithms.errors import InputError
+from pi_algorithms.outputs.eurobench import read_pi
 
 
 def json_safe(value):
@@ -29,8 +30,6 @@ def collect_outputs(out_dir: Path, store: FileStore, max_file_bytes: int
     Each ``*.yaml`` is read with ``yaml.safe_load`` and checked against the EUROBENCH types; NaN
     becomes None (the file itself is kept as an output file, byte for byte).
     """
-    from pi_algorithms.outputs.eurobench import read_pi
-
     pis: dict[str, dict] = {}
     files: list[tuple[str, Blob]] = []
     for path in sorted(out_dir.iterdir()):

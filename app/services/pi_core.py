@@ -12,6 +12,10 @@ from typing import Any
 from app.core.errors import Invalid
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import read_run
+from pi_algorithms.ingest.robot_config import load_robot_config
+from pi_algorithms.model.robot_model import RobotModel
+from pi_algorithms.registry import classify_inputs
 
 
 def materialize(store: FileStore, files: Iterable[tuple[str, str]], dest: Path) -> list[Path]:
@@ -31,9 +35,6 @@ def invalid_from(exc: InputError) -> Invalid:
 
 def robot_facts(robot_yaml: Path) -> dict[str, Any]:
     """Load ``robot.yaml`` + its URDF as the PI core does; facts: mass (kg), dof, joints, feet."""
-    from pi_algorithms.ingest.robot_config import load_robot_config
-    from pi_algorithms.model.robot_model import RobotModel
-
     try:
         cfg = load_robot_config(robot_yaml)
         model = RobotModel.from_config(cfg)
@@ -60,16 +61,11 @@ def model_facts(cfg, model) -> dict[str, Any]:
     }
 
 
-def validate_run(robot_yaml: Path, run_dir: Path) -> dict[str, Any]:
+def validate_run(robot_yaml: Path, run_dir: Path) -> None:
     """Check the files' roles as PI programs will (by name), then read the run with the core's
-    reader; returns a few facts (frames, duration in s)."""
-    from pi_algorithms.ingest import read_run
-    from pi_algorithms.model.robot_model import RobotModel
-    from pi_algorithms.registry import classify_inputs
-
+    reader."""
     try:
         classify_inputs(sorted(run_dir.iterdir()))
-        run = read_run(run_dir, RobotModel.from_config(robot_yaml))
+        read_run(run_dir, RobotModel.from_config(robot_yaml))
     except InputError as exc:
         raise invalid_from(exc) from None
-    return {"frames": int(len(run.time)), "duration": float(run.time[-1] - run.time[0])}

@@ -13,11 +13,12 @@ from app.core.errors import NotFound
 from app.db.base import utcnow
 from app.db.models import Protocol
 from app.services.pagination import Page, paginate
+from pi_algorithms.protocol import load_protocol
+from pi_algorithms.protocol.schema import parse_protocol
 
 
 def sync_protocols(session: Session, protocols_dir: Path) -> list[str]:
     """Insert or update every protocol file of ``protocols_dir``; returns the protocol ids."""
-    from pi_algorithms.protocol import load_protocol
 
     ids = []
     for path in sorted(Path(protocols_dir).glob("*.yaml")):
@@ -42,8 +43,6 @@ def sync_protocols(session: Session, protocols_dir: Path) -> list[str]:
 
 def parsed_protocol(row: Protocol):
     """The core's ``Protocol`` object of a stored definition."""
-    from pi_algorithms.protocol.schema import parse_protocol
-
     return parse_protocol(row.definition, Path(f"{row.id}.yaml"))
 
 

@@ -16,10 +16,10 @@ from sqlalchemy.orm import Session
 from app.core.errors import NotFound
 from app.db.models import Experiment, Protocol, Result, Run, RunFile
 from app.services.experiments import get_experiment
-from app.services.export import results_csv
 from app.services.runs import get_run
 from app.storage.filestore import FileStore
 from app.storage.names import safe_name
+from pi_algorithms.outputs.metrics_table import read_metrics_csv
 
 METRICS_CSV = "metrics.csv"
 
@@ -80,10 +80,6 @@ def experiment_rows(session: Session, experiment_id: int) -> list[dict[str, Any]
     return _rows(session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id))))
 
 
-def to_csv(rows: list[dict[str, Any]]) -> str:
-    return results_csv(rows)
-
-
 def run_file(session: Session, run_id: int, name: str) -> RunFile:
     """A file of the run by name: the input, else the output of the most authoritative program."""
     name = safe_name(name, field="name")
@@ -99,8 +95,6 @@ def run_file(session: Session, run_id: int, name: str) -> RunFile:
 
 def metrics_table(session: Session, store: FileStore, run_id: int) -> tuple[str, dict[str, Any]]:
     """The run's ``metrics.csv`` as text and as JSON columns (NaN -> null)."""
-    from pi_algorithms.outputs.metrics_table import read_metrics_csv
-
     try:
         link = run_file(session, run_id, METRICS_CSV)
     except NotFound:

@@ -13,6 +13,7 @@ from app.services.experiments import get_experiment
 from app.services.protocols import get_protocol, parsed_protocol
 from app.services.results import merged_results
 from app.services.runs import run_status
+from pi_algorithms.protocol import summarize_experiment
 
 
 def _finished_runs(session: Session, experiment_id: int) -> tuple[list[tuple[dict, dict]], dict]:
@@ -27,8 +28,6 @@ def _finished_runs(session: Session, experiment_id: int) -> tuple[list[tuple[dic
 
 def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
     """``summarize_experiment`` over the runs whose jobs all succeeded; others are counted."""
-    from pi_algorithms.protocol import summarize_experiment
-
     experiment = get_experiment(session, experiment_id)
     protocol = parsed_protocol(get_protocol(session, experiment.protocol_id))
     runs, counts = _finished_runs(session, experiment_id)

@@ -2,9 +2,9 @@
 
 A run's views change only when one of its jobs changes state, so an entry is keyed by the run
 and remembers its jobs' ``(id, status, attempts, finished_at)``. An entry checked against the
-database less than ``ttl`` seconds ago is served from memory (no query, no serialization); an
-older one costs one indexed query, and is rebuilt only if a job changed. Views may therefore lag
-the jobs by at most ``ttl`` (1 s).
+database less than ``ttl`` seconds ago is served from memory (no query, no serialization). Once
+it is older, one request re-checks it (one indexed query; rebuilt only if a job changed) while
+concurrent requests are still served the entry. Views thus lag the jobs by about ``ttl`` (1 s).
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from app.core.errors import NotFound
 from app.db.models import Job, Run
 from app.schemas.resources import RunResults, run_out
 from app.services import results
+from app.services.export import results_csv
 from app.services.runs import get_run, run_status
 
 TTL_SECONDS = 1.0
@@ -33,6 +34,7 @@ class _Entry:
     version: tuple
     body: bytes
     checked: float  # time.monotonic() of the last check against the database
+    checking: bool = False  # a request is re-checking it now
 
 
 class ViewCache:
@@ -44,19 +46,30 @@ class ViewCache:
         self._lock = threading.Lock()
 
     def fresh(self, key: tuple) -> bytes | None:
-        """The body if it was checked less than ``ttl`` ago (no database access)."""
+        """The body if it was checked less than ``ttl`` ago or another request is re-checking
+        it (no database access); None tells the caller to re-check (:meth:`get`)."""
         with self._lock:
             entry = self._items.get(key)
-            if entry is not None and time.monotonic() - entry.checked < self.ttl:
-                self._items.move_to_end(key)
-                return entry.body
-        return None
+            if entry is None:
+                return None
+            if time.monotonic() - entry.checked >= self.ttl and not entry.checking:
+                entry.checking = True
+                return None
+            self._items.move_to_end(key)
+            return entry.body
+
+    def release(self, key: tuple) -> None:
+        """A re-check failed: let the next request try again."""
+        with self._lock:
+            entry = self._items.get(key)
+            if entry is not None:
+                entry.checking = False
 
     def get(self, key: tuple, version: tuple, make: Callable[[], bytes]) -> bytes:
         with self._lock:
             entry = self._items.get(key)
             if entry is not None and entry.version == version:
-                entry.checked = time.monotonic()
+                entry.checked, entry.checking = time.monotonic(), False
                 return entry.body
         body = make()
         with self._lock:
@@ -65,9 +78,6 @@ class ViewCache:
             while len(self._items) > self.size:
                 self._items.popitem(last=False)
         return body
-
-
-_cache = ViewCache()
 
 
 def _version(session: Session, run_id: int) -> tuple:
@@ -91,7 +101,7 @@ def _results(session: Session, run_id: int) -> bytes:
 
 
 def _results_csv(session: Session, run_id: int) -> bytes:
-    return results.to_csv(results.run_rows(session, run_id)).encode()
+    return results_csv(results.run_rows(session, run_id)).encode()
 
 
 #: view name -> builder
@@ -99,13 +109,17 @@ VIEWS: dict[str, Callable[[Session, int], bytes]] = {
     "run": _run, "results": _results, "results.csv": _results_csv}
 
 
-def cached_view(name: str, run_id: int) -> bytes | None:
+def cached_view(cache: ViewCache, name: str, run_id: int) -> bytes | None:
     """The view from memory if it is fresh, else None (then call :func:`view`)."""
-    return _cache.fresh((name, run_id))
+    return cache.fresh((name, run_id))
 
 
-def view(sessions: sessionmaker, name: str, run_id: int) -> bytes:
+def view(cache: ViewCache, sessions: sessionmaker, name: str, run_id: int) -> bytes:
     """The view, checked against the run's jobs and rebuilt when they changed."""
-    with sessions() as session:
-        return _cache.get((name, run_id), _version(session, run_id),
-                          lambda: VIEWS[name](session, run_id))
+    key = (name, run_id)
+    try:
+        with sessions() as session:
+            return cache.get(key, _version(session, run_id), lambda: VIEWS[name](session, run_id))
+    except BaseException:
+        cache.release(key)
+        raise

@@ -1,4 +1,4 @@
-"""Read-only queries the pages need beyond ``app.services`` (recent items, runs of an experiment),
+"""Read-only queries the pages need beyond ``app.services`` (recent experiments, robot names),
 and the run plots' data: the plotted columns of ``metrics.csv`` plus the overlay derived from the
 run's stored files, serialised once per content and cached."""
 
@@ -13,7 +13,7 @@ import numpy as np
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from app.db.models import Experiment, Robot, Run
+from app.db.models import Experiment, Robot
 from app.services.pi_core import invalid_from, materialize
 from app.services.robots import ROBOT_YAML
 from app.storage.filestore import FileStore
@@ -32,11 +32,6 @@ def recent_experiments(session: Session, limit: int) -> list[Experiment]:
 
 def robot_names(session: Session, ids: set[int]) -> dict[int, str]:
     return dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(ids))).all()) if ids else {}
-
-
-def experiment_runs(session: Session, experiment_id: int) -> list[Run]:
-    """Runs of an experiment in upload order."""
-    return list(session.scalars(select(Run).where(Run.experiment_id == experiment_id).order_by(Run.id)))
 
 
 @lru_cache(maxsize=16)

@@ -107,7 +107,9 @@ def _tree_svg(urdf_path: Path, labels: tuple[tuple[str, str], ...]) -> str:
 @router.get("/robots/{robot_id}/kinematic-tree.svg", name="web_robot_tree")
 def robot_tree(robot_id: int, session: SessionDep, runtime: RuntimeDep):
     robot = robots.get_robot(session, robot_id)
-    urdf = next(f for f in robot.files if f.role == "urdf")
+    urdf = next((f for f in robot.files if f.role == "urdf"), None)
+    if urdf is None:
+        raise NotFound(f"robot {robot_id} has no URDF", robot_id=robot_id)
     feet = robot.facts.get("foot_frames", {})
     labels = tuple((name, f"{side} foot") for side, name in sorted(feet.items()) if name)
     svg = _tree_svg(runtime.store.path(urdf.file.storage_key), labels)
@@ -127,18 +129,15 @@ def experiment_new(request: Request, session: SessionDep, protocol_id: str | Non
 def experiment_page(request: Request, experiment_id: int, session: SessionDep, runtime: RuntimeDep):
     experiment = experiments.get_experiment(session, experiment_id)
     protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
-    run_rows = [run_out(r, runs.run_status(r.jobs)).model_dump() for r in queries.experiment_runs(session, experiment_id)]
-    scoring = protocol.get("scoring", {})
-    variables = {v["name"]: v for v in protocol.get("controlled_variables", [])}
-    difficulty = {"name": scoring.get("variable", ""), "unit": scoring.get("unit")
-                  or variables.get(scoring.get("variable"), {}).get("unit", "")}
+    run_rows = [run_out(r, runs.run_status(r.jobs)).model_dump()
+                for r in runs.list_runs(session, experiment_id, LIST_LIMIT, 0).items]
+    robot = robot_out(robots.get_robot(session, experiment.robot_id)).model_dump()
     context = {"summary_url": f"/api/v1/experiments/{experiment_id}/summary",
-               "plot_pis": protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:4]}
+               "plot_pis": views.plotted_pis(protocol), "poll_ms": 2 * POLL_MS}
     return page(request, "experiment.html", experiment=experiment_out(experiment).model_dump(),
-                protocol=protocol, robot=robot_out(robots.get_robot(session, experiment.robot_id)).model_dump(),
-                runs=run_rows, difficulty=difficulty, context_json=context,
-                required_files=views.run_files(protocol.get("input_files", {}).get("required", [])),
-                max_file_bytes=runtime.settings.max_file_bytes)
+                protocol=protocol, robot=robot, runs=run_rows, difficulty=views.difficulty(protocol),
+                context_json=context, max_file_bytes=runtime.settings.max_file_bytes,
+                required_files=views.run_files(protocol.get("input_files", {}).get("required", [])))
 
 
 @router.get("/runs/{run_id}", name="web_run", response_class=HTMLResponse)
@@ -148,30 +147,35 @@ def run_page(request: Request, run_id: int, session: SessionDep):
     experiment = experiments.get_experiment(session, run.experiment_id)
     protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
     values = results.run_results(session, run_id)[0] if status not in runs.ACTIVE else {}
-    has_metrics = any(f.kind == "output" and f.name == results.METRICS_CSV for f in run.files)
     main_pis, other_pis = views.pi_rows(values, protocol.get("pis", [])) if values else ([], [])
     seat_off = views.scalar_value(values, views.SEAT_OFF_PI)
-    jobs = [{"id": j.id, "pi_program": j.pi_program, "status": j.status, "attempts": j.attempts,
-             "duration": views.job_duration(j.started_at, j.finished_at), "exit_code": j.exit_code,
-             "program_version": j.program_version, "log": j.log, "error": j.error} for j in run.jobs]
+    metrics = metrics_file(run)
+    data_url = request.app.url_path_for("web_run_plot_data", run_id=run_id)
     context = {"run_id": run_id, "status": status, "poll_ms": POLL_MS, "seat_off": seat_off,
-               "data_url": request.app.url_path_for("web_run_plot_data", run_id=run_id)}
-    return page(request, "run.html", run=run_out(run, status).model_dump(), experiment=experiment_out(experiment).model_dump(),
-                jobs=jobs, pis=main_pis, other_pis=other_pis, seat_off=seat_off, has_metrics=has_metrics,
+               # the content address in the URL makes the cached data immutable
+               "data_url": f"{data_url}?v={metrics.file.sha256[:16]}" if metrics else None}
+    return page(request, "run.html", run=run_out(run, status).model_dump(),
+                experiment=experiment_out(experiment).model_dump(), jobs=views.job_rows(run.jobs),
+                pis=main_pis, other_pis=other_pis, seat_off=seat_off, has_metrics=metrics is not None,
                 context_json=context)
+
+
+def metrics_file(run):
+    """The run's ``metrics.csv`` output link, None before a PI program wrote it."""
+    return next((f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None)
 
 
 @router.get("/runs/{run_id}/plot-data.json", name="web_run_plot_data")
 def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep):
-    """What the run plots draw: metrics columns, base of support, chair force (app.web.queries)."""
+    """What the run plots draw: metrics columns incl. chair force, base of support (app.web.queries)."""
     run = runs.get_run(session, run_id)
-    metrics = next((f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None)
+    metrics = metrics_file(run)
     if metrics is None:
         raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id)
     robot = robots.get_robot(session, experiments.get_experiment(session, run.experiment_id).robot_id)
     text = queries.plot_data(runtime.store, metrics.file.storage_key, tuple(robots.robot_file_keys(robot)),
                              tuple(runs.run_input_keys(run)))
-    return Response(text, media_type="application/json", headers={"Cache-Control": "max-age=3600"})
+    return Response(text, media_type="application/json", headers={"Cache-Control": "max-age=86400"})
 
 
 @router.get("/protocols/{protocol_id}/leaderboard", name="web_leaderboard", response_class=HTMLResponse)

@@ -129,11 +129,28 @@ def run_files(required: list[str]) -> list[str]:
     return [name for name in required if name not in NOT_UPLOADED_WITH_RUN]
 
 
-def job_duration(started: datetime | None, finished: datetime | None) -> float | None:
-    """Seconds between start and end of a job, None while unknown."""
-    if started is None or finished is None:
-        return None
-    return (finished - started).total_seconds()
+def job_rows(jobs) -> list[dict]:
+    """The run page's job table: id, program, status, attempts, duration (s, None while
+    unknown), exit code, program version, log and error."""
+    return [{"id": j.id, "pi_program": j.pi_program, "status": j.status, "attempts": j.attempts,
+             "duration": (j.finished_at - j.started_at).total_seconds()
+             if j.started_at and j.finished_at else None,
+             "exit_code": j.exit_code, "program_version": j.program_version, "log": j.log,
+             "error": j.error} for j in jobs]
+
+
+def difficulty(protocol: dict) -> dict:
+    """The variable a protocol scores by and its unit: ``{"name", "unit"}``."""
+    scoring = protocol.get("scoring", {})
+    variables = {v["name"]: v for v in protocol.get("controlled_variables", [])}
+    name = scoring.get("variable", "")
+    return {"name": name, "unit": scoring.get("unit") or variables.get(name, {}).get("unit", "")}
+
+
+def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
+    """The PIs the experiment summary plots against the level: the protocol's ``plot`` list, else
+    its first PIs."""
+    return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
 
 
 FILTERS = {"num": num, "when": when, "label": label}

@@ -8,6 +8,7 @@ plot are written to OUT_DIR (layout: ``pi_algorithms.protocol.report``).
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from pi_algorithms.commands._errors import report_input_errors
@@ -19,6 +20,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("protocol", help="protocol id (protocols/<id>.yaml) or a protocol YAML path")
     parser.add_argument("experiment_dir", type=Path, help="robot.yaml + URDF + one folder per run")
     parser.add_argument("out_dir", type=Path, help="output folder")
+    parser.add_argument("--jobs", "-j", type=int, default=1, help="runs computed in parallel (processes)")
+    parser.add_argument("--min-successes", type=int, default=None,
+                        help="override the protocol's quota of successful runs per level (e.g. 1 for "
+                             "experiments with one repetition per level)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -26,14 +31,19 @@ def main(args: argparse.Namespace) -> int:
     def work() -> int:
         from tqdm import tqdm
 
+        from pi_algorithms.errors import InputError
         from pi_algorithms.protocol import load_protocol, summarize_experiment
         from pi_algorithms.protocol.report import write_report
         from pi_algorithms.protocol.runner import compute_runs, find_runs
 
         protocol = load_protocol(args.protocol)
+        if args.min_successes is not None:
+            if args.min_successes < 1:
+                raise InputError("must be >= 1", key="--min-successes")
+            protocol = replace(protocol, scoring=replace(protocol.scoring, min_successes=args.min_successes))
         runs = find_runs(args.experiment_dir, protocol)
-        bar = tqdm(runs, desc=protocol.id, unit="run", disable=args.no_progress)
-        runs = compute_runs(protocol, bar, args.out_dir)
+        with tqdm(total=len(runs), desc=protocol.id, unit="run", disable=args.no_progress) as bar:
+            runs = compute_runs(protocol, runs, args.out_dir, jobs=args.jobs, progress=lambda run: bar.update())
         summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
         write_report(summary, protocol, args.out_dir, {r.name: r.errors for r in runs if r.errors})
         for run in runs:

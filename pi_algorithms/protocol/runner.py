@@ -2,12 +2,13 @@
 
 An experiment folder holds ``robot.yaml`` (+ its URDF) and one folder per run, found at any depth
 as the folders containing a ``condition.yaml`` (e.g. ``<controller>/<run>/`` as the generator
-writes them). A run folder may carry its own ``robot.yaml``, which then takes precedence.
+writes them). The nearest ``robot.yaml`` from the run folder up to the experiment folder is used.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,9 +43,10 @@ def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> l
     runs = []
     for condition_file in sorted(root.rglob("condition.yaml")):
         folder = condition_file.parent
-        robot = next((d / "robot.yaml" for d in (folder, root) if (d / "robot.yaml").is_file()), None)
+        between = [folder, *folder.relative_to(root).parents]  # the run folder up to the experiment
+        robot = next((root / d / "robot.yaml" for d in between if (root / d / "robot.yaml").is_file()), None)
         if robot is None:
-            raise InputError("no robot.yaml in the run folder nor in the experiment folder", file=folder)
+            raise InputError("no robot.yaml in the run folder or above it in the experiment", file=folder)
         condition = read_condition(condition_file)
         if protocol is not None and condition.get("protocol", protocol.id) not in protocol.names():
             continue
@@ -57,21 +59,37 @@ def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> l
     return runs
 
 
-def compute_runs(protocol: Protocol, runs: Iterable[ExperimentRun], out_dir: str | Path) -> list[ExperimentRun]:
-    """Run each ``pi_algo`` program of ``protocol`` on each run, writing ``out_dir/<run>/<pi>.yaml``
-    and reading the protocol's PIs back into ``run.pis``. A program whose required inputs are missing, or
-    that raises InputError, is recorded in ``run.errors`` and the others go on."""
-    done = []
-    for run in runs:
-        run_out = Path(out_dir) / run.name
-        for algo in protocol.pi_algo:
-            program = get_program(algo.name)
-            try:
-                check_inputs(program, run.inputs)
-                program.run(run.inputs, run_out)
-            except InputError as exc:
-                run.errors.append(f"{algo.name}: {exc}")
-        files = {spec.name: run_out / f"{spec.name}.yaml" for spec in protocol.pis}
-        run.pis = {name: read_pi(path) for name, path in files.items() if path.is_file()}
-        done.append(run)
-    return done
+def compute_run_pis(protocol: Protocol, run: ExperimentRun, out_dir: str | Path) -> ExperimentRun:
+    """Run each ``pi_algo`` program of ``protocol`` on ``run``, writing ``out_dir/<run>/<pi>.yaml``
+    and reading the protocol's PIs back into ``run.pis``. A program whose required inputs are
+    missing, or that raises InputError, is recorded in ``run.errors`` and the others go on."""
+    run_out = Path(out_dir) / run.name
+    for algo in protocol.pi_algo:
+        program = get_program(algo.name)
+        try:
+            check_inputs(program, run.inputs)
+            program.run(run.inputs, run_out)
+        except InputError as exc:
+            run.errors.append(f"{algo.name}: {exc}")
+    files = {spec.name: run_out / f"{spec.name}.yaml" for spec in protocol.pis}
+    run.pis = {name: read_pi(path) for name, path in files.items() if path.is_file()}
+    return run
+
+
+def compute_runs(protocol: Protocol, runs: list[ExperimentRun], out_dir: str | Path, jobs: int = 1,
+                 progress: Callable[[ExperimentRun], None] | None = None) -> list[ExperimentRun]:
+    """:func:`compute_run_pis` for every run, in ``jobs`` processes; ``progress`` is called as each
+    run finishes. Returns the runs in their order."""
+    if jobs <= 1:
+        done = []
+        for run in runs:
+            done.append(compute_run_pis(protocol, run, out_dir))
+            if progress:
+                progress(run)
+        return done
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        futures = [pool.submit(compute_run_pis, protocol, run, out_dir) for run in runs]
+        for future in as_completed(futures):
+            if progress:
+                progress(future.result())
+        return [f.result() for f in futures]

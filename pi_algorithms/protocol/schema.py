@@ -233,7 +233,8 @@ def parse_protocol(data, file: Path) -> Protocol:
     for i, name in enumerate(plot):
         if name not in names:
             raise r.error(f"plot[{i}]", f"'{name}' is not one of the protocol's pis")
-    algos = tuple(PIAlgo(name=a.get("name", str), description=a.get("description", str, "")) for a in r.items("pi_algo"))
+    algos = tuple(PIAlgo(name=a.get("name", str), description=a.get("description", str, ""))
+                  for a in r.items("pi_algo"))
     return Protocol(
         id=r.get("id", str),
         name=r.get("name", str),

@@ -106,7 +106,10 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
         by_condition.setdefault(_level_key(protocol, condition, i), []).append(pis)
 
     reverse = scoring.harder == "lower"  # easiest first
-    ordered = sorted(by_condition, key=lambda k: (tuple(str(k[g]) for g in group_index), -k[level_index] if reverse else k[level_index]))
+    def order(key: tuple) -> tuple:
+        return tuple(str(key[g]) for g in group_index), -key[level_index] if reverse else key[level_index]
+
+    ordered = sorted(by_condition, key=order)
     conditions = []
     for key in ordered:
         pis_of_runs = by_condition[key]

@@ -1,11 +1,12 @@
 """The scenario PI programs (``run_pi sit_to_stand|push_recovery|interaction <inputs...> <out_dir>``).
 
-Each program reads the run with the PI core (``pipeline.compute_run``), computes its scenario PIs
+Each program takes the run's PI-core result (``load_result``: ``pipeline.compute_run``), computes its scenario PIs
 (``sit_to_stand``, ``push_recovery``, ``interaction`` modules) and writes one ``<pi>.yaml`` each.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -15,19 +16,36 @@ from pi_algorithms.ingest import RunData, load_robot_config, read_run_files
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import scalar, string, vector, write_pi
-from pi_algorithms.pipeline import RunResult, compute_run
+from pi_algorithms.pipeline import RunResult, aggregate_pis, compute_run
 from pi_algorithms.programs import REQUIRED, RUN_ROLES
 from pi_algorithms.registry import PIProgram
 from pi_algorithms.scenarios import interaction, push_recovery, sit_to_stand as sts
 
 KINEMATICS = REQUIRED
+#: the sit-to-stand phases and the statistics the paper reports: the PI core's aggregates are
+#: written for these only (the whole-run ones and frame counts are the ``balance`` program's)
+STS_PHASES = ("motion", "phase1", "phase2")
+STS_STATS = ("mean", "std", "min", "max", "integral", "l2_per_duration", "percent_inside", "percent_outside")
+_PHASE_SUFFIXES = tuple(f"_{stat}_{phase}" for stat in STS_STATS for phase in STS_PHASES)
 FORCES = ("trq", "ftl", "ftr", "urdf", "condition")
 
 
-def load_run(inputs: dict[str, Path]) -> tuple[RobotModel, RunData]:
-    """The robot model (``robot`` input, ``urdf`` overriding its model file) and the run."""
+def load_result(inputs: dict[str, Path]) -> RunResult:
+    """The PI core's result (``pipeline.compute_run``) of the run given by ``inputs``.
+
+    The robot is the ``robot`` input (``urdf`` overriding its model file). The last result is
+    kept, keyed by the files and their modification times, so that the programs of a protocol,
+    run one after another on the same run, read and compute it once. Do not modify it.
+    """
+    key = tuple(sorted((role, str(Path(p).resolve()), Path(p).stat().st_mtime_ns) for role, p in inputs.items()))
+    return _load_result(key)
+
+
+@lru_cache(maxsize=1)
+def _load_result(key: tuple) -> RunResult:
+    inputs = {role: Path(path) for role, path, _ in key}
     robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
-    return robot, read_run_files({r: Path(p) for r, p in inputs.items() if r in RUN_ROLES}, robot)
+    return compute_run(robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot))
 
 
 def write_pis(pis: dict[str, dict], out_dir: Path) -> None:
@@ -62,9 +80,11 @@ def _reference_motion(run: RunData, robot: RobotModel, joints: list[str]):
     return table.time, table.select(joints)
 
 
-def sit_to_stand_pis(robot: RobotModel, run: RunData) -> tuple[dict[str, dict], RunResult]:
+def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     """Every sit-to-stand PI of a run (see ``scenarios.sit_to_stand``) plus the PI core's aggregates
-    for the phases ``motion`` (start-end), ``phase1`` (start-seat-off) and ``phase2`` (seat-off-end)."""
+    for the phases ``motion`` (start-end), ``phase1`` (start-seat-off) and ``phase2`` (seat-off-end)
+    (``STS_STATS`` only)."""
+    robot, run = result.robot, result.run
     if run.chair_force is None:
         raise InputError("sit-to-stand needs the chair force (chair*.csv)", file="chair.csv")
     idx = sts.motion_joints(robot.joint_names, robot.config.raw.get("sts_joints"))
@@ -78,8 +98,7 @@ def sit_to_stand_pis(robot: RobotModel, run: RunData) -> tuple[dict[str, dict], 
     bounds = {"motion": (events.start, events.end), "phase1": (events.start, events.seat_off),
               "phase2": (events.seat_off, events.end)}
     phases = {k: b for k, b in bounds.items() if np.all(np.isfinite(b))}
-    result = compute_run(robot, run, phases=phases)
-    pis = dict(result.pis)
+    pis = {name: doc for name, doc in aggregate_pis(result, phases).items() if name.endswith(_PHASE_SUFFIXES)}
     feet = feet_normal_force(run)
     weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
     success = sts.sts_success(events, run.time, run.q[:, 2], robot.config.leg_length, feet, weight)
@@ -96,7 +115,8 @@ def sit_to_stand_pis(robot: RobotModel, run: RunData) -> tuple[dict[str, dict], 
         "sts_notes": string(
             f"motion start {'from condition.yaml motion_start_time' if given is not None else 'detected'}; "
             f"seat-off threshold {off.threshold:.1f} N (seated {off.seated:.1f} N, unloaded {off.unloaded:.1f} N); "
-            f"{len(names)} motion joints (robot.yaml sts_joints, else all but head/hand/wrist); chair force {run.chair_alignment}"),
+            f"{len(names)} motion joints (robot.yaml sts_joints, else all but head/hand/wrist); "
+            f"chair force {run.chair_alignment}"),
     })
     reference = _reference_motion(run, robot, names)
     if reference is None:
@@ -105,23 +125,22 @@ def sit_to_stand_pis(robot: RobotModel, run: RunData) -> tuple[dict[str, dict], 
         mean, l2 = sts.joint_deviation(run.time, q, reference[0], reference[1], events.start)
         pis["joint_deviation_mean"] = vector(mean, label=names, unit="rad")
         pis["joint_deviation_l2"] = vector(l2, label=names, unit="rad*s^-1/2")
-    return pis, result
+    return pis
 
 
 def run_sit_to_stand(inputs: dict[str, Path], out_dir: Path) -> None:
-    robot, run = load_run(inputs)
-    write_pis(sit_to_stand_pis(robot, run)[0], out_dir)
+    write_pis(sit_to_stand_pis(load_result(inputs)), out_dir)
 
 
 # -- push recovery ------------------------------------------------------------------------------
 
-def push_recovery_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
+def push_recovery_pis(result: RunResult) -> dict[str, dict]:
     """Recovered (0/1), CoM excursion and recovery time of a push run; the push start is
     condition.yaml ``push_time`` (s, default: the first frame), its length ``push_duration``."""
+    run, fq = result.run, result.quantities
     file = run.files.get("condition")
     push_time = _number(run.condition, "push_time", float(run.time[0]), file)
     push_duration = _number(run.condition, "push_duration", 0.0, file)
-    fq = compute_run(robot, run).quantities
     tilt = push_recovery.base_tilt(run.q[:, 3:7])
     rec_time = push_recovery.recovery_time(run.time, fq.com_vel, push_time, push_duration)
     fell = push_recovery.fell(run.time, fq.com, tilt, push_time)
@@ -133,8 +152,7 @@ def push_recovery_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
 
 
 def run_push_recovery(inputs: dict[str, Path], out_dir: Path) -> None:
-    robot, run = load_run(inputs)
-    write_pis(push_recovery_pis(robot, run), out_dir)
+    write_pis(push_recovery_pis(load_result(inputs)), out_dir)
 
 
 # -- heavy interaction --------------------------------------------------------------------------
@@ -153,10 +171,10 @@ def hand_force(run: RunData, gravity: float) -> np.ndarray:
     return np.where(run.time >= start, total, 0.0)
 
 
-def interaction_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
+def interaction_pis(result: RunResult) -> dict[str, dict]:
     """Balance kept (0/1) and the max sustained hand force (N) of a heavy-interaction run."""
+    robot, run, fq = result.robot, result.run, result.quantities
     g = float(np.linalg.norm(robot.config.gravity))
-    fq = compute_run(robot, run).quantities
     kept = interaction.balance_kept(fq.com[:, 2], feet_normal_force(run), robot.config.mass * g)
     return {
         "interaction_balance_kept": scalar(float(kept[-1]), unit="1"),
@@ -166,8 +184,7 @@ def interaction_pis(robot: RobotModel, run: RunData) -> dict[str, dict]:
 
 
 def run_interaction(inputs: dict[str, Path], out_dir: Path) -> None:
-    robot, run = load_run(inputs)
-    write_pis(interaction_pis(robot, run), out_dir)
+    write_pis(interaction_pis(load_result(inputs)), out_dir)
 
 
 PI_PROGRAMS = [

@@ -2,15 +2,16 @@
 
 Model (paper eqs. 1-10, one drive per compliant joint, S_m = I, n_max = 1): link angles q, motor
 angles theta, spring torque ``tau = P (theta - q)``, joint controller
-``V_m = K_m1 (q_d - theta) - K_m2 theta_dot - K_j2 q_dot + u_gc``. With
-``T_D = [[P, -P], [-P, V_TG K_m1 + P]]`` and ``q_E = [q - q_d; theta - theta_d]``,
-``theta_d = q_d - P^-1 g(q_d)`` (eq. 8; ``g = dU_g/dq`` is Pinocchio's generalized gravity,
-``tau_g = -g`` in the paper), the closed-loop energy (eq. 10) is
+``V_m = K_m1 (q_d - theta) - K_m2 theta_dot - K_j2 q_dot + u_gc``. The equilibrium is the robot at
+rest at ``equilibrium_time``: q_d, the joint torques g_d holding it there (measured, so contact
+forces are included, ``tau_g = -g_d`` in the paper), ``theta_d = q_d + P^-1 g_d`` (eq. 8). With
+``T_D = [[P, -P], [-P, V_TG K_m1 + P]]`` and ``q_E = [q - q_d; theta - theta_d]`` the closed-loop
+energy (eq. 10) is
 
     V_T = 1/2 v^T M(q) v + 1/2 theta_dot^T J theta_dot + 1/2 q_E^T T_D q_E
-          + U_g(q) - U_g(q_d) - (q - q_d)^T g(q_d)                                       [J]
+          + U_g(q) - U_g(q_d) - (q - q_d)^T g_d                                          [J]
 
-(the link kinetic energy is the whole robot's, free-flyer included). Eq. 36 bounds the CoP:
+(the link kinetic energy is the whole robot's, free-flyer included; rigid joints add no term). Eq. 36 bounds the CoP:
 ``|X_cop - X_cop_d| <= K sqrt(V_T)``, ``K = sqrt(2 (n_max + 1)) |G P| / (sqrt(delta) m g)``,
 ``delta = lambda_min(T_D) - alpha > 0``, ``alpha`` a bound of ``|dg/dq|``, ``G`` selecting the
 ankle torque (the sum over the ankle joints, so ``|G P| = sqrt(sum P_ankle^2)``). Inverted at the
@@ -29,9 +30,9 @@ robot.yaml ``compliance:`` section (lists follow ``joints``; gains at torque lev
       kd_link: [...]          # K_j2, optional
       voltage_to_torque: [...]  # V_TG, optional (1)
       ankle_joints: [leg_left_5_joint, leg_right_5_joint]   # G: joints summed to the ankle torque
-      q_desired: [...]        # equilibrium link angles, rad, optional (default: the first frame)
+      equilibrium_time: 0.0   # s, optional (default: the first frame): the robot at rest there
       alpha: 0.0              # optional bound of |dg/dq| on the compliant joints, N m/rad
-                              # (default: spectral norm of dg/dq at q_d)
+                              # (default: spectral norm of Pinocchio's dg/dq at q_d)
 
 Motor angles are not part of the unified format: ``theta = q + tau / P`` from trq.csv (the
 measured joint torque is the spring torque), ``theta_dot`` from its time derivative.
@@ -58,7 +59,7 @@ class Compliance:
     kp_motor: np.ndarray
     voltage_to_torque: np.ndarray
     ankle: np.ndarray  # bool (n,)
-    q_desired: np.ndarray | None
+    equilibrium_time: float | None
     alpha: float | None
 
     @property
@@ -102,9 +103,10 @@ def parse_compliance(raw, joint_names: list[str], file=None) -> Compliance:
     ankles = raw.get("ankle_joints")
     if not isinstance(ankles, list) or not ankles or any(a not in joints for a in ankles):
         raise InputError("expected a list of compliant joints", file=file, key="compliance.ankle_joints")
-    alpha = raw.get("alpha")
-    if alpha is not None and (isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or alpha < 0):
-        raise InputError("expected a number >= 0", file=file, key="compliance.alpha")
+    for key in ("alpha", "equilibrium_time"):
+        value = raw.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0):
+            raise InputError("expected a number >= 0", file=file, key=f"compliance.{key}")
     return Compliance(
         joints=tuple(joints),
         stiffness=numbers("stiffness", positive=True),
@@ -112,8 +114,8 @@ def parse_compliance(raw, joint_names: list[str], file=None) -> Compliance:
         kp_motor=numbers("kp_motor", positive=True),
         voltage_to_torque=numbers("voltage_to_torque", default=1.0, positive=True),
         ankle=np.isin(np.asarray(joints), ankles),
-        q_desired=numbers("q_desired"),
-        alpha=None if alpha is None else float(alpha),
+        equilibrium_time=None if raw.get("equilibrium_time") is None else float(raw["equilibrium_time"]),
+        alpha=None if raw.get("alpha") is None else float(raw["alpha"]),
     )
 
 
@@ -130,10 +132,9 @@ def closed_loop_energy(kinetic_links: np.ndarray, theta_dot: np.ndarray, q: np.n
     """V_T (N,) J of eq. 10 (see the module docstring).
 
     ``kinetic_links`` (N,) J: 1/2 v^T M v; ``q``/``theta`` (N, n) rad; ``q_d`` (n,) rad; ``g_d``
-    (n,) N m: generalized gravity at q_d on the compliant joints; ``potential`` (N,) J: U_g(q);
-    ``potential_d`` J: U_g(q_d).
+    (n,) N m: joint torques holding q_d; ``potential`` (N,) J: U_g(q); ``potential_d`` J: U_g(q_d).
     """
-    theta_d = q_d - g_d / c.stiffness
+    theta_d = q_d + g_d / c.stiffness
     q_e = np.hstack([q - q_d, theta - theta_d])
     elastic = 0.5 * np.einsum("ni,ij,nj->n", q_e, c.td_matrix, q_e)
     motor_kinetic = 0.5 * np.sum(c.motor_inertia * theta_dot**2, axis=1)

@@ -10,11 +10,11 @@ import pinocchio as pin
 from pi_algorithms.errors import InputError
 from pi_algorithms.model import SIDES, RobotModel
 from pi_algorithms.outputs import scalar, string
-from pi_algorithms.pipeline import RunResult, compute_run
+from pi_algorithms.pipeline import RunResult
 from pi_algorithms.registry import PIProgram
-from pi_algorithms.scenarios.programs import KINEMATICS, load_run, write_pis
+from pi_algorithms.scenarios.programs import KINEMATICS, load_result, write_pis
 from pi_algorithms.stability import lyapunov
-from pi_algorithms.stability.wrench_cone import Contact, margin_over_frames
+from pi_algorithms.stability.wrench_cone import Contact, frames_from_normals, margin_over_frames, polygon_normals
 
 #: friction-pyramid coefficient when robot.yaml has no ``friction``
 DEFAULT_FRICTION = 0.7
@@ -34,31 +34,69 @@ def _friction(robot: RobotModel) -> tuple[float, str]:
 def foot_contacts(result: RunResult, friction: float) -> list[list[Contact]]:
     """Per frame, the usable sole polygons (world) of the feet in contact as flat contacts."""
     fq, table = result.quantities, result.metrics
-    placed = {s: fq.foot_position[s][:, None, :] + np.einsum("nij,kj->nki", fq.foot_rotation[s],
-                                                              result.robot.bos_polygons[s]) for s in SIDES}
-    contact = {s: table[f"contact_{s}"].to_numpy() > 0 for s in SIDES}
-    return [[Contact.polygon(placed[s][k], friction) for s in SIDES if contact[s][k]]
+    feet = {}
+    for s in SIDES:
+        corners = fq.foot_position[s][:, None, :] + np.einsum("nij,kj->nki", fq.foot_rotation[s],
+                                                              result.robot.bos_polygons[s])
+        feet[s] = (corners, frames_from_normals(polygon_normals(corners)), table[f"contact_{s}"].to_numpy() > 0)
+    return [[Contact(corners[k], rotation[k], friction) for corners, rotation, contact in feet.values() if contact[k]]
             for k in range(result.run.n_frames)]
 
 
-def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
-    """Contact-wrench-cone margin PIs of the feet (``stability.wrench_cone``).
+def chair_points(result: RunResult) -> np.ndarray | None:
+    """World positions (N, K, 3) of the seat contacts declared in robot.yaml, or None::
 
-    Frames where a chair carries load (> 5 % of the weight, or before the chair recording ends
-    loaded) are left out: the chair contact location is not part of the unified format.
+        chair_contact: {frames: [leg_left_3_link, leg_right_3_link], point: [0.11, 0.09, 0.0]}
+
+    ``point`` (m) is the contact point in each frame (e.g. the thigh links)."""
+    robot = result.robot
+    spec = robot.config.raw.get("chair_contact")
+    if spec is None:
+        return None
+    file = robot.config.path
+    frames = spec.get("frames") if isinstance(spec, dict) else None
+    if not isinstance(frames, list) or not frames:
+        raise InputError("expected a list of frame names", file=file, key="chair_contact.frames")
+    for i, name in enumerate(frames):
+        if not isinstance(name, str) or not robot.model.existFrame(name):
+            raise InputError(f"no frame {name!r} in the model", file=file, key=f"chair_contact.frames[{i}]")
+    try:
+        point = np.asarray(spec.get("point"), dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        raise InputError("expected 3 numbers (m)", file=file, key="chair_contact.point") from None
+    model, data = robot.model, robot.model.createData()
+    ids = [model.getFrameId(name) for name in frames]
+    out = np.empty((result.run.n_frames, len(ids), 3))
+    for k, q in enumerate(result.run.q):
+        pin.framesForwardKinematics(model, data, q)
+        out[k] = [data.oMf[i].act(point) for i in ids]
+    return out
+
+
+def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
+    """Contact-wrench-cone margin PIs (``stability.wrench_cone``) of the feet in contact and, while
+    a chair carries load (> 5 % of the weight, up to the last loaded sample), of the seat contacts
+    (``chair_point``: vertical normal, the feet's friction); without them those frames are left out.
     """
     robot, run, fq = result.robot, result.run, result.quantities
     mu, note = _friction(robot)
     contacts = foot_contacts(result, mu)
-    notes = [note, "wrench at the centroid of the sole corners"]
+    notes = [note, "wrench at the centroid of the contact corners"]
     if run.chair_force is not None:
         weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
         loaded = np.flatnonzero(np.nan_to_num(run.chair_force, nan=0.0) > CHAIR_LOADED * weight)
         last = int(loaded[-1]) + 1 if len(loaded) else 0
-        contacts[:last] = [[] for _ in range(last)]
-        notes.append(f"{last} seated frames (chair loaded) left out")
+        seats = chair_points(result)
+        if seats is None:
+            contacts[:last] = [[] for _ in range(last)]
+            notes.append(f"{last} seated frames (chair loaded) left out: robot.yaml has no chair_contact")
+        else:
+            for k in range(last):
+                contacts[k] = contacts[k] + [Contact.point(p, (0.0, 0.0, 1.0), mu) for p in seats[k]]
+            notes.append(f"{last} seated frames with the chair contacts of robot.yaml")
     m = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, contacts, robot.config.gravity)
     valid = np.isfinite(m.margin)
+    notes.append(f"{int(valid.sum())} frames evaluated")
     finite_h = m.potential[valid & np.isfinite(m.potential)]
     return {
         "cwc_margin_min": scalar(float(np.min(m.margin[valid])) if valid.any() else np.nan, unit="N"),
@@ -70,8 +108,7 @@ def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
 
 
 def run_wrench_cone(inputs: dict[str, Path], out_dir: Path) -> None:
-    robot, run = load_run(inputs)
-    write_pis(wrench_cone_pis(compute_run(robot, run)), out_dir)
+    write_pis(wrench_cone_pis(load_result(inputs)), out_dir)
 
 
 def lyapunov_pis(result: RunResult) -> dict[str, dict]:
@@ -87,35 +124,31 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     qi, vi = robot.joint_q_indices[idx], robot.joint_v_indices[idx]
     q, qd, tau = run.q[:, qi], run.v[:, vi], run.tau[:, idx]
     theta, theta_dot = lyapunov.motor_state(q, qd, tau, run.time, c.stiffness)
-    q_d = c.q_desired if c.q_desired is not None else q[0]
-    config_d = run.q[0].copy()
-    config_d[qi] = q_d
+    eq = 0 if c.equilibrium_time is None else int(np.argmin(np.abs(run.time - c.equilibrium_time)))
     model, data = robot.model, robot.model.createData()
-    g_d = pin.computeGeneralizedGravity(model, data, config_d)[vi]
     alpha = c.alpha if c.alpha is not None else float(np.linalg.norm(
-        pin.computeGeneralizedGravityDerivatives(model, data, config_d)[np.ix_(vi, vi)], 2))
+        pin.computeGeneralizedGravityDerivatives(model, data, run.q[eq])[np.ix_(vi, vi)], 2))
     g = float(np.linalg.norm(robot.config.gravity))
-    com_d = pin.centerOfMass(model, data, config_d)
     kinetic = np.array([pin.computeKineticEnergy(model, data, run.q[k], run.v[k]) for k in range(run.n_frames)])
-    v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q_d, g_d,
-                                      fq.mass * g * fq.com[:, 2], fq.mass * g * com_d[2])
+    potential = fq.mass * g * fq.com[:, 2]
+    v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q[eq], tau[eq], potential, potential[eq])
     k_bound = lyapunov.cop_bound_coefficient(c, alpha, fq.mass, g)
     if not np.isfinite(k_bound):
         return {"lyapunov_status": string(f"not available: lambda_min(T_D) <= alpha ({alpha:.1f} N m/rad): "
                                           "the gains give no stability guarantee (eq. 35)")}
     ankle_x = 0.5 * (fq.foot_position["l"][:, 0] + fq.foot_position["r"][:, 0])
     x_cop = result.metrics["cop_x"].to_numpy() - ankle_x
-    polygons = np.vstack([fq.foot_position[s][0] + robot.bos_polygons[s] @ fq.foot_rotation[s][0].T for s in SIDES])
-    front, rear = polygons[:, 0].max() - ankle_x[0], polygons[:, 0].min() - ankle_x[0]
-    x_d = float(x_cop[0]) if np.isfinite(x_cop[0]) else 0.0
+    polygons = np.vstack([fq.foot_position[s][eq] + robot.bos_polygons[s] @ fq.foot_rotation[s][eq].T for s in SIDES])
+    front, rear = polygons[:, 0].max() - ankle_x[eq], polygons[:, 0].min() - ankle_x[eq]
+    x_d = float(x_cop[eq]) if np.isfinite(x_cop[eq]) else 0.0
     e_front = lyapunov.trigger_energy(front - x_d, k_bound)
     e_rear = lyapunov.trigger_energy(x_d - rear, k_bound)
     margin = lyapunov.energy_margin(v_t, x_cop, x_d, e_front, e_rear)
     bound = k_bound * np.sqrt(np.maximum(v_t, 0.0))
     ok = np.isfinite(x_cop)
     return {
-        "lyapunov_status": string(f"ok: alpha {alpha:.1f} N m/rad, K {k_bound:.4g} m/sqrt(J), equilibrium = "
-                                  f"{'q_desired' if c.q_desired is not None else 'first frame'}"),
+        "lyapunov_status": string(f"ok: alpha {alpha:.1f} N m/rad, K {k_bound:.4g} m/sqrt(J), equilibrium at "
+                                  f"{run.time[eq]:.3f} s"),
         "lyapunov_energy_max": scalar(float(np.max(v_t)), unit="J"),
         "lyapunov_trigger_energy_front": scalar(e_front, unit="J"),
         "lyapunov_trigger_energy_rear": scalar(e_rear, unit="J"),
@@ -127,8 +160,7 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
 
 
 def run_lyapunov(inputs: dict[str, Path], out_dir: Path) -> None:
-    robot, run = load_run(inputs)
-    write_pis(lyapunov_pis(compute_run(robot, run)), out_dir)
+    write_pis(lyapunov_pis(load_result(inputs)), out_dir)
 
 
 PI_PROGRAMS = [

@@ -30,7 +30,8 @@ _ORIGIN_TOL = 1e-9
 #: Qhull options tried in turn: exact merging, then allowing wide merges of nearly coplanar facets
 #: (Q12), then joggled input (QJ, faces exact to ~1e-11)
 _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
-#: contact geometry is rounded to this (m for positions, unit vectors for rotations) to reuse cones
+#: contact corners (relative to the first contact) closer than this (m) share one cone; on the REEM-C
+#: trials 1 mm gives ~30 cones per run and changes the margin by < 0.05 N (mean margin ~35 N)
 GEOMETRY_RESOLUTION = 1e-3
 
 
@@ -87,6 +88,24 @@ def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray
     return rot @ shift
 
 
+def frames_from_normals(normals: np.ndarray) -> np.ndarray:
+    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent basis."""
+    n = np.asarray(normals, dtype=float)
+    n = n / np.linalg.norm(n, axis=-1, keepdims=True)
+    helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    return np.stack([t1, np.cross(n, t1), n], axis=-1)
+
+
+def polygon_normals(corners: np.ndarray) -> np.ndarray:
+    """Upward unit normals (..., 3) of flat polygons (..., k, 3) from the cross product of diagonals."""
+    k = corners.shape[-2]
+    n = np.cross(corners[..., k // 2, :] - corners[..., 0, :], corners[..., (3 * k) // 4, :] - corners[..., k // 4, :])
+    n = np.where(n[..., 2:] < 0, -n, n)
+    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+
+
 def normalize_rows(A: np.ndarray) -> np.ndarray:
     """Rows scaled to unit Euclidean norm (zero rows dropped)."""
     norms = np.linalg.norm(A, axis=1)
@@ -117,22 +136,14 @@ class Contact:
     @classmethod
     def point(cls, position, normal, friction) -> "Contact":
         """Point contact with friction at ``position`` (m), unit ``normal`` into the robot."""
-        n = np.asarray(normal, dtype=float)
-        n = n / np.linalg.norm(n)
-        helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        t1 = np.cross(n, helper)
-        t1 /= np.linalg.norm(t1)
-        R = np.column_stack([t1, np.cross(n, t1), n])
-        return cls(corners=np.asarray(position, dtype=float).reshape(1, 3), rotation=R, friction=float(friction))
+        return cls(corners=np.asarray(position, dtype=float).reshape(1, 3), rotation=frames_from_normals(normal),
+                   friction=float(friction))
 
     @classmethod
     def polygon(cls, corners, friction) -> "Contact":
         """Flat polygon of corners (k >= 3, 3) in the world, in order around it; normal points up."""
         corners = np.asarray(corners, dtype=float)
-        k = len(corners)
-        n = np.cross(corners[k // 2] - corners[0], corners[(3 * k) // 4] - corners[k // 4])
-        n = n if n[2] >= 0 else -n
-        return cls(corners=corners, rotation=cls.point(corners[0], n, friction).rotation, friction=float(friction))
+        return cls(corners=corners, rotation=frames_from_normals(polygon_normals(corners)), friction=float(friction))
 
     def force_rays(self) -> np.ndarray:
         """Edges (4, 3) of the friction pyramid in the world frame."""
@@ -241,14 +252,26 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
     return ConeMargin(margin=margin, potential=potential, inside=inside)
 
 
+def contact_frame(contact: Contact) -> np.ndarray:
+    """A rotation fixed to the contact's corners: z = its normal, x along its first edge (a point
+    contact: its own rotation)."""
+    if len(contact.corners) < 2:
+        return contact.rotation
+    n = contact.rotation[:, 2]
+    x = contact.corners[1] - contact.corners[0]
+    x = x - (x @ n) * n
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(n, x), n])
+
+
 def _local_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple[tuple, list[Contact]]:
-    """Contacts in the frame (``centre``, world_R ``frame``) and a key of their geometry rounded to
-    GEOMETRY_RESOLUTION (the contacts themselves stay exact: rounding breaks their flatness)."""
+    """Contacts in the frame (``centre``, world_R ``frame``) and a key of their corners there,
+    rounded to GEOMETRY_RESOLUTION (m). The contacts themselves stay exact: rounding would break
+    their flatness."""
     local = [Contact(corners=(c.corners - centre) @ frame, rotation=frame.T @ c.rotation, friction=c.friction)
              for c in contacts]
     q = GEOMETRY_RESOLUTION
-    key = tuple((np.round(c.corners / q).tobytes(), np.round(c.rotation / q).tobytes(), c.friction) for c in local)
-    return key, local
+    return tuple((np.round(c.corners / q).tobytes(), c.friction) for c in local), local
 
 
 def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81)) -> ConeMargin:
@@ -268,7 +291,7 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
         if not contacts:
             continue
         centres[k] = np.vstack([c.corners for c in contacts]).mean(axis=0)
-        frames[k] = contacts[0].rotation
+        frames[k] = contact_frame(contacts[0])
         key, local = _local_key(contacts, centres[k], frames[k])
         groups.setdefault(key, (local, []))[1].append(k)
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)

@@ -1,4 +1,4 @@
-"""Passivity-based balancing with a wrench-distribution QP and the GIWC potential (Abi-Farraj et al. 2019).
+"""Passivity-based balancing: wrench-distribution QP and GIWC potential (Abi-Farraj et al. 2019).
 
 Paper: F. Abi-Farraj, B. Henze, C. Ott, P. Robuffo Giordano, M. A. Roa, "Torque-based balancing for a
 humanoid robot performing high-force interaction tasks", IEEE RA-L 4(2), 2019
@@ -100,9 +100,11 @@ class AbiFarrajController:
         self.com_z = s0.com[2]
         self.R_ref = kinematics.data.oMi[1].rotation.copy()
         names = [model.names[j] for j in range(2, model.njoints)]
-        self.posture = np.array([i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)], dtype=int)
+        self.posture = np.array([i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)],
+                                dtype=int)
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
-        self.hand_targets = np.array([kinematics.data.oMf[i].translation for i in self.hand_ids]).reshape(-1, 3)
+        hands = [kinematics.data.oMf[i].translation for i in self.hand_ids]
+        self.hand_targets = np.array(hands).reshape(-1, 3)
         self.point = s0.centres.mean(axis=0)
         half = 0.5 * np.ptp(self._local_sole(kinematics), axis=1) * g.cop_scale  # (2, 2): X, Y per foot
         contacts = [Contact.rectangle(c, R, hx, hy, g.friction)
@@ -112,8 +114,10 @@ class AbiFarrajController:
         self._dw_dc = np.zeros((6, 2))
         self._dw_dc[3:] = skew(kinematics.mass * kinematics.gravity)[:, :2]
         self._Q = np.diag([1.0] * 3 + [g.moment_weight] * 3 + [1.0] * 3 + [g.moment_weight] * 3)
-        self._F_def = np.tile([0.0, 0.0, -0.5 * kinematics.mass * kinematics.gravity[2], 0.0, 0.0, 0.0], 2)
-        self.k_b = g.stiffness / np.mean(np.diag(self._potential_hessian(s0.com, np.zeros_like(self.hand_targets))))
+        half_weight = -0.5 * kinematics.mass * kinematics.gravity[2]
+        self._F_def = np.tile([0.0, 0.0, half_weight, 0.0, 0.0, 0.0], 2)
+        hessian = self._potential_hessian(s0.com, np.zeros_like(self.hand_targets))
+        self.k_b = g.stiffness / np.mean(np.diag(hessian))
         self.last: AbiFarrajStep | None = None
 
     @staticmethod
@@ -127,7 +131,8 @@ class AbiFarrajController:
         self.hand_targets = np.asarray(targets, dtype=float).reshape(-1, 3)
 
     # -- GIWC potential (eqs. 11-14) ----------------------------------------------------------
-    def balancing_wrench(self, com: np.ndarray, hand_pos: np.ndarray, hand_forces: np.ndarray) -> np.ndarray:
+    def balancing_wrench(self, com: np.ndarray, hand_pos: np.ndarray,
+                         hand_forces: np.ndarray) -> np.ndarray:
         """Quasi-static floor wrench (6,) at the cone point needed to hold the robot (eq. 12)."""
         mg = self.kin.mass * self.kin.gravity
         w = -np.concatenate([mg, skew(com - self.point) @ mg])
@@ -143,7 +148,8 @@ class AbiFarrajController:
         grad = (self.faces / d[:, None] ** 2).sum(axis=0) @ self._dw_dc
         return float(np.sum(1.0 / d)), grad, d
 
-    def _potential_hessian(self, com: np.ndarray, hand_forces: np.ndarray, step: float = 1e-4) -> np.ndarray:
+    def _potential_hessian(self, com: np.ndarray, hand_forces: np.ndarray,
+                           step: float = 1e-4) -> np.ndarray:
         hands = self.hand_targets
         cols = []
         for k in range(2):
@@ -215,7 +221,8 @@ class AbiFarrajController:
         C_in, b_in = np.vstack(rows), np.array(b_in)
         a = self._Q @ self._F_def
         try:
-            x = quadprog.solve_qp(self._Q, a, np.vstack([A_eq, C_in]).T, np.concatenate([target, b_in]), 6)[0]
+            x = quadprog.solve_qp(self._Q, a, np.vstack([A_eq, C_in]).T,
+                                  np.concatenate([target, b_in]), 6)[0]
             return x, True
         except ValueError:
             w = 1e4

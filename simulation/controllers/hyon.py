@@ -71,6 +71,8 @@ class SupportKinematics:
         self.local_corners = np.asarray(sole_corners, dtype=float)
         self.local_centres = self.local_corners.mean(axis=1)
         self.local_rotations = np.stack([_sole_rotation(c) for c in self.local_corners])
+        #: (2, k+1, 3) the corners then the centre of each sole, in the foot frame
+        self._local_points = np.concatenate([self.local_corners, self.local_centres[:, None]], axis=1)
 
     @classmethod
     def from_robot(cls, robot) -> "SupportKinematics":
@@ -91,36 +93,34 @@ class SupportKinematics:
         com = data.com[0].copy()
         vcom = J_com_full @ v
         J_com = J_com_full[:, 6:]
-        # per foot: the corners and the centre, all as points on the foot body
-        locals_ = np.concatenate([self.local_corners, self.local_centres[:, None]], axis=1)  # (2, k+1, 3)
-        points, jacobians, rotations = [], [], []
-        for fid, local, R_local in zip(self.frame_ids, locals_, self.local_rotations):
-            placement = data.oMf[fid]
-            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:, 6:]
-            arms = local @ placement.rotation.T
-            # J_point = J_lin - [r]x J_ang = J_lin + J_ang x r, minus the CoM Jacobian (eq. 28)
-            J_pts = J[None, :3] + _cross_columns(J[3:], arms) - J_com[None]
-            points.append(placement.translation + arms)
-            jacobians.append((J_pts, J[3:]))
-            rotations.append(placement.rotation @ R_local)
+        placements = [data.oMf[fid] for fid in self.frame_ids]
+        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
+        J = np.array([pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:, 6:]
+                      for fid in self.frame_ids])  # (2, 6, n)
+        # per foot, the corners then the centre, as arms from the foot origin (world axes)
+        arms = np.einsum("fkj,fij->fki", self._local_points, R)  # (2, k+1, 3)
+        points = np.array([p.translation for p in placements])[:, None] + arms
+        # J_point = J_lin - [r]x J_ang = J_lin + J_ang x r, minus the CoM Jacobian (eq. 28)
+        J_pts = J[:, None, :3] + _cross_columns(J[:, 3:], arms) - J_com  # (2, k+1, 3, n)
         k = self.local_corners.shape[1]
         return SupportState(
             com=com,
             vcom=vcom,
-            corners=np.concatenate([p[:k] for p in points]),
-            J_corners=np.concatenate([J[:k] for J, _ in jacobians]),
-            centres=np.array([p[k] for p in points]),
-            rotations=np.array(rotations),
-            J_centres=np.array([np.vstack([J[k], J_ang]) for J, J_ang in jacobians]),
+            corners=points[:, :k].reshape(-1, 3),
+            J_corners=J_pts[:, :k].reshape(-1, 3, J.shape[-1]),
+            centres=points[:, k],
+            rotations=R @ self.local_rotations,
+            J_centres=np.concatenate([J_pts[:, k], J[:, 3:]], axis=1),
         )
 
 
 def _cross_columns(W: np.ndarray, arms: np.ndarray) -> np.ndarray:
-    """``w_j x r_i`` for every column w_j of ``W`` (3, n) and every row r_i of ``arms`` (k, 3): (k, 3, n)."""
-    r = arms[:, :, None]
-    return np.stack([W[1] * r[:, 2] - W[2] * r[:, 1],
-                     W[2] * r[:, 0] - W[0] * r[:, 2],
-                     W[0] * r[:, 1] - W[1] * r[:, 0]], axis=1)
+    """Per foot f, ``w_j x r_i`` (2, k, 3, n) for the columns w_j of ``W[f]`` (2, 3, n) and the rows
+    r_i of ``arms[f]`` (2, k, 3)."""
+    w, r = W[:, None], arms[..., None]  # (2, 1, 3, n), (2, k, 3, 1)
+    return np.stack([w[:, :, 1] * r[:, :, 2] - w[:, :, 2] * r[:, :, 1],
+                     w[:, :, 2] * r[:, :, 0] - w[:, :, 0] * r[:, :, 2],
+                     w[:, :, 0] * r[:, :, 1] - w[:, :, 1] * r[:, :, 0]], axis=2)
 
 
 def _sole_rotation(corners: np.ndarray) -> np.ndarray:
@@ -236,13 +236,15 @@ class HyonController:
         self.q_ref = np.asarray(q_ref, dtype=float).copy()
         self.com_ref = pin.centerOfMass(kinematics.model, kinematics.data, self.q_ref).copy()
         self.ground_z = float(ground_z)
-        self._hull = hull_order(kinematics.update(self.q_ref, np.zeros(kinematics.model.nv)).corners[:, :2])
+        start = kinematics.update(self.q_ref, np.zeros(kinematics.model.nv))
+        self._hull = hull_order(start.corners[:, :2])
         self.last: HyonStep | None = None
 
     def desired_grf(self, com: np.ndarray, vcom: np.ndarray) -> np.ndarray:
         """Desired total ground reaction [N]: G-comp plus the CoM PD law (eq. 29, f_P = -GRF)."""
         g = self.gains
-        grf = -self.kin.mass * self.kin.gravity + np.asarray(g.kp) * (self.com_ref - com) - np.asarray(g.kd) * vcom
+        grf = (-self.kin.mass * self.kin.gravity + np.asarray(g.kp) * (self.com_ref - com)
+               - np.asarray(g.kd) * vcom)
         grf[2] = max(grf[2], g.min_normal)
         return grf
 

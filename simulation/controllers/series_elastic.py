@@ -49,7 +49,7 @@ SAGITTAL_DRIVES = (("leg_left_5_joint", "leg_right_5_joint"), ("leg_left_4_joint
 
 @dataclass(frozen=True)
 class ElasticDrive:
-    """Drive parameters: spring stiffness P [N m/rad], rotor inertia J [kg m²] and damping D [N m s/rad]."""
+    """Drive: spring stiffness P [N m/rad], rotor inertia J [kg m²], rotor damping D [N m s/rad]."""
 
     stiffness: float = 8000.0
     inertia: float = 0.3
@@ -63,7 +63,8 @@ class SeriesElasticScene(Scene):
     torques (:meth:`frame`) are the link-side spring torques ``P (θ − q)`` for those joints.
     """
 
-    def __init__(self, robot_yaml, drive: ElasticDrive = ElasticDrive(), elastic=ELASTIC_JOINTS, **kwargs):
+    def __init__(self, robot_yaml, drive: ElasticDrive = ElasticDrive(), elastic=ELASTIC_JOINTS,
+                 **kwargs):
         self.drive = drive
         self.elastic = tuple(elastic)
         super().__init__(robot_yaml, **kwargs)
@@ -127,7 +128,8 @@ class SeriesElasticController:
     at θ_d (eq. 8) before simulating.
     """
 
-    def __init__(self, scene: SeriesElasticScene, q_d: np.ndarray, gains: SeriesElasticGains | None = None):
+    def __init__(self, scene: SeriesElasticScene, q_d: np.ndarray,
+                 gains: SeriesElasticGains | None = None):
         self.scene = scene
         self.gains = g = gains or SeriesElasticGains()
         self.model = model = scene.pin_model
@@ -186,10 +188,12 @@ class SeriesElasticController:
         """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇)."""
         g, E, R = self.gains, self.E, self.R
         M = pin.crba(self.model, self.data, q)
-        kinetic = 0.5 * v @ (M @ v) + 0.5 * self.armature @ v ** 2 + 0.5 * self.scene.drive.inertia * dtheta @ dtheta
+        kinetic = (0.5 * v @ (M @ v) + 0.5 * self.armature @ v ** 2
+                   + 0.5 * self.scene.drive.inertia * dtheta @ dtheta)
         qe = q[7:] - self.q_d[7:]
         te = theta - self.theta_d
-        springs = 0.5 * self.P * np.sum((qe[E] - te) ** 2) + 0.5 * g.k_m1 * te @ te + 0.5 * g.kp * qe[R] @ qe[R]
+        springs = (0.5 * self.P * np.sum((qe[E] - te) ** 2) + 0.5 * g.k_m1 * te @ te
+                   + 0.5 * g.kp * qe[R] @ qe[R])
         gravity = self._gravity_potential(q) - self.U_d - self.g_d @ qe
         return float(kinetic + springs + gravity)
 
@@ -224,7 +228,7 @@ class SeriesElasticController:
         for i in range(3):
             for j in range(3):
                 H[i, j] = (potential(eye[i] + eye[j]) - potential(eye[i] - eye[j])
-                           - potential(-eye[i] + eye[j]) + potential(-eye[i] - eye[j])) / (4 * step ** 2)
+                           - potential(eye[j] - eye[i]) + potential(-eye[i] - eye[j])) / (4 * step**2)
         return float(np.linalg.norm(H, 2))
 
     def support_trigger_energies(self) -> dict[str, float]:
@@ -238,9 +242,9 @@ class SeriesElasticController:
         x_d = pin.centerOfMass(model, data, self.q_d)[0]
         return self.trigger_energies(float(x.max()), float(x.min()), float(x_d))
 
-    def trigger_energies(self, x_front: float, x_back: float, x_d: float) -> dict[str, float]:
-        """E_F, E_B [J] (eq. 36) for CoP limits ``x_front`` > ``x_d`` > ``x_back`` [m] (same origin),
-        with δ (eq. 35), λ_min(T_D) (eq. 7) and α (eq. 4) of the sagittal model."""
+    def cop_bound(self) -> dict[str, float]:
+        """Gain ``k`` [m/√J] of eq. 36, ``|X_CoP − X_CoP,d| ≤ k √V_T``, with δ (eq. 35), λ_min(T_D)
+        (eq. 7) and α (eq. 4) of the sagittal model (3 DoF, n_max = 2 drives each)."""
         n_max = 2
         S_m = np.kron(np.eye(3), np.ones((2, 1)))  # 6 drives x 3 DoF
         P = np.eye(6) * self.P
@@ -249,7 +253,15 @@ class SeriesElasticController:
         alpha = self.sagittal_alpha()
         delta = lam - alpha
         G_row = (S_m.T @ P)[0]  # ankle row of S_mᵀ P
-        k = np.sqrt(2 * (n_max + 1)) * np.linalg.norm(G_row) / (np.sqrt(delta) * self.mass * np.linalg.norm(self.model.gravity.linear))
+        weight = self.mass * np.linalg.norm(self.model.gravity.linear)
+        k = np.sqrt(2 * (n_max + 1)) * np.linalg.norm(G_row) / (np.sqrt(delta) * weight)
+        return {"k": float(k), "lambda_min_TD": lam, "alpha": alpha, "delta": float(delta),
+                "gamma": float(self.gamma)}
+
+    def trigger_energies(self, x_front: float, x_back: float, x_d: float) -> dict[str, float]:
+        """E_F, E_B [J] (eq. 36) for CoP limits ``x_front`` > ``x_d`` > ``x_back`` [m] (same origin),
+        with the quantities of :meth:`cop_bound`."""
+        bound = self.cop_bound()
+        k = bound.pop("k")
         return {"trigger_energy_front": float(((x_front - x_d) / k) ** 2),
-                "trigger_energy_back": float(((x_d - x_back) / k) ** 2),
-                "lambda_min_TD": lam, "alpha": alpha, "delta": float(delta), "gamma": float(self.gamma)}
+                "trigger_energy_back": float(((x_d - x_back) / k) ** 2), **bound}

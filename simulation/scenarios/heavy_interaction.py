@@ -1,4 +1,4 @@
-"""``pibench generate heavy-interaction``: lifting a payload, pushing a table, with the Abi-Farraj controller.
+"""``pibench generate heavy-interaction``: lifting a payload, pushing a table (Abi-Farraj controller).
 
 The hands are under Cartesian compliance (Abi-Farraj et al. 2019, F_int of eq. 9): the controller
 does not know the payload or the table, it sees only the compliance forces its hands command.

@@ -1,4 +1,4 @@
-"""``pibench generate push-recovery``: pushes of increasing impulse on the pelvis or torso, per controller.
+"""``pibench generate push-recovery``: pushes of increasing impulse on the pelvis or torso.
 
 Each run: the robot stands in the standing posture under one of the balancing controllers of
 ``simulation.controllers`` (Hyon 2007, Abi-Farraj 2019, series-elastic gravity compensation), a
@@ -18,11 +18,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 import yaml
 from tqdm import tqdm
 
+from pi_algorithms.errors import InputError
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.scene import BoxObject, Scene, SceneOptions
 
@@ -53,7 +55,8 @@ def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) ->
     pin.framesForwardKinematics(model, data, q)
     soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in "lr"])
     feet = [data.oMf[robot.foot_frames[s]] for s in "lr"]
-    corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T for f, s in zip(feet, "lr")])
+    corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T
+                         for f, s in zip(feet, "lr")])
     q[0] -= soles[:, 0].mean()
     q[1] -= soles[:, 1].mean()
     q[2] -= corners[:, 2].min()
@@ -191,7 +194,7 @@ def push_ladder(quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("out_dir", type=Path, help="folder receiving one experiment folder per controller")
+    parser.add_argument("out_dir", type=Path, help="receives one experiment folder per controller")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
     parser.add_argument("--controller", action="append", choices=sorted(CONTROLLERS),
                         help="controller(s) to run (repeatable; default: all)")
@@ -246,6 +249,9 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
 
     The robot files go into the run folder, or into ``experiment`` (its parent) when given."""
     scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), SceneOptions(timestep=timestep))
+    if mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
+        raise InputError(f"no link '{push.body}' to push in the robot model", file=scene.urdf,
+                         key="--body")
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
     condition = {

@@ -15,6 +15,7 @@ from app.schemas.resources import (ExperimentIn, ExperimentOut, RunBrief, RunOut
 from app.services import experiments as service
 from app.services import results as results_service
 from app.services import runs as runs_service
+from app.services.export import results_csv
 from app.services.summary import experiment_summary
 
 router = APIRouter(prefix="/experiments", tags=["experiments"])
@@ -80,6 +81,6 @@ def export_results(experiment_id: int, session: SessionDep,
     """Every PI value of every run of the experiment; CSV cells are escaped against formulas."""
     rows = results_service.experiment_rows(session, experiment_id)
     if format == "csv":
-        return Response(results_service.to_csv(rows), media_type="text/csv", headers={
+        return Response(results_csv(rows), media_type="text/csv", headers={
             "Content-Disposition": f'attachment; filename="experiment_{experiment_id}_results.csv"'})
     return {"experiment_id": experiment_id, "results": rows}

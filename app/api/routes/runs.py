@@ -16,9 +16,9 @@ router = APIRouter(prefix="/runs", tags=["runs"])
 
 async def _view(runtime, name: str, run_id: int, media_type: str) -> Response:
     """A cached run view: from memory when fresh, else checked in the thread pool."""
-    body = views.cached_view(name, run_id)
+    body = views.cached_view(runtime.views, name, run_id)
     if body is None:
-        body = await run_in_threadpool(views.view, runtime.sessions, name, run_id)
+        body = await run_in_threadpool(views.view, runtime.views, runtime.sessions, name, run_id)
     return Response(body, media_type=media_type)
 
 

@@ -60,12 +60,20 @@ pibench.say = function (element, message, kind) {
   element.textContent = message || "";
 };
 
-/** Plotly, loaded asynchronously (<script async id="plotly-js">) so that it never delays the page. */
+/**
+ * Plotly, loaded on demand after the page's content (the page preloads it with <link rel=preload>),
+ * so that evaluating the 4.8 MB bundle never delays the first paint of tables and text.
+ */
 pibench.plotly = function () {
-  return new Promise((resolve, reject) => {
-    if (window.Plotly) { resolve(window.Plotly); return; }
-    const script = document.getElementById("plotly-js");
-    script.addEventListener("load", () => resolve(window.Plotly));
-    script.addEventListener("error", () => reject(new Error("the plotting library could not be loaded")));
-  });
+  if (!pibench.plotlyLoading) {
+    pibench.plotlyLoading = new Promise((resolve, reject) => {
+      if (window.Plotly) { resolve(window.Plotly); return; }
+      const script = document.createElement("script");
+      script.src = document.querySelector("link[rel=preload][as=script]").href;
+      script.addEventListener("load", () => resolve(window.Plotly));
+      script.addEventListener("error", () => reject(new Error("the plotting library could not be loaded")));
+      document.head.appendChild(script);
+    });
+  }
+  return pibench.plotlyLoading;
 };

@@ -6,8 +6,8 @@
  */
 "use strict";
 (function () {
-  const COLOURS = { zmp: "#0072B2", cop: "#D55E00", cp: "#009E73", fpe: "#CC79A7", com: "#555555" };
-  const LABELS = { zmp: "ZMP", cop: "CoP", cp: "capture point", fpe: "FPE", com: "CoM (ground projection)" };
+  const COLOURS = { zmp: "#0072B2", cop: "#D55E00", cp: "#009E73", fpe: "#CC79A7" };
+  const LABELS = { zmp: "ZMP", cop: "CoP", cp: "capture point", fpe: "FPE" };
   const LAYOUT = { margin: { l: 60, r: 20, t: 40, b: 40 }, height: 440, font: { size: 13 },
     legend: { orientation: "h", x: 0, y: -0.26, yanchor: "top" } };
   const CONFIG = { responsive: true, displaylogo: false };
@@ -26,20 +26,22 @@
     pibench.plots[id] = traces.map((t) => ({ name: t.name, points: (t.x || []).length }));
   }
 
-  function draw(id, traces, layout) {
+  /** Draw traces in the div ``id``, or show ``empty`` (what is missing) when no trace has data. */
+  function draw(id, traces, layout, empty) {
     const element = document.getElementById(id);
     if (!traces.some((t) => t.x && t.x.length)) {
       element.classList.add("empty");
-      element.textContent = layout.empty;
+      element.textContent = empty;
       record(id, []);
       return;
     }
-    Plotly.newPlot(element, traces, Object.assign({}, LAYOUT, layout), CONFIG);
+    // a deep copy: Plotly writes into the layout it draws, and the pieces are shared between plots
+    Plotly.newPlot(element, traces, JSON.parse(JSON.stringify(Object.assign({}, LAYOUT, layout))), CONFIG);
     record(id, traces);
   }
 
-  function line(cols, x, y, name, colour, extra) {
-    return Object.assign({ type: "scatter", mode: "lines", x: cols[x], y: cols[y], name: name, line: { color: colour, width: 1.8 } }, extra || {});
+  function line(cols, x, y, name, colour) {
+    return { type: "scatter", mode: "lines", x: cols[x], y: cols[y], name: name, line: { color: colour, width: 1.8 } };
   }
 
   function trajectories(cols, bos) {
@@ -68,32 +70,32 @@
       document.querySelector(".grid.plots").hidden = true;
       return;
     }
+    performance.mark("pibench:data");  // plot data and Plotly ready (read by benchmarks/page_latency.py)
     const cols = data.columns;
-    const time = cols.time;
     const seatOff = context.seat_off;
+    const timeAxes = {
+      xaxis: { title: { text: "time [s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
+    };
     draw("plot-bos", trajectories(cols, data.bos), {
-      title: { text: "Trajectories over the base of support" }, empty: "No ZMP/CoP/CP/FPE columns in the per-frame table.",
+      title: { text: "Trajectories over the base of support" },
       xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" }, scaleanchor: "x", scaleratio: 1 },
-    });
-    const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k]).map((k) =>
-      Object.assign(line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]), { x: time }));
-    draw("plot-dist", dist, {
-      title: { text: "Distance to the BoS (> 0 inside)" }, empty: "No BoS distance columns in the per-frame table.",
-      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
-      shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
-    });
-    const am = ["am_x", "am_y", "am_z"].filter((k) => cols[k]).map((k, i) =>
-      line(cols, "time", k, "L" + k.slice(3), ["#0072B2", "#D55E00", "#009E73"][i]));
-    draw("plot-am", am, {
-      title: { text: "Centroidal angular momentum / (m l²)" }, empty: "No angular momentum columns in the per-frame table.",
-      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "[1/s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
-    });
+    }, "No ZMP/CoP/CP/FPE columns in the per-frame table.");
+    const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k])
+      .map((k) => line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]));
+    draw("plot-dist", dist, Object.assign({
+      title: { text: "Distance to the BoS (> 0 inside)" },
+      yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
+    }, timeAxes), "No BoS distance columns in the per-frame table.");
+    const am = ["am_x", "am_y", "am_z"].filter((k) => cols[k])
+      .map((k, i) => line(cols, "time", k, "L" + k.slice(3), ["#0072B2", "#D55E00", "#009E73"][i]));
+    draw("plot-am", am, Object.assign({
+      title: { text: "Centroidal angular momentum / (m l²)" }, yaxis: { title: { text: "[1/s]" } },
+    }, timeAxes), "No angular momentum columns in the per-frame table.");
     const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
-    const chair = chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [];
-    draw("plot-chair", chair, {
-      title: { text: "Vertical chair force" }, empty: "This run has no chair force (not a sit-to-stand run, or no chair file uploaded).",
-      xaxis: { title: { text: "time [s]" } }, yaxis: { title: { text: "force [N]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
-    });
+    draw("plot-chair", chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [], Object.assign({
+      title: { text: "Vertical chair force" }, yaxis: { title: { text: "force [N]" } },
+    }, timeAxes), "This run has no chair force (not a sit-to-stand run, or no chair file uploaded).");
+    performance.mark("pibench:plots");
     document.body.dataset.plotsReady = "1";
   }
 

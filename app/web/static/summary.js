@@ -2,6 +2,7 @@
  * Experiment summary: the protocol score, the levels walked, and the protocol's main PIs
  * (inter-run mean ± std per level) against the difficulty level, from
  * GET /api/v1/experiments/{id}/summary (pi_algorithms.protocol.summarize_experiment's document).
+ * Runs still queued or running are polled; the summary is refreshed when they are done.
  */
 "use strict";
 (function () {
@@ -44,7 +45,7 @@
     });
     const layout = {
       title: { text: "Main PIs against " + summary.difficulty.variable }, showlegend: false, height: 170 * shown.length + 80,
-      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 70, r: 20, t: 40, b: 50 },
+      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 70, r: 20, t: 40, b: 64 },
     };
     shown.forEach((name, i) => {
       const unit = (conditions.find((c) => c.pis[name] && c.pis[name].unit) || { pis: { [name]: {} } }).pis[name].unit;
@@ -52,8 +53,25 @@
     });
     layout["xaxis"] = { title: { text: summary.difficulty.variable + " [" + (summary.difficulty.unit || "") + "]" },
       autorange: summary.difficulty.harder === "lower" ? "reversed" : true };
+    element.style.height = layout.height + "px";  // sized before drawing: no reflow
     Plotly.newPlot(element, traces, layout, { responsive: true, displaylogo: false });
     pibench.plots["plot-levels"] = traces.map((t) => ({ name: t.name, points: t.x.length }));
+  }
+
+  /** Follow the runs still queued/running (their status badges), then refresh the summary. */
+  async function watchRuns(context) {
+    const active = () => Array.from(document.querySelectorAll("tr[data-run] .badge"))
+      .filter((badge) => ["queued", "running"].includes(badge.textContent));
+    if (!active().length) return;
+    for (const badge of active()) {
+      try {
+        const run = await pibench.api("/api/v1/runs/" + badge.closest("tr").dataset.run);
+        badge.textContent = run.status;
+        badge.className = "badge " + run.status;
+      } catch (error) { /* keep the last known status and try again */ }
+    }
+    if (!active().length) await main();
+    else window.setTimeout(() => watchRuns(context), context.poll_ms);
   }
 
   async function main() {
@@ -67,14 +85,19 @@
       document.getElementById("score-rule").textContent = error.message;
       return;
     }
+    performance.mark("pibench:data");
     summary = summary.summary || summary;
     const value = summary.score ? summary.score.value : null;
     score.textContent = value === null || value === undefined ? "no level achieved yet" : fmt(value) + " " + (summary.score.unit || "");
     document.getElementById("score-rule").textContent = summary.score ? summary.score.rule : "";
     levelsTable(summary.conditions || []);
     levelPlot(summary, context.plot_pis);
+    performance.mark("pibench:plots");
     document.body.dataset.plotsReady = "1";
   }
 
-  document.addEventListener("DOMContentLoaded", main);
+  document.addEventListener("DOMContentLoaded", () => {
+    const context = JSON.parse(document.getElementById("experiment-context").textContent);
+    main().then(() => window.setTimeout(() => watchRuns(context), context.poll_ms));
+  });
 })();

@@ -103,6 +103,21 @@
       return true;
     }
 
+    /** Show a problem under the condition field it names (e.g. key 'chair_height_pct'). */
+    function markField(key, message) {
+      const input = key && form.elements.namedItem(key);
+      if (!input || !input.closest(".field")) return false;
+      input.setAttribute("aria-invalid", "true");
+      let slot = input.closest(".field").querySelector(".file-error");
+      if (!slot) {
+        slot = document.createElement("span");
+        slot.className = "file-error";
+        input.closest(".field").appendChild(slot);
+      }
+      slot.textContent = message;
+      return true;
+    }
+
     function add(fileList) {
       for (const file of fileList) {
         files = files.filter((f) => f.name !== file.name);
@@ -115,7 +130,6 @@
     zone.addEventListener("dragover", (e) => { e.preventDefault(); zone.classList.add("over"); });
     zone.addEventListener("dragleave", () => zone.classList.remove("over"));
     zone.addEventListener("drop", (e) => { e.preventDefault(); zone.classList.remove("over"); add(e.dataTransfer.files); });
-    zone.addEventListener("keydown", (e) => { if (e.key === "Enter" || e.key === " ") { e.preventDefault(); input.click(); } });
 
     form.addEventListener("submit", async (event) => {
       event.preventDefault();
@@ -132,6 +146,8 @@
       for (const file of files) data.append(input.dataset.filesField, file, file.name);
       submit.disabled = true;
       pibench.say(alert, "");
+      form.querySelectorAll("fieldset .file-error").forEach((el) => el.remove());
+      form.querySelectorAll("fieldset [aria-invalid]").forEach((el) => el.removeAttribute("aria-invalid"));
       try {
         const created = await pibench.api(form.dataset.endpoint, { method: "POST", body: data });
         window.location.assign(form.dataset.redirect.replace("{id}", created.id));
@@ -140,7 +156,7 @@
         const leftover = [];
         for (const problem of pibench.problems(error.body)) {
           const text = pibench.where(problem);
-          if (!(problem.file && markFile(problem.file, text))) leftover.push(text);
+          if (!(problem.file && markFile(problem.file, text)) && !markField(problem.key, text)) leftover.push(text);
         }
         const lead = error.status === 422 ? "The server rejected the run; fix the marked files and send again." : "Upload failed (HTTP " + error.status + ").";
         pibench.say(alert, [lead].concat(leftover).join("\n"), "error");
