@@ -16,7 +16,7 @@ from app.jobs.queue import JobQueue
 from app.jobs.runners import make_runner
 from app.jobs.worker import Worker, worker_name
 from app.services.protocols import sync_protocols
-from app.services.views import ViewCache
+from app.services.views import MAX_METRICS_ENTRIES, ViewCache
 from app.storage.filestore import FileStore
 
 
@@ -30,6 +30,8 @@ class Runtime:
     backend: JobBackend
     #: serialized run views of this process (see app.services.views)
     views: ViewCache = field(default_factory=ViewCache)
+    #: the per-frame metrics JSON of recently read runs (large bodies: a smaller cache)
+    metrics_views: ViewCache = field(default_factory=lambda: ViewCache(size=MAX_METRICS_ENTRIES))
 
     @classmethod
     def create(cls, settings: Settings, workers: int | None = None) -> Runtime:

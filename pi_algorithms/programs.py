@@ -16,7 +16,7 @@ from pi_algorithms.registry import PIProgram
 
 REQUIRED = ("robot", "pos", "vel", "acc")
 OPTIONAL = ("urdf", "trq", "ftl", "ftr", "chair", "condition")
-RUN_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "condition")
+RUN_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "reference", "condition")
 
 
 def run_balance(inputs: dict[str, Path], out_dir: Path, prefixes: tuple[str, ...] | None = None,

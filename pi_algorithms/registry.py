@@ -22,7 +22,7 @@ PROGRAM_MODULES: list[str] = [
 ]
 
 #: input role -> how a file of that role is recognised (see ``classify_inputs``)
-INPUT_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "condition", "robot", "urdf")
+INPUT_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "reference", "condition", "robot", "urdf")
 
 
 @dataclass(frozen=True)
@@ -60,8 +60,9 @@ def get_program(name: str) -> PIProgram:
 
 def classify_inputs(paths: list[str | Path]) -> dict[str, Path]:
     """Map input files to roles by name: ``pos/vel/acc/trq/ftl/ftr.csv`` (also EUROBENCH-style
-    names ending in ``_pos.csv`` etc.), ``chair*.csv``, ``condition*.yaml``, ``robot*.yaml``,
-    ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file."""
+    names ending in ``_pos.csv`` etc.), ``chair*.csv``, ``reference*.csv`` (a reference joint
+    trajectory, pos.csv-like: ``reference.csv``, ``reference_pos.csv``), ``condition*.yaml``,
+    ``robot*.yaml``, ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file."""
     roles: dict[str, Path] = {}
     for raw in paths:
         path = Path(raw)
@@ -87,8 +88,9 @@ def _role_of(name: str) -> str | None:
         return None
     if ext != "csv":
         return None
-    if stem.startswith("chair"):
-        return "chair"
+    for role in ("chair", "reference"):
+        if stem.startswith(role):
+            return role
     for role in ("pos", "vel", "acc", "trq", "ftl", "ftr"):
         if stem == role or stem.endswith(f"_{role}"):
             return role

@@ -31,7 +31,7 @@ testbed:
   equipment: [instrumented chair, patient lifter]
 input_files:
   required: [pos.csv, vel.csv, acc.csv, trq.csv, ftl.csv, ftr.csv, chair_z_pre.csv, condition.yaml, robot.yaml, "*.urdf"]
-  optional: [reference_pos.csv]  # named by condition.yaml reference_motion
+  optional: [reference.csv]  # reference joint trajectory (pos.csv-like) for the deviation d_RS
 pi_algo:
   - name: sit_to_stand
     description: seat-off, phase durations, success, chair and foot loads, trajectory deviation

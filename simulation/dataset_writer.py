@@ -20,7 +20,7 @@ A run folder holds (all CSV ``;``-separated, header row, ``time`` in s from the 
   ``{l,r}hand_f{x,y,z}`` (objects on the hands; scenes with objects only), ``com_{x,y,z}`` (MuJoCo subtree CoM, m), then
   any scenario extras (e.g. controller energy).
 - ``condition.yaml``: the controlled variables and outcome given by the scenario;
-- ``robot.yaml`` + the URDF, copied (``copy_robot``).
+- ``robot.yaml`` (plus ``Scene.robot_yaml_extra``) + the URDF, copied (``copy_robot``).
 """
 
 from __future__ import annotations
@@ -153,11 +153,15 @@ class RunRecorder:
 
 
 def copy_robot_files(scene: Scene, folder: str | Path) -> None:
-    """Copy robot.yaml and its URDF into ``folder`` (an experiment or run folder)."""
+    """Copy robot.yaml (with ``scene.robot_yaml_extra`` appended) and its URDF into ``folder``
+    (an experiment or run folder)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    for path in (scene.robot_yaml, scene.urdf):
-        shutil.copy2(path, folder / path.name)
+    text = scene.robot_yaml.read_text()
+    if scene.robot_yaml_extra:
+        text = text.rstrip("\n") + "\n" + scene.robot_yaml_extra
+    (folder / scene.robot_yaml.name).write_text(text)
+    shutil.copy2(scene.urdf, folder / scene.urdf.name)
 
 
 def _ground_truth(rec: dict[str, np.ndarray], hands: bool):

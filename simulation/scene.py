@@ -173,7 +173,9 @@ class Scene:
     Attributes: ``model``/``data`` (MuJoCo), ``pin_model``/``pin_data`` (Pinocchio free flyer),
     ``config`` (robot.yaml dict), ``robot_yaml``/``urdf`` (paths), ``joint_names`` (Pinocchio
     order), ``effort_limit`` (N m, that order), ``qpos_adr``/``dof_adr`` (MuJoCo addresses of
-    those joints), ``foot_body``/``sensor_site`` (MuJoCo ids, left then right), ``root_body``.
+    those joints), ``foot_body``/``sensor_site`` (MuJoCo ids, left then right), ``root_body``,
+    ``robot_yaml_extra`` (YAML text appended to the robot.yaml the writer copies, e.g. the
+    ``compliance:`` section of a series-elastic controller; empty by default).
     """
 
     def __init__(self, robot_yaml: str | Path, chair: Chair | None = None,
@@ -185,6 +187,7 @@ class Scene:
         self.options = options
         self.chair = chair
         self.objects = tuple(objects)
+        self.robot_yaml_extra = ""
 
         self.pin_model = self.robot.model
         self.pin_model.gravity.linear = np.asarray(self.config.gravity, dtype=float)

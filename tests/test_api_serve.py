@@ -1,5 +1,5 @@
 """``pibench serve`` on uvicorn (127.0.0.1): the embedded default loads the bundled REEM-C robot,
-the protocols and a sit-to-stand experiment with both real trials, once, and serves /docs."""
+the protocols and one sit-to-stand experiment per protocol of its real trials, once, and serves /docs."""
 
 from __future__ import annotations
 
@@ -57,13 +57,20 @@ def test_serve_loads_the_samples_once(tmp_path):
         robots = httpx.get(f"{url}/api/v1/robots").json()["items"]
         assert [r["name"] for r in robots] == ["reemc"]
         experiments = httpx.get(f"{url}/api/v1/experiments").json()["items"]
-        assert len(experiments) == 1 and experiments[0]["protocol_id"] == "sts_chair_height"
-        runs = httpx.get(f"{url}/api/v1/experiments/{experiments[0]['id']}/runs").json()
-        assert [r["condition"]["trial"] for r in runs["items"]] == list(STS_TRIALS)
-        assert all(len(r["jobs"]) == 3 and r["status"] == "queued" for r in runs["items"])
+        runs = {e["protocol_id"]: httpx.get(f"{url}/api/v1/experiments/{e['id']}/runs").json()["items"]
+                for e in experiments}
+        assert len(experiments) == 2 and set(runs) == {"sts_chair_height", "sts_foot_position"}
+        # the conditions come from the trials' condition.yaml (docs/protocols.md)
+        p1, = runs["sts_chair_height"]
+        p2, = runs["sts_foot_position"]
+        assert p1["condition"] == {"protocol": "sts_chair_height", "chair_height_pct": 115,
+                                   "foot_position_pct": 25, "repetition": 1, "trial": STS_TRIALS[0]}
+        assert p2["condition"] == {"protocol": "sts_foot_position", "chair_height_pct": 120,
+                                   "foot_position_pct": 30, "repetition": 1, "trial": STS_TRIALS[1]}
+        assert all(len(r["jobs"]) == 3 and r["status"] == "queued" for r in (p1, p2))
     assert (tmp_path / "data" / "pibench.db").is_file()
     with serve(tmp_path / "data") as url:  # a restart finds the samples and adds nothing
-        assert httpx.get(f"{url}/api/v1/experiments").json()["total"] == 1
+        assert httpx.get(f"{url}/api/v1/experiments").json()["total"] == 2
         assert httpx.get(f"{url}/api/v1/robots").json()["total"] == 1
 
 

@@ -17,11 +17,10 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-import yaml
 from fastapi.testclient import TestClient
 from sqlalchemy import func, select
 
-from conftest import REPO, STS_EXPERIMENT, STS_TRIALS, service_url
+from conftest import STS_EXPERIMENT, STS_TRIALS, service_url
 from test_api_fixtures import create_experiment, db_url, make_settings, upload_robot, upload_run, wait_run  # noqa: F401
 
 from app.db.models import Job, Result
@@ -30,20 +29,6 @@ from app.jobs.celery_local import LocalWorkers, forget_queue, settings_env
 from app.main import create_app
 
 pytestmark = [pytest.mark.redis, pytest.mark.slow, pytest.mark.timeout(180)]
-
-#: programs of the sit-to-stand protocol whose PI names overlap another program's: two jobs of
-#: one run that write the same PI name race for it (the later fails); kept out of this test
-OVERLAPPING_PROGRAMS = {"sit_to_stand"}
-
-
-def protocols_without_overlap(dest: Path) -> Path:
-    """The real sit-to-stand protocol with the overlapping programs left out (same id)."""
-    protocol = yaml.safe_load((REPO / "protocols" / "sts_chair_height.yaml").read_text())
-    protocol["pi_algo"] = [a for a in protocol["pi_algo"] if a["name"] not in OVERLAPPING_PROGRAMS]
-    dest.mkdir()
-    (dest / "sts_chair_height.yaml").write_text(yaml.safe_dump(protocol))
-    return dest
-
 
 #: the local runner's command with a 1 s pause first, so that a job is reliably killed mid-run
 SLOW_PI_COMMAND = ["sh", "-c", 'sleep 1; exec "$0" "$@"', sys.executable, "-m", "pi_algorithms.cli", "run_pi"]
@@ -55,8 +40,7 @@ def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):
     Redis queue; yields ``(workers, client, broker_url, queue)``."""
     broker_url = service_url("PIBENCH_TEST_REDIS_URL")
     celery_settings = CelerySettings(broker_url=broker_url, queue=f"pibench-test-{uuid.uuid4().hex[:8]}")
-    settings = make_settings(tmp_path, db_url, job_backend="celery", workers=0,
-                             protocols_dir=protocols_without_overlap(tmp_path / "protocols"), **overrides)
+    settings = make_settings(tmp_path, db_url, job_backend="celery", workers=0, **overrides)
     for key, value in settings_env(settings, celery_settings).items():
         if key.startswith("PIBENCH_CELERY_"):
             monkeypatch.setenv(key, value)  # the API's producer

@@ -11,7 +11,9 @@ import yaml
 
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
 from pi_algorithms.cli import main
+from pi_algorithms.errors import InputError
 from pi_algorithms.outputs import METRICS_COLUMNS, read_metrics_csv, read_pi
+from pi_algorithms.registry import classify_inputs
 from test_ingest import drop_column, edit_cell, rename_column, small_trial
 
 TRIAL = STS_EXPERIMENT / "498_125"
@@ -143,3 +145,15 @@ def test_run_pi_missing_required_input(tmp_path, capsys):
     assert main(["run_pi", "balance", str(TRIAL / "pos.csv"), str(REEMC_ROBOT_YAML),
                  str(tmp_path / "out")]) == 2
     assert "key 'vel': balance needs a 'vel' input file" in capsys.readouterr().err
+
+
+def test_inputs_are_classified_by_name():
+    names = ["pos.csv", "s1_vel.csv", "ACC.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv",
+             "reference_pos.csv", "condition.yaml", "robot_reemc.yaml", "reemc.urdf"]
+    roles = classify_inputs(names)
+    assert {role: path.name for role, path in roles.items()} == dict(zip(
+        ["pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "reference", "condition", "robot", "urdf"], names))
+    assert classify_inputs(["reference.csv"])["reference"].name == "reference.csv"
+    with pytest.raises(InputError) as err:
+        classify_inputs(["reference.csv", "reference_pos.csv"])
+    assert err.value.file.name == "reference_pos.csv" and "second 'reference'" in err.value.message

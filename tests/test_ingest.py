@@ -153,10 +153,52 @@ def test_robot_config_bad_values(tmp_path, changes, key):
     assert err.value.key == key
 
 
-def test_robot_config_optional_keys_kept(tmp_path):
-    cfg = load_robot_config(_write_robot(tmp_path, bos_scale=0.75, friction={"mu": 0.7},
-                                         compliance={"kp": [1, 2]}))
-    assert cfg.bos_scale == 0.75 and cfg.friction == {"mu": 0.7} and cfg.compliance == {"kp": [1, 2]}
+COMPLIANCE = {"joints": ["leg_left_4_joint", "leg_right_4_joint"], "stiffness": [3000, 2500],
+              "motor_inertia": 0.5, "kp_motor": [400, 300.0], "ankle_joints": ["leg_left_4_joint"],
+              "kd_motor": 2.0, "alpha": 0}
+
+
+def test_robot_config_optional_keys_parsed(tmp_path):
+    cfg = load_robot_config(_write_robot(
+        tmp_path, bos_scale=0.75, friction=0.5, sts_joints=["leg_left_4_joint", "leg_right_4_joint"],
+        chair_contact={"frames": ["leg_left_3_link"], "point": [0.11, 0.09, 0]}, compliance=COMPLIANCE))
+    assert cfg.bos_scale == 0.75 and cfg.friction == 0.5
+    assert cfg.sts_joints == ("leg_left_4_joint", "leg_right_4_joint")
+    assert cfg.chair_contact.frames == ("leg_left_3_link",)
+    np.testing.assert_array_equal(cfg.chair_contact.point, [0.11, 0.09, 0.0])
+    c = cfg.compliance
+    assert c.joints == ("leg_left_4_joint", "leg_right_4_joint") and c.alpha == 0.0 and c.equilibrium_time is None
+    np.testing.assert_array_equal(c.stiffness, [3000, 2500])
+    np.testing.assert_array_equal(c.motor_inertia, [0.5, 0.5])  # one number for every joint
+    np.testing.assert_array_equal(c.voltage_to_torque, [1.0, 1.0])
+    assert c.ankle.tolist() == [True, False]
+    RobotModel.from_config(cfg)  # every name exists in the URDF
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"friction": 0}, "friction"),
+    ({"friction": "high"}, "friction"),
+    ({"friction": True}, "friction"),
+    ({"sts_joints": "leg_left_4_joint"}, "sts_joints"),
+    ({"sts_joints": ["leg_left_4_joint", 3]}, "sts_joints[1]"),
+    ({"sts_joints": ["a", "a"]}, "sts_joints[1]"),
+    ({"chair_contact": ["leg_left_3_link"]}, "chair_contact"),
+    ({"chair_contact": {"frames": ["leg_left_3_link"]}}, "chair_contact"),
+    ({"chair_contact": {"frames": [], "point": [0, 0, 0]}}, "chair_contact.frames"),
+    ({"chair_contact": {"frames": ["leg_left_3_link"], "point": [0, 0]}}, "chair_contact.point"),
+    ({"compliance": [1, 2]}, "compliance"),
+    ({"compliance": {**COMPLIANCE, "stifness": 1}}, "compliance.stifness"),
+    ({"compliance": {**COMPLIANCE, "joints": [1]}}, "compliance.joints[0]"),
+    ({"compliance": {**COMPLIANCE, "kd_link": [1, 2, 3]}}, "compliance.kd_link"),
+    ({"compliance": {k: v for k, v in COMPLIANCE.items() if k != "kp_motor"}}, "compliance.kp_motor"),
+    ({"bos_polygon_r": [[0, 0, 0], [1, 0, 0]]}, "bos_polygon_r"),
+    ({"modelformat": "sdf"}, "modelformat"),
+    ({"robotname": ""}, "robotname"),
+])
+def test_robot_config_bad_optional_keys_name_the_key(tmp_path, changes, key):
+    with pytest.raises(InputError) as err:
+        load_robot_config(_write_robot(tmp_path, **changes))
+    assert err.value.key == key and err.value.file.name == "robot.yaml"
 
 
 # ------------------------------------------------------------------ Euler rates -> free-flyer

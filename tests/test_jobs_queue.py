@@ -142,7 +142,10 @@ def test_cancel_and_retry(sessions):
     assert not queue.cancel(running)
     assert not queue.heartbeat(claim)  # the worker learns it must stop
     assert not queue.finish(claim, outcome(a=1.0)) and n_results(sessions, running) == 0
-    assert job(sessions, running).status == "cancelled"
+    row = job(sessions, running)  # the stopped attempt's log is kept, its results are not
+    assert (row.status, row.log, row.exit_code, row.lease_owner) == ("cancelled", "log", 0, None)
+    late = JobOutcome("local", "x", None, 1, "duplicate report", "late")
+    assert not queue.finish(claim, late) and job(sessions, running).log == "log"
     assert queue.retry(running) and not queue.retry(running)
     row = job(sessions, running)
     assert (row.status, row.attempts) == ("queued", 0)

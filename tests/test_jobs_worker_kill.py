@@ -1,9 +1,11 @@
-"""A standalone ``pibench worker`` killed (SIGKILL) in the middle of a job: the lease expires,
-another worker process re-runs the job, and its results are stored exactly once. SQLite and
-PostgreSQL, real PI programs on a real REEM-C trial."""
+"""A standalone ``pibench worker`` killed (SIGKILL) in the middle of a job: its PI program dies
+with it, the lease expires, another worker process re-runs the job, stores its results exactly
+once and removes the dead worker's job dir. Cancelling a running job stops the program and keeps
+its log. SQLite and PostgreSQL, real PI programs on a real REEM-C trial."""
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -33,8 +35,29 @@ def one_program_protocol(folder: Path) -> Path:
     return folder
 
 
-def start_worker(settings) -> subprocess.Popen:
-    env = dict(os.environ, PIBENCH_DATA_DIR=str(settings.data_dir),
+def children(pid: int) -> list[int]:
+    """Live (not zombie) child processes of ``pid``, from /proc."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid and fields[0] not in "ZX":
+            found.append(int(stat.parent.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] not in "ZX"
+    except OSError:
+        return False
+
+
+def start_worker(settings, **env_vars: str) -> subprocess.Popen:
+    env = dict(os.environ, **env_vars, PIBENCH_DATA_DIR=str(settings.data_dir),
+               PIBENCH_JOB_WORK_DIR=str(settings.job_work_dir),
                PIBENCH_DATABASE_URL=settings.database_url, PIBENCH_LEASE_SECONDS="2",
                PIBENCH_HEARTBEAT_SECONDS="0.3", PIBENCH_SWEEP_SECONDS="0.3",
                PIBENCH_POLL_SECONDS="0.1", PIBENCH_PROTOCOLS_DIR=str(settings.protocols_dir),
@@ -46,21 +69,26 @@ def start_worker(settings) -> subprocess.Popen:
 
 def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: F811
     settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
-                             protocols_dir=one_program_protocol(tmp_path / "protocols"))
+                             protocols_dir=one_program_protocol(tmp_path / "protocols"),
+                             job_work_dir=tmp_path / "work")
     with TestClient(create_app(settings)) as client:
         sessions = client.app.state.runtime.sessions
         experiment = create_experiment(client, upload_robot(client).json()["id"], "sts_balance_only")
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "498_125").json()
         assert [j["pi_program"] for j in run["jobs"]] == ["balance"]
-        first = start_worker(settings)
+        slow = tmp_path / "slow_run_pi.py"  # the real run_pi after 30 s: still running when killed
+        slow.write_text("import runpy, sys, time\ntime.sleep(30)\nsys.argv[1:1] = ['run_pi']\n"
+                        "runpy.run_module('pi_algorithms.cli', run_name='__main__')\n")
+        first = start_worker(settings, PIBENCH_PI_COMMAND=json.dumps([sys.executable, str(slow)]))
         try:
             deadline = time.monotonic() + 60
-            victim = None
-            while victim is None:
+            victim, program = None, []
+            while victim is None or not program:
                 assert time.monotonic() < deadline and first.poll() is None, "no job started"
                 with sessions() as s:
                     victim = s.scalar(select(Job).where(Job.run_id == run["id"],
                                                         Job.status == "running"))
+                program = children(first.pid)  # run_pi, in a session of its own
                 time.sleep(0.02)
             os.killpg(first.pid, signal.SIGKILL)  # the worker and its threads die mid-job
             first.wait()
@@ -68,6 +96,13 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
             if first.poll() is None:
                 os.killpg(first.pid, signal.SIGKILL)
         assert victim.attempts == 1 and f":{first.pid}:" in victim.lease_owner
+        assert os.getpgid(program[0]) != first.pid  # not reached by the killpg above
+        deadline = time.monotonic() + 5
+        while alive(program[0]):  # PR_SET_PDEATHSIG: the program dies with its worker
+            assert time.monotonic() < deadline, f"run_pi {program[0]} outlived its worker"
+            time.sleep(0.02)
+        orphans = list(settings.job_work_dir.iterdir())
+        assert [p.name.split("-")[0] for p in orphans] == [f"job{victim.id}"]
 
         second = start_worker(settings)
         try:
@@ -77,6 +112,7 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
             assert second.wait(timeout=30) == 0
 
         assert done["status"] == "succeeded"
+        assert list(settings.job_work_dir.iterdir()) == []  # the orphan and its own dir are gone
         with sessions() as s:
             job = s.get(Job, victim.id)
             assert job.status == "succeeded" and job.attempts == 2
@@ -96,7 +132,7 @@ def test_cancel_stops_a_running_job(tmp_path, db_url):  # noqa: F811
     from app.jobs.runners.local import LocalRunner
 
     slow = tmp_path / "slow_run_pi.py"
-    slow.write_text("import time\ntime.sleep(60)\n")
+    slow.write_text("import time\nprint('computing', flush=True)\ntime.sleep(60)\n")
     settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
                              pi_command=[sys.executable, str(slow)],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
@@ -119,5 +155,6 @@ def test_cancel_stops_a_running_job(tmp_path, db_url):  # noqa: F811
         assert not worker.is_alive() and time.monotonic() - started < 5
         assert stored == [False]
         job = client.get(f"/api/v1/jobs/{claim.job_id}").json()
-        assert job["status"] == "cancelled"
+        assert job["status"] == "cancelled" and job["log"] == "computing\n"
+        assert job["exit_code"] == -9 and "cancelled" in job["error"]
         assert client.get(f"/api/v1/runs/{run['id']}/results").json()["pis"] == {}

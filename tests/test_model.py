@@ -80,3 +80,17 @@ def test_urdf_override(tmp_path):
     path = _write_robot(tmp_path, robotmodel="missing.urdf")
     cfg = load_robot_config(path, urdf_path=tmp_path / "reemc_identified.urdf")
     assert cfg.urdf_path.name == "reemc_identified.urdf"
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"sts_joints": ["leg_left_4_joint", "knee"]}, "sts_joints[1]"),
+    ({"chair_contact": {"frames": ["leg_left_3_link", "thigh"], "point": [0, 0, 0]}}, "chair_contact.frames[1]"),
+    ({"compliance": {"joints": ["leg_left_4_joint", "ankle"], "stiffness": 1, "motor_inertia": 1, "kp_motor": 1,
+                     "ankle_joints": ["ankle"]}}, "compliance.joints[1]"),
+    ({"torso_link": "chest"}, "torso_link"),
+])
+def test_names_in_optional_keys_must_exist_in_the_urdf(tmp_path, changes, key):
+    cfg = load_robot_config(_write_robot(tmp_path, **changes))
+    with pytest.raises(InputError) as err:
+        RobotModel.from_config(cfg)
+    assert err.value.key == key

@@ -42,6 +42,21 @@ def test_round_trip(tmp_path, kind):
     assert yaml.safe_dump(back) == yaml.safe_dump(DOCS[kind])  # NaN != NaN, compare the text
 
 
+@pytest.mark.skipif(not hasattr(yaml, "CSafeDumper"), reason="PyYAML built without libyaml")
+def test_c_and_python_emitters_write_the_same_text():
+    odd = [vector([np.nan, -0.0, 1e-300, 123456789012345.0, -2.5e-7], label=["é ü", "a: b", "'q'", "#x", "-"],
+                  unit="N·m"),
+           string("two\nlines – μ = 0.7; x: y"), *DOCS.values()]
+    assert eurobench._PiDumper.__mro__[1] is yaml.CSafeDumper  # the fast one is used
+    def text(doc, base):
+        return yaml.dump(doc, Dumper=eurobench.pi_dumper(base), sort_keys=False, allow_unicode=True,
+                         width=1_000_000)
+
+    for doc in odd:
+        assert text(doc, yaml.CSafeDumper) == text(doc, yaml.SafeDumper)
+    assert "value: [1.0, .nan, 3.0]\n" in text(DOCS["vector"], yaml.CSafeDumper)  # flow style for leaf lists
+
+
 def test_builders_give_plain_python_values_and_reference_keys(tmp_path):
     doc = DOCS["vector"]
     assert set(doc) == {"type", "value", "label", "unit"}

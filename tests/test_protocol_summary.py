@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import load_protocol, summarize_experiment
+from pi_algorithms.protocol.summary import aggregate
 
 
 def pi(value):
@@ -84,3 +87,16 @@ def test_condition_without_the_difficulty_variable_is_an_input_error():
     with pytest.raises(InputError) as err:
         summarize_experiment(load_protocol("sts_chair_height"), [({"repetition": 1}, {})])
     assert err.value.key == "chair_height_pct"
+
+
+def test_inter_run_operators_on_known_values():
+    runs = np.array([[1.0, 2.0], [1.0, np.nan], [3.0, 2.0], [np.nan, 5.0]])
+    np.testing.assert_array_equal(aggregate(runs, 0, "mode"), [1.0, 2.0])  # NaN ignored
+    np.testing.assert_allclose(aggregate(runs, 0, "mean"), [5 / 3, 3.0])
+    np.testing.assert_allclose(aggregate(runs, 0, "std"), [np.std([1, 1, 3]), np.std([2, 2, 5])])
+
+
+def test_importing_the_protocol_package_does_not_import_scipy_stats():
+    code = "import sys, pi_algorithms.protocol; print('scipy.stats' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

@@ -88,7 +88,8 @@ def test_table_push_interaction_against_the_simulator(tmp_path):
     from simulation.scenarios.heavy_interaction import run_interaction
 
     run_dir = tmp_path / "push_40N"
-    run_interaction("push", 40.0, run_dir, duration=2.5)
+    # full force from condition.yaml load_time (load start 0.5 s + 1 s ramp), then held 1.2 s
+    run_interaction("push", 40.0, run_dir, duration=2.7)
     result = load_result({**find_run_files(run_dir), "robot": run_dir / "robot.yaml"})
     pis = interaction_pis(result)
     assert pis["interaction_balance_kept"]["value"] == float(result.run.condition["success"]) == 1.0

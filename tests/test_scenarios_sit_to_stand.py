@@ -2,8 +2,13 @@
 
 from __future__ import annotations
 
+import shutil
+from pathlib import Path
+
 import numpy as np
+import pandas as pd
 import pytest
+import yaml
 
 from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
@@ -116,3 +121,60 @@ def test_run_without_chair_is_an_input_error():
     del inputs["chair"]
     with pytest.raises(InputError, match="chair"):
         sit_to_stand_pis(load_result(inputs))
+
+
+def trial_copy(tmp_path, **condition) -> Path:
+    """477_104 in ``tmp_path/run`` with ``condition`` added to its condition.yaml."""
+    run = tmp_path / "run"
+    shutil.copytree(STS_EXPERIMENT / "477_104", run)
+    doc = yaml.safe_load((run / "condition.yaml").read_text())
+    (run / "condition.yaml").write_text(yaml.safe_dump({**doc, **condition}))
+    return run
+
+
+def sts_pis_of(run: Path) -> dict[str, dict]:
+    return sit_to_stand_pis(load_result({**find_run_files(run), "robot": STS_EXPERIMENT / "robot.yaml"}))
+
+
+def test_joint_deviation_from_a_reference_input(tmp_path):
+    """The trial itself from frame K on, on its own clock (from 100 s), one knee offset by 0.02 rad:
+    aligned at the motion start (= time[K]), the deviation is 0.02 rad there and 0 elsewhere."""
+    pos = pd.read_csv(STS_EXPERIMENT / "477_104" / "pos.csv", sep=";")
+    k, knee = 300, "leg_left_4_joint"
+    run = trial_copy(tmp_path, motion_start_time=float(pos["time"][k]))
+    joints = [c for c in pos.columns if c.endswith("_joint")]
+    reference = pos.loc[k:, ["time", *joints]].copy()  # no base columns: only the joints are needed
+    reference["time"] += 100.0 - reference["time"].iloc[0]
+    reference[knee] += 0.02
+    reference.to_csv(run / "reference.csv", sep=";", index=False, float_format="%.17g")
+    pis = sts_pis_of(run)
+    assert "joint_deviation_notes" not in pis
+    mean = dict(zip(pis["joint_deviation_mean"]["label"], pis["joint_deviation_mean"]["value"]))
+    l2 = dict(zip(pis["joint_deviation_l2"]["label"], pis["joint_deviation_l2"]["value"]))
+    assert set(mean) == {j for j in joints if not j.startswith("head")}  # the motion joints
+    span = pos["time"].iloc[-1] - pos["time"][k]
+    assert mean[knee] == pytest.approx(0.02, abs=1e-12)
+    assert l2[knee] == pytest.approx(0.02 / np.sqrt(span), abs=1e-12)  # sqrt(d^2 T) / T
+    assert max(v for j, v in mean.items() if j != knee) < 1e-12
+    # starting one frame later, the reference lags by a frame: off wherever the joints move
+    reference.iloc[1:].to_csv(run / "reference.csv", sep=";", index=False, float_format="%.17g")
+    lagging = sts_pis_of(run)["joint_deviation_mean"]
+    assert max(v for j, v in zip(lagging["label"], lagging["value"]) if j != knee) > 1e-3
+
+
+def test_reference_errors_name_file_column_and_key(tmp_path):
+    run = trial_copy(tmp_path)
+    pos = pd.read_csv(run / "pos.csv", sep=";")
+    pos.drop(columns=["leg_right_4_joint"]).to_csv(run / "reference.csv", sep=";", index=False)
+    with pytest.raises(InputError) as err:
+        sts_pis_of(run)
+    assert (err.value.file.name, err.value.column) == ("reference.csv", "leg_right_4_joint")
+    pos.rename(columns={"torso_1_joint": "waist"}).to_csv(run / "reference.csv", sep=";", index=False)
+    with pytest.raises(InputError) as err:
+        sts_pis_of(run)
+    assert (err.value.file.name, err.value.column) == ("reference.csv", "waist")
+    (run / "reference.csv").unlink()
+    old = trial_copy(tmp_path / "old", reference_motion="reference_pos.csv")
+    with pytest.raises(InputError) as err:
+        sts_pis_of(old)
+    assert (err.value.file.name, err.value.key) == ("condition.yaml", "reference_motion")

@@ -10,6 +10,7 @@ import yaml
 
 from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
+from pi_algorithms.ingest.compliance import Compliance, parse_compliance
 from pi_algorithms.pipeline import compute_run
 from pi_algorithms.stability import lyapunov
 from pi_algorithms.stability.programs import lyapunov_pis
@@ -19,8 +20,8 @@ RAW = {"joints": JOINTS, "stiffness": [400.0, 300.0, 200.0], "motor_inertia": [0
        "kp_motor": [100.0, 80.0, 60.0], "ankle_joints": ["ank"]}
 
 
-def compliance(**changes) -> lyapunov.Compliance:
-    return lyapunov.parse_compliance({**RAW, **changes}, JOINTS + ["other"])
+def compliance(**changes) -> Compliance:
+    return parse_compliance({**RAW, **changes})
 
 
 def test_energy_is_zero_at_the_equilibrium_and_quadratic_around_it():
@@ -65,7 +66,7 @@ def test_motor_state_from_spring_torque():
 
 
 @pytest.mark.parametrize("changes,key", [
-    ({"joints": ["nope"]}, "compliance.joints[0]"),
+    ({"joints": ["ank", "ank"]}, "compliance.joints[1]"),
     ({"stiffness": [1.0, 2.0]}, "compliance.stiffness"),
     ({"kp_motor": [1.0, -2.0, 3.0]}, "compliance.kp_motor"),
     ({"ankle_joints": ["other"]}, "compliance.ankle_joints"),
@@ -110,7 +111,7 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     pis = lyapunov_pis(result)
     assert pis["lyapunov_status"]["value"].startswith("ok")
     run, robot = result.run, result.robot
-    c = lyapunov.parse_compliance(robot.config.compliance, robot.joint_names)
+    c = robot.config.compliance
     idx = np.array([robot.joint_names.index(j) for j in c.joints])
     q, tau = run.q[:, robot.joint_q_indices[idx]], run.tau[:, idx]
     theta, theta_dot = lyapunov.motor_state(q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness)

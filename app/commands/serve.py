@@ -16,7 +16,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=None,
                         help="in-process worker threads (default: $PIBENCH_WORKERS or 2)")
     parser.add_argument("--no-samples", action="store_true",
-                        help="do not load the bundled REEM-C robot and sit-to-stand experiment")
+                        help="do not load the bundled REEM-C robot and sit-to-stand experiments")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -25,7 +25,7 @@ def main(args: argparse.Namespace) -> int:
     from app.core.config import Settings
     from app.main import create_app
     from app.runtime import Runtime
-    from app.services.samples import load_sample_experiment
+    from app.services.samples import load_sample_experiments
 
     overrides = {}
     if args.data_dir is not None:
@@ -34,7 +34,7 @@ def main(args: argparse.Namespace) -> int:
         overrides["workers"] = args.workers
     runtime = Runtime.create(Settings(**overrides))
     if not args.no_samples:
-        load_sample_experiment(runtime)
+        load_sample_experiments(runtime)
     print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
           f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
     uvicorn.run(create_app(runtime=runtime), host=args.host, port=args.port, log_level="info",

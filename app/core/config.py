@@ -6,6 +6,7 @@ Sizes are in bytes, durations in seconds.
 from __future__ import annotations
 
 import sys
+import tempfile
 from pathlib import Path
 from typing import Literal
 
@@ -52,6 +53,8 @@ class Settings(BaseSettings):
     sweep_seconds: float = 5.0
     poll_seconds: float = 0.5
     max_attempts: int = 3
+    #: root of the per-job temp dirs (default ``<system temp>/pibench-jobs``); keep it on a local disk
+    job_work_dir: Path | None = None
 
     # pagination
     page_limit_default: int = 50
@@ -63,6 +66,11 @@ class Settings(BaseSettings):
         if self.database_url:
             return self.database_url
         return f"sqlite:///{(self.data_dir / 'pibench.db').resolve()}"
+
+    @property
+    def work_root(self) -> Path:
+        """Root of the per-job temp dirs (see app.jobs.workdir)."""
+        return self.job_work_dir or Path(tempfile.gettempdir()) / "pibench-jobs"
 
     @property
     def store_dir(self) -> Path:

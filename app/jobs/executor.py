@@ -1,8 +1,7 @@
-"""Execute one claimed job: inputs into a temp dir, run with heartbeats, collect, finish."""
+"""Execute one claimed job: inputs into a fresh job dir, run with heartbeats, collect, finish."""
 
 from __future__ import annotations
 
-import tempfile
 import threading
 import traceback
 from pathlib import Path
@@ -15,6 +14,7 @@ from app.db.models import Experiment, Run
 from app.jobs.outputs import collect_outputs
 from app.jobs.queue import Claim, JobOutcome
 from app.jobs.runners import Runner, RunSpec
+from app.jobs.workdir import job_dir, remove_orphans
 from app.services.pi_core import materialize
 from app.services.robots import robot_file_keys, get_robot
 from app.services.runs import CONDITION_YAML, run_input_keys
@@ -46,6 +46,10 @@ class JobExecutor:
                  runner: Runner) -> None:
         self.sessions, self.store, self.settings, self.runner = sessions, store, settings, runner
 
+    def remove_orphans(self) -> list[Path]:
+        """Remove the temp dirs that killed workers of this host left behind."""
+        return remove_orphans(self.settings.work_root)
+
     def write_inputs(self, run_id: int, dest: Path) -> list[Path]:
         """The run's files, the robot's files and ``condition.yaml`` in ``dest``."""
         with self.sessions() as session:
@@ -71,9 +75,10 @@ class JobExecutor:
 
     def _outcome(self, claim: Claim, cancel: threading.Event) -> JobOutcome:
         try:
-            with tempfile.TemporaryDirectory(prefix=f"pibench-job{claim.job_id}-") as tmp:
-                inputs = self.write_inputs(claim.run_id, Path(tmp) / "in")
-                out_dir = Path(tmp) / "out"
+            self.remove_orphans()
+            with job_dir(self.settings.work_root, claim.job_id) as tmp:
+                inputs = self.write_inputs(claim.run_id, tmp / "in")
+                out_dir = tmp / "out"
                 out_dir.mkdir()
                 result = self.runner.run(RunSpec(claim.pi_program, inputs, out_dir, cancel))
                 outcome = JobOutcome(self.runner.name, result.program, result.program_version,

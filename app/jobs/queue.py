@@ -97,6 +97,7 @@ class JobQueue:
                 .execution_options(synchronize_session=False))
         with self.sessions.begin() as session:  # the guarded UPDATE first: it takes the lock
             if session.execute(stmt).rowcount != 1:
+                session.execute(self._cancelled_log(claim, outcome))
                 return False
             for name, doc in outcome.pis.items():
                 session.add(Result(run_id=claim.run_id, job_id=claim.job_id, pi_name=name,
@@ -105,6 +106,16 @@ class JobQueue:
                 session.add(RunFile(run_id=claim.run_id, job_id=claim.job_id, name=name,
                                     kind="output", file=register_blob(session, blob, name)))
         return True
+
+    @staticmethod
+    def _cancelled_log(claim: Claim, outcome: JobOutcome):
+        """Keep the log (and exit code) of the attempt a cancel stopped; no results."""
+        return (update(Job).where(Job.id == claim.job_id, Job.status == "cancelled",
+                                  Job.lease_owner == claim.token)
+                .values(lease_owner=None, exit_code=outcome.exit_code, log=outcome.log,
+                        error=outcome.error, runner=outcome.runner, program=outcome.program,
+                        program_version=outcome.program_version)
+                .execution_options(synchronize_session=False))
 
     def sweep(self) -> list[int]:
         """Re-queue running jobs whose lease expired (or fail them after ``max_attempts``)."""
@@ -124,10 +135,10 @@ class JobQueue:
         return ids
 
     def cancel(self, job_id: int) -> bool:
-        """Cancel a queued or running job (a running one is stopped at its next heartbeat)."""
+        """Cancel a queued or running job (a running one is stopped at its next heartbeat). The
+        lease owner stays recorded until that attempt reports, so its log is kept."""
         stmt = (update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE))
-                .values(status="cancelled", finished_at=utcnow(), lease_owner=None,
-                        lease_expires_at=None)
+                .values(status="cancelled", finished_at=utcnow(), lease_expires_at=None)
                 .execution_options(synchronize_session=False))
         with self.sessions.begin() as session:
             return session.execute(stmt).rowcount == 1
@@ -136,7 +147,7 @@ class JobQueue:
         """Queue a failed or cancelled job again with a fresh attempt budget."""
         stmt = (update(Job).where(Job.id == job_id, Job.status.in_(("failed", "cancelled")))
                 .values(status="queued", attempts=0, error=None, exit_code=None, finished_at=None,
-                        started_at=None)
+                        started_at=None, lease_owner=None)
                 .execution_options(synchronize_session=False))
         with self.sessions.begin() as session:
             return session.execute(stmt).rowcount == 1

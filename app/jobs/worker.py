@@ -1,4 +1,5 @@
-"""The worker loop: sweep expired leases now and then, claim a job, execute it, repeat."""
+"""The worker loop: sweep expired leases (and orphaned job dirs) now and then, claim a job,
+execute it, repeat."""
 
 from __future__ import annotations
 
@@ -40,6 +41,7 @@ class Worker:
             try:
                 if time.monotonic() - last_sweep >= self.sweep_seconds:
                     self.backend.sweep()
+                    self.executor.remove_orphans()
                     last_sweep = time.monotonic()
                 if not self.run_once():
                     self.backend.wait(self.poll_seconds)

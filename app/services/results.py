@@ -7,17 +7,19 @@ protocol's programs in ``pi_algo`` order, then the service's base programs.
 
 from __future__ import annotations
 
-import math
+from pathlib import Path
 from typing import Any
+
+import numpy as np
+import orjson
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.core.errors import NotFound
-from app.db.models import Experiment, Protocol, Result, Run, RunFile
+from app.db.models import Experiment, Protocol, Result, Run, RunFile, StoredFile
 from app.services.experiments import get_experiment
 from app.services.runs import get_run
-from app.storage.filestore import FileStore
 from app.storage.names import safe_name
 from pi_algorithms.outputs.metrics_table import read_metrics_csv
 
@@ -93,14 +95,19 @@ def run_file(session: Session, run_id: int, name: str) -> RunFile:
     return matches[0]
 
 
-def metrics_table(session: Session, store: FileStore, run_id: int) -> tuple[str, dict[str, Any]]:
-    """The run's ``metrics.csv`` as text and as JSON columns (NaN -> null)."""
+def metrics_file(session: Session, run_id: int) -> StoredFile:
+    """The run's authoritative ``metrics.csv`` (404 while no program has written it)."""
     try:
-        link = run_file(session, run_id, METRICS_CSV)
+        return run_file(session, run_id, METRICS_CSV).file
     except NotFound:
         get_run(session, run_id)
         raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id) from None
-    path = store.path(link.file.storage_key)
+
+
+def metrics_json(path: Path, run_id: int) -> bytes:
+    """``metrics.csv`` as columnar JSON ``{"run_id", "frames", "columns": {name: [...]}}``; NaN and
+    infinities become null. Values are the CSV's floats exactly (shortest round-trip text)."""
     frame = read_metrics_csv(path)
-    columns = {name: [None if math.isnan(v) else v for v in frame[name].tolist()] for name in frame}
-    return path.read_text(), {"run_id": run_id, "frames": len(frame), "columns": columns}
+    columns = {name: np.ascontiguousarray(frame[name].to_numpy(dtype=float)) for name in frame}
+    return orjson.dumps({"run_id": run_id, "frames": len(frame), "columns": columns},
+                        option=orjson.OPT_SERIALIZE_NUMPY)

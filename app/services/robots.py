@@ -16,6 +16,7 @@ from app.db.models import Robot, RobotFile
 from app.services import pi_core
 from app.services.files import register_blob
 from app.services.pagination import Page, paginate
+from app.services.urdf import check_urdf
 from app.storage.filestore import FileStore
 from app.storage.names import safe_name
 from app.storage.uploads import NamedBlob, store_uploads
@@ -46,7 +47,8 @@ def _urdf_name(robot_yaml: bytes) -> str:
 
 def create_robot(session: Session, store: FileStore, settings: Settings, robot_yaml: Upload,
                  urdf: Upload, extras: list[Upload]) -> Robot:
-    """Store and validate a robot; nothing is recorded unless the PI core loads it."""
+    """Store and validate a robot (safe URDF, its meshes uploaded); nothing is recorded unless
+    the PI core loads it."""
     yaml_blob = store.put(robot_yaml[1], settings.max_file_bytes, ROBOT_YAML)
     yaml_bytes = store.read_bytes(yaml_blob.key)
     urdf_name = _urdf_name(yaml_bytes)
@@ -59,6 +61,7 @@ def create_robot(session: Session, store: FileStore, settings: Settings, robot_y
     names = [f.name for f in files]
     if len(set(names)) != len(names):
         raise Invalid("file names of robot.yaml, the URDF and the meshes must differ", field="meshes")
+    check_urdf(store.read_bytes(files[1].blob.key), urdf_name, names[2:])
     with tempfile.TemporaryDirectory(prefix="pibench-robot-") as tmp:
         pi_core.materialize(store, [(f.name, f.blob.key) for f in files], Path(tmp))
         facts = pi_core.robot_facts(Path(tmp) / ROBOT_YAML)

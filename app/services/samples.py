@@ -1,30 +1,52 @@
-"""The bundled sample: the REEM-C robot and an sit-to-stand experiment with its two real trials."""
+"""The bundled sample: the REEM-C robot and one experiment per protocol of its real trials.
+
+Each trial folder of ``sample_data/reemc_sts`` holds a ``condition.yaml`` whose ``protocol`` key
+(a protocol id or alias) says which experiment it belongs to; the condition itself comes from that
+file (uploaded with the trial). A later start finds the experiments by name and adds nothing.
+"""
 
 from __future__ import annotations
 
 from contextlib import ExitStack
+from pathlib import Path
 
+import yaml
 from sqlalchemy import select
 
 from app.core.config import REPO_ROOT
-from app.db.models import Experiment, Robot
+from app.db.models import Experiment, Protocol, Robot
 from app.runtime import Runtime
 from app.services.experiments import create_experiment
+from app.services.protocols import parsed_protocol
 from app.services.robots import create_robot
-from app.services.runs import create_run
+from app.services.runs import CONDITION_YAML, create_run
+from pi_algorithms.errors import InputError
 
 SAMPLE_DIR = REPO_ROOT / "sample_data" / "reemc_sts"
-SAMPLE_PROTOCOL = "sts_chair_height"
-SAMPLE_EXPERIMENT = "REEM-C sit-to-stand (bundled sample)"
-#: the bundled trials; their condition labels are illustrative (the recordings carry none)
-SAMPLE_RUNS = {"477_104": {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1},
-               "498_125": {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 2}}
+SAMPLE_ROBOT = "reemc"
+
+
+def experiment_name(protocol_id: str) -> str:
+    return f"REEM-C {protocol_id} (bundled sample)"
+
+
+def sample_trials(sample_dir: Path = SAMPLE_DIR) -> dict[str, list[Path]]:
+    """``{protocol value of condition.yaml: [trial folders]}``, trials sorted by name."""
+    trials: dict[str, list[Path]] = {}
+    for condition in sorted(sample_dir.glob(f"*/{CONDITION_YAML}")):
+        doc = yaml.safe_load(condition.read_text()) or {}
+        protocol = doc.get("protocol") if isinstance(doc, dict) else None
+        if not isinstance(protocol, str):
+            raise InputError("the sample's condition.yaml must name its protocol",
+                             file=str(condition), key="protocol")
+        trials.setdefault(protocol, []).append(condition.parent)
+    return trials
 
 
 def load_sample_robot(runtime: Runtime) -> Robot:
     """The sample REEM-C robot (uploaded once; found again on later starts)."""
     with runtime.sessions() as session:
-        robot = session.scalar(select(Robot).where(Robot.name == "reemc").order_by(Robot.id))
+        robot = session.scalar(select(Robot).where(Robot.name == SAMPLE_ROBOT).order_by(Robot.id))
         if robot is not None:
             return robot
         with open(SAMPLE_DIR / "robot.yaml", "rb") as y, open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u:
@@ -32,21 +54,34 @@ def load_sample_robot(runtime: Runtime) -> Robot:
                                 ("reemc_identified.urdf", u), [])
 
 
-def load_sample_experiment(runtime: Runtime) -> Experiment:
-    """The sample sit-to-stand experiment with both trials as runs (jobs queued on creation)."""
+def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
+    """One experiment per protocol named by the trials' condition.yaml, with those trials as
+    runs (jobs queued on creation); existing sample experiments are returned as they are."""
     robot = load_sample_robot(runtime)
+    experiments = []
     with runtime.sessions() as session:
-        found = session.scalar(select(Experiment).where(Experiment.name == SAMPLE_EXPERIMENT))
-        if found is not None:
-            return found
-        experiment = create_experiment(session, SAMPLE_PROTOCOL, robot.id, SAMPLE_EXPERIMENT,
-                                       {"sample": True, "source": "sample_data/reemc_sts"})
-        for trial, condition in SAMPLE_RUNS.items():
-            with ExitStack() as stack:
-                uploads = [(p.name, stack.enter_context(open(p, "rb")))
-                           for p in sorted((SAMPLE_DIR / trial).glob("*.csv"))]
-                run = create_run(session, runtime.store, runtime.settings, experiment.id, uploads,
-                                 dict(condition, trial=trial))
-            runtime.backend.enqueue([job.id for job in run.jobs])
-        return experiment
+        by_name = {name: row.id for row in session.scalars(select(Protocol))
+                   for name in parsed_protocol(row).names()}
+        for protocol, trials in sample_trials().items():
+            if protocol not in by_name:
+                raise InputError(f"sample trials name an unknown protocol {protocol!r}",
+                                 file=str(trials[0] / CONDITION_YAML), key="protocol")
+            name = experiment_name(by_name[protocol])
+            found = session.scalar(select(Experiment).where(Experiment.name == name))
+            experiments.append(found or _create(runtime, session, by_name[protocol], robot.id,
+                                                name, trials))
+    return experiments
 
+
+def _create(runtime: Runtime, session, protocol_id: str, robot_id: int, name: str,
+            trials: list[Path]) -> Experiment:
+    experiment = create_experiment(session, protocol_id, robot_id, name,
+                                   {"sample": True, "source": "sample_data/reemc_sts"})
+    for trial in trials:
+        with ExitStack() as stack:
+            uploads = [(p.name, stack.enter_context(open(p, "rb")))
+                       for p in sorted([*trial.glob("*.csv"), trial / CONDITION_YAML])]
+            run = create_run(session, runtime.store, runtime.settings, experiment.id, uploads,
+                             {"trial": trial.name})
+        runtime.backend.enqueue([job.id for job in run.jobs])
+    return experiment

@@ -24,9 +24,12 @@ from app.schemas.resources import RunResults, run_out
 from app.services import results
 from app.services.export import results_csv
 from app.services.runs import get_run, run_status
+from app.storage.filestore import FileStore
 
 TTL_SECONDS = 1.0
 MAX_ENTRIES = 256
+#: entries of the per-frame metrics cache (about 1.4 kB per frame each: ~3 MB for 2,000 frames)
+MAX_METRICS_ENTRIES = 16
 
 
 @dataclass
@@ -88,25 +91,29 @@ def _version(session: Session, run_id: int) -> tuple:
     return tuple(tuple(r) for r in rows)
 
 
-def _run(session: Session, run_id: int) -> bytes:
+def _run(session: Session, store: FileStore, run_id: int) -> bytes:
     run = get_run(session, run_id)
     return run_out(run, run_status(run.jobs)).model_dump_json().encode()
 
 
-def _results(session: Session, run_id: int) -> bytes:
+def _results(session: Session, store: FileStore, run_id: int) -> bytes:
     run = get_run(session, run_id)
     pis, by_program = results.run_results(session, run_id)
     return RunResults(run_id=run_id, status=run_status(run.jobs), pis=pis,
                       by_program=by_program).model_dump_json().encode()
 
 
-def _results_csv(session: Session, run_id: int) -> bytes:
+def _results_csv(session: Session, store: FileStore, run_id: int) -> bytes:
     return results_csv(results.run_rows(session, run_id)).encode()
 
 
+def _metrics(session: Session, store: FileStore, run_id: int) -> bytes:
+    return results.metrics_json(store.path(results.metrics_file(session, run_id).storage_key), run_id)
+
+
 #: view name -> builder
-VIEWS: dict[str, Callable[[Session, int], bytes]] = {
-    "run": _run, "results": _results, "results.csv": _results_csv}
+VIEWS: dict[str, Callable[[Session, FileStore, int], bytes]] = {
+    "run": _run, "results": _results, "results.csv": _results_csv, "metrics": _metrics}
 
 
 def cached_view(cache: ViewCache, name: str, run_id: int) -> bytes | None:
@@ -114,12 +121,13 @@ def cached_view(cache: ViewCache, name: str, run_id: int) -> bytes | None:
     return cache.fresh((name, run_id))
 
 
-def view(cache: ViewCache, sessions: sessionmaker, name: str, run_id: int) -> bytes:
+def view(cache: ViewCache, sessions: sessionmaker, store: FileStore, name: str, run_id: int) -> bytes:
     """The view, checked against the run's jobs and rebuilt when they changed."""
     key = (name, run_id)
     try:
         with sessions() as session:
-            return cache.get(key, _version(session, run_id), lambda: VIEWS[name](session, run_id))
+            return cache.get(key, _version(session, run_id),
+                             lambda: VIEWS[name](session, store, run_id))
     except BaseException:
         cache.release(key)
         raise

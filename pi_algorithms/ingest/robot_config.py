@@ -7,24 +7,38 @@ base column names: translation x, y, z in m, then 3 Euler angles in rad in the o
 or a frame name), ``sole_shape_l``/``sole_shape_r`` (>= 3 sole corners in the foot frame, m, in
 order around the sole) and ``sole_pos`` (sole centre in the foot frame, m).
 
-Optional: ``robotname``, ``base_rotation_order`` (default ``zyx``: R = Rz(rz) Ry(ry) Rx(rx)),
-``knee_height`` (m), ``torso_link``, ``sole_frame_l``/``sole_frame_r`` (frames whose axes express
+Optional: ``robotname`` (str), ``modelformat`` (``urdf``, the only format read),
+``base_rotation_order`` (default ``zyx``: R = Rz(rz) Ry(ry) Rx(rx)), ``knee_height`` (m),
+``torso_link`` (joint or frame name), ``sole_frame_l``/``sole_frame_r`` (frames whose axes express
 the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default 0),
 ``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its centre),
-``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like ``sole_shape``),
-``friction`` and ``compliance`` (kept raw for the stability PIs).
+``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like ``sole_shape``;
+a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid coefficient μ > 0 of the contact wrench cone),
+``sts_joints`` (joint names defining the sit-to-stand events), ``chair_contact``
+(``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m, in each frame, e.g. the
+thighs) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
+Other keys are ignored. That joint and frame names exist is checked by ``model.RobotModel``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.ingest.compliance import Compliance, parse_compliance
+
+
+@dataclass(frozen=True)
+class ChairContact:
+    """robot.yaml ``chair_contact``: the seat contact ``point`` (3,) m, the same in each of ``frames``."""
+
+    frames: tuple[str, ...]
+    point: np.ndarray
+
 
 REQUIRED_KEYS = ("robotmodel", "base_link", "leg_length", "mass", "gravity", "foot_l", "foot_r",
                  "sole_shape_l", "sole_shape_r", "sole_pos")
@@ -55,9 +69,10 @@ class RobotConfig:
     bos_scale: float | None = None
     bos_polygon_l: np.ndarray | None = None
     bos_polygon_r: np.ndarray | None = None
-    friction: Any = None
-    compliance: Any = None
-    raw: dict = field(default_factory=dict, repr=False)
+    friction: float | None = None
+    sts_joints: tuple[str, ...] | None = None
+    chair_contact: ChairContact | None = None
+    compliance: Compliance | None = None
 
 
 def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> RobotConfig:
@@ -94,10 +109,12 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     bos_scale = get.number("bos_scale") if "bos_scale" in doc else None
     if bos_scale is not None and not 0.0 < bos_scale <= 1.0:
         raise InputError("must be in (0, 1]", file=path, key="bos_scale")
+    if str(doc.get("modelformat", "urdf")).lower() != "urdf":
+        raise InputError(f"only 'urdf' models are read, got {doc['modelformat']!r}", file=path, key="modelformat")
     return RobotConfig(
         path=path,
         urdf_path=urdf_path,
-        robotname=str(doc.get("robotname", urdf_path.stem)),
+        robotname=get.string("robotname") if "robotname" in doc else urdf_path.stem,
         base_columns=tuple(base),
         base_rotation_order=order,
         leg_length=get.positive("leg_length"),
@@ -116,20 +133,29 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         bos_scale=bos_scale,
         bos_polygon_l=get.points("bos_polygon_l", shape=(-1, 3)) if "bos_polygon_l" in doc else None,
         bos_polygon_r=get.points("bos_polygon_r", shape=(-1, 3)) if "bos_polygon_r" in doc else None,
-        friction=doc.get("friction"),
-        compliance=doc.get("compliance"),
-        raw=doc,
+        friction=get.positive("friction") if "friction" in doc else None,
+        sts_joints=get.names("sts_joints") if "sts_joints" in doc else None,
+        chair_contact=_chair_contact(get) if "chair_contact" in doc else None,
+        compliance=parse_compliance(doc["compliance"], path) if "compliance" in doc else None,
     )
+
+
+def _chair_contact(get: _Getter) -> ChairContact:
+    spec = get.doc["chair_contact"]
+    if not isinstance(spec, dict) or set(spec) != {"frames", "point"}:
+        raise get._fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
+    sub = _Getter(get.path, spec, prefix="chair_contact.")
+    return ChairContact(frames=sub.names("frames"), point=sub.points("point", shape=(3,)))
 
 
 class _Getter:
     """Typed access to robot.yaml keys, raising ``InputError`` with the key path."""
 
-    def __init__(self, path: Path, doc: dict):
-        self.path, self.doc = path, doc
+    def __init__(self, path: Path, doc: dict, prefix: str = ""):
+        self.path, self.doc, self.prefix = path, doc, prefix
 
     def _fail(self, key: str, message: str) -> InputError:
-        return InputError(message, file=self.path, key=key)
+        return InputError(message, file=self.path, key=self.prefix + key)
 
     def string(self, key: str) -> str:
         value = self.doc[key]
@@ -148,6 +174,16 @@ class _Getter:
         if value <= 0:
             raise self._fail(key, f"must be positive, got {value!r}")
         return value
+
+    def names(self, key: str) -> tuple[str, ...]:
+        """A non-empty list of distinct non-empty strings (joint or frame names)."""
+        value = self.doc[key]
+        if not isinstance(value, list) or not value:
+            raise self._fail(key, f"must be a non-empty list of names, got {value!r}")
+        for i, name in enumerate(value):
+            if not isinstance(name, str) or not name or name in value[:i]:
+                raise self._fail(f"{key}[{i}]", f"must be a name listed once, got {name!r}")
+        return tuple(value)
 
     def points(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
         """A list (shape (3,)) or list of lists (shape (-1, 3), at least 3 rows) of numbers."""

@@ -2,7 +2,9 @@
 
 Files (see REFERENCE.md §1): ``pos.csv``, ``vel.csv``, ``acc.csv`` (required), ``trq.csv``,
 ``ftl.csv``, ``ftr.csv`` (optional), a chair force ``chair_z_pre.csv`` (``secs;nsecs;force_z``,
-wall clock) or ``chair.csv`` (``time;force_z``, kinematic clock), and ``condition.yaml``.
+wall clock) or ``chair.csv`` (``time;force_z``, kinematic clock), a reference joint trajectory
+``reference*.csv`` (pos.csv-like, any subset of the joint and base columns, its own clock from its
+first ``time``) and ``condition.yaml``.
 
 The clock is ``pos.csv``'s ``time``. Other files are interpolated onto it (linearly) whenever their
 stamps differ; samples outside a file's time span by more than one median step are NaN.
@@ -42,7 +44,8 @@ class RunData:
     in world, quaternion xyzw; velocities in the base frame, spatial acceleration), joints in model
     order. ``tau`` (N, nj): joint torques (N·m) in model joint order. ``wrench_l``/``wrench_r``
     (N, 6): F/T readings [fx, fy, fz, tx, ty, tz] (N, N·m) in the sensor frame. ``chair_force``
-    (N,): vertical chair force (N). Missing optional inputs are ``None``.
+    (N,): vertical chair force (N). ``reference``: the reference trajectory table (rad, m; its
+    own clock). Missing optional inputs are ``None``.
     """
 
     files: dict[str, Path]
@@ -55,6 +58,7 @@ class RunData:
     wrench_r: np.ndarray | None = None
     chair_force: np.ndarray | None = None
     chair_alignment: str = ""
+    reference: Table | None = None
     condition: dict = field(default_factory=dict)
     base_acc_all_zero: bool = False
 
@@ -64,16 +68,18 @@ class RunData:
 
 
 def find_run_files(run_dir: str | Path) -> dict[str, Path]:
-    """Map roles (pos, vel, acc, trq, ftl, ftr, chair, condition) to the files present in ``run_dir``."""
+    """Map roles (pos, vel, acc, trq, ftl, ftr, chair, reference, condition) to the files present in
+    ``run_dir`` (the first ``chair*.csv`` and ``reference*.csv`` in name order)."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError("run folder not found", file=run_dir)
     files = {role: run_dir / f"{role}.csv" for role in KINEMATIC_FILES + OPTIONAL_FILES}
     files = {role: path for role, path in files.items()
              if path.is_file() or role in KINEMATIC_FILES}
-    chairs = sorted(run_dir.glob("chair*.csv"))
-    if chairs:
-        files["chair"] = chairs[0]
+    for role in ("chair", "reference"):
+        found = sorted(run_dir.glob(f"{role}*.csv"))
+        if found:
+            files[role] = found[0]
     if (run_dir / "condition.yaml").is_file():
         files["condition"] = run_dir / "condition.yaml"
     return files
@@ -118,6 +124,8 @@ def read_run_files(files: dict[str, Path], robot: "RobotModel") -> RunData:
         run.condition = read_condition(files["condition"])
     if "chair" in files:
         run.chair_force, run.chair_alignment = _read_chair(files["chair"], run)
+    if "reference" in files:
+        run.reference = _read_joint_table(files["reference"], columns, robot, require_all=False)
     return run
 
 
@@ -134,14 +142,15 @@ def read_condition(path: Path) -> dict:
     return doc
 
 
-def _read_joint_table(path: Path, columns: list[str], robot: "RobotModel") -> Table:
-    """Read a pos/vel/acc/trq table; every column must be time, a base column or a model joint."""
+def _read_joint_table(path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True) -> Table:
+    """Read a pos/vel/acc/trq table; every column must be time, a base column or a model joint,
+    and with ``require_all`` every one of ``columns`` must be there."""
     table = read_table(path, required=("time",))
     known = set(columns)
     for name in table.columns:
         if name not in known:
             raise InputError(f"joint not in the URDF {robot.config.urdf_path.name}", file=path, column=name)
-    for name in columns:
+    for name in columns if require_all else ():
         if name not in table.columns:
             raise InputError("missing column", file=path, column=name)
     return table

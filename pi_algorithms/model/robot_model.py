@@ -61,6 +61,7 @@ class RobotModel:
         wrench_names = {"l": cfg.sole_frame_l, "r": cfg.sole_frame_r}
         wrench_frames = {s: feet[s] if wrench_names[s] is None
                          else _frame_id(model, cfg, wrench_names[s], f"sole_frame_{s}") for s in SIDES}
+        _check_names(model, cfg, names)
         soles = {"l": cfg.sole_shape_l, "r": cfg.sole_shape_r}
         return cls(config=cfg, model=model, joint_names=names,
                    joint_q_indices=np.array(q_idx, dtype=int), joint_v_indices=v_idx,
@@ -106,6 +107,19 @@ def _frame_id(model: pin.Model, cfg: RobotConfig, name: str, key: str) -> int:
         return model.getFrameId(name)
     raise InputError(f"'{name}' is neither a joint nor a frame of {cfg.urdf_path.name}",
                      file=cfg.path, key=key)
+
+
+def _check_names(model: pin.Model, cfg: RobotConfig, joint_names: list[str]) -> None:
+    """The optional robot.yaml keys naming joints or frames name ones of the model."""
+    if cfg.torso_link is not None:
+        _frame_id(model, cfg, cfg.torso_link, "torso_link")
+    lists = [("sts_joints", cfg.sts_joints, "joint", joint_names.__contains__),
+             ("compliance.joints", cfg.compliance and cfg.compliance.joints, "joint", joint_names.__contains__),
+             ("chair_contact.frames", cfg.chair_contact and cfg.chair_contact.frames, "frame", model.existFrame)]
+    for key, names, kind, exists in lists:
+        for i, name in enumerate(names or ()):
+            if not exists(name):
+                raise InputError(f"no {kind} '{name}' in {cfg.urdf_path.name}", file=cfg.path, key=f"{key}[{i}]")
 
 
 def _usable_polygons(cfg: RobotConfig, soles: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -190,16 +190,21 @@ def read_pi(path: str | Path) -> dict:
     return doc
 
 
-class _PiDumper(yaml.SafeDumper):
-    """Block style for mappings, flow style for lists of numbers/labels: ``value: [1.0, .nan]``."""
-
-
 def _represent_list(dumper: yaml.SafeDumper, data: list):
     leaf = all(not isinstance(item, (list, dict)) for item in data)
     return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=leaf)
 
 
-_PiDumper.add_representer(list, _represent_list)
+def pi_dumper(base: type = getattr(yaml, "CSafeDumper", yaml.SafeDumper)) -> type:
+    """A safe dumper (libyaml's C emitter when PyYAML has it, ~5x faster; else the Python one)
+    with block style for mappings and flow style for lists of numbers/labels:
+    ``value: [1.0, .nan]``. Both emitters write the same text."""
+    dumper = type(f"Pi{base.__name__}", (base,), {})
+    dumper.add_representer(list, _represent_list)
+    return dumper
+
+
+_PiDumper = pi_dumper()
 
 
 # --------------------------------------------------------------------------------------------

@@ -5,13 +5,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol.schema import Protocol
 
 #: a run succeeded when its success PI (scalar 0/1) is at least this
 SUCCESS_THRESHOLD = 0.5
+
+
+def _mode(a: np.ndarray, axis: int) -> np.ndarray:
+    """Most frequent value along ``axis``, NaN ignored (scipy.stats, imported here: importing it
+    costs the service's start-up ~0.3 s and only ``mode`` needs it)."""
+    from scipy import stats
+
+    return stats.mode(a, axis=axis, nan_policy="omit", keepdims=False).mode
+
 
 _REDUCERS = {
     "mean": np.nanmean,
@@ -21,7 +29,7 @@ _REDUCERS = {
     "min": np.nanmin,
     "max": np.nanmax,
     "sum": np.nansum,
-    "mode": lambda a, axis: stats.mode(a, axis=axis, nan_policy="omit", keepdims=False).mode,
+    "mode": _mode,
 }
 
 

@@ -13,7 +13,6 @@ import numpy as np
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import RunData, load_robot_config, read_run_files
-from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import scalar, string, vector, write_pi
 from pi_algorithms.pipeline import RunResult, aggregate_pis, compute_run
@@ -27,7 +26,8 @@ KINEMATICS = REQUIRED
 STS_PHASES = ("motion", "phase1", "phase2")
 STS_STATS = ("mean", "std", "min", "max", "integral", "l2_per_duration", "percent_inside", "percent_outside")
 _PHASE_SUFFIXES = tuple(f"_{stat}_{phase}" for stat in STS_STATS for phase in STS_PHASES)
-FORCES = ("trq", "ftl", "ftr", "urdf", "condition")
+#: optional inputs of ``sit_to_stand``
+STS_OPTIONAL = ("trq", "ftl", "ftr", "urdf", "condition", "reference")
 
 
 def load_result(inputs: dict[str, Path]) -> RunResult:
@@ -69,15 +69,16 @@ def _number(condition: dict, key: str, default: float | None, file) -> float:
 
 # -- sit-to-stand -------------------------------------------------------------------------------
 
-def _reference_motion(run: RunData, robot: RobotModel, joints: list[str]):
-    """Reference joint trajectory named by condition.yaml ``reference_motion`` (a pos.csv-like file
-    beside condition.yaml, time from the reference's start), or None."""
-    name = run.condition.get("reference_motion")
-    if name is None:
+def _reference_motion(run: RunData, joints: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
+    """Reference joint trajectory ``(time (M,) s, q (M, J) rad)`` of the ``reference`` input (its
+    time from its own start) for ``joints``, or None without one. condition.yaml's former
+    ``reference_motion`` key is an ``InputError`` pointing to the input role."""
+    if "reference_motion" in run.condition:
+        raise InputError("give the reference trajectory as an input file named reference*.csv instead",
+                         file=run.files.get("condition"), key="reference_motion")
+    if run.reference is None:
         return None
-    path = Path(run.files["condition"]).parent / str(name)
-    table = read_table(path, required=("time", *joints))
-    return table.time, table.select(joints)
+    return run.reference.time, run.reference.select(joints)
 
 
 def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
@@ -87,7 +88,7 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     robot, run = result.robot, result.run
     if run.chair_force is None:
         raise InputError("sit-to-stand needs the chair force (chair*.csv)", file="chair.csv")
-    idx = sts.motion_joints(robot.joint_names, robot.config.raw.get("sts_joints"))
+    idx = sts.motion_joints(robot.joint_names, robot.config.sts_joints)
     names = [robot.joint_names[i] for i in idx]
     q = run.q[:, robot.joint_q_indices[idx]]
     v = run.v[:, robot.joint_v_indices[idx]]
@@ -118,9 +119,9 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
             f"{len(names)} motion joints (robot.yaml sts_joints, else all but head/hand/wrist); "
             f"chair force {run.chair_alignment}"),
     })
-    reference = _reference_motion(run, robot, names)
+    reference = _reference_motion(run, names)
     if reference is None:
-        pis["joint_deviation_notes"] = string("no reference motion given (condition.yaml reference_motion)")
+        pis["joint_deviation_notes"] = string("no reference motion given (a reference*.csv input)")
     else:
         mean, l2 = sts.joint_deviation(run.time, q, reference[0], reference[1], events.start)
         pis["joint_deviation_mean"] = vector(mean, label=names, unit="rad")
@@ -193,7 +194,7 @@ PI_PROGRAMS = [
         description="sit-to-stand: motion start, seat-off, T1/T2/duration, success, chair and foot loads, "
                     "joint deviation from a reference, BoS aggregates per phase",
         required_inputs=(*KINEMATICS, "chair"),
-        optional_inputs=FORCES,
+        optional_inputs=STS_OPTIONAL,
         outputs=("sts_success", "sts_motion_start", "sts_seat_off_time", "sts_phase1_duration",
                  "sts_phase2_duration", "sts_duration", "chair_max_load", "foot_max_impact_force",
                  "sts_notes", "joint_deviation_mean", "joint_deviation_l2", "joint_deviation_notes",

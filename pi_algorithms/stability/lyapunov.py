@@ -18,21 +18,8 @@ ankle torque (the sum over the ankle joints, so ``|G P| = sqrt(sum P_ankle^2)``)
 front/rear BoS edges it gives the trigger energies ``E_F``, ``E_B`` (``E = (dX / K)^2``); the
 margin is the trigger energy on the side of the CoP minus V_T.
 
-robot.yaml ``compliance:`` section (lists follow ``joints``; gains at torque level when
-``voltage_to_torque`` is omitted, i.e. V_TG = 1)::
-
-    compliance:
-      joints: [leg_left_5_joint, leg_right_5_joint, ...]   # compliant joints
-      stiffness: [...]        # P, N m/rad
-      motor_inertia: [...]    # J (reflected), kg m^2
-      kp_motor: [...]         # K_m1 (V_TG K_m1 in N m/rad)
-      kd_motor: [...]         # K_m2, optional
-      kd_link: [...]          # K_j2, optional
-      voltage_to_torque: [...]  # V_TG, optional (1)
-      ankle_joints: [leg_left_5_joint, leg_right_5_joint]   # G: joints summed to the ankle torque
-      equilibrium_time: 0.0   # s, optional (default: the first frame): the robot at rest there
-      alpha: 0.0              # optional bound of |dg/dq| on the compliant joints, N m/rad
-                              # (default: spectral norm of Pinocchio's dg/dq at q_d)
+robot.yaml ``compliance:`` section: ``ingest.compliance`` (parsed into ``Compliance`` when
+robot.yaml is loaded).
 
 Motor angles are not part of the unified format: ``theta = q + tau / P`` from trq.csv (the
 measured joint torque is the spring torque), ``theta_dot`` from its time derivative.
@@ -40,83 +27,11 @@ measured joint torque is the spring torque), ``theta_dot`` from its time derivat
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from pi_algorithms.errors import InputError
+from pi_algorithms.ingest.compliance import Compliance
 
 N_MAX = 1
-
-
-@dataclass(frozen=True)
-class Compliance:
-    """Parsed ``compliance:`` section; arrays (n,) in the order of ``joints``."""
-
-    joints: tuple[str, ...]
-    stiffness: np.ndarray
-    motor_inertia: np.ndarray
-    kp_motor: np.ndarray
-    voltage_to_torque: np.ndarray
-    ankle: np.ndarray  # bool (n,)
-    equilibrium_time: float | None
-    alpha: float | None
-
-    @property
-    def td_matrix(self) -> np.ndarray:
-        """T_D (2n, 2n) of eq. 7 (S_m = I), N m/rad."""
-        P = np.diag(self.stiffness)
-        K = np.diag(self.voltage_to_torque * self.kp_motor)
-        return np.block([[P, -P], [-P, K + P]])
-
-
-def parse_compliance(raw, joint_names: list[str], file=None) -> Compliance:
-    """Validate a robot.yaml ``compliance`` mapping; InputError names the key."""
-    if not isinstance(raw, dict):
-        raise InputError("expected a mapping", file=file, key="compliance")
-    joints = raw.get("joints")
-    if not isinstance(joints, list) or not joints:
-        raise InputError("expected a non-empty list of joint names", file=file, key="compliance.joints")
-    for i, name in enumerate(joints):
-        if name not in joint_names:
-            raise InputError(f"unknown joint '{name}'", file=file, key=f"compliance.joints[{i}]")
-    n = len(joints)
-
-    def numbers(key: str, default: float | None = None, positive: bool = False) -> np.ndarray | None:
-        value = raw.get(key)
-        if value is None:
-            return None if default is None else np.full(n, float(default))
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError("expected numbers", file=file, key=f"compliance.{key}") from None
-        arr = np.broadcast_to(arr, (n,)).copy() if arr.ndim == 0 else arr
-        if arr.shape != (n,):
-            raise InputError(f"expected {n} numbers (one per joint)", file=file, key=f"compliance.{key}")
-        if positive and np.any(arr <= 0):
-            raise InputError("values must be > 0", file=file, key=f"compliance.{key}")
-        return arr
-
-    for key in ("stiffness", "motor_inertia", "kp_motor"):
-        if key not in raw:
-            raise InputError("missing required key", file=file, key=f"compliance.{key}")
-    ankles = raw.get("ankle_joints")
-    if not isinstance(ankles, list) or not ankles or any(a not in joints for a in ankles):
-        raise InputError("expected a list of compliant joints", file=file, key="compliance.ankle_joints")
-    for key in ("alpha", "equilibrium_time"):
-        value = raw.get(key)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0):
-            raise InputError("expected a number >= 0", file=file, key=f"compliance.{key}")
-    return Compliance(
-        joints=tuple(joints),
-        stiffness=numbers("stiffness", positive=True),
-        motor_inertia=numbers("motor_inertia", positive=True),
-        kp_motor=numbers("kp_motor", positive=True),
-        voltage_to_torque=numbers("voltage_to_torque", default=1.0, positive=True),
-        ankle=np.isin(np.asarray(joints), ankles),
-        equilibrium_time=None if raw.get("equilibrium_time") is None else float(raw["equilibrium_time"]),
-        alpha=None if raw.get("alpha") is None else float(raw["alpha"]),
-    )
 
 
 def motor_state(q: np.ndarray, qd: np.ndarray, tau: np.ndarray, time: np.ndarray, stiffness: np.ndarray):

@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from pi_algorithms.errors import InputError
 from pi_algorithms.model import SIDES, RobotModel
 from pi_algorithms.outputs import scalar, string
 from pi_algorithms.pipeline import RunResult
@@ -26,9 +25,7 @@ def _friction(robot: RobotModel) -> tuple[float, str]:
     value = robot.config.friction
     if value is None:
         return DEFAULT_FRICTION, f"friction {DEFAULT_FRICTION} (default: robot.yaml has no 'friction')"
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
-        raise InputError(f"expected a positive number, got {value!r}", file=robot.config.path, key="friction")
-    return float(value), f"friction {float(value)} (robot.yaml)"
+    return value, f"friction {value} (robot.yaml)"
 
 
 def foot_contacts(result: RunResult, friction: float) -> list[list[Contact]]:
@@ -44,32 +41,18 @@ def foot_contacts(result: RunResult, friction: float) -> list[list[Contact]]:
 
 
 def chair_points(result: RunResult) -> np.ndarray | None:
-    """World positions (N, K, 3) of the seat contacts declared in robot.yaml, or None::
-
-        chair_contact: {frames: [leg_left_3_link, leg_right_3_link], point: [0.11, 0.09, 0.0]}
-
-    ``point`` (m) is the contact point in each frame (e.g. the thigh links)."""
+    """World positions (N, K, 3) of the seat contacts of robot.yaml ``chair_contact`` (its
+    ``point`` in each of its ``frames``), or None without that key."""
     robot = result.robot
-    spec = robot.config.raw.get("chair_contact")
+    spec = robot.config.chair_contact
     if spec is None:
         return None
-    file = robot.config.path
-    frames = spec.get("frames") if isinstance(spec, dict) else None
-    if not isinstance(frames, list) or not frames:
-        raise InputError("expected a list of frame names", file=file, key="chair_contact.frames")
-    for i, name in enumerate(frames):
-        if not isinstance(name, str) or not robot.model.existFrame(name):
-            raise InputError(f"no frame {name!r} in the model", file=file, key=f"chair_contact.frames[{i}]")
-    try:
-        point = np.asarray(spec.get("point"), dtype=float).reshape(3)
-    except (TypeError, ValueError):
-        raise InputError("expected 3 numbers (m)", file=file, key="chair_contact.point") from None
     model, data = robot.model, robot.model.createData()
-    ids = [model.getFrameId(name) for name in frames]
+    ids = [model.getFrameId(name) for name in spec.frames]
     out = np.empty((result.run.n_frames, len(ids), 3))
     for k, q in enumerate(result.run.q):
         pin.framesForwardKinematics(model, data, q)
-        out[k] = [data.oMf[i].act(point) for i in ids]
+        out[k] = [data.oMf[i].act(spec.point) for i in ids]
     return out
 
 
@@ -119,7 +102,7 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
         return {"lyapunov_status": string("not available: robot.yaml has no 'compliance' section")}
     if run.tau is None:
         return {"lyapunov_status": string("not available: the run has no trq.csv (motor angles need it)")}
-    c = lyapunov.parse_compliance(robot.config.compliance, robot.joint_names, robot.config.path)
+    c = robot.config.compliance
     idx = np.array([robot.joint_names.index(j) for j in c.joints])
     qi, vi = robot.joint_q_indices[idx], robot.joint_v_indices[idx]
     q, qd, tau = run.q[:, qi], run.v[:, vi], run.tau[:, idx]

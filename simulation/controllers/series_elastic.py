@@ -27,10 +27,15 @@ n_max = 2 drives each): ``|X_CoP − X_CoP,d| ≤ √(2(n_max+1)) ‖G S_mᵀ P�
 δ = λ_min(T_D) − α (eq. 35), T_D of eq. 7 and α the norm of the gravity Hessian of the sagittal
 model at q_d (feet fixed; eq. 4 asks for a global bound, the local value is used). Setting
 X_CoP to the front/rear sole edges gives E_F, E_B: below them the CoP provably stays inside.
+
+:meth:`SeriesElasticController.compliance_section` describes the drives and gains as the robot.yaml
+``compliance:`` section of ``pi_algorithms.stability.lyapunov`` (one drive per joint), which the
+scenarios append to the robot.yaml they write, so ``run_pi lyapunov_margin`` works on the runs.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import mujoco
@@ -200,6 +205,34 @@ class SeriesElasticController:
     def logged(self) -> dict[str, float]:
         """Per-step value for the ground truth: the Lyapunov energy V_T [J] of the last step."""
         return {"lyapunov_energy": self._energy}
+
+    def compliance_section(self) -> str:
+        """robot.yaml ``compliance:`` section (schema: ``pi_algorithms.stability.lyapunov``) of these
+        drives and gains, as YAML text with one comment per key.
+
+        The PI side models eq. 10 with the elastic joints only: the rigid joints' PD springs and the
+        joint armature (both in :meth:`lyapunov_energy`) are not part of the schema. ``alpha`` is
+        :meth:`sagittal_alpha` (both legs moving together, feet fixed): the free-floating gravity
+        derivative the PI would use by default ignores the contacts that make the standing robot
+        an inverted pendulum."""
+        drive, g, n = self.scene.drive, self.gains, len(self.scene.elastic)
+        entries = [
+            ("joints", list(self.scene.elastic), "joints driven through a motor and a spring (eq. 1)"),
+            ("stiffness", [drive.stiffness] * n, "P, spring stiffness [N m/rad]"),
+            ("motor_inertia", [drive.inertia] * n, "J, rotor inertia [kg m^2] (eq. 2)"),
+            ("kp_motor", [g.k_m1] * n, "K_m1, motor position gain [N m/rad] (eq. 5, torque level)"),
+            ("kd_motor", [g.k_m2] * n, "K_m2, motor velocity gain [N m s/rad] (eq. 5)"),
+            ("kd_link", [g.k_j2] * n, "K_j2, link velocity gain [N m s/rad] (eq. 5)"),
+            ("ankle_joints", list(SAGITTAL_DRIVES[0]), "G: joints summed to the ankle torque (eq. 36)"),
+            ("equilibrium_time", 0.0, "s: at rest at q_d with the motors at theta_d (eq. 8)"),
+            ("alpha", round(self.sagittal_alpha(), 1),
+             "N m/rad: gravity Hessian norm of the sagittal model at q_d, feet fixed (eq. 4)"),
+        ]
+        lines = ["", "# Series-elastic drives and their controller (simulation/controllers/series_elastic.py,",
+                 "# Spyrakos-Papastavridis et al.), for run_pi lyapunov_margin; commands are motor torques",
+                 "# (voltage_to_torque = 1). Schema: pi_algorithms/stability/lyapunov.py.", "compliance:"]
+        lines += [f"  {key}: {json.dumps(value)}  # {comment}" for key, value, comment in entries]
+        return "\n".join(lines) + "\n"
 
     # -- eq. 36 -----------------------------------------------------------------------------
     def sagittal_alpha(self, step: float = 1e-3) -> float:

@@ -2,20 +2,25 @@
 
 The hands are under Cartesian compliance (Abi-Farraj et al. 2019, F_int of eq. 9): the controller
 does not know the payload or the table, it sees only the compliance forces its hands command.
+Loading starts at ``load_start`` and reaches its full value ``LOAD_RAMP`` s later:
 
 - ``lift``: a free box of ``payload_mass`` [kg] between both hands is held still until
-  ``load_time``, when each hand grasps it (a MuJoCo ``connect`` equality between the hand link
+  ``load_start``, when each hand grasps it (a MuJoCo ``connect`` equality between the hand link
   origin and the box, :class:`GraspScene`) and handed over: an upward support force on the box
-  fades from its weight to zero over ``HANDOVER`` s (as a person passing a box, paper Exp. 1).
+  fades from its weight to zero over ``LOAD_RAMP`` s (as a person passing a box, paper Exp. 1).
   The hands hold their set-points compliantly and the CoM shifts back (eq. 15).
 - ``push``: a table (a box welded to the world) stands just in front of the hands; from
-  ``load_time`` the hand set-points move into it over 1 s so that each hand presses with
-  ``hand_force`` [N] (set-point offset = force / hand stiffness).
+  ``load_start`` the hand set-points move into it over ``LOAD_RAMP`` s so that each hand presses
+  with ``hand_force`` [N] (set-point offset = force / hand stiffness).
 
 Success = no fall (:func:`simulation.scenarios.push_recovery.has_fallen`) and, for ``lift``, the
-payload still on the hands at the end. condition.yaml: ``task, payload_mass`` or ``hand_force,
-success``, the controller and the GIWC potential summary. ``pibench generate heavy-interaction OUT``
-writes one experiment folder per task (robot files, run folders, ``summary.yaml``).
+payload still on the hands at the end. condition.yaml (the keys of protocols/heavy_interaction.yaml
+and ``pi_algorithms.scenarios.programs.hand_force``): ``protocol: heavy_interaction``, ``task``
+(``payload_lift`` or ``table_push``), ``hand_force`` [N per hand: the commanded push, or half the
+payload's weight], ``payload_mass`` [kg, lift], ``load_start`` [s], ``load_time`` [s, from when the
+full hand force acts = load_start + LOAD_RAMP], ``success``, the controller and the GIWC potential
+summary. ``pibench generate heavy-interaction --out OUT`` writes one experiment folder per task
+(robot files, run folders, ``summary.yaml``).
 """
 
 from __future__ import annotations
@@ -36,8 +41,10 @@ HAND_FRAMES = ("hand_left_mrl_link", "hand_right_mrl_link")
 #: hand sphere radius of the scene (SceneOptions.hand_radius) [m] and gap to the table [m]
 HAND_RADIUS = SceneOptions().hand_radius
 TABLE_GAP = 0.01
-#: time over which the payload's weight is handed over to the hands [s]
-HANDOVER = 1.0
+#: time over which the load reaches its full value (payload handover, table push set-points) [s]
+LOAD_RAMP = 1.0
+#: condition.yaml ``task`` of each CLI task (the protocol's names)
+TASK_NAMES = {"lift": "payload_lift", "push": "table_push"}
 #: hand positions at the standing posture (world, m), from the standing configuration
 HANDS_X, HANDS_Y, HANDS_Z = 0.267, 0.29, 0.816
 
@@ -96,38 +103,38 @@ def table() -> BoxObject:
 
 
 def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
-                    duration: float = 3.0, load_time: float = 0.5, timestep: float = 0.002,
-                    experiment: Path | None = None) -> bool:
+                    duration: float = 3.0, load_start: float = 0.5, timestep: float = 0.002,
+                    experiment: Path | None = None) -> dict:
     """Simulate one ``lift`` (load = payload mass, kg) or ``push`` (load = force per hand, N) run,
-    write its folder (robot files in it, or in ``experiment`` when given) and return success."""
+    write its folder (robot files in it, or in ``experiment`` when given) and return its
+    condition.yaml content (``success`` among it)."""
     lift = task == "lift"
     scene, ctrl = make_abi_farraj(Path(robot_yaml), SceneOptions(timestep=timestep),
                                   (payload(load),) if lift else (table(),), HAND_FRAMES,
                                   GraspScene if lift else Scene)
     start = ctrl.hand_targets.copy()
+    weight = -load * scene.model.opt.gravity[2]
     if lift:
-        # the payload is held still until load_time, then grasped and released
+        # the payload is held still until load_start, then grasped and released
         adr = scene.model.joint("payload_free").qposadr[0]
         dof = scene.model.joint("payload_free").dofadr[0]
         rest = scene.data.qpos[adr:adr + 7].copy()
-
         box = scene.model.body("payload").id
-        weight = -load * scene.model.opt.gravity[2]
 
         def on_step(t: float) -> None:
-            if t < load_time:
+            if t < load_start:
                 scene.data.qpos[adr:adr + 7] = rest
                 scene.data.qvel[dof:dof + 6] = 0.0
                 return
             if not scene.data.eq_active.any():
                 scene.grasp()
-            # handed over: a helper's upward support fades out over HANDOVER s
-            scene.data.xfrc_applied[box, 2] = weight * max(0.0, 1.0 - (t - load_time) / HANDOVER)
+            # handed over: a helper's upward support fades out over LOAD_RAMP s
+            scene.data.xfrc_applied[box, 2] = weight * max(0.0, 1.0 - (t - load_start) / LOAD_RAMP)
     else:
         offset = TABLE_GAP + load / ctrl.gains.hand_stiffness
 
         def on_step(t: float) -> None:
-            ramp = np.clip((t - load_time) / 1.0, 0.0, 1.0)
+            ramp = np.clip((t - load_start) / LOAD_RAMP, 0.0, 1.0)
             ctrl.set_hand_targets(start + [offset * ramp, 0.0, 0.0])
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step,
@@ -136,13 +143,21 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     if lift and success:
         box_z = scene.data.xpos[scene.model.body("payload").id][2]
         success = bool(box_z > HANDS_Z - 0.2)
-    key = "payload_mass" if task == "lift" else "hand_force"
-    condition = {"task": task, key: float(load), "controller": "abi-farraj", "success": success,
-                 **outcome.energy}
+    condition = {"protocol": "heavy_interaction", "task": TASK_NAMES[task],
+                 "hand_force": hand_force(task, load, weight),
+                 **({"payload_mass": float(load)} if lift else {}),
+                 "load_start": load_start, "load_time": load_start + LOAD_RAMP,
+                 "controller": "abi-farraj", "success": success, **outcome.energy}
     recorder.write(run_dir, condition, copy_robot=experiment is None)
     if experiment is not None:
         copy_robot_files(scene, experiment)
-    return success
+    return condition
+
+
+def hand_force(task: str, load: float, weight: float) -> float:
+    """Sustained force per hand [N]: the commanded push (``push``: ``load``), or half the payload's
+    ``weight`` [N] (``lift``: both hands carry it)."""
+    return round(float(weight / 2.0 if task == "lift" else load), 6)
 
 
 def load_ladder(task: str, quick: bool) -> list[float]:
@@ -153,7 +168,8 @@ def load_ladder(task: str, quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("out_dir", type=Path, help="folder receiving <task>_<load>/ run folders")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="folder receiving one experiment folder per task (lift/, push/)")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
     parser.add_argument("--task", action="append", choices=("lift", "push"), help="default: both")
     parser.add_argument("--duration", type=float, default=3.0, help="run length [s]")
@@ -166,15 +182,17 @@ def run(args: argparse.Namespace) -> int:
     bar = tqdm(total=sum(len(load_ladder(t, args.quick)) for t in tasks), desc="heavy-interaction",
                unit="run")
     for task in tasks:
-        key, unit = ("payload_mass", "kg") if task == "lift" else ("hand_force", "N")
-        experiment = args.out_dir / task
+        unit = "kg" if task == "lift" else "N"
+        experiment = args.out / task
         runs = []
         for load in load_ladder(task, args.quick):
             name = f"{task}_{load:g}{unit}"
-            ok = run_interaction(task, load, experiment / name, args.robot, args.duration,
-                                 experiment=experiment)
-            runs.append({"run": name, key: load, "success": ok})
+            condition = run_interaction(task, load, experiment / name, args.robot, args.duration,
+                                        experiment=experiment)
+            runs.append({"run": name, **{k: condition[k] for k in ("hand_force", "payload_mass")
+                                         if k in condition}, "success": condition["success"]})
             bar.update()
-        write_summary(experiment, {"task": task, "controller": "abi-farraj"}, runs, key)
+        keys = ("hand_force", "payload_mass") if task == "lift" else ("hand_force",)
+        write_summary(experiment, {"task": TASK_NAMES[task], "controller": "abi-farraj"}, runs, *keys)
     bar.close()
     return 0

@@ -3,11 +3,13 @@
 Each run: the robot stands in the standing posture under one of the balancing controllers of
 ``simulation.controllers`` (Hyon 2007, Abi-Farraj 2019, series-elastic gravity compensation), a
 rectangular force pulse of ``impulse / duration`` newtons acts at the CoM of the pushed body from
-``push_time`` on, and the run goes on until ``duration`` s or a fall. Success = no fall: the CoM
-stays above ``FALL_HEIGHT_RATIO`` of its initial height and the pelvis tilts less than
-``FALL_TILT`` [rad]. A run folder (unified format + ground_truth.csv) is written per push with
-``condition.yaml``: ``controller, push_impulse (N s), push_direction, push_time (s),
-push_duration (s), push_body, success`` and, where the controller defines one, its energy.
+``push_time`` on, and the run goes on until ``duration`` s or a fall. Fall: the CoM drops below
+``FALL_HEIGHT_RATIO`` of its initial height or the pelvis tilts more than ``FALL_TILT`` [rad].
+Success (recovered) = no fall and the CoM at rest at the end (:func:`at_rest`); ``outcome`` says
+``recovered``, ``fell`` or ``moving`` (still swaying or tipping when the run ends). A run folder (unified format + ground_truth.csv) is written per push with
+``condition.yaml``: ``protocol: push_recovery, controller, push_impulse (N s), push_direction,
+push_time (s), push_duration (s), push_body, success`` and, where the controller defines one, its
+energy. ``pibench generate push-recovery --out OUT`` writes one experiment folder per controller.
 """
 
 from __future__ import annotations
@@ -33,6 +35,15 @@ DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts
 #: fall: CoM below this share of its initial height, or pelvis tilt above FALL_TILT (rad)
 FALL_HEIGHT_RATIO = 0.8
 FALL_TILT = 0.6
+#: time simulated and recorded after a fall is detected [s], with the joints braked at their angles
+#: of that instant (a safety stop: joint PD ``BRAKE_GAINS`` [N m/rad, N m s/rad] instead of the
+#: controller): the data show the fall, which the PIs' own fall criteria then see
+FALL_TAIL = 0.3
+BRAKE_GAINS = (1500.0, 30.0)
+#: recovered = no fall and at rest at the end: horizontal CoM speed below REST_SPEED [m/s] over
+#: the last REST_WINDOW [s] (the "at rest" of the push_recovery PI)
+REST_SPEED = 0.05
+REST_WINDOW = 0.2
 DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
 #: standing posture (rad): knees bent, feet flat (hip + knee + ankle pitch = 0), arms down
 STANDING_JOINTS = {
@@ -83,9 +94,11 @@ class Push:
 
 @dataclass
 class Outcome:
-    """Result of one simulated run: success flag, simulated time [s], wall time [s], energy summary."""
+    """Result of one simulated run: success flag, fall flag, simulated time [s], wall time [s],
+    energy summary."""
 
     success: bool
+    fell: bool
     sim_time: float
     wall_time: float
     energy: dict = field(default_factory=dict)
@@ -103,6 +116,15 @@ def has_fallen(scene: Scene, com_z0: float) -> bool:
     return bool(scene.mujoco_com()[2] < FALL_HEIGHT_RATIO * com_z0 or tilt > FALL_TILT)
 
 
+def at_rest(recorder: RunRecorder) -> bool:
+    """Horizontal CoM speed (finite differences of the recorded MuJoCo CoM) below REST_SPEED over
+    the last REST_WINDOW s of the recorded frames."""
+    t = np.array([f.time for f in recorder.frames])
+    com = np.array([f.com[:2] for f in recorder.frames])
+    speed = np.linalg.norm(np.gradient(com, t, axis=0), axis=1)
+    return bool(np.all(speed[t >= t[-1] - REST_WINDOW] < REST_SPEED))
+
+
 def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
              record_every: int = 5, force: Callable[[float], np.ndarray] | None = None,
              push_body: str = "base_link", on_step: Callable[[float], None] | None = None,
@@ -111,41 +133,51 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
 
     ``controller.torques(q, v)`` gives joint torques from the Pinocchio state; a controller with a
     ``logged()`` method (name -> float after each step, e.g. its energy) has those values written as
-    ground-truth columns and their maximum and final values in the outcome. ``force(t)``: external
+    ground-truth columns (NaN once the controller is off after a fall) and their maximum and last
+    finite values in the outcome. ``force(t)``: external
     force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each step (e.g. to move
     hand targets); ``probe()``: scenario values (name -> float) recorded as further ground-truth
-    columns. Every ``record_every``-th step is recorded.
+    columns. Every ``record_every``-th step is recorded. After a fall the joints are braked and the
+    run goes on for ``FALL_TAIL`` s (or to ``duration``), so that the recorded data show it.
     """
     com_z0 = scene.mujoco_com()[2]
     logged = getattr(controller, "logged", None)
     history: dict[str, list[float]] = {}
     steps = int(round(duration / scene.model.opt.timestep))
     start = time.perf_counter()
-    fallen = False
+    fallen, end = False, steps
     for k in range(steps):
+        if k >= end:
+            break
         t = scene.data.time
         if on_step is not None:
             on_step(t)
         q, v = scene.robot_state()
-        scene.apply_torques(controller.torques(q, v))
+        if fallen:
+            scene.apply_torques(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
+        else:
+            scene.apply_torques(controller.torques(q, v))
         if force is not None:
             scene.push(force(t), push_body)
         scene.step()
         values = logged() if logged is not None else {}
+        if fallen:  # the controller is off: its values are undefined
+            values = dict.fromkeys(values, float("nan"))
         for key, value in values.items():
             history.setdefault(key, []).append(value)
         if recorder is not None and k % record_every == 0:
             recorder.record(scene.frame(), **values, **(probe() if probe is not None else {}))
-        if has_fallen(scene, com_z0):
-            fallen = True
-            break
+        if not fallen and has_fallen(scene, com_z0):
+            fallen, braked = True, scene.robot_state()[0][7:]
+            end = min(steps, k + 1 + int(round(FALL_TAIL / scene.model.opt.timestep)))
     wall = time.perf_counter() - start
     summary = {}
     for key, series in history.items():
         finite = np.asarray(series)[np.isfinite(series)]
         summary[f"{key}_max"] = float(finite.max()) if finite.size else float("inf")
-        summary[f"{key}_final"] = float(series[-1])
-    return Outcome(success=not fallen, sim_time=scene.data.time, wall_time=wall, energy=summary)
+        summary[f"{key}_final"] = float(finite[-1]) if finite.size else float("nan")
+    return Outcome(success=not fallen, fell=fallen, sim_time=scene.data.time, wall_time=wall,
+                   energy=summary)
 
 
 # -- controllers ------------------------------------------------------------------------------
@@ -174,12 +206,14 @@ def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxO
 
 
 def make_series_elastic(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()):
-    """Series-elastic scene + gravity-compensation controller, motors at their equilibrium."""
+    """Series-elastic scene + gravity-compensation controller, motors at their equilibrium; the
+    robot.yaml the scene writes gets the controller's ``compliance:`` section."""
     from simulation.controllers.series_elastic import SeriesElasticController, SeriesElasticScene
 
     scene = SeriesElasticScene(robot_yaml, objects=objects, options=options)
     controller = SeriesElasticController(scene, standing_configuration(scene.robot))
     controller.initialize()
+    scene.robot_yaml_extra = controller.compliance_section()
     return scene, controller
 
 
@@ -194,7 +228,8 @@ def push_ladder(quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("out_dir", type=Path, help="receives one experiment folder per controller")
+    parser.add_argument("--out", type=Path, required=True,
+                        help="folder receiving one experiment folder per controller")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
     parser.add_argument("--controller", action="append", choices=sorted(CONTROLLERS),
                         help="controller(s) to run (repeatable; default: all)")
@@ -215,7 +250,7 @@ def run(args: argparse.Namespace) -> int:
     duration = args.duration or (2.5 if args.quick else 3.0)
     bar = tqdm(total=len(controllers) * len(impulses), desc="push-recovery", unit="run")
     for name in controllers:
-        experiment = args.out_dir / name
+        experiment = args.out / name
         runs = []
         for impulse in impulses:
             push = Push(impulse, args.direction, args.push_time, args.push_duration, args.body)
@@ -230,15 +265,17 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def write_summary(experiment: Path, header: dict, runs: list[dict], load_key: str) -> dict:
-    """``summary.yaml`` of an experiment: the runs and ``max_<load_key>_survived``, the largest load
-    below the first failure (None when the first fails)."""
+def write_summary(experiment: Path, header: dict, runs: list[dict], *load_keys: str) -> dict:
+    """``summary.yaml`` of an experiment: the runs and, per load key, ``max_<key>_survived``: the
+    load of the last success before the first failure, walking the runs by the first key (None
+    when the first fails)."""
     survived = None
-    for entry in sorted(runs, key=lambda r: r[load_key]):
+    for entry in sorted(runs, key=lambda r: r[load_keys[0]]):
         if not entry["success"]:
             break
-        survived = entry[load_key]
-    summary = {**header, f"max_{load_key}_survived": survived, "runs": runs}
+        survived = entry
+    summary = {**header, **{f"max_{key}_survived": None if survived is None else survived[key]
+                            for key in load_keys}, "runs": runs}
     (experiment / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
     return summary
 
@@ -254,7 +291,9 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
                          key="--body")
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
+    outcome.success = outcome.success and at_rest(recorder)
     condition = {
+        "protocol": "push_recovery",
         "controller": controller,
         "push_impulse": push.impulse,
         "push_direction": push.direction,
@@ -262,6 +301,7 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
         "push_duration": push.duration,
         "push_body": push.body,
         "success": outcome.success,
+        "outcome": "recovered" if outcome.success else "fell" if outcome.fell else "moving",
         **outcome.energy,
         **(ctrl.support_trigger_energies() if hasattr(ctrl, "support_trigger_energies") else {}),
     }

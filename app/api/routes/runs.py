@@ -14,11 +14,12 @@ from app.services import views
 router = APIRouter(prefix="/runs", tags=["runs"])
 
 
-async def _view(runtime, name: str, run_id: int, media_type: str) -> Response:
+async def _view(runtime, name: str, run_id: int, media_type: str, cache=None) -> Response:
     """A cached run view: from memory when fresh, else checked in the thread pool."""
-    body = views.cached_view(runtime.views, name, run_id)
+    cache = cache or runtime.views
+    body = views.cached_view(cache, name, run_id)
     if body is None:
-        body = await run_in_threadpool(views.view, runtime.views, runtime.sessions, name, run_id)
+        body = await run_in_threadpool(views.view, cache, runtime.sessions, runtime.store, name, run_id)
     return Response(body, media_type=media_type)
 
 
@@ -38,13 +39,18 @@ async def read_results(run_id: int, runtime: RuntimeDep, format: Literal["json",
 
 
 @router.get("/{run_id}/metrics", responses={200: {"content": {"text/csv": {}}}})
-def read_metrics(run_id: int, session: SessionDep, runtime: RuntimeDep,
-                 format: Literal["json", "csv"] = "json"):
-    """The per-frame metrics table (SI units, see pi_algorithms.outputs.metrics_table)."""
-    text, table = service.metrics_table(session, runtime.store, run_id)
+async def read_metrics(run_id: int, runtime: RuntimeDep, format: Literal["json", "csv"] = "json"):
+    """The per-frame metrics table (SI units, see pi_algorithms.outputs.metrics_table): the stored
+    CSV, or columnar JSON ``{run_id, frames, columns: {name: [values]}}`` (NaN as null, cached)."""
     if format == "csv":
-        return Response(text, media_type="text/csv")
-    return table
+        stored = await run_in_threadpool(_metrics_file, runtime, run_id)
+        return FileResponse(runtime.store.path(stored.storage_key), media_type="text/csv")
+    return await _view(runtime, "metrics", run_id, "application/json", runtime.metrics_views)
+
+
+def _metrics_file(runtime, run_id: int):
+    with runtime.sessions() as session:
+        return service.metrics_file(session, run_id)
 
 
 @router.get("/{run_id}/files/{name}")

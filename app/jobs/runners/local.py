@@ -2,11 +2,15 @@
 
 Limits: wall-clock timeout, address-space limit (``RLIMIT_AS``), a cap on the bytes it writes
 (outputs + log). The process runs in its own session and the whole group is killed on any limit.
-Its environment is minimal (no service secrets), with single-threaded BLAS.
+It gets SIGKILL when the worker thread that started it dies (Linux ``PR_SET_PDEATHSIG``), so a
+killed worker leaves no program running. Its environment is minimal (no service secrets), with
+single-threaded BLAS.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import os
 import resource
 import shlex
@@ -19,6 +23,8 @@ from pathlib import Path
 from app.core.config import Settings
 from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_size, exit_error
 
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+_prctl = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True).prctl
 _PASS_ENV = ("PATH", "LANG", "LC_ALL", "PYTHONPATH", "VIRTUAL_ENV", "PIBENCH_PROTOCOLS_DIR")
 
 
@@ -57,7 +63,8 @@ class LocalRunner(Runner):
                    MKL_NUM_THREADS="1", PYTHONDONTWRITEBYTECODE="1", MPLBACKEND="Agg")
         with open(log_path, "wb") as log:
             proc = subprocess.Popen(self.argv(spec), cwd=work, stdin=subprocess.DEVNULL, stdout=log,
-                                    stderr=subprocess.STDOUT, env=env, start_new_session=True)
+                                    stderr=subprocess.STDOUT, env=env, start_new_session=True,
+                                    preexec_fn=_die_with(os.getpid()))
             try:
                 resource.prlimit(proc.pid, resource.RLIMIT_AS, (self.memory_bytes, self.memory_bytes))
             except (ProcessLookupError, ValueError, OSError):
@@ -84,6 +91,17 @@ class LocalRunner(Runner):
                 return reason
             time.sleep(self.poll)
         return None
+
+
+def _die_with(parent_pid: int):
+    """``preexec_fn``: SIGKILL this child when its parent dies (also if it died already)."""
+
+    def preexec() -> None:  # runs in the child between fork and exec: no locks, no imports
+        _prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        if os.getppid() != parent_pid:
+            os.kill(os.getpid(), signal.SIGKILL)
+
+    return preexec
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

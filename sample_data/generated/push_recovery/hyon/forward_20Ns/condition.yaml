@@ -1,3 +1,4 @@
+protocol: push_recovery
 controller: hyon
 push_impulse: 20.0
 push_direction: forward
@@ -5,3 +6,4 @@ push_time: 1.0
 push_duration: 0.1
 push_body: base_link
 success: true
+outcome: recovered

@@ -1,0 +1,78 @@
+"""Check an uploaded URDF before the PI core loads it: safe XML, a valid yourdfpy model, and
+every ``<mesh filename=...>`` among the uploaded mesh files (matched by base name).
+
+The XML is parsed with entities left unresolved, no DTD loading and no network; a document with
+a DOCTYPE (the carrier of entity tricks such as external entities or "billion laughs") is refused,
+as URDF needs none. Errors are ``Invalid`` (HTTP 422) naming the file and the line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from lxml import etree
+from yourdfpy import URDF
+
+from app.core.errors import Invalid
+
+_PARSER_OPTIONS = dict(resolve_entities=False, load_dtd=False, no_network=True, dtd_validation=False,
+                       huge_tree=False, remove_blank_text=True, remove_comments=True)
+
+
+def _parse(data: bytes, urdf_name: str) -> etree._Element:
+    try:
+        root = etree.fromstring(data, etree.XMLParser(**_PARSER_OPTIONS))
+    except etree.XMLSyntaxError as exc:
+        raise Invalid(f"{urdf_name}: malformed XML: {exc.msg}", file=urdf_name,
+                      row=exc.lineno, field="urdf") from None
+    docinfo = root.getroottree().docinfo
+    if docinfo.doctype or docinfo.internalDTD is not None:
+        raise Invalid(f"{urdf_name}: a DOCTYPE (DTD or entity declarations) is not allowed in a URDF",
+                      file=urdf_name, row=1, field="urdf")
+    if root.tag != "robot":
+        raise Invalid(f"{urdf_name}: the root element must be <robot>, got <{root.tag}>",
+                      file=urdf_name, row=root.sourceline, field="urdf")
+    return root
+
+
+def _element_path(element: etree._Element) -> str:
+    """``link[name]/visual/geometry/mesh``: where an element sits, for error messages."""
+    parts = []
+    while element is not None and element.tag != "robot":
+        name = element.get("name")
+        parts.append(f"{element.tag}[{name}]" if name else str(element.tag))
+        element = element.getparent()
+    return "/".join(reversed(parts))
+
+
+def mesh_base_name(filename: str) -> str:
+    """The file name of a URDF mesh reference (``package://pkg/meshes/foot.stl`` -> ``foot.stl``)."""
+    return filename.replace("\\", "/").rstrip("/").rsplit("/", 1)[-1]
+
+
+def check_urdf(data: bytes, urdf_name: str, mesh_names: Iterable[str]) -> None:
+    """Raise ``Invalid`` unless ``data`` is a safe, valid URDF whose meshes are all uploaded."""
+    root = _parse(data, urdf_name)
+    try:
+        model = URDF(robot=URDF._parse_robot(xml_element=root), build_scene_graph=False,
+                     load_meshes=False)
+    except Exception as exc:  # yourdfpy raises plain ValueError/TypeError/KeyError on bad models
+        raise Invalid(f"{urdf_name}: not a valid URDF model: {exc}", file=urdf_name,
+                      field="urdf") from None
+    errors: list = []
+    if not model.validate(lambda found: not errors.extend(found) and not found):
+        raise Invalid(f"{urdf_name}: not a valid URDF model: " + "; ".join(map(str, errors)),
+                      file=urdf_name, field="urdf")
+    available = set(mesh_names)
+    for mesh in root.iter("mesh"):
+        where = _element_path(mesh)
+        filename = mesh.get("filename")
+        if not filename:
+            raise Invalid(f"{urdf_name} line {mesh.sourceline}: <mesh> without a filename at {where}",
+                          file=urdf_name, row=mesh.sourceline, key=where, field="urdf")
+        base = mesh_base_name(filename)
+        if base not in available:
+            raise Invalid(f"{urdf_name} line {mesh.sourceline}: mesh {base!r} ({filename!r} at "
+                          f"{where}) is not among the uploaded mesh files; upload it in 'meshes' "
+                          "(a file or a zip member of that base name)",
+                          file=urdf_name, row=mesh.sourceline, key=where, mesh=base, field="meshes")

@@ -1,0 +1,29 @@
+# REEM-C, converted from the RBDL model (reemc.lua) and robot.yaml of eurobench eb_hum_bench (tests/reemc_conf, BSD-2-Clause).
+# mass: the real robot (used for normalisation); reemc_identified.urdf sums to 77.59998 kg (reemc.urdf, Lua: 68.61622 kg).
+# base_link: columns of the floating base in pos/vel/acc.csv: translation (world) then
+#   Euler angles rz, ry, rx with R_world_base = Rz(rz) Ry(ry) Rx(rx) (intrinsic z-y-x).
+# foot_l/foot_r/torso_link name the JOINT whose child link is meant (eb_hum_bench usage).
+# sole_shape_*, sole_pos: in the foot link frame (x down, y left, z forward) [m];
+#   the URDF also has left_sole_link/right_sole_link at sole_pos with z up, x forward.
+robotname: 'reemc'
+robotmodel: 'reemc_identified.urdf'
+modelformat: 'urdf'
+base_link: ['base_link_tx', 'base_link_ty', 'base_link_tz', 'base_link_rz', 'base_link_ry', 'base_link_rx']
+base_rotation_order: 'zyx'
+leg_length: 0.85853
+knee_height: 0.415
+mass: 77.5
+gravity: [0.0, 0.0, -9.81]
+foot_l: 'leg_left_6_joint'
+foot_r: 'leg_right_6_joint'
+torso_link: 'torso_1_joint'
+sole_shape_l: [[0.12, 0.08, -0.09], [0.12, 0.08, 0.12], [0.12, -0.06, 0.12], [0.12, -0.06, -0.09]]
+sole_shape_r: [[0.12, -0.08, -0.09], [0.12, -0.08, 0.12], [0.12, 0.06, 0.12], [0.12, 0.06, -0.09]]
+sole_pos: [0.12, 0.0, 0.0]
+sole_frame_l: 'left_sole_link'
+sole_frame_r: 'right_sole_link'
+# Usable base of support (the sit-to-stand paper: 15.5 x 10.6 cm per foot, smaller than the soles),
+# in the foot link frame like sole_shape_*; placement fitted to the original tool's BoS distances
+# (docs/pi_core.md). Without these keys the full soles are the base of support.
+bos_polygon_l: [[0.12, 0.063, -0.08], [0.12, 0.063, 0.075], [0.12, -0.043, 0.075], [0.12, -0.043, -0.08]]
+bos_polygon_r: [[0.12, -0.063, -0.08], [0.12, -0.063, 0.075], [0.12, 0.043, 0.075], [0.12, 0.043, -0.08]]

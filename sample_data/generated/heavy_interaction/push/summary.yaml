@@ -1,0 +1,10 @@
+task: table_push
+controller: abi-farraj
+max_hand_force_survived: 20.0
+runs:
+- run: push_20N
+  hand_force: 20.0
+  success: true
+- run: push_50N
+  hand_force: 50.0
+  success: false

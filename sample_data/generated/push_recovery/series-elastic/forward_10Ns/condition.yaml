@@ -1,0 +1,17 @@
+protocol: push_recovery
+controller: series-elastic
+push_impulse: 10.0
+push_direction: forward
+push_time: 1.0
+push_duration: 0.1
+push_body: base_link
+success: true
+outcome: recovered
+lyapunov_energy_max: 0.13223702951772598
+lyapunov_energy_final: -0.27390683844543
+trigger_energy_front: 0.025996856069185875
+trigger_energy_back: 0.03796493943622542
+lambda_min_TD: 4686.291501015236
+alpha: 875.9856500754788
+delta: 3810.305850939757
+gamma: 21.5

@@ -1,0 +1,17 @@
+protocol: push_recovery
+controller: series-elastic
+push_impulse: 30.0
+push_direction: forward
+push_time: 1.0
+push_duration: 0.1
+push_body: base_link
+success: false
+outcome: moving
+lyapunov_energy_max: 4.712685213596242
+lyapunov_energy_final: 3.399493278862465
+trigger_energy_front: 0.025996856069185875
+trigger_energy_back: 0.03796493943622542
+lambda_min_TD: 4686.291501015236
+alpha: 875.9856500754788
+delta: 3810.305850939757
+gamma: 21.5

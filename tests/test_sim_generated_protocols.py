@@ -1,0 +1,105 @@
+"""``pibench protocol`` on the shipped generated experiments reproduces the generator's own results.
+
+sample_data/generated/heavy_interaction and push_recovery/series-elastic were written with
+``pibench generate heavy-interaction --out sample_data/generated/heavy_interaction --quick`` and
+``pibench generate push-recovery --out sample_data/generated/push_recovery --controller hyon
+--controller series-elastic --quick`` (deterministic). One repetition per level: quota 1.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+import yaml
+
+from conftest import SAMPLE_DATA
+from pi_algorithms.cli import main
+from pi_algorithms.outputs import read_pi
+
+GENERATED = SAMPLE_DATA / "generated"
+
+
+@pytest.fixture(scope="module")
+def heavy_interaction(tmp_path_factory):
+    out = tmp_path_factory.mktemp("heavy") / "out"
+    assert main(["protocol", "heavy_interaction", str(GENERATED / "heavy_interaction"), str(out),
+                 "--no-progress", "--min-successes", "1"]) == 0
+    return out
+
+
+def test_heavy_interaction_scores_lift_and_push_as_the_generator(heavy_interaction):
+    summary = json.loads((heavy_interaction / "summary.json").read_text())
+    assert not summary.get("errors")
+    scores = {g["group"]["task"]: g["value"] for g in summary["score"]["groups"]}
+    truths = [yaml.safe_load(p.read_text()) for p in (GENERATED / "heavy_interaction").glob("*/summary.yaml")]
+    assert sorted(t["task"] for t in truths) == ["payload_lift", "table_push"]
+    for truth in truths:
+        assert scores[truth["task"]] == truth["max_hand_force_survived"] is not None
+        folder = "lift" if truth["task"] == "payload_lift" else "push"
+        for run in truth["runs"]:
+            pis = heavy_interaction / folder / run["run"]
+            kept = read_pi(pis / "interaction_balance_kept.yaml")["value"]
+            assert kept == float(run["success"]), run["run"]
+            # both hands hold 2 x hand_force (the payload's weight) from load_time to the end
+            held = read_pi(pis / "interaction_max_sustained_force.yaml")["value"]
+            assert held == pytest.approx(2 * run["hand_force"] if run["success"] else 0.0)
+
+
+def test_lift_hand_force_is_what_the_grasps_carry():
+    run_dir = GENERATED / "heavy_interaction" / "lift" / "lift_10kg"
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+    held = truth[truth["time"] >= condition["load_time"] + 0.1]
+    assert condition["hand_force"] == pytest.approx(10.0 * 9.81 / 2)
+    for side in "lr":  # each grasp carries half the weight (downward force on the hand)
+        assert -held[f"{side}grasp_fz"].mean() == pytest.approx(condition["hand_force"], rel=0.05)
+
+
+@pytest.fixture(scope="module")
+def series_elastic(tmp_path_factory):
+    experiment = GENERATED / "push_recovery" / "series-elastic"
+    out = tmp_path_factory.mktemp("sea") / "out"
+    assert main(["protocol", "push_recovery", str(experiment), str(out), "--no-progress",
+                 "--min-successes", "1"]) == 0
+    return experiment, out
+
+
+def test_series_elastic_robot_yaml_declares_the_simulated_drives():
+    from simulation.controllers.series_elastic import ELASTIC_JOINTS, ElasticDrive, SeriesElasticGains
+
+    doc = yaml.safe_load((GENERATED / "push_recovery" / "series-elastic" / "robot.yaml").read_text())
+    c = doc["compliance"]
+    assert c["joints"] == list(ELASTIC_JOINTS)
+    assert c["stiffness"] == [ElasticDrive().stiffness] * 6 and c["motor_inertia"] == [ElasticDrive().inertia] * 6
+    assert c["kp_motor"] == [SeriesElasticGains().k_m1] * 6 and c["equilibrium_time"] == 0.0
+    hyon = yaml.safe_load((GENERATED / "push_recovery" / "hyon" / "robot.yaml").read_text())
+    assert "compliance" not in hyon
+
+
+def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
+    experiment, out = series_elastic
+    summary = json.loads((out / "summary.json").read_text())
+    truth = yaml.safe_load((experiment / "summary.yaml").read_text())
+    (score,) = [g["value"] for g in summary["score"]["groups"]]
+    assert score == truth["max_push_impulse_survived"] == 10.0
+    checked = 0
+    for run in truth["runs"]:
+        condition = yaml.safe_load((experiment / run["run"] / "condition.yaml").read_text())
+        pis = {p.stem: read_pi(p)["value"] for p in (out / run["run"]).glob("lyapunov_*.yaml")}
+        assert pis["lyapunov_status"].startswith("ok"), pis["lyapunov_status"]
+        assert read_pi(out / run["run"] / "push_recovered.yaml")["value"] == float(run["success"])
+        # the trigger energies (eq. 36) are those of the documented BoS edges: positive, front < rear
+        assert 0 < pis["lyapunov_trigger_energy_front"] < pis["lyapunov_trigger_energy_rear"] < 0.1
+        if condition["outcome"] == "fell":  # after the fall the controller is off: no logged V_T
+            continue
+        log = pd.read_csv(experiment / run["run"] / "ground_truth.csv", sep=";")
+        settled = log.loc[log["time"] < condition["push_time"], "lyapunov_energy"].iloc[-10:].mean()
+        injected = condition["lyapunov_energy_max"] - settled
+        # V_T from the recorded files (theta from trq.csv, no rigid-joint springs) vs the controller's
+        assert pis["lyapunov_energy_max"] == pytest.approx(condition["lyapunov_energy_max"], abs=0.15 * injected)
+        # the push drives V_T above the trigger energies: the margin goes negative
+        assert pis["lyapunov_margin_min"] < 0 < injected
+        checked += 1
+    assert checked == 3
