@@ -7,6 +7,7 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI, Request
 from fastapi.responses import JSONResponse
 
+from app.api.fastpath import CachedViews
 from app.api.limits import BodySizeLimit
 from app.api.routes import api_router
 from app.core.config import Settings
@@ -34,6 +35,7 @@ def create_app(settings: Settings | None = None, runtime: Runtime | None = None)
                   description="Humanoid benchmarking service: robots, protocols, experiments, runs, "
                               "PI jobs and results (EUROBENCH formats).")
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_bytes)
+    app.add_middleware(CachedViews)  # outermost of ours: fresh run views skip everything below
     app.include_router(api_router)
     from app.web.routes import router as web_router  # the web pages (issue 6), see docs/web.md
 

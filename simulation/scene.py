@@ -145,6 +145,12 @@ def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.
     return vec + 2.0 * w * uv + 2.0 * np.cross(u, uv)
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross costs ~10x more on small arrays)."""
+    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+
+
 def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
     """Box (centre, half sizes, quat wxyz) in the foot frame whose bottom face is the sole polygon.
 
@@ -302,6 +308,7 @@ class Scene:
         self.geom_group = np.full(m.ngeom, -1)
         self.geom_group[list(groups)] = list(groups.values())
         self.object_geom = {obj.name: m.geom(obj.name).id for obj in self.objects}
+        self._body_ids: dict[str, int] = {}
 
     # -- state maps -------------------------------------------------------------------------
     def pinocchio_to_mujoco(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -383,8 +390,11 @@ class Scene:
     def push(self, force: np.ndarray, body: str = "base_link") -> None:
         """Apply an external force (N, world axes) at the CoM of ``body`` until changed; zero
         to release (push applicator on the pelvis ``base_link`` or torso ``torso_2_link``)."""
+        body_id = self._body_ids.get(body)
+        if body_id is None:  # name lookups cost ~20 us: once per body
+            body_id = self._body_ids[body] = self.model.body(body).id
         self.data.xfrc_applied[:] = 0
-        self.data.xfrc_applied[self.model.body(body).id, :3] = force
+        self.data.xfrc_applied[body_id, :3] = force
 
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps, remembering the state before the last one (see module)."""
@@ -404,29 +414,27 @@ class Scene:
         """Sum the simulator's contact forces (mj_contactForce) per robot group and object."""
         m, d = self.model, self.data
         n = d.ncon
-        geoms = d.contact.geom[:n]
-        pos = d.contact.pos[:n]
-        forces = np.zeros((n, 3))
-        f6 = np.zeros(6)
+        con = d.contact
+        geoms, pos = con.geom[:n], con.pos[:n]
+        local = np.zeros((n, 6))
         for i in range(n):
-            mujoco.mj_contactForce(m, d, i, f6)
-            forces[i] = f6[:3] @ d.contact.frame[i].reshape(3, 3)  # world force on geom2
+            mujoco.mj_contactForce(m, d, i, local[i])
+        forces = (local[:, None, :3] @ con.frame[:n].reshape(n, 3, 3))[:, 0]  # world force on geom2
         group = self.geom_group[geoms]
         # force on the robot side of each contact (robot geom as geom2: as computed; else negated)
         robot_is_2 = group[:, 1] >= 0
         on_robot = np.where(robot_is_2[:, None], forces, -forces)
+        moment = _cross(pos, on_robot)  # about the world origin
         robot_group = np.where(robot_is_2, group[:, 1], group[:, 0])
         other = np.where(robot_is_2, geoms[:, 0], geoms[:, 1])
 
+        on_floor = other == self.floor_geom
+        feet = np.stack([(robot_group == k) & on_floor for k in range(2)]).astype(float)  # (2, n)
+        foot_force = feet @ on_robot
         sites = d.site_xpos[self.sensor_site]
-        foot_wrench = np.zeros((2, 6))
-        for k in range(2):
-            sel = (robot_group == k) & (other == self.floor_geom)
-            foot_wrench[k, :3] = on_robot[sel].sum(axis=0)
-            foot_wrench[k, 3:] = np.cross(pos[sel] - sites[k], on_robot[sel]).sum(axis=0)
-        floor = (other == self.floor_geom) & (robot_group >= 0)
-        floor_force = on_robot[floor].sum(axis=0)
-        floor_moment = np.cross(pos[floor], on_robot[floor]).sum(axis=0)
+        foot_wrench = np.hstack([foot_force, feet @ moment - _cross(sites, foot_force)])
+        floor = (on_floor & (robot_group >= 0)).astype(float)
+        floor_force, floor_moment = floor @ on_robot, floor @ moment
         loaded = floor_force[2] > 1e-6
         cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2] if loaded
                else np.full(2, np.nan))
@@ -444,9 +452,7 @@ class Scene:
         core's ``RobotModel.wrench_frames``): the wrench the floor applies to each foot, about the
         site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``)."""
         rot = self.data.site_xmat[self.sensor_site].reshape(2, 3, 3)
-        f = np.einsum("kji,kj->ki", rot, foot_wrench[:, :3])
-        t = np.einsum("kji,kj->ki", rot, foot_wrench[:, 3:])
-        return np.concatenate([f, t], axis=1)
+        return (foot_wrench.reshape(2, 2, 3) @ rot).reshape(2, 6)  # rows: R^T f, R^T tau
 
     # -- Pinocchio helpers ------------------------------------------------------------------
     def pin_com(self, q: np.ndarray) -> np.ndarray:

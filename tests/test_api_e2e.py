@@ -87,9 +87,12 @@ def test_upload_run_results_equal_pibench_compute(tmp_path, db_url, computed):  
         metrics_csv = client.get(f"/api/v1/runs/{run['id']}/metrics?format=csv")
         assert metrics_csv.status_code == 200 and metrics_csv.text == computed["metrics"]
         metrics = client.get(f"/api/v1/runs/{run['id']}/metrics").json()
-        first = next(csv.DictReader(io.StringIO(computed["metrics"])))
-        assert metrics["frames"] == 774
-        assert metrics["columns"]["com_x"][0] == float(first["com_x"])
+        rows = list(csv.DictReader(io.StringIO(computed["metrics"])))
+        assert metrics["frames"] == len(rows) == 774 and list(metrics["columns"]) == list(rows[0])
+        for name, values in metrics["columns"].items():  # every cell: the CSV's float, NaN as null
+            assert values == [None if r[name] == "nan" else float(r[name]) for r in rows], name
+        assert any(None in values for values in metrics["columns"].values())  # the table has NaN
+        assert client.get(f"/api/v1/runs/{run['id']}/metrics").json() == metrics  # cached
 
         pos = client.get(f"/api/v1/runs/{run['id']}/files/pos.csv")
         assert pos.status_code == 200 and pos.content == (TRIAL / "pos.csv").read_bytes()

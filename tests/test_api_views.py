@@ -3,7 +3,10 @@ while the others keep being served, and a finished job shows within the TTL."""
 
 from __future__ import annotations
 
+import json
 import time
+
+import pytest
 
 from fastapi.testclient import TestClient
 
@@ -12,7 +15,10 @@ from test_api_fixtures import create_experiment, make_settings, upload_robot, up
 
 from app.jobs.queue import JobOutcome
 from app.main import create_app
+from app.services.results import metrics_json
 from app.services.views import TTL_SECONDS, ViewCache
+from pi_algorithms.errors import InputError
+from pi_algorithms.outputs.metrics_table import METRICS_COLUMNS
 
 
 def test_view_cache_refresh_protocol():
@@ -22,6 +28,7 @@ def test_view_cache_refresh_protocol():
     assert cache.fresh(("r", 1)) is None
     assert cache.get(("r", 1), (1,), make) == b"v1" and cache.fresh(("r", 1)) == b"v1"
     time.sleep(0.06)
+    assert cache.peek(("r", 1)) is None and cache.peek(("r", 2)) is None  # stale; claims nothing
     assert cache.fresh(("r", 1)) is None  # this caller re-checks ...
     assert cache.fresh(("r", 1)) == b"v1"  # ... the others are served meanwhile
     assert cache.get(("r", 1), (1,), make) == b"v1" and built == [1]  # same version: not rebuilt
@@ -50,3 +57,40 @@ def test_results_view_follows_jobs_within_the_ttl(tmp_path):
         assert body["by_program"] == {"balance": body["pis"]} and body["status"] == "running"
         assert client.get(f"/api/v1/runs/{run['id']}").json()["jobs"][0]["status"] == "succeeded"
         assert client.get("/api/v1/runs/999/results").status_code == 404
+
+
+def test_metrics_json_is_columnar_and_names_a_bad_cell(tmp_path):
+    path = tmp_path / "metrics.csv"
+    path.write_text("time,com_x\n0.0,0.1\n0.02,nan\n0.04,inf\n")
+    assert json.loads(metrics_json(path, 7)) == {
+        "run_id": 7, "frames": 3, "columns": {"time": [0.0, 0.02, 0.04], "com_x": [0.1, None, None]}}
+    bad = ["0"] * len(METRICS_COLUMNS)
+    bad[METRICS_COLUMNS.index("com_x")] = "abc"
+    path.write_text("\n".join([",".join(METRICS_COLUMNS), ",".join(["0"] * len(bad)), ",".join(bad)]))
+    with pytest.raises(InputError) as err:
+        metrics_json(path, 7)
+    assert (err.value.row, err.value.column) == (3, "com_x")
+
+
+def test_fresh_views_are_answered_before_routing(tmp_path):
+    """The CachedViews middleware: byte-identical answers from memory; stale entries go through
+    the route, which re-checks them (peek never claims the re-check)."""
+    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
+    with TestClient(create_app(settings)) as client:
+        experiment = create_experiment(client, upload_robot(client).json()["id"])
+        run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
+        base = f"/api/v1/runs/{run['id']}"
+        for url in (base, f"{base}/results", f"{base}/results?format=json", f"{base}/results?format=csv"):
+            routed = client.get(url)  # a miss: the route builds the entry
+            cached = client.get(url)  # fresh: answered by the middleware
+            assert cached.status_code == routed.status_code == 200
+            assert cached.content == routed.content
+            assert cached.headers["content-type"] == routed.headers["content-type"]
+            assert cached.headers["content-length"] == routed.headers["content-length"]
+        cache = client.app.state.runtime.views
+        assert cache.peek(("results", run["id"])) is not None
+        cache.get(("run", 999), (), lambda: b'{"sentinel": true}')  # no such run in the database
+        assert client.get("/api/v1/runs/999").json() == {"sentinel": True}  # served from memory
+        time.sleep(TTL_SECONDS + 0.1)
+        assert cache.peek(("run", 999)) is None
+        assert client.get("/api/v1/runs/999").status_code == 404  # stale: the route re-checks

@@ -14,6 +14,7 @@ from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import load_robot_config, read_run
 from pi_algorithms.ingest.base_motion import base_configuration, base_rotation, base_velocity_acceleration
+from pi_algorithms.ingest import csv_reader
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.ingest.robot_config import REQUIRED_KEYS
 from pi_algorithms.model import RobotModel
@@ -78,6 +79,16 @@ def test_reader_detects_separator_and_reads_values(tmp_path):
         table = read_table(path, required=("time", "x"))
         assert table.columns == ["time", "x"]
         np.testing.assert_array_equal(table.values, [[0.0, 1.5], [0.1, 2.0]])
+
+
+def test_reader_fast_path_equals_the_text_path():
+    """The C float parser (used when every cell is a number) and the per-cell text path (used to
+    locate a bad cell) give the same values, bit for bit, on a real trial."""
+    path = STS_EXPERIMENT / "477_104" / "vel.csv"
+    table = read_table(path)
+    text = csv_reader._parse_text(path, ";")
+    np.testing.assert_array_equal(table.values, csv_reader._to_float(text, table.columns, path))
+    assert table.values.shape == (len(text), 37)  # time, 6 base columns, 30 joints
 
 
 @pytest.mark.parametrize("body, row, column, words", [

@@ -94,12 +94,10 @@ def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
         assert 0 < pis["lyapunov_trigger_energy_front"] < pis["lyapunov_trigger_energy_rear"] < 0.1
         if condition["outcome"] == "fell":  # after the fall the controller is off: no logged V_T
             continue
-        log = pd.read_csv(experiment / run["run"] / "ground_truth.csv", sep=";")
-        settled = log.loc[log["time"] < condition["push_time"], "lyapunov_energy"].iloc[-10:].mean()
-        injected = condition["lyapunov_energy_max"] - settled
-        # V_T from the recorded files (theta from trq.csv, no rigid-joint springs) vs the controller's
-        assert pis["lyapunov_energy_max"] == pytest.approx(condition["lyapunov_energy_max"], abs=0.15 * injected)
-        # the push drives V_T above the trigger energies: the margin goes negative
-        assert pis["lyapunov_margin_min"] < 0 < injected
+        # V_T from the recorded files (theta = q + tau / P from trq.csv, theta_dot differentiated)
+        # vs the controller's own eq. 10 over the elastic joints, logged at every step
+        assert pis["lyapunov_energy_max"] == pytest.approx(condition["lyapunov_energy_elastic_max"], abs=0.005)
+        # every push drives V_T above the trigger energies (the bound is conservative)
+        assert pis["lyapunov_margin_min"] < 0
         checked += 1
     assert checked == 3

@@ -40,20 +40,22 @@ def test_push_run_folder_is_unified_format_with_truth(tmp_path):
 def test_push_command_series_elastic_ladder_summary_and_energy(tmp_path):
     parser = argparse.ArgumentParser()
     push_recovery.add_arguments(parser)
-    args = parser.parse_args([str(tmp_path), "--controller", "series-elastic", "--impulse", "80",
+    args = parser.parse_args(["--out", str(tmp_path), "--controller", "series-elastic", "--impulse", "80",
                               "--impulse", "8", "--duration", "1.5", "--push-time", "0.3"])
     assert push_recovery.run(args) == 0
     experiment = tmp_path / "series-elastic"
     summary = yaml.safe_load((experiment / "summary.yaml").read_text())
     assert summary["max_push_impulse_survived"] == 8.0
-    assert (experiment / "robot.yaml").exists()
+    assert "compliance" in yaml.safe_load((experiment / "robot.yaml").read_text())
     assert not (experiment / "forward_8Ns" / "robot.yaml").exists()
     run_dir = experiment / "forward_80Ns"
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
-    assert condition["success"] is False
+    assert condition["success"] is False and condition["outcome"] == "fell"
     assert condition["lyapunov_energy_max"] > condition["trigger_energy_front"] > 0
     energy = _truth(run_dir)["lyapunov_energy"]
-    assert energy[-1] > 10 * max(energy[0], 1e-3)  # the push injects energy
+    controlled = energy[np.isfinite(energy)]  # NaN once the joints are braked after the fall
+    assert controlled[-1] > 10 * max(controlled[0], 1e-3)  # the push injects energy
+    assert len(controlled) < len(energy)
 
 
 def test_push_on_unknown_link_is_an_input_error(tmp_path):
@@ -64,9 +66,11 @@ def test_push_on_unknown_link_is_an_input_error(tmp_path):
 
 def test_table_push_hand_force_matches_condition(tmp_path):
     run_dir = tmp_path / "push_40N"
-    assert heavy_interaction.run_interaction("push", 40.0, run_dir, duration=2.5)
+    returned = heavy_interaction.run_interaction("push", 40.0, run_dir, duration=2.5)
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
-    assert condition["task"] == "push" and condition["hand_force"] == 40.0
+    assert condition == returned and condition["success"] is True
+    assert condition["task"] == "table_push" and condition["hand_force"] == 40.0
+    assert condition["protocol"] == "heavy_interaction" and condition["load_time"] == 1.5
     truth = _truth(run_dir)
     # the table pushes back on each hand with about the commanded force (compliance offset)
     for side in ("l", "r"):
@@ -76,9 +80,10 @@ def test_table_push_hand_force_matches_condition(tmp_path):
 
 def test_lift_payload_grasp_carries_its_weight_and_com_moves_back(tmp_path):
     run_dir = tmp_path / "lift_10kg"
-    assert heavy_interaction.run_interaction("lift", 10.0, run_dir, duration=2.5)
+    assert heavy_interaction.run_interaction("lift", 10.0, run_dir, duration=2.5)["success"]
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
-    assert condition["task"] == "lift" and condition["payload_mass"] == 10.0
+    assert condition["task"] == "payload_lift" and condition["payload_mass"] == 10.0
+    assert condition["hand_force"] == pytest.approx(10.0 * 9.81 / 2)  # N per hand
     truth = _truth(run_dir)
     late = slice(-20, None)
     # after the hand-over the two grasps carry the whole weight (payload on hands: downward)
@@ -87,3 +92,18 @@ def test_lift_payload_grasp_carries_its_weight_and_com_moves_back(tmp_path):
     # the floor carries robot + payload, and the GIWC gradient moved the CoM back (eq. 15)
     np.testing.assert_allclose(truth["floor_fz"][late], (77.6 + 10.0) * 9.81, rtol=0.03)
     assert truth["com_x"][late].mean() < truth["com_x"][:40].mean() - 0.01
+
+
+@pytest.mark.parametrize("scenario", ["sit-to-stand", "push-recovery", "heavy-interaction"])
+def test_every_scenario_takes_the_output_folder_as_out(scenario, tmp_path, capsys):
+    import importlib
+
+    from simulation.command import SCENARIOS
+
+    parser = argparse.ArgumentParser()
+    importlib.import_module(SCENARIOS[scenario]).add_arguments(parser)
+    args = parser.parse_args(["--out", str(tmp_path), "--quick"])
+    assert args.out == tmp_path and args.quick is True
+    with pytest.raises(SystemExit):  # no positional folder: --out is required
+        parser.parse_args([str(tmp_path)])
+    assert "--out" in capsys.readouterr().err

@@ -14,6 +14,7 @@ from conftest import SAMPLE_DATA
 from pi_algorithms.metrics import signed_distance_to_hull, zmp_on_plane
 from pi_algorithms.pipeline import compute_run
 from pi_algorithms.stability.programs import wrench_cone_pis
+from pi_algorithms.stability import wrench_cone
 from pi_algorithms.stability.wrench_cone import (
     Contact,
     cone_margin,
@@ -51,6 +52,25 @@ def test_closed_form_equals_double_description_for_a_placed_rectangle():
 def test_face_counts_of_two_feet():
     assert contact_wrench_cone(feet(), np.zeros(3)).shape[0] == 16  # REFERENCE.md §4
     assert contact_wrench_cone(feet(yaw_deg=20.0), np.zeros(3)).shape[0] > 100
+
+
+@pytest.mark.parametrize("contacts", [
+    feet(), feet(yaw_deg=20.0, dz=0.004),
+    feet() + [Contact.point(np.array([-0.1, y, 0.48]), (0.0, 0.0, 1.0), MU) for y in (0.08, -0.07)],
+], ids=["feet", "yawed", "feet_and_seat"])
+def test_section_hull_and_hull_through_the_origin_give_the_same_faces(contacts):
+    rays = wrench_cone.normalize_rows(np.vstack([c.generators(np.array([0.02, 0.0, 0.8])) for c in contacts]))
+    section = wrench_cone._faces_of_section(rays)
+    assert section is not None  # every ray carries weight: the fast path is taken
+    unique = [wrench_cone._unique_rows(wrench_cone.normalize_rows(f))
+              for f in (section, wrench_cone._faces_through_origin(rays))]
+    assert same_faces(*unique)
+
+
+def test_degenerate_cone_is_an_error():
+    point_contact = Contact.point(np.zeros(3), (0.0, 0.0, 1.0), MU)  # a 3-D cone in wrench space
+    with pytest.raises(ValueError, match="degenerate"):
+        contact_wrench_cone([point_contact], np.array([0.0, 0.0, 0.8]))
 
 
 def test_generators_are_inside_and_random_wrenches_agree_with_conic_combinations():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import gc
 from pathlib import Path
 
 HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner by default)"
@@ -37,6 +38,10 @@ def main(args: argparse.Namespace) -> int:
         load_sample_experiments(runtime)
     print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
           f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
-    uvicorn.run(create_app(runtime=runtime), host=args.host, port=args.port, log_level="info",
-                timeout_keep_alive=30)
+    app = create_app(runtime=runtime)
+    # Everything loaded so far (Pinocchio, pandas, the app: ~200k objects) lives as long as the
+    # process: keep it out of the collector, whose full passes over it stalled requests ~0.1-0.3 s.
+    gc.collect()
+    gc.freeze()
+    uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_keep_alive=30)
     return 0

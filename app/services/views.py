@@ -61,6 +61,15 @@ class ViewCache:
             self._items.move_to_end(key)
             return entry.body
 
+    def peek(self, key: tuple) -> bytes | None:
+        """The body if it was checked less than ``ttl`` ago, else None; never claims the re-check
+        (the caller then goes through :meth:`fresh`)."""
+        with self._lock:
+            entry = self._items.get(key)
+            if entry is None or time.monotonic() - entry.checked >= self.ttl:
+                return None
+            return entry.body
+
     def release(self, key: tuple) -> None:
         """A re-check failed: let the next request try again."""
         with self._lock:

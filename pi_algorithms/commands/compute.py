@@ -24,6 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--phase", dest="phases", action="append", default=[], metavar="NAME=T0:T1",
                         help="also aggregate over this time interval (s), e.g. --phase before=0:9.6; "
                              "repeatable")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="do not draw OUT_DIR/balance.png (trajectories over the BoS, distances)")
 
 
 def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
@@ -47,7 +49,12 @@ def main(args: argparse.Namespace) -> int:
         result = compute_run(args.robot, args.run_dir, mode=args.mode,
                              phases=parse_phases(args.phases), progress=True)
         paths = write_run_outputs(result, args.out_dir)
-        print(f"{result.run.n_frames} frames, {len(paths) - 1} PI files + metrics.csv in "
+        picture = ""
+        if not args.no_plot:
+            from pi_algorithms.outputs.run_plot import plot_run
+
+            picture = f", {plot_run(result, Path(args.out_dir) / 'balance.png').name}"
+        print(f"{result.run.n_frames} frames, {len(paths) - 1} PI files + metrics.csv{picture} in "
               f"{args.out_dir} ({time.perf_counter() - start:.2f} s, mode {args.mode})", file=sys.stderr)
         return 0
 

@@ -62,27 +62,46 @@ def read_table(path: str | Path, required: list[str] | tuple[str, ...] = ()) -> 
     if not header:
         raise InputError("empty file (a header row is expected)", file=path, row=1)
     sep = detect_separator(header)
-    try:
-        frame = pd.read_csv(path, sep=sep, dtype=str, keep_default_na=False, skipinitialspace=True,
-                            encoding="utf-8-sig")
-    except pd.errors.ParserError as exc:
-        match = re.search(r"line (\d+)", str(exc))
-        raise InputError(f"malformed row: {exc}", file=path,
-                         row=int(match.group(1)) if match else None) from None
-    columns = [c.strip() for c in frame.columns]
+    numbers = _parse_numbers(path, sep)
+    text = None if numbers else _parse_text(path, sep)  # a bad cell or row: located in the text
+    columns = numbers[0] if numbers else [c.strip() for c in text.columns]
     duplicated = sorted({c for c in columns if columns.count(c) > 1})
     if duplicated:
         raise InputError("duplicated column", file=path, column=duplicated[0])
     for name in required:
         if name not in columns:
             raise InputError("missing column", file=path, column=name)
-    if frame.empty:
+    if (len(numbers[1]) if numbers else len(text)) == 0:
         raise InputError("no data rows", file=path, row=2)
-    values = _to_float(frame, columns, path)
+    values = numbers[1] if numbers else _to_float(text, columns, path)
     table = Table(path=path, columns=columns, values=values)
     if "time" in columns:
         check_increasing(table.time, path, "time")
     return table
+
+
+_CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
+
+
+def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
+    """Columns and values when every cell is a finite number (pandas' C parser, ~8x faster than
+    the text path); None otherwise."""
+    try:
+        frame = pd.read_csv(path, sep=sep, dtype=float, **_CSV_OPTIONS)
+    except ValueError:  # a non-numeric cell or a malformed row (ParserError is a ValueError)
+        return None
+    values = frame.to_numpy()
+    return ([c.strip() for c in frame.columns], values) if np.isfinite(values).all() else None
+
+
+def _parse_text(path: Path, sep: str) -> pd.DataFrame:
+    """Every cell as text (to report the first bad one); ``InputError`` on a malformed row."""
+    try:
+        return pd.read_csv(path, sep=sep, dtype=str, **_CSV_OPTIONS)
+    except pd.errors.ParserError as exc:
+        match = re.search(r"line (\d+)", str(exc))
+        raise InputError(f"malformed row: {exc}", file=path,
+                         row=int(match.group(1)) if match else None) from None
 
 
 def _to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:

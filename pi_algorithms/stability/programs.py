@@ -13,7 +13,8 @@ from pi_algorithms.pipeline import RunResult
 from pi_algorithms.registry import PIProgram
 from pi_algorithms.scenarios.programs import KINEMATICS, load_result, write_pis
 from pi_algorithms.stability import lyapunov
-from pi_algorithms.stability.wrench_cone import Contact, frames_from_normals, margin_over_frames, polygon_normals
+from pi_algorithms.stability.wrench_cone import (ConeMargin, Contact, frames_from_normals, margin_over_frames,
+                                                 polygon_normals)
 
 #: friction-pyramid coefficient when robot.yaml has no ``friction``
 DEFAULT_FRICTION = 0.7
@@ -56,19 +57,22 @@ def chair_points(result: RunResult) -> np.ndarray | None:
     return out
 
 
-def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
-    """Contact-wrench-cone margin PIs (``stability.wrench_cone``) of the feet in contact and, while
-    a chair carries load (> 5 % of the weight, up to the last loaded sample), of the seat contacts
-    (``chair_point``: vertical normal, the feet's friction); without them those frames are left out.
-    """
+def contact_margin(result: RunResult) -> tuple[ConeMargin, np.ndarray, list[str]]:
+    """Per-frame cone margin (``stability.wrench_cone.margin_over_frames``) of the feet in contact
+    and, while a chair carries load (> 5 % of the weight, up to the last loaded sample), the seat
+    contacts of robot.yaml ``chair_contact`` (point contacts, vertical normal, the feet's friction;
+    without that key those frames are left out: NaN margin). Returns the margin, the seated frames
+    (N,) bool and notes on what was modelled."""
     robot, run, fq = result.robot, result.run, result.quantities
     mu, note = _friction(robot)
     contacts = foot_contacts(result, mu)
     notes = [note, "wrench at the centroid of the contact corners"]
+    seated = np.zeros(run.n_frames, dtype=bool)
     if run.chair_force is not None:
         weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
         loaded = np.flatnonzero(np.nan_to_num(run.chair_force, nan=0.0) > CHAIR_LOADED * weight)
         last = int(loaded[-1]) + 1 if len(loaded) else 0
+        seated[:last] = True
         seats = chair_points(result)
         if seats is None:
             contacts[:last] = [[] for _ in range(last)]
@@ -78,6 +82,12 @@ def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
                 contacts[k] = contacts[k] + [Contact.point(p, (0.0, 0.0, 1.0), mu) for p in seats[k]]
             notes.append(f"{last} seated frames with the chair contacts of robot.yaml")
     m = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, contacts, robot.config.gravity)
+    return m, seated, notes
+
+
+def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
+    """Contact-wrench-cone margin PIs over the frames ``contact_margin`` evaluates."""
+    m, _, notes = contact_margin(result)
     valid = np.isfinite(m.margin)
     notes.append(f"{int(valid.sum())} frames evaluated")
     finite_h = m.potential[valid & np.isfinite(m.potential)]

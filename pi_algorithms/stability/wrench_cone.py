@@ -13,7 +13,9 @@ Conventions (all arrays in the world frame, SI units):
 A rectangular contact has a closed-form 16-row face matrix (Caron, Pham, Nakamura, ICRA 2015:
 4 friction rows, 4 CoP rows, 8 yaw-torque rows; ``friction`` is the pyramid coefficient). The cone
 of several contacts is spanned by all their generators moved to one point; its face form comes from
-the convex hull of the origin plus the normalized rays, keeping the facets through the origin.
+a 5-D convex hull of the rays cut by a hyperplane ``e . x = 1`` (``e`` the mean ray direction;
+``face_matrix_from_generators``), or, when that section does not exist, the 6-D hull of the origin
+plus the normalized rays, keeping the facets through the origin.
 """
 
 from __future__ import annotations
@@ -30,6 +32,9 @@ _ORIGIN_TOL = 1e-9
 #: Qhull options tried in turn: exact merging, then allowing wide merges of nearly coplanar facets
 #: (Q12), then joggled input (QJ, faces exact to ~1e-11)
 _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
+#: the 5-D section is used when every normalized ray is at least this far along the mean ray
+#: (smaller: the section points are far out and the hull ill-conditioned)
+_SECTION_MIN_HEIGHT = 1e-3
 #: contact corners (relative to the first contact) closer than this (m) share one cone; on the REEM-C
 #: trials 1 mm gives ~30 cones per run and changes the margin by < 0.05 N (mean margin ~35 N)
 GEOMETRY_RESOLUTION = 1e-3
@@ -168,11 +173,45 @@ def rectangle_cone_at(contact_centre, rotation, half_length, half_width, frictio
 def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:
     """Face form (F, 6), unit rows, of the cone spanned by ``generators`` (k, 6).
 
-    Convex hull of the origin and the normalized rays; the facets through the origin are the
-    cone's faces (Qhull triangulates, so coplanar pieces are merged). The cone must be pointed
-    and 6-dimensional (e.g. two feet, or a foot plus other contacts).
+    The cone must be pointed and 6-dimensional (e.g. two feet, or a foot plus other contacts).
+    When every ray has a positive component along the mean ray direction ``e`` (the usual case:
+    every contact carries weight), the faces come from the 5-D hull of the section
+    (``_faces_of_section``, ~3x faster); otherwise from the convex hull of the origin and the
+    normalized rays, whose facets through the origin are the cone's faces. Qhull triangulates,
+    so coplanar pieces are merged afterwards.
     """
     rays = normalize_rows(np.asarray(generators, dtype=float))
+    faces = _faces_of_section(rays)
+    if faces is None:
+        faces = _faces_through_origin(rays)
+    return _unique_rows(normalize_rows(faces))
+
+
+def _faces_of_section(rays: np.ndarray) -> np.ndarray | None:
+    """Cone faces (F, 6) from the hull of the rays' section by the hyperplane ``e . x = 1``.
+
+    With ``B`` (6, 5) an orthonormal basis of e's complement, ray r meets the hyperplane at
+    ``e + B y``, ``y = B^T r / (e . r)``. A hull facet ``n . y + c <= 0`` holds for ``x = s (e + B y)``,
+    s > 0, iff ``(B n + c e) . x <= 0``: that is the cone face. None when some ``e . r`` is not
+    positive or the section is degenerate.
+    """
+    e = rays.mean(axis=0)
+    norm = np.linalg.norm(e)
+    if norm == 0:
+        return None
+    e /= norm
+    height = rays @ e
+    if np.any(height <= _SECTION_MIN_HEIGHT):
+        return None
+    basis = np.linalg.qr(np.column_stack([e, np.eye(6)]))[0][:, 1:6]
+    try:
+        hull = ConvexHull((rays @ basis) / height[:, None], qhull_options="Qt")
+    except QhullError:
+        return None
+    return hull.equations[:, :5] @ basis.T + hull.equations[:, 5:] * e
+
+
+def _faces_through_origin(rays: np.ndarray) -> np.ndarray:
     points = np.vstack([np.zeros(6), rays])
     hull = None
     for options in _QHULL_OPTIONS:
@@ -184,9 +223,7 @@ def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:
     if hull is None:
         raise ValueError(f"wrench cone is degenerate (not 6-dimensional): {str(error).splitlines()[0]}")
     eq = hull.equations
-    faces = eq[np.abs(eq[:, -1]) < _ORIGIN_TOL, :-1]
-    faces = normalize_rows(faces)
-    return _unique_rows(faces)
+    return eq[np.abs(eq[:, -1]) < _ORIGIN_TOL, :-1]
 
 
 def _unique_rows(A: np.ndarray) -> np.ndarray:

@@ -151,7 +151,7 @@ class SeriesElasticController:
         self.U_d = self._gravity_potential(self.q_d)
         damping = scene.options.damping
         self.gamma = damping * (scene.drive.damping + g.k_m2) - g.k_j2 ** 2 / 4  # eq. 9
-        self._energy = 0.0
+        self._energy = (0.0, 0.0)
 
     def initialize(self) -> None:
         """Put the scene at q_d with the motors at θ_d (the closed loop's equilibrium)."""
@@ -189,29 +189,35 @@ class SeriesElasticController:
         self._energy = self.lyapunov_energy(q, v, theta, dtheta)
         return tau
 
-    def lyapunov_energy(self, q, v, theta, dtheta) -> float:
-        """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇)."""
+    def lyapunov_energy(self, q, v, theta, dtheta) -> tuple[float, float]:
+        """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇),
+        and its part over the elastic joints only (what the robot.yaml ``compliance:`` section
+        describes: without the joint armature's kinetic energy and the rigid joints' terms
+        ½ K_p q̃_R² − g_d,Rᵀ q̃_R)."""
         g, E, R = self.gains, self.E, self.R
         M = pin.crba(self.model, self.data, q)
-        kinetic = (0.5 * v @ (M @ v) + 0.5 * self.armature @ v ** 2
-                   + 0.5 * self.scene.drive.inertia * dtheta @ dtheta)
+        links = 0.5 * v @ (M @ v)
+        motors = 0.5 * self.scene.drive.inertia * dtheta @ dtheta
         qe = q[7:] - self.q_d[7:]
         te = theta - self.theta_d
-        springs = (0.5 * self.P * np.sum((qe[E] - te) ** 2) + 0.5 * g.k_m1 * te @ te
-                   + 0.5 * g.kp * qe[R] @ qe[R])
-        gravity = self._gravity_potential(q) - self.U_d - self.g_d @ qe
-        return float(kinetic + springs + gravity)
+        springs = 0.5 * self.P * np.sum((qe[E] - te) ** 2) + 0.5 * g.k_m1 * te @ te
+        gravity = self._gravity_potential(q) - self.U_d - self.g_d[E] @ qe[E]
+        elastic = links + motors + springs + gravity
+        rigid = 0.5 * self.armature @ v ** 2 + 0.5 * g.kp * qe[R] @ qe[R] - self.g_d[R] @ qe[R]
+        return float(elastic + rigid), float(elastic)
 
     def logged(self) -> dict[str, float]:
-        """Per-step value for the ground truth: the Lyapunov energy V_T [J] of the last step."""
-        return {"lyapunov_energy": self._energy}
+        """Per-step values for the ground truth [J]: the Lyapunov energy V_T of the last step and
+        its elastic-joint part (:meth:`lyapunov_energy`)."""
+        return {"lyapunov_energy": self._energy[0], "lyapunov_energy_elastic": self._energy[1]}
 
     def compliance_section(self) -> str:
         """robot.yaml ``compliance:`` section (schema: ``pi_algorithms.stability.lyapunov``) of these
         drives and gains, as YAML text with one comment per key.
 
-        The PI side models eq. 10 with the elastic joints only: the rigid joints' PD springs and the
-        joint armature (both in :meth:`lyapunov_energy`) are not part of the schema. ``alpha`` is
+        The PI side models eq. 10 with the elastic joints only: its V_T is the logged
+        ``lyapunov_energy_elastic`` (:meth:`lyapunov_energy`), without the armature and the rigid
+        joints' terms, which the schema does not describe. ``alpha`` is
         :meth:`sagittal_alpha` (both legs moving together, feet fixed): the free-floating gravity
         derivative the PI would use by default ignores the contacts that make the standing robot
         an inverted pendulum."""

@@ -7,8 +7,10 @@ push_duration: 0.1
 push_body: base_link
 success: true
 outcome: recovered
-lyapunov_energy_max: 0.13223702951772598
-lyapunov_energy_final: -0.27390683844543
+lyapunov_energy_max: 0.13223702951772587
+lyapunov_energy_final: -0.27390683844542996
+lyapunov_energy_elastic_max: 0.2006821619007097
+lyapunov_energy_elastic_final: -0.21414812274266115
 trigger_energy_front: 0.025996856069185875
 trigger_energy_back: 0.03796493943622542
 lambda_min_TD: 4686.291501015236

@@ -8,7 +8,9 @@ push_body: base_link
 success: false
 outcome: moving
 lyapunov_energy_max: 1.717807892448468
-lyapunov_energy_final: 0.3036626217531155
+lyapunov_energy_final: 0.3036626217531154
+lyapunov_energy_elastic_max: 1.7404122641216004
+lyapunov_energy_elastic_final: 0.25704637583251927
 trigger_energy_front: 0.025996856069185875
 trigger_energy_back: 0.03796493943622542
 lambda_min_TD: 4686.291501015236

@@ -8,7 +8,9 @@ push_body: base_link
 success: false
 outcome: moving
 lyapunov_energy_max: 4.712685213596242
-lyapunov_energy_final: 3.399493278862465
+lyapunov_energy_final: 3.399493278862468
+lyapunov_energy_elastic_max: 4.631416693645482
+lyapunov_energy_elastic_final: 3.5399846509652697
 trigger_energy_front: 0.025996856069185875
 trigger_energy_back: 0.03796493943622542
 lambda_min_TD: 4686.291501015236

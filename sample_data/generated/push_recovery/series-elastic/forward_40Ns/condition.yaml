@@ -8,7 +8,9 @@ push_body: base_link
 success: false
 outcome: fell
 lyapunov_energy_max: 9.231676406270239
-lyapunov_energy_final: 6.966399795468718
+lyapunov_energy_final: 6.9663997954687185
+lyapunov_energy_elastic_max: 8.823448111347489
+lyapunov_energy_elastic_final: 7.182560913186194
 trigger_energy_front: 0.025996856069185875
 trigger_energy_back: 0.03796493943622542
 lambda_min_TD: 4686.291501015236
