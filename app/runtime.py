@@ -46,6 +46,8 @@ class Runtime:
             sync_protocols(session, settings.protocols_dir)
         runtime = cls(settings, engine, sessions, store, queue, PollingBackend(queue))
         runtime.backend = make_backend(runtime, settings.workers if workers is None else workers)
+        runtime.backend.finished_listeners += [runtime.views.expire_run,
+                                               runtime.metrics_views.expire_run]
         return runtime
 
     def make_worker(self, backend: JobBackend, suffix: str = "") -> Worker:

@@ -71,10 +71,10 @@ class BoxObject:
 @dataclass(frozen=True)
 class SceneOptions:
     """Simulation settings. ``timestep`` (s); ``cone``: friction cone, ``pyramidal`` (default,
-    ~4x cheaper per contact step) or ``elliptic``; ``armature`` (kg m^2) and ``damping`` (N m s/rad) are
-    per joint (rotor inertia, viscous friction: joint-space terms that leave the base's
-    Newton-Euler equations, hence the contact CoP, unchanged); ``thigh_links`` and ``hand_links``
-    get capsule/sphere collision geoms for the chair and the objects."""
+    cheaper: ``mj_step`` 31 vs 41 us standing) or ``elliptic``; ``armature`` (kg m^2) and
+    ``damping`` (N m s/rad) are per joint (rotor inertia, viscous friction: joint-space terms that
+    leave the base's Newton-Euler equations, hence the contact CoP, unchanged); ``thigh_links``
+    and ``hand_links`` get capsule/sphere collision geoms for the chair and the objects."""
 
     timestep: float = 0.002
     cone: str = "pyramidal"

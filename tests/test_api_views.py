@@ -94,3 +94,17 @@ def test_fresh_views_are_answered_before_routing(tmp_path):
         time.sleep(TTL_SECONDS + 0.1)
         assert cache.peek(("run", 999)) is None
         assert client.get("/api/v1/runs/999").status_code == 404  # stale: the route re-checks
+
+
+def test_a_job_finished_in_this_process_shows_at_once(tmp_path):
+    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
+    with TestClient(create_app(settings)) as client:
+        experiment = create_experiment(client, upload_robot(client).json()["id"])
+        run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
+        url = f"/api/v1/runs/{run['id']}/results"
+        assert client.get(url).json()["pis"] == {}  # cached now
+        backend = client.app.state.runtime.backend
+        claim = backend.claim("w", run["jobs"][0]["id"])
+        assert backend.complete(claim, JobOutcome("local", "x", None, 0, "", pis={
+            "a": {"type": "scalar", "value": 2.0}}))
+        assert client.get(url).json()["pis"] == {"a": {"type": "scalar", "value": 2.0}}  # no TTL wait

@@ -56,7 +56,8 @@ def test_generated_experiment_report_files(generated_result):
     assert means["label"][0] == "chair_height_pct=120, foot_position_pct=25"
     assert means["value"][:6] == pytest.approx(table["sts_duration_mean"][:6].tolist())
     assert (out / "summary.png").stat().st_size > 10_000
-    assert read_pi(out / "P1_120_rep1" / "cwc_inside_pct.yaml")["value"] == 100.0
+    # feet, and the seat contacts of robot.yaml's chair_contact while seated (docs/protocols.md §5)
+    assert read_pi(out / "P1_120_rep1" / "cwc_inside_pct.yaml")["value"] >= 99.0
 
 
 def test_real_reemc_sample_reproduces_the_documented_results(tmp_path, capsys):

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
 
 from conftest import SAMPLE_DATA
 from pi_algorithms.cli import main
+from pi_algorithms.ingest import load_robot_config
 from pi_algorithms.outputs import read_pi
 
 GENERATED = SAMPLE_DATA / "generated"
@@ -67,15 +69,18 @@ def series_elastic(tmp_path_factory):
 
 
 def test_series_elastic_robot_yaml_declares_the_simulated_drives():
+    """The appended compliance section parses with the PI core's loader and matches the drives."""
     from simulation.controllers.series_elastic import ELASTIC_JOINTS, ElasticDrive, SeriesElasticGains
 
-    doc = yaml.safe_load((GENERATED / "push_recovery" / "series-elastic" / "robot.yaml").read_text())
-    c = doc["compliance"]
-    assert c["joints"] == list(ELASTIC_JOINTS)
-    assert c["stiffness"] == [ElasticDrive().stiffness] * 6 and c["motor_inertia"] == [ElasticDrive().inertia] * 6
-    assert c["kp_motor"] == [SeriesElasticGains().k_m1] * 6 and c["equilibrium_time"] == 0.0
-    hyon = yaml.safe_load((GENERATED / "push_recovery" / "hyon" / "robot.yaml").read_text())
-    assert "compliance" not in hyon
+    experiment = GENERATED / "push_recovery"
+    c = load_robot_config(experiment / "series-elastic" / "robot.yaml").compliance
+    assert c.joints == ELASTIC_JOINTS
+    np.testing.assert_array_equal(c.stiffness, ElasticDrive().stiffness)
+    np.testing.assert_array_equal(c.motor_inertia, ElasticDrive().inertia)
+    np.testing.assert_array_equal(c.kp_motor, SeriesElasticGains().k_m1)
+    np.testing.assert_array_equal(c.ankle, [j.endswith("_5_joint") for j in ELASTIC_JOINTS])
+    assert c.equilibrium_time == 0.0 and c.alpha == pytest.approx(876.0, abs=1.0)
+    assert load_robot_config(experiment / "hyon" / "robot.yaml").compliance is None
 
 
 def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
@@ -96,7 +101,8 @@ def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
             continue
         # V_T from the recorded files (theta = q + tau / P from trq.csv, theta_dot differentiated)
         # vs the controller's own eq. 10 over the elastic joints, logged at every step
-        assert pis["lyapunov_energy_max"] == pytest.approx(condition["lyapunov_energy_elastic_max"], abs=0.005)
+        logged = condition["lyapunov_energy_elastic_max"]
+        assert pis["lyapunov_energy_max"] == pytest.approx(logged, abs=0.005)
         # every push drives V_T above the trigger energies (the bound is conservative)
         assert pis["lyapunov_margin_min"] < 0
         checked += 1

@@ -10,10 +10,12 @@ import yaml
 from scipy.optimize import nnls
 from scipy.spatial.transform import Rotation
 
-from conftest import SAMPLE_DATA
+from conftest import REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT, STS_TRIALS
+from pi_algorithms.ingest import find_run_files
 from pi_algorithms.metrics import signed_distance_to_hull, zmp_on_plane
 from pi_algorithms.pipeline import compute_run
-from pi_algorithms.stability.programs import wrench_cone_pis
+from pi_algorithms.scenarios.programs import load_result
+from pi_algorithms.stability.programs import chair_points, contact_margin, wrench_cone_pis
 from pi_algorithms.stability import wrench_cone
 from pi_algorithms.stability.wrench_cone import (
     Contact,
@@ -142,26 +144,49 @@ def test_frames_without_contact_and_moving_feet():
 GENERATED_P1 = SAMPLE_DATA / "generated" / "sit_to_stand_P1"
 
 
-@pytest.fixture(scope="module")
-def seated_robot_yaml(tmp_path_factory):
-    """The generated experiment's robot.yaml plus the simulator's seat contacts and friction."""
+def generated_robot_yaml(folder, **changes):
+    """The generated experiment's robot.yaml with ``changes`` (None removes a key), in ``folder``."""
     if not GENERATED_P1.is_dir():
         pytest.skip("sample_data/generated/sit_to_stand_P1 not generated")
-    folder = tmp_path_factory.mktemp("seated")
     shutil.copy(GENERATED_P1 / "reemc_identified.urdf", folder)
     doc = yaml.safe_load((GENERATED_P1 / "robot.yaml").read_text())
-    doc["chair_contact"] = {"frames": ["leg_left_3_link", "leg_right_3_link"], "point": [0.11, 0.09, 0.0]}
-    doc["friction"] = 0.8  # simulation.scene default
-    (folder / "robot.yaml").write_text(yaml.safe_dump(doc))
+    doc.update(changes)
+    (folder / "robot.yaml").write_text(yaml.safe_dump({k: v for k, v in doc.items() if v is not None}))
     return folder / "robot.yaml"
 
 
-def test_simulated_sit_to_stand_stays_in_the_cone_with_the_chair(seated_robot_yaml):
+@pytest.fixture(scope="module")
+def seated_robot_yaml(tmp_path_factory):
+    """The generated experiment's robot.yaml with the simulator's seat contacts and friction."""
+    seat = {"frames": ["leg_left_3_link", "leg_right_3_link"], "point": [0.11, 0.09, 0.0]}
+    return generated_robot_yaml(tmp_path_factory.mktemp("seated"), chair_contact=seat,
+                                friction=0.8)  # simulation.scene default
+
+
+def test_simulated_sit_to_stand_stays_in_the_cone_with_the_chair(seated_robot_yaml, tmp_path):
     """MuJoCo held the robot on chair + feet, so its contact wrench is inside the cone while seated."""
     stood = wrench_cone_pis(compute_run(seated_robot_yaml, GENERATED_P1 / "P1_120_rep1"))
     assert "37 seated frames with the chair contacts" in stood["cwc_notes"]["value"]
     assert stood["cwc_inside_pct"]["value"] >= 99.0
-    without = wrench_cone_pis(compute_run(GENERATED_P1 / "robot.yaml", GENERATED_P1 / "P1_120_rep1"))
+    no_seat = generated_robot_yaml(tmp_path, chair_contact=None)
+    without = wrench_cone_pis(compute_run(no_seat, GENERATED_P1 / "P1_120_rep1"))
     assert "left out" in without["cwc_notes"]["value"]
     fell = wrench_cone_pis(compute_run(seated_robot_yaml, GENERATED_P1 / "P1_090_rep1"))  # fell forward
     assert fell["cwc_inside_pct"]["value"] < 90.0 and fell["cwc_margin_min"]["value"] < 0
+
+
+@pytest.mark.parametrize("trial", STS_TRIALS)
+def test_real_trials_seated_frames_are_inside_the_cone_with_the_sample_seat_contact(trial):
+    """The sample robot.yaml's chair_contact lies at the trial's chair height and ankle distance
+    (condition.yaml, % of knee height) and the seated frames (the chair carries load) are inside the
+    cone of feet + seat, as a robot sitting still must be."""
+    result = load_result({**find_run_files(STS_EXPERIMENT / trial), "robot": REEMC_ROBOT_YAML})
+    knee, condition = result.robot.knee_height, result.run.condition
+    seat = chair_points(result)[0]  # (2, 3): left and right thigh at frame 0 (seated)
+    ankle_x = result.quantities.foot_position["l"][0, 0]
+    np.testing.assert_allclose(seat[:, 2], knee * condition["chair_height_pct"] / 100, atol=0.005)
+    np.testing.assert_allclose(ankle_x - seat[:, 0], knee * condition["foot_position_pct"] / 100, atol=0.005)
+    margin, seated, notes = contact_margin(result)
+    assert seated.sum() > 500 and f"{seated.sum()} seated frames with the chair contacts" in "; ".join(notes)
+    assert margin.inside[seated].all() and np.min(margin.margin[seated]) > 80.0  # N
+    assert np.isfinite(margin.margin).all() and margin.inside.all()  # after seat-off too

@@ -16,6 +16,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="file store + SQLite folder (default: $PIBENCH_DATA_DIR or ./pibench-data)")
     parser.add_argument("--workers", type=int, default=None,
                         help="in-process worker threads (default: $PIBENCH_WORKERS or 2)")
+    parser.add_argument("--access-log", action="store_true",
+                        help="log every request (off by default: it doubles the CPU cost of a cached query)")
     parser.add_argument("--no-samples", action="store_true",
                         help="do not load the bundled REEM-C robot and sit-to-stand experiments")
 
@@ -43,5 +45,6 @@ def main(args: argparse.Namespace) -> int:
     # process: keep it out of the collector, whose full passes over it stalled requests ~0.1-0.3 s.
     gc.collect()
     gc.freeze()
-    uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_keep_alive=30)
+    uvicorn.run(app, host=args.host, port=args.port, log_level="info", timeout_keep_alive=30,
+                access_log=args.access_log)
     return 0

@@ -10,7 +10,7 @@ A Celery backend (``app.jobs.celery_backend``) sends job ids as tasks whose work
 from __future__ import annotations
 
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from app.jobs.queue import Claim, JobOutcome, JobQueue
 
@@ -18,6 +18,9 @@ from app.jobs.queue import Claim, JobOutcome, JobQueue
 class JobBackend:
     def __init__(self, queue: JobQueue) -> None:
         self.queue = queue
+        #: called with the run id after a job of this process stored its outcome (e.g. to expire
+        #: the cached views of that run at once instead of after their TTL)
+        self.finished_listeners: list[Callable[[int], None]] = []
 
     def enqueue(self, job_ids: Sequence[int]) -> None:
         """Tell workers that these jobs (already ``queued`` in the database) are ready."""
@@ -29,7 +32,10 @@ class JobBackend:
         return self.queue.heartbeat(claim)
 
     def complete(self, claim: Claim, outcome: JobOutcome) -> bool:
-        return self.queue.finish(claim, outcome)
+        stored = self.queue.finish(claim, outcome)
+        for listener in self.finished_listeners:
+            listener(claim.run_id)
+        return stored
 
     def sweep(self) -> list[int]:
         """Re-queue jobs with expired leases and enqueue them again."""

@@ -4,7 +4,8 @@ A run's views change only when one of its jobs changes state, so an entry is key
 and remembers its jobs' ``(id, status, attempts, finished_at)``. An entry checked against the
 database less than ``ttl`` seconds ago is served from memory (no query, no serialization). Once
 it is older, one request re-checks it (one indexed query; rebuilt only if a job changed) while
-concurrent requests are still served the entry. Views thus lag the jobs by about ``ttl`` (1 s).
+concurrent requests are still served the entry. Views thus lag the jobs by about ``ttl`` (1 s),
+except for jobs finished by this process's own workers: those expire the run's entries at once.
 """
 
 from __future__ import annotations
@@ -69,6 +70,13 @@ class ViewCache:
             if entry is None or time.monotonic() - entry.checked >= self.ttl:
                 return None
             return entry.body
+
+    def expire_run(self, run_id: int) -> None:
+        """Have the next request of each view of ``run_id`` re-check it (a job of it finished)."""
+        with self._lock:
+            for key, entry in self._items.items():
+                if key[1] == run_id:
+                    entry.checked = float("-inf")
 
     def release(self, key: tuple) -> None:
         """A re-check failed: let the next request try again."""

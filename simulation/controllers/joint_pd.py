@@ -3,8 +3,9 @@
     τ = clip( τ_g(q) + K_p (q_ref − q) + K_d (q̇_ref − q̇),  −τ_max, τ_max )
 
 τ_g, the gravity compensation, is contact-consistent when support frames are given: with the
-static equation g(q) = Sᵀ τ + Σ_k J_kᵀ f_k (g: generalized gravity, Pinocchio
-``computeGeneralizedGravity``; J_k: frame Jacobians, LOCAL_WORLD_ALIGNED), the contact wrenches
+static equation g(q) = Sᵀ τ + Σ_k J_kᵀ f_k (g: generalized gravity, −m J_comᵀ g_world, equal to
+Pinocchio's ``computeGeneralizedGravity`` and one kinematic pass cheaper together with the
+Jacobians; J_k: frame Jacobians, LOCAL_WORLD_ALIGNED), the contact wrenches
 f are the weighted minimum-norm solution of the 6 base rows g_b = J_bᵀ f (moments weighted by
 ``MOMENT_ARM``² against forces), and τ_g = g_j − J_jᵀ f. Without supports τ_g = g_j (the
 free-floating joint rows: right for limbs in the air, wrong for stance legs). With
@@ -15,7 +16,7 @@ gains in N m/rad and N m s/rad; joint order ``Scene.joint_names``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -48,10 +49,12 @@ class JointPD:
     kd: float | np.ndarray = 20.0
     gravity: str = "pinocchio"
     supports: tuple[Support, ...] = ()
+    mass: float = field(init=False)
 
     def __post_init__(self) -> None:
         if self.gravity not in ("pinocchio", "mujoco"):
             raise ValueError(f"gravity must be 'pinocchio' or 'mujoco', not {self.gravity!r}")
+        self.mass = pin.computeTotalMass(self.scene.pin_model)
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """Joint torques (N m) that balance gravity at Pinocchio configuration ``q`` on the
@@ -62,11 +65,12 @@ class JointPD:
             g[:6] = s.data.qfrc_bias[:6]
             g[:3] = pin.Quaternion(q[3:7]).matrix().T @ g[:3]  # world -> base axes (Pinocchio)
             g[6:] = s.data.qfrc_bias[s.dof_adr]
-        else:
-            g = pin.computeGeneralizedGravity(s.pin_model, s.pin_data, q).copy()
+        else:  # this pass also fills the joint Jacobians support_jacobian needs
+            jcom = pin.jacobianCenterOfMass(s.pin_model, s.pin_data, q)
+            g = -self.mass * jcom.T @ s.pin_model.gravity.linear
         if not self.supports:
             return g[6:]
-        jac = support_jacobian(s, q, self.supports)
+        jac = support_jacobian(s, q, self.supports, kinematics_done=self.gravity == "pinocchio")
         weight = support_weights(self.supports)
         jb = jac[:, :6]
         f = weight[:, None] * jb @ np.linalg.solve(jb.T @ (weight[:, None] * jb), g[:6])
@@ -92,10 +96,13 @@ def support_weights(supports: tuple[Support, ...]) -> np.ndarray:
                            for sup in supports])
 
 
-def support_jacobian(scene: Scene, q: np.ndarray, supports: tuple[Support, ...]) -> np.ndarray:
-    """Stacked frame Jacobians (LOCAL_WORLD_ALIGNED; 6 rows per wrench support, 3 per point)."""
+def support_jacobian(scene: Scene, q: np.ndarray, supports: tuple[Support, ...],
+                     kinematics_done: bool = False) -> np.ndarray:
+    """Stacked frame Jacobians (LOCAL_WORLD_ALIGNED; 6 rows per wrench support, 3 per point).
+    ``kinematics_done``: the joint Jacobians of ``scene.pin_data`` are already those at ``q``."""
     model, data = scene.pin_model, scene.pin_data
-    pin.computeJointJacobians(model, data, q)
+    if not kinematics_done:
+        pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     rows = []
     for sup in supports:

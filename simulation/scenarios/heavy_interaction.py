@@ -113,13 +113,14 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
                                   (payload(load),) if lift else (table(),), HAND_FRAMES,
                                   GraspScene if lift else Scene)
     start = ctrl.hand_targets.copy()
-    weight = -load * scene.model.opt.gravity[2]
+    gravity = -scene.model.opt.gravity[2]
     if lift:
         # the payload is held still until load_start, then grasped and released
         adr = scene.model.joint("payload_free").qposadr[0]
         dof = scene.model.joint("payload_free").dofadr[0]
         rest = scene.data.qpos[adr:adr + 7].copy()
         box = scene.model.body("payload").id
+        weight = load * gravity
 
         def on_step(t: float) -> None:
             if t < load_start:
@@ -144,7 +145,7 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
         box_z = scene.data.xpos[scene.model.body("payload").id][2]
         success = bool(box_z > HANDS_Z - 0.2)
     condition = {"protocol": "heavy_interaction", "task": TASK_NAMES[task],
-                 "hand_force": hand_force(task, load, weight),
+                 "hand_force": hand_force(task, load, gravity),
                  **({"payload_mass": float(load)} if lift else {}),
                  "load_start": load_start, "load_time": load_start + LOAD_RAMP,
                  "controller": "abi-farraj", "success": success, **outcome.energy}
@@ -154,10 +155,10 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     return condition
 
 
-def hand_force(task: str, load: float, weight: float) -> float:
-    """Sustained force per hand [N]: the commanded push (``push``: ``load``), or half the payload's
-    ``weight`` [N] (``lift``: both hands carry it)."""
-    return round(float(weight / 2.0 if task == "lift" else load), 6)
+def hand_force(task: str, load: float, gravity: float) -> float:
+    """Sustained force per hand [N]: the commanded push (``push``: ``load`` N), or half the weight
+    of the payload (``lift``: ``load`` kg, ``gravity`` m/s^2; both hands carry it)."""
+    return round(float(load * gravity / 2.0 if task == "lift" else load), 6)
 
 
 def load_ladder(task: str, quick: bool) -> list[float]:

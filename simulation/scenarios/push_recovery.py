@@ -6,10 +6,11 @@ rectangular force pulse of ``impulse / duration`` newtons acts at the CoM of the
 ``push_time`` on, and the run goes on until ``duration`` s or a fall. Fall: the CoM drops below
 ``FALL_HEIGHT_RATIO`` of its initial height or the pelvis tilts more than ``FALL_TILT`` [rad].
 Success (recovered) = no fall and the CoM at rest at the end (:func:`at_rest`); ``outcome`` says
-``recovered``, ``fell`` or ``moving`` (still swaying or tipping when the run ends). A run folder (unified format + ground_truth.csv) is written per push with
-``condition.yaml``: ``protocol: push_recovery, controller, push_impulse (N s), push_direction,
-push_time (s), push_duration (s), push_body, success`` and, where the controller defines one, its
-energy. ``pibench generate push-recovery --out OUT`` writes one experiment folder per controller.
+``recovered``, ``fell`` or ``moving`` (still swaying or tipping when the run ends). A run folder
+(unified format + ground_truth.csv) is written per push with ``condition.yaml``: ``protocol:
+push_recovery, controller, push_impulse (N s), push_direction, push_time (s), push_duration (s),
+push_body, success, outcome`` and, where the controller defines one, its energy. ``pibench
+generate push-recovery --out OUT`` writes one experiment folder per controller.
 """
 
 from __future__ import annotations
@@ -134,10 +135,9 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
     ``controller.torques(q, v)`` gives joint torques from the Pinocchio state; a controller with a
     ``logged()`` method (name -> float after each step, e.g. its energy) has those values written as
     ground-truth columns (NaN once the controller is off after a fall) and their maximum and last
-    finite values in the outcome. ``force(t)``: external
-    force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each step (e.g. to move
-    hand targets); ``probe()``: scenario values (name -> float) recorded as further ground-truth
-    columns. Every ``record_every``-th step is recorded. After a fall the joints are braked and the
+    finite values in the outcome. ``force(t)``: external force [N] on ``push_body``;
+    ``on_step(t)``: scenario hook called before each step (e.g. to move hand targets); ``probe()``:
+    scenario values (name -> float) recorded as further ground-truth columns. Every ``record_every``-th step is recorded. After a fall the joints are braked and the
     run goes on for ``FALL_TAIL`` s (or to ``duration``), so that the recorded data show it.
     """
     com_z0 = scene.mujoco_com()[2]
@@ -145,7 +145,7 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
     history: dict[str, list[float]] = {}
     steps = int(round(duration / scene.model.opt.timestep))
     start = time.perf_counter()
-    fallen, end = False, steps
+    fallen, end, braked = False, steps, None
     for k in range(steps):
         if k >= end:
             break

@@ -323,7 +323,7 @@ class _Monitor:
         self.rise_steps = 0
         self.min_cop_margin = np.inf
         self.last = None
-        self._hull = None
+        self._edges = None
         self._soles = [scene.config.sole_shape_l, scene.config.sole_shape_r]
         self.stand_z = plan.q_stand[2]
         self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
@@ -351,26 +351,28 @@ class _Monitor:
             self.fallen, self.fall_time = True, t
         self.last = frame
 
-    def _support_polygon(self) -> np.ndarray:
-        """Convex hull (counter-clockwise, world xy) of both soles, taken at seat-off (the feet
-        stay put while they carry the robot)."""
-        if self._hull is not None:
-            return self._hull
+    def _support_polygon(self) -> tuple[np.ndarray, np.ndarray]:
+        """Outward unit edge normals (k, 2) and offsets (k,) of the convex hull (world xy) of both
+        soles, taken at seat-off (the feet stay put while they carry the robot): a point p is
+        inside where ``offsets - normals @ p`` >= 0."""
+        if self._edges is not None:
+            return self._edges
         d = self.scene.data
         points = []
         for body, sole in zip(self.scene.foot_body, self._soles):
             points.append(d.xpos[body] + np.asarray(sole) @ d.xmat[body].reshape(3, 3).T)
         xy = np.vstack(points)[:, :2]
-        self._hull = xy[ConvexHull(xy).vertices]
-        return self._hull
-
-    def _cop_margin(self, cop: np.ndarray) -> float:
-        """Signed distance (m) of the CoP to the support polygon edges, positive inside."""
-        hull = self._support_polygon()  # counter-clockwise: outward normal of edge (dx, dy) is (dy, -dx)
+        hull = xy[ConvexHull(xy).vertices]  # counter-clockwise: outward normal of (dx, dy) is (dy, -dx)
         edges = np.roll(hull, -1, axis=0) - hull
         normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        return float(np.min(np.einsum("ij,ij->i", hull - cop, normals)))
+        self._edges = normals, np.einsum("ij,ij->i", hull, normals)
+        return self._edges
+
+    def _cop_margin(self, cop: np.ndarray) -> float:
+        """Signed distance (m) of the CoP to the support polygon edges, positive inside."""
+        normals, offsets = self._support_polygon()
+        return float(np.min(offsets - normals @ cop))
 
     def _is_fallen(self, frame) -> bool:
         """Base below 45 % of its standing height, or a robot geom other than a sole on the floor."""

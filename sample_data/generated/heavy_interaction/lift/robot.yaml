@@ -27,3 +27,8 @@ sole_frame_r: 'right_sole_link'
 # (docs/pi_core.md). Without these keys the full soles are the base of support.
 bos_polygon_l: [[0.12, 0.063, -0.08], [0.12, 0.063, 0.075], [0.12, -0.043, 0.075], [0.12, -0.043, -0.08]]
 bos_polygon_r: [[0.12, -0.063, -0.08], [0.12, -0.063, 0.075], [0.12, 0.043, 0.075], [0.12, 0.043, -0.08]]
+# Seat contact of the wrench-cone margin while the chair carries load: one point on each thigh link
+# (leg_*_3_link: x from the hip to the knee, z the pitch axis), 9.1 cm along the thigh from the hip
+# and 6.6 cm below its axis: fitted so that it lies at both trials' chair heights and ankle
+# distances (docs/protocols.md, "The two REEM-C trials").
+chair_contact: {frames: [leg_left_3_link, leg_right_3_link], point: [0.091, 0.066, 0.0]}

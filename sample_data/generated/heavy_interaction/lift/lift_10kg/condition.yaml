@@ -7,6 +7,6 @@ load_time: 1.5
 controller: abi-farraj
 success: true
 giwc_potential_max: 0.14428980531476726
-giwc_potential_final: 0.12953833783712504
-giwc_margin_max: 72.24517883641872
-giwc_margin_final: 72.24517883641872
+giwc_potential_final: 0.12953833783712493
+giwc_margin_max: 72.24517883641897
+giwc_margin_final: 72.24517883641897

@@ -5,7 +5,7 @@ load_start: 0.5
 load_time: 1.5
 controller: abi-farraj
 success: true
-giwc_potential_max: 0.14714522598783686
-giwc_potential_final: 0.1430657344888006
-giwc_margin_max: 71.6631760733127
-giwc_margin_final: 71.62460722860163
+giwc_potential_max: 0.1471452259878368
+giwc_potential_final: 0.14306573448880053
+giwc_margin_max: 71.66317607331281
+giwc_margin_final: 71.62460722860213

@@ -5,7 +5,7 @@ load_start: 0.5
 load_time: 1.5
 controller: abi-farraj
 success: false
-giwc_potential_max: 0.8240101497613948
-giwc_potential_final: 0.8240101497613948
-giwc_margin_max: 71.26655360444664
-giwc_margin_final: -16.90720793807371
+giwc_potential_max: 0.8240101628972405
+giwc_potential_final: 0.8240101628972405
+giwc_margin_max: 71.26655360444644
+giwc_margin_final: -16.9072084359958
