@@ -1,5 +1,5 @@
 """Service benchmark on loopback: upload-to-results time for one REEM-C trial, then the latency
-(p50/p99) of result queries under 50 concurrent clients.
+(p50/p99) of result queries under 50 concurrent clients, and of the per-frame metrics JSON.
 
 Starts ``pibench serve --no-samples`` (SQLite, local runner, in-process workers) in a fresh data
 dir, or uses ``--url`` of a running service. The queries (run, results JSON and CSV, cycled) run
@@ -65,6 +65,20 @@ def served(workers: int):
         finally:
             proc.terminate()
             proc.wait(timeout=30)
+
+
+def metrics_latency(client: httpx.Client, run_id: int, repeats: int = 20) -> dict:
+    """``GET /runs/{id}/metrics?format=json`` (the per-frame table, ~1 MB): the first request
+    (built from the stored CSV) and the median of ``repeats`` more (cached), in ms."""
+    url = f"/api/v1/runs/{run_id}/metrics?format=json"
+    times = []
+    for _ in range(repeats + 1):
+        started = time.perf_counter()
+        response = client.get(url)
+        response.raise_for_status()
+        times.append((time.perf_counter() - started) * 1e3)
+    return {"first_ms": times[0], "cached_p50_ms": statistics.median(times[1:]),
+            "bytes": len(response.content), "frames": response.json()["frames"]}
 
 
 def upload_to_results(client: httpx.Client, trial: str) -> tuple[int, dict]:
@@ -178,6 +192,7 @@ def main() -> int:
         url = args.url or stack.enter_context(served(args.workers))
         with httpx.Client(base_url=url, timeout=60) as client:
             run_id, e2e = upload_to_results(client, args.trial)
+            metrics = metrics_latency(client, run_id)
         paths = [f"/api/v1/runs/{run_id}/results", f"/api/v1/runs/{run_id}",
                  f"/api/v1/runs/{run_id}/results?format=csv"]
         asyncio.run(query_latencies(url, paths, 5, 4))  # warm-up
@@ -192,6 +207,7 @@ def main() -> int:
                           "max_ms": max(latencies), "throughput_rps": len(latencies) / wall}
     report = {
         "upload_to_results": e2e,
+        "metrics_json": metrics,
         "paths": paths,
         "queries": runs,
         "targets": {"p99_ms": TARGET_P99_MS, "upload_to_results_s": TARGET_UPLOAD_S},
@@ -205,6 +221,8 @@ def main() -> int:
         print(f"upload-to-results ({args.trial}): {e2e['upload_to_results_s']:.2f} s "
               f"(upload + validation {e2e['upload_s']:.2f} s; jobs {e2e['jobs']}), "
               f"target < {TARGET_UPLOAD_S:g} s")
+        print(f"metrics JSON ({metrics['frames']} frames, {metrics['bytes'] / 1e6:.1f} MB): first "
+              f"{metrics['first_ms']:.0f} ms, then {metrics['cached_p50_ms']:.1f} ms (p50, cached)")
         for name, q in runs.items():
             load = f"{q['rate_per_client']:g} req/s each" if q["rate_per_client"] else "back to back"
             print(f"result queries, {name} ({q['clients']} clients, {load}; {q['requests']} requests, "
