@@ -16,7 +16,8 @@ the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above 
 a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid coefficient μ > 0 of the contact wrench cone),
 ``sts_joints`` (joint names defining the sit-to-stand events), ``chair_contact``
 (``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m, in each frame, e.g. the
-thighs) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
+thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to URDF frames, see
+``HandContact``) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
 Other keys are ignored. That joint and frame names exist is checked by ``model.RobotModel``.
 """
 
@@ -39,6 +40,28 @@ class ChairContact:
     frames: tuple[str, ...]
     point: np.ndarray
 
+
+@dataclass(frozen=True)
+class HandContact:
+    """robot.yaml ``hand_contacts[i]``: a contact the environment may apply to a hand (a wall, a table).
+
+    ``frame``: the URDF frame it is fixed to. ``rotation`` (3, 3): frame_R_contact, the contact
+    frame's axes in ``frame``'s: z is the unit ``normal`` (the direction of the force the environment
+    applies to the robot; default the frame's z), x the frame's x axis projected onto the contact
+    plane (its y axis when x is along the normal). ``point`` (3,) m: the contact point or rectangle
+    centre in ``frame``. ``half_size`` (2,) m: a rectangle's half length along the contact x and half
+    width along y, None for a point contact. ``friction``: friction-pyramid coefficient, None for
+    robot.yaml ``friction``.
+    """
+
+    frame: str
+    point: np.ndarray
+    rotation: np.ndarray
+    half_size: np.ndarray | None
+    friction: float | None
+
+
+HAND_CONTACT_KEYS = {"frame", "type", "point", "normal", "half_size", "friction"}
 
 REQUIRED_KEYS = ("robotmodel", "base_link", "leg_length", "mass", "gravity", "foot_l", "foot_r",
                  "sole_shape_l", "sole_shape_r", "sole_pos")
@@ -72,6 +95,7 @@ class RobotConfig:
     friction: float | None = None
     sts_joints: tuple[str, ...] | None = None
     chair_contact: ChairContact | None = None
+    hand_contacts: tuple[HandContact, ...] = ()
     compliance: Compliance | None = None
 
 
@@ -136,6 +160,7 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         friction=get.positive("friction") if "friction" in doc else None,
         sts_joints=get.names("sts_joints") if "sts_joints" in doc else None,
         chair_contact=_chair_contact(get) if "chair_contact" in doc else None,
+        hand_contacts=_hand_contacts(get) if "hand_contacts" in doc else (),
         compliance=parse_compliance(doc["compliance"], path) if "compliance" in doc else None,
     )
 
@@ -146,6 +171,43 @@ def _chair_contact(get: _Getter) -> ChairContact:
         raise get._fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
     sub = _Getter(get.path, spec, prefix="chair_contact.")
     return ChairContact(frames=sub.names("frames"), point=sub.points("point", shape=(3,)))
+
+
+def _hand_contacts(get: _Getter) -> tuple[HandContact, ...]:
+    specs = get.doc["hand_contacts"]
+    if not isinstance(specs, list) or not specs:
+        raise get._fail("hand_contacts", f"must be a non-empty list of contacts, got {specs!r}")
+    return tuple(_hand_contact(get, spec, f"hand_contacts[{i}]") for i, spec in enumerate(specs))
+
+
+def _hand_contact(get: _Getter, spec, key: str) -> HandContact:
+    if not isinstance(spec, dict) or "frame" not in spec or not set(spec) <= HAND_CONTACT_KEYS:
+        raise get._fail(key, f"expected a mapping with 'frame' and optional {sorted(HAND_CONTACT_KEYS - {'frame'})}, "
+                             f"got {spec!r}")
+    sub = _Getter(get.path, spec, prefix=f"{key}.")
+    kind = spec.get("type", "point")
+    if kind not in ("point", "rectangle"):
+        raise sub._fail("type", f"must be 'point' or 'rectangle', got {kind!r}")
+    if (kind == "rectangle") != ("half_size" in spec):
+        raise sub._fail("half_size", "required for a rectangle, not allowed for a point contact")
+    half_size = sub.points("half_size", shape=(2,)) if "half_size" in spec else None
+    if half_size is not None and not np.all(half_size > 0):
+        raise sub._fail("half_size", f"must be positive, got {spec['half_size']!r}")
+    normal = sub.points("normal", shape=(3,)) if "normal" in spec else np.array([0.0, 0.0, 1.0])
+    if np.linalg.norm(normal) == 0:
+        raise sub._fail("normal", "must not be zero")
+    return HandContact(frame=sub.string("frame"),
+                       point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
+                       rotation=_contact_rotation(normal / np.linalg.norm(normal)), half_size=half_size,
+                       friction=sub.positive("friction") if "friction" in spec else None)
+
+
+def _contact_rotation(normal: np.ndarray) -> np.ndarray:
+    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto the plane."""
+    axis = np.eye(3)[0] if abs(normal[0]) < 0.9 else np.eye(3)[1]
+    x = axis - (axis @ normal) * normal
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(normal, x), normal])
 
 
 class _Getter:
@@ -186,7 +248,7 @@ class _Getter:
         return tuple(value)
 
     def points(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
-        """A list (shape (3,)) or list of lists (shape (-1, 3), at least 3 rows) of numbers."""
+        """A list (shape (n,)) or list of lists (shape (-1, 3), at least 3 rows) of numbers."""
         value = self.doc[key]
         try:
             array = np.array(value, dtype=float)

@@ -120,6 +120,10 @@ def _check_names(model: pin.Model, cfg: RobotConfig, joint_names: list[str]) -> 
         for i, name in enumerate(names or ()):
             if not exists(name):
                 raise InputError(f"no {kind} '{name}' in {cfg.urdf_path.name}", file=cfg.path, key=f"{key}[{i}]")
+    for i, hand in enumerate(cfg.hand_contacts):
+        if not model.existFrame(hand.frame):
+            raise InputError(f"no frame '{hand.frame}' in {cfg.urdf_path.name}", file=cfg.path,
+                             key=f"hand_contacts[{i}].frame")
 
 
 def _usable_polygons(cfg: RobotConfig, soles: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
