@@ -8,7 +8,8 @@ from typing import Any
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from app.core.errors import Invalid, NotFound
+from app.core.errors import Invalid
+from app.services.lookup import get_or_not_found
 from app.db.models import Experiment, Protocol, Robot
 from app.services.pagination import Page, paginate
 
@@ -26,10 +27,7 @@ def create_experiment(session: Session, protocol_id: str, robot_id: int, name: s
 
 
 def get_experiment(session: Session, experiment_id: int) -> Experiment:
-    exp = session.get(Experiment, experiment_id)
-    if exp is None:
-        raise NotFound(f"experiment {experiment_id} does not exist", experiment_id=experiment_id)
-    return exp
+    return get_or_not_found(session, Experiment, experiment_id, "experiment")
 
 
 def list_experiments(session: Session, limit: int, offset: int, robot_id: int | None = None,

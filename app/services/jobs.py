@@ -4,16 +4,14 @@ from __future__ import annotations
 
 from sqlalchemy.orm import Session
 
-from app.core.errors import Conflict, NotFound
+from app.core.errors import Conflict
+from app.services.lookup import get_or_not_found
 from app.db.models import Job
 from app.jobs.backend import JobBackend
 
 
 def get_job(session: Session, job_id: int) -> Job:
-    job = session.get(Job, job_id)
-    if job is None:
-        raise NotFound(f"job {job_id} does not exist", job_id=job_id)
-    return job
+    return get_or_not_found(session, Job, job_id, "job")
 
 
 def retry_job(session: Session, backend: JobBackend, job_id: int) -> Job:

@@ -9,9 +9,9 @@ import yaml
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
-from app.core.errors import NotFound
 from app.db.base import utcnow
 from app.db.models import Protocol
+from app.services.lookup import get_or_not_found
 from app.services.pagination import Page, paginate
 from pi_algorithms.protocol import load_protocol
 from pi_algorithms.protocol.schema import parse_protocol
@@ -47,10 +47,7 @@ def parsed_protocol(row: Protocol):
 
 
 def get_protocol(session: Session, protocol_id: str) -> Protocol:
-    row = session.get(Protocol, protocol_id)
-    if row is None:
-        raise NotFound(f"protocol {protocol_id!r} does not exist", protocol_id=protocol_id)
-    return row
+    return get_or_not_found(session, Protocol, protocol_id, "protocol")
 
 
 def list_protocols(session: Session, limit: int, offset: int) -> Page:

@@ -1,8 +1,9 @@
 """Stored PI values and output files of runs, as JSON or escaped CSV.
 
-Several PI programs of one run may write a PI of the same name (``sit_to_stand`` repeats the
-``balance`` PIs over its phases): every value is kept per program; the merged view prefers the
-protocol's programs in ``pi_algo`` order, then the service's base programs.
+Every value is kept per program. The bundled PI programs write disjoint PI names
+(tests/test_protocol_program_names.py); should two programs still write the same name (a lab's
+own program, say), the merged view takes it from the protocol's programs in ``pi_algo`` order
+first, then from the service's base programs.
 """
 
 from __future__ import annotations

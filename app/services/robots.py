@@ -11,7 +11,8 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings
-from app.core.errors import Invalid, NotFound
+from app.core.errors import Invalid
+from app.services.lookup import get_or_not_found
 from app.db.models import Robot, RobotFile
 from app.services import pi_core
 from app.services.files import register_blob
@@ -76,10 +77,7 @@ def create_robot(session: Session, store: FileStore, settings: Settings, robot_y
 
 
 def get_robot(session: Session, robot_id: int) -> Robot:
-    robot = session.get(Robot, robot_id)
-    if robot is None:
-        raise NotFound(f"robot {robot_id} does not exist", robot_id=robot_id)
-    return robot
+    return get_or_not_found(session, Robot, robot_id, "robot")
 
 
 def list_robots(session: Session, limit: int, offset: int, name: str | None = None) -> Page:

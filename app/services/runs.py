@@ -13,7 +13,8 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings
-from app.core.errors import Invalid, NotFound
+from app.core.errors import Invalid
+from app.services.lookup import get_or_not_found
 from app.db.models import Job, Protocol, Run, RunFile
 from app.services import pi_core
 from app.services.experiments import get_experiment
@@ -107,10 +108,7 @@ def create_run(session: Session, store: FileStore, settings: Settings, experimen
 
 
 def get_run(session: Session, run_id: int) -> Run:
-    run = session.get(Run, run_id)
-    if run is None:
-        raise NotFound(f"run {run_id} does not exist", run_id=run_id)
-    return run
+    return get_or_not_found(session, Run, run_id, "run")
 
 
 def list_runs(session: Session, experiment_id: int, limit: int, offset: int) -> Page:

@@ -10,6 +10,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from fastapi import APIRouter, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.routing import APIRoute
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
 from fastapi.templating import Jinja2Templates
@@ -59,6 +60,11 @@ class PageRoute(APIRoute):
                     return page(request, "error.html", status_code=exc.status_code, message=exc.message,
                                 status=exc.status_code)
                 return JSONResponse({"detail": exc.message, "error": exc.to_dict()}, status_code=exc.status_code)
+            except RequestValidationError as exc:  # e.g. /runs/abc: a page, not FastAPI's JSON
+                if not html:
+                    raise
+                return page(request, "error.html", status_code=422, message=views.validation_message(exc.errors()),
+                            status=422, hint="Check the address: ids in it are whole numbers.")
 
         return handle
 

@@ -7,6 +7,8 @@ from datetime import datetime
 from numbers import Real
 from typing import Any
 
+from markupsafe import Markup
+
 #: EUROBENCH vector/matrix values longer than this are summarised, not listed
 MAX_LISTED = 6
 #: the scalar PI (s, kinematic clock) whose instant the run plots mark
@@ -26,13 +28,17 @@ def num(value: Any, digits: int = 3) -> Any:
     return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.{digits}e}"
 
 
-def when(value: datetime | str | None) -> str:
-    """A timestamp as 'YYYY-MM-DD HH:MM' (UTC as stored)."""
+def when(value: datetime | str | None) -> Markup | str:
+    """A timestamp (UTC as stored) as ``<time datetime="ISO">YYYY-MM-DD HH:MM</time>``; '—' for None.
+
+    The ``<time>`` element is what screenshots freeze (tests/test_web_pages.py: ``shoot``).
+    """
     if value is None:
         return "—"
     if isinstance(value, str):
         value = datetime.fromisoformat(value)
-    return value.strftime("%Y-%m-%d %H:%M")
+    return Markup('<time datetime="{}">{}</time>').format(value.isoformat(timespec="seconds"),
+                                                          value.strftime("%Y-%m-%d %H:%M"))
 
 
 def label(key: str) -> str:
@@ -151,6 +157,15 @@ def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
     """The PIs the experiment summary plots against the level: the protocol's ``plot`` list, else
     its first PIs."""
     return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
+
+
+def validation_message(errors: list[dict]) -> str:
+    """FastAPI's request validation errors as one sentence: "run_id 'abc': Input should be ..."."""
+    parts = []
+    for error in errors:
+        name = ".".join(str(p) for p in error.get("loc", ()) if p not in ("path", "query", "body"))
+        parts.append(f"{name} {error.get('input')!r}: {error.get('msg', 'invalid')}")
+    return "; ".join(parts) or "invalid request"
 
 
 FILTERS = {"num": num, "when": when, "label": label}

@@ -13,83 +13,26 @@ from pi_algorithms.pipeline import RunResult
 from pi_algorithms.registry import PIProgram
 from pi_algorithms.scenarios.programs import KINEMATICS, load_result, write_pis
 from pi_algorithms.stability import lyapunov
-from pi_algorithms.stability.wrench_cone import (ConeMargin, Contact, frames_from_normals, margin_over_frames,
-                                                 polygon_normals)
+from pi_algorithms.stability.contacts import ActiveContacts, active_contacts
+from pi_algorithms.stability.wrench_cone import ConeMargin, margin_over_frames
 
-#: friction-pyramid coefficient when robot.yaml has no ``friction``
-DEFAULT_FRICTION = 0.7
-#: the chair carries load while its force exceeds this share of the robot's weight
-CHAIR_LOADED = 0.05
-
-
-def _friction(robot: RobotModel) -> tuple[float, str]:
-    value = robot.config.friction
-    if value is None:
-        return DEFAULT_FRICTION, f"friction {DEFAULT_FRICTION} (default: robot.yaml has no 'friction')"
-    return value, f"friction {value} (robot.yaml)"
-
-
-def foot_contacts(result: RunResult, friction: float) -> list[list[Contact]]:
-    """Per frame, the usable sole polygons (world) of the feet in contact as flat contacts."""
-    fq, table = result.quantities, result.metrics
-    feet = {}
-    for s in SIDES:
-        corners = fq.foot_position[s][:, None, :] + np.einsum("nij,kj->nki", fq.foot_rotation[s],
-                                                              result.robot.bos_polygons[s])
-        feet[s] = (corners, frames_from_normals(polygon_normals(corners)), table[f"contact_{s}"].to_numpy() > 0)
-    return [[Contact(corners[k], rotation[k], friction) for corners, rotation, contact in feet.values() if contact[k]]
-            for k in range(result.run.n_frames)]
-
-
-def chair_points(result: RunResult) -> np.ndarray | None:
-    """World positions (N, K, 3) of the seat contacts of robot.yaml ``chair_contact`` (its
-    ``point`` in each of its ``frames``), or None without that key."""
-    robot = result.robot
-    spec = robot.config.chair_contact
-    if spec is None:
-        return None
-    model, data = robot.model, robot.model.createData()
-    ids = [model.getFrameId(name) for name in spec.frames]
-    out = np.empty((result.run.n_frames, len(ids), 3))
-    for k, q in enumerate(result.run.q):
-        pin.framesForwardKinematics(model, data, q)
-        out[k] = [data.oMf[i].act(spec.point) for i in ids]
-    return out
-
-
-def contact_margin(result: RunResult) -> tuple[ConeMargin, np.ndarray, list[str]]:
-    """Per-frame cone margin (``stability.wrench_cone.margin_over_frames``) of the feet in contact
-    and, while a chair carries load (> 5 % of the weight, up to the last loaded sample), the seat
-    contacts of robot.yaml ``chair_contact`` (point contacts, vertical normal, the feet's friction;
-    without that key those frames are left out: NaN margin). Returns the margin, the seated frames
-    (N,) bool and notes on what was modelled."""
-    robot, run, fq = result.robot, result.run, result.quantities
-    mu, note = _friction(robot)
-    contacts = foot_contacts(result, mu)
-    notes = [note, "wrench at the centroid of the contact corners"]
-    seated = np.zeros(run.n_frames, dtype=bool)
-    if run.chair_force is not None:
-        weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
-        loaded = np.flatnonzero(np.nan_to_num(run.chair_force, nan=0.0) > CHAIR_LOADED * weight)
-        last = int(loaded[-1]) + 1 if len(loaded) else 0
-        seated[:last] = True
-        seats = chair_points(result)
-        if seats is None:
-            contacts[:last] = [[] for _ in range(last)]
-            notes.append(f"{last} seated frames (chair loaded) left out: robot.yaml has no chair_contact")
-        else:
-            for k in range(last):
-                contacts[k] = contacts[k] + [Contact.point(p, (0.0, 0.0, 1.0), mu) for p in seats[k]]
-            notes.append(f"{last} seated frames with the chair contacts of robot.yaml")
-    m = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, contacts, robot.config.gravity)
-    return m, seated, notes
+def contact_margin(result: RunResult) -> tuple[ConeMargin, ActiveContacts]:
+    """Per-frame cone margin (``stability.wrench_cone.margin_over_frames``) of the active contacts
+    of ``stability.contacts`` (feet, seat while the chair is loaded, declared hand contacts); frames
+    without contact (seated without robot.yaml ``chair_contact``) get a NaN margin."""
+    fq = result.quantities
+    active = active_contacts(result)
+    margin = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, active.per_frame,
+                                result.robot.config.gravity)
+    return margin, active
 
 
 def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
-    """Contact-wrench-cone margin PIs over the frames ``contact_margin`` evaluates."""
-    m, _, notes = contact_margin(result)
+    """Contact-wrench-cone margin PIs over the frames ``contact_margin`` evaluates: min and mean of the
+    margin min_i d_i (N), max of H = sum_i 1/d_i (1/N) over the frames inside, % of frames inside."""
+    m, active = contact_margin(result)
     valid = np.isfinite(m.margin)
-    notes.append(f"{int(valid.sum())} frames evaluated")
+    notes = [*active.notes, "wrench at the centroid of the contact corners", f"{int(valid.sum())} frames evaluated"]
     finite_h = m.potential[valid & np.isfinite(m.potential)]
     return {
         "cwc_margin_min": scalar(float(np.min(m.margin[valid])) if valid.any() else np.nan, unit="N"),
@@ -159,7 +102,7 @@ def run_lyapunov(inputs: dict[str, Path], out_dir: Path) -> None:
 PI_PROGRAMS = [
     PIProgram(
         name="wrench_cone_margin",
-        description="contact wrench cone of the feet: face distances, margin min d_i, H = sum 1/d_i, % inside",
+        description="contact wrench cone of the feet, seat and hand contacts: face distances, margin min d_i, H = sum 1/d_i, % inside",
         required_inputs=KINEMATICS,
         optional_inputs=("trq", "ftl", "ftr", "chair", "condition", "urdf"),
         outputs=("cwc_margin_min", "cwc_margin_mean", "cwc_potential_max", "cwc_inside_pct", "cwc_notes"),

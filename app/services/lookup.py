@@ -1,0 +1,21 @@
+"""Fetch one row by primary key, or answer 404 naming what was asked for."""
+
+from __future__ import annotations
+
+from typing import TypeVar
+
+from sqlalchemy.orm import Session
+
+from app.core.errors import NotFound
+
+Row = TypeVar("Row")
+
+
+def get_or_not_found(session: Session, model: type[Row], key: int | str, what: str) -> Row:
+    """``session.get(model, key)``; ``NotFound`` ("<what> <key> does not exist", with a
+    ``<what>_id`` detail) when there is no such row."""
+    row = session.get(model, key)
+    if row is None:
+        shown = repr(key) if isinstance(key, str) else key
+        raise NotFound(f"{what} {shown} does not exist", **{f"{what}_id": key})
+    return row

@@ -1,0 +1,159 @@
+"""The active contacts of every frame for the wrench-cone margin: feet, seat and declared hand contacts.
+
+All positions in the world frame (m), friction = friction-pyramid coefficient mu.
+
+- **feet**: the usable sole polygons (``RobotModel.bos_polygons``) of the feet in contact (the PI
+  core's ``contact_l/r``), friction robot.yaml ``friction`` (default ``DEFAULT_FRICTION``).
+- **seat**: while the chair carries load (> ``CHAIR_LOADED`` of the weight, up to its last loaded
+  sample), the point of robot.yaml ``chair_contact`` in each of its frames: point contacts with a
+  vertical normal and the feet's friction. Without that key the seated frames get no contact at all
+  (the unified format does not locate the seat: their margin is NaN).
+- **hands**: robot.yaml ``hand_contacts`` (points or rectangles fixed to URDF frames, normal and
+  friction of their own) while condition.yaml says the hands touch the environment: from
+  ``hand_contact_start`` to ``hand_contact_end`` (s, kinematic clock; default: to the end), or, without
+  these keys, for ``task: table_push`` from ``load_time`` (when the documented hand force acts,
+  ``scenarios.programs.hand_force``). A payload held in the hands (``payload_lift``) is carried, not
+  a support: no hand contact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import RunData
+from pi_algorithms.ingest.robot_config import HandContact
+from pi_algorithms.model import SIDES, RobotModel
+from pi_algorithms.pipeline import RunResult
+from pi_algorithms.stability.wrench_cone import Contact, frames_from_normals, polygon_normals
+
+#: friction-pyramid coefficient when robot.yaml has no ``friction``
+DEFAULT_FRICTION = 0.7
+#: the chair carries load while its force exceeds this share of the robot's weight
+CHAIR_LOADED = 0.05
+#: condition.yaml ``task`` whose hands press on a fixed object from ``load_time``
+PUSH_TASK = "table_push"
+_UP = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class ActiveContacts:
+    """``per_frame[k]``: the contacts of frame k (may be empty); ``seated``, ``hands`` (N,) bool: the
+    frames with the chair loaded / the hand contacts active; ``notes``: what was modelled."""
+
+    per_frame: list[list[Contact]]
+    seated: np.ndarray
+    hands: np.ndarray
+    notes: list[str]
+
+
+def friction(robot: RobotModel) -> tuple[float, str]:
+    """The feet's friction coefficient and a note on where it comes from."""
+    value = robot.config.friction
+    if value is None:
+        return DEFAULT_FRICTION, f"friction {DEFAULT_FRICTION} (default: robot.yaml has no 'friction')"
+    return value, f"friction {value} (robot.yaml)"
+
+
+def foot_contacts(result: RunResult, mu: float) -> list[list[Contact]]:
+    """Per frame, the usable sole polygons (world) of the feet in contact as flat contacts."""
+    fq, table = result.quantities, result.metrics
+    feet = {}
+    for s in SIDES:
+        corners = fq.foot_position[s][:, None, :] + np.einsum("nij,kj->nki", fq.foot_rotation[s],
+                                                              result.robot.bos_polygons[s])
+        feet[s] = (corners, frames_from_normals(polygon_normals(corners)), table[f"contact_{s}"].to_numpy() > 0)
+    return [[Contact(corners[k], rotation[k], mu) for corners, rotation, contact in feet.values() if contact[k]]
+            for k in range(result.run.n_frames)]
+
+
+def frame_placements(robot: RobotModel, q: np.ndarray, frames: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """World positions (N, K, 3) m and rotations world_R_frame (N, K, 3, 3) of the URDF ``frames``
+    at the configurations ``q`` (N, nq): one ``pin.framesForwardKinematics`` per configuration."""
+    model, data = robot.model, robot.model.createData()
+    ids = [model.getFrameId(name) for name in frames]
+    positions, rotations = np.empty((len(q), len(ids), 3)), np.empty((len(q), len(ids), 3, 3))
+    for k, qk in enumerate(q):
+        pin.framesForwardKinematics(model, data, qk)
+        positions[k] = [data.oMf[i].translation for i in ids]
+        rotations[k] = [data.oMf[i].rotation for i in ids]
+    return positions, rotations
+
+
+def seated_frames(result: RunResult) -> np.ndarray:
+    """Frames (N,) bool from the first one to the chair's last sample above ``CHAIR_LOADED`` of the weight."""
+    run, config = result.run, result.robot.config
+    seated = np.zeros(run.n_frames, dtype=bool)
+    if run.chair_force is not None:
+        weight = config.mass * float(np.linalg.norm(config.gravity))
+        loaded = np.flatnonzero(np.nan_to_num(run.chair_force, nan=0.0) > CHAIR_LOADED * weight)
+        seated[: int(loaded[-1]) + 1 if len(loaded) else 0] = True
+    return seated
+
+
+def hand_contact_frames(run: RunData) -> tuple[np.ndarray, str]:
+    """Frames (N,) bool where the hand contacts are active (module docstring) and a note on why."""
+    condition, file = run.condition, run.files.get("condition")
+    if "hand_contact_start" in condition:
+        start, key = _seconds(condition, "hand_contact_start", file), "condition.yaml hand_contact_start"
+    elif condition.get("task") == PUSH_TASK and "load_time" in condition:
+        start, key = _seconds(condition, "load_time", file), f"task {PUSH_TASK}: from condition.yaml load_time"
+    else:
+        return np.zeros(run.n_frames, dtype=bool), ("declared hand contacts inactive: condition.yaml gives no "
+                                                    f"hand_contact_start and the task is not {PUSH_TASK}")
+    end = _seconds(condition, "hand_contact_end", file) if "hand_contact_end" in condition else np.inf
+    active = (run.time >= start) & (run.time <= end)
+    return active, f"hand contacts ({key}) in {int(active.sum())} frames"
+
+
+def _seconds(condition: dict, key: str, file) -> float:
+    value = condition[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise InputError(f"expected a time in s, got {value!r}", file=file, key=key)
+    return float(value)
+
+
+def active_contacts(result: RunResult) -> ActiveContacts:
+    """Feet, seat and hand contacts of every frame (module docstring); the seat and hand frames are
+    placed by one forward-kinematics pass over the frames that need them."""
+    robot, run = result.robot, result.run
+    mu, note = friction(robot)
+    per_frame = foot_contacts(result, mu)
+    notes = [note]
+    seat, hand_specs = robot.config.chair_contact, robot.config.hand_contacts
+    seated = seated_frames(result)
+    if seated.any():
+        notes.append(f"{int(seated.sum())} seated frames " + ("with the chair contacts of robot.yaml" if seat else
+                                                              "(chair loaded) left out: robot.yaml has no chair_contact"))
+    hands = np.zeros(run.n_frames, dtype=bool)
+    if hand_specs:
+        hands, hand_note = hand_contact_frames(run)
+        notes.append(hand_note)
+    seat_frames = list(seat.frames) if seat is not None else []
+    offsets = np.array([seat.point] * len(seat_frames) + [h.point for h in hand_specs]).reshape(-1, 3)
+    rows = np.flatnonzero((seated & (seat is not None)) | hands)
+    positions, rotations = frame_placements(robot, run.q[rows], seat_frames + [h.frame for h in hand_specs])
+    points = positions + np.einsum("nkij,kj->nki", rotations, offsets)
+    for row, k in enumerate(rows):
+        if seated[k]:
+            per_frame[k] = per_frame[k] + [Contact.point(p, _UP, mu) for p in points[row, :len(seat_frames)]]
+        if hands[k]:
+            per_frame[k] = per_frame[k] + [
+                _hand_contact(h, points[row, len(seat_frames) + j], rotations[row, len(seat_frames) + j], mu)
+                for j, h in enumerate(hand_specs)]
+    if seat is None:
+        for k in np.flatnonzero(seated):
+            per_frame[k] = []
+    return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, notes=notes)
+
+
+def _hand_contact(spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float) -> Contact:
+    """The world contact of ``spec`` whose frame has the rotation world_R_frame; its own friction or ``mu``."""
+    rotation = frame_rotation @ spec.rotation
+    friction_h = mu if spec.friction is None else spec.friction
+    if spec.half_size is None:
+        return Contact(corners=point.reshape(1, 3), rotation=rotation, friction=friction_h)
+    return Contact.rectangle(point, rotation, spec.half_size[0], spec.half_size[1], friction_h)
