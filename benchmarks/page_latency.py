@@ -3,11 +3,14 @@
 Starts a real server (uvicorn, temp data dir, local runner), uploads the REEM-C robot and a
 REEM-C sit-to-stand trial resampled to ``--frames`` frames, waits for its jobs, then measures
 
-- server: the HTML of every main page, the JSON the run and experiment pages fetch
-  overlay), ``--repeats`` sequential requests each, p50 / p95 in ms;
+- server: the HTML of every main page and the JSON the run and experiment pages fetch (plot data
+  with the BoS overlay, experiment summary), ``--repeats`` sequential requests each, p50 / p95 in ms;
 - browser: headless Chromium (PIBENCH_CHROMIUM or /usr/bin/chromium), warm cache, from navigation
   start: HTML received, first contentful paint, DOM ready, load event, and on the pages with
-  plots, plot data + Plotly ready and every plot drawn; p50 / max in ms.
+  plots, plot data + Plotly ready, the plots in the first viewport drawn (run page) and every
+  plot drawn; p50 / max in ms.
+
+The load average (/proc/loadavg, 1 min) before and after is printed: the machine is shared.
 
 Exit code 1 when a page's median load event is over the target.
 
@@ -18,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import sys
 import tempfile
@@ -31,14 +33,12 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from app.web.devserver import running_server  # noqa: E402
+from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server  # noqa: E402
 
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 TRIAL = SAMPLE / "498_125"
 RESAMPLED = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
 TARGET_MS = 300.0
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
 def resampled_run(frames: int, out: Path) -> Path:
@@ -98,14 +98,15 @@ TIMES_JS = """async () => {
   const mark = (name) => (performance.getEntriesByName(name)[0] || {}).startTime ?? null;
   const paint = (performance.getEntriesByName('first-contentful-paint')[0] || {}).startTime ?? null;
   return {html: nav.responseEnd, first_paint: paint, dom_ready: nav.domContentLoadedEventEnd, load: nav.loadEventEnd,
-          data_and_plotly: mark('pibench:data'), plots_drawn: mark('pibench:plots')};
+          data_and_plotly: mark('pibench:data'), plots_in_view: mark('pibench:plots-visible'),
+          plots_drawn: mark('pibench:plots')};
 }"""
 
 
 def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -> dict[str, dict]:
     from playwright.sync_api import sync_playwright
 
-    chromium = os.environ.get("PIBENCH_CHROMIUM", "/usr/bin/chromium")
+    chromium = chromium_executable()
     out = {}
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
@@ -125,6 +126,11 @@ def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -
     return out
 
 
+def load_average() -> float:
+    """The 1-minute load average of the machine (Linux /proc/loadavg)."""
+    return float(Path("/proc/loadavg").read_text().split()[0])
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=2000)
@@ -134,6 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     import httpx
 
+    load_before = load_average()
     with tempfile.TemporaryDirectory(prefix="pibench-latency-") as tmp:
         run_dir = resampled_run(args.frames, Path(tmp) / "run")
         with running_server(Path(tmp) / "data") as base, httpx.Client(base_url=base, timeout=300) as client:
@@ -149,7 +156,9 @@ def main(argv: list[str] | None = None) -> int:
                        "server": server_times(client, {**html, **data}, args.repeats),
                        "browser": browser_times(base, {k: (v, k in ("run", "experiment")) for k, v in html.items()},
                                                 args.browser_repeats)}
+    figures["loadavg_1min"] = {"before": load_before, "after": load_average()}
     print(f"page latency on loopback, run of {args.frames} frames (jobs: {figures['run_status']}), target < {TARGET_MS:.0f} ms")
+    print(f"load average (1 min) before / after: {load_before:.2f} / {figures['loadavg_1min']['after']:.2f}")
     print("server, one request (ms):            p50     p95")
     for label, row in figures["server"].items():
         print(f"  {label:32s} {row['p50_ms']:7.1f} {row['p95_ms']:7.1f}")

@@ -98,18 +98,13 @@ def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict
     return result
 
 
-def _place(rotation: np.ndarray, position: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """World coordinates (N, K, 3) of points ``local`` (K, 3) of a frame placed at (R, p) (N, ...)."""
-    return position[:, None, :] + local @ rotation.transpose(0, 2, 1)
-
-
 def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> pd.DataFrame:
     """The per-frame table (see ``outputs.metrics_table``; extra columns documented in docs/pi_core.md)."""
     cfg = robot.config
     g_norm = float(np.linalg.norm(cfg.gravity))
     up = -cfg.gravity / g_norm
     n = run.n_frames
-    sole = {s: _place(fq.foot_rotation[s], fq.foot_position[s], cfg.sole_pos[None])[:, 0] for s in SIDES}
+    sole = {s: fq.foot_points(s, cfg.sole_pos[None])[:, 0] for s in SIDES}
     if mode == "reference":
         contact = {s: np.ones(n, dtype=bool) for s in SIDES}
     else:
@@ -126,9 +121,7 @@ def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode
     fpe = foot_placement_estimator(fq.com, fq.com_vel, fq.ang_mom, fq.inertia_com, fq.mass, g_norm,
                                    ground[:, 2])
     support = np.concatenate(
-        [np.where(contact[s][:, None, None],
-                  _place(fq.foot_rotation[s], fq.foot_position[s], robot.bos_polygons[s])[:, :, :2],
-                  np.nan)
+        [np.where(contact[s][:, None, None], fq.foot_points(s, robot.bos_polygons[s])[:, :, :2], np.nan)
          for s in SIDES], axis=1)
 
     am = fq.ang_mom / (cfg.mass * cfg.leg_length**2)

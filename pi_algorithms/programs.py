@@ -1,17 +1,20 @@
 """The balance PI programs of the PI core, all on one code path (``pipeline.compute_run``).
 
 ``balance`` writes every aggregate PI and ``metrics.csv``; the smaller programs write the subset
-named by their PI-name prefixes (and no table).
+named by their PI-name prefixes (and no table). ``load_result`` (cached) is the PI-core result
+every program starts from.
 """
 
 from __future__ import annotations
 
-from functools import partial
+from collections.abc import Callable
+from functools import lru_cache, partial
 from pathlib import Path
 
-from pi_algorithms.ingest import load_robot_config
+from pi_algorithms.ingest import load_robot_config, read_run_files
 from pi_algorithms.model import RobotModel
-from pi_algorithms.pipeline import compute_run, write_run_outputs
+from pi_algorithms.outputs import write_pi
+from pi_algorithms.pipeline import RunResult, compute_run, write_run_outputs
 from pi_algorithms.registry import PIProgram
 
 REQUIRED = ("robot", "pos", "vel", "acc")
@@ -19,12 +22,36 @@ OPTIONAL = ("urdf", "trq", "ftl", "ftr", "chair", "condition")
 RUN_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "reference", "condition")
 
 
+def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:
+    """The PI core's result (``pipeline.compute_run`` in ``mode``) of the run given by ``inputs``.
+
+    The robot is the ``robot`` input (``urdf`` overriding its model file). The last result is
+    kept, keyed by the files, their modification times and the mode, so that the programs of a
+    protocol, run one after another on the same run, read and compute it once. Do not modify it.
+    """
+    key = tuple(sorted((role, str(Path(p).resolve()), Path(p).stat().st_mtime_ns) for role, p in inputs.items()))
+    return _load_result(key, mode)
+
+
+@lru_cache(maxsize=1)
+def _load_result(key: tuple, mode: str) -> RunResult:
+    inputs = {role: Path(path) for role, path, _ in key}
+    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
+    return compute_run(robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot), mode=mode)
+
+
+def write_result_pis(pis_of: Callable[[RunResult], dict[str, dict]], inputs: dict[str, Path], out_dir: Path) -> None:
+    """Write ``pis_of(load_result(inputs))``, one ``<pi>.yaml`` each, into ``out_dir``: the
+    ``PIProgram.run`` of the scenario and stability programs, as ``partial(write_result_pis, pis_of)``."""
+    for name, doc in pis_of(load_result(inputs)).items():
+        write_pi(out_dir, name, doc)
+
+
 def run_balance(inputs: dict[str, Path], out_dir: Path, prefixes: tuple[str, ...] | None = None,
                 mode: str = "physical") -> None:
     """Compute the run given by ``inputs`` and write the PIs starting with ``prefixes`` (all when
     None, then also metrics.csv) to ``out_dir``."""
-    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
-    result = compute_run(robot, {r: Path(p) for r, p in inputs.items() if r in RUN_ROLES}, mode=mode)
+    result = load_result(inputs, mode)
     names = None if prefixes is None else [n for n in result.pis if n.startswith(prefixes)]
     write_run_outputs(result, out_dir, names=names, metrics_csv=prefixes is None)
 

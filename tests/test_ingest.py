@@ -172,7 +172,9 @@ COMPLIANCE = {"joints": ["leg_left_4_joint", "leg_right_4_joint"], "stiffness": 
 def test_robot_config_optional_keys_parsed(tmp_path):
     cfg = load_robot_config(_write_robot(
         tmp_path, bos_scale=0.75, friction=0.5, sts_joints=["leg_left_4_joint", "leg_right_4_joint"],
-        chair_contact={"frames": ["leg_left_3_link"], "point": [0.11, 0.09, 0]}, compliance=COMPLIANCE))
+        chair_contact={"frames": ["leg_left_3_link"], "point": [0.11, 0.09, 0]}, compliance=COMPLIANCE,
+        hand_contacts=[{"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.05, 0.03],
+                        "normal": [2, 0, 0], "point": [0, 0, 0.1]}, {"frame": "hand_right_mrl_link", "friction": 0.4}]))
     assert cfg.bos_scale == 0.75 and cfg.friction == 0.5
     assert cfg.sts_joints == ("leg_left_4_joint", "leg_right_4_joint")
     assert cfg.chair_contact.frames == ("leg_left_3_link",)
@@ -183,6 +185,12 @@ def test_robot_config_optional_keys_parsed(tmp_path):
     np.testing.assert_array_equal(c.motor_inertia, [0.5, 0.5])  # one number for every joint
     np.testing.assert_array_equal(c.voltage_to_torque, [1.0, 1.0])
     assert c.ankle.tolist() == [True, False]
+    palm, point = cfg.hand_contacts
+    np.testing.assert_array_equal(palm.rotation, [[0, 0, 1], [1, 0, 0], [0, 1, 0]])  # z = normal, x = frame y
+    np.testing.assert_array_equal(palm.half_size, [0.05, 0.03])
+    np.testing.assert_array_equal(palm.point, [0, 0, 0.1])
+    assert palm.friction is None and point.friction == 0.4 and point.half_size is None
+    np.testing.assert_array_equal(point.rotation, np.eye(3))
     RobotModel.from_config(cfg)  # every name exists in the URDF
 
 
@@ -202,6 +210,18 @@ def test_robot_config_optional_keys_parsed(tmp_path):
     ({"compliance": {**COMPLIANCE, "joints": [1]}}, "compliance.joints[0]"),
     ({"compliance": {**COMPLIANCE, "kd_link": [1, 2, 3]}}, "compliance.kd_link"),
     ({"compliance": {k: v for k, v in COMPLIANCE.items() if k != "kp_motor"}}, "compliance.kp_motor"),
+    ({"hand_contacts": {"frame": "hand_left_mrl_link"}}, "hand_contacts"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"point": [0, 0, 0]}]}, "hand_contacts[1]"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "radius": 0.04}]}, "hand_contacts[0]"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "sphere"}]}, "hand_contacts[0].type"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "rectangle"}]}, "hand_contacts[0].half_size"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "half_size": [0.1, 0.1]}]}, "hand_contacts[0].half_size"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.1, -0.1]}]},
+     "hand_contacts[0].half_size"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "normal": [0, 0, 0]}]}, "hand_contacts[0].normal"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "point": [0, 0]}]}, "hand_contacts[0].point"),
+    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "friction": 0}]}, "hand_contacts[0].friction"),
+    ({"hand_contacts": [{"frame": ""}]}, "hand_contacts[0].frame"),
     ({"bos_polygon_r": [[0, 0, 0], [1, 0, 0]]}, "bos_polygon_r"),
     ({"modelformat": "sdf"}, "modelformat"),
     ({"robotname": ""}, "robotname"),

@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 from pi_algorithms.ingest import find_run_files
+from pi_algorithms.programs import load_result
 from pi_algorithms.scenarios import interaction, push_recovery
-from pi_algorithms.scenarios.programs import interaction_pis, load_result, push_recovery_pis
+from pi_algorithms.scenarios.programs import interaction_pis, push_recovery_pis
 
 T = np.arange(0.0, 3.0, 0.01)
 

@@ -13,8 +13,9 @@ import yaml
 from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import find_run_files
+from pi_algorithms.programs import load_result
 from pi_algorithms.scenarios import sit_to_stand as sts
-from pi_algorithms.scenarios.programs import load_result, sit_to_stand_pis
+from pi_algorithms.scenarios.programs import sit_to_stand_pis
 
 DT = 0.005
 T = np.arange(0.0, 4.0, DT)

@@ -14,8 +14,9 @@ from conftest import REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT, STS_TRIALS
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.metrics import signed_distance_to_hull, zmp_on_plane
 from pi_algorithms.pipeline import compute_run
-from pi_algorithms.scenarios.programs import load_result
-from pi_algorithms.stability.programs import chair_points, contact_margin, wrench_cone_pis
+from pi_algorithms.programs import load_result
+from pi_algorithms.stability.contacts import frame_placements
+from pi_algorithms.stability.programs import contact_margin, wrench_cone_pis
 from pi_algorithms.stability import wrench_cone
 from pi_algorithms.stability.wrench_cone import (
     Contact,
@@ -182,11 +183,14 @@ def test_real_trials_seated_frames_are_inside_the_cone_with_the_sample_seat_cont
     cone of feet + seat, as a robot sitting still must be."""
     result = load_result({**find_run_files(STS_EXPERIMENT / trial), "robot": REEMC_ROBOT_YAML})
     knee, condition = result.robot.knee_height, result.run.condition
-    seat = chair_points(result)[0]  # (2, 3): left and right thigh at frame 0 (seated)
+    spec = result.robot.config.chair_contact
+    positions, rotations = frame_placements(result.robot, result.run.q[:1], list(spec.frames))
+    seat = positions[0] + rotations[0] @ spec.point  # (2, 3): left and right thigh at frame 0 (seated)
     ankle_x = result.quantities.foot_position["l"][0, 0]
     np.testing.assert_allclose(seat[:, 2], knee * condition["chair_height_pct"] / 100, atol=0.005)
     np.testing.assert_allclose(ankle_x - seat[:, 0], knee * condition["foot_position_pct"] / 100, atol=0.005)
-    margin, seated, notes = contact_margin(result)
+    margin, active = contact_margin(result)
+    seated, notes = active.seated, active.notes
     assert seated.sum() > 500 and f"{seated.sum()} seated frames with the chair contacts" in "; ".join(notes)
     assert margin.inside[seated].all() and np.min(margin.margin[seated]) > 80.0  # N
     assert np.isfinite(margin.margin).all() and margin.inside.all()  # after seat-off too

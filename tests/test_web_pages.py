@@ -1,37 +1,45 @@
 """The web front end in a real headless Chromium against a real uvicorn server on loopback.
 
 One browser journey, in order (module-scoped server and data dir): home empty state, robot upload
-with a rejected robot.yaml first, experiment creation, a run rejected (unknown file flagged in the
-browser, missing condition and a bad cell flagged by the server next to the field / file with its
-row and column), the real REEM-C run uploaded by drag-and-drop, live status until the PIs are
-stored, plots checked for data, summary, leaderboard. Screenshots go to docs/screenshots/.
+with a rejected robot.yaml first, experiment creation, the run form by keyboard, a run rejected
+(unknown file flagged in the browser, missing condition and a bad cell flagged by the server next
+to the field / file with its row and column), the real REEM-C run uploaded by drag-and-drop, live
+status until the PIs are stored, plots checked for data, a second trial dropped as one zip in a
+second tab while the summary follows it, leaderboard. Then, on a server of its own, a run whose jobs
+fail for real (a job timeout too small for the PI program) and the Retry button after a restart with
+a normal timeout. Every form page is checked for accessible names of its controls. Screenshots go to
+docs/screenshots/, with a frozen clock (``shoot``).
 """
 
 from __future__ import annotations
 
+import base64
+import io
 import os
 import re
-import shutil
+import time
+import zipfile
 from pathlib import Path
 
 import httpx
 import pytest
 
-from app.web.devserver import running_server
+from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server
 from conftest import REPO, STS_EXPERIMENT
+from test_api_fixtures import CONDITION, create_experiment, upload_robot
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(240)]
 
 SCREENSHOTS = REPO / "docs" / "screenshots"
 TRIAL = STS_EXPERIMENT / "477_104"
+SECOND_TRIAL = STS_EXPERIMENT / "498_125"
 RUN_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")
 TRIAL_FRAMES = sum(1 for _ in open(TRIAL / "pos.csv")) - 1
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+SECOND_FRAMES = sum(1 for _ in open(SECOND_TRIAL / "pos.csv")) - 1
 
 
 def chromium_path() -> str:
-    path = os.environ.get("PIBENCH_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+    path = chromium_executable()
     if not Path(path).exists():
         if os.environ.get("PIBENCH_REQUIRE_SERVICES"):
             pytest.fail(f"chromium not found at {path}")
@@ -46,40 +54,137 @@ def base_url(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def page(base_url):
+def browser():
     sync_api = pytest.importorskip("playwright.sync_api")
     with sync_api.sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
-        context = browser.new_context(base_url=base_url, viewport={"width": 1280, "height": 900})
-        page = context.new_page()
-        page.set_default_timeout(30_000)
-        errors: list[str] = []
-        page.on("pageerror", lambda exc: errors.append(str(exc)))
-        page.js_errors = errors
-        yield page
+        yield browser
         browser.close()
 
 
+def new_page(browser, base_url: str):
+    """A tab of a fresh browser context (own cache and cookies); ``page.js_errors`` collects errors."""
+    context = browser.new_context(base_url=base_url, viewport={"width": 1280, "height": 900})
+    page = context.new_page()
+    page.set_default_timeout(30_000)
+    page.js_errors = []
+    page.on("pageerror", lambda exc: page.js_errors.append(str(exc)))
+    # file choosers are intercepted from the start (else the first one may open before it is)
+    page.on("filechooser", lambda chooser: None)
+    return page
+
+
+@pytest.fixture(scope="module")
+def page(browser, base_url):
+    page = new_page(browser, base_url)
+    yield page
+    page.context.close()
+
+
+#: what screenshots show instead of the wall clock: every <time> reads this, job durations are blank
+FROZEN_CLOCK = "2026-01-01 12:00"
+
+
 def shoot(page, name: str) -> None:
+    """Full-page screenshot, reproducible: timestamps frozen, volatile cells hidden, no hover."""
     SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOTS / f"{name}.png"), full_page=True)
+    page.mouse.move(0, 0)
+    page.evaluate("""(clock) => {
+        document.querySelectorAll('time').forEach((t) => { t.textContent = clock; });
+        document.querySelectorAll('[data-volatile]').forEach((e) => { e.style.visibility = 'hidden'; });
+    }""", FROZEN_CLOCK)
+    page.screenshot(path=str(SCREENSHOTS / f"{name}.png"), full_page=True, animations="disabled", caret="hide")
 
 
-def drop_files(page, selector: str, files: dict[str, str]) -> None:
-    """Drag-and-drop ``{name: text}`` files onto the element, as a user dropping them does."""
+def drop_files(page, selector: str, files: dict[str, str | bytes]) -> None:
+    """Drag-and-drop ``{name: text or bytes}`` files onto the element, as a user dropping them does."""
+    encoded = {name: base64.b64encode(data.encode() if isinstance(data, str) else data).decode()
+               for name, data in files.items()}
     page.evaluate("""([selector, files]) => {
         const transfer = new DataTransfer();
-        for (const [name, text] of Object.entries(files)) transfer.items.add(new File([text], name));
+        for (const [name, b64] of Object.entries(files)) {
+            transfer.items.add(new File([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))], name));
+        }
         const zone = document.querySelector(selector);
         zone.dispatchEvent(new DragEvent('dragover', {dataTransfer: transfer, bubbles: true}));
         zone.dispatchEvent(new DragEvent('drop', {dataTransfer: transfer, bubbles: true}));
-    }""", [selector, files])
+    }""", [selector, encoded])
+
+
+#: roles of the controls a user operates (Chromium's accessibility tree)
+CONTROL_ROLES = {"button", "textbox", "spinbutton", "combobox", "listbox", "checkbox", "radio", "slider",
+                 "searchbox", "link"}
+LANDMARKS = {"banner", "navigation", "main", "contentinfo"}
+
+
+#: form fields named by nothing the author wrote (Chromium names a file input "Choose File" by itself)
+UNLABELLED_JS = """() => Array.from(document.querySelectorAll('input:not([type=hidden]), select, textarea'))
+  .filter((el) => !el.labels.length && !el.getAttribute('aria-label') && !el.getAttribute('aria-labelledby'))
+  .map((el) => el.id || el.name || el.outerHTML.slice(0, 60))"""
+
+
+def accessibility_problems(page) -> list[str]:
+    """Form fields without a label, controls without an accessible name and missing landmarks,
+    from the DOM and the accessibility tree Chromium computes (what a screen reader announces)."""
+    problems = [f"field {name} has no label" for name in page.evaluate(UNLABELLED_JS)]
+    cdp = page.context.new_cdp_session(page)
+    try:
+        nodes = cdp.send("Accessibility.getFullAXTree")["nodes"]
+    finally:
+        cdp.detach()
+    roles = set()
+    for node in nodes:
+        if node.get("ignored"):
+            continue
+        role = node.get("role", {}).get("value")
+        roles.add(role)
+        if role in CONTROL_ROLES and not node.get("name", {}).get("value", "").strip():
+            problems.append(f"{role} without a name (DOM node {node.get('backendDOMNodeId')})")
+    problems += [f"no {landmark} landmark" for landmark in sorted(LANDMARKS - roles)]
+    return problems
+
+
+def run_zip(trial: Path) -> bytes:
+    """The trial's run files as one zip of its folder, as a lab would send it."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name in RUN_FILES:
+            archive.write(trial / name, f"{trial.name}/{name}")
+    return buffer.getvalue()
+
+
+#: WCAG contrast ratio of each visible element's text against the first opaque background behind it
+CONTRAST_JS = """(selector) => {
+  const rgb = (c) => (c.match(/[\\d.]+/g) || []).map(Number);
+  const channel = (v) => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; };
+  const lum = ([r, g, b]) => 0.2126 * channel(r) + 0.7152 * channel(g) + 0.0722 * channel(b);
+  const behind = (el) => {
+    for (; el; el = el.parentElement) {
+      const c = rgb(getComputedStyle(el).backgroundColor);
+      if (c.length === 3 || c[3] > 0) return c;
+    }
+    return [255, 255, 255];
+  };
+  return Array.from(document.querySelectorAll(selector))
+    .filter((el) => el.offsetParent !== null && el.textContent.trim())
+    .map((el) => {
+      const [a, b] = [lum(rgb(getComputedStyle(el).color)), lum(behind(el))];
+      return [el.textContent.trim().slice(0, 40), (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05)];
+    });
+}"""
+TEXT_SELECTOR = ".badge, .muted, .hint, .file-error, .alert, a, button, label, th, td, caption, summary"
+
+
+def low_contrast(page, minimum: float = 4.5) -> list:
+    """Texts of the page whose contrast ratio is under ``minimum`` (WCAG AA for normal text)."""
+    return [(text, round(ratio, 2)) for text, ratio in page.evaluate(CONTRAST_JS, TEXT_SELECTOR) if ratio < minimum]
 
 
 def test_home_shows_protocols_and_empty_state(page):
     page.goto("/")
     assert page.locator("h3", has_text="decreasing chair height").count() == 1
     assert "No experiments yet" in page.locator("#experiments-h + .empty").inner_text()
+    assert accessibility_problems(page) == []
     shoot(page, "home-empty")
 
 
@@ -87,6 +192,7 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     broken = tmp_path / "robot.yaml"
     broken.write_text((STS_EXPERIMENT / "robot.yaml").read_text().replace("robotmodel:", "robot_model:"))
     page.goto("/robots")
+    assert accessibility_problems(page) == []
     page.set_input_files("#robot_yaml", str(broken))
     page.set_input_files("#urdf", str(STS_EXPERIMENT / "reemc_identified.urdf"))
     page.click("button[type=submit]")
@@ -94,6 +200,7 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     message.wait_for()
     assert "robotmodel" in message.inner_text()
     assert page.get_attribute("#robot_yaml", "aria-invalid") == "true"
+    assert low_contrast(page) == []
     shoot(page, "robot-upload-error")
 
     page.set_input_files("#robot_yaml", str(STS_EXPERIMENT / "robot.yaml"))
@@ -104,12 +211,15 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     tree = page.locator("img[alt^='Kinematic tree']")
     tree.scroll_into_view_if_needed()
     page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=tree.element_handle())
+    files = page.locator("dl.facts dd").last
+    assert files.evaluate("dd => dd.scrollWidth <= dd.clientWidth"), "file names overflow the card"
     shoot(page, "robot")
 
 
 def test_experiment_creation(page):
     page.goto("/")
     page.click("text=New experiment >> nth=0")
+    assert accessibility_problems(page) == []
     page.select_option("#protocol_id", "sts_chair_height")
     page.fill("#name", "REEM-C chair height, browser test")
     page.fill("#metadata", '{"lab": "test"}')
@@ -117,6 +227,42 @@ def test_experiment_creation(page):
     page.click("button[type=submit]")
     page.wait_for_url(re.compile(r"/experiments/\d+$"))
     assert "No run yet" in page.locator("#summary-h + .empty").inner_text()
+
+
+#: the focused element and whether a focus ring is drawn (on it, or on the drop zone it sits in)
+FOCUS_JS = """() => {
+  const el = document.activeElement;
+  const ring = getComputedStyle(el.closest('.dropzone') || el);
+  return {id: el.id, text: el.textContent.trim().slice(0, 40),
+          ring: ring.outlineStyle !== 'none' && parseFloat(ring.outlineWidth) >= 2};
+}"""
+
+
+def test_run_form_by_keyboard_only(page):
+    """Tab reaches every control with a visible focus ring; Enter on the drop zone opens the file
+    chooser; the chosen files are listed and checked like dropped ones."""
+    assert accessibility_problems(page) == []
+    page.locator("body").focus()
+    seen = []
+    for _ in range(40):  # from the top of the page
+        page.keyboard.press("Tab")
+        seen.append(page.evaluate(FOCUS_JS))
+        if seen[-1]["id"] == "run-files":
+            break
+    assert seen[0]["text"] == "Skip to content"
+    assert seen[-1]["id"] == "run-files", seen
+    assert [f for f in seen if not f["ring"]] == []
+    with page.expect_file_chooser() as chooser:
+        page.keyboard.press("Enter")
+    assert chooser.value.is_multiple()
+    chooser.value.set_files([str(TRIAL / name) for name in RUN_FILES])
+    page.wait_for_selector("#run-upload[data-checked='1']")
+    assert page.locator("ul.files li").count() == len(RUN_FILES)
+    assert page.locator("ul.files li.has-error").count() == 0
+    page.keyboard.press("Tab")  # on to the first file's remove button
+    assert page.evaluate(FOCUS_JS)["text"] == "remove"
+    assert page.evaluate("document.activeElement.getAttribute('aria-label')") == f"remove {RUN_FILES[0]}"
+    page.reload()
 
 
 def test_run_validation_error_is_shown_next_to_the_file(page):
@@ -181,6 +327,7 @@ def test_real_run_upload_status_results_and_plots(page):
     # the protocol's PIs with units, then every other PI; seat-off marked on the time plots
     duration = page.locator("#pi-table tbody tr", has_text="sts_duration").locator("td")
     assert float(duration.nth(1).inner_text()) > 1.0 and duration.nth(2).inner_text() == "s"
+    assert low_contrast(page) == []
     shoot(page, "run-results")
     page.click("details.all-pis summary")
     seat_off = page.locator("#pi-table-all tbody tr", has_text="sts_seat_off_time").locator("td")
@@ -190,21 +337,28 @@ def test_real_run_upload_status_results_and_plots(page):
     assert not page.js_errors, page.js_errors
 
 
-def test_summary_follows_new_runs_and_leaderboard(page, base_url):
+def test_summary_follows_a_run_dropped_as_one_zip_and_leaderboard(page, base_url):
     page.click("text=← REEM-C chair height, browser test")
     page.wait_for_selector("body[data-plots-ready='1']")
     assert page.inner_text("#score") not in ("…", "not available")
     assert page.locator("#levels tbody tr").count() == 1
-    # a second trial arrives through the API: the page follows its status and refreshes the summary
-    experiment = re.search(r"/experiments/(\d+)$", page.url).group(1)
-    second = STS_EXPERIMENT / "498_125"
-    response = httpx.post(f"{base_url}/api/v1/experiments/{experiment}/runs", timeout=60,
-                          files=[("files", (n, (second / n).read_bytes())) for n in RUN_FILES],
-                          data={"chair_height_pct": "105", "foot_position_pct": "25", "repetition": "1"})
-    assert response.status_code == 201, response.text
+    # the second trial, dropped as one zip of its folder in another tab
+    upload = page.context.new_page()
+    upload.goto(page.url)
+    upload.fill("#cond-chair_height_pct", "105")
+    drop_files(upload, ".dropzone", {"498_125.zip": run_zip(SECOND_TRIAL)})
+    upload.wait_for_selector("#run-upload[data-checked='1']")
+    assert upload.locator("ul.files li").all_inner_texts()[0].startswith("498_125.zip")
+    assert upload.locator("ul.files li.has-error").count() == 0
+    upload.click("#run-upload button[type=submit]")
+    upload.wait_for_url(re.compile(r"/runs/\d+$"))
+    run_id = upload.url.rsplit("/", 1)[1]
+    inputs = httpx.get(f"{base_url}/api/v1/runs/{run_id}", timeout=30).json()["inputs"]
+    assert sorted(f["name"] for f in inputs) == sorted(RUN_FILES)  # the zip's members, folder dropped
+    # the summary page follows the new run's status and refreshes without a reload
     page.reload()
     page.evaluate("window.notReloaded = true")
-    badge = f"tr[data-run='{response.json()['id']}'] .badge"
+    badge = f"tr[data-run='{run_id}'] .badge"
     assert page.inner_text(badge) in ("queued", "running")
     page.wait_for_function(f"document.querySelector(\"{badge}\").textContent === 'succeeded'", timeout=120_000)
     page.wait_for_function("document.querySelectorAll('#levels tbody tr').length === 2")
@@ -212,6 +366,13 @@ def test_summary_follows_new_runs_and_leaderboard(page, base_url):
     levels = [page.locator("#levels tbody tr").nth(i).locator("td").first.inner_text() for i in range(2)]
     assert levels == ["105", "100"]  # easiest level first (lower is harder)
     assert all(t["points"] == 2 for t in page.evaluate("pibench.plots['plot-levels']"))
+    # ... and the zip's run page shows its results
+    upload.wait_for_selector("body[data-plots-ready='1']", timeout=60_000)
+    assert upload.inner_text("#run-status") == "succeeded"
+    assert {t["name"]: t["points"] for t in upload.evaluate("pibench.plots['plot-bos']")}["ZMP"] == SECOND_FRAMES
+    assert upload.locator("#pi-table tbody tr", has_text="sts_success").locator("td").nth(1).inner_text() == "1"
+    upload.close()
+    assert low_contrast(page) == []
     shoot(page, "experiment-summary")
     page.click("text=Sit-to-stand, decreasing chair height (P1)")
     page.wait_for_url(re.compile(r"/protocols/sts_chair_height/leaderboard$"))
@@ -221,6 +382,7 @@ def test_summary_follows_new_runs_and_leaderboard(page, base_url):
     shoot(page, "leaderboard")
     page.goto("/")
     shoot(page, "home")
+    assert not page.js_errors, page.js_errors
 
 
 def test_unknown_ids_get_a_page_that_says_what_to_do(page):
@@ -228,3 +390,60 @@ def test_unknown_ids_get_a_page_that_says_what_to_do(page):
     assert response.status == 404
     assert "run 999999 does not exist" in page.inner_text("main")
     assert page.locator("main a", has_text="create an experiment").count() == 1
+
+
+def run_status(base_url: str, run_id: int, wanted: set[str], timeout: float = 120.0) -> dict:
+    """The run as the API gives it once its status is one of ``wanted``."""
+    deadline = time.monotonic() + timeout
+    while True:
+        run = httpx.get(f"{base_url}/api/v1/runs/{run_id}", timeout=30).json()
+        if run["status"] in wanted or time.monotonic() > deadline:
+            return run
+        time.sleep(0.3)
+
+
+def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
+    """Jobs fail for real (a job timeout too small for the PI program to start); the run page says
+    so with the log and a Retry button per job; after a restart with the normal timeout, Retry
+    re-runs the job, the page follows it live and shows the results it stored."""
+    data_dir = tmp_path / "data"
+    with running_server(data_dir, env={"PIBENCH_JOB_TIMEOUT": "0.2", "PIBENCH_MAX_ATTEMPTS": "1"}) as base:
+        with httpx.Client(base_url=base, timeout=60) as client:
+            robot = upload_robot(client).json()
+            experiment = create_experiment(client, robot["id"])
+            files = [("files", (name, (TRIAL / name).read_bytes())) for name in RUN_FILES]
+            response = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION)
+            assert response.status_code == 201, response.text
+        run_id = response.json()["id"]
+        assert run_status(base, run_id, {"failed", "succeeded"})["status"] == "failed"
+        page = new_page(browser, base)
+        page.goto(f"/runs/{run_id}")
+        assert page.inner_text("#run-status") == "failed"
+        failures = page.locator("section[aria-labelledby=jobs-h] .alert.error")
+        assert failures.count() == 3  # balance, sit_to_stand, wrench_cone_margin
+        for i in range(3):
+            text = failures.nth(i).inner_text()
+            assert "stopped (signal 9)" in text and "timed out after 0.2 s" in text, text
+            assert "Read the log, then retry the job" in text
+        assert page.locator("button[data-retry]").count() == 3
+        assert "No PI value was stored for this run" in page.inner_text("section[aria-labelledby=pis-h] .empty")
+        assert accessibility_problems(page) == [] and low_contrast(page) == []
+        shoot(page, "run-failed")
+        page.context.close()
+    with running_server(data_dir) as base:  # the same service restarted with the normal timeout
+        page = new_page(browser, base)
+        page.goto(f"/runs/{run_id}")
+        job = page.locator("tr[data-job]", has_text="balance").get_attribute("data-job")
+        with page.expect_navigation():
+            page.click(f"button[data-retry='{job}']")
+        assert page.inner_text(f"tr[data-job='{job}'] .badge") in ("queued", "running")
+        assert "updates by itself" in page.inner_text("#live-note")
+        page.wait_for_selector("body[data-plots-ready='1']", timeout=120_000)  # reloaded when it settled
+        cells = page.locator(f"tr[data-job='{job}'] td")
+        assert cells.nth(2).inner_text() == "succeeded" and cells.nth(3).inner_text() == "1"
+        assert page.locator("button[data-retry]").count() == 2  # the other jobs are still failed
+        assert "Partial results" in page.inner_text("section[aria-labelledby=pis-h]")
+        trajectories = {t["name"]: t["points"] for t in page.evaluate("pibench.plots['plot-bos']")}
+        assert trajectories["ZMP"] == TRIAL_FRAMES
+        assert not page.js_errors, page.js_errors
+        page.context.close()

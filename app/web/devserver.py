@@ -1,10 +1,12 @@
 """A real uvicorn server on loopback in a child process, for browser tests, screenshots and the
-page-latency benchmark: ``with running_server(data_dir) as base_url: ...``."""
+page-latency benchmark: ``with running_server(data_dir) as base_url: ...``; and how they start
+headless Chromium (``CHROMIUM_ARGS``, ``chromium_executable()``)."""
 
 from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import socket
 import subprocess
 import sys
@@ -14,6 +16,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
+#: headless Chromium on a machine without GPU or network access
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def chromium_executable() -> str:
+    """Debian's Chromium, or the one ``PIBENCH_CHROMIUM`` names."""
+    return os.environ.get("PIBENCH_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
 
 
 def free_port() -> int:

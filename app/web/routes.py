@@ -6,7 +6,9 @@ data go from the browser to the REST API. See docs/web.md for the pages.
 
 from __future__ import annotations
 
+import gzip
 from functools import lru_cache
+from importlib import metadata, util
 from pathlib import Path
 
 from fastapi import APIRouter, Request
@@ -26,6 +28,7 @@ HERE = Path(__file__).resolve().parent
 STATIC_DIR = HERE / "static"
 #: the Plotly bundle shipped inside the installed ``plotly`` package (no CDN)
 PLOTLY_JS = "plotly.min.js"
+PLOTLY_FILE = Path(util.find_spec("plotly").origin).parent / "package_data" / PLOTLY_JS
 #: run page: status polling period while jobs are active, ms
 POLL_MS = 1000
 RECENT_EXPERIMENTS = 10
@@ -42,6 +45,15 @@ def path_for(context, name: str, **params) -> str:
 
 
 templates.env.globals["path_for"] = path_for
+
+
+@pass_context
+def plotly_url(context) -> str:
+    """The Plotly bundle's path, versioned so that browsers may cache it for good."""
+    return f"{path_for(context, 'web_static', path=PLOTLY_JS)}?v={metadata.version('plotly')}"
+
+
+templates.env.globals["plotly_url"] = plotly_url
 
 
 class PageRoute(APIRoute):
@@ -192,14 +204,22 @@ def leaderboard_page(request: Request, protocol_id: str, session: SessionDep):
                 units={p["name"]: p.get("unit", "") for p in protocol.get("pis", [])})
 
 
-@router.get("/static/{path}", name="web_static")
-def static(path: str):
-    """The pages' CSS/JS from app/web/static, and Plotly from the installed package."""
-    if path == PLOTLY_JS:
-        import plotly
+@lru_cache(maxsize=1)
+def _plotly_gzip() -> bytes:
+    """The Plotly bundle gzip-compressed once per process (4.8 MB -> ~1.4 MB)."""
+    return gzip.compress(PLOTLY_FILE.read_bytes(), compresslevel=6)
 
-        file = Path(plotly.__file__).parent / "package_data" / PLOTLY_JS
-        return FileResponse(file, media_type="text/javascript", headers={"Cache-Control": "max-age=86400"})
+
+@router.get("/static/{path}", name="web_static")
+def static(path: str, request: Request):
+    """The pages' CSS/JS from app/web/static, and Plotly from the installed package (gzip when the
+    client accepts it; immutable: its URL carries the package version, see ``plotly_url``)."""
+    if path == PLOTLY_JS:
+        headers = {"Cache-Control": "public, max-age=31536000, immutable", "Vary": "Accept-Encoding"}
+        if "gzip" in request.headers.get("accept-encoding", ""):
+            return Response(_plotly_gzip(), media_type="text/javascript",
+                            headers={**headers, "Content-Encoding": "gzip"})
+        return FileResponse(PLOTLY_FILE, media_type="text/javascript", headers=headers)
     file = STATIC_DIR / path
     if "/" in path or not file.is_file():
         raise NotFound(f"no static file {path!r}")

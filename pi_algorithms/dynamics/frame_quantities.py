@@ -50,6 +50,10 @@ class FrameQuantities:
     mass: float
     base_acc_differentiated: bool = False
 
+    def foot_points(self, side: str, local: np.ndarray) -> np.ndarray:
+        """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame of ``side``."""
+        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(0, 2, 1)
+
 
 def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
     """Generalized acceleration used for the dynamics, and whether its base part was derived.

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.ingest.yaml_keys import KeyReader
 
 GAIN_KEYS = ("stiffness", "motor_inertia", "kp_motor")
 OPTIONAL_GAIN_KEYS = ("kd_motor", "kd_link", "voltage_to_torque")
@@ -59,54 +60,47 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
     (``compliance.<key>`` or ``compliance.joints[i]``)."""
     if not isinstance(raw, dict):
         raise InputError("expected a mapping", file=file, key="compliance")
+    get = KeyReader(file, raw, prefix="compliance.")
     unknown = sorted(set(raw) - set(KEYS))
     if unknown:
-        raise InputError(f"unknown key (known: {', '.join(KEYS)})", file=file, key=f"compliance.{unknown[0]}")
-    joints = raw.get("joints")
-    if not isinstance(joints, list) or not joints:
-        raise InputError("expected a non-empty list of joint names", file=file, key="compliance.joints")
-    for i, name in enumerate(joints):
-        if not isinstance(name, str) or not name or name in joints[:i]:
-            raise InputError(f"expected a joint name listed once, got {name!r}", file=file,
-                             key=f"compliance.joints[{i}]")
+        raise get.fail(unknown[0], f"unknown key (known: {', '.join(KEYS)})")
+    for key in ("joints", *GAIN_KEYS, "ankle_joints"):
+        if key not in raw:
+            raise get.fail(key, "missing required key")
+    joints = get.names("joints")
+    ankles = get.names("ankle_joints")
+    if any(a not in joints for a in ankles):
+        raise get.fail("ankle_joints", "expected a list of compliant joints")
     n = len(joints)
 
-    def numbers(key: str, default: float | None = None) -> np.ndarray | None:
+    def per_joint(key: str, default: float | None = None) -> np.ndarray | None:
+        """(n,) values > 0 of a list following ``joints`` or one number for all; ``default`` if absent."""
         value = raw.get(key)
         if value is None:
             return None if default is None else np.full(n, float(default))
         try:
             arr = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
-            raise InputError("expected numbers", file=file, key=f"compliance.{key}") from None
+            raise get.fail(key, "expected numbers") from None
         arr = np.full(n, float(arr)) if arr.ndim == 0 else arr
         if arr.shape != (n,):
-            raise InputError(f"expected {n} numbers (one per joint)", file=file, key=f"compliance.{key}")
+            raise get.fail(key, f"expected {n} numbers (one per joint)")
         if not np.all(np.isfinite(arr) & (arr > 0)):
-            raise InputError("values must be finite and > 0", file=file, key=f"compliance.{key}")
+            raise get.fail(key, "values must be finite and > 0")
         return arr
 
-    for key in GAIN_KEYS:
-        if key not in raw:
-            raise InputError("missing required key", file=file, key=f"compliance.{key}")
     for key in ("kd_motor", "kd_link"):
-        numbers(key)  # validated only: damping does not enter V_T
-    ankles = raw.get("ankle_joints")
-    if not isinstance(ankles, list) or not ankles or any(a not in joints for a in ankles):
-        raise InputError("expected a list of compliant joints", file=file, key="compliance.ankle_joints")
-    scalars = {}
-    for key in TIME_KEYS:
-        value = raw.get(key)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))
-                                  or not np.isfinite(value) or value < 0):
-            raise InputError("expected a number >= 0", file=file, key=f"compliance.{key}")
-        scalars[key] = None if value is None else float(value)
+        per_joint(key)  # validated only: damping does not enter V_T
+    scalars = {key: None if raw.get(key) is None else get.number(key) for key in TIME_KEYS}
+    negative = [key for key, value in scalars.items() if value is not None and value < 0]
+    if negative:
+        raise get.fail(negative[0], "expected a number >= 0")
     return Compliance(
-        joints=tuple(joints),
-        stiffness=numbers("stiffness"),
-        motor_inertia=numbers("motor_inertia"),
-        kp_motor=numbers("kp_motor"),
-        voltage_to_torque=numbers("voltage_to_torque", default=1.0),
+        joints=joints,
+        stiffness=per_joint("stiffness"),
+        motor_inertia=per_joint("motor_inertia"),
+        kp_motor=per_joint("kp_motor"),
+        voltage_to_torque=per_joint("voltage_to_torque", default=1.0),
         ankle=np.isin(np.asarray(joints), ankles),
         **scalars,
     )

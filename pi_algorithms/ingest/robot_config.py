@@ -31,6 +31,7 @@ import yaml
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance
+from pi_algorithms.ingest.yaml_keys import KeyReader
 
 
 @dataclass(frozen=True)
@@ -118,7 +119,7 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     for key in REQUIRED_KEYS:
         if key not in doc:
             raise InputError("required key missing", file=path, key=key)
-    get = _Getter(path, doc)
+    get = KeyReader(path, doc)
     urdf_path = Path(urdf_path) if urdf_path is not None else path.parent / get.string("robotmodel")
     urdf_path = urdf_path.resolve()
     if not urdf_path.is_file():
@@ -165,37 +166,37 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     )
 
 
-def _chair_contact(get: _Getter) -> ChairContact:
+def _chair_contact(get: KeyReader) -> ChairContact:
     spec = get.doc["chair_contact"]
     if not isinstance(spec, dict) or set(spec) != {"frames", "point"}:
-        raise get._fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
-    sub = _Getter(get.path, spec, prefix="chair_contact.")
+        raise get.fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
+    sub = KeyReader(get.path, spec, prefix="chair_contact.")
     return ChairContact(frames=sub.names("frames"), point=sub.points("point", shape=(3,)))
 
 
-def _hand_contacts(get: _Getter) -> tuple[HandContact, ...]:
+def _hand_contacts(get: KeyReader) -> tuple[HandContact, ...]:
     specs = get.doc["hand_contacts"]
     if not isinstance(specs, list) or not specs:
-        raise get._fail("hand_contacts", f"must be a non-empty list of contacts, got {specs!r}")
+        raise get.fail("hand_contacts", f"must be a non-empty list of contacts, got {specs!r}")
     return tuple(_hand_contact(get, spec, f"hand_contacts[{i}]") for i, spec in enumerate(specs))
 
 
-def _hand_contact(get: _Getter, spec, key: str) -> HandContact:
+def _hand_contact(get: KeyReader, spec, key: str) -> HandContact:
     if not isinstance(spec, dict) or "frame" not in spec or not set(spec) <= HAND_CONTACT_KEYS:
-        raise get._fail(key, f"expected a mapping with 'frame' and optional {sorted(HAND_CONTACT_KEYS - {'frame'})}, "
+        raise get.fail(key, f"expected a mapping with 'frame' and optional {sorted(HAND_CONTACT_KEYS - {'frame'})}, "
                              f"got {spec!r}")
-    sub = _Getter(get.path, spec, prefix=f"{key}.")
+    sub = KeyReader(get.path, spec, prefix=f"{key}.")
     kind = spec.get("type", "point")
     if kind not in ("point", "rectangle"):
-        raise sub._fail("type", f"must be 'point' or 'rectangle', got {kind!r}")
+        raise sub.fail("type", f"must be 'point' or 'rectangle', got {kind!r}")
     if (kind == "rectangle") != ("half_size" in spec):
-        raise sub._fail("half_size", "required for a rectangle, not allowed for a point contact")
+        raise sub.fail("half_size", "required for a rectangle, not allowed for a point contact")
     half_size = sub.points("half_size", shape=(2,)) if "half_size" in spec else None
     if half_size is not None and not np.all(half_size > 0):
-        raise sub._fail("half_size", f"must be positive, got {spec['half_size']!r}")
+        raise sub.fail("half_size", f"must be positive, got {spec['half_size']!r}")
     normal = sub.points("normal", shape=(3,)) if "normal" in spec else np.array([0.0, 0.0, 1.0])
     if np.linalg.norm(normal) == 0:
-        raise sub._fail("normal", "must not be zero")
+        raise sub.fail("normal", "must not be zero")
     return HandContact(frame=sub.string("frame"),
                        point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
                        rotation=_contact_rotation(normal / np.linalg.norm(normal)), half_size=half_size,
@@ -208,56 +209,3 @@ def _contact_rotation(normal: np.ndarray) -> np.ndarray:
     x = axis - (axis @ normal) * normal
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(normal, x), normal])
-
-
-class _Getter:
-    """Typed access to robot.yaml keys, raising ``InputError`` with the key path."""
-
-    def __init__(self, path: Path, doc: dict, prefix: str = ""):
-        self.path, self.doc, self.prefix = path, doc, prefix
-
-    def _fail(self, key: str, message: str) -> InputError:
-        return InputError(message, file=self.path, key=self.prefix + key)
-
-    def string(self, key: str) -> str:
-        value = self.doc[key]
-        if not isinstance(value, str) or not value:
-            raise self._fail(key, f"must be a non-empty string, got {value!r}")
-        return value
-
-    def number(self, key: str) -> float:
-        value = self.doc[key]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-            raise self._fail(key, f"must be a finite number, got {value!r}")
-        return float(value)
-
-    def positive(self, key: str) -> float:
-        value = self.number(key)
-        if value <= 0:
-            raise self._fail(key, f"must be positive, got {value!r}")
-        return value
-
-    def names(self, key: str) -> tuple[str, ...]:
-        """A non-empty list of distinct non-empty strings (joint or frame names)."""
-        value = self.doc[key]
-        if not isinstance(value, list) or not value:
-            raise self._fail(key, f"must be a non-empty list of names, got {value!r}")
-        for i, name in enumerate(value):
-            if not isinstance(name, str) or not name or name in value[:i]:
-                raise self._fail(f"{key}[{i}]", f"must be a name listed once, got {name!r}")
-        return tuple(value)
-
-    def points(self, key: str, shape: tuple[int, ...]) -> np.ndarray:
-        """A list (shape (n,)) or list of lists (shape (-1, 3), at least 3 rows) of numbers."""
-        value = self.doc[key]
-        try:
-            array = np.array(value, dtype=float)
-        except (TypeError, ValueError):
-            raise self._fail(key, f"must be numbers, got {value!r}") from None
-        if len(shape) == 1 and array.shape != shape:
-            raise self._fail(key, f"must be a list of {shape[0]} numbers, got {value!r}")
-        if len(shape) == 2 and (array.ndim != 2 or array.shape[1] != shape[1] or len(array) < 3):
-            raise self._fail(key, f"must be a list of at least 3 points [x, y, z], got {value!r}")
-        if not np.isfinite(array).all():
-            raise self._fail(key, "must be finite numbers")
-        return array

@@ -142,6 +142,16 @@ def read_condition(path: Path) -> dict:
     return doc
 
 
+def condition_number(run: RunData, key: str, default: float | None = None) -> float:
+    """condition.yaml ``key`` of ``run`` as a finite float (its unit is the key's, e.g. s or N);
+    ``default`` when the key is absent, an ``InputError`` naming the key when it is absent without
+    a default or not a finite number."""
+    value = run.condition.get(key, default)
+    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise InputError(f"expected a number, got {value!r}", file=run.files.get("condition"), key=key)
+    return float(value)
+
+
 def _read_joint_table(path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True) -> Table:
     """Read a pos/vel/acc/trq table; every column must be time, a base column or a model joint,
     and with ``require_all`` every one of ``columns`` must be there."""
@@ -209,13 +219,10 @@ def _read_chair(path: Path, run: RunData) -> tuple[np.ndarray, str]:
         stamps, own_clock = table.time, False
     else:
         raise InputError("missing column (time, or secs and nsecs)", file=path, column="time")
-    start = run.condition.get("chair_start_time")
-    if start is not None:
-        if isinstance(start, bool) or not isinstance(start, (int, float)):
-            raise InputError(f"must be a number of seconds, got {start!r}",
-                             file=run.files.get("condition"), key="chair_start_time")
-        t_kin = stamps - stamps[0] + float(start)
-        how = f"chair_start_time {float(start):.4f} s from condition.yaml"
+    if run.condition.get("chair_start_time") is not None:
+        start = condition_number(run, "chair_start_time")
+        t_kin = stamps - stamps[0] + start
+        how = f"chair_start_time {start:.4f} s from condition.yaml"
     elif not own_clock:
         t_kin, how = stamps, "chair 'time' column taken as the kinematic clock"
     else:

@@ -84,14 +84,17 @@ class RobotModel:
 
     @property
     def leg_length(self) -> float:
+        """robot.yaml ``leg_length`` (m)."""
         return self.config.leg_length
 
     @property
     def knee_height(self) -> float | None:
+        """robot.yaml ``knee_height`` (m), None when not given."""
         return self.config.knee_height
 
     @property
     def gravity(self) -> np.ndarray:
+        """robot.yaml ``gravity`` (3,), m/s², world frame."""
         return self.config.gravity
 
 

@@ -22,8 +22,7 @@ def support_polygon_at(result, frame: int) -> np.ndarray:
     when the contact columns say neither), from the feet placements of the Pinocchio pass."""
     fq, robot, table = result.quantities, result.robot, result.metrics
     sides = [s for s in ("l", "r") if bool(table[f"contact_{s}"].iloc[frame])] or ["l", "r"]
-    corners = [robot.bos_polygons[s] @ fq.foot_rotation[s][frame].T + fq.foot_position[s][frame]
-               for s in sides]
+    corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
     return convex_hull_vertices(np.vstack(corners)[:, :2])
 
 

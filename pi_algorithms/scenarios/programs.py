@@ -1,22 +1,22 @@
 """The scenario PI programs (``run_pi sit_to_stand|push_recovery|interaction <inputs...> <out_dir>``).
 
-Each program takes the run's PI-core result (``load_result``: ``pipeline.compute_run``), computes its scenario PIs
-(``sit_to_stand``, ``push_recovery``, ``interaction`` modules) and writes one ``<pi>.yaml`` each.
+Each program takes the run's PI-core result (``programs.load_result``: ``pipeline.compute_run``), computes its
+scenario PIs (``sit_to_stand``, ``push_recovery``, ``interaction`` modules) and writes one ``<pi>.yaml`` each
+(``programs.write_result_pis``).
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
-from pathlib import Path
+from functools import partial
 
 import numpy as np
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest import RunData, load_robot_config, read_run_files
-from pi_algorithms.model import RobotModel
-from pi_algorithms.outputs import scalar, string, vector, write_pi
-from pi_algorithms.pipeline import RunResult, aggregate_pis, compute_run
-from pi_algorithms.programs import REQUIRED, RUN_ROLES
+from pi_algorithms.ingest import RunData
+from pi_algorithms.ingest.run import condition_number
+from pi_algorithms.outputs import scalar, string, vector
+from pi_algorithms.pipeline import RunResult, aggregate_pis
+from pi_algorithms.programs import REQUIRED, write_result_pis
 from pi_algorithms.registry import PIProgram
 from pi_algorithms.scenarios import interaction, push_recovery, sit_to_stand as sts
 
@@ -30,41 +30,11 @@ _PHASE_SUFFIXES = tuple(f"_{stat}_{phase}" for stat in STS_STATS for phase in ST
 STS_OPTIONAL = ("trq", "ftl", "ftr", "urdf", "condition", "reference")
 
 
-def load_result(inputs: dict[str, Path]) -> RunResult:
-    """The PI core's result (``pipeline.compute_run``) of the run given by ``inputs``.
-
-    The robot is the ``robot`` input (``urdf`` overriding its model file). The last result is
-    kept, keyed by the files and their modification times, so that the programs of a protocol,
-    run one after another on the same run, read and compute it once. Do not modify it.
-    """
-    key = tuple(sorted((role, str(Path(p).resolve()), Path(p).stat().st_mtime_ns) for role, p in inputs.items()))
-    return _load_result(key)
-
-
-@lru_cache(maxsize=1)
-def _load_result(key: tuple) -> RunResult:
-    inputs = {role: Path(path) for role, path, _ in key}
-    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
-    return compute_run(robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot))
-
-
-def write_pis(pis: dict[str, dict], out_dir: Path) -> None:
-    for name, doc in pis.items():
-        write_pi(out_dir, name, doc)
-
-
 def feet_normal_force(run: RunData) -> np.ndarray | None:
     """Summed normal force (N,) N of both foot F/T sensors (sensor z axes), None without F/T data."""
     if run.wrench_l is None or run.wrench_r is None:
         return None
     return run.wrench_l[:, 2] + run.wrench_r[:, 2]
-
-
-def _number(condition: dict, key: str, default: float | None, file) -> float:
-    value = condition.get(key, default)
-    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(f"expected a number, got {value!r}", file=file, key=key)
-    return float(value)
 
 
 # -- sit-to-stand -------------------------------------------------------------------------------
@@ -94,7 +64,7 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     v = run.v[:, robot.joint_v_indices[idx]]
     given = run.condition.get("motion_start_time")
     if given is not None:
-        given = _number(run.condition, "motion_start_time", None, run.files.get("condition"))
+        given = condition_number(run, "motion_start_time")
     events, off = sts.detect_events(run.time, q, v, run.chair_force, start=given)
     bounds = {"motion": (events.start, events.end), "phase1": (events.start, events.seat_off),
               "phase2": (events.seat_off, events.end)}
@@ -129,19 +99,14 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     return pis
 
 
-def run_sit_to_stand(inputs: dict[str, Path], out_dir: Path) -> None:
-    write_pis(sit_to_stand_pis(load_result(inputs)), out_dir)
-
-
 # -- push recovery ------------------------------------------------------------------------------
 
 def push_recovery_pis(result: RunResult) -> dict[str, dict]:
     """Recovered (0/1), CoM excursion and recovery time of a push run; the push start is
     condition.yaml ``push_time`` (s, default: the first frame), its length ``push_duration``."""
     run, fq = result.run, result.quantities
-    file = run.files.get("condition")
-    push_time = _number(run.condition, "push_time", float(run.time[0]), file)
-    push_duration = _number(run.condition, "push_duration", 0.0, file)
+    push_time = condition_number(run, "push_time", float(run.time[0]))
+    push_duration = condition_number(run, "push_duration", 0.0)
     tilt = push_recovery.base_tilt(run.q[:, 3:7])
     rec_time = push_recovery.recovery_time(run.time, fq.com_vel, push_time, push_duration)
     fell = push_recovery.fell(run.time, fq.com, tilt, push_time)
@@ -152,23 +117,19 @@ def push_recovery_pis(result: RunResult) -> dict[str, dict]:
     }
 
 
-def run_push_recovery(inputs: dict[str, Path], out_dir: Path) -> None:
-    write_pis(push_recovery_pis(load_result(inputs)), out_dir)
-
-
 # -- heavy interaction --------------------------------------------------------------------------
 
 def hand_force(run: RunData, gravity: float) -> np.ndarray:
     """Total hand force (N,) N from condition.yaml: ``hand_force`` (N per hand, both hands) or
     ``payload_mass`` (kg, its weight), acting from ``load_time`` (s, default: the first frame)."""
-    file = run.files.get("condition")
     if "hand_force" in run.condition:
-        total = 2.0 * _number(run.condition, "hand_force", None, file)
+        total = 2.0 * condition_number(run, "hand_force")
     elif "payload_mass" in run.condition:
-        total = gravity * _number(run.condition, "payload_mass", None, file)
+        total = gravity * condition_number(run, "payload_mass")
     else:
-        raise InputError("needs hand_force (N per hand) or payload_mass (kg)", file=file, key="hand_force")
-    start = _number(run.condition, "load_time", float(run.time[0]), file)
+        raise InputError("needs hand_force (N per hand) or payload_mass (kg)", file=run.files.get("condition"),
+                         key="hand_force")
+    start = condition_number(run, "load_time", float(run.time[0]))
     return np.where(run.time >= start, total, 0.0)
 
 
@@ -184,10 +145,6 @@ def interaction_pis(result: RunResult) -> dict[str, dict]:
     }
 
 
-def run_interaction(inputs: dict[str, Path], out_dir: Path) -> None:
-    write_pis(interaction_pis(load_result(inputs)), out_dir)
-
-
 PI_PROGRAMS = [
     PIProgram(
         name="sit_to_stand",
@@ -199,7 +156,7 @@ PI_PROGRAMS = [
                  "sts_phase2_duration", "sts_duration", "chair_max_load", "foot_max_impact_force",
                  "sts_notes", "joint_deviation_mean", "joint_deviation_l2", "joint_deviation_notes",
                  "*_motion", "*_phase1", "*_phase2"),
-        run=run_sit_to_stand,
+        run=partial(write_result_pis, sit_to_stand_pis),
     ),
     PIProgram(
         name="push_recovery",
@@ -207,7 +164,7 @@ PI_PROGRAMS = [
         required_inputs=(*KINEMATICS, "condition"),
         optional_inputs=("trq", "ftl", "ftr", "urdf"),
         outputs=("push_recovered", "push_com_excursion", "push_recovery_time"),
-        run=run_push_recovery,
+        run=partial(write_result_pis, push_recovery_pis),
     ),
     PIProgram(
         name="interaction",
@@ -215,6 +172,6 @@ PI_PROGRAMS = [
         required_inputs=(*KINEMATICS, "condition"),
         optional_inputs=("trq", "ftl", "ftr", "urdf"),
         outputs=("interaction_balance_kept", "interaction_max_sustained_force"),
-        run=run_interaction,
+        run=partial(write_result_pis, interaction_pis),
     ),
 ]

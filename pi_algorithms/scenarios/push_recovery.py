@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-REST_SPEED = 0.05
-REST_HOLD = 0.2
+REST_SPEED = 0.05  # m/s
+REST_HOLD = 0.2  # s
 FALL_HEIGHT_RATIO = 0.8
-FALL_TILT = 0.6
+FALL_TILT = 0.6  # rad
 
 
 def base_tilt(quaternion_xyzw: np.ndarray) -> np.ndarray:
@@ -48,6 +48,7 @@ def recovery_time(time: np.ndarray, com_vel: np.ndarray, push_time: float, push_
 
 
 def fell(time: np.ndarray, com: np.ndarray, tilt: np.ndarray, push_time: float) -> bool:
-    """True when the CoM drops below FALL_HEIGHT_RATIO of its height at the push or tilt > FALL_TILT."""
+    """True when, from ``push_time`` (s) on, the CoM (N, 3) m drops below FALL_HEIGHT_RATIO of its
+    height at the push or the base ``tilt`` (N,) rad exceeds FALL_TILT."""
     k = _at(time, push_time)
     return bool(np.min(com[k:, 2]) < FALL_HEIGHT_RATIO * com[k, 2] or np.max(tilt[k:]) > FALL_TILT)

@@ -131,14 +131,17 @@ class StsEvents:
 
     @property
     def phase1(self) -> float:
+        """T1 = seat-off - start (s)."""
         return self.seat_off - self.start
 
     @property
     def phase2(self) -> float:
+        """T2 = end - seat-off (s)."""
         return self.end - self.seat_off
 
     @property
     def duration(self) -> float:
+        """End - start (s)."""
         return self.end - self.start
 
 
@@ -168,7 +171,8 @@ def sts_success(events: StsEvents, time, base_height, leg_length, feet_force_z=N
 
 
 def window_max(time: np.ndarray, signal: np.ndarray, t0: float, t1: float) -> float:
-    """Max of ``signal`` over [t0, t1] (NaN when the window is empty or undefined)."""
+    """Max of ``signal`` (N,), in its own unit, over the frames with ``time`` (N,) s in [t0, t1] s
+    (NaN when the window is empty or undefined)."""
     if not (np.isfinite(t0) and np.isfinite(t1)):
         return np.nan
     inside = (time >= t0) & (time <= t1) & np.isfinite(signal)

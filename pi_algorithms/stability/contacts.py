@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import RunData
+from pi_algorithms.ingest.run import condition_number
 from pi_algorithms.ingest.robot_config import HandContact
 from pi_algorithms.model import SIDES, RobotModel
 from pi_algorithms.pipeline import RunResult
@@ -63,8 +63,7 @@ def foot_contacts(result: RunResult, mu: float) -> list[list[Contact]]:
     fq, table = result.quantities, result.metrics
     feet = {}
     for s in SIDES:
-        corners = fq.foot_position[s][:, None, :] + np.einsum("nij,kj->nki", fq.foot_rotation[s],
-                                                              result.robot.bos_polygons[s])
+        corners = fq.foot_points(s, result.robot.bos_polygons[s])
         feet[s] = (corners, frames_from_normals(polygon_normals(corners)), table[f"contact_{s}"].to_numpy() > 0)
     return [[Contact(corners[k], rotation[k], mu) for corners, rotation, contact in feet.values() if contact[k]]
             for k in range(result.run.n_frames)]
@@ -96,24 +95,17 @@ def seated_frames(result: RunResult) -> np.ndarray:
 
 def hand_contact_frames(run: RunData) -> tuple[np.ndarray, str]:
     """Frames (N,) bool where the hand contacts are active (module docstring) and a note on why."""
-    condition, file = run.condition, run.files.get("condition")
+    condition = run.condition
     if "hand_contact_start" in condition:
-        start, key = _seconds(condition, "hand_contact_start", file), "condition.yaml hand_contact_start"
+        start, key = condition_number(run, "hand_contact_start"), "condition.yaml hand_contact_start"
     elif condition.get("task") == PUSH_TASK and "load_time" in condition:
-        start, key = _seconds(condition, "load_time", file), f"task {PUSH_TASK}: from condition.yaml load_time"
+        start, key = condition_number(run, "load_time"), f"task {PUSH_TASK}: from condition.yaml load_time"
     else:
         return np.zeros(run.n_frames, dtype=bool), ("declared hand contacts inactive: condition.yaml gives no "
                                                     f"hand_contact_start and the task is not {PUSH_TASK}")
-    end = _seconds(condition, "hand_contact_end", file) if "hand_contact_end" in condition else np.inf
+    end = condition_number(run, "hand_contact_end") if "hand_contact_end" in condition else np.inf
     active = (run.time >= start) & (run.time <= end)
     return active, f"hand contacts ({key}) in {int(active.sum())} frames"
-
-
-def _seconds(condition: dict, key: str, file) -> float:
-    value = condition[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise InputError(f"expected a time in s, got {value!r}", file=file, key=key)
-    return float(value)
 
 
 def active_contacts(result: RunResult) -> ActiveContacts:
@@ -132,17 +124,18 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     if hand_specs:
         hands, hand_note = hand_contact_frames(run)
         notes.append(hand_note)
-    seat_frames = list(seat.frames) if seat is not None else []
-    offsets = np.array([seat.point] * len(seat_frames) + [h.point for h in hand_specs]).reshape(-1, 3)
+    placed = [(name, seat.point) for name in seat.frames] if seat is not None else []
+    n_seat = len(placed)
+    placed += [(h.frame, h.point) for h in hand_specs]
     rows = np.flatnonzero((seated & (seat is not None)) | hands)
-    positions, rotations = frame_placements(robot, run.q[rows], seat_frames + [h.frame for h in hand_specs])
-    points = positions + np.einsum("nkij,kj->nki", rotations, offsets)
+    positions, rotations = frame_placements(robot, run.q[rows], [name for name, _ in placed])
+    points = positions + np.einsum("nkij,kj->nki", rotations, np.array([p for _, p in placed]).reshape(-1, 3))
     for row, k in enumerate(rows):
         if seated[k]:
-            per_frame[k] = per_frame[k] + [Contact.point(p, _UP, mu) for p in points[row, :len(seat_frames)]]
+            per_frame[k] = per_frame[k] + [Contact.point(p, _UP, mu) for p in points[row, :n_seat]]
         if hands[k]:
             per_frame[k] = per_frame[k] + [
-                _hand_contact(h, points[row, len(seat_frames) + j], rotations[row, len(seat_frames) + j], mu)
+                placed_hand_contact(h, points[row, n_seat + j], rotations[row, n_seat + j], mu)
                 for j, h in enumerate(hand_specs)]
     if seat is None:
         for k in np.flatnonzero(seated):
@@ -150,8 +143,9 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, notes=notes)
 
 
-def _hand_contact(spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float) -> Contact:
-    """The world contact of ``spec`` whose frame has the rotation world_R_frame; its own friction or ``mu``."""
+def placed_hand_contact(spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float) -> Contact:
+    """The world contact of ``spec`` at ``point`` (3,) m, world (its ``point`` placed with its
+    frame), its frame turned by ``frame_rotation`` world_R_frame (3, 3); friction its own or ``mu``."""
     rotation = frame_rotation @ spec.rotation
     friction_h = mu if spec.friction is None else spec.friction
     if spec.half_size is None:

@@ -2,19 +2,21 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
 
-from pi_algorithms.model import SIDES, RobotModel
+from pi_algorithms.model import SIDES
 from pi_algorithms.outputs import scalar, string
 from pi_algorithms.pipeline import RunResult
 from pi_algorithms.registry import PIProgram
-from pi_algorithms.scenarios.programs import KINEMATICS, load_result, write_pis
+from pi_algorithms.programs import write_result_pis
+from pi_algorithms.scenarios.programs import KINEMATICS
 from pi_algorithms.stability import lyapunov
 from pi_algorithms.stability.contacts import ActiveContacts, active_contacts
 from pi_algorithms.stability.wrench_cone import ConeMargin, margin_over_frames
+
 
 def contact_margin(result: RunResult) -> tuple[ConeMargin, ActiveContacts]:
     """Per-frame cone margin (``stability.wrench_cone.margin_over_frames``) of the active contacts
@@ -29,22 +31,22 @@ def contact_margin(result: RunResult) -> tuple[ConeMargin, ActiveContacts]:
 
 def wrench_cone_pis(result: RunResult) -> dict[str, dict]:
     """Contact-wrench-cone margin PIs over the frames ``contact_margin`` evaluates: min and mean of the
-    margin min_i d_i (N), max of H = sum_i 1/d_i (1/N) over the frames inside, % of frames inside."""
+    margin min_i d_i (N) over the frames with a bounded one (a cone without faces: +inf), max of
+    H = sum_i 1/d_i (1/N) over the frames inside, % of frames inside."""
     m, active = contact_margin(result)
-    valid = np.isfinite(m.margin)
+    valid, bounded = ~np.isnan(m.margin), np.isfinite(m.margin)
     notes = [*active.notes, "wrench at the centroid of the contact corners", f"{int(valid.sum())} frames evaluated"]
+    if (valid & ~bounded).any():
+        notes.append(f"{int((valid & ~bounded).sum())} frames whose contacts hold any wrench (unbounded margin, "
+                     "left out of the min and mean)")
     finite_h = m.potential[valid & np.isfinite(m.potential)]
     return {
-        "cwc_margin_min": scalar(float(np.min(m.margin[valid])) if valid.any() else np.nan, unit="N"),
-        "cwc_margin_mean": scalar(float(np.mean(m.margin[valid])) if valid.any() else np.nan, unit="N"),
+        "cwc_margin_min": scalar(float(np.min(m.margin[bounded])) if bounded.any() else np.nan, unit="N"),
+        "cwc_margin_mean": scalar(float(np.mean(m.margin[bounded])) if bounded.any() else np.nan, unit="N"),
         "cwc_potential_max": scalar(float(np.max(finite_h)) if finite_h.size else np.nan, unit="1/N"),
         "cwc_inside_pct": scalar(float(100.0 * np.mean(m.inside[valid])) if valid.any() else np.nan, unit="%"),
         "cwc_notes": string("; ".join(notes)),
     }
-
-
-def run_wrench_cone(inputs: dict[str, Path], out_dir: Path) -> None:
-    write_pis(wrench_cone_pis(load_result(inputs)), out_dir)
 
 
 def lyapunov_pis(result: RunResult) -> dict[str, dict]:
@@ -74,7 +76,7 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
                                           "the gains give no stability guarantee (eq. 35)")}
     ankle_x = 0.5 * (fq.foot_position["l"][:, 0] + fq.foot_position["r"][:, 0])
     x_cop = result.metrics["cop_x"].to_numpy() - ankle_x
-    polygons = np.vstack([fq.foot_position[s][eq] + robot.bos_polygons[s] @ fq.foot_rotation[s][eq].T for s in SIDES])
+    polygons = np.vstack([fq.foot_points(s, robot.bos_polygons[s])[eq] for s in SIDES])
     front, rear = polygons[:, 0].max() - ankle_x[eq], polygons[:, 0].min() - ankle_x[eq]
     x_d = float(x_cop[eq]) if np.isfinite(x_cop[eq]) else 0.0
     e_front = lyapunov.trigger_energy(front - x_d, k_bound)
@@ -95,10 +97,6 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     }
 
 
-def run_lyapunov(inputs: dict[str, Path], out_dir: Path) -> None:
-    write_pis(lyapunov_pis(load_result(inputs)), out_dir)
-
-
 PI_PROGRAMS = [
     PIProgram(
         name="wrench_cone_margin",
@@ -106,7 +104,7 @@ PI_PROGRAMS = [
         required_inputs=KINEMATICS,
         optional_inputs=("trq", "ftl", "ftr", "chair", "condition", "urdf"),
         outputs=("cwc_margin_min", "cwc_margin_mean", "cwc_potential_max", "cwc_inside_pct", "cwc_notes"),
-        run=run_wrench_cone,
+        run=partial(write_result_pis, wrench_cone_pis),
     ),
     PIProgram(
         name="lyapunov_margin",
@@ -116,6 +114,6 @@ PI_PROGRAMS = [
         outputs=("lyapunov_status", "lyapunov_energy_max", "lyapunov_trigger_energy_front",
                  "lyapunov_trigger_energy_rear", "lyapunov_margin_min", "lyapunov_below_trigger_pct",
                  "lyapunov_cop_within_bound_pct"),
-        run=run_lyapunov,
+        run=partial(write_result_pis, lyapunov_pis),
     ),
 ]

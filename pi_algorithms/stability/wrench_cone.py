@@ -38,6 +38,9 @@ _SECTION_MIN_HEIGHT = 1e-3
 #: contact corners (relative to the first contact) closer than this (m) share one cone; on the REEM-C
 #: trials 1 mm gives ~30 cones per run and changes the margin by < 0.05 N (mean margin ~35 N)
 GEOMETRY_RESOLUTION = 1e-3
+#: point contacts whose axes (relative to the first contact) agree to this (rad) share one cone: a point
+#: gives no normal of its own (hand contacts turn with the hand; a seat normal tilts with the feet)
+ORIENTATION_RESOLUTION = 1e-2
 
 
 def skew(r: np.ndarray) -> np.ndarray:
@@ -279,9 +282,12 @@ class ConeMargin:
 
 
 def cone_margin(distances: np.ndarray) -> ConeMargin:
-    """Margin, H and inside flags from face distances (N, F); NaN rows (no contact) stay NaN/False."""
+    """Margin, H and inside flags from face distances (N, F); NaN rows (no contact) stay NaN/False.
+
+    A cone without faces (F = 0: the contacts can hold any wrench, e.g. hands pressing on opposite
+    sides) has margin +inf and H = 0."""
     d = np.atleast_2d(np.asarray(distances, dtype=float))
-    margin = np.min(d, axis=1)
+    margin = np.min(d, axis=1, initial=np.inf)
     inside = margin > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         potential = np.where(inside, np.sum(1.0 / d, axis=1), np.inf)
@@ -303,12 +309,15 @@ def contact_frame(contact: Contact) -> np.ndarray:
 
 def _local_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple[tuple, list[Contact]]:
     """Contacts in the frame (``centre``, world_R ``frame``) and a key of their corners there,
-    rounded to GEOMETRY_RESOLUTION (m). The contacts themselves stay exact: rounding would break
-    their flatness."""
+    rounded to GEOMETRY_RESOLUTION (m), and of a point contact's axes, rounded to
+    ORIENTATION_RESOLUTION (rad). The contacts themselves stay exact: rounding would break their
+    flatness."""
     local = [Contact(corners=(c.corners - centre) @ frame, rotation=frame.T @ c.rotation, friction=c.friction)
              for c in contacts]
-    q = GEOMETRY_RESOLUTION
-    return tuple((np.round(c.corners / q).tobytes(), c.friction) for c in local), local
+    key = tuple((np.round(c.corners / GEOMETRY_RESOLUTION).tobytes(),
+                 np.round(c.rotation / ORIENTATION_RESOLUTION).tobytes() if len(c.corners) == 1 else b"", c.friction)
+                for c in local)
+    return key, local
 
 
 def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81)) -> ConeMargin:
@@ -316,8 +325,9 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
 
     The wrench of frame k is taken at the centroid of its contact corners. Cones are computed in
     the frame of the first contact placed at that centroid, once per distinct relative geometry
-    (rounded to GEOMETRY_RESOLUTION), so feet that keep their relative placement cost one convex
-    hull per run while they move. Frames without contact get NaN margin and ``inside=False``.
+    (rounded to GEOMETRY_RESOLUTION and ORIENTATION_RESOLUTION), so feet that keep their relative
+    placement cost one convex hull per run while they move. Frames without contact get NaN margin
+    and ``inside=False``; a cone without faces (the contacts hold any wrench) margin +inf.
     """
     com = np.asarray(com, dtype=float)
     n = len(com)

@@ -2,6 +2,9 @@
 "use strict";
 window.pibench = window.pibench || {};
 
+/** Okabe-Ito colours (colour-blind safe), in the order the plots use them. */
+pibench.COLOURS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000"];
+
 /** Fetch a JSON resource of the REST API; throws an Error carrying .status and .body on non-2xx. */
 pibench.api = async function (path, options) {
   const response = await fetch(path, Object.assign({ headers: { Accept: "application/json" } }, options || {}));
@@ -61,8 +64,9 @@ pibench.say = function (element, message, kind) {
 };
 
 /**
- * Plotly, loaded on demand after the page's content (the page preloads it with <link rel=preload>),
- * so that evaluating the 4.8 MB bundle never delays the first paint of tables and text.
+ * Plotly, loaded on demand after the page's content is painted (the page preloads it with
+ * <link rel=preload>), so that evaluating the 4.8 MB bundle never delays the first paint of tables
+ * and text.
  */
 pibench.plotly = function () {
   if (!pibench.plotlyLoading) {
@@ -72,7 +76,8 @@ pibench.plotly = function () {
       script.src = document.querySelector("link[rel=preload][as=script]").href;
       script.addEventListener("load", () => resolve(window.Plotly));
       script.addEventListener("error", () => reject(new Error("the plotting library could not be loaded")));
-      document.head.appendChild(script);
+      // after the next frame: the content is painted before the bundle is evaluated
+      requestAnimationFrame(() => window.setTimeout(() => document.head.appendChild(script), 0));
     });
   }
   return pibench.plotlyLoading;

@@ -6,7 +6,7 @@
  */
 "use strict";
 (function () {
-  const COLOURS = { zmp: "#0072B2", cop: "#D55E00", cp: "#009E73", fpe: "#CC79A7" };
+  const COLOURS = { zmp: pibench.COLOURS[0], cop: pibench.COLOURS[1], cp: pibench.COLOURS[2], fpe: pibench.COLOURS[3] };
   const LABELS = { zmp: "ZMP", cop: "CoP", cp: "capture point", fpe: "FPE" };
   const LAYOUT = { margin: { l: 60, r: 20, t: 40, b: 40 }, height: 440, font: { size: 13 },
     legend: { orientation: "h", x: 0, y: -0.26, yanchor: "top" } };
@@ -57,6 +57,52 @@
     return traces;
   }
 
+  /** The four figures: [div id, traces, layout, text shown when there is no data]. */
+  function figures(cols, bos, seatOff) {
+    const timeAxes = {
+      xaxis: { title: { text: "time [s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
+    };
+    const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k])
+      .map((k) => line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]));
+    const am = ["am_x", "am_y", "am_z"].filter((k) => cols[k])
+      .map((k, i) => line(cols, "time", k, "L" + k.slice(3), [COLOURS.zmp, COLOURS.cop, COLOURS.cp][i]));
+    const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
+    return [
+      ["plot-bos", trajectories(cols, bos), {
+        title: { text: "Trajectories over the base of support" },
+        xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" }, scaleanchor: "x", scaleratio: 1 },
+      }, "No ZMP/CoP/CP/FPE columns in the per-frame table."],
+      ["plot-dist", dist, Object.assign({
+        title: { text: "Distance to the BoS (> 0 inside)" },
+        yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
+      }, timeAxes), "No BoS distance columns in the per-frame table."],
+      ["plot-am", am, Object.assign({
+        title: { text: "Centroidal angular momentum / (m l²)" }, yaxis: { title: { text: "[1/s]" } },
+      }, timeAxes), "No angular momentum columns in the per-frame table."],
+      ["plot-chair", chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [], Object.assign({
+        title: { text: "Vertical chair force" }, yaxis: { title: { text: "force [N]" } }, showlegend: true,
+      }, timeAxes), "This run has no chair force (not a sit-to-stand run, or no chair file uploaded)."],
+    ];
+  }
+
+  function inView(id) {
+    const box = document.getElementById(id).getBoundingClientRect();
+    return box.bottom > 0 && box.top < window.innerHeight;
+  }
+
+  /** Resolves when the div comes near the viewport, or when the browser is idle (at most 1 s later). */
+  function nearOrIdle(id) {
+    return new Promise((resolve) => {
+      const observer = new IntersectionObserver((entries) => {
+        if (entries.some((e) => e.isIntersecting)) done();
+      }, { rootMargin: "200px" });
+      const idle = window.requestIdleCallback || ((f) => window.setTimeout(f, 50));
+      function done() { observer.disconnect(); resolve(); }
+      observer.observe(document.getElementById(id));
+      idle(done, { timeout: 1000 });
+    });
+  }
+
   async function main() {
     const context = JSON.parse(document.getElementById("run-context").textContent);
     pibench.plots = {};
@@ -71,30 +117,12 @@
       return;
     }
     performance.mark("pibench:data");  // plot data and Plotly ready (read by benchmarks/page_latency.py)
-    const cols = data.columns;
-    const seatOff = context.seat_off;
-    const timeAxes = {
-      xaxis: { title: { text: "time [s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
-    };
-    draw("plot-bos", trajectories(cols, data.bos), {
-      title: { text: "Trajectories over the base of support" },
-      xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" }, scaleanchor: "x", scaleratio: 1 },
-    }, "No ZMP/CoP/CP/FPE columns in the per-frame table.");
-    const dist = ["zmp", "cop", "cp", "fpe"].filter((k) => cols["d_bos_" + k])
-      .map((k) => line(cols, "time", "d_bos_" + k, LABELS[k], COLOURS[k]));
-    draw("plot-dist", dist, Object.assign({
-      title: { text: "Distance to the BoS (> 0 inside)" },
-      yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
-    }, timeAxes), "No BoS distance columns in the per-frame table.");
-    const am = ["am_x", "am_y", "am_z"].filter((k) => cols[k])
-      .map((k, i) => line(cols, "time", k, "L" + k.slice(3), ["#0072B2", "#D55E00", "#009E73"][i]));
-    draw("plot-am", am, Object.assign({
-      title: { text: "Centroidal angular momentum / (m l²)" }, yaxis: { title: { text: "[1/s]" } },
-    }, timeAxes), "No angular momentum columns in the per-frame table.");
-    const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
-    draw("plot-chair", chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [], Object.assign({
-      title: { text: "Vertical chair force" }, yaxis: { title: { text: "force [N]" } },
-    }, timeAxes), "This run has no chair force (not a sit-to-stand run, or no chair file uploaded).");
+    // the figures in view first; the others when scrolled to or when the browser is idle
+    const all = figures(data.columns, data.bos, context.seat_off);
+    const later = all.filter(([id]) => !inView(id));
+    all.filter((f) => !later.includes(f)).forEach((f) => draw(...f));
+    performance.mark("pibench:plots-visible");
+    await Promise.all(later.map((f) => nearOrIdle(f[0]).then(() => draw(...f))));
     performance.mark("pibench:plots");
     document.body.dataset.plotsReady = "1";
   }

@@ -40,12 +40,13 @@
       return {
         type: "scatter", mode: "lines+markers", name: name, xaxis: "x", yaxis: i ? "y" + (i + 1) : "y",
         x: rows.map((c) => c.level), y: rows.map((c) => c.pis[name].mean),
+        line: { color: pibench.COLOURS[i % pibench.COLOURS.length] }, marker: { size: 8 },
         error_y: { type: "data", array: rows.map((c) => c.pis[name].std || 0), visible: true },
       };
     });
     const layout = {
       title: { text: "Main PIs against " + summary.difficulty.variable }, showlegend: false, height: 170 * shown.length + 80,
-      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 70, r: 20, t: 40, b: 64 },
+      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 84, r: 20, t: 40, b: 64 },
     };
     shown.forEach((name, i) => {
       const unit = (conditions.find((c) => c.pis[name] && c.pis[name].unit) || { pis: { [name]: {} } }).pis[name].unit;

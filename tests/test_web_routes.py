@@ -1,17 +1,20 @@
-"""Every page's empty state and error page says what to do next, with a link to do it.
+"""The pages without a browser: every empty state and error page says what to do next (with a
+link to do it), and the Plotly bundle is served compressed and cacheable for good.
 
-In-process app (FastAPI TestClient, SQLite, no job worker: uploaded runs stay queued), no browser.
+In-process app (FastAPI TestClient, SQLite, no job worker: uploaded runs stay queued).
 """
 
 from __future__ import annotations
 
 import re
+from importlib import metadata
 from html.parser import HTMLParser
 
 import pytest
 from fastapi.testclient import TestClient
 
 from app.main import create_app
+from app.web.routes import PLOTLY_FILE
 from test_api_fixtures import CONDITION, TRIAL_FILES, create_experiment, make_settings, upload_robot
 from conftest import STS_EXPERIMENT
 
@@ -101,6 +104,8 @@ def test_experiment_without_runs_and_run_waiting_for_its_jobs(client):
     assert "This page updates by itself while the jobs run." in html
     assert 'id="run-status" class="badge queued"' in html
     assert "plots-h" not in html and "pis-h" not in html  # no plot or PI table before results
+    versioned = f'href="/static/plotly.min.js?v={metadata.version("plotly")}"'
+    assert versioned in page(client, f"/experiments/{experiment['id']}")  # preloaded once runs exist
     data = client.get(f"/runs/{run}/plot-data.json")
     assert data.status_code == 404 and "no per-frame metrics table" in data.json()["detail"]
 
@@ -119,3 +124,16 @@ def test_error_pages_say_what_went_wrong_and_where_to_go(client, path, status, m
     assert message in alert["text"], alert
     main = html.split('<main id="main"')[1].split("</main>")[0]
     assert re.findall(r'href="([^"]+)"', main) == ["/", "/robots", "/experiments/new"]  # the ways on
+
+
+
+def test_plotly_bundle_is_gzipped_and_cached_for_good(client):
+    url = f"/static/plotly.min.js?v={metadata.version('plotly')}"
+    plain = PLOTLY_FILE.read_bytes()
+    packed = client.get(url, headers={"Accept-Encoding": "gzip"})
+    assert packed.headers["content-encoding"] == "gzip"
+    assert packed.headers["cache-control"] == "public, max-age=31536000, immutable"
+    assert int(packed.headers["content-length"]) < len(plain) / 2
+    assert packed.content == plain  # httpx decodes the gzip body: the bundle, byte for byte
+    identity = client.get(url, headers={"Accept-Encoding": "identity"})
+    assert "content-encoding" not in identity.headers and identity.content == plain
