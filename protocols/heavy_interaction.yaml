@@ -22,7 +22,8 @@ testbed:
   name: payload or instrumented table
   description: >-
     Payload of known mass held in both hands, or a table whose resistance is measured by a force
-    sensor; condition.yaml gives the hand force (N) and the time it starts (hand_force_start, s).
+    sensor; condition.yaml gives the hand force (hand_force, N per hand, or payload_mass, kg) and
+    the time it acts from (load_time, s).
   equipment: [payloads, instrumented table, safety harness]
 input_files:
   required: [pos.csv, vel.csv, acc.csv, trq.csv, ftl.csv, ftr.csv, condition.yaml, robot.yaml, "*.urdf"]
@@ -31,7 +32,7 @@ pi_algo:
   - name: interaction
     description: hand force held with balance kept
   - name: wrench_cone_margin
-    description: contact-wrench-cone margin of the feet
+    description: contact-wrench-cone margin of the feet and the robot.yaml hand_contacts (table_push, from load_time)
 pis:
   - {name: interaction_balance_kept, unit: "1", type: scalar, intra_run: none, inter_run: [[0, sum], [0, mean]]}
   - {name: interaction_max_sustained_force, unit: N, type: scalar, intra_run: max, inter_run: [[0, mean], [0, min]]}

@@ -28,7 +28,7 @@ def _label(condition: dict) -> str:
     return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in condition.items())
 
 
-def _number(value) -> float:
+def _float_or_nan(value) -> float:
     return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else np.nan
 
 
@@ -40,7 +40,7 @@ def summary_table(summary: dict) -> pd.DataFrame:
         for pi, entry in c["pis"].items():
             for op, value in entry.items():
                 if op not in ("n", "unit") and not isinstance(value, list):
-                    row[f"{pi}_{op}"] = _number(value)
+                    row[f"{pi}_{op}"] = _float_or_nan(value)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -52,15 +52,15 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
     paths = []
     for spec in protocol.pis:
         for _, op in spec.inter_run:
-            values = [_number(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]]
+            values = [_float_or_nan(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]]
             unit = f"({spec.unit})^2" if op == "var" else spec.unit
             paths.append(write_pi(folder, f"{spec.name}_{op}", vector(values, label=labels, unit=unit)))
     score = summary["score"]
     if score["groups"]:
-        doc = vector([_number(g["value"]) for g in score["groups"]],
+        doc = vector([_float_or_nan(g["value"]) for g in score["groups"]],
                      label=[_label(g["group"]) for g in score["groups"]], unit=score["unit"])
     else:
-        doc = scalar(_number(score["value"]), unit=score["unit"])
+        doc = scalar(_float_or_nan(score["value"]), unit=score["unit"])
     paths.append(write_pi(folder, "protocol_score", doc))
     paths.append(write_pi(folder, "protocol_score_rule", string(score["rule"])))
     return paths
@@ -83,8 +83,8 @@ def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
         spec = protocol.pi(name)
         for label, conditions in groups.items():
             level = np.array([c["level"] for c in conditions], dtype=float)
-            mean = np.array([_number(c["pis"].get(name, {}).get("mean")) for c in conditions])
-            std = np.array([_number(c["pis"].get(name, {}).get("std")) for c in conditions])
+            mean = np.array([_float_or_nan(c["pis"].get(name, {}).get("mean")) for c in conditions])
+            std = np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
             ax.errorbar(level, mean, yerr=np.nan_to_num(std), marker="o", capsize=3, label=label or None)
         if summary["difficulty"]["harder"] == "lower":
             ax.invert_xaxis()

@@ -28,13 +28,14 @@ def base_tilt(quaternion_xyzw: np.ndarray) -> np.ndarray:
     return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y) / norm2, -1.0, 1.0))
 
 
-def _at(time: np.ndarray, t: float) -> int:
+def _frame_at(time: np.ndarray, t: float) -> int:
+    """Index of the first frame at or after ``t`` (s), clipped to the run."""
     return int(np.clip(np.searchsorted(time, t), 0, len(time) - 1))
 
 
 def com_excursion(time: np.ndarray, com: np.ndarray, push_time: float) -> float:
     """Max horizontal distance (m) of the CoM (N, 3) from its position at ``push_time`` (s)."""
-    k = _at(time, push_time)
+    k = _frame_at(time, push_time)
     return float(np.max(np.linalg.norm(com[k:, :2] - com[k, :2], axis=1)))
 
 
@@ -50,5 +51,5 @@ def recovery_time(time: np.ndarray, com_vel: np.ndarray, push_time: float, push_
 def fell(time: np.ndarray, com: np.ndarray, tilt: np.ndarray, push_time: float) -> bool:
     """True when, from ``push_time`` (s) on, the CoM (N, 3) m drops below FALL_HEIGHT_RATIO of its
     height at the push or the base ``tilt`` (N,) rad exceeds FALL_TILT."""
-    k = _at(time, push_time)
+    k = _frame_at(time, push_time)
     return bool(np.min(com[k:, 2]) < FALL_HEIGHT_RATIO * com[k, 2] or np.max(tilt[k:]) > FALL_TILT)
