@@ -96,3 +96,12 @@ def test_facts_get_captions_with_units():
     scalars, lists = views.split_facts({"mass_model": 77.6, "foot_frames": {"left": "a"}, "joints": ["j1"]})
     assert scalars == [("Mass, URDF [kg]", 77.6), ("Foot frames left", "a")]
     assert lists == [("Joints", ["j1"])]
+
+
+def test_timestamps_are_time_elements_and_validation_errors_name_the_parameter():
+    from datetime import datetime
+
+    assert views.when(datetime(2026, 3, 4, 5, 6, 7)) == '<time datetime="2026-03-04T05:06:07">2026-03-04 05:06</time>'
+    assert views.when(None) == "—"
+    errors = [{"loc": ("path", "run_id"), "msg": "Input should be a valid integer", "input": "abc"}]
+    assert views.validation_message(errors) == "run_id 'abc': Input should be a valid integer"

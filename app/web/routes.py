@@ -206,7 +206,7 @@ def leaderboard_page(request: Request, protocol_id: str, session: SessionDep):
 
 @lru_cache(maxsize=1)
 def _plotly_gzip() -> bytes:
-    """The Plotly bundle gzip-compressed once per process (4.8 MB -> ~1.4 MB)."""
+    """The Plotly bundle gzip-compressed once per process (4.8 MB -> 1.5 MB, ~0.3 s)."""
     return gzip.compress(PLOTLY_FILE.read_bytes(), compresslevel=6)
 
 

@@ -77,7 +77,7 @@ pibench.plotly = function () {
       script.addEventListener("load", () => resolve(window.Plotly));
       script.addEventListener("error", () => reject(new Error("the plotting library could not be loaded")));
       // after the next frame: the content is painted before the bundle is evaluated
-      document.head.appendChild(script);
+      requestAnimationFrame(() => window.setTimeout(() => document.head.appendChild(script), 0));
     });
   }
   return pibench.plotlyLoading;
