@@ -11,15 +11,20 @@ Loading starts at ``load_start`` and reaches its full value ``LOAD_RAMP`` s late
   The hands hold their set-points compliantly and the CoM shifts back (eq. 15).
 - ``push``: a table (a box welded to the world) stands just in front of the hands; from
   ``load_start`` the hand set-points move into it over ``LOAD_RAMP`` s so that each hand presses
-  with ``hand_force`` [N] (set-point offset = force / hand stiffness).
+  with ``hand_force`` [N] (set-point offset = force / hand stiffness). The robot.yaml written
+  declares the contacts the scene has (:func:`hand_contacts_section`: a point at the front of each
+  hand sphere, normal -x world, MuJoCo's friction of the pair), and condition.yaml the window in
+  which the table really touches the hands (:func:`contact_window`).
 
 Success = no fall (:func:`simulation.scenarios.push_recovery.has_fallen`) and, for ``lift``, the
 payload still on the hands at the end. condition.yaml (the keys of protocols/heavy_interaction.yaml
 and ``pi_algorithms.scenarios.programs.hand_force``): ``protocol: heavy_interaction``, ``task``
 (``payload_lift`` or ``table_push``), ``hand_force`` [N per hand: the commanded push, or half the
 payload's weight], ``payload_mass`` [kg, lift], ``load_start`` [s], ``load_time`` [s, from when the
-full hand force acts = load_start + LOAD_RAMP], ``success``, the controller and the GIWC potential
-summary. ``pibench generate heavy-interaction --out OUT`` writes one experiment folder per task
+full hand force acts = load_start + LOAD_RAMP], for ``push`` ``hand_contact_start`` /
+``hand_contact_end`` [s, kinematic clock: the first / last recorded frame where the table's force on
+the hands exceeds ``TOUCH_FORCE``; absent when they never touch], ``success``, the controller and
+the GIWC potential summary. ``pibench generate heavy-interaction --out OUT`` writes one experiment folder per task
 (robot files, run folders, ``summary.yaml``).
 """
 
@@ -30,6 +35,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pinocchio as pin
 from tqdm import tqdm
 
 from simulation.dataset_writer import RunRecorder, copy_robot_files
@@ -47,6 +53,10 @@ LOAD_RAMP = 1.0
 TASK_NAMES = {"lift": "payload_lift", "push": "table_push"}
 #: hand positions at the standing posture (world, m), from the standing configuration
 HANDS_X, HANDS_Y, HANDS_Z = 0.267, 0.29, 0.816
+#: the table touches the hands while its force on them exceeds this [N] (MuJoCo: 0 when apart)
+TOUCH_FORCE = 1.0
+#: direction (world) of the force the table's near face applies to a hand
+TABLE_NORMAL = np.array([-1.0, 0.0, 0.0])
 
 
 class GraspScene(Scene):
@@ -102,6 +112,47 @@ def table() -> BoxObject:
                      half_size=(depth, 0.6, 0.05), mass=None)
 
 
+def hand_contacts_section(scene: Scene) -> str:
+    """robot.yaml ``hand_contacts:`` (schema: ``pi_algorithms.ingest.robot_config.HandContact``) of
+    the table push, as YAML text: per hand link, a point contact at the front of its collision
+    sphere (``HAND_RADIUS`` m along world +x from the link origin, where the sphere meets the
+    table's near face) with the normal ``TABLE_NORMAL``, both in the link frame at the scene's
+    current (standing) configuration; friction = MuJoCo's for the pair (the larger of the two
+    geoms' sliding friction, MuJoCo's default combination)."""
+    m = scene.model
+    q, _ = scene.robot_state()
+    data = scene.pin_model.createData()
+    pin.framesForwardKinematics(scene.pin_model, data, q)
+    mu = max(m.geom_friction[m.geom("table").id, 0],
+             *(m.geom_friction[m.geom(f"{side}_hand").id, 0] for side in SIDES))
+    lines = ["", "# Hand contacts of the simulated table push (simulation/scenarios/heavy_interaction.py):",
+             "# the front of each hand sphere, normal: the table pushes back along world -x (link axes at",
+             "# the standing posture); active from condition.yaml hand_contact_start to hand_contact_end.",
+             "hand_contacts:"]
+    for link in scene.options.hand_links:
+        world_R_link = data.oMf[scene.pin_model.getFrameId(link)].rotation
+        point = world_R_link.T @ (HAND_RADIUS * -TABLE_NORMAL)
+        normal = world_R_link.T @ TABLE_NORMAL
+        lines += [f"  - frame: {link}", "    type: point",
+                  f"    point: [{', '.join(f'{x:.6f}' for x in point)}]  # m, link frame",
+                  f"    normal: [{', '.join(f'{x:.6f}' for x in normal)}]  # force on the hand, link frame",
+                  f"    friction: {mu:g}"]
+    return "\n".join(lines) + "\n"
+
+
+def contact_window(recorder: RunRecorder) -> dict[str, float]:
+    """``hand_contact_start`` / ``hand_contact_end`` [s, from the first recorded frame]: first and
+    last recorded frame where the objects' force on both hands together exceeds ``TOUCH_FORCE``
+    (the simulator's contact forces); empty when they never touch."""
+    time = np.array([f.time for f in recorder.frames])
+    force = np.array([np.linalg.norm(f.contacts.hand_force, axis=1).sum() for f in recorder.frames])
+    touching = np.flatnonzero(force > TOUCH_FORCE)
+    if not len(touching):
+        return {}
+    return {"hand_contact_start": round(float(time[touching[0]] - time[0]), 6),
+            "hand_contact_end": round(float(time[touching[-1]] - time[0]), 6)}
+
+
 def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
                     duration: float = 3.0, load_start: float = 0.5, timestep: float = 0.002,
                     experiment: Path | None = None) -> dict:
@@ -132,6 +183,7 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
             # handed over: a helper's upward support fades out over LOAD_RAMP s
             scene.data.xfrc_applied[box, 2] = weight * max(0.0, 1.0 - (t - load_start) / LOAD_RAMP)
     else:
+        scene.robot_yaml_extra = hand_contacts_section(scene)
         offset = TABLE_GAP + load / ctrl.gains.hand_stiffness
 
         def on_step(t: float) -> None:
@@ -148,7 +200,7 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
                  "hand_force": hand_force(task, load, gravity),
                  **({"payload_mass": float(load)} if lift else {}),
                  "load_start": load_start, "load_time": load_start + LOAD_RAMP,
-                 "controller": "abi-farraj", "success": success, **outcome.energy}
+                 **({} if lift else contact_window(recorder)), "controller": "abi-farraj", "success": success, **outcome.energy}
     recorder.write(run_dir, condition, copy_robot=experiment is None)
     if experiment is not None:
         copy_robot_files(scene, experiment)
