@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+import pinocchio as pin
 import pytest
 import yaml
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest import read_run
+from pi_algorithms.ingest import load_robot_config, read_run
 from pi_algorithms.model import RobotModel
 from simulation.scenarios import heavy_interaction, push_recovery
 from simulation.scenarios.push_recovery import DEFAULT_ROBOT, Push, run_push
@@ -76,6 +77,25 @@ def test_table_push_hand_force_matches_condition(tmp_path):
     for side in ("l", "r"):
         assert -50.0 < truth[f"{side}hand_fx"][-20:].mean() < -30.0  # 40 N ± 25 %
     assert DEFAULT_ROBOT.exists()
+    # the contact window is when the simulator's table force on the hands is non-zero: the hands
+    # touch after the set-points have covered the 1 cm gap, before the full force, to the end
+    force = sum(np.linalg.norm([truth[f"{s}hand_f{a}"] for a in "xyz"], axis=0) for s in "lr")
+    touching = truth["time"][force > 0]
+    assert condition["hand_contact_start"] == touching[0] and condition["hand_contact_end"] == touching[-1]
+    np.testing.assert_allclose(np.diff(touching), 0.01)  # one window (100 Hz), no bounce
+    assert condition["load_start"] < touching[0] < condition["load_time"] and touching[-1] == truth["time"][-1]
+    # robot.yaml declares those contacts: the front of each hand sphere, normal -x (the table pushes
+    # back), MuJoCo's friction of the hand-table pair (the larger of the geoms': 1.0 and 0.8)
+    contacts = load_robot_config(run_dir / "robot.yaml").hand_contacts
+    assert [h.frame for h in contacts] == list(heavy_interaction.HAND_FRAMES)
+    assert all(h.half_size is None and h.friction == 1.0 for h in contacts)  # points
+    robot = RobotModel.from_config(run_dir / "robot.yaml")
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, read_run(run_dir, robot).q[0])
+    for h in contacts:
+        placement = data.oMf[robot.model.getFrameId(h.frame)]
+        np.testing.assert_allclose(placement.rotation @ h.point, [heavy_interaction.HAND_RADIUS, 0, 0], atol=1e-6)
+        np.testing.assert_allclose(placement.rotation @ h.rotation[:, 2], [-1, 0, 0], atol=1e-6)
 
 
 def test_lift_payload_grasp_carries_its_weight_and_com_moves_back(tmp_path):

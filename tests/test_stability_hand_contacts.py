@@ -1,5 +1,6 @@
 """Hand contacts in the wrench-cone margin: an analytic wall push, activation from condition.yaml,
-and a simulated table push (MuJoCo) whose hands hold what the feet alone cannot."""
+and the generated table push (MuJoCo), whose robot.yaml and condition.yaml declare the contacts
+the simulator has and whose hands hold what the feet alone cannot."""
 
 from __future__ import annotations
 
@@ -12,8 +13,10 @@ import pytest
 import yaml
 
 from conftest import REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT
+from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.model import RobotModel
+from pi_algorithms.outputs import read_pi
 from pi_algorithms.pipeline import compute_run
 from pi_algorithms.ingest import load_robot_config, read_run
 from pi_algorithms.stability.contacts import (active_contacts, frame_placements, hand_contact_frames,
@@ -111,27 +114,23 @@ def test_declared_palm_rectangle_turns_with_its_frame(tmp_path):
     assert palm.friction == 0.3 and len(palm.corners) == 4
 
 
-# -- robot.yaml hand_contacts + condition.yaml on a simulated table push -----------------------
+# -- robot.yaml hand_contacts + condition.yaml of the generated table push ----------------------
 
 PUSH = SAMPLE_DATA / "generated" / "heavy_interaction" / "push"
 HAND_FRAMES = ["hand_left_mrl_link", "hand_right_mrl_link"]
 #: the scene's hand spheres (simulation.scene.SceneOptions.hand_radius, m) touch the table at +x
 HAND_RADIUS = 0.04
+#: MuJoCo's friction of the hand-table pair: the larger of the geoms' (hand sphere 1.0, table 0.8)
+MU_TABLE = 1.0
 
 
 @pytest.fixture(scope="module")
-def push_robot_yaml(tmp_path_factory):
-    """The generated experiment's robot.yaml with a point contact on each hand sphere's front, normal
-    -x (the table pushes back), both expressed in the hand frames at the first frame."""
-    if not PUSH.is_dir():
-        pytest.skip("sample_data/generated/heavy_interaction/push not generated")
-    folder = tmp_path_factory.mktemp("hands")
+def feet_only_robot_yaml(tmp_path_factory):
+    """The generated experiment's robot.yaml without its hand_contacts."""
+    folder = tmp_path_factory.mktemp("feet_only")
     shutil.copy(PUSH / "reemc_identified.urdf", folder)
-    robot = RobotModel.from_config(PUSH / "robot.yaml")
-    _, rotations = frame_placements(robot, read_run(PUSH / "push_20N", robot).q[:1], HAND_FRAMES)
     doc = yaml.safe_load((PUSH / "robot.yaml").read_text())
-    doc["hand_contacts"] = [{"frame": name, "point": (R.T @ [HAND_RADIUS, 0, 0]).tolist(),
-                             "normal": (R.T @ [-1.0, 0, 0]).tolist()} for name, R in zip(HAND_FRAMES, rotations[0])]
+    del doc["hand_contacts"]
     (folder / "robot.yaml").write_text(yaml.safe_dump(doc))
     return folder / "robot.yaml"
 
@@ -142,20 +141,68 @@ def measured_hand_force(run_dir) -> np.ndarray:
     return sum(np.linalg.norm(truth[[f"{s}hand_f{a}" for a in "xyz"]].to_numpy(), axis=1) for s in "lr")
 
 
-def test_table_push_hands_hold_what_the_feet_cannot(push_robot_yaml):
+def test_generated_push_declares_the_contacts_the_simulator_has():
+    """robot.yaml: a point at the front of each hand sphere, normal -x (the table pushes back), the
+    pair's MuJoCo friction; condition.yaml: the hand contacts are active exactly in the frames where
+    the table's measured force on the hands exceeds 5 N."""
+    robot = RobotModel.from_config(PUSH / "robot.yaml")
+    assert [h.frame for h in robot.config.hand_contacts] == HAND_FRAMES
+    assert all(h.half_size is None and h.friction == MU_TABLE for h in robot.config.hand_contacts)
+    for name in ("push_20N", "push_50N"):
+        result = compute_run(robot, PUSH / name)
+        active = active_contacts(result)
+        np.testing.assert_array_equal(active.hands, measured_hand_force(PUSH / name) > 5.0)
+        k = int(np.argmax(active.hands))
+        positions, _ = frame_placements(result.robot, result.run.q[k:k + 1], HAND_FRAMES)
+        for hand, p in zip(active.per_frame[k][-2:], positions[0]):
+            np.testing.assert_allclose(hand.corners[0], p + [HAND_RADIUS, 0, 0], atol=2e-3)  # the hand barely turns
+            np.testing.assert_allclose(hand.rotation[:, 2], [-1, 0, 0], atol=0.05)
+
+
+def test_run_pi_keeps_the_survived_push_inside_the_cone_while_the_hands_push(tmp_path):
+    """``run_pi wrench_cone_margin`` on every run the generator says survived: 100 % inside, with the
+    hand contacts in the frames the MuJoCo table holds the hands (> 5 N), each of them inside."""
+    summary = yaml.safe_load((PUSH / "summary.yaml").read_text())
+    survived = [r["run"] for r in summary["runs"] if r["success"]]
+    assert survived == ["push_20N"]
+    for name in survived:
+        run_dir, out = PUSH / name, tmp_path / name
+        inputs = [*(run_dir / f"{n}.csv" for n in ("pos", "vel", "acc", "trq", "ftl", "ftr")),
+                  run_dir / "condition.yaml", PUSH / "robot.yaml", PUSH / "reemc_identified.urdf"]
+        assert main(["run_pi", "wrench_cone_margin", *map(str, inputs), str(out)]) == 0
+        held = measured_hand_force(run_dir) > 5.0
+        assert read_pi(out / "cwc_inside_pct.yaml")["value"] == 100.0
+        assert read_pi(out / "cwc_margin_min.yaml")["value"] > 15.0
+        assert (f"hand contacts (condition.yaml hand_contact_start) in {held.sum()} frames"
+                in read_pi(out / "cwc_notes.yaml")["value"])
+        margin, _ = contact_margin(compute_run(PUSH / "robot.yaml", run_dir))
+        assert held.sum() == 190 and margin.margin[held].min() > 60.0
+
+
+def test_table_push_hands_hold_what_the_feet_cannot(feet_only_robot_yaml):
     """push_50N (the robot falls): while the table pushes the hands (> 5 N measured) and the robot is
     still up (CoM above 0.9 of its start height), the feet alone are outside the cone in many frames;
     with the declared hand contacts every such frame is inside."""
-    result = compute_run(push_robot_yaml, PUSH / "push_50N")
+    result = compute_run(PUSH / "robot.yaml", PUSH / "push_50N")
     margin, active = contact_margin(result)
-    feet_only = contact_margin(compute_run(PUSH / "robot.yaml", PUSH / "push_50N"))[0].margin
+    feet_only = contact_margin(compute_run(feet_only_robot_yaml, PUSH / "push_50N"))[0].margin
     com_z = result.quantities.com[:, 2]
     held = active.hands & (measured_hand_force(PUSH / "push_50N") > 5.0) & (com_z > 0.9 * com_z[0])
-    assert held.sum() > 35 and (feet_only[held] < 0).sum() >= 20
-    assert np.all(margin.margin[held] > 0)
-    np.testing.assert_array_equal(margin.margin[~active.hands], feet_only[~active.hands])
-    # fallen, the hands' frame-fixed normals point down and sideways: with the feet they span every
-    # wrench (no face, margin +inf), which the PIs leave out of min and mean
+    assert held.sum() > 100 and (feet_only[held] < 0).sum() >= 25
+    assert np.all(margin.margin[held] > 1.0)
+    before = slice(0, int(np.argmax(active.hands)))  # before the hands touch: the same contacts, the same cones
+    np.testing.assert_array_equal(margin.margin[before], feet_only[before])
+
+
+def test_declared_contacts_kept_after_the_fall_hold_any_wrench():
+    """Without hand_contact_end the contacts stay declared after the hands leave the table: fallen,
+    their frame-fixed normals point down and sideways and with the feet span every wrench (no face,
+    margin +inf), which the PIs leave out of min and mean."""
+    result = compute_run(PUSH / "robot.yaml", PUSH / "push_50N")
+    condition = {k: v for k, v in result.run.condition.items() if k != "hand_contact_end"}
+    result = dataclasses.replace(result, run=dataclasses.replace(result.run, condition=condition))
+    margin, _ = contact_margin(result)
+    com_z = result.quantities.com[:, 2]
     unbounded = np.isposinf(margin.margin)
     assert unbounded.sum() > 5 and com_z[unbounded].max() < 0.7 * com_z[0]
     pis = wrench_cone_pis(result)
@@ -164,24 +211,8 @@ def test_table_push_hands_hold_what_the_feet_cannot(push_robot_yaml):
     assert np.isfinite(pis["cwc_margin_mean"]["value"])
 
 
-def test_table_push_activity_from_load_time_and_pis(push_robot_yaml):
-    result = compute_run(push_robot_yaml, PUSH / "push_20N")
-    run = result.run
-    active = active_contacts(result)
-    np.testing.assert_array_equal(active.hands, run.time >= run.condition["load_time"])
-    k = int(np.argmax(active.hands))
-    positions, rotations = frame_placements(result.robot, run.q[k:k + 1], HAND_FRAMES)
-    hands = active.per_frame[k][-2:]
-    for hand, p, R in zip(hands, positions[0], rotations[0]):
-        np.testing.assert_allclose(hand.corners[0], p + [HAND_RADIUS, 0, 0], atol=2e-3)  # the hand barely turns
-        np.testing.assert_allclose(hand.rotation[:, 2], [-1, 0, 0], atol=0.05)
-    pis = wrench_cone_pis(result)
-    assert "hand contacts (task table_push: from condition.yaml load_time) in 150 frames" in pis["cwc_notes"]["value"]
-    assert pis["cwc_inside_pct"]["value"] == 100.0
-
-
-def test_hand_contact_window_from_condition_keys(push_robot_yaml):
-    run = read_run(PUSH / "push_20N", RobotModel.from_config(push_robot_yaml))
+def test_hand_contact_window_from_condition_keys():
+    run = read_run(PUSH / "push_20N", RobotModel.from_config(PUSH / "robot.yaml"))
 
     def window(**condition):
         return hand_contact_frames(dataclasses.replace(run, condition=condition))
@@ -189,6 +220,9 @@ def test_hand_contact_window_from_condition_keys(push_robot_yaml):
     active, note = window(task="table_push", load_time=1.0, hand_contact_start=2.0, hand_contact_end=2.5)
     np.testing.assert_array_equal(active, (run.time >= 2.0) & (run.time <= 2.5))
     assert "hand_contact_start" in note
+    active, note = window(task="table_push", load_time=1.5)  # without the keys: from load_time
+    np.testing.assert_array_equal(active, run.time >= 1.5)
+    assert "task table_push: from condition.yaml load_time" in note
     for condition in ({"task": "payload_lift", "load_time": 1.0}, {"task": "table_push"}, {}):
         active, note = window(**condition)
         assert not active.any() and "inactive" in note

@@ -106,6 +106,12 @@ def series_elastic_push(tmp_path_factory):
 
 
 def test_energy_matches_the_simulated_controller(series_elastic_push):
+    """V_T from the recorded files alone equals the controller's eq. 10 over the elastic joints (its
+    ``lyapunov_energy_elastic`` log, what the compliance section describes) within 1 mJ at every
+    frame, settling and push alike (measured 0.44 mJ: the CSV files' 6 significant digits); with
+    the rigid joints' terms the section does not model (PD springs 1/2 K_p q~_R^2, joint armature,
+    gravity -g_d,R^T q~_R with g_d,R their measured torques at the equilibrium) it equals the full
+    ``lyapunov_energy`` log within 1 mJ too."""
     run_dir, rigid = series_elastic_push
     result = compute_run(run_dir / "robot.yaml", run_dir)
     pis = lyapunov_pis(result)
@@ -120,18 +126,13 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     potential = result.quantities.mass * 9.81 * result.quantities.com[:, 2]
     v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0])
     assert pis["lyapunov_energy_max"]["value"] == pytest.approx(v_t.max())
-    # the controller's V_T also holds its rigid joints' PD springs and the joint armature
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+    elastic, full = truth["lyapunov_energy_elastic"].to_numpy(), truth["lyapunov_energy"].to_numpy()
+    assert np.ptp(elastic) > 0.15 and np.ptp(full) > 0.4  # the push injects energy, settling removes it
+    np.testing.assert_allclose(v_t, elastic, atol=1e-3)
     others = np.setdiff1d(np.arange(len(robot.joint_names)), idx)
-    q_rigid = run.q[:, robot.joint_q_indices[others]]
-    extra = 0.5 * rigid["kp"] * np.sum((q_rigid - q_rigid[0]) ** 2, axis=1) \
-        + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:] ** 2, axis=1)
-    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")["lyapunov_energy"].to_numpy()
-    before = run.time < 0.5
-    # settling before the push (V_T falls 0.4 J): within 10 mJ
-    np.testing.assert_allclose(v_t[before] + extra[before], truth[before], atol=0.01)
-    # after the push theta_dot comes from differentiated torques (100 Hz): same peak time, and the
-    # energy the push injects agrees within 30 %
-    ours = v_t + extra
-    assert abs(run.time[np.argmax(ours)] - run.time[np.argmax(truth)]) <= 0.05
-    rise = np.max(ours) - ours[before].mean()
-    assert rise == pytest.approx(np.max(truth) - truth[before].mean(), rel=0.3)
+    q_rigid = run.q[:, robot.joint_q_indices[others]] - run.q[0, robot.joint_q_indices[others]]
+    rigid_terms = (0.5 * rigid["kp"] * np.sum(q_rigid**2, axis=1) + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:]**2, axis=1)
+                   - q_rigid @ run.tau[0, others])
+    assert np.ptp(rigid_terms) > 0.1
+    np.testing.assert_allclose(v_t + rigid_terms, full, atol=1e-3)

@@ -136,7 +136,7 @@ def hand_contacts_section(scene: Scene) -> str:
         lines += [f"  - frame: {link}", "    type: point",
                   f"    point: [{', '.join(f'{x:.6f}' for x in point)}]  # m, link frame",
                   f"    normal: [{', '.join(f'{x:.6f}' for x in normal)}]  # force on the hand, link frame",
-                  f"    friction: {mu:g}"]
+                  f"    friction: {float(mu)}"]
     return "\n".join(lines) + "\n"
 
 

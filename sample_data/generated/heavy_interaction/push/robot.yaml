@@ -32,3 +32,18 @@ bos_polygon_r: [[0.12, -0.063, -0.08], [0.12, -0.063, 0.075], [0.12, 0.043, 0.07
 # and 6.6 cm below its axis: fitted so that it lies at both trials' chair heights and ankle
 # distances (docs/protocols.md, "The two REEM-C trials").
 chair_contact: {frames: [leg_left_3_link, leg_right_3_link], point: [0.091, 0.066, 0.0]}
+
+# Hand contacts of the simulated table push (simulation/scenarios/heavy_interaction.py):
+# the front of each hand sphere, normal: the table pushes back along world -x (link axes at
+# the standing posture); active from condition.yaml hand_contact_start to hand_contact_end.
+hand_contacts:
+  - frame: hand_left_mrl_link
+    type: point
+    point: [0.031968, 0.000763, -0.024030]  # m, link frame
+    normal: [-0.799207, -0.019085, 0.600753]  # force on the hand, link frame
+    friction: 1.0
+  - frame: hand_right_mrl_link
+    type: point
+    point: [0.031968, 0.000763, 0.024030]  # m, link frame
+    normal: [-0.799207, -0.019085, -0.600753]  # force on the hand, link frame
+    friction: 1.0

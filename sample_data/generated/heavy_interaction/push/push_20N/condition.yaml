@@ -3,6 +3,8 @@ task: table_push
 hand_force: 20.0
 load_start: 0.5
 load_time: 1.5
+hand_contact_start: 1.1
+hand_contact_end: 2.99
 controller: abi-farraj
 success: true
 giwc_potential_max: 0.1471452259878368

@@ -3,6 +3,8 @@ task: table_push
 hand_force: 50.0
 load_start: 0.5
 load_time: 1.5
+hand_contact_start: 0.87
+hand_contact_end: 1.98
 controller: abi-farraj
 success: false
 giwc_potential_max: 0.8240101628972405
