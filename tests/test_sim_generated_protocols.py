@@ -47,6 +47,11 @@ def test_heavy_interaction_scores_lift_and_push_as_the_generator(heavy_interacti
             # both hands hold 2 x hand_force (the payload's weight) from load_time to the end
             held = read_pi(pis / "interaction_max_sustained_force.yaml")["value"]
             assert held == pytest.approx(2 * run["hand_force"] if run["success"] else 0.0)
+            # the push's hand contacts (robot.yaml) count while the simulated table touches them
+            notes = read_pi(pis / "cwc_notes.yaml")["value"]
+            assert ("condition.yaml hand_contact_start" in notes) == (folder == "push")
+            if run["success"]:
+                assert read_pi(pis / "cwc_inside_pct.yaml")["value"] == 100.0
 
 
 def test_lift_hand_force_is_what_the_grasps_carry():

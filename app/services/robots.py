@@ -6,7 +6,6 @@ import tempfile
 from pathlib import Path, PurePosixPath
 from typing import BinaryIO
 
-import yaml
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -21,21 +20,14 @@ from app.services.urdf import check_urdf
 from app.storage.filestore import FileStore
 from app.storage.names import safe_name
 from app.storage.uploads import NamedBlob, store_uploads
+from pi_algorithms.safe_yaml import load_yaml_mapping
 
 Upload = tuple[str | None, BinaryIO]
 ROBOT_YAML = "robot.yaml"
 
 
-def _urdf_name(robot_yaml: bytes) -> str:
-    """The URDF's name inside the robot folder: the file name ``robotmodel`` refers to."""
-    try:
-        doc = yaml.safe_load(robot_yaml)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise Invalid(f"robot.yaml: invalid YAML: {exc}", file=ROBOT_YAML,
-                      row=mark.line + 1 if mark else None) from None
-    if not isinstance(doc, dict):
-        raise Invalid("robot.yaml: expected a mapping of keys", file=ROBOT_YAML)
+def _urdf_name(doc: dict) -> str:
+    """The URDF's name inside the robot folder: the file name robot.yaml's ``robotmodel`` refers to."""
     model = doc.get("robotmodel")
     if not isinstance(model, str) or not model:
         raise Invalid("robot.yaml: required key missing", file=ROBOT_YAML, key="robotmodel")
@@ -51,8 +43,8 @@ def create_robot(session: Session, store: FileStore, settings: Settings, robot_y
     """Store and validate a robot (safe URDF, its meshes uploaded); nothing is recorded unless
     the PI core loads it."""
     yaml_blob = store.put(robot_yaml[1], settings.max_file_bytes, ROBOT_YAML)
-    yaml_bytes = store.read_bytes(yaml_blob.key)
-    urdf_name = _urdf_name(yaml_bytes)
+    config = load_yaml_mapping(store.read_bytes(yaml_blob.key), ROBOT_YAML)
+    urdf_name = _urdf_name(config)
     if not (urdf[0] or "").lower().endswith(".urdf"):
         raise Invalid(f"urdf: expected a .urdf file, got {urdf[0]!r}", field="urdf", file=urdf[0])
     files = [NamedBlob(ROBOT_YAML, yaml_blob),
@@ -66,7 +58,7 @@ def create_robot(session: Session, store: FileStore, settings: Settings, robot_y
     with tempfile.TemporaryDirectory(prefix="pibench-robot-") as tmp:
         pi_core.materialize(store, [(f.name, f.blob.key) for f in files], Path(tmp))
         facts = pi_core.robot_facts(Path(tmp) / ROBOT_YAML)
-    robot = Robot(name=facts["robotname"], facts=facts, config=yaml.safe_load(yaml_bytes))
+    robot = Robot(name=facts["robotname"], facts=facts, config=config)
     roles = {ROBOT_YAML: "robot_yaml", urdf_name: "urdf"}
     for item in files:
         robot.files.append(RobotFile(name=item.name, role=roles.get(item.name, "mesh"),

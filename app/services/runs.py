@@ -24,6 +24,7 @@ from app.services.protocols import parsed_protocol
 from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys
 from app.storage.filestore import FileStore
 from app.storage.uploads import store_uploads
+from pi_algorithms.safe_yaml import load_yaml_mapping
 
 CONDITION_YAML = "condition.yaml"
 ACTIVE = ("queued", "running")
@@ -43,17 +44,7 @@ def parse_condition_value(text: str) -> Any:
 
 
 def _condition_from_file(data: bytes) -> dict[str, Any]:
-    try:
-        doc = yaml.safe_load(data)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise Invalid(f"condition.yaml: invalid YAML: {exc}", file=CONDITION_YAML,
-                      row=mark.line + 1 if mark else None) from None
-    if doc is None:
-        return {}
-    if not isinstance(doc, dict):
-        raise Invalid("condition.yaml: expected a mapping of keys", file=CONDITION_YAML)
-    return doc
+    return load_yaml_mapping(data, CONDITION_YAML, empty_ok=True)
 
 
 def _check_condition(protocol, condition: dict[str, Any]) -> None:

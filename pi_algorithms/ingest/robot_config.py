@@ -27,11 +27,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance
 from pi_algorithms.ingest.yaml_keys import KeyReader
+from pi_algorithms.safe_yaml import load_yaml_mapping
 
 
 @dataclass(frozen=True)
@@ -108,14 +108,7 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     path = Path(path)
     if not path.is_file():
         raise InputError("file not found", file=path)
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"invalid YAML: {exc}", file=path,
-                         row=mark.line + 1 if mark is not None else None) from None
-    if not isinstance(doc, dict):
-        raise InputError("expected a mapping of keys", file=path)
+    doc = load_yaml_mapping(path.read_text(encoding="utf-8"), path)
     for key in REQUIRED_KEYS:
         if key not in doc:
             raise InputError("required key missing", file=path, key=key)

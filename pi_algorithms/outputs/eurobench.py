@@ -29,6 +29,7 @@ import numpy as np
 import yaml
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.safe_yaml import load_yaml
 
 #: the PI types and the keys each allows (``type`` and ``unit`` are allowed for all)
 PI_KEYS: dict[str, frozenset[str]] = {
@@ -177,15 +178,7 @@ def read_pi(path: str | Path) -> dict:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise InputError("PI file is not UTF-8 text", file=path) from None
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        row = mark.line + 1 if mark is not None else None
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise InputError(f"invalid YAML: {problem}", file=path, row=row) from None
-    except RecursionError:
-        raise InputError("invalid YAML: nested too deeply", file=path) from None
+    doc = load_yaml(text, path)
     validate_pi(doc, source=path)
     return doc
 

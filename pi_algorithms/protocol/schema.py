@@ -9,6 +9,7 @@ from pathlib import Path
 import yaml
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.safe_yaml import load_yaml
 
 #: inter-run aggregation operators of the EUROBENCH platform
 OPERATORS = ("mean", "median", "mode", "std", "min", "max", "var", "sum", "abs", "none")
@@ -263,12 +264,10 @@ def load_protocol(id_or_path: str | Path) -> Protocol:
             known = ", ".join(p.id for p in list_protocols())
             raise InputError(f"unknown protocol '{id_or_path}' (known: {known})", file=path)
     try:
-        data = yaml.safe_load(path.read_text())
+        text = path.read_text()
     except OSError as exc:
         raise InputError(f"cannot read protocol file: {exc.strerror}", file=path) from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        raise InputError(f"invalid YAML: {exc}", file=path, row=mark.line + 1 if mark else None) from None
+    data = load_yaml(text, path)
     protocol = parse_protocol(data, path)
     if path.parent == protocols_dir() and protocol.id != path.stem:
         raise InputError(f"id '{protocol.id}' differs from the file name '{path.stem}'", file=path, key="id")

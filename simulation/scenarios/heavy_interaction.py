@@ -115,7 +115,7 @@ def table() -> BoxObject:
 def hand_contacts_section(scene: Scene) -> str:
     """robot.yaml ``hand_contacts:`` (schema: ``pi_algorithms.ingest.robot_config.HandContact``) of
     the table push, as YAML text: per hand link, a point contact at the front of its collision
-    sphere (``HAND_RADIUS`` m along world +x from the link origin, where the sphere meets the
+    sphere (its radius [m] along world +x from the link origin, where the sphere meets the
     table's near face) with the normal ``TABLE_NORMAL``, both in the link frame at the scene's
     current (standing) configuration; friction = MuJoCo's for the pair (the larger of the two
     geoms' sliding friction, MuJoCo's default combination)."""
@@ -131,7 +131,7 @@ def hand_contacts_section(scene: Scene) -> str:
              "hand_contacts:"]
     for link in scene.options.hand_links:
         world_R_link = data.oMf[scene.pin_model.getFrameId(link)].rotation
-        point = world_R_link.T @ (HAND_RADIUS * -TABLE_NORMAL)
+        point = world_R_link.T @ (-scene.options.hand_radius * TABLE_NORMAL)
         normal = world_R_link.T @ TABLE_NORMAL
         lines += [f"  - frame: {link}", "    type: point",
                   f"    point: [{', '.join(f'{x:.6f}' for x in point)}]  # m, link frame",
