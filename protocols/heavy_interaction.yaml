@@ -32,7 +32,7 @@ pi_algo:
   - name: interaction
     description: hand force held with balance kept
   - name: wrench_cone_margin
-    description: contact-wrench-cone margin of the feet and the robot.yaml hand_contacts (table_push: from condition.yaml hand_contact_start/end, else load_time)
+    description: contact-wrench-cone margin of the feet and the robot.yaml hand_contacts (table_push, active from condition.yaml hand_contact_start to hand_contact_end, else from load_time)
 pis:
   - {name: interaction_balance_kept, unit: "1", type: scalar, intra_run: none, inter_run: [[0, sum], [0, mean]]}
   - {name: interaction_max_sustained_force, unit: N, type: scalar, intra_run: max, inter_run: [[0, mean], [0, min]]}
