@@ -44,9 +44,11 @@ def test_wall_push_extends_the_balanced_com_range_to_the_analytic_bounds():
     """Static equilibrium with feet (friction mu) and a wall the hands push on (friction mu_h, it
     cannot pull): the CoM may lie from the heel -X (no wall force) to the lean where the feet's
     friction and the toe bind, x = (X + mu H - x_w mu_h mu) / (1 - mu_h mu) (moments about the
-    y axis, the hands' friction pulling them down). The feet alone: [-X, X]."""
+    y axis, the hands' friction pulling them down). The feet alone: [-X, X]. The cone comes from the
+    canonical geometry (corners to 1 mm, rotation vectors to 3 mrad: ``wrench_cone``), which moves
+    these bounds by up to 0.5 mm: probed at 1.5 mm."""
     upper = (X + MU * HAND_Z - WALL_X * MU_HAND * MU) / (1.0 - MU_HAND * MU)
-    eps = 1e-4
+    eps = 1.5e-3
     probes = np.array([-X - eps, -X + eps, X - eps, X + eps, upper - eps, upper + eps])
     np.testing.assert_array_equal(static_margins(probes, FEET) > 0, [False, True, True, False, False, False])
     np.testing.assert_array_equal(static_margins(probes, FEET + HANDS) > 0, [False, True, True, True, True, False])

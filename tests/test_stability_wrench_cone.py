@@ -194,3 +194,59 @@ def test_real_trials_seated_frames_are_inside_the_cone_with_the_sample_seat_cont
     assert seated.sum() > 500 and f"{seated.sum()} seated frames with the chair contacts" in "; ".join(notes)
     assert margin.inside[seated].all() and np.min(margin.margin[seated]) > 80.0  # N
     assert np.isfinite(margin.margin).all() and margin.inside.all()  # after seat-off too
+
+
+# -- cones shared between frames: the canonical geometry -----------------------------------------
+
+def exact_margins(result, frames):
+    """Margins (N) of ``frames`` from each one's own exact contacts (one hull per frame), and the
+    inputs of ``rounding_bound``: the contact force along z (N) and the corners' reach (m)."""
+    fq = result.quantities
+    active = contact_margin(result)[1].per_frame
+    margins, normal, reach = [], [], []
+    for k in frames:
+        corners = np.vstack([c.corners for c in active[k]])
+        centre = corners.mean(axis=0)
+        w = -gravito_inertial_wrench(fq.mass, fq.com[k:k + 1], fq.com_acc[k:k + 1], fq.ang_mom_rate[k:k + 1],
+                                     centre, result.robot.config.gravity)
+        margins.append(cone_margin(face_distances(contact_wrench_cone(active[k], centre), w)).margin[0])
+        normal.append(w[0, 2])
+        reach.append(np.linalg.norm(corners - centre, axis=1).max())
+    return np.array(margins), np.array(normal), np.array(reach)
+
+
+def test_a_frames_margin_does_not_depend_on_the_frames_sharing_its_cone():
+    """The hyon 40 N s push (the robot falls, feet on edge): with the first member's exact geometry
+    as the shared cone, frame 219 changed by 92 N with the frames beside it. Now every frame
+    computed alone, or among the run's frames in reverse order, gets the same margin."""
+    result = compute_run(SAMPLE_DATA / "generated" / "push_recovery" / "hyon" / "robot.yaml",
+                         SAMPLE_DATA / "generated" / "push_recovery" / "hyon" / "forward_40Ns")
+    fq, contacts = result.quantities, contact_margin(result)[1].per_frame
+    g = result.robot.config.gravity
+
+    def margins(order):
+        return margin_over_frames(fq.mass, fq.com[order], fq.com_acc[order], fq.ang_mom_rate[order],
+                                  [contacts[k] for k in order], g).margin
+
+    n = result.run.n_frames
+    together = margins(np.arange(n))
+    np.testing.assert_allclose(margins(np.arange(n)[::-1])[::-1], together, rtol=0, atol=1e-9)
+    alone = np.array([margins(np.array([k]))[0] for k in range(n)])
+    np.testing.assert_allclose(alone, together, rtol=0, atol=1e-9)  # N; round-off of batched products
+    assert np.isfinite(together).all() and (together < 0).sum() > 20  # it falls
+
+
+@pytest.mark.parametrize("trial", STS_TRIALS)
+def test_canonical_geometry_changes_inside_margins_by_less_than_the_bound(trial):
+    """Real REEM-C trial (feet + seat, normals vertical): every 3rd frame's margin from its own exact
+    contacts and from the canonical geometry differ by less than ``rounding_bound`` (~0.55 % of the
+    normal force); the measured change (<= 0.37 N) is ~10x below it (>= 4.0 N)."""
+    result = load_result({**find_run_files(STS_EXPERIMENT / trial), "robot": REEMC_ROBOT_YAML})
+    frames = np.arange(0, result.run.n_frames, 3)
+    canonical = contact_margin(result)[0].margin[frames]
+    exact, normal, reach = exact_margins(result, frames)
+    assert (exact > 0).all() and (canonical > 0).all()
+    bound = wrench_cone.rounding_bound(normal, np.maximum(exact, canonical), MU, reach)
+    change = np.abs(canonical - exact)
+    assert np.all(change < bound)
+    assert change.max() < 0.6 and 3.0 < bound.min()  # N

@@ -13,7 +13,8 @@ All positions in the world frame (m), friction = friction-pyramid coefficient mu
   ``hand_contact_start`` to ``hand_contact_end`` (s, kinematic clock; default: to the end), or, without
   these keys, for ``task: table_push`` from ``load_time`` (when the documented hand force acts,
   ``scenarios.programs.hand_force``). A payload held in the hands (``payload_lift``) is carried, not
-  a support: no hand contact.
+  a support: no hand contact; its load (``stability.payload``) is added to what the contacts hold
+  (``load_force`` at ``load_point``).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from pi_algorithms.ingest.run import condition_number
 from pi_algorithms.ingest.robot_config import HandContact
 from pi_algorithms.model import SIDES, RobotModel
 from pi_algorithms.pipeline import RunResult
+from pi_algorithms.stability.payload import carried_payload
 from pi_algorithms.stability.wrench_cone import Contact, frames_from_normals, polygon_normals
 
 #: friction-pyramid coefficient when robot.yaml has no ``friction``
@@ -42,11 +44,15 @@ _UP = np.array([0.0, 0.0, 1.0])
 @dataclass(frozen=True)
 class ActiveContacts:
     """``per_frame[k]``: the contacts of frame k (may be empty); ``seated``, ``hands`` (N,) bool: the
-    frames with the chair loaded / the hand contacts active; ``notes``: what was modelled."""
+    frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the force
+    a carried payload applies to the robot at ``load_point`` (N, 3) m (zero without payload);
+    ``notes``: what was modelled."""
 
     per_frame: list[list[Contact]]
     seated: np.ndarray
     hands: np.ndarray
+    load_force: np.ndarray
+    load_point: np.ndarray
     notes: list[str]
 
 
@@ -109,8 +115,9 @@ def hand_contact_frames(run: RunData) -> tuple[np.ndarray, str]:
 
 
 def active_contacts(result: RunResult) -> ActiveContacts:
-    """Feet, seat and hand contacts of every frame (module docstring); the seat and hand frames are
-    placed by one forward-kinematics pass over the frames that need them."""
+    """Feet, seat and hand contacts of every frame and a carried payload's load (module docstring);
+    the seat, hand and payload frames are placed by one forward-kinematics pass over the frames
+    that need them."""
     robot, run = result.robot, result.run
     mu, note = friction(robot)
     per_frame = foot_contacts(result, mu)
@@ -124,12 +131,24 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     if hand_specs:
         hands, hand_note = hand_contact_frames(run)
         notes.append(hand_note)
+    payload = carried_payload(robot, run)
+    carried = payload.carried if payload is not None else np.zeros(run.n_frames, dtype=bool)
     placed = [(name, seat.point) for name in seat.frames] if seat is not None else []
     n_seat = len(placed)
     placed += [(h.frame, h.point) for h in hand_specs]
-    rows = np.flatnonzero((seated & (seat is not None)) | hands)
+    n_fixed = len(placed)
+    placed += payload.holds if payload is not None else []
+    rows = np.flatnonzero((seated & (seat is not None)) | hands | carried)
     positions, rotations = frame_placements(robot, run.q[rows], [name for name, _ in placed])
     points = positions + np.einsum("nkij,kj->nki", rotations, np.array([p for _, p in placed]).reshape(-1, 3))
+    load_force, load_point = np.zeros((run.n_frames, 3)), np.zeros((run.n_frames, 3))
+    if payload is not None:
+        held = carried[rows]
+        load_point[carried] = points[held, n_fixed:].mean(axis=1)
+        load_force[carried] = payload.force(run.time[carried], points[held, n_fixed:], robot.config.gravity)
+        notes.append(f"payload {payload.mass:g} kg at the hands ({', '.join(f for f, _ in payload.holds)}) in "
+                     f"{int(carried.sum())} frames, moving with them, weight ramped in from condition.yaml "
+                     "load_start to load_time")
     for row, k in enumerate(rows):
         if seated[k]:
             per_frame[k] = per_frame[k] + [Contact.point(p, _UP, mu) for p in points[row, :n_seat]]
@@ -140,7 +159,8 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     if seat is None:
         for k in np.flatnonzero(seated):
             per_frame[k] = []
-    return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, notes=notes)
+    return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, load_force=load_force,
+                          load_point=load_point, notes=notes)
 
 
 def placed_hand_contact(spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float) -> Contact:

@@ -20,12 +20,13 @@ from pi_algorithms.stability.wrench_cone import ConeMargin, margin_over_frames
 
 def contact_margin(result: RunResult) -> tuple[ConeMargin, ActiveContacts]:
     """Per-frame cone margin (``stability.wrench_cone.margin_over_frames``) of the active contacts
-    of ``stability.contacts`` (feet, seat while the chair is loaded, declared hand contacts); frames
+    of ``stability.contacts`` (feet, seat while the chair is loaded, declared hand contacts), holding
+    the robot's gravito-inertial wrench plus a carried payload's load (``stability.payload``); frames
     without contact (seated without robot.yaml ``chair_contact``) get a NaN margin."""
     fq = result.quantities
     active = active_contacts(result)
     margin = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, active.per_frame,
-                                result.robot.config.gravity)
+                                result.robot.config.gravity, active.load_force, active.load_point)
     return margin, active
 
 

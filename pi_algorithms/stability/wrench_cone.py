@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial.transform import Rotation
 
 #: two face normals closer than this (after normalisation) are the same face
 _FACE_TOL = 1e-9
@@ -35,12 +36,12 @@ _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
 #: the 5-D section is used when every normalized ray is at least this far along the mean ray
 #: (smaller: the section points are far out and the hull ill-conditioned)
 _SECTION_MIN_HEIGHT = 1e-3
-#: contact corners (relative to the first contact) closer than this (m) share one cone; on the REEM-C
-#: trials 1 mm gives ~30 cones per run and changes the margin by < 0.05 N (mean margin ~35 N)
+#: a frame's cone is that of its contact corners, in the frame of its first contact, rounded to this (m)
+#: (``_canonical_key``); frames with the same rounded geometry share one hull
 GEOMETRY_RESOLUTION = 1e-3
-#: point contacts whose axes (relative to the first contact) agree to this (rad) share one cone: a point
-#: gives no normal of its own (hand contacts turn with the hand; a seat normal tilts with the feet)
-ORIENTATION_RESOLUTION = 1e-2
+#: ... and of its contacts' rotations (friction pyramids, normals) there, rotation vectors rounded to this (rad);
+#: together they change an inside margin by at most ``rounding_bound`` (~0.55 % of the normal force)
+ORIENTATION_RESOLUTION = 3e-3
 
 
 def skew(r: np.ndarray) -> np.ndarray:
@@ -307,47 +308,85 @@ def contact_frame(contact: Contact) -> np.ndarray:
     return np.column_stack([x, np.cross(n, x), n])
 
 
-def _local_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple[tuple, list[Contact]]:
-    """Contacts in the frame (``centre``, world_R ``frame``) and a key of their corners there,
-    rounded to GEOMETRY_RESOLUTION (m), and of a point contact's axes, rounded to
-    ORIENTATION_RESOLUTION (rad). The contacts themselves stay exact: rounding would break their
-    flatness."""
-    local = [Contact(corners=(c.corners - centre) @ frame, rotation=frame.T @ c.rotation, friction=c.friction)
-             for c in contacts]
-    key = tuple((np.round(c.corners / GEOMETRY_RESOLUTION).tobytes(),
-                 np.round(c.rotation / ORIENTATION_RESOLUTION).tobytes() if len(c.corners) == 1 else b"", c.friction)
-                for c in local)
-    return key, local
+def rotation_vector(rotation: np.ndarray) -> np.ndarray:
+    """Rotation vector (3,) rad (axis times angle) of a rotation matrix (3, 3)."""
+    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+    angle = np.arccos(cos)
+    if angle > np.pi - 1e-3:  # the axis formula below loses precision near a half turn
+        return Rotation.from_matrix(rotation).as_rotvec()
+    skew_part = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                          rotation[1, 0] - rotation[0, 1]])
+    return skew_part * (0.5 if angle < 1e-8 else angle / (2.0 * np.sin(angle)))
 
 
-def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81)) -> ConeMargin:
+def _canonical_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple:
+    """Key of the contacts' geometry in the frame (``centre``, world_R ``frame``): per contact its
+    corners there in units of GEOMETRY_RESOLUTION and its rotation vector in units of
+    ORIENTATION_RESOLUTION (rounded integers), its friction."""
+    return tuple((np.round((c.corners - centre) @ frame / GEOMETRY_RESOLUTION).astype(np.int64).tobytes(),
+                  np.round(rotation_vector(frame.T @ c.rotation) / ORIENTATION_RESOLUTION)
+                  .astype(np.int64).tobytes(), c.friction)
+                 for c in contacts)
+
+
+def canonical_contacts(key: tuple) -> list[Contact]:
+    """The contacts a ``_canonical_key`` stands for: the rounded corners and rotation vectors; a
+    function of the key alone, so a frame's cone does not depend on which other frames share it."""
+    return [Contact(corners=np.frombuffer(corners, dtype=np.int64).reshape(-1, 3) * GEOMETRY_RESOLUTION,
+                    rotation=Rotation.from_rotvec(np.frombuffer(rotation, dtype=np.int64)
+                                                  * ORIENTATION_RESOLUTION).as_matrix(), friction=friction)
+            for corners, rotation, friction in key]
+
+
+def rounding_bound(normal_force, margin, friction, reach):
+    """Bound (N) on the change of an inside margin (``margin`` >= 0, N) by the canonical geometry,
+    for contacts whose normals are parallel (feet on level ground, a seat): ``c (F_n + margin)``
+    with ``c = sqrt(1 + 2 mu^2) (delta + theta (1 + reach))``, ``delta = sqrt(3)/2`` GEOMETRY_RESOLUTION
+    (corner shift, m), ``theta = sqrt(3)/2`` ORIENTATION_RESOLUTION (rotation error of a rotation
+    vector rounded by half a unit per axis, rad), ``reach`` (m): the largest corner distance from
+    the centroid, ``normal_force`` F_n (N): the contact force along the normals, ``friction`` the
+    largest mu. Proof in docs/protocols.md §5."""
+    delta = np.sqrt(3.0) / 2.0 * GEOMETRY_RESOLUTION
+    theta = np.sqrt(3.0) / 2.0 * ORIENTATION_RESOLUTION
+    c = np.sqrt(1.0 + 2.0 * friction**2) * (delta + theta * (1.0 + reach))
+    return c * (np.asarray(normal_force, dtype=float) + np.asarray(margin, dtype=float))
+
+
+def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81),
+                       load_force=None, load_point=None) -> ConeMargin:
     """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be empty).
 
-    The wrench of frame k is taken at the centroid of its contact corners. Cones are computed in
-    the frame of the first contact placed at that centroid, once per distinct relative geometry
-    (rounded to GEOMETRY_RESOLUTION and ORIENTATION_RESOLUTION), so feet that keep their relative
-    placement cost one convex hull per run while they move. Frames without contact get NaN margin
-    and ``inside=False``; a cone without faces (the contacts hold any wrench) margin +inf.
+    The contacts hold the robot's gravito-inertial wrench plus an external load: ``load_force``
+    (N, 3) N, world, the force something carried applies to the robot at ``load_point`` (N, 3) m
+    (e.g. a payload at the hands; None: no load). The wrench of frame k is taken at the centroid of
+    its contact corners. Cones are computed in the frame of the first contact placed at that
+    centroid, from the canonical geometry of ``_canonical_key`` (corners to GEOMETRY_RESOLUTION,
+    rotations to ORIENTATION_RESOLUTION): frames with the same key share one convex hull, and a
+    frame's margin depends on its own geometry only (``rounding_bound`` bounds the change). Frames
+    without contact get NaN margin and ``inside=False``; a cone without faces (the contacts hold
+    any wrench) margin +inf.
     """
     com = np.asarray(com, dtype=float)
     n = len(com)
     centres = np.full((n, 3), np.nan)
     frames = np.tile(np.eye(3), (n, 1, 1))
-    groups: dict[tuple, tuple[list[Contact], list[int]]] = {}
+    groups: dict[tuple, list[int]] = {}
     for k, contacts in enumerate(contacts_per_frame):
         if not contacts:
             continue
         centres[k] = np.vstack([c.corners for c in contacts]).mean(axis=0)
         frames[k] = contact_frame(contacts[0])
-        key, local = _local_key(contacts, centres[k], frames[k])
-        groups.setdefault(key, (local, []))[1].append(k)
+        groups.setdefault(_canonical_key(contacts, centres[k], frames[k]), []).append(k)
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
+    if load_force is not None:
+        f = np.asarray(load_force, dtype=float)
+        w -= np.hstack([f, np.cross(np.asarray(load_point, dtype=float) - centres, f)])
     w_local = np.hstack([np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])])
     margin = np.full(n, np.nan)
     potential = np.full(n, np.nan)
-    for local, members in groups.values():
+    for key, members in groups.items():
         idx = np.asarray(members)
-        m = cone_margin(face_distances(contact_wrench_cone(local, np.zeros(3)), w_local[idx]))
+        m = cone_margin(face_distances(contact_wrench_cone(canonical_contacts(key), np.zeros(3)), w_local[idx]))
         margin[idx] = m.margin
         potential[idx] = m.potential
     return ConeMargin(margin=margin, potential=potential, inside=np.nan_to_num(margin, nan=-1.0) > 0)
