@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from pi_algorithms.metrics.support import convex_hull_vertices
+from pi_algorithms.model import SIDES
 
 #: (metrics column prefix, legend label) of the points drawn over the base of support
 POINTS = (("zmp", "ZMP"), ("cop", "CoP"), ("cp", "capture point"), ("fpe", "FPE"))
@@ -21,7 +22,7 @@ def support_polygon_at(result, frame: int) -> np.ndarray:
     """Convex hull (M, 2), m, world x-y, of the usable soles in contact at ``frame`` (both feet
     when the contact columns say neither), from the feet placements of the Pinocchio pass."""
     fq, robot, table = result.quantities, result.robot, result.metrics
-    sides = [s for s in ("l", "r") if bool(table[f"contact_{s}"].iloc[frame])] or ["l", "r"]
+    sides = [s for s in SIDES if bool(table[f"contact_{s}"].iloc[frame])] or list(SIDES)
     corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
     return convex_hull_vertices(np.vstack(corners)[:, :2])
 
