@@ -1,5 +1,6 @@
 """The FastAPI application: ``create_app(settings=None)``; OpenAPI at /docs (Swagger UI served
-locally, app.web.docs), API under /api/v1."""
+locally, app.web.docs), API under /api/v1.
+"""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from app.runtime import Runtime
 
 def create_app(settings: Settings | None = None, runtime: Runtime | None = None) -> FastAPI:
     """Build the app. The runtime (database migrated, protocols synced, workers started) is made
-    on startup unless one is given."""
+    on startup unless one is given.
+    """
     settings = settings or (runtime.settings if runtime else Settings())
 
     @asynccontextmanager
@@ -32,9 +34,15 @@ def create_app(settings: Settings | None = None, runtime: Runtime | None = None)
         finally:
             rt.close()
 
-    app = FastAPI(title="pibench", version="0.1.0", lifespan=lifespan, docs_url=None, redoc_url=None,
-                  description="Humanoid benchmarking service: robots, protocols, experiments, runs, "
-                              "PI jobs and results (EUROBENCH formats).")
+    app = FastAPI(
+        title="pibench",
+        version="0.1.0",
+        lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
+        description="Humanoid benchmarking service: robots, protocols, experiments, runs, "
+        "PI jobs and results (EUROBENCH formats).",
+    )
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_request_bytes)
     app.add_middleware(WriteGuard)  # origin, caller, CSRF, rate: before any body is read
     app.add_middleware(CachedViews)  # fresh public run views skip everything below

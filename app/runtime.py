@@ -41,12 +41,15 @@ class Runtime:
     write_limiter: RateLimiter = field(init=False)
 
     def __post_init__(self) -> None:
-        self.write_limiter = RateLimiter(self.settings.write_rate_per_minute, self.settings.write_burst)
+        self.write_limiter = RateLimiter(
+            self.settings.write_rate_per_minute, self.settings.write_burst
+        )
 
     @classmethod
     def create(cls, settings: Settings, workers: int | None = None) -> Runtime:
         """Migrate the database, sync the protocols, make the local admin on first start and
-        build the backend (not started yet)."""
+        build the backend (not started yet).
+        """
         settings.data_dir.mkdir(parents=True, exist_ok=True)
         upgrade(settings.db_url)
         engine = make_engine(settings.db_url)

@@ -7,7 +7,8 @@ twice: open loop (every client polls at ``--rate`` req/s) and closed loop (back 
 saturation throughput; its latency is clients / throughput). Targets: p99 < 50 ms for queries,
 < 3 s from upload to stored results.
 
-    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--rate 4] [--trial 477_104] [--json]
+    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--rate 4] [--trial 477_104]
+    [--json]
 """
 
 from __future__ import annotations
@@ -69,7 +70,8 @@ def served(workers: int):
 
 def metrics_latency(client: httpx.Client, run_id: int, repeats: int = 20) -> dict:
     """``GET /runs/{id}/metrics?format=json`` (the per-frame table, ~1 MB): the first request
-    (built from the stored CSV) and the median of ``repeats`` more (cached), in ms."""
+    (built from the stored CSV) and the median of ``repeats`` more (cached), in ms.
+    """
     url = f"/api/v1/runs/{run_id}/metrics?format=json"
     times = []
     for _ in range(repeats + 1):
@@ -83,7 +85,8 @@ def metrics_latency(client: httpx.Client, run_id: int, repeats: int = 20) -> dic
 
 def upload_to_results(client: httpx.Client, trial: str) -> tuple[int, dict]:
     """Upload the robot, an experiment (both published: public dashboards are what polls run
-    views) and one trial; time from the run upload to all results."""
+    views) and one trial; time from the run upload to all results.
+    """
     with open(SAMPLE / "robot.yaml", "rb") as y, open(SAMPLE / "reemc_identified.urdf", "rb") as u:
         robot = client.post("/api/v1/robots", files={"robot_yaml": ("robot.yaml", y),
                                                      "urdf": ("reemc_identified.urdf", u)})
@@ -91,27 +94,43 @@ def upload_to_results(client: httpx.Client, trial: str) -> tuple[int, dict]:
     experiment = client.post("/api/v1/experiments", json={
         "protocol_id": "sts_chair_height", "robot_id": robot.json()["id"], "name": "benchmark"})
     experiment.raise_for_status()
-    for path in (f"/api/v1/robots/{robot.json()['id']}", f"/api/v1/experiments/{experiment.json()['id']}"):
+    for path in (
+        f"/api/v1/robots/{robot.json()['id']}",
+        f"/api/v1/experiments/{experiment.json()['id']}",
+    ):
         client.patch(path, json={"published": True}).raise_for_status()
     started = time.perf_counter()
     with ExitStack() as stack:
-        files = [("files", (n, stack.enter_context(open(SAMPLE / trial / n, "rb")))) for n in TRIAL_FILES]
-        run = client.post(f"/api/v1/experiments/{experiment.json()['id']}/runs", files=files,
-                          data={"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"})
+        files = [
+            ("files", (n, stack.enter_context(open(SAMPLE / trial / n, "rb")))) for n in TRIAL_FILES
+        ]
+        run = client.post(
+            f"/api/v1/experiments/{experiment.json()['id']}/runs",
+            files=files,
+            data={"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"},
+        )
     run.raise_for_status()
     uploaded = time.perf_counter()
     run_id = run.json()["id"]
-    while (status := client.get(f"/api/v1/runs/{run_id}").json()["status"]) in ("queued", "running"):
+    while (status := client.get(f"/api/v1/runs/{run_id}").json()["status"]) in (
+        "queued",
+        "running",
+    ):
         time.sleep(0.02)
     done = time.perf_counter()
     jobs = [client.get(f"/api/v1/jobs/{j['id']}").json() for j in run.json()["jobs"]]
-    return run_id, {"status": status, "upload_s": uploaded - started, "upload_to_results_s": done - started,
-                    "jobs": {j["pi_program"]: j["status"] for j in jobs}}
+    return run_id, {
+        "status": status,
+        "upload_s": uploaded - started,
+        "upload_to_results_s": done - started,
+        "jobs": {j["pi_program"]: j["status"] for j in jobs},
+    }
 
 
 class Connection:
     """A minimal keep-alive HTTP/1.1 GET client on asyncio streams: it costs the client far less
-    CPU than a full client library, so on a small machine the latency measured is the server's."""
+    CPU than a full client library, so on a small machine the latency measured is the server's.
+    """
 
     def __init__(self, host: str, port: int) -> None:
         self.host, self.port = host, port
@@ -140,7 +159,8 @@ async def query_latencies(url: str, paths: list[str], clients: int, requests: in
     """``clients`` concurrent connections, each issuing ``requests`` GETs, back to back
     (``rate`` 0: a closed loop, i.e. saturation) or ``rate`` per second each on a fixed schedule
     (an open loop, e.g. dashboards polling). Latencies (ms) of the successful ones and the number
-    of failed requests."""
+    of failed requests.
+    """
     host, port = url.removeprefix("http://").split(":")
     latencies: list[float] = []
     errors = 0
@@ -187,7 +207,9 @@ def main() -> int:
     parser.add_argument("--requests", type=int, default=40, help="per client")
     parser.add_argument("--rate", type=float, default=4.0,
                         help="per-client request rate of the open-loop run (req/s)")
-    parser.add_argument("--workers", type=int, default=3, help="in-process PI workers of the server")
+    parser.add_argument(
+        "--workers", type=int, default=3, help="in-process PI workers of the server"
+    )
     parser.add_argument("--trial", default="477_104")
     parser.add_argument("--json", action="store_true", help="print the report as JSON only")
     args = parser.parse_args()
@@ -202,12 +224,20 @@ def main() -> int:
         runs = {}
         for name, rate in (("open_loop", args.rate), ("closed_loop", 0.0)):
             started = time.perf_counter()
-            latencies, errors = asyncio.run(query_latencies(url, paths, args.clients, args.requests, rate))
+            latencies, errors = asyncio.run(
+                query_latencies(url, paths, args.clients, args.requests, rate)
+            )
             wall = time.perf_counter() - started
-            runs[name] = {"clients": args.clients, "rate_per_client": rate or None,
-                          "requests": len(latencies), "errors": errors,
-                          "p50_ms": statistics.median(latencies), "p99_ms": percentile(latencies, 99),
-                          "max_ms": max(latencies), "throughput_rps": len(latencies) / wall}
+            runs[name] = {
+                "clients": args.clients,
+                "rate_per_client": rate or None,
+                "requests": len(latencies),
+                "errors": errors,
+                "p50_ms": statistics.median(latencies),
+                "p99_ms": percentile(latencies, 99),
+                "max_ms": max(latencies),
+                "throughput_rps": len(latencies) / wall,
+            }
     report = {
         "upload_to_results": e2e,
         "metrics_json": metrics,
@@ -216,7 +246,9 @@ def main() -> int:
         "targets": {"p99_ms": TARGET_P99_MS, "upload_to_results_s": TARGET_UPLOAD_S},
         "cpus": os.cpu_count(), "load_average_1min": os.getloadavg()[0],
     }
-    report["met"] = {name: q["p99_ms"] < TARGET_P99_MS and not q["errors"] for name, q in runs.items()}
+    report["met"] = {
+        name: q["p99_ms"] < TARGET_P99_MS and not q["errors"] for name, q in runs.items()
+    }
     report["met"]["upload_to_results"] = e2e["upload_to_results_s"] < TARGET_UPLOAD_S
     if args.json:
         print(json.dumps(report, indent=2))
@@ -227,11 +259,16 @@ def main() -> int:
         print(f"metrics JSON ({metrics['frames']} frames, {metrics['bytes'] / 1e6:.1f} MB): first "
               f"{metrics['first_ms']:.0f} ms, then {metrics['cached_p50_ms']:.1f} ms (p50, cached)")
         for name, q in runs.items():
-            load = f"{q['rate_per_client']:g} req/s each" if q["rate_per_client"] else "back to back"
-            print(f"result queries, {name} ({q['clients']} clients, {load}; {q['requests']} requests, "
-                  f"{q['errors']} failed): p50 {q['p50_ms']:.1f} ms, p99 {q['p99_ms']:.1f} ms, "
-                  f"max {q['max_ms']:.1f} ms, {q['throughput_rps']:.0f} req/s; target p99 < "
-                  f"{TARGET_P99_MS:g} ms")
+            load = (
+                f"{q['rate_per_client']:g} req/s each" if q["rate_per_client"] else "back to back"
+            )
+            print(
+                f"result queries, {name} ({q['clients']} clients, {load}; {q['requests']} "
+                "requests, "
+                f"{q['errors']} failed): p50 {q['p50_ms']:.1f} ms, p99 {q['p99_ms']:.1f} ms, "
+                f"max {q['max_ms']:.1f} ms, {q['throughput_rps']:.0f} req/s; target p99 < "
+                f"{TARGET_P99_MS:g} ms"
+            )
         print(f"machine: {report['cpus']} CPUs, load average {report['load_average_1min']:.1f}")
     return 0
 

@@ -58,7 +58,9 @@ def tiled_run_folder(frames: int, out: Path) -> Path:
         reps = -(-frames // len(time_))
         span = time_[-1] - time_[0] + float(np.median(np.diff(time_)))
         values = np.tile(table.values, (reps, 1))[:frames]
-        values[:, table.index("time")] = (time_[None, :] + span * np.arange(reps)[:, None]).ravel()[:frames]
+        values[:, table.index("time")] = (time_[None, :] + span * np.arange(reps)[:, None]).ravel()[
+            :frames
+        ]
         with open(out / f"{name}.csv", "wb") as handle:
             handle.write((",".join(table.columns) + "\n").encode())
             for start in range(0, frames, 4096):
@@ -82,8 +84,13 @@ def timed(argv: list[str], pythonpath: Path | None = None) -> dict:
     if pythonpath is not None:
         env["PYTHONPATH"] = str(pythonpath)
     start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "pi_algorithms.cli", *argv], env=env,
-                            cwd=pythonpath or REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pi_algorithms.cli", *argv],
+        env=env,
+        cwd=pythonpath or REPO,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
     stderr = proc.stderr.read().decode()
@@ -133,8 +140,12 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=100_000)
-    parser.add_argument("--sizes", default="", help="comma-separated frame counts for the scaling lines")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of the short commands (best kept)")
+    parser.add_argument(
+        "--sizes", default="", help="comma-separated frame counts for the scaling lines"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="runs of the short commands (best kept)"
+    )
     parser.add_argument("--baseline", default=BASELINE, help="git revision of the baseline")
     parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
@@ -158,12 +169,20 @@ def main() -> None:
         argv = ["compute", "--robot", str(ROBOT), str(run_dir), str(work / "out")]
         now = timed(argv)
         n = args.frames
-        print(f"  compute, {n} frames, every output {n / now['wall']:9,.0f} frames/s wall "
-              f"({now['wall']:.2f} s; {n / now['cpu']:,.0f} frames/s CPU; peak RSS {now['rss']:.0f} MiB; "
-              f"{load()})", flush=True)
+        print(
+            f"  compute, {n} frames, every output {n / now['wall']:9,.0f} frames/s wall "
+            f"({now['wall']:.2f} s; {n / now['cpu']:,.0f} frames/s CPU; peak RSS {now['rss']:.0f} "
+            "MiB; "
+            f"{load()})",
+            flush=True,
+        )
         cpu, _ = core_only(run_dir)
-        print(f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU ({cpu:.2f} s; "
-              f"{load()})", flush=True)
+        print(
+            f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU "
+            f"({cpu:.2f} s; "
+            f"{load()})",
+            flush=True,
+        )
         if base:
             then = timed(argv, base)
             print(f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "
@@ -175,10 +194,17 @@ def main() -> None:
 
         for size in [int(s) for s in args.sizes.split(",") if s]:
             run_dir = tiled_run_folder(size, work / f"run{size}")
-            result = timed(["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")])
-            print(f"  scale: {size:>9,} frames  {result['wall']:7.2f} s wall, {result['cpu']:7.2f} s CPU "
-                  f"({1e6 * result['cpu'] / size:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} MiB "
-                  f"({load()})", flush=True)
+            result = timed(
+                ["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")]
+            )
+            print(
+                f"  scale: {size:>9,} frames  {result['wall']:7.2f} s wall, {result['cpu']:7.2f} "
+                "s CPU "
+                f"({1e6 * result['cpu'] / size:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} "
+                "MiB "
+                f"({load()})",
+                flush=True,
+            )
             shutil.rmtree(run_dir)
             shutil.rmtree(work / f"out{size}")
     finally:

@@ -22,8 +22,9 @@ import sys
 import tempfile
 import threading
 import time
-import tomllib
 from pathlib import Path
+
+import tomllib
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -41,7 +42,9 @@ def load() -> str:
 
 
 def job_inputs(folder: Path) -> list[Path]:
-    """The files a job of the trial gets (robot files, run files, condition), as the executor writes them."""
+    """The files a job of the trial gets (robot files, run files, condition), as the executor writes
+    them.
+    """
     folder.mkdir()
     sources = [EXPERIMENT / "robot.yaml", EXPERIMENT / "reemc_identified.urdf",
                *sorted(TRIAL.glob("*.csv")), TRIAL / "condition.yaml"]
@@ -104,7 +107,9 @@ def main() -> None:
     parser.add_argument("--image", default=f"pibench:{VERSION}")
     parser.add_argument("--program", default="balance", help="PI program of the per-job figure")
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--upload", action="store_true", help="also time upload → every result stored")
+    parser.add_argument(
+        "--upload", action="store_true", help="also time upload → every result stored"
+    )
     args = parser.parse_args()
     print(f"engine DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}, image {args.image}, "
           f"{os.cpu_count()} cores, {load()}")

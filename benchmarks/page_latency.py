@@ -4,7 +4,8 @@ Starts a real server (uvicorn, temp data dir, local runner), uploads the REEM-C 
 REEM-C sit-to-stand trial resampled to ``--frames`` frames, waits for its jobs, then measures
 
 - server: the HTML of every main page and the JSON the run and experiment pages fetch (plot data
-  with the BoS overlay, experiment summary), ``--repeats`` sequential requests each, p50 / p95 in ms;
+  with the BoS overlay, experiment summary), ``--repeats`` sequential requests each, p50 / p95 in
+  ms;
 - browser: headless Chromium (PIBENCH_CHROMIUM or /usr/bin/chromium), warm cache, from navigation
   start: HTML received, first contentful paint, DOM ready, load event, and on the pages with
   plots, plot data + Plotly ready, the plots in the first viewport drawn (run page) and every
@@ -43,14 +44,17 @@ TARGET_MS = 300.0
 
 def resampled_run(frames: int, out: Path) -> Path:
     """The trial with its time series linearly interpolated onto ``frames`` uniform samples over
-    the same time span (same motion, a finer clock); the chair file is copied unchanged."""
+    the same time span (same motion, a finer clock); the chair file is copied unchanged.
+    """
     out.mkdir(parents=True, exist_ok=True)
     span = pd.read_csv(TRIAL / "pos.csv", sep=";")["time"]
     clock = np.linspace(span.iloc[0], span.iloc[-1], frames)
     for name in RESAMPLED:
         table = pd.read_csv(TRIAL / name, sep=";")
         data = {"time": clock}
-        data.update({c: np.interp(clock, table["time"], table[c]) for c in table.columns if c != "time"})
+        data.update(
+            {c: np.interp(clock, table["time"], table[c]) for c in table.columns if c != "time"}
+        )
         pd.DataFrame(data).to_csv(out / name, sep=";", index=False, float_format="%.9g")
     (out / "chair_z_pre.csv").write_bytes((TRIAL / "chair_z_pre.csv").read_bytes())
     return out
@@ -61,11 +65,20 @@ def setup(client, run_dir: Path) -> dict:
     robot = client.post("/api/v1/robots", files={
         "robot_yaml": ("robot.yaml", (SAMPLE / "robot.yaml").read_bytes()),
         "urdf": ("reemc_identified.urdf", (SAMPLE / "reemc_identified.urdf").read_bytes())}).json()
-    experiment = client.post("/api/v1/experiments", json={
-        "protocol_id": "sts_chair_height", "robot_id": robot["id"], "name": "latency benchmark"}).json()
+    experiment = client.post(
+        "/api/v1/experiments",
+        json={
+            "protocol_id": "sts_chair_height",
+            "robot_id": robot["id"],
+            "name": "latency benchmark",
+        },
+    ).json()
     files = [("files", (p.name, p.read_bytes())) for p in sorted(run_dir.iterdir())]
-    response = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files,
-                           data={"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"})
+    response = client.post(
+        f"/api/v1/experiments/{experiment['id']}/runs",
+        files=files,
+        data={"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"},
+    )
     response.raise_for_status()
     run = response.json()
     deadline = time.monotonic() + 300
@@ -74,7 +87,12 @@ def setup(client, run_dir: Path) -> dict:
             raise RuntimeError("jobs did not finish within 300 s")
         time.sleep(0.5)
         run = client.get(f"/api/v1/runs/{run['id']}").json()
-    return {"robot": robot["id"], "experiment": experiment["id"], "run": run["id"], "status": run["status"]}
+    return {
+        "robot": robot["id"],
+        "experiment": experiment["id"],
+        "run": run["id"],
+        "status": run["status"],
+    }
 
 
 def server_times(client, paths: dict[str, str], repeats: int) -> dict[str, dict]:
@@ -93,11 +111,13 @@ def server_times(client, paths: dict[str, str], repeats: int) -> dict[str, dict]
 
 #: milestones of one page load in the browser, ms from navigation start
 TIMES_JS = """async () => {
-  await new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));  // paint entries
+  // paint entries
+  await new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));
   const nav = performance.getEntriesByType('navigation')[0];
   const mark = (name) => (performance.getEntriesByName(name)[0] || {}).startTime ?? null;
   const paint = (performance.getEntriesByName('first-contentful-paint')[0] || {}).startTime ?? null;
-  return {html: nav.responseEnd, first_paint: paint, dom_ready: nav.domContentLoadedEventEnd, load: nav.loadEventEnd,
+  return {html: nav.responseEnd, first_paint: paint, dom_ready: nav.domContentLoadedEventEnd,
+          load: nav.loadEventEnd,
           data_and_plotly: mark('pibench:data'), plots_in_view: mark('pibench:plots-visible'),
           plots_drawn: mark('pibench:plots')};
 }"""
@@ -121,7 +141,10 @@ def browser_times(base: str, pages: dict[str, tuple[str, bool]], repeats: int) -
                 for key, value in times.items():
                     if i and value is not None:
                         samples.setdefault(key, []).append(value)
-            out[label] = {key: {"p50_ms": statistics.median(v), "max_ms": max(v)} for key, v in samples.items()}
+            out[label] = {
+                key: {"p50_ms": statistics.median(v), "max_ms": max(v)}
+                for key, v in samples.items()
+            }
         browser.close()
     return out
 
@@ -143,7 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     load_before = load_average()
     with tempfile.TemporaryDirectory(prefix="pibench-latency-") as tmp:
         run_dir = resampled_run(args.frames, Path(tmp) / "run")
-        with running_server(Path(tmp) / "data") as base, httpx.Client(base_url=base, timeout=300) as client:
+        with (
+            running_server(Path(tmp) / "data") as base,
+            httpx.Client(base_url=base, timeout=300) as client,
+        ):
             ids = setup(client, run_dir)
             run, exp, robot = ids["run"], ids["experiment"], ids["robot"]
             html = {"home": "/", "robots": "/robots", "robot": f"/robots/{robot}",
@@ -152,13 +178,25 @@ def main(argv: list[str] | None = None) -> int:
             data = {"run plot data JSON": f"/runs/{run}/plot-data.json",
                     "experiment summary": f"/api/v1/experiments/{exp}/summary",
                     "API metrics JSON": f"/api/v1/runs/{run}/metrics?format=json"}
-            figures = {"frames": args.frames, "run_status": ids["status"],
-                       "server": server_times(client, {**html, **data}, args.repeats),
-                       "browser": browser_times(base, {k: (v, k in ("run", "experiment")) for k, v in html.items()},
-                                                args.browser_repeats)}
+            figures = {
+                "frames": args.frames,
+                "run_status": ids["status"],
+                "server": server_times(client, {**html, **data}, args.repeats),
+                "browser": browser_times(
+                    base,
+                    {k: (v, k in ("run", "experiment")) for k, v in html.items()},
+                    args.browser_repeats,
+                ),
+            }
     figures["loadavg_1min"] = {"before": load_before, "after": load_average()}
-    print(f"page latency on loopback, run of {args.frames} frames (jobs: {figures['run_status']}), target < {TARGET_MS:.0f} ms")
-    print(f"load average (1 min) before / after: {load_before:.2f} / {figures['loadavg_1min']['after']:.2f}")
+    print(
+        f"page latency on loopback, run of {args.frames} frames (jobs: {figures['run_status']}), "
+        f"target < {TARGET_MS:.0f} ms"
+    )
+    print(
+        f"load average (1 min) before / after: {load_before:.2f} / "
+        f"{figures['loadavg_1min']['after']:.2f}"
+    )
     print("server, one request (ms):            p50     p95")
     for label, row in figures["server"].items():
         print(f"  {label:32s} {row['p50_ms']:7.1f} {row['p95_ms']:7.1f}")

@@ -78,7 +78,9 @@ def main() -> None:
           f"(wall {wall:.2f} s, load average {os.getloadavg()[0]:.1f})")
     print(f"  Pinocchio pass (dccrba + feet)  {dynamics:7.3f} s  {n / dynamics:10,.0f} frames/s")
     print(f"  per-frame metrics (vectorized)  {metrics:7.3f} s  {n / metrics:10,.0f} frames/s")
-    print(f"  aggregate PIs                   {aggregates:7.3f} s  {n / aggregates:10,.0f} frames/s")
+    print(
+        f"  aggregate PIs                   {aggregates:7.3f} s  {n / aggregates:10,.0f} frames/s"
+    )
     print(f"  total                           {total:7.3f} s  {n / total:10,.0f} frames/s"
           f"  ({1e6 * total / n:.1f} µs/frame)")
     print(f"  peak RSS {peak_rss:.0f} MiB; peak traced heap (tracemalloc) {peak_heap:.0f} MiB")

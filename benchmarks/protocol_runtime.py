@@ -45,7 +45,9 @@ def synthesize(out: Path) -> int:
     tables = {}
     for name in ("pos", "vel", "acc", "trq", "ftl", "ftr"):
         frame = pd.read_csv(SOURCE / TRIAL / f"{name}.csv", sep=";")
-        values = interpolate_rows(frame["time"].to_numpy(), frame.drop(columns="time").to_numpy(), grid, 0.0)
+        values = interpolate_rows(
+            frame["time"].to_numpy(), frame.drop(columns="time").to_numpy(), grid, 0.0
+        )
         tables[name] = pd.DataFrame(values, columns=frame.columns[1:]).assign(time=grid - grid[0])
     chair = read_run(SOURCE / TRIAL, RobotModel.from_config(SOURCE / "robot.yaml")).chair_force
     pos_time = pd.read_csv(SOURCE / TRIAL / "pos.csv", sep=";", usecols=["time"])["time"].to_numpy()
@@ -67,7 +69,9 @@ def synthesize(out: Path) -> int:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
-    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)")
+    parser.add_argument(
+        "--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)"
+    )
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
     experiment, results = root / "experiment", root / "results"
@@ -78,10 +82,14 @@ def main() -> None:
     summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
     write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
     elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
-    print(f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
-          f"programs {', '.join(a.name for a in protocol.pi_algo)}, {args.jobs} job(s): {elapsed:.2f} s wall, "
-          f"{cpu:.2f} s CPU of this process "
-          f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 10 s); score {summary['score']['value']}")
+    print(
+        f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
+        f"programs {', '.join(a.name for a in protocol.pi_algo)}, {args.jobs} job(s): "
+        f"{elapsed:.2f} s wall, "
+        f"{cpu:.2f} s CPU of this process "
+        f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 10 s); score "
+        f"{summary['score']['value']}"
+    )
     if args.keep is None:
         shutil.rmtree(root)
 

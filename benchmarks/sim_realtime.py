@@ -1,9 +1,10 @@
 """Real-time factors (simulated s per wall-clock s and per CPU s) of the MuJoCo scenarios, this tree
 against a baseline revision measured in the same run.
 
-    python3 benchmarks/sim_realtime.py                    # 2 ms and 1 ms steps, baseline BASELINE_REV
-    python3 benchmarks/sim_realtime.py --dt 0.001         # one step size
-    python3 benchmarks/sim_realtime.py --baseline-rev main~3 | --baseline /path/to/checkout | --no-baseline
+    python3 benchmarks/sim_realtime.py                    # 2 ms and 1 ms steps, baseline
+    BASELINE_REV python3 benchmarks/sim_realtime.py --dt 0.001         # one step size
+    python3 benchmarks/sim_realtime.py --baseline-rev main~3 | --baseline /path/to/checkout |
+    --no-baseline
 
 Each figure includes the controller, the contact bookkeeping and (for the scenarios) writing the
 run folder, i.e. what ``pibench generate`` costs. Target: >= 10x at the 1 ms step on one core.
@@ -95,7 +96,8 @@ def measure(case: str, dt: float) -> dict:
 
 def run_case(case: str, dt: float, root: Path) -> dict | str:
     """One case in a fresh process importing the code of ``root``; the measurement, or the
-    error's last line."""
+    error's last line.
+    """
     env = {**os.environ, "PYTHONPATH": str(root), "OMP_NUM_THREADS": "1"}
     proc = subprocess.run([sys.executable, __file__, "--worker", case, str(dt)], env=env,
                           cwd=tempfile.gettempdir(), capture_output=True, text=True)
@@ -106,7 +108,9 @@ def run_case(case: str, dt: float, root: Path) -> dict | str:
 
 @contextmanager
 def baseline_tree(args: argparse.Namespace):
-    """The baseline checkout: ``--baseline`` as given, or a temporary git worktree of the revision."""
+    """The baseline checkout: ``--baseline`` as given, or a temporary git worktree of the
+    revision.
+    """
     if args.no_baseline:
         yield None
     elif args.baseline:

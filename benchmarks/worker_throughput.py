@@ -52,11 +52,28 @@ def private_redis():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    proc = subprocess.Popen(["redis-server", "--bind", "127.0.0.1", "--port", str(port), "--save", "",
-                             "--appendonly", "no"], stdout=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [
+            "redis-server",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            str(port),
+            "--save",
+            "",
+            "--appendonly",
+            "no",
+        ],
+        stdout=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 10
-        while subprocess.run(["redis-cli", "-p", str(port), "ping"], capture_output=True).stdout.strip() != b"PONG":
+        while (
+            subprocess.run(
+                ["redis-cli", "-p", str(port), "ping"], capture_output=True
+            ).stdout.strip()
+            != b"PONG"
+        ):
             if time.monotonic() > deadline:
                 raise TimeoutError("redis-server did not start")
             time.sleep(0.1)
@@ -78,18 +95,31 @@ def protocol_dir(dest: Path, programs: list[str]) -> Path:
 def upload_batch(client: TestClient, runs: int) -> None:
     robot_yaml, urdf = SAMPLE / "robot.yaml", SAMPLE / "reemc_identified.urdf"
     with open(robot_yaml, "rb") as y, open(urdf, "rb") as u:
-        robot = client.post("/api/v1/robots", files={"robot_yaml": ("robot.yaml", y), "urdf": (urdf.name, u)})
+        robot = client.post(
+            "/api/v1/robots", files={"robot_yaml": ("robot.yaml", y), "urdf": (urdf.name, u)}
+        )
     robot.raise_for_status()
-    experiment = client.post("/api/v1/experiments", json={"protocol_id": PROTOCOL, "robot_id": robot.json()["id"],
-                                                          "name": "throughput"})
+    experiment = client.post(
+        "/api/v1/experiments",
+        json={"protocol_id": PROTOCOL, "robot_id": robot.json()["id"], "name": "throughput"},
+    )
     experiment.raise_for_status()
     for i in range(runs):
         trial = SAMPLE / TRIALS[i % len(TRIALS)]
         with ExitStack() as stack:
-            files = [("files", (p.name, stack.enter_context(open(p, "rb")))) for p in sorted(trial.glob("*.csv"))]
-            response = client.post(f"/api/v1/experiments/{experiment.json()['id']}/runs", files=files,
-                                   data={"chair_height_pct": "100", "foot_position_pct": "25",
-                                         "repetition": str(i + 1)})
+            files = [
+                ("files", (p.name, stack.enter_context(open(p, "rb"))))
+                for p in sorted(trial.glob("*.csv"))
+            ]
+            response = client.post(
+                f"/api/v1/experiments/{experiment.json()['id']}/runs",
+                files=files,
+                data={
+                    "chair_height_pct": "100",
+                    "foot_position_pct": "25",
+                    "repetition": str(i + 1),
+                },
+            )
         response.raise_for_status()
 
 
@@ -99,8 +129,11 @@ def wait_done(client: TestClient, timeout: float) -> list[tuple]:
     deadline = time.monotonic() + timeout
     while True:
         with sessions() as session:
-            rows = session.execute(select(Run.created_at, Job.started_at, Job.finished_at, Job.status)
-                                   .join(Job, Job.run_id == Run.id)).all()
+            rows = session.execute(
+                select(Run.created_at, Job.started_at, Job.finished_at, Job.status).join(
+                    Job, Job.run_id == Run.id
+                )
+            ).all()
         if rows and all(r.status not in ("queued", "running") for r in rows):
             return rows
         if time.monotonic() > deadline:
@@ -112,10 +145,18 @@ def measure(workers: int, runs: int, programs: list[str], broker_url: str, datab
             timeout: float) -> dict:
     with tempfile.TemporaryDirectory(prefix="pibench-bench-") as tmp:
         tmp = Path(tmp)
-        settings = Settings(data_dir=tmp / "data", database_url=database_url or f"sqlite:///{tmp / 'pibench.db'}",
-                            protocols_dir=protocol_dir(tmp / "protocols", programs), base_programs=[],
-                            job_backend="celery", workers=0, auth="local")
-        celery_settings = CelerySettings(broker_url=broker_url, queue=f"pibench-bench-{uuid.uuid4().hex[:8]}")
+        settings = Settings(
+            data_dir=tmp / "data",
+            database_url=database_url or f"sqlite:///{tmp / 'pibench.db'}",
+            protocols_dir=protocol_dir(tmp / "protocols", programs),
+            base_programs=[],
+            job_backend="celery",
+            workers=0,
+            auth="local",
+        )
+        celery_settings = CelerySettings(
+            broker_url=broker_url, queue=f"pibench-bench-{uuid.uuid4().hex[:8]}"
+        )
         env = settings_env(settings, celery_settings)
         os.environ.update({k: v for k, v in env.items() if k.startswith("PIBENCH_CELERY_")})
         fleet = LocalWorkers({**os.environ, **env}, tmp)
@@ -151,10 +192,16 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=50)
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--programs", nargs="+", default=["balance"],
-                        help="PI programs per run (default: balance, every balance PI + metrics.csv)")
+    parser.add_argument(
+        "--programs",
+        nargs="+",
+        default=["balance"],
+        help="PI programs per run (default: balance, every balance PI + metrics.csv)",
+    )
     parser.add_argument("--redis-url", default=os.environ.get("PIBENCH_TEST_REDIS_URL"))
-    parser.add_argument("--database-url", default=None, help="default: a fresh SQLite file per measurement")
+    parser.add_argument(
+        "--database-url", default=None, help="default: a fresh SQLite file per measurement"
+    )
     parser.add_argument("--timeout", type=float, default=1800.0)
     parser.add_argument("--json", type=Path, default=None, help="also write the results here")
     args = parser.parse_args()
@@ -163,12 +210,18 @@ def main() -> int:
         broker_url = args.redis_url or stack.enter_context(private_redis())
         results = [measure(n, args.runs, args.programs, broker_url, args.database_url, args.timeout)
                    for n in args.workers]
-    print(f"{'workers':>7} {'jobs':>5} {'ok':>4} {'wall s':>7} {'jobs/s':>7} {'p50 s':>6} {'p90 s':>6} "
-          f"{'max s':>6} {'run s':>6} {'load':>5}")
+    print(
+        f"{'workers':>7} {'jobs':>5} {'ok':>4} {'wall s':>7} {'jobs/s':>7} {'p50 s':>6} "
+        f"{'p90 s':>6} "
+        f"{'max s':>6} {'run s':>6} {'load':>5}"
+    )
     for r in results:
-        print(f"{r['workers']:>7} {r['jobs']:>5} {r['succeeded']:>4} {r['wall_s']:>7} {r['jobs_per_s']:>7} "
-              f"{r['latency_p50_s']:>6} {r['latency_p90_s']:>6} {r['latency_max_s']:>6} "
-              f"{r['job_run_median_s']:>6} {r['load_avg_1min']:>5}")
+        print(
+            f"{r['workers']:>7} {r['jobs']:>5} {r['succeeded']:>4} {r['wall_s']:>7} "
+            f"{r['jobs_per_s']:>7} "
+            f"{r['latency_p50_s']:>6} {r['latency_p90_s']:>6} {r['latency_max_s']:>6} "
+            f"{r['job_run_median_s']:>6} {r['load_avg_1min']:>5}"
+        )
     if args.json:
         args.json.write_text(json.dumps(results, indent=2))
     return 0

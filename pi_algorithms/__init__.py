@@ -9,7 +9,8 @@ Layout (data flows top to bottom):
 - ``aggregates`` : per-run and per-phase reductions of per-frame metrics
 - ``outputs``    : EUROBENCH PI YAML files and the per-frame metrics table
 - ``pipeline``   : wires the above into ``compute_run``
-- ``registry``   : the PI programs (name, inputs, outputs) behind ``run_pi`` and ``pibench list-pis``
+- ``registry``   : the PI programs (name, inputs, outputs) behind ``run_pi`` and
+  ``pibench list-pis``
 """
 
 __version__ = "0.1.0"

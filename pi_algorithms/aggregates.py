@@ -39,8 +39,10 @@ def pi_name(metric: str, stat: str, phase: str | None = None) -> str:
     parts = [metric, stat] if phase is None else [metric, stat, phase]
     for part in parts:
         if not isinstance(part, str) or not _NAME_PART.fullmatch(part):
-            raise InputError(f"invalid name part {part!r}: use lower-case words [a-z0-9] joined by '_'",
-                             key="name")
+            raise InputError(
+                f"invalid name part {part!r}: use lower-case words [a-z0-9] joined by '_'",
+                key="name",
+            )
     return "_".join(parts)
 
 
@@ -88,7 +90,9 @@ def percent_outside(signed_distance: np.ndarray, mask: np.ndarray | None = None)
     return float(100.0 * np.count_nonzero(d < 0) / len(d)) if len(d) else np.nan
 
 
-def phase_masks(time: np.ndarray, phases: Mapping[str, tuple[float, float]]) -> dict[str, np.ndarray]:
+def phase_masks(
+    time: np.ndarray, phases: Mapping[str, tuple[float, float]]
+) -> dict[str, np.ndarray]:
     """Boolean masks of the frames with t0 ≤ time ≤ t1 for each phase ``name: (t0, t1)`` (s).
 
     Intervals are closed so that the integrals of adjacent phases add up to the whole.
@@ -107,9 +111,14 @@ def phase_masks(time: np.ndarray, phases: Mapping[str, tuple[float, float]]) -> 
     return masks
 
 
-def aggregate_phases(metric: str, values: np.ndarray, time: np.ndarray,
-                     phases: Mapping[str, tuple[float, float]] | None = None,
-                     mask: np.ndarray | None = None, bos_distance: bool = False) -> dict[str, float]:
+def aggregate_phases(
+    metric: str,
+    values: np.ndarray,
+    time: np.ndarray,
+    phases: Mapping[str, tuple[float, float]] | None = None,
+    mask: np.ndarray | None = None,
+    bos_distance: bool = False,
+) -> dict[str, float]:
     """All statistics of one metric for the whole selection and for each phase, flat by PI name.
 
     Args:

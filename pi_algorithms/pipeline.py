@@ -28,12 +28,25 @@ import numpy as np
 from pi_algorithms import aggregates
 from pi_algorithms.dynamics import MODES, FrameQuantities, compute_frame_quantities
 from pi_algorithms.ingest import RunData, read_run, read_run_files
-from pi_algorithms.metrics import (capture_point, cop_in_sensor_frame, cop_of_wrenches,
-                                   foot_placement_estimator, signed_distance_to_hull, torque_usage,
-                                   wrench_to_world, zmp_on_plane)
+from pi_algorithms.metrics import (
+    capture_point,
+    cop_in_sensor_frame,
+    cop_of_wrenches,
+    foot_placement_estimator,
+    signed_distance_to_hull,
+    torque_usage,
+    wrench_to_world,
+    zmp_on_plane,
+)
 from pi_algorithms.model import SIDES, RobotModel
-from pi_algorithms.outputs import (scalar, string, vector, write_metrics_csv, write_metrics_parquet,
-                                  write_pi)
+from pi_algorithms.outputs import (
+    scalar,
+    string,
+    vector,
+    write_metrics_csv,
+    write_metrics_parquet,
+    write_pi,
+)
 
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
@@ -61,7 +74,8 @@ AGGREGATED = {
 @dataclass
 class RunResult:
     """Result of ``compute_run``: the per-frame table ``metrics`` (SI units, one row per frame of
-    the kinematic clock) and the EUROBENCH PI values ``pis`` (name -> dict)."""
+    the kinematic clock) and the EUROBENCH PI values ``pis`` (name -> dict).
+    """
 
     robot: RobotModel
     run: RunData
@@ -105,8 +119,12 @@ def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict
     return result
 
 
-def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> pd.DataFrame:
-    """The per-frame table (see ``outputs.metrics_table``; extra columns documented in docs/pi_core.md)."""
+def per_frame_metrics(
+    robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str
+) -> pd.DataFrame:
+    """The per-frame table (see ``outputs.metrics_table``; extra columns documented in
+    docs/pi_core.md).
+    """
     cfg = robot.config
     g_norm = float(np.linalg.norm(cfg.gravity))
     up = -cfg.gravity / g_norm
@@ -119,7 +137,9 @@ def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode
         lowest = np.minimum(height["l"], height["r"])
         contact = {s: height[s] <= lowest + CONTACT_HEIGHT for s in SIDES}
     weight = np.stack([contact[s] for s in SIDES], axis=1).astype(float)
-    ground = np.einsum("ns,snk->nk", weight, np.stack([sole[s] for s in SIDES])) / weight.sum(1)[:, None]
+    ground = (
+        np.einsum("ns,snk->nk", weight, np.stack([sole[s] for s in SIDES])) / weight.sum(1)[:, None]
+    )
     plane = np.zeros(3) if mode == "reference" else ground
 
     zmp = zmp_on_plane(fq.com, fq.com_acc, fq.ang_mom_rate, fq.mass, cfg.gravity, plane, up,
@@ -129,8 +149,16 @@ def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode
     fpe = foot_placement_estimator(fq.com, fq.com_vel, fq.ang_mom, fq.inertia_com, fq.mass, g_norm,
                                    ground[:, 2])
     support = np.concatenate(
-        [np.where(contact[s][:, None, None], fq.foot_points(s, robot.bos_polygons[s])[:, :, :2], np.nan)
-         for s in SIDES], axis=1)
+        [
+            np.where(
+                contact[s][:, None, None],
+                fq.foot_points(s, robot.bos_polygons[s])[:, :, :2],
+                np.nan,
+            )
+            for s in SIDES
+        ],
+        axis=1,
+    )
 
     am = fq.ang_mom / (cfg.mass * cfg.leg_length**2)
     table = {"time": run.time}
@@ -214,9 +242,12 @@ def _stat_unit(unit: str, stat: str) -> str:
     return unit
 
 
-def aggregate_pis(result: RunResult, phases: dict[str, tuple[float, float]] | None = None) -> dict[str, dict]:
+def aggregate_pis(
+    result: RunResult, phases: dict[str, tuple[float, float]] | None = None
+) -> dict[str, dict]:
     """EUROBENCH PI values: the aggregates of ``AGGREGATED`` (per run and per phase), the peak
-    torque usage per joint and a ``computation_notes`` string."""
+    torque usage per joint and a ``computation_notes`` string.
+    """
     table, time = result.metrics, result.metrics["time"].to_numpy()
     pis: dict[str, dict] = {}
     for metric, (column, unit, bos) in AGGREGATED.items():
@@ -252,8 +283,11 @@ def _notes(result: RunResult) -> str:
     if run.chair_force is not None:
         notes.append(f"chair force {run.chair_alignment}")
     if run.ext_wrench is not None:
-        notes.append(f"ZMP of the contact wrench: gravito-inertial minus the external wrenches of ext_wrench.csv "
-                     f"({', '.join(dict.fromkeys(run.ext_wrench.sources))})")
+        notes.append(
+            "ZMP of the contact wrench: gravito-inertial minus the external wrenches of "
+            "ext_wrench.csv "
+            f"({', '.join(dict.fromkeys(run.ext_wrench.sources))})"
+        )
     return "; ".join(notes)
 
 
@@ -266,7 +300,8 @@ def write_run_outputs(result: RunResult, out_dir: str | Path, names: list[str] |
                       metrics_csv: bool = True, table_format: str = "csv") -> list[Path]:
     """Write one ``<pi>.yaml`` per PI (all, or those in ``names``) and, with ``metrics_csv``, the
     per-frame table (``metrics.csv``, or ``metrics.parquet`` for ``table_format="parquet"``) to
-    ``out_dir``."""
+    ``out_dir``.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     selected = result.pis if names is None else {k: result.pis[k] for k in names if k in result.pis}

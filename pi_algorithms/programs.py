@@ -19,7 +19,18 @@ from pi_algorithms.registry import PIProgram
 
 REQUIRED = ("robot", "pos", "vel", "acc")
 OPTIONAL = ("urdf", "trq", "ftl", "ftr", "ext_wrench", "chair", "condition")
-RUN_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "ext_wrench", "chair", "reference", "condition")
+RUN_ROLES = (
+    "pos",
+    "vel",
+    "acc",
+    "trq",
+    "ftl",
+    "ftr",
+    "ext_wrench",
+    "chair",
+    "reference",
+    "condition",
+)
 
 
 def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:
@@ -29,7 +40,11 @@ def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:
     kept, keyed by the files, their modification times and the mode, so that the programs of a
     protocol, run one after another on the same run, read and compute it once. Do not modify it.
     """
-    key = tuple(sorted((role, str(Path(p).resolve()), Path(p).stat().st_mtime_ns) for role, p in inputs.items()))
+    key = tuple(
+        sorted(
+            (role, str(Path(p).resolve()), Path(p).stat().st_mtime_ns) for role, p in inputs.items()
+        )
+    )
     return _load_result(key, mode)
 
 
@@ -37,12 +52,18 @@ def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:
 def _load_result(key: tuple, mode: str) -> RunResult:
     inputs = {role: Path(path) for role, path, _ in key}
     robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
-    return compute_run(robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot), mode=mode)
+    return compute_run(
+        robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot), mode=mode
+    )
 
 
-def write_result_pis(pis_of: Callable[[RunResult], dict[str, dict]], inputs: dict[str, Path], out_dir: Path) -> None:
+def write_result_pis(
+    pis_of: Callable[[RunResult], dict[str, dict]], inputs: dict[str, Path], out_dir: Path
+) -> None:
     """Write ``pis_of(load_result(inputs))``, one ``<pi>.yaml`` each, into ``out_dir``: the
-    ``PIProgram.run`` of the scenario and stability programs, as ``partial(write_result_pis, pis_of)``."""
+    ``PIProgram.run`` of the scenario and stability programs, as ``partial(write_result_pis,
+    pis_of)``.
+    """
     for name, doc in pis_of(load_result(inputs)).items():
         write_pi(out_dir, name, doc)
 
@@ -50,7 +71,8 @@ def write_result_pis(pis_of: Callable[[RunResult], dict[str, dict]], inputs: dic
 def run_balance(inputs: dict[str, Path], out_dir: Path, prefixes: tuple[str, ...] | None = None,
                 mode: str = "physical") -> None:
     """Compute the run given by ``inputs`` and write the PIs starting with ``prefixes`` (all when
-    None, then also metrics.csv) to ``out_dir``."""
+    None, then also metrics.csv) to ``out_dir``.
+    """
     result = load_result(inputs, mode)
     names = None if prefixes is None else [n for n in result.pis if n.startswith(prefixes)]
     write_run_outputs(result, out_dir, names=names, metrics_csv=prefixes is None)

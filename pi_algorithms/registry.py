@@ -22,15 +22,28 @@ PROGRAM_MODULES: list[str] = [
 ]
 
 #: input role -> how a file of that role is recognised (see ``classify_inputs``)
-INPUT_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "ext_wrench", "chair", "reference", "condition", "robot",
-               "urdf")
+INPUT_ROLES = (
+    "pos",
+    "vel",
+    "acc",
+    "trq",
+    "ftl",
+    "ftr",
+    "ext_wrench",
+    "chair",
+    "reference",
+    "condition",
+    "robot",
+    "urdf",
+)
 
 
 @dataclass(frozen=True)
 class PIProgram:
     """One PI program: ``run(inputs, out_dir)`` writes ``<pi>.yaml`` files (and maybe metrics.csv)
     into ``out_dir``; ``inputs`` maps roles of ``INPUT_ROLES`` to files. ``outputs`` lists the PI
-    names (or name patterns such as ``zmp_bos_distance_*``) it writes."""
+    names (or name patterns such as ``zmp_bos_distance_*``) it writes.
+    """
 
     name: str
     description: str
@@ -55,15 +68,19 @@ def get_program(name: str) -> PIProgram:
     """The program called ``name``; ``InputError`` (key ``PI_NAME``) listing the known ones."""
     programs = {p.name: p for p in list_programs()}
     if name not in programs:
-        raise InputError(f"unknown PI program {name!r}; known: {', '.join(programs)}", key="PI_NAME")
+        raise InputError(
+            f"unknown PI program {name!r}; known: {', '.join(programs)}", key="PI_NAME"
+        )
     return programs[name]
 
 
 def classify_inputs(paths: list[str | Path]) -> dict[str, Path]:
     """Map input files to roles by name: ``pos/vel/acc/trq/ftl/ftr.csv`` (also EUROBENCH-style
-    names ending in ``_pos.csv`` etc.), ``ext_wrench.csv`` (also ``*_ext_wrench.csv``), ``chair*.csv``, ``reference*.csv`` (a reference joint
-    trajectory, pos.csv-like: ``reference.csv``, ``reference_pos.csv``), ``condition*.yaml``,
-    ``robot*.yaml``, ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file."""
+    names ending in ``_pos.csv`` etc.), ``ext_wrench.csv`` (also ``*_ext_wrench.csv``),
+    ``chair*.csv``, ``reference*.csv`` (a reference joint trajectory, pos.csv-like:
+    ``reference.csv``, ``reference_pos.csv``), ``condition*.yaml``,
+    ``robot*.yaml``, ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file.
+    """
     roles: dict[str, Path] = {}
     for raw in paths:
         path = Path(raw)

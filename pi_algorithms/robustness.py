@@ -1,8 +1,9 @@
 """Robustness of the sit-to-stand events and PIs to the ways real sensors fail.
 
 A trial folder in the unified format is copied with one sensor fault applied to its CSV files
-(``PERTURBATIONS``), both are computed (``pipeline.compute_run`` + ``scenarios.programs.sit_to_stand_pis``)
-and the events and PIs compared (``compare``). The faults, with the amplitudes used:
+(``PERTURBATIONS``), both are computed (``pipeline.compute_run`` +
+``scenarios.programs.sit_to_stand_pis``) and the events and PIs compared (``compare``). The faults,
+with the amplitudes used:
 
 - ``chair_spikes``: 3 single-sample spikes of +300 N in the chair force (during the seated phase,
   the unloading and the unloaded tail);
@@ -49,10 +50,19 @@ NOISE_GAIN = 1.0 / np.sqrt(1.0 - 1.0 / 3.0)
 
 #: events (s) and PIs compared, with their units
 EVENTS = ("sts_motion_start", "sts_seat_off_time", "sts_end")
-PIS = ("sts_phase1_duration", "sts_phase2_duration", "sts_duration", "chair_max_load",
-       "foot_max_impact_force", "zmp_bos_distance_percent_inside_motion", "zmp_bos_distance_min_phase2",
-       "cop_bos_distance_mean_motion", "angular_momentum_norm_max_motion", "com_velocity_norm_max_motion",
-       "chair_alignment_residual_pct")
+PIS = (
+    "sts_phase1_duration",
+    "sts_phase2_duration",
+    "sts_duration",
+    "chair_max_load",
+    "foot_max_impact_force",
+    "zmp_bos_distance_percent_inside_motion",
+    "zmp_bos_distance_min_phase2",
+    "cop_bos_distance_mean_motion",
+    "angular_momentum_norm_max_motion",
+    "com_velocity_norm_max_motion",
+    "chair_alignment_residual_pct",
+)
 
 
 class Trial:
@@ -96,7 +106,11 @@ def chair_spikes(frames, rng):
     chair = frames[CHAIR]
     force = chair["force_z"].to_numpy()
     seated, loaded = np.flatnonzero(_seated(chair)), np.flatnonzero(force > 0.5 * force.max())
-    rows = [rng.choice(seated[: len(seated) // 2]), loaded[-1] + 1, len(chair) - 1 - rng.integers(1, 10)]
+    rows = [
+        rng.choice(seated[: len(seated) // 2]),
+        loaded[-1] + 1,
+        len(chair) - 1 - rng.integers(1, 10),
+    ]
     chair.loc[rows, "force_z"] += 300.0
 
 
@@ -176,7 +190,8 @@ def resample_200hz(frames, rng):
 def noise_levels(frames: dict[str, pd.DataFrame]) -> dict[str, pd.Series]:
     """White-noise standard deviation per column (its unit) of every CSV: the robust std (1.4826 ×
     median absolute deviation) of the Savitzky-Golay (window 7, order 3) high-pass residual, scaled
-    to the noise itself (``NOISE_GAIN``)."""
+    to the noise itself (``NOISE_GAIN``).
+    """
     levels = {}
     for name, frame in frames.items():
         columns = ["force_z"] if name == CHAIR else [c for c in frame.columns if c != "time"]
@@ -190,7 +205,9 @@ def noise_levels(frames: dict[str, pd.DataFrame]) -> dict[str, pd.Series]:
 def noise(frames, rng, gain: float = 1.0):
     for name, sigma in noise_levels(frames).items():
         frame = frames[name]
-        frame[sigma.index] += gain * rng.standard_normal((len(frame), len(sigma))) * sigma.to_numpy()
+        frame[sigma.index] += (
+            gain * rng.standard_normal((len(frame), len(sigma))) * sigma.to_numpy()
+        )
 
 
 @dataclass(frozen=True)
@@ -211,15 +228,23 @@ PERTURBATIONS = (
     Perturbation("ft_drift", "foot force_z drift 0 to +10 N", ft_drift),
     Perturbation("ft_clock_offset", "F/T time +10 ms against pos.csv", ft_clock_offset),
     Perturbation("chair_clock_offset", "chair wall clock +3600.5 s", chair_clock_offset),
-    Perturbation("chair_disconnected", "chair load cell unplugged (0.5 +- 0.3 N)", chair_disconnected),
+    Perturbation(
+        "chair_disconnected", "chair load cell unplugged (0.5 +- 0.3 N)", chair_disconnected
+    ),
     Perturbation("vel_short", "vel.csv cut to its first 299 rows", vel_short),
     Perturbation("resample_200hz", "all per-frame files 50 -> 200 Hz", resample_200hz),
     Perturbation("noise", "white noise at the measured level, every channel", noise),
-    Perturbation("noise_10x", "white noise at 10 x the measured level, every channel", partial(noise, gain=10.0)),
+    Perturbation(
+        "noise_10x",
+        "white noise at 10 x the measured level, every channel",
+        partial(noise, gain=10.0),
+    ),
 )
 
 
-def perturbed_folder(trial: Trial, perturbation: Perturbation, dest: Path, seed: int = SEED) -> Path:
+def perturbed_folder(
+    trial: Trial, perturbation: Perturbation, dest: Path, seed: int = SEED
+) -> Path:
     """Write ``trial`` with ``perturbation`` applied into ``dest``."""
     frames = trial.copy()
     perturbation.apply(frames, np.random.default_rng(seed))
@@ -228,7 +253,8 @@ def perturbed_folder(trial: Trial, perturbation: Perturbation, dest: Path, seed:
 
 def outcome(pis: dict[str, dict]) -> dict[str, float]:
     """The compared values of a run's sit-to-stand PIs: ``EVENTS`` (s; the end = start +
-    duration), ``PIS`` and ``sts_success``."""
+    duration), ``PIS`` and ``sts_success``.
+    """
     values = {name: float(pis[name]["value"]) for name in (*PIS, "sts_success", *EVENTS[:2])}
     values["sts_end"] = values["sts_motion_start"] + values["sts_duration"]
     return values
@@ -241,7 +267,8 @@ def compare(clean: dict[str, float], perturbed: dict[str, float]) -> dict[str, f
 
 def run_outcome(robot, folder: Path) -> dict[str, float] | str:
     """``outcome`` of the run folder ``folder`` for ``robot`` (a ``RobotModel``), or the text of
-    the ``InputError`` that refused it."""
+    the ``InputError`` that refused it.
+    """
     from pi_algorithms.errors import InputError
     from pi_algorithms.pipeline import compute_run
     from pi_algorithms.scenarios.programs import sit_to_stand_pis

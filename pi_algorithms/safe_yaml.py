@@ -45,7 +45,8 @@ class _Refused:
 
 class _BudgetLoader(yaml.SafeLoader):
     """``yaml.SafeLoader`` without aliases, with node-count and depth caps; values JSON cannot
-    hold are constructed as ``_Refused`` markers (so that the error can name their key)."""
+    hold are constructed as ``_Refused`` markers (so that the error can name their key).
+    """
 
     def __init__(self, stream, max_nodes: int, finite: bool) -> None:
         super().__init__(stream)
@@ -55,12 +56,16 @@ class _BudgetLoader(yaml.SafeLoader):
     def compose_node(self, parent, index):
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent):
-            raise ComposerError(None, None, f"aliases (*{event.anchor}) are not allowed", event.start_mark)
+            raise ComposerError(
+                None, None, f"aliases (*{event.anchor}) are not allowed", event.start_mark
+            )
         self.nodes += 1
         if self.nodes > self.max_nodes:
             raise ComposerError(None, None, f"more than {self.max_nodes} values", event.start_mark)
         if self.depth >= MAX_DEPTH:
-            raise ComposerError(None, None, f"nested deeper than {MAX_DEPTH} levels", event.start_mark)
+            raise ComposerError(
+                None, None, f"nested deeper than {MAX_DEPTH} levels", event.start_mark
+            )
         self.depth += 1
         try:
             return super().compose_node(parent, index)
@@ -84,8 +89,13 @@ class _BudgetLoader(yaml.SafeLoader):
         return value
 
     def construct_refused(self, node):
-        kinds = {"timestamp": "a date or time (quote it to keep it as text)", "binary": "binary data (!!binary)",
-                 "set": "a set (!!set)", "omap": "an ordered map (!!omap)", "pairs": "pairs (!!pairs)"}
+        kinds = {
+            "timestamp": "a date or time (quote it to keep it as text)",
+            "binary": "binary data (!!binary)",
+            "set": "a set (!!set)",
+            "omap": "an ordered map (!!omap)",
+            "pairs": "pairs (!!pairs)",
+        }
         kind = node.tag.rsplit(":", 1)[-1]
         return _Refused(kinds.get(kind, f"the tag {node.tag!r}"), node)
 
@@ -98,10 +108,16 @@ _BudgetLoader.add_constructor(None, _BudgetLoader.construct_refused)
 
 
 def _check_values(value: Any, file, key: str = "") -> None:
-    """Raise the ``InputError`` of the first ``_Refused`` in ``value`` (depth-first), naming its key."""
+    """Raise the ``InputError`` of the first ``_Refused`` in ``value`` (depth-first), naming its
+    key.
+    """
     if isinstance(value, _Refused):
-        raise InputError(f"{value.what} is not allowed: use a number, a string, a list or a mapping",
-                         file=file, row=value.row, key=key or None)
+        raise InputError(
+            f"{value.what} is not allowed: use a number, a string, a list or a mapping",
+            file=file,
+            row=value.row,
+            key=key or None,
+        )
     if isinstance(value, dict):
         for name, item in value.items():
             path = f"{key}.{name}" if key else str(name)
@@ -116,9 +132,12 @@ def _check_values(value: Any, file, key: str = "") -> None:
 def load_yaml(text: str | bytes, file: str | Path | None, *, max_bytes: int = MAX_BYTES,
               max_nodes: int = MAX_NODES, finite: bool = True) -> Any:
     """The plain-data document in ``text`` within the budgets above (``finite=False`` lets
-    ``.nan``/``.inf`` through, e.g. for PI output files that mark missing values with NaN)."""
+    ``.nan``/``.inf`` through, e.g. for PI output files that mark missing values with NaN).
+    """
     if len(text) > max_bytes:
-        raise InputError(f"YAML file of {len(text)} bytes is larger than the limit of {max_bytes}", file=file)
+        raise InputError(
+            f"YAML file of {len(text)} bytes is larger than the limit of {max_bytes}", file=file
+        )
     if isinstance(text, bytes):
         try:
             text = text.decode("utf-8")

@@ -17,8 +17,8 @@ A run folder holds (all CSV ``;``-separated, header row, ``time`` in s from the 
 - ``ground_truth.csv``: ``time, cop_x, cop_y`` (CoP of all floor contacts on z = 0, m, world),
   ``floor_f{x,y,z}`` (N), per foot ``{l,r}foot_f{x,y,z}, {l,r}foot_m{x,y,z}`` (floor-on-foot
   wrench, world axes, moment about the F/T sensor origin), ``chair_f{x,y,z}`` (chair on robot),
-  ``{l,r}hand_f{x,y,z}`` (objects on the hands; scenes with objects only), ``com_{x,y,z}`` (MuJoCo subtree CoM, m), then
-  any scenario extras (e.g. controller energy).
+  ``{l,r}hand_f{x,y,z}`` (objects on the hands; scenes with objects only), ``com_{x,y,z}`` (MuJoCo
+  subtree CoM, m), then any scenario extras (e.g. controller energy).
 - ``ext_wrench.csv`` (when something besides the floor and the chair acts on the robot: a push,
   objects on the hands, a carried payload): ``time;source;frame;force_x;force_y;force_z;torque_x;
   torque_y;torque_z;point_x;point_y;point_z``, one row per source per frame, every source at every
@@ -70,6 +70,7 @@ def euler_coordinates(q: np.ndarray, v: np.ndarray, a: np.ndarray, order: str = 
     Args:
         q: (N, 7) [p (m, world), quaternion xyzw]; v: (N, 6) [Rᵀṗ, ω] (base frame);
         a: (N, 6) spatial acceleration [Rᵀp̈ − ω × Rᵀṗ, ω̇] (base frame).
+
     Returns:
         (pos, vel, acc) base columns: [p, θa, θb, θc] and their first / second time derivatives
         (m, rad; m/s, rad/s; m/s², rad/s²).
@@ -102,7 +103,8 @@ class RunRecorder:
 
     Usage: ``rec = RunRecorder(scene)``; after each output step ``rec.record(scene.frame(),
     energy=...)``; finally ``rec.write(run_dir, condition)``. Extras are float columns appended
-    to ground_truth.csv (same keys at every record)."""
+    to ground_truth.csv (same keys at every record).
+    """
 
     def __init__(self, scene: Scene):
         self.scene = scene
@@ -119,7 +121,8 @@ class RunRecorder:
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Stacked records: time (N,), q/v/a (Pinocchio), tau (N, nj), com (N, 3), and the
-        contact fields of :class:`~simulation.scene.Contacts` stacked along axis 0."""
+        contact fields of :class:`~simulation.scene.Contacts` stacked along axis 0.
+        """
         frames = self.frames
         q, v, a = self.scene.state_to_pinocchio(np.array([f.qpos for f in frames]),
                                                 np.array([f.qvel for f in frames]),
@@ -170,7 +173,8 @@ class RunRecorder:
 
 def _write_ext_wrench(path: Path, time: np.ndarray, frames: list[Frame]) -> None:
     """ext_wrench.csv (module docstring) from the frames' external wrenches; nothing when no
-    source is ever non-zero."""
+    source is ever non-zero.
+    """
     sources = [s for s in frames[0].external
                if any(np.any(f.external[s][:6] != 0) for f in frames)]
     if not sources:
@@ -193,14 +197,19 @@ def contacts_section(scene: Scene) -> str:
     chair): the friction of the thigh-seat pair; ``hands`` (scenes whose objects collide with the
     hands): the friction of the hand-object pairs. MuJoCo's friction of a pair is the larger of
     the two geoms' sliding friction; its pyramidal cone, |f_t1| + |f_t2| <= mu f_n, lies inside the
-    PI's pyramid |f_x|, |f_y| <= mu f_z of the same mu."""
+    PI's pyramid |f_x|, |f_y| <= mu f_z of the same mu.
+    """
     m = scene.model
     mu = m.geom_friction[:, 0]
     floor = scene.floor_geom
-    lines = ["", "# Contacts simulated by MuJoCo (simulation/dataset_writer.py, contacts_section): sole",
-             "# polygons in the foot link frame (m), friction of each pair (MuJoCo: the larger geom value).",
-             "contacts:"]
-    for side, key in zip(("left", "right"), ("foot_l", "foot_r")):
+    lines = [
+        "",
+        "# Contacts simulated by MuJoCo (simulation/dataset_writer.py, contacts_section): sole",
+        "# polygons in the foot link frame (m), friction of each pair (MuJoCo: the larger geom "
+        "value).",
+        "contacts:",
+    ]
+    for side, key in zip(("left", "right"), ("foot_l", "foot_r"), strict=True):
         g = m.geom(f"{side}_sole").id
         rot = np.empty(9)
         mujoco.mju_quat2Mat(rot, m.geom_quat[g])
@@ -213,9 +222,14 @@ def contacts_section(scene: Scene) -> str:
     if scene.chair is not None:
         lines.append(f"  chair: {{friction: {float(max(mu[scene.chair_geom], *mu[thighs]))}}}")
     hands = np.flatnonzero(scene.geom_group >= 3)
-    touching = [g for g in scene.object_geom.values()
-                if any(m.geom_contype[g] & m.geom_conaffinity[h] or m.geom_contype[h] & m.geom_conaffinity[g]
-                       for h in hands)]
+    touching = [
+        g
+        for g in scene.object_geom.values()
+        if any(
+            m.geom_contype[g] & m.geom_conaffinity[h] or m.geom_contype[h] & m.geom_conaffinity[g]
+            for h in hands
+        )
+    ]
     if touching:
         lines.append(f"  hands: {{friction: {float(max(*mu[touching], *mu[hands]))}}}")
     return "\n".join(lines) + "\n"
@@ -224,7 +238,8 @@ def contacts_section(scene: Scene) -> str:
 def robot_yaml_text(scene: Scene) -> str:
     """The robot.yaml written with the data: the scene's source robot.yaml, then
     ``scene.robot_yaml_extra`` and :func:`contacts_section`; a top-level key of the source that they
-    define again is removed from it (with the comment lines right above it)."""
+    define again is removed from it (with the comment lines right above it).
+    """
     extra = scene.robot_yaml_extra + contacts_section(scene)
     text = scene.robot_yaml.read_text()
     for key in re.findall(r"^(\w+):", extra, flags=re.M):
@@ -235,7 +250,8 @@ def robot_yaml_text(scene: Scene) -> str:
 def copy_robot_files(scene: Scene, folder: str | Path) -> None:
     """Write robot.yaml (:func:`robot_yaml_text`) and copy its URDF into ``folder`` (an experiment
     or run folder). Each file is written under a temporary name and renamed, so that parallel runs
-    of one experiment, which all write the same files, never leave a partial one."""
+    of one experiment, which all write the same files, never leave a partial one.
+    """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     _write_atomically(folder / scene.robot_yaml.name, robot_yaml_text(scene).encode())
@@ -271,7 +287,7 @@ def _write_csv(path: Path, columns: list[str], time: np.ndarray, values: np.ndar
 
 
 def _plain(value):
-    """numpy scalars/arrays -> plain Python for yaml.safe_dump."""
+    """Numpy scalars/arrays -> plain Python for yaml.safe_dump."""
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple, np.ndarray)):

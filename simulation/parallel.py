@@ -52,7 +52,8 @@ class Runner:
     def map(self, fn: Callable[..., Any], tasks: Iterable[tuple]) -> Iterator[Any]:
         """Results of ``fn(*task)`` in task order. With a pool every task is submitted now;
         closing the iterator early (``break``, ``close()``) cancels the tasks not yet started
-        and waits for the running ones."""
+        and waits for the running ones.
+        """
         tasks = list(tasks)
         if self._pool is None:
             return (fn(*task) for task in tasks)

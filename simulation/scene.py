@@ -62,7 +62,8 @@ class Chair:
 @dataclass(frozen=True)
 class BoxObject:
     """A box the hands act on: a payload (``mass`` > 0, free), a table (free, heavy) or a wall
-    (``mass`` None: welded to the world). ``pos`` (m, world) is the box centre, ``half_size`` (m)."""
+    (``mass`` None: welded to the world). ``pos`` (m, world) is the box centre, ``half_size`` (m).
+    """
 
     name: str
     pos: tuple[float, float, float]
@@ -77,7 +78,8 @@ class SceneOptions:
     cheaper: ``mj_step`` 31 vs 41 us standing) or ``elliptic``; ``armature`` (kg m^2) and
     ``damping`` (N m s/rad) are per joint (rotor inertia, viscous friction: joint-space terms that
     leave the base's Newton-Euler equations, hence the contact CoP, unchanged); ``thigh_links``
-    and ``hand_links`` get capsule/sphere collision geoms for the chair and the objects."""
+    and ``hand_links`` get capsule/sphere collision geoms for the chair and the objects.
+    """
 
     timestep: float = 0.002
     cone: str = "pyramidal"
@@ -118,7 +120,8 @@ class Contacts:
 class Frame:
     """A consistent snapshot (see module docstring): time (s), MuJoCo qpos/qvel/qacc, joint torques
     applied (N m, Pinocchio joint order), CoM (m, world), the contacts and the external wrenches
-    (:meth:`Scene.external_wrenches`)."""
+    (:meth:`Scene.external_wrenches`).
+    """
 
     time: float
     qpos: np.ndarray
@@ -140,7 +143,8 @@ def _urdf_for_mujoco(urdf_path: Path) -> str:
 
 def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.ndarray:
     """Rotate ``vec`` (..., 3) by unit quaternions (..., 4) xyzw (or by their inverse):
-    v' = v + 2w (u × v) + 2 u × (u × v), u = (x, y, z)."""
+    v' = v + 2w (u × v) + 2 u × (u × v), u = (x, y, z).
+    """
     if quat_xyzw.ndim == 1:  # one vector: MuJoCo's C routine, ~30x faster than numpy here
         wxyz = quat_xyzw[[3, 0, 1, 2]]
         if inverse:
@@ -155,8 +159,13 @@ def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise cross product of (n, 3) arrays (np.cross costs ~10x more on small arrays)."""
-    return np.column_stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]])
+    return np.column_stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ]
+    )
 
 
 def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
@@ -164,7 +173,8 @@ def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
 
     ``points``: (n, 3) sole corners in the foot frame, in order around the sole. The outward
     normal is the polygon's plane normal pointing away from the foot frame origin; the box spans
-    the polygon's extent along its first edge and across it, and ``thickness`` inward."""
+    the polygon's extent along its first edge and across it, and ``thickness`` inward.
+    """
     centre = points.mean(axis=0)
     normal = np.linalg.svd(points - centre)[2][2]
     if normal @ centre < 0:
@@ -237,13 +247,13 @@ class Scene:
             if joint.type == mujoco.mjtJoint.mjJNT_HINGE:
                 joint.armature = opt.armature
                 joint.damping = [opt.damping, 0, 0]
-        for name, limit in zip(self.joint_names, self.effort_limit):
+        for name, limit in zip(self.joint_names, self.effort_limit, strict=True):
             spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                               ctrllimited=True, ctrlrange=[-limit, limit])
 
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10, 10, 0.1],
                                 friction=[opt.foot_friction, 0.005, 0.0001])
-        for k, (side, link) in enumerate(zip(SIDES, self._foot_links)):
+        for k, (side, link) in enumerate(zip(SIDES, self._foot_links, strict=True)):
             sole = (self.config.sole_shape_l, self.config.sole_shape_r)[k]
             centre, half, quat = sole_box(np.asarray(sole, dtype=float))
             body = spec.body(link)
@@ -258,7 +268,7 @@ class Scene:
             body.add_geom(name=f"{link}_thigh", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                           fromto=[0, 0, 0, *child.pos], size=[opt.thigh_radius, 0, 0])
         if self.objects:
-            for side, link in zip(SIDES, opt.hand_links):
+            for side, link in zip(SIDES, opt.hand_links, strict=True):
                 spec.body(link).add_geom(name=f"{side}_hand", type=mujoco.mjtGeom.mjGEOM_SPHERE,
                                          size=[opt.hand_radius, 0, 0])
         if self.chair is not None:
@@ -290,7 +300,8 @@ class Scene:
     def _sensor_placement(self, side: str) -> pin.SE3:
         """Pose of the F/T sensor in the foot body: the frame the PI core reads wrenches in
         (``RobotModel.wrench_frames``, robot.yaml ``sole_frame_*``: z up, origin
-        ``ft_sensor_height`` above the sole)."""
+        ``ft_sensor_height`` above the sole).
+        """
         frames = self.pin_model.frames
         foot, sensor = frames[self.robot.foot_frames[side]], frames[self.robot.wrench_frames[side]]
         if sensor.parentJoint != foot.parentJoint:
@@ -316,7 +327,9 @@ class Scene:
         self.geom_group = np.full(m.ngeom, -1)
         self.geom_group[list(groups)] = list(groups.values())
         self.object_geom = {obj.name: m.geom(obj.name).id for obj in self.objects}
-        self._hand_body = [m.body(link).id for link in self.options.hand_links] if self.objects else []
+        self._hand_body = (
+            [m.body(link).id for link in self.options.hand_links] if self.objects else []
+        )
         self._body_ids: dict[str, int] = {}
         #: bodies that :meth:`push` has acted on (name -> id): sources of external wrenches
         self._pushed: dict[str, int] = {}
@@ -345,7 +358,8 @@ class Scene:
                            qacc: np.ndarray | None = None):
         """MuJoCo (qpos, qvel, qacc), one row or (N, n) arrays -> Pinocchio (q, v, a).
 
-        Returns a tuple with ``v``/``a`` None when not given. Frames: see module docstring."""
+        Returns a tuple with ``v``/``a`` None when not given. Frames: see module docstring.
+        """
         qpos = np.asarray(qpos, dtype=float)
         q = np.concatenate([qpos[..., :3], qpos[..., [4, 5, 6, 3]], qpos[..., self.qpos_adr]],
                            axis=-1)
@@ -383,7 +397,8 @@ class Scene:
 
     def robot_state(self):
         """Current Pinocchio (q, v) of the robot (one gather per vector: called every control
-        period)."""
+        period).
+        """
         qpos, qvel = self.data.qpos, self.data.qvel
         q = qpos[self._q_gather]
         v = qvel[self._v_gather]
@@ -393,19 +408,22 @@ class Scene:
     # -- stepping ---------------------------------------------------------------------------
     def apply_torques(self, tau: np.ndarray) -> np.ndarray:
         """Set joint torques (N m, Pinocchio joint order), clipped to the URDF effort limits;
-        returns the clipped torques."""
+        returns the clipped torques.
+        """
         tau = np.clip(tau, -self.effort_limit, self.effort_limit)
         self.data.ctrl[:] = tau
         return tau
 
     def brake(self, tau: np.ndarray) -> np.ndarray:
         """Safety stop after a fall: joint torques ``tau`` (N m, Pinocchio order) clipped to the
-        effort limits, as :meth:`apply_torques` (drives with dynamics of their own override it)."""
+        effort limits, as :meth:`apply_torques` (drives with dynamics of their own override it).
+        """
         return self.apply_torques(tau)
 
     def push(self, force: np.ndarray, body: str = "base_link") -> None:
         """Apply an external force (N, world axes) at the CoM of ``body`` until changed; zero
-        to release (push applicator on the pelvis ``base_link`` or torso ``torso_2_link``)."""
+        to release (push applicator on the pelvis ``base_link`` or torso ``torso_2_link``).
+        """
         body_id = self._body_ids.get(body)
         if body_id is None:  # name lookups cost ~20 us: once per body
             body_id = self._body_ids[body] = self.model.body(body).id
@@ -417,7 +435,8 @@ class Scene:
         """Let the robot settle into its contacts before anything is recorded: ``duration`` s of
         physics with ``control()`` setting the torques before each step; then the free objects go
         back to their initial poses and the clock restarts at 0 (the data clock), so that the
-        first recorded frame is in contact equilibrium (no sinking into the soft contacts)."""
+        first recorded frame is in contact equilibrium (no sinking into the soft contacts).
+        """
         for _ in range(int(round(duration / self.model.opt.timestep))):
             control()
             mujoco.mj_step(self.model, self.data)
@@ -428,7 +447,8 @@ class Scene:
 
     def step(self, n: int = 1, remember: bool = True) -> None:
         """Advance ``n`` physics steps, remembering the state before the last one (see module)
-        unless ``remember`` is False (no :meth:`frame` is taken after this step)."""
+        unless ``remember`` is False (no :meth:`frame` is taken after this step).
+        """
         if n > 1:
             mujoco.mj_step(self.model, self.data, nstep=n - 1)
         if remember:
@@ -451,7 +471,8 @@ class Scene:
         ``push_<body>``: the :meth:`push` force at the body's CoM (where MuJoCo's
         ``xfrc_applied`` acts; zero outside the pulse); ``hand_left``/``hand_right`` (scenes with
         objects): the objects' contact forces on each hand about the mean contact point (the hand
-        link origin while it touches nothing)."""
+        link origin while it touches nothing).
+        """
         d = self.data
         out = {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
                for body, bid in self._pushed.items()}
@@ -468,7 +489,8 @@ class Scene:
         """Sum the simulator's contact forces (mj_contactForce) per robot group and object.
 
         One membership table (:meth:`_contact_sums`) maps each contact's (robot group, other geom)
-        pair to the sums it enters, so all sums are one matrix product."""
+        pair to the sums it enters, so all sums are one matrix product.
+        """
         m, d = self.model, self.data
         n = d.ncon
         con = d.contact
@@ -492,15 +514,22 @@ class Scene:
         cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2]
                if floor_force[2] > 1e-6 else np.full(2, np.nan))
         object_force = {name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)}
-        return Contacts(foot_wrench=foot_wrench, floor_force=floor_force,
-                        floor_moment=floor_moment, cop=cop,
-                        sensor_wrench=self.sensor_wrench(foot_wrench), chair_force=sums[3, :3],
-                        hand_force=sums[4:6, :3], object_force=object_force,
-                        hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot))
+        return Contacts(
+            foot_wrench=foot_wrench,
+            floor_force=floor_force,
+            floor_moment=floor_moment,
+            cop=cop,
+            sensor_wrench=self.sensor_wrench(foot_wrench),
+            chair_force=sums[3, :3],
+            hand_force=sums[4:6, :3],
+            object_force=object_force,
+            hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot),
+        )
 
     def _hand_object_wrenches(self, robot_group, other, pos, on_robot) -> np.ndarray:
         """(2, 9) per hand: the objects' contact force on it, its moment about the mean contact
-        point, and that point (NaN without contact): the ``hand_*`` external wrenches."""
+        point, and that point (NaN without contact): the ``hand_*`` external wrenches.
+        """
         out = np.zeros((2, 9))
         out[:, 6:] = np.nan
         cls = self._geom_sum_class[other]
@@ -509,8 +538,13 @@ class Scene:
             touch = on_object & (robot_group == 3 + k)
             if touch.any():
                 point = pos[touch].mean(axis=0)
-                out[k] = np.concatenate([on_robot[touch].sum(axis=0),
-                                         _cross(pos[touch] - point, on_robot[touch]).sum(axis=0), point])
+                out[k] = np.concatenate(
+                    [
+                        on_robot[touch].sum(axis=0),
+                        _cross(pos[touch] - point, on_robot[touch]).sum(axis=0),
+                        point,
+                    ]
+                )
         return out
 
     def _contact_sums(self) -> None:
@@ -518,7 +552,8 @@ class Scene:
         for each sum a contact enters, with the class of the other geom from
         ``_geom_sum_class`` (0 floor, 1 chair, 2 + j object j, 2 + len(objects) anything else).
         Sums (rows of K): 0/1 left/right sole on the floor, 2 any robot geom on the floor, 3 on
-        the chair, 4/5 left/right hand on anything, 6 + j on object j."""
+        the chair, 4/5 left/right hand on anything, 6 + j on object j.
+        """
         n_obj = len(self.object_geom)
         classes = 3 + n_obj
         self._geom_sum_class = np.full(self.model.ngeom, classes - 1)
@@ -542,7 +577,8 @@ class Scene:
     def sensor_wrench(self, foot_wrench: np.ndarray) -> np.ndarray:
         """(2, 6) foot F/T readings [force, torque] (N, N m) in the sensor site frames (= the PI
         core's ``RobotModel.wrench_frames``): the wrench the floor applies to each foot, about the
-        site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``)."""
+        site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``).
+        """
         rot = self.data.site_xmat[self.sensor_site].reshape(2, 3, 3)
         return (foot_wrench.reshape(2, 2, 3) @ rot).reshape(2, 6)  # rows: R^T f, R^T tau
 

@@ -11,12 +11,11 @@ import uuid
 from contextlib import contextmanager
 
 from fastapi.testclient import TestClient
-
-from app.core.config import Settings
-from app.main import create_app
 from sqlalchemy import select
 
+from app.core.config import Settings
 from app.db.models import User
+from app.main import create_app
 from app.services.accounts import create_token, read_credentials, system_principal
 
 
@@ -68,7 +67,9 @@ def make_member(admin: TestClient, lab: str, password: str | None = None) -> dic
 
 
 def make_token(admin: TestClient, user_id: int, scope: str = "write") -> str:
-    response = admin.post("/api/v1/tokens", json={"user_id": user_id, "scope": scope, "name": "test"})
+    response = admin.post(
+        "/api/v1/tokens", json={"user_id": user_id, "scope": scope, "name": "test"}
+    )
     assert response.status_code == 201, response.text
     return response.json()["token"]
 

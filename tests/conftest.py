@@ -42,7 +42,8 @@ def sts_trial(request) -> str:
 def copy_without_ext_wrench(experiment: Path, folder: Path) -> Path:
     """A copy of a generated experiment folder without its ``ext_wrench.csv`` files: the runs as a
     lab without a record of the external forces has them, so that the PIs fall back on the declared
-    hand contacts and the payload model (which ``ext_wrench.csv`` replaces)."""
+    hand contacts and the payload model (which ``ext_wrench.csv`` replaces).
+    """
     shutil.copytree(experiment, folder, ignore=shutil.ignore_patterns("ext_wrench.csv"))
     return folder
 
@@ -52,9 +53,12 @@ def module_experiment_without_ext_wrench(module, name: str, tmp_path_factory):
     """Point the test module's experiment folder ``module.<name>`` at a copy without its
     ``ext_wrench.csv`` files (``copy_without_ext_wrench``) while the context lasts: for tests of
     the hand-contact and payload models against the simulator, which apply when that file is absent
-    (with it, the recorded wrenches replace them: test_ext_wrench.py, test_sim_generated_data.py)."""
+    (with it, the recorded wrenches replace them: test_ext_wrench.py, test_sim_generated_data.py).
+    """
     shipped = getattr(module, name)
-    setattr(module, name, copy_without_ext_wrench(shipped, tmp_path_factory.mktemp(name) / shipped.name))
+    setattr(
+        module, name, copy_without_ext_wrench(shipped, tmp_path_factory.mktemp(name) / shipped.name)
+    )
     try:
         yield
     finally:

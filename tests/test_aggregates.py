@@ -51,7 +51,9 @@ def test_constant_series_l2_per_duration_and_empty_selection():
     assert stats["l2_per_duration"] == pytest.approx(2.0 / np.sqrt(4.0))
     empty = aggregate_series(np.full(41, np.nan), t)
     assert empty["n_frames"] == 0.0 and empty["n_nan"] == 41.0
-    assert all(np.isnan(empty[k]) for k in ("mean", "std", "min", "max", "integral", "l2_per_duration"))
+    assert all(
+        np.isnan(empty[k]) for k in ("mean", "std", "min", "max", "integral", "l2_per_duration")
+    )
 
 
 def test_percent_inside_and_outside():
@@ -78,8 +80,9 @@ def test_aggregate_phases_names_and_phase_integrals_add_up():
     pis = aggregate_phases("zmp_bos_distance", d, t,
                            {"before_seat_off": (0.0, 0.8), "after_seat_off": (0.8, 2.0)},
                            bos_distance=True)
-    assert pis["zmp_bos_distance_integral_before_seat_off"] + \
-        pis["zmp_bos_distance_integral_after_seat_off"] == pytest.approx(pis["zmp_bos_distance_integral"])
+    assert pis["zmp_bos_distance_integral_before_seat_off"] + pis[
+        "zmp_bos_distance_integral_after_seat_off"
+    ] == pytest.approx(pis["zmp_bos_distance_integral"])
     assert pis["zmp_bos_distance_percent_inside"] + pis["zmp_bos_distance_percent_outside"] == 100.0
     assert pis["zmp_bos_distance_max_before_seat_off"] == pytest.approx(0.05)
     assert "zmp_bos_distance_mean_after_seat_off" in pis
@@ -88,7 +91,10 @@ def test_aggregate_phases_names_and_phase_integrals_add_up():
 
 def test_pi_name():
     assert pi_name("zmp_bos_distance", "mean") == "zmp_bos_distance_mean"
-    assert pi_name("zmp_bos_distance", "mean", "after_seat_off") == "zmp_bos_distance_mean_after_seat_off"
+    assert (
+        pi_name("zmp_bos_distance", "mean", "after_seat_off")
+        == "zmp_bos_distance_mean_after_seat_off"
+    )
     for bad in ("ZMP", "a-b", "", "a__b", "_a"):
         with pytest.raises(InputError):
             pi_name(bad, "mean")

@@ -1,6 +1,7 @@
 """End to end through the HTTP API (ASGI client, real app, real workers and PI programs):
 upload the REEM-C robot and a real sit-to-stand run, wait for the jobs, and find exactly what
-``pibench compute`` writes for the same files. Runs on SQLite and PostgreSQL."""
+``pibench compute`` writes for the same files. Runs on SQLite and PostgreSQL.
+"""
 
 from __future__ import annotations
 
@@ -13,11 +14,17 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
-
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
 from auth_helpers import api_client
-from test_api_fixtures import (TRIAL_FILES, create_experiment, db_url, make_settings, upload_robot,  # noqa: F401
-                               upload_run, wait_run)
+from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from test_api_fixtures import (  # noqa: F401
+    TRIAL_FILES,
+    create_experiment,
+    db_url,
+    make_settings,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 from app.jobs.outputs import json_safe
 
@@ -56,7 +63,11 @@ def test_upload_run_results_equal_pibench_compute(tmp_path, db_url, computed):  
         response = upload_run(client, experiment["id"], TRIAL)
         assert response.status_code == 201, response.text
         run = response.json()
-        assert run["condition"] == {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1}
+        assert run["condition"] == {
+            "chair_height_pct": 100,
+            "foot_position_pct": 25,
+            "repetition": 1,
+        }
         assert [j["pi_program"] for j in run["jobs"]][0] == "balance"
         assert {f["name"] for f in run["inputs"]} == set(TRIAL_FILES)
 

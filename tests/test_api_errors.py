@@ -1,5 +1,6 @@
 """Bad input through the HTTP API: 4xx with a clear message (never 500) and no partial records.
-Pagination, filters, conflicts and CSV export escaping. No workers run here (jobs stay queued)."""
+Pagination, filters, conflicts and CSV export escaping. No workers run here (jobs stay queued).
+"""
 
 from __future__ import annotations
 
@@ -7,12 +8,19 @@ import io
 import zipfile
 
 import pytest
-from sqlalchemy import func, select
-
-from conftest import STS_EXPERIMENT
 from auth_helpers import api_client
-from test_api_fixtures import (CONDITION, TRIAL_FILES, URDF, create_experiment, db_url,  # noqa: F401
-                               make_settings, upload_robot, upload_run)
+from conftest import STS_EXPERIMENT
+from sqlalchemy import func, select
+from test_api_fixtures import (  # noqa: F401
+    CONDITION,
+    TRIAL_FILES,
+    URDF,
+    create_experiment,
+    db_url,
+    make_settings,
+    upload_robot,
+    upload_run,
+)
 
 from app.db.models import Job, Robot, Run, RunFile, StoredFile
 from app.jobs.queue import JobOutcome
@@ -22,8 +30,13 @@ TRIAL = STS_EXPERIMENT / "477_104"
 
 @pytest.fixture(scope="module")
 def client(tmp_path_factory, db_url):  # noqa: F811
-    settings = make_settings(tmp_path_factory.mktemp("errors"), db_url, job_backend="none", max_file_bytes=2_000_000,
-                             max_request_bytes=8_000_000)
+    settings = make_settings(
+        tmp_path_factory.mktemp("errors"),
+        db_url,
+        job_backend="none",
+        max_file_bytes=2_000_000,
+        max_request_bytes=8_000_000,
+    )
     with api_client(settings, raise_server_exceptions=True) as c:
         yield c
 
@@ -51,20 +64,58 @@ ROBOT_YAML = (STS_EXPERIMENT / "robot.yaml").read_bytes()
 URDF_BYTES = URDF.read_bytes()
 
 
-@pytest.mark.parametrize("yaml_bytes, urdf_bytes, urdf_name, status, where", [
-    (b"robotname: reemc\nmass: 77.5\n  bad: indent\n", URDF_BYTES, "reemc_identified.urdf", 422,
-     {"row": 3, "file": "robot.yaml"}),
-    (ROBOT_YAML.replace(b"leg_length: 0.85853", b"leg_length: -1"), URDF_BYTES,
-     "reemc_identified.urdf", 422, {"key": "leg_length"}),
-    (ROBOT_YAML.replace(b"mass: 77.5\n", b""), URDF_BYTES, "reemc_identified.urdf", 422,
-     {"key": "mass"}),
-    (ROBOT_YAML, b"<robot name='x'><link name=", "reemc_identified.urdf", 422,
-     {"file": "reemc_identified.urdf"}),
-    (ROBOT_YAML, URDF_BYTES, "reemc.txt", 422, {"field": "urdf"}),
-    (ROBOT_YAML.replace(b"'leg_left_6_joint'", b"'no_such_joint'"), URDF_BYTES,
-     "reemc_identified.urdf", 422, {"key": "foot_l"}),
-], ids=["yaml-syntax", "negative-leg", "missing-mass", "broken-urdf", "urdf-extension", "bad-joint"])
-def test_bad_robot_is_422_and_leaves_nothing(client, yaml_bytes, urdf_bytes, urdf_name, status, where):
+@pytest.mark.parametrize(
+    "yaml_bytes, urdf_bytes, urdf_name, status, where",
+    [
+        (
+            b"robotname: reemc\nmass: 77.5\n  bad: indent\n",
+            URDF_BYTES,
+            "reemc_identified.urdf",
+            422,
+            {"row": 3, "file": "robot.yaml"},
+        ),
+        (
+            ROBOT_YAML.replace(b"leg_length: 0.85853", b"leg_length: -1"),
+            URDF_BYTES,
+            "reemc_identified.urdf",
+            422,
+            {"key": "leg_length"},
+        ),
+        (
+            ROBOT_YAML.replace(b"mass: 77.5\n", b""),
+            URDF_BYTES,
+            "reemc_identified.urdf",
+            422,
+            {"key": "mass"},
+        ),
+        (
+            ROBOT_YAML,
+            b"<robot name='x'><link name=",
+            "reemc_identified.urdf",
+            422,
+            {"file": "reemc_identified.urdf"},
+        ),
+        (ROBOT_YAML, URDF_BYTES, "reemc.txt", 422, {"field": "urdf"}),
+        (
+            ROBOT_YAML.replace(b"'leg_left_6_joint'", b"'no_such_joint'"),
+            URDF_BYTES,
+            "reemc_identified.urdf",
+            422,
+            {"key": "foot_l"},
+        ),
+    ],
+    ids=[
+        "yaml-syntax",
+        "negative-leg",
+        "missing-mass",
+        "broken-urdf",
+        "urdf-extension",
+        "bad-joint",
+    ],
+)
+def test_bad_robot_is_422_and_leaves_nothing(
+    client, yaml_bytes, urdf_bytes, urdf_name, status, where
+):
     before = counts(client)
     response = post_robot(client, yaml_bytes, urdf_bytes, urdf_name)
     assert response.status_code == status, response.text
@@ -122,7 +173,10 @@ def test_bad_run_uploads(client, experiment):
     twice = post(trial() + [("files", ("pos.csv", (TRIAL / "pos.csv").read_bytes()))])
     assert twice.status_code == 422 and "twice" in twice.json()["detail"]
     no_condition = post(trial(), data={"repetition": "1"})
-    assert no_condition.status_code == 422 and no_condition.json()["error"]["key"] == "chair_height_pct"
+    assert (
+        no_condition.status_code == 422
+        and no_condition.json()["error"]["key"] == "chair_height_pct"
+    )
     bad_zip = post([("files", ("run.zip", b"PK\x03\x04 not a zip"))])
     assert bad_zip.status_code == 422 and "zip" in bad_zip.json()["detail"]
     evil = io.BytesIO()
@@ -167,7 +221,11 @@ def test_zip_run_upload(client, experiment):
     run = response.json()
     assert sorted(f["name"] for f in run["inputs"]) == sorted(TRIAL_FILES)
     assert run["status"] == "queued"
-    assert [j["pi_program"] for j in run["jobs"]] == ["balance", "sit_to_stand", "wrench_cone_margin"]
+    assert [j["pi_program"] for j in run["jobs"]] == [
+        "balance",
+        "sit_to_stand",
+        "wrench_cone_margin",
+    ]
     # the same blobs as a plain upload: content-addressed, stored once
     blobs = counts(client)["files"]
     again = upload_run(client, experiment["id"], TRIAL)
@@ -248,11 +306,17 @@ def test_csv_export_escapes_formulas(client, experiment):
 
 def test_short_file_upload_is_422_naming_it(client, experiment):
     """vel.csv cut to 299 of 774 rows (the core reader's rule): 422 naming the file and both spans,
-    nothing stored."""
+    nothing stored.
+    """
     before = counts(client)
     vel = (TRIAL / "vel.csv").read_text().splitlines()
-    files = [("files", (n, "\n".join(vel[:300]).encode() if n == "vel.csv" else (TRIAL / n).read_bytes()))
-             for n in TRIAL_FILES]
+    files = [
+        (
+            "files",
+            (n, "\n".join(vel[:300]).encode() if n == "vel.csv" else (TRIAL / n).read_bytes()),
+        )
+        for n in TRIAL_FILES
+    ]
     short = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION)
     assert short.status_code == 422, short.text
     assert short.json()["error"]["file"] == "vel.csv"
@@ -261,23 +325,32 @@ def test_short_file_upload_is_422_naming_it(client, experiment):
 
 
 def test_ext_wrench_upload_is_read_with_the_run(client, experiment):
-    """ext_wrench.csv is a run input the service accepts (role ``ext_wrench``) and validates with the
-    core reader: a frame the URDF lacks is a 422 naming the file, row and column, nothing stored; a
-    valid one is stored with the run."""
+    """ext_wrench.csv is a run input the service accepts (role ``ext_wrench``) and validates with
+    the core reader: a frame the URDF lacks is a 422 naming the file, row and column, nothing
+    stored; a valid one is stored with the run.
+    """
     pos = (TRIAL / "pos.csv").read_text().splitlines()
     t0 = pos[1].split(";")[0]
-    header = "time;source;frame;force_x;force_y;force_z;torque_x;torque_y;torque_z;point_x;point_y;point_z"
+    header = ("time;source;frame;force_x;force_y;force_z;torque_x;torque_y;torque_z;"
+              "point_x;point_y;point_z")
 
     def post(frame):
         ext = f"{header}\n{t0};push;{frame};10;0;0;0;0;0;0;0;0\n".encode()
-        files = [("files", (n, (TRIAL / n).read_bytes())) for n in TRIAL_FILES] + [("files", ("ext_wrench.csv", ext))]
-        return client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION)
+        files = [("files", (n, (TRIAL / n).read_bytes())) for n in TRIAL_FILES] + [
+            ("files", ("ext_wrench.csv", ext))
+        ]
+        return client.post(
+            f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION
+        )
 
     before = counts(client)
     bad = post("no_such_link")
     assert bad.status_code == 422, bad.text
-    assert (bad.json()["error"]["file"], bad.json()["error"]["row"], bad.json()["error"]["column"]) == (
-        "ext_wrench.csv", 2, "frame")
+    assert (
+        bad.json()["error"]["file"],
+        bad.json()["error"]["row"],
+        bad.json()["error"]["column"],
+    ) == ("ext_wrench.csv", 2, "frame")
     assert counts(client) == before
     good = post("base_link")
     assert good.status_code == 201, good.text

@@ -12,9 +12,8 @@ from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import pytest
-from sqlalchemy import create_engine, text
-
 from conftest import REPO, STS_EXPERIMENT, service_url
+from sqlalchemy import create_engine, text
 
 from app.core.config import Settings
 

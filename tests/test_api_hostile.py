@@ -24,11 +24,21 @@ from pathlib import Path
 import httpx
 import pytest
 import schemathesis
-from hypothesis import HealthCheck, settings
-
 from conftest import REPO
-from hostile_cases import (CONDITION, MiB, ROBOT_YAML, SERVER_LIMITS, TRIAL, TRIAL_FILES, URDF, URDF_NAME, Case,
-                           all_cases, fixed_links, trial_files, urdf_with)
+from hostile_cases import (
+    CONDITION,
+    ROBOT_YAML,
+    SERVER_LIMITS,
+    URDF,
+    URDF_NAME,
+    Case,
+    MiB,
+    all_cases,
+    fixed_links,
+    trial_files,
+    urdf_with,
+)
+from hypothesis import HealthCheck, settings
 from test_api_fixtures import make_settings
 from test_api_serve import serve
 
@@ -61,14 +71,24 @@ class Platform:
             tables = [r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")]
             rows = {t: db.execute(f'SELECT count(*) FROM "{t}"').fetchone()[0] for t in tables}
         store = self.data_dir / "store"
-        return {"rows": rows, "blobs": sorted(p.name for p in (store / "objects").rglob("*") if p.is_file()),
-                "scratch": sorted(p.name for p in (store / "tmp").iterdir()),
-                "server_tmp": sorted(p.name for p in self.temp_dir.iterdir())}
+        return {
+            "rows": rows,
+            "blobs": sorted(p.name for p in (store / "objects").rglob("*") if p.is_file()),
+            "scratch": sorted(p.name for p in (store / "tmp").iterdir()),
+            "server_tmp": sorted(p.name for p in self.temp_dir.iterdir()),
+        }
 
     def send(self, case: Case) -> httpx.Response:
         path = case.path.format(**self.ids)
-        return self.http.request(case.method, path, files=case.files, data=case.data, json=case.json,
-                                 content=case.content, headers=case.headers)
+        return self.http.request(
+            case.method,
+            path,
+            files=case.files,
+            data=case.data,
+            json=case.json,
+            content=case.content,
+            headers=case.headers,
+        )
 
 
 @pytest.fixture(scope="module")
@@ -80,13 +100,18 @@ def platform(tmp_path_factory):
     process: list = []
     with serve(data_dir, "--no-samples", env=env, process=process, log=root / "server.log") as url:
         platform = Platform(url, process[0].pid, data_dir, temp_dir)
-        robot = platform.http.post("/api/v1/robots", files=[("robot_yaml", ("robot.yaml", ROBOT_YAML)),
-                                                            ("urdf", (URDF_NAME, URDF))])
+        robot = platform.http.post(
+            "/api/v1/robots",
+            files=[("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, URDF))],
+        )
         assert robot.status_code == 201, robot.text
         experiment = platform.http.post("/api/v1/experiments", json={
             "protocol_id": "sts_chair_height", "robot_id": robot.json()["id"], "name": "hostile"})
-        run = platform.http.post(f"/api/v1/experiments/{experiment.json()['id']}/runs", files=trial_files(),
-                                 data=CONDITION)
+        run = platform.http.post(
+            f"/api/v1/experiments/{experiment.json()['id']}/runs",
+            files=trial_files(),
+            data=CONDITION,
+        )
         assert run.status_code == 201, run.text
         platform.ids = {"robot": robot.json()["id"], "experiment": experiment.json()["id"],
                         "run": run.json()["id"], "job": run.json()["jobs"][0]["id"]}
@@ -121,21 +146,36 @@ def test_hostile_request_is_a_clear_4xx_and_changes_nothing(platform, case: Case
 def test_robotmodel_gives_no_existence_oracle(platform):
     """The same answer whether the named server file exists or not."""
     answers = []
-    for ref in [str((REPO / "sample_data" / "reemc_sts" / URDF_NAME).resolve()), "/nonexistent/reemc_identified.urdf"]:
-        response = platform.http.post("/api/v1/robots", files=[
-            ("robot_yaml", ("robot.yaml", ROBOT_YAML.replace("'reemc_identified.urdf'", repr(ref)))),
-            ("urdf", (URDF_NAME, URDF))])
+    for ref in [
+        str((REPO / "sample_data" / "reemc_sts" / URDF_NAME).resolve()),
+        "/nonexistent/reemc_identified.urdf",
+    ]:
+        response = platform.http.post(
+            "/api/v1/robots",
+            files=[
+                (
+                    "robot_yaml",
+                    ("robot.yaml", ROBOT_YAML.replace("'reemc_identified.urdf'", repr(ref))),
+                ),
+                ("urdf", (URDF_NAME, URDF)),
+            ],
+        )
         answers.append((response.status_code, response.json()["detail"].replace(ref, "<ref>")))
     assert answers[0] == answers[1] and answers[0][0] == 422
 
 
 def test_a_bad_stored_condition_is_skipped_not_fatal(platform):
     """A condition stored before validation existed (written here straight into the database)
-    is listed in the summary's ``skipped`` and the shared pages keep answering."""
+    is listed in the summary's ``skipped`` and the shared pages keep answering.
+    """
     eid = platform.ids["experiment"]
-    run = platform.http.post(f"/api/v1/experiments/{eid}/runs", files=trial_files(), data=CONDITION).json()
+    run = platform.http.post(
+        f"/api/v1/experiments/{eid}/runs", files=trial_files(), data=CONDITION
+    ).json()
     with sqlite3.connect(platform.data_dir / "pibench.db") as db:
-        db.execute("UPDATE runs SET condition = ? WHERE id = ?", ('{"chair_height_pct": "abc"}', run["id"]))
+        db.execute(
+            "UPDATE runs SET condition = ? WHERE id = ?", ('{"chair_height_pct": "abc"}', run["id"])
+        )
     summary = platform.http.get(f"/api/v1/experiments/{eid}/summary")
     assert summary.status_code == 200, summary.text
     skipped = summary.json()["skipped"]
@@ -153,8 +193,12 @@ def test_health_answers_while_uploads_are_checked(platform):
 
     def upload():
         for _ in range(3):
-            results.append(platform.http.post("/api/v1/robots", files=[
-                ("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, big))]).status_code)
+            results.append(
+                platform.http.post(
+                    "/api/v1/robots",
+                    files=[("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, big))],
+                ).status_code
+            )
 
     thread = threading.Thread(target=upload)
     thread.start()
@@ -173,8 +217,14 @@ def test_unwritable_data_dir_is_one_line(tmp_path):
     """A data dir that cannot be created: exit 1 with one line, no traceback."""
     env = dict(os.environ, PIBENCH_DATA_DIR="/proc/pibench-data")
     env.pop("PIBENCH_DATABASE_URL", None)
-    done = subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples"], env=env, cwd=REPO,
-                          capture_output=True, text=True, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples"],
+        env=env,
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     lines = (done.stdout + done.stderr).strip().splitlines()
     assert done.returncode == 1 and len(lines) == 1, lines
     assert lines[0].startswith("pibench: cannot use the data dir /proc/pibench-data"), lines
@@ -182,7 +232,8 @@ def test_unwritable_data_dir_is_one_line(tmp_path):
 
 def test_killed_servers_scratch_is_swept_at_start(tmp_path):
     """Scratch folders whose process is gone (no lock held) and old temp files are removed when
-    a server process starts (``Runtime.create``); a live request's folder is kept."""
+    a server process starts (``Runtime.create``); a live request's folder is kept.
+    """
     settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'pibench.db'}", job_backend="none")
     scratch = settings.store_dir / "tmp"
     orphan, loose = scratch / "req-killed", scratch / "tmpkilled"
@@ -199,10 +250,13 @@ def test_killed_servers_scratch_is_swept_at_start(tmp_path):
 @pytest.fixture
 def store_tmpfs(tmp_path):
     """A data dir whose file store is a 64 MiB tmpfs (root only; skipped where mounting is not
-    allowed). The database stays beside it, so the store alone can be full or read-only."""
+    allowed). The database stays beside it, so the store alone can be full or read-only.
+    """
     mount = tmp_path / "data" / "store"
     mount.mkdir(parents=True)
-    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64m", "tmpfs", str(mount)], capture_output=True)
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=64m", "tmpfs", str(mount)], capture_output=True
+    )
     if done.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
     try:
@@ -215,13 +269,17 @@ def test_read_only_and_full_store_answer_503(store_tmpfs):
     files = [("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, URDF))]
     with serve(store_tmpfs.parent, "--no-samples") as url:
         filler = store_tmpfs / "filler"
-        subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=1M", "count=64"], capture_output=True)
+        subprocess.run(
+            ["dd", "if=/dev/zero", f"of={filler}", "bs=1M", "count=64"], capture_output=True
+        )
         full = httpx.post(f"{url}/api/v1/robots", files=files, timeout=120)
         assert full.status_code == 503 and "full" in full.json()["detail"], full.text
         filler.unlink()
         subprocess.run(["mount", "-o", "remount,ro", str(store_tmpfs)], check=True)
         read_only = httpx.post(f"{url}/api/v1/robots", files=files, timeout=120)
-        assert read_only.status_code == 503 and "read-only" in read_only.json()["detail"], read_only.text
+        assert read_only.status_code == 503 and "read-only" in read_only.json()["detail"], (
+            read_only.text
+        )
         assert httpx.get(f"{url}/api/v1/robots").json()["total"] == 0
         subprocess.run(["mount", "-o", "remount,rw", str(store_tmpfs)], check=True)
 
@@ -245,6 +303,11 @@ fuzzed = schemathesis.pytest.from_fixture("api_schema")
           suppress_health_check=list(HealthCheck))
 def test_fuzzed_requests_never_get_a_5xx(case, platform):
     response = case.call(base_url=platform.url, timeout=120)
-    assert response.status_code < 500, (case.method, case.formatted_path, response.status_code, response.text[:500])
+    assert response.status_code < 500, (
+        case.method,
+        case.formatted_path,
+        response.status_code,
+        response.text[:500],
+    )
     if response.status_code >= 400:
         assert response.json()["detail"], response.text[:500]

@@ -1,5 +1,6 @@
 """Robot upload: the URDF is parsed safely (no DTD, no entities), checked with yourdfpy, and every
-mesh it references must be uploaded (a file or a zip member, matched by base name)."""
+mesh it references must be uploaded (a file or a zip member, matched by base name).
+"""
 
 from __future__ import annotations
 
@@ -8,10 +9,9 @@ import io
 import zipfile
 
 import pytest
-from sqlalchemy import func, select
-
-from conftest import STS_EXPERIMENT
 from auth_helpers import api_client
+from conftest import STS_EXPERIMENT
+from sqlalchemy import func, select
 from test_api_fixtures import URDF, db_url, make_settings  # noqa: F401
 
 from app.db.models import Robot, StoredFile
@@ -20,12 +20,19 @@ ROBOT_YAML = (STS_EXPERIMENT / "robot.yaml").read_bytes()
 URDF_BYTES = URDF.read_bytes()
 VISUAL = b'<link name="base_link">'
 #: the sample URDF with a visual mesh on base_link and a collision mesh on leg_left_1_link
-MESHED = (URDF_BYTES
-          .replace(VISUAL, VISUAL + b'\n    <visual><geometry><mesh filename="package://reemc/meshes/'
-                   b'base_link.stl" scale="1 1 1"/></geometry></visual>', 1)
-          .replace(b'<link name="leg_left_1_link">', b'<link name="leg_left_1_link">\n    <collision>'
-                   b'<geometry><mesh filename="meshes/leg_1.dae"/></geometry></collision>', 1))
-MESH_LINE = URDF_BYTES[:URDF_BYTES.index(VISUAL)].count(b"\n") + 2  # the line of the inserted <mesh>
+MESHED = URDF_BYTES.replace(
+    VISUAL,
+    VISUAL + b'\n    <visual><geometry><mesh filename="package://reemc/meshes/'
+    b'base_link.stl" scale="1 1 1"/></geometry></visual>',
+    1,
+).replace(
+    b'<link name="leg_left_1_link">',
+    b'<link name="leg_left_1_link">\n    <collision>'
+    b'<geometry><mesh filename="meshes/leg_1.dae"/></geometry></collision>',
+    1,
+)
+# the line of the inserted <mesh>
+MESH_LINE = URDF_BYTES[:URDF_BYTES.index(VISUAL)].count(b"\n") + 2
 STL = b"solid base\nendsolid base\n"
 DAE = b"<COLLADA/>"
 
@@ -81,8 +88,14 @@ def test_a_missing_mesh_is_422_naming_mesh_line_and_element(client):
     response = post(client, MESHED, [("leg_1.dae", DAE), ("other.stl", STL)])
     assert response.status_code == 422, response.text
     body = response.json()
-    assert body["error"] | {"message": None} == {"message": None, "file": "reemc_identified.urdf", "row": MESH_LINE, "mesh": "base_link.stl",
-                             "key": "link[base_link]/visual/geometry/mesh", "field": "meshes"}
+    assert body["error"] | {"message": None} == {
+        "message": None,
+        "file": "reemc_identified.urdf",
+        "row": MESH_LINE,
+        "mesh": "base_link.stl",
+        "key": "link[base_link]/visual/geometry/mesh",
+        "field": "meshes",
+    }
     assert "base_link.stl" in body["detail"] and f"line {MESH_LINE}" in body["detail"]
     assert (count(client, Robot), count(client, StoredFile)) == before
 
@@ -92,20 +105,47 @@ def test_without_meshes_the_meshed_urdf_is_refused(client):
     assert response.status_code == 422 and response.json()["error"]["mesh"] == "base_link.stl"
 
 
-@pytest.mark.parametrize("urdf, message", [
-    (b'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n'
-     b'<robot name="x"><link name="a">&xxe;</link></robot>', "DOCTYPE"),
-    (b'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n'
-     b'<robot name="&xxe;"><link name="a"/></robot>', "external entity"),
-    (b'<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;">'
-     b'<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;">]>\n<robot name="x"><link name="l">&c;</link></robot>', "DOCTYPE"),
-    (b'<?xml version="1.0"?>\n<!DOCTYPE robot SYSTEM "http://127.0.0.1:9/robot.dtd">\n'
-     b'<robot name="x"><link name="a"/></robot>', "DOCTYPE"),
-    (b"<model name='x'><link name='a'/></model>", "root element must be <robot>"),
-    (b"<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/></joint></robot>",
-     "not a valid URDF model"),
-], ids=["external-entity", "entity-in-attribute", "billion-laughs", "external-dtd", "not-robot",
-        "joint-without-child"])
+@pytest.mark.parametrize(
+    "urdf, message",
+    [
+        (
+            b'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n'
+            b'<robot name="x"><link name="a">&xxe;</link></robot>',
+            "DOCTYPE",
+        ),
+        (
+            b'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n'
+            b'<robot name="&xxe;"><link name="a"/></robot>',
+            "external entity",
+        ),
+        (
+            b'<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b '
+            b'"&a;&a;&a;&a;&a;&a;">'
+            b'<!ENTITY c "&b;&b;&b;&b;&b;&b;&b;">]>\n<robot name="x"><link '
+            b'name="l">&c;</link></robot>',
+            "DOCTYPE",
+        ),
+        (
+            b'<?xml version="1.0"?>\n<!DOCTYPE robot SYSTEM "http://127.0.0.1:9/robot.dtd">\n'
+            b'<robot name="x"><link name="a"/></robot>',
+            "DOCTYPE",
+        ),
+        (b"<model name='x'><link name='a'/></model>", "root element must be <robot>"),
+        (
+            b"<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent "
+            b"link='a'/></joint></robot>",
+            "not a valid URDF model",
+        ),
+    ],
+    ids=[
+        "external-entity",
+        "entity-in-attribute",
+        "billion-laughs",
+        "external-dtd",
+        "not-robot",
+        "joint-without-child",
+    ],
+)
 def test_unsafe_or_invalid_urdf_is_422(client, urdf, message):
     before = count(client, Robot)
     response = post(client, urdf)

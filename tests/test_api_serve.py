@@ -1,5 +1,7 @@
 """``pibench serve`` on uvicorn (127.0.0.1): the embedded default loads the bundled REEM-C robot,
-the protocols and one sit-to-stand experiment per protocol of its real trials, once, and serves /docs."""
+the protocols and one sit-to-stand experiment per protocol of its real trials, once, and serves
+/docs.
+"""
 
 from __future__ import annotations
 
@@ -12,7 +14,6 @@ import time
 from contextlib import contextmanager
 
 import httpx
-
 from conftest import REPO, STS_TRIALS
 
 from app.services.accounts import read_credentials
@@ -28,14 +29,20 @@ def free_port() -> int:
 def serve(data_dir, *extra: str, env: dict[str, str] | None = None, process: list | None = None,
           log=None):
     """``pibench serve`` on a free port with ``env`` added; yields its URL (``process``, when
-    given, receives the server's ``Popen``; ``log``, a path, receives its output)."""
+    given, receives the server's ``Popen``; ``log``, a path, receives its output).
+    """
     port = free_port()
     env = dict(os.environ, PIBENCH_DATA_DIR=str(data_dir), PIBENCH_WORKERS="0", **(env or {}))
     env.pop("PIBENCH_DATABASE_URL", None)
     output = open(log, "w") if log is not None else subprocess.PIPE
-    proc = subprocess.Popen([sys.executable, "-m", "pi_algorithms.cli", "serve", "--port", str(port),
-                             *extra], env=env, cwd=REPO, stdout=output,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pi_algorithms.cli", "serve", "--port", str(port), *extra],
+        env=env,
+        cwd=REPO,
+        stdout=output,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
     if process is not None:
         process.append(proc)
     url = f"http://127.0.0.1:{port}"
@@ -68,8 +75,10 @@ def test_serve_loads_the_samples_once(tmp_path):
         robots = httpx.get(f"{url}/api/v1/robots").json()["items"]
         assert [r["name"] for r in robots] == ["reemc"]
         experiments = httpx.get(f"{url}/api/v1/experiments").json()["items"]
-        runs = {e["protocol_id"]: httpx.get(f"{url}/api/v1/experiments/{e['id']}/runs").json()["items"]
-                for e in experiments}
+        runs = {
+            e["protocol_id"]: httpx.get(f"{url}/api/v1/experiments/{e['id']}/runs").json()["items"]
+            for e in experiments
+        }
         assert len(experiments) == 2 and set(runs) == {"sts_chair_height", "sts_foot_position"}
         # the conditions come from the trials' condition.yaml (docs/protocols.md)
         p1, = runs["sts_chair_height"]
@@ -80,7 +89,8 @@ def test_serve_loads_the_samples_once(tmp_path):
                                    "foot_position_pct": 30, "repetition": 1, "trial": STS_TRIALS[1]}
         assert all(len(r["jobs"]) == 3 and r["status"] == "queued" for r in (p1, p2))
     assert (tmp_path / "data" / "pibench.db").is_file()
-    credentials = tmp_path / "data" / "admin-credentials.txt"  # the local admin, made on first start
+    # the local admin, made on first start
+    credentials = tmp_path / "data" / "admin-credentials.txt"
     assert credentials.stat().st_mode & 0o777 == 0o600
     token = read_credentials(credentials)["token"]
     with serve(tmp_path / "data") as url:  # a restart finds the samples and adds nothing
@@ -91,7 +101,12 @@ def test_serve_loads_the_samples_once(tmp_path):
         me = httpx.get(f"{url}/api/v1/auth/me", headers={"Authorization": f"Bearer {token}"}).json()
         assert (me["via"], me["name"], me["scope"]) == ("token", "admin", "admin")
         assert httpx.post(f"{url}/api/v1/robots").status_code == 422  # a caller, a bad body
-        assert httpx.post(f"{url}/api/v1/robots", headers={"Origin": "http://evil.example"}).status_code == 403
+        assert (
+            httpx.post(
+                f"{url}/api/v1/robots", headers={"Origin": "http://evil.example"}
+            ).status_code
+            == 403
+        )
     assert read_credentials(credentials)["token"] == token  # written once
 
 

@@ -1,6 +1,7 @@
 """The cached run views: fresh entries cost no query, a stale one is re-checked by one request
 while the others keep being served, and a finished job shows within the TTL; only entries of
-public runs are served from memory (others after an access check: tests/test_auth.py)."""
+public runs are served from memory (others after an access check: tests/test_auth.py).
+"""
 
 from __future__ import annotations
 
@@ -8,10 +9,8 @@ import json
 import time
 
 import pytest
-
-
-from conftest import STS_EXPERIMENT
 from auth_helpers import api_client
+from conftest import STS_EXPERIMENT
 from test_api_fixtures import create_experiment, make_settings, upload_robot, upload_run
 
 from app.jobs.queue import JobOutcome
@@ -65,13 +64,25 @@ def test_metrics_json_is_columnar_and_names_a_bad_cell(tmp_path):
     path = tmp_path / "metrics.csv"
     columns = {name: ["0.0", "0.0", "0.0"] for name in METRICS_COLUMNS}
     columns["time"], columns["com_x"] = ["0.0", "0.02", "0.04"], ["0.1", "nan", "inf"]
-    path.write_text("\n".join(",".join(row) for row in zip(*([n, *v] for n, v in columns.items()))))
+    path.write_text(
+        "\n".join(",".join(row) for row in zip(*([n, *v] for n, v in columns.items()), strict=True))
+    )
     answer = json.loads(metrics_json(path, 7))
-    assert (answer["run_id"], answer["frames"], list(answer["columns"])) == (7, 3, list(METRICS_COLUMNS))
-    assert answer["columns"]["time"] == [0.0, 0.02, 0.04] and answer["columns"]["com_x"] == [0.1, None, None]
+    assert (answer["run_id"], answer["frames"], list(answer["columns"])) == (
+        7,
+        3,
+        list(METRICS_COLUMNS),
+    )
+    assert answer["columns"]["time"] == [0.0, 0.02, 0.04] and answer["columns"]["com_x"] == [
+        0.1,
+        None,
+        None,
+    ]
     bad = ["0"] * len(METRICS_COLUMNS)
     bad[METRICS_COLUMNS.index("com_x")] = "abc"
-    path.write_text("\n".join([",".join(METRICS_COLUMNS), ",".join(["0"] * len(bad)), ",".join(bad)]))
+    path.write_text(
+        "\n".join([",".join(METRICS_COLUMNS), ",".join(["0"] * len(bad)), ",".join(bad)])
+    )
     with pytest.raises(InputError) as err:
         metrics_json(path, 7)
     assert (err.value.row, err.value.column) == (3, "com_x")
@@ -79,7 +90,8 @@ def test_metrics_json_is_columnar_and_names_a_bad_cell(tmp_path):
 
 def test_fresh_views_are_answered_before_routing(tmp_path):
     """The CachedViews middleware: byte-identical answers from memory; stale entries go through
-    the route, which re-checks them (peek never claims the re-check). The run is published."""
+    the route, which re-checks them (peek never claims the re-check). The run is published.
+    """
     settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
     with api_client(settings) as client:
         robot_id = upload_robot(client).json()["id"]
@@ -88,7 +100,12 @@ def test_fresh_views_are_answered_before_routing(tmp_path):
         client.patch(f"/api/v1/experiments/{experiment['id']}", json={"published": True})
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
         base = f"/api/v1/runs/{run['id']}"
-        for url in (base, f"{base}/results", f"{base}/results?format=json", f"{base}/results?format=csv"):
+        for url in (
+            base,
+            f"{base}/results",
+            f"{base}/results?format=json",
+            f"{base}/results?format=csv",
+        ):
             routed = client.get(url)  # a miss: the route builds the entry
             cached = client.get(url)  # fresh: answered by the middleware
             assert cached.status_code == routed.status_code == 200
@@ -115,4 +132,5 @@ def test_a_job_finished_in_this_process_shows_at_once(tmp_path):
         claim = backend.claim("w", run["jobs"][0]["id"])
         assert backend.complete(claim, JobOutcome("local", "x", None, 0, "", pis={
             "a": {"type": "scalar", "value": 2.0}}))
-        assert client.get(url).json()["pis"] == {"a": {"type": "scalar", "value": 2.0}}  # no TTL wait
+        # no TTL wait
+        assert client.get(url).json()["pis"] == {"a": {"type": "scalar", "value": 2.0}}

@@ -13,16 +13,14 @@ import json
 import re
 
 import pytest
-from sqlalchemy import create_engine, select
-
 from auth_helpers import api_client, lab_client, make_member, make_token, token_client
 from conftest import STS_EXPERIMENT
-from test_api_fixtures import (create_experiment, db_url, make_settings, upload_robot,  # noqa: F401
-                               upload_run)
+from sqlalchemy import create_engine, select
+from test_api_fixtures import create_experiment, db_url, make_settings, upload_robot, upload_run  # noqa: F401
 
 from app.db.models import ApiToken, AuditEvent
-from pi_algorithms import cli
 from app.web.auth_pages import LOGIN_CSRF_COOKIE
+from pi_algorithms import cli
 
 TRIAL = STS_EXPERIMENT / "477_104"
 WRITE_METHODS = ("post", "put", "patch", "delete")
@@ -31,19 +29,26 @@ BODIES = {
     ("patch", "/api/v1/robots/{robot_id}"): {"json": {"name": "renamed"}},
     ("patch", "/api/v1/experiments/{experiment_id}"): {"json": {"name": "renamed"}},
     ("post", "/api/v1/runs/{run_id}/retract"): {"json": {"reason": "test"}},
-    ("post", "/api/v1/experiments"): {"json": {"protocol_id": "sts_chair_height", "robot_id": 1, "name": "x"}},
+    ("post", "/api/v1/experiments"): {
+        "json": {"protocol_id": "sts_chair_height", "robot_id": 1, "name": "x"}
+    },
     ("post", "/api/v1/tokens"): {"json": {"scope": "read"}},
     ("post", "/api/v1/admin/labs"): {"json": {"name": "lab-x"}},
     ("post", "/api/v1/admin/users"): {"json": {"lab_id": 1, "name": "user-x"}},
 }
 #: endpoints that create in the caller's own lab: another lab's token is a legitimate caller
-OWN_LAB_CREATES = {("post", "/api/v1/robots"), ("post", "/api/v1/experiments"), ("post", "/api/v1/tokens")}
+OWN_LAB_CREATES = {
+    ("post", "/api/v1/robots"),
+    ("post", "/api/v1/experiments"),
+    ("post", "/api/v1/tokens"),
+}
 
 
 @pytest.fixture(scope="module")
 def platform(db_url, tmp_path_factory):
     """Lab A (write and read-only tokens) with an unpublished robot, experiment, run and job;
-    lab B (write token); the admin. No worker: jobs stay queued."""
+    lab B (write token); the admin. No worker: jobs stay queued.
+    """
     settings = make_settings(tmp_path_factory.mktemp("auth"), db_url, workers=0, auth="tokens",
                              write_burst=10_000)
     with api_client(settings) as admin:
@@ -58,8 +63,16 @@ def platform(db_url, tmp_path_factory):
         ids = {"robot_id": robot["id"], "experiment_id": experiment["id"], "run_id": run["id"],
                "job_id": run["jobs"][0]["id"], "token_id": spare["id"], "name": "pos.csv",
                "protocol_id": "sts_chair_height"}
-        yield {"admin": admin, "a": a_write, "a_read": a_read, "b": b, "anon": token_client(admin, None),
-               "ids": ids, "lab_a": a["lab_id"], "settings": settings}
+        yield {
+            "admin": admin,
+            "a": a_write,
+            "a_read": a_read,
+            "b": b,
+            "anon": token_client(admin, None),
+            "ids": ids,
+            "lab_a": a["lab_id"],
+            "settings": settings,
+        }
 
 
 def routes(app, methods) -> list[tuple[str, str]]:
@@ -80,7 +93,8 @@ def call(client, method: str, path: str, ids: dict):
 
 def test_the_write_endpoints_are_the_known_ones(platform):
     """A new write endpoint fails here first: add it below (and to BODIES if it needs a body);
-    the tests after this one then check its refusals."""
+    the tests after this one then check its refusals.
+    """
     assert routes(platform["admin"].app, WRITE_METHODS) == sorted([
         ("post", "/api/v1/robots"), ("patch", "/api/v1/robots/{robot_id}"),
         ("post", "/api/v1/experiments"), ("patch", "/api/v1/experiments/{experiment_id}"),
@@ -117,7 +131,9 @@ def test_every_write_endpoint_refuses_callers_without_rights(platform):
 def test_a_bad_token_is_401_and_a_session_cookie_without_csrf_is_refused(platform):
     anon = platform["anon"]
     response = anon.post("/api/v1/robots", headers={"Authorization": "Bearer pib_nonsense"})
-    assert response.status_code == 401 and response.json()["detail"] == "unknown or revoked API token"
+    assert (
+        response.status_code == 401 and response.json()["detail"] == "unknown or revoked API token"
+    )
     response = anon.post("/api/v1/robots", headers={"Authorization": "Basic abc"})
     assert response.status_code == 401 and "Bearer <token>" in response.json()["detail"]
 
@@ -131,8 +147,13 @@ def test_another_lab_cannot_use_an_unpublished_robot(platform):
 def read_routes(app) -> list[str]:
     """Every GET path with an id in it: API (from OpenAPI) and pages."""
     api = [path for method, path in routes(app, ("get",)) if "{" in path]
-    pages = ["/robots/{robot_id}", "/robots/{robot_id}/kinematic-tree.svg", "/experiments/{experiment_id}",
-             "/runs/{run_id}", "/runs/{run_id}/plot-data.json"]
+    pages = [
+        "/robots/{robot_id}",
+        "/robots/{robot_id}/kinematic-tree.svg",
+        "/experiments/{experiment_id}",
+        "/runs/{run_id}",
+        "/runs/{run_id}/plot-data.json",
+    ]
     return api + pages
 
 
@@ -162,7 +183,9 @@ def test_published_data_is_readable_by_all_and_changed_by_its_lab_only(platform)
     exp = f"/api/v1/experiments/{ids['experiment_id']}"
     response = a.patch(exp, json={"published": True})
     assert response.status_code == 409 and "publish robot" in response.json()["detail"]
-    assert a.patch(f"/api/v1/robots/{ids['robot_id']}", json={"published": True}).json()["published"]
+    assert a.patch(f"/api/v1/robots/{ids['robot_id']}", json={"published": True}).json()[
+        "published"
+    ]
     assert a.patch(exp, json={"published": True, "name": "P1 lab A"}).status_code == 200
     for client in (b, platform["anon"]):
         assert client.get(exp).json()["name"] == "P1 lab A"
@@ -197,7 +220,9 @@ def test_retracted_runs_stay_but_leave_the_summary(platform):
 
 def test_every_change_is_in_the_audit_log(platform):
     admin, lab_a = platform["admin"], platform["lab_a"]
-    events = admin.get("/api/v1/admin/audit", params={"lab_id": lab_a, "limit": 500}).json()["items"]
+    events = admin.get("/api/v1/admin/audit", params={"lab_id": lab_a, "limit": 500}).json()[
+        "items"
+    ]
     actions = {e["action"] for e in events}
     assert {"robot.create", "experiment.create", "run.create", "token.create", "robot.update",
             "experiment.update", "run.retract", "run.restore"} <= actions
@@ -251,15 +276,22 @@ def test_page_login_csrf_and_foreign_origins(platform):
     foreign = browser.post("/login", data={**form, "csrf_token": token},
                            headers={"Origin": "https://evil.example"})
     assert foreign.status_code == 403
-    wrong = browser.post("/login", data={**form, "password": "nope", "csrf_token": login_form(browser)})
+    wrong = browser.post(
+        "/login", data={**form, "password": "nope", "csrf_token": login_form(browser)}
+    )
     assert wrong.status_code == 401 and "wrong password" in wrong.text
-    ok = browser.post("/login", data={**form, "csrf_token": login_form(browser)}, follow_redirects=False)
+    ok = browser.post(
+        "/login", data={**form, "csrf_token": login_form(browser)}, follow_redirects=False
+    )
     assert ok.status_code == 303 and browser.cookies.get("pibench_session")
     page = browser.get("/robots").text
     csrf = re.search(r'<meta name="csrf-token" content="([^"]+)"', page)[1]
     body = {"protocol_id": "sts_chair_height", "robot_id": platform["ids"]["robot_id"], "name": "s"}
     assert browser.post("/api/v1/experiments", json=body).status_code == 403  # no CSRF token
-    assert browser.post("/api/v1/experiments", json=body, headers={"X-CSRF-Token": "x"}).status_code == 403
+    assert (
+        browser.post("/api/v1/experiments", json=body, headers={"X-CSRF-Token": "x"}).status_code
+        == 403
+    )
     cross = browser.post("/api/v1/experiments", json=body,
                          headers={"X-CSRF-Token": csrf, "Origin": "http://evil.example"})
     assert cross.status_code == 403 and "cross-site" in cross.json()["detail"]
@@ -270,14 +302,19 @@ def test_page_login_csrf_and_foreign_origins(platform):
     assert browser.post("/logout", data={}).status_code == 403
     out = browser.post("/logout", data={"csrf_token": csrf}, follow_redirects=False)
     assert out.status_code == 303
-    assert browser.post("/api/v1/experiments", json=body, headers={"X-CSRF-Token": csrf}).status_code == 401
+    assert (
+        browser.post("/api/v1/experiments", json=body, headers={"X-CSRF-Token": csrf}).status_code
+        == 401
+    )
 
 
 def test_security_headers_and_local_docs(platform):
     anon = platform["anon"]
     for path in ("/", "/docs", "/api/v1/health"):
         headers = anon.get(path).headers
-        csp = dict(part.strip().split(" ", 1) for part in headers["content-security-policy"].split(";"))
+        csp = dict(
+            part.strip().split(" ", 1) for part in headers["content-security-policy"].split(";")
+        )
         assert csp["script-src"] == "'self'" and csp["frame-ancestors"] == "'none'"
         assert headers["x-content-type-options"] == "nosniff"
         assert headers["referrer-policy"] == "same-origin"
@@ -289,7 +326,9 @@ def test_security_headers_and_local_docs(platform):
 
 
 def test_local_mode_trusts_this_machines_clients_but_not_browsers(tmp_path):
-    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'local.db'}", workers=0, auth="local")
+    settings = make_settings(
+        tmp_path, f"sqlite:///{tmp_path / 'local.db'}", workers=0, auth="local"
+    )
     with api_client(settings) as admin:
         local = token_client(admin, None)
         assert local.get("/api/v1/auth/me").json()["via"] == "local"
@@ -330,9 +369,14 @@ def test_lab_quotas_runs_per_day_and_bytes(tmp_path):
         assert second.status_code == 429 and "quota is 1" in second.json()["detail"]
         assert int(second.headers["retry-after"]) > 86000
         # the lab holds ~2.5 MB (robot + run): a robot with a 2 MB mesh goes over its 4 MB
-        files = {"robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
-                 "urdf": ("reemc_identified.urdf", (STS_EXPERIMENT / "reemc_identified.urdf").read_bytes()),
-                 "meshes": ("base.stl", b"0" * 2_000_000)}
+        files = {
+            "robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
+            "urdf": (
+                "reemc_identified.urdf",
+                (STS_EXPERIMENT / "reemc_identified.urdf").read_bytes(),
+            ),
+            "meshes": ("base.stl", b"0" * 2_000_000),
+        }
         big = a.post("/api/v1/robots", files=files)
         assert big.status_code == 413 and "storage quota is 4000000 bytes" in big.json()["detail"]
         assert admin.get("/api/v1/robots").json()["total"] == 1
@@ -346,7 +390,9 @@ def test_the_audit_log_records_who_refused_logins(platform):
     assert any(e["detail"].get("name") == "nobody" for e in events["items"])
     engine = create_engine(platform["settings"].db_url)
     with engine.connect() as conn:
-        assert conn.execute(select(AuditEvent.id).where(AuditEvent.action == "login.failed")).first()
+        assert conn.execute(
+            select(AuditEvent.id).where(AuditEvent.action == "login.failed")
+        ).first()
     engine.dispose()
 
 
@@ -369,8 +415,11 @@ def test_admin_command_makes_labs_users_and_tokens(tmp_path, capsys, monkeypatch
         me = token_client(client, token).get("/api/v1/auth/me").json()
         assert (me["name"], me["scope"]) == ("carol", "read")
         browser = token_client(client, None)
-        ok = browser.post("/login", data={"username": "carol", "password": password,
-                                          "csrf_token": login_form(browser)}, follow_redirects=False)
+        ok = browser.post(
+            "/login",
+            data={"username": "carol", "password": password, "csrf_token": login_form(browser)},
+            follow_redirects=False,
+        )
         assert ok.status_code == 303
     token_id = admin("token", "create", "carol")[0].split()[1]
     assert "revoked" in admin("token", "revoke", token_id)[0]

@@ -17,11 +17,17 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from sqlalchemy import func, select
-
-from conftest import STS_EXPERIMENT, STS_TRIALS, service_url
 from auth_helpers import api_client
-from test_api_fixtures import create_experiment, db_url, make_settings, upload_robot, upload_run, wait_run  # noqa: F401
+from conftest import STS_EXPERIMENT, STS_TRIALS, service_url
+from sqlalchemy import func, select
+from test_api_fixtures import (  # noqa: F401
+    create_experiment,
+    db_url,
+    make_settings,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 from app.db.models import Job, Result
 from app.jobs.celery_app import CelerySettings
@@ -30,15 +36,26 @@ from app.jobs.celery_local import LocalWorkers, forget_queue, settings_env
 pytestmark = [pytest.mark.redis, pytest.mark.slow, pytest.mark.timeout(180)]
 
 #: the local runner's command with a 1 s pause first, so that a job is reliably killed mid-run
-SLOW_PI_COMMAND = ["sh", "-c", 'sleep 1; exec "$0" "$@"', sys.executable, "-m", "pi_algorithms.cli", "run_pi"]
+SLOW_PI_COMMAND = [
+    "sh",
+    "-c",
+    'sleep 1; exec "$0" "$@"',
+    sys.executable,
+    "-m",
+    "pi_algorithms.cli",
+    "run_pi",
+]
 
 
 @contextmanager
 def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):
     """The API (ASGI client, Celery backend) and two workers (not started) on one database and
-    Redis queue; yields ``(workers, client, broker_url, queue)``."""
+    Redis queue; yields ``(workers, client, broker_url, queue)``.
+    """
     broker_url = service_url("PIBENCH_TEST_REDIS_URL")
-    celery_settings = CelerySettings(broker_url=broker_url, queue=f"pibench-test-{uuid.uuid4().hex[:8]}")
+    celery_settings = CelerySettings(
+        broker_url=broker_url, queue=f"pibench-test-{uuid.uuid4().hex[:8]}"
+    )
     settings = make_settings(tmp_path, db_url, job_backend="celery", workers=0, **overrides)
     for key, value in settings_env(settings, celery_settings).items():
         if key.startswith("PIBENCH_CELERY_"):
@@ -70,7 +87,7 @@ def job_rows(client, run_ids) -> list[Job]:
 
 
 def result_counts(client, run_ids) -> dict[int, tuple[int, int]]:
-    """job id -> (result rows, distinct PI names)."""
+    """Job id -> (result rows, distinct PI names)."""
     stmt = (select(Result.job_id, func.count(), func.count(func.distinct(Result.pi_name)))
             .where(Result.run_id.in_(run_ids)).group_by(Result.job_id))
     with client.app.state.runtime.sessions() as session:
@@ -97,7 +114,12 @@ def wait_for(predicate, timeout: float, what: str):
 
 
 def test_two_workers_one_killed_mid_job_every_job_completes_once(tmp_path, db_url, monkeypatch):  # noqa: F811
-    with cluster(tmp_path, db_url, monkeypatch, pi_command=SLOW_PI_COMMAND) as (c, client, broker_url, queue):
+    with cluster(tmp_path, db_url, monkeypatch, pi_command=SLOW_PI_COMMAND) as (
+        c,
+        client,
+        broker_url,
+        queue,
+    ):
         run = submit_run(client)
         # the broker loses the messages before any worker runs: the database still has the jobs
         forget_queue(broker_url, queue)

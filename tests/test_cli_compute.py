@@ -8,13 +8,13 @@ import sys
 import numpy as np
 import pytest
 import yaml
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from test_ingest import drop_column, edit_cell, rename_column, small_trial
+
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.outputs import METRICS_COLUMNS, read_metrics_csv, read_pi
 from pi_algorithms.registry import classify_inputs
-from test_ingest import drop_column, edit_cell, rename_column, small_trial
 
 TRIAL = STS_EXPERIMENT / "498_125"
 
@@ -124,7 +124,8 @@ def test_error_degrees(tmp_path, capsys):
 def test_error_short_file_then_crop_to_common(tmp_path, capsys):
     """vel.csv cut to 60 of 80 rows: exit 2 naming it and both spans; --crop-to-common computes the
     frames within one step of the common span (the 60 and one whose vel is the held last row:
-    metrics.csv has no NaN ZMP) and says so in the notes."""
+    metrics.csv has no NaN ZMP) and says so in the notes.
+    """
     run_dir = small_trial(tmp_path)
     lines = (run_dir / "vel.csv").read_text().splitlines()
     (run_dir / "vel.csv").write_text("\n".join(lines[:61]) + "\n")
@@ -136,7 +137,10 @@ def test_error_short_file_then_crop_to_common(tmp_path, capsys):
                  "--crop-to-common", "--no-plot"]) == 0
     metrics = read_metrics_csv(out / "metrics.csv")
     assert len(metrics) == 61 and metrics["zmp_x"].notna().all()
-    assert "61 of 80 pos.csv rows" in yaml.safe_load((out / "computation_notes.yaml").read_text())["value"]
+    assert (
+        "61 of 80 pos.csv rows"
+        in yaml.safe_load((out / "computation_notes.yaml").read_text())["value"]
+    )
 
 
 def test_error_robot_yaml_key_missing(tmp_path, capsys):
@@ -169,8 +173,24 @@ def test_inputs_are_classified_by_name():
     names = ["pos.csv", "s1_vel.csv", "ACC.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv",
              "reference_pos.csv", "condition.yaml", "robot_reemc.yaml", "reemc.urdf"]
     roles = classify_inputs(names)
-    assert {role: path.name for role, path in roles.items()} == dict(zip(
-        ["pos", "vel", "acc", "trq", "ftl", "ftr", "chair", "reference", "condition", "robot", "urdf"], names))
+    assert {role: path.name for role, path in roles.items()} == dict(
+        zip(
+            [
+                "pos",
+                "vel",
+                "acc",
+                "trq",
+                "ftl",
+                "ftr",
+                "chair",
+                "reference",
+                "condition",
+                "robot",
+                "urdf",
+            ],
+            names, strict=True,
+        )
+    )
     assert classify_inputs(["reference.csv"])["reference"].name == "reference.csv"
     with pytest.raises(InputError) as err:
         classify_inputs(["reference.csv", "reference_pos.csv"])
@@ -178,16 +198,21 @@ def test_inputs_are_classified_by_name():
 
 
 def test_help_and_list_pis_import_no_heavy_library():
-    """``pibench --help`` and ``pibench list-pis`` stay fast: no Pinocchio, pandas, scipy or matplotlib."""
-    code = ("import sys, contextlib, io\n"
-            "from pi_algorithms.cli import main\n"
-            "with contextlib.redirect_stdout(io.StringIO()):\n"
-            "    main(['list-pis'])\n"
-            "    try:\n"
-            "        main(['--help'])\n"
-            "    except SystemExit:\n"
-            "        pass\n"
-            "print(sorted({m.split('.')[0] for m in sys.modules} & {'pinocchio', 'pandas', 'scipy', 'matplotlib'}))")
+    """``pibench --help`` and ``pibench list-pis`` stay fast: no Pinocchio, pandas, scipy or
+    matplotlib.
+    """
+    code = (
+        "import sys, contextlib, io\n"
+        "from pi_algorithms.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    main(['list-pis'])\n"
+        "    try:\n"
+        "        main(['--help'])\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'pinocchio', 'pandas', 'scipy', "
+        "'matplotlib'}))"
+    )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"

@@ -16,18 +16,23 @@ import subprocess
 import sys
 import threading
 import time
-import tomllib
 from pathlib import Path
 
 import httpx
 import pytest
+import tomllib
 import yaml
-
 from auth_helpers import api_client
 from conftest import REPO, STS_EXPERIMENT, service_url
 from test_api_e2e import computed  # noqa: F401  (fixture: ``pibench compute`` on the trial)
-from test_api_fixtures import (create_experiment, make_settings, postgres_schema, upload_robot,
-                               upload_run, wait_run)
+from test_api_fixtures import (
+    create_experiment,
+    make_settings,
+    postgres_schema,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 from app.jobs.outputs import json_safe
 from app.jobs.runners import RunSpec
@@ -38,8 +43,11 @@ IMAGE = f"pibench:{VERSION}"
 PI_IMAGE = f"pibench-pi-zmp:{VERSION}"
 HOSTILE_IMAGE = "localhost/pibench-hostile-test:latest"
 TRIAL = STS_EXPERIMENT / "477_104"
-ZMP_INPUTS = [*(TRIAL / n for n in ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")),
-              STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "reemc_identified.urdf"]
+ZMP_INPUTS = [
+    *(TRIAL / n for n in ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")),
+    STS_EXPERIMENT / "robot.yaml",
+    STS_EXPERIMENT / "reemc_identified.urdf",
+]
 
 
 def _unavailable(reason: str):
@@ -88,8 +96,20 @@ def pi_values(out: Path) -> dict[str, dict]:
 def local_zmp(tmp_path_factory) -> dict[str, dict]:
     """``run_pi zmp`` on the README's trial outside any container."""
     out = tmp_path_factory.mktemp("local") / "out"
-    subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "run_pi", "zmp", *map(str, ZMP_INPUTS),
-                    str(out)], check=True, capture_output=True, timeout=300)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pi_algorithms.cli",
+            "run_pi",
+            "zmp",
+            *map(str, ZMP_INPUTS),
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     values = pi_values(out)
     assert "zmp_bos_distance_mean" in values and len(values) > 5
     return values
@@ -107,13 +127,17 @@ def assert_same_values(got: dict[str, dict], expected: dict[str, dict]) -> None:
 def readme_single_pi_command() -> str:
     """The README's single-PI block without its build line (the images are built already)."""
     readme = (REPO / "README.md").read_text()
-    block = next(b for b in re.findall(r"```bash\n(.*?)```", readme, re.S) if "docker run --rm" in b)
+    block = next(
+        b for b in re.findall(r"```bash\n(.*?)```", readme, re.S) if "docker run --rm" in b
+    )
     lines = block.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("mkdir"))
     return "\n".join(lines[start:]) + "\n"
 
 
-def run_readme_command(cli: str, tmp_path: Path, image: str = IMAGE, pi_arg: str = "run_pi zmp") -> Path:
+def run_readme_command(
+    cli: str, tmp_path: Path, image: str = IMAGE, pi_arg: str = "run_pi zmp"
+) -> Path:
     """Run the README block with ``cli`` for ``docker`` in a folder holding ``sample_data``."""
     command = readme_single_pi_command()
     hardening = ("--network none", "--user 10001:10001", "--read-only", "--cap-drop ALL",
@@ -158,7 +182,8 @@ def test_per_pi_image_runs_its_pi(engine, tmp_path, local_zmp):
 
 def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:
     """The run's jobs all succeeded and its balance values are ``pibench compute``'s (the
-    ``computed`` fixture of test_api_e2e); the jobs."""
+    ``computed`` fixture of test_api_e2e); the jobs.
+    """
     run = wait_run(client, run_id, timeout=600)
     jobs = [client.get(f"/api/v1/jobs/{j['id']}").json() for j in run["jobs"]]
     assert all(job["status"] == "succeeded" for job in jobs), jobs
@@ -217,8 +242,9 @@ def hostile_image(engine, tmp_path_factory):
     """The PI image with a misbehaving ``run_pi`` (one small layer on top of it)."""
     context = tmp_path_factory.mktemp("hostile")
     (context / "run_pi").write_text(HOSTILE_RUN_PI)
-    (context / "Dockerfile").write_text(f"FROM {IMAGE}\nCOPY --chmod=0755 run_pi /opt/pi/bin/run_pi\n"
-                                        "ENV PATH=/opt/pi/bin:$PATH\n")
+    (context / "Dockerfile").write_text(
+        f"FROM {IMAGE}\nCOPY --chmod=0755 run_pi /opt/pi/bin/run_pi\nENV PATH=/opt/pi/bin:$PATH\n"
+    )
     engine.images.build(path=str(context), tag=HOSTILE_IMAGE, rm=True, network_mode="none")
     yield HOSTILE_IMAGE
     engine.images.remove(HOSTILE_IMAGE, force=True)
@@ -270,7 +296,8 @@ def free_port() -> int:
 
 def test_service_image_serves_health(engine, tmp_path):
     """The image's ``pibench serve``, hardened as in docker-compose.yml, its file store and
-    SQLite database in a host folder (compose: the ``filestore`` volume)."""
+    SQLite database in a host folder (compose: the ``filestore`` volume).
+    """
     port = free_port()
     data = tmp_path / "data"
     data.mkdir(mode=0o777)

@@ -1,6 +1,7 @@
 """Alembic migrations on SQLite and PostgreSQL: 0002 (accounts) upgrades a database holding data
 from before accounts (rows kept, without owner, published: as readable as before), downgrades to
-0001 and upgrades again; the head schema equals the models (no pending autogenerate change)."""
+0001 and upgrades again; the head schema equals the models (no pending autogenerate change).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import create_engine, text
-
 from test_api_fixtures import db_url  # noqa: F401
 
 from app.db.base import Base
@@ -19,12 +19,22 @@ NOW = "2026-01-01 00:00:00"
 
 def _rows_before_accounts(engine) -> None:
     with engine.begin() as conn:
-        conn.execute(text("INSERT INTO protocols (id, title, definition, pi_programs, sha256, updated_at) "
-                          "VALUES ('p', 'P', '{}', '[]', 'x', :t)"), {"t": NOW})
+        conn.execute(
+            text(
+                "INSERT INTO protocols (id, title, definition, pi_programs, sha256, updated_at) "
+                "VALUES ('p', 'P', '{}', '[]', 'x', :t)"
+            ),
+            {"t": NOW},
+        )
         conn.execute(text("INSERT INTO robots (id, name, facts, config, created_at) "
                           "VALUES (1, 'old', '{}', '{}', :t)"), {"t": NOW})
-        conn.execute(text("INSERT INTO experiments (id, name, protocol_id, robot_id, metadata, created_at) "
-                          "VALUES (1, 'old', 'p', 1, '{}', :t)"), {"t": NOW})
+        conn.execute(
+            text(
+                "INSERT INTO experiments (id, name, protocol_id, robot_id, metadata, created_at) "
+                "VALUES (1, 'old', 'p', 1, '{}', :t)"
+            ),
+            {"t": NOW},
+        )
         conn.execute(text("INSERT INTO runs (id, experiment_id, condition, created_at) "
                           "VALUES (1, 1, '{}', :t)"), {"t": NOW})
 

@@ -8,14 +8,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from test_ingest import _trajectory
+
 from pi_algorithms.dynamics import compute_frame_quantities
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.base_motion import base_rotation, base_velocity_acceleration
 from pi_algorithms.model import RobotModel
 from pi_algorithms.pipeline import compute_run
-from test_ingest import _trajectory
 
 MASS = 2.0
 COM_LOCAL = np.array([0.1, -0.05, 0.2])
@@ -37,21 +37,33 @@ URDF = f"""<robot name="brick">
 def _brick(tmp_path: Path, t: np.ndarray) -> tuple[RobotModel, Path]:
     (tmp_path / "brick.urdf").write_text(URDF)
     sole = [[-0.1, -0.05, 0.0], [0.1, -0.05, 0.0], [0.1, 0.05, 0.0], [-0.1, 0.05, 0.0]]
-    doc = {"robotmodel": "brick.urdf", "base_link": BASE, "leg_length": 0.5, "mass": MASS,
-           "gravity": [0, 0, -9.81], "foot_l": "body", "foot_r": "body", "sole_shape_l": [list(p) for p in sole],
-           "sole_shape_r": [list(p) for p in sole], "sole_pos": [0, 0, 0]}
+    doc = {
+        "robotmodel": "brick.urdf",
+        "base_link": BASE,
+        "leg_length": 0.5,
+        "mass": MASS,
+        "gravity": [0, 0, -9.81],
+        "foot_l": "body",
+        "foot_r": "body",
+        "sole_shape_l": [list(p) for p in sole],
+        "sole_shape_r": [list(p) for p in sole],
+        "sole_pos": [0, 0, 0],
+    }
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc))
     run = tmp_path / "run"
     run.mkdir()
-    for name, values in zip(("pos", "vel", "acc"), _trajectory(t)):
-        rows = "\n".join(";".join(f"{x:.17g}" for x in (ti, *row)) for ti, row in zip(t, values))
+    for name, values in zip(("pos", "vel", "acc"), _trajectory(t), strict=True):
+        rows = "\n".join(
+            ";".join(f"{x:.17g}" for x in (ti, *row)) for ti, row in zip(t, values, strict=True)
+        )
         (run / f"{name}.csv").write_text(";".join(["time", *BASE]) + "\n" + rows + "\n")
     return RobotModel.from_config(tmp_path / "robot.yaml"), run
 
 
 def test_rigid_body_with_known_motion(tmp_path):
-    """c = p + R c_b, ċ = R (v + ω × c_b), c̈ = R (a + ω × v + ω̇ × c_b + ω × (ω × c_b)),
-    L = R I ω, L̇ = R (I ω̇ + ω × I ω) for one rigid body with the base motion of the CSVs."""
+    """C = p + R c_b, ċ = R (v + ω × c_b), c̈ = R (a + ω × v + ω̇ × c_b + ω × (ω × c_b)),
+    L = R I ω, L̇ = R (I ω̇ + ω × I ω) for one rigid body with the base motion of the CSVs.
+    """
     t = np.linspace(0.0, 3.0, 31)
     robot, run_dir = _brick(tmp_path, t)
     fq = compute_frame_quantities(robot, read_run(run_dir, robot), "reference")
@@ -79,7 +91,9 @@ def reemc_run():
 
 
 def test_matches_pinocchio_centroidal_time_variation(reemc_run):
-    """dccrba-based momentum and rate = computeCentroidalMomentumTimeVariation (another algorithm)."""
+    """dccrba-based momentum and rate = computeCentroidalMomentumTimeVariation (another
+    algorithm).
+    """
     robot, run = reemc_run
     fq = compute_frame_quantities(robot, run, "reference")
     data = robot.model.createData()
@@ -126,7 +140,8 @@ def test_zero_base_acceleration_is_derived_in_physical_mode_only(reemc_run):
 
 def test_free_fall_gives_nan_and_flags_not_a_crash(tmp_path):
     """A brick in free fall: no contact force, so ZMP (and, without F/T, CoP) are undefined; turned
-    upside down, its CoM is below its sole (the ground), so the CP and FPE are undefined too."""
+    upside down, its CoM is below its sole (the ground), so the CP and FPE are undefined too.
+    """
     t = np.linspace(0.0, 0.5, 11)
     robot, run_dir = _brick(tmp_path, t)
     run = read_run(run_dir, robot)
@@ -152,11 +167,13 @@ def test_free_fall_gives_nan_and_flags_not_a_crash(tmp_path):
 def test_double_support_cop_from_sensor_frames(reemc_run):
     """Synthetic F/T wrenches in the sole frames: each foot's CoP is where its sensor says, and the
     combined CoP is a point of the ground plane about which the total contact wrench has no
-    horizontal moment (computed here from the per-foot wrenches, independently)."""
+    horizontal moment (computed here from the per-foot wrenches, independently).
+    """
     robot, run = reemc_run
     run = read_run(STS_EXPERIMENT / "498_125", robot)
     n = run.n_frames
-    run.wrench_l = np.tile([5.0, -3.0, 300.0, 4.0, -6.0, 0.5], (n, 1))   # CoP (0.02, 0.0133) in sole frame
+    # CoP (0.02, 0.0133) in sole frame
+    run.wrench_l = np.tile([5.0, -3.0, 300.0, 4.0, -6.0, 0.5], (n, 1))
     run.wrench_r = np.tile([-2.0, 1.0, 150.0, -3.0, 1.5, -0.2], (n, 1))  # CoP (-0.01, -0.02)
     result = compute_run(robot, run)
     fq, m = result.quantities, result.metrics

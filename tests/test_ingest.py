@@ -10,12 +10,15 @@ import pandas as pd
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest import load_robot_config, read_run
-from pi_algorithms.ingest.base_motion import base_configuration, base_rotation, base_velocity_acceleration
-from pi_algorithms.ingest import csv_reader
+from pi_algorithms.ingest import csv_reader, load_robot_config, read_run
+from pi_algorithms.ingest.base_motion import (
+    base_configuration,
+    base_rotation,
+    base_velocity_acceleration,
+)
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.ingest.robot_config import REQUIRED_KEYS
 from pi_algorithms.model import RobotModel
@@ -25,12 +28,14 @@ ROBOT_FILES = ("robot.yaml", "reemc_identified.urdf")
 RUN_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
 
 
-# ------------------------------------------------------------------ helpers shared with test_cli_compute
+# ------------------------------------------------------------------ helpers shared with
+# test_cli_compute
 
 
 def small_trial(dest: Path, rows: int = 80, start: int = 480) -> Path:
     """Copy robot files to ``dest`` and rows [start, start+rows) of the trial's CSVs to ``dest/run``
-    (around seat-off, so the chair unloading is inside)."""
+    (around seat-off, so the chair unloading is inside).
+    """
     dest.mkdir(parents=True, exist_ok=True)
     for name in ROBOT_FILES:
         shutil.copy(STS_EXPERIMENT / name, dest / name)
@@ -84,11 +89,14 @@ def test_reader_detects_separator_and_reads_values(tmp_path):
 
 def test_reader_fast_path_equals_the_text_path():
     """The C float parser (used when every cell is a number) and the per-cell text path (used to
-    locate a bad cell) give the same values, bit for bit, on a real trial."""
+    locate a bad cell) give the same values, bit for bit, on a real trial.
+    """
     path = STS_EXPERIMENT / "477_104" / "vel.csv"
     table = read_table(path)
     text = csv_reader.parse_text(path, ";")
-    np.testing.assert_array_equal(table.values, csv_reader.cells_to_float(text, table.columns, path))
+    np.testing.assert_array_equal(
+        table.values, csv_reader.cells_to_float(text, table.columns, path)
+    )
     assert table.values.shape == (len(text), 37)  # time, 6 base columns, 30 joints
 
 
@@ -171,23 +179,43 @@ COMPLIANCE = {"joints": ["leg_left_4_joint", "leg_right_4_joint"], "stiffness": 
 
 
 def test_robot_config_optional_keys_parsed(tmp_path):
-    cfg = load_robot_config(_write_robot(
-        tmp_path, bos_scale=0.75, friction=0.5, sts_joints=["leg_left_4_joint", "leg_right_4_joint"],
-        chair_contact={"frames": ["leg_left_3_link"], "point": [0.11, 0.09, 0]}, compliance=COMPLIANCE,
-        hand_contacts=[{"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.05, 0.03],
-                        "normal": [2, 0, 0], "point": [0, 0, 0.1]}, {"frame": "hand_right_mrl_link", "friction": 0.4}]))
+    cfg = load_robot_config(
+        _write_robot(
+            tmp_path,
+            bos_scale=0.75,
+            friction=0.5,
+            sts_joints=["leg_left_4_joint", "leg_right_4_joint"],
+            chair_contact={"frames": ["leg_left_3_link"], "point": [0.11, 0.09, 0]},
+            compliance=COMPLIANCE,
+            hand_contacts=[
+                {
+                    "frame": "hand_left_mrl_link",
+                    "type": "rectangle",
+                    "half_size": [0.05, 0.03],
+                    "normal": [2, 0, 0],
+                    "point": [0, 0, 0.1],
+                },
+                {"frame": "hand_right_mrl_link", "friction": 0.4},
+            ],
+        )
+    )
     assert cfg.bos_scale == 0.75 and cfg.friction == 0.5
     assert cfg.sts_joints == ("leg_left_4_joint", "leg_right_4_joint")
     assert cfg.chair_contact.frames == ("leg_left_3_link",)
     np.testing.assert_array_equal(cfg.chair_contact.point, [0.11, 0.09, 0.0])
     c = cfg.compliance
-    assert c.joints == ("leg_left_4_joint", "leg_right_4_joint") and c.alpha == 0.0 and c.dofs == ((0,), (1,))
+    assert (
+        c.joints == ("leg_left_4_joint", "leg_right_4_joint")
+        and c.alpha == 0.0
+        and c.dofs == ((0,), (1,))
+    )
     np.testing.assert_array_equal(c.stiffness, [3000, 2500])
     np.testing.assert_array_equal(c.motor_inertia, [0.5, 0.5])  # one number for every joint
     np.testing.assert_array_equal(c.voltage_to_torque, [1.0, 1.0])
     assert c.ankle.tolist() == [True, False]
     palm, point = cfg.hand_contacts
-    np.testing.assert_array_equal(palm.rotation, [[0, 0, 1], [1, 0, 0], [0, 1, 0]])  # z = normal, x = frame y
+    # z = normal, x = frame y
+    np.testing.assert_array_equal(palm.rotation, [[0, 0, 1], [1, 0, 0], [0, 1, 0]])
     np.testing.assert_array_equal(palm.half_size, [0.05, 0.03])
     np.testing.assert_array_equal(palm.point, [0, 0, 0.1])
     assert palm.friction is None and point.friction == 0.4 and point.half_size is None
@@ -195,38 +223,74 @@ def test_robot_config_optional_keys_parsed(tmp_path):
     RobotModel.from_config(cfg)  # every name exists in the URDF
 
 
-@pytest.mark.parametrize("changes, key", [
-    ({"friction": 0}, "friction"),
-    ({"friction": "high"}, "friction"),
-    ({"friction": True}, "friction"),
-    ({"sts_joints": "leg_left_4_joint"}, "sts_joints"),
-    ({"sts_joints": ["leg_left_4_joint", 3]}, "sts_joints[1]"),
-    ({"sts_joints": ["a", "a"]}, "sts_joints[1]"),
-    ({"chair_contact": ["leg_left_3_link"]}, "chair_contact"),
-    ({"chair_contact": {"frames": ["leg_left_3_link"]}}, "chair_contact"),
-    ({"chair_contact": {"frames": [], "point": [0, 0, 0]}}, "chair_contact.frames"),
-    ({"chair_contact": {"frames": ["leg_left_3_link"], "point": [0, 0]}}, "chair_contact.point"),
-    ({"compliance": [1, 2]}, "compliance"),
-    ({"compliance": {**COMPLIANCE, "stifness": 1}}, "compliance.stifness"),
-    ({"compliance": {**COMPLIANCE, "joints": [1]}}, "compliance.joints[0]"),
-    ({"compliance": {**COMPLIANCE, "kd_link": [1, 2, 3]}}, "compliance.kd_link"),
-    ({"compliance": {k: v for k, v in COMPLIANCE.items() if k != "kp_motor"}}, "compliance.kp_motor"),
-    ({"hand_contacts": {"frame": "hand_left_mrl_link"}}, "hand_contacts"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"point": [0, 0, 0]}]}, "hand_contacts[1]"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "radius": 0.04}]}, "hand_contacts[0]"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "sphere"}]}, "hand_contacts[0].type"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "rectangle"}]}, "hand_contacts[0].half_size"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "half_size": [0.1, 0.1]}]}, "hand_contacts[0].half_size"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.1, -0.1]}]},
-     "hand_contacts[0].half_size"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "normal": [0, 0, 0]}]}, "hand_contacts[0].normal"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "point": [0, 0]}]}, "hand_contacts[0].point"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link", "friction": 0}]}, "hand_contacts[0].friction"),
-    ({"hand_contacts": [{"frame": ""}]}, "hand_contacts[0].frame"),
-    ({"bos_polygon_r": [[0, 0, 0], [1, 0, 0]]}, "bos_polygon_r"),
-    ({"modelformat": "sdf"}, "modelformat"),
-    ({"robotname": ""}, "robotname"),
-])
+@pytest.mark.parametrize(
+    "changes, key",
+    [
+        ({"friction": 0}, "friction"),
+        ({"friction": "high"}, "friction"),
+        ({"friction": True}, "friction"),
+        ({"sts_joints": "leg_left_4_joint"}, "sts_joints"),
+        ({"sts_joints": ["leg_left_4_joint", 3]}, "sts_joints[1]"),
+        ({"sts_joints": ["a", "a"]}, "sts_joints[1]"),
+        ({"chair_contact": ["leg_left_3_link"]}, "chair_contact"),
+        ({"chair_contact": {"frames": ["leg_left_3_link"]}}, "chair_contact"),
+        ({"chair_contact": {"frames": [], "point": [0, 0, 0]}}, "chair_contact.frames"),
+        (
+            {"chair_contact": {"frames": ["leg_left_3_link"], "point": [0, 0]}},
+            "chair_contact.point",
+        ),
+        ({"compliance": [1, 2]}, "compliance"),
+        ({"compliance": {**COMPLIANCE, "stifness": 1}}, "compliance.stifness"),
+        ({"compliance": {**COMPLIANCE, "joints": [1]}}, "compliance.joints[0]"),
+        ({"compliance": {**COMPLIANCE, "kd_link": [1, 2, 3]}}, "compliance.kd_link"),
+        (
+            {"compliance": {k: v for k, v in COMPLIANCE.items() if k != "kp_motor"}},
+            "compliance.kp_motor",
+        ),
+        ({"hand_contacts": {"frame": "hand_left_mrl_link"}}, "hand_contacts"),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"point": [0, 0, 0]}]},
+            "hand_contacts[1]",
+        ),
+        ({"hand_contacts": [{"frame": "hand_left_mrl_link", "radius": 0.04}]}, "hand_contacts[0]"),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "sphere"}]},
+            "hand_contacts[0].type",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "rectangle"}]},
+            "hand_contacts[0].half_size",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "half_size": [0.1, 0.1]}]},
+            "hand_contacts[0].half_size",
+        ),
+        (
+            {
+                "hand_contacts": [
+                    {"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.1, -0.1]}
+                ]
+            },
+            "hand_contacts[0].half_size",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "normal": [0, 0, 0]}]},
+            "hand_contacts[0].normal",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "point": [0, 0]}]},
+            "hand_contacts[0].point",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "friction": 0}]},
+            "hand_contacts[0].friction",
+        ),
+        ({"hand_contacts": [{"frame": ""}]}, "hand_contacts[0].frame"),
+        ({"bos_polygon_r": [[0, 0, 0], [1, 0, 0]]}, "bos_polygon_r"),
+        ({"modelformat": "sdf"}, "modelformat"),
+        ({"robotname": ""}, "robotname"),
+    ],
+)
 def test_robot_config_bad_optional_keys_name_the_key(tmp_path, changes, key):
     with pytest.raises(InputError) as err:
         load_robot_config(_write_robot(tmp_path, **changes))
@@ -247,7 +311,9 @@ def _trajectory(t: np.ndarray):
 
 @pytest.mark.parametrize("order", ["zyx", "xyz", "yxz"])
 def test_base_velocity_and_acceleration_match_finite_differences(order):
-    """ω from Rᵀ Ṙ, v_lin = Rᵀ ṗ and the spatial acceleration d/dt (Rᵀ ṗ, ω), by central differences."""
+    """ω from Rᵀ Ṙ, v_lin = Rᵀ ṗ and the spatial acceleration d/dt (Rᵀ ṗ, ω), by central
+    differences.
+    """
     t = np.linspace(0.0, 2.0, 9)
     h = 1e-5
     pos, vel, acc = _trajectory(t)
@@ -265,7 +331,9 @@ def test_base_velocity_and_acceleration_match_finite_differences(order):
 
 
 def test_base_configuration_integrates_with_pinocchio():
-    """pin.integrate(q(t), v(t) dt) reaches q(t + dt): the free-flyer velocity is in the base frame."""
+    """pin.integrate(q(t), v(t) dt) reaches q(t + dt): the free-flyer velocity is in the base
+    frame.
+    """
     model = pin.Model()
     model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
     t = np.array([0.4, 0.4 + 1e-6])
@@ -287,7 +355,9 @@ def test_read_sample_run(robot):
     # a joint lands at its model index: leg_right_4_joint is model joint 11 (q index 7 + 9)
     pos = read_table(TRIAL / "pos.csv")
     k = robot.joint_names.index("leg_right_4_joint")
-    np.testing.assert_array_equal(run.q[:, robot.joint_q_indices[k]], pos.column("leg_right_4_joint"))
+    np.testing.assert_array_equal(
+        run.q[:, robot.joint_q_indices[k]], pos.column("leg_right_4_joint")
+    )
     assert run.chair_force is not None and "own signal" in run.chair_alignment
 
 
@@ -341,7 +411,9 @@ def test_chair_start_time_from_condition(tmp_path, robot):
 
 
 def test_chair_aligned_by_its_own_signal(tmp_path, robot):
-    """A chair force built as weight − foot load, stamped on a wall clock: the offset is recovered."""
+    """A chair force built as weight − foot load, stamped on a wall clock: the offset is
+    recovered.
+    """
     run_dir = small_trial(tmp_path)
     base = read_run(run_dir, robot)
     feet = base.wrench_l[:, 2] + base.wrench_r[:, 2]
@@ -350,7 +422,7 @@ def test_chair_aligned_by_its_own_signal(tmp_path, robot):
     wall = t_chair + 1619687774.37
     secs = np.floor(wall).astype(int)
     nsecs = np.round((wall - secs) * 1e9).astype(int)
-    rows = "\n".join(f"{s};{ns};{f:.17g}" for s, ns, f in zip(secs, nsecs, chair))
+    rows = "\n".join(f"{s};{ns};{f:.17g}" for s, ns, f in zip(secs, nsecs, chair, strict=True))
     (run_dir / "chair_z_pre.csv").write_text("secs;nsecs;force_z\n" + rows + "\n")
     run = read_run(run_dir, robot)
     offset = float(run.chair_alignment.split("offset ")[1].split(" s")[0])
@@ -366,14 +438,15 @@ def test_chair_aligned_by_its_own_signal(tmp_path, robot):
 
 def _chair_copy(tmp_path: Path, edit) -> Path:
     """477_104 in ``tmp_path/run`` with its chair force (secs;nsecs;force_z) changed by ``edit``
-    (force (M,) N, stamps (M,) s from the first secs -> new force)."""
+    (force (M,) N, stamps (M,) s from the first secs -> new force).
+    """
     run_dir = tmp_path / "run"
     shutil.copytree(TRIAL, run_dir)
     table = read_table(run_dir / "chair_z_pre.csv")
     stamps = table.column("secs") - table.column("secs")[0] + table.column("nsecs") * 1e-9
     force = edit(table.column("force_z").copy(), stamps)
     rows = "\n".join(f"{int(s)};{int(ns)};{f:.17g}" for s, ns, f in
-                     zip(table.column("secs"), table.column("nsecs"), force))
+                     zip(table.column("secs"), table.column("nsecs"), force, strict=True))
     (run_dir / "chair_z_pre.csv").write_text("secs;nsecs;force_z\n" + rows + "\n")
     return run_dir
 
@@ -385,7 +458,8 @@ def _offset(run) -> float:
 def test_chair_alignment_ignores_a_dropout_and_a_spike(tmp_path, robot):
     """A 0.1 s dropout to 0 N while seated and a +900 N spike during the unloading move the fitted
     offset by less than 10 ms (measured 6 ms); the note reports the residual and counts the glitch
-    samples as outliers."""
+    samples as outliers.
+    """
     clean = read_run(TRIAL, robot)
 
     def glitch(force, stamps):
@@ -395,7 +469,10 @@ def test_chair_alignment_ignores_a_dropout_and_a_spike(tmp_path, robot):
 
     run = read_run(_chair_copy(tmp_path, glitch), robot)
     assert abs(_offset(run) - _offset(clean)) < 0.01
-    assert "residual" in clean.chair_alignment and ", 0 of 105 samples outliers" in clean.chair_alignment
+    assert (
+        "residual" in clean.chair_alignment
+        and ", 0 of 105 samples outliers" in clean.chair_alignment
+    )
     outliers = int(run.chair_alignment.split(" of 105 samples outliers")[0].split(", ")[-1])
     assert outliers >= 9  # 8 dropout samples + the spike
 
@@ -403,7 +480,8 @@ def test_chair_alignment_ignores_a_dropout_and_a_spike(tmp_path, robot):
 def test_chair_that_the_feet_do_not_mirror_is_refused(tmp_path, robot):
     """Foot sensors that never take the load (force_z constant, e.g. F/T files of a standing run):
     chair + feet cannot be constant, the fit is refused, naming the file and pointing to
-    chair_start_time."""
+    chair_start_time.
+    """
     run_dir = _chair_copy(tmp_path, lambda force, stamps: force)
     for name in ("ftl.csv", "ftr.csv"):
         frame = pd.read_csv(run_dir / name, sep=";")
@@ -435,7 +513,9 @@ def test_crop_to_common_keeps_the_span_every_file_covers(tmp_path, robot):
     run = read_run(run_dir, robot, crop_to_common=True)
     pos = read_table(run_dir / "pos.csv")
     np.testing.assert_array_equal(run.time, pos.time[10:])
-    np.testing.assert_array_equal(run.q[:, robot.joint_q_indices[0]], pos.column(robot.joint_names[0])[10:])
+    np.testing.assert_array_equal(
+        run.q[:, robot.joint_q_indices[0]], pos.column(robot.joint_names[0])[10:]
+    )
     assert np.isfinite(run.wrench_r).all() and "70 of 80 pos.csv rows" in run.clock_note
     (run_dir / "condition.yaml").write_text("crop_to_common: true\n")
     assert read_run(run_dir, robot).n_frames == 70

@@ -1,5 +1,6 @@
 """Parse worker processes (app.services.isolation): the time and memory budgets of a check, and
-errors carried back with their detail. Real spawned processes, real limits."""
+errors carried back with their detail. Real spawned processes, real limits.
+"""
 
 from __future__ import annotations
 
@@ -32,6 +33,8 @@ def test_memory_beyond_the_budget_is_422(tmp_path):
 def test_a_check_error_comes_back_with_its_detail(tmp_path):
     settings = Settings(data_dir=tmp_path)
     with pytest.raises(Invalid) as err:
-        run_isolated(settings, "the robot", check_urdf, b"<robot name='x'>\n<link name=", "r.urdf", [], 10)
+        run_isolated(
+            settings, "the robot", check_urdf, b"<robot name='x'>\n<link name=", "r.urdf", [], 10
+        )
     assert err.value.status_code == 422 and "malformed XML" in err.value.message
     assert err.value.detail["file"] == "r.urdf" and err.value.detail["row"] == 2

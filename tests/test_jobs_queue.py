@@ -1,5 +1,6 @@
 """The SQL job queue on SQLite and PostgreSQL: leases, concurrent claims (SKIP LOCKED),
-heartbeats, the sweeper, cancellation, retries, and results stored exactly once."""
+heartbeats, the sweeper, cancellation, retries, and results stored exactly once.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ import time
 
 import pytest
 from sqlalchemy import func, select
-
 from test_api_fixtures import db_url  # noqa: F401
 
 from app.db.migrate import upgrade
@@ -36,7 +36,9 @@ def add_jobs(sessions, n: int, max_attempts: int = 3) -> tuple[int, list[int]]:
         run = Run(experiment_id=1, condition={})
         s.add(run)
         s.flush()
-        jobs = [Job(run_id=run.id, pi_program=f"prog{i}", max_attempts=max_attempts) for i in range(n)]
+        jobs = [
+            Job(run_id=run.id, pi_program=f"prog{i}", max_attempts=max_attempts) for i in range(n)
+        ]
         s.add_all(jobs)
         s.flush()
         return run.id, [j.id for j in jobs]

@@ -1,9 +1,9 @@
 """The local subprocess runner against real limits (timeout, memory, output cap, cancellation,
-minimal environment). The docker runner runs on a real engine in tests/test_containers_engine.py."""
+minimal environment). The docker runner runs on a real engine in tests/test_containers_engine.py.
+"""
 
 from __future__ import annotations
 
-import os
 import sys
 import textwrap
 import threading

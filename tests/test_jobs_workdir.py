@@ -1,4 +1,6 @@
-"""Per-job temp dirs: locked by their worker while it lives, removed by the next sweep once it died."""
+"""Per-job temp dirs: locked by their worker while it lives, removed by the next sweep once it
+died.
+"""
 
 from __future__ import annotations
 

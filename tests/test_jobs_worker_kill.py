@@ -1,7 +1,8 @@
 """A standalone ``pibench worker`` killed (SIGKILL) in the middle of a job: its PI program dies
 with it, the lease expires, another worker process re-runs the job, stores its results exactly
 once and removes the dead worker's job dir. Cancelling a running job stops the program and keeps
-its log. SQLite and PostgreSQL, real PI programs on a real REEM-C trial."""
+its log. SQLite and PostgreSQL, real PI programs on a real REEM-C trial.
+"""
 
 from __future__ import annotations
 
@@ -15,12 +16,17 @@ import time
 from pathlib import Path
 
 import yaml
-from sqlalchemy import func, select
-
-from conftest import REPO, STS_EXPERIMENT
 from auth_helpers import api_client
-from test_api_fixtures import (create_experiment, db_url, make_settings, upload_robot,  # noqa: F401
-                               upload_run, wait_run)
+from conftest import REPO, STS_EXPERIMENT
+from sqlalchemy import func, select
+from test_api_fixtures import (  # noqa: F401
+    create_experiment,
+    db_url,
+    make_settings,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 from app.db.models import Job, Result
 
@@ -72,7 +78,9 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
                              job_work_dir=tmp_path / "work")
     with api_client(settings) as client:
         sessions = client.app.state.runtime.sessions
-        experiment = create_experiment(client, upload_robot(client).json()["id"], "sts_balance_only")
+        experiment = create_experiment(
+            client, upload_robot(client).json()["id"], "sts_balance_only"
+        )
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "498_125").json()
         assert [j["pi_program"] for j in run["jobs"]] == ["balance"]
         slow = tmp_path / "slow_run_pi.py"  # the real run_pi after 30 s: still running when killed
@@ -116,8 +124,11 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
             job = s.get(Job, victim.id)
             assert job.status == "succeeded" and job.attempts == 2
             assert f":{second.pid}:" not in (job.lease_owner or "")  # lease released
-            per_job = s.execute(select(Result.job_id, func.count(), func.count(Result.pi_name.distinct()))
-                                .where(Result.run_id == run["id"]).group_by(Result.job_id)).all()
+            per_job = s.execute(
+                select(Result.job_id, func.count(), func.count(Result.pi_name.distinct()))
+                .where(Result.run_id == run["id"])
+                .group_by(Result.job_id)
+            ).all()
         assert {job_id for job_id, _, _ in per_job} == {j["id"] for j in done["jobs"]}
         assert all(n == distinct for _, n, distinct in per_job)
         results = client.get(f"/api/v1/runs/{run['id']}/results").json()
@@ -137,7 +148,9 @@ def test_cancel_stops_a_running_job(tmp_path, db_url):  # noqa: F811
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
     with api_client(settings) as client:
         runtime = client.app.state.runtime
-        experiment = create_experiment(client, upload_robot(client).json()["id"], "sts_balance_only")
+        experiment = create_experiment(
+            client, upload_robot(client).json()["id"], "sts_balance_only"
+        )
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
         backend = PollingBackend(runtime.queue)
         claim = backend.claim("test-worker", run["jobs"][0]["id"])

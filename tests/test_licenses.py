@@ -10,11 +10,11 @@ when one alternative is not strong copyleft.
 from __future__ import annotations
 
 import re
-import tomllib
 from importlib import metadata
 from pathlib import Path
 
 import pytest
+import tomllib
 from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
 
@@ -25,9 +25,12 @@ _STRONG_SPDX = re.compile(r"^(A?GPL)-|^GPL[v-]?\d|^AGPL", re.IGNORECASE)
 _STRONG_TEXT = re.compile(r"(?<![L\w])A?GPL|GNU (Affero )?General Public", re.IGNORECASE)
 
 
-def strong_copyleft(expression: str = "", classifiers: tuple[str, ...] = (), text: str = "") -> bool:
+def strong_copyleft(
+    expression: str = "", classifiers: tuple[str, ...] = (), text: str = ""
+) -> bool:
     """Whether a distribution's licence (SPDX ``expression``, trove ``classifiers``, or free
-    ``text`` when neither is given) is strong copyleft."""
+    ``text`` when neither is given) is strong copyleft.
+    """
     if expression.strip():
         alternatives = re.split(r"\s+OR\s+", expression.strip("() "))
         return all(any(_STRONG_SPDX.match(term.strip("() "))
@@ -59,20 +62,37 @@ def runtime_closure() -> dict[str, metadata.Distribution]:
     return found
 
 
-@pytest.mark.parametrize("licence, strong", [
-    ({"expression": "GPL-2.0-or-later"}, True),
-    ({"expression": "AGPL-3.0-only"}, True),
-    ({"expression": "LGPL-3.0-only"}, False),
-    ({"expression": "MIT OR GPL-2.0-only"}, False),
-    ({"expression": "BSD-3-Clause AND GPL-3.0-only"}, True),
-    ({"expression": "MPL-2.0 AND MIT"}, False),
-    ({"classifiers": ("License :: OSI Approved :: GNU General Public License v2 or later (GPLv2+)",)}, True),
-    ({"classifiers": ("License :: OSI Approved :: GNU Lesser General Public License v3 (LGPLv3)",)}, False),
-    ({"classifiers": ("License :: OSI Approved :: BSD License",)}, False),
-    ({"text": "GPLv2+"}, True),
-    ({"text": "LGPLv3"}, False),
-    ({"text": "Copyright (c) 2015, matplotlib project\nAll rights reserved."}, False),
-])
+@pytest.mark.parametrize(
+    "licence, strong",
+    [
+        ({"expression": "GPL-2.0-or-later"}, True),
+        ({"expression": "AGPL-3.0-only"}, True),
+        ({"expression": "LGPL-3.0-only"}, False),
+        ({"expression": "MIT OR GPL-2.0-only"}, False),
+        ({"expression": "BSD-3-Clause AND GPL-3.0-only"}, True),
+        ({"expression": "MPL-2.0 AND MIT"}, False),
+        (
+            {
+                "classifiers": (
+                    "License :: OSI Approved :: GNU General Public License v2 or later (GPLv2+)",
+                )
+            },
+            True,
+        ),
+        (
+            {
+                "classifiers": (
+                    "License :: OSI Approved :: GNU Lesser General Public License v3 (LGPLv3)",
+                )
+            },
+            False,
+        ),
+        ({"classifiers": ("License :: OSI Approved :: BSD License",)}, False),
+        ({"text": "GPLv2+"}, True),
+        ({"text": "LGPLv3"}, False),
+        ({"text": "Copyright (c) 2015, matplotlib project\nAll rights reserved."}, False),
+    ],
+)
 def test_licence_classification(licence, strong):
     assert strong_copyleft(**licence) is strong
 

@@ -53,7 +53,8 @@ def test_uses_the_full_horizontal_velocity():
 
 def test_reference_variant_uses_only_the_velocity_along_the_step_direction():
     """The original tool's capture point (REFERENCE.md §3, defect 9): ċ projected on the FPE
-    step direction u, which follows the angular momentum about the CoM ground projection."""
+    step direction u, which follows the angular momentum about the CoM ground projection.
+    """
     com, vel = np.array([[0.0, 0.0, 0.81]]), np.array([[0.3, 0.4, 0.0]])
     ang = np.array([[-2.0, 0.0, 0.0]])  # about -x: adds a +y component to the step direction
     u = step_direction(vel, ang, 50.0, com[:, 2])

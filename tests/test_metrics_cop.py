@@ -1,10 +1,16 @@
 """CoP from foot F/T sensors against hand computations from known point loads on the soles;
-joint torque usage."""
+joint torque usage.
+"""
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from pi_algorithms.metrics import cop_in_sensor_frame, cop_of_wrenches, torque_usage, wrench_to_world
+from pi_algorithms.metrics import (
+    cop_in_sensor_frame,
+    cop_of_wrenches,
+    torque_usage,
+    wrench_to_world,
+)
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -17,7 +23,9 @@ def sensor_wrench(points, loads):
 def test_single_foot_cop_is_load_weighted_mean_of_the_sole_points():
     d = 0.045
     rng = np.random.default_rng(3)
-    points = np.column_stack([rng.uniform(-0.1, 0.12, 5), rng.uniform(-0.06, 0.06, 5), np.full(5, -d)])
+    points = np.column_stack(
+        [rng.uniform(-0.1, 0.12, 5), rng.uniform(-0.06, 0.06, 5), np.full(5, -d)]
+    )
     loads = np.column_stack([rng.normal(0, 10, 5), rng.normal(0, 10, 5), rng.uniform(20, 150, 5)])
     cop = cop_in_sensor_frame(sensor_wrench(points, loads)[None], d)
     expected = loads[:, 2] @ points[:, :2] / loads[:, 2].sum()
@@ -50,12 +58,16 @@ def test_wrench_to_world_matches_moving_each_load():
 def test_two_feet_non_coplanar_soles_exact_vs_hand_computation():
     """Left sole flat on the floor, right sole 1 cm up and tilted; loads with shear on both.
     Each sensor sits 4.5 cm above its sole. The CoP on the floor z = 0 of the total contact
-    wrench: p_x = Σ(x F_z − z F_x)/ΣF_z, p_y = Σ(y F_z − z F_y)/ΣF_z over all loads."""
+    wrench: p_x = Σ(x F_z − z F_x)/ΣF_z, p_y = Σ(y F_z − z F_y)/ΣF_z over all loads.
+    """
     rng = np.random.default_rng(5)
     d = 0.045
     feet = [
         (Rotation.identity().as_matrix(), np.array([0.0, 0.1, d])),
-        (Rotation.from_euler("xyz", [0.05, -0.12, 0.3]).as_matrix(), np.array([0.05, -0.1, 0.01 + d])),
+        (
+            Rotation.from_euler("xyz", [0.05, -0.12, 0.3]).as_matrix(),
+            np.array([0.05, -0.1, 0.01 + d]),
+        ),
     ]
     frames = 4
     world_wrenches, all_points, all_loads = [], [], []
@@ -65,7 +77,9 @@ def test_two_feet_non_coplanar_soles_exact_vs_hand_computation():
                                  np.full((frames, 4), -d)], axis=-1)
         local_loads = np.stack([rng.normal(0, 15, (frames, 4)), rng.normal(0, 15, (frames, 4)),
                                 rng.uniform(10, 200, (frames, 4))], axis=-1)
-        local = np.array([sensor_wrench(p, f) for p, f in zip(local_points, local_loads)])
+        local = np.array(
+            [sensor_wrench(p, f) for p, f in zip(local_points, local_loads, strict=True)]
+        )
         world_wrenches.append(wrench_to_world(local, np.broadcast_to(rot, (frames, 3, 3)),
                                               np.broadcast_to(pos, (frames, 3))))
         all_points.append(local_points @ rot.T + pos)

@@ -1,5 +1,6 @@
 """Foot placement estimator: against scipy's brentq frame by frame, the closed form for a point
-mass, the capture-point limit, degenerate frames, and speed of the vectorized solver."""
+mass, the capture-point limit, degenerate frames, and speed of the vectorized solver.
+"""
 
 
 import numpy as np
@@ -92,7 +93,9 @@ def test_no_horizontal_momentum_is_com_projection_and_invalid_frames_are_nan():
 
 
 def test_vectorized_solver_converges_on_100k_random_frames():
-    """Speed is measured in benchmarks/pi_throughput.py; here: every frame of a big batch converges."""
+    """Speed is measured in benchmarks/pi_throughput.py; here: every frame of a big batch
+    converges.
+    """
     rng = np.random.default_rng(8)
     com, vel, ang, inertia = random_states(rng, 100_000)
     fpe = foot_placement_estimator(com, vel, ang, inertia, MASS, G, 0.0)

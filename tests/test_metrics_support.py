@@ -1,5 +1,6 @@
 """Signed distance to the base of support: hand-computed cases on a rectangle, degenerate hulls,
-missing support points, and a brute-force check against scipy's ConvexHull."""
+missing support points, and a brute-force check against scipy's ConvexHull.
+"""
 
 import numpy as np
 import pytest
@@ -87,7 +88,7 @@ def test_random_polygons_against_brute_force():
     polygons = rng.normal(0.0, 0.1, (300, 8, 2))
     points = rng.normal(0.0, 0.12, (300, 2))
     d = signed_distance_to_hull(points, polygons)
-    expected = [brute_force(p, poly) for p, poly in zip(points, polygons)]
+    expected = [brute_force(p, poly) for p, poly in zip(points, polygons, strict=True)]
     np.testing.assert_allclose(d, expected, atol=1e-14)
     assert 0.2 < np.mean(d >= 0) < 0.8  # both sides exercised
 

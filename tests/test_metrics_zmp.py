@@ -75,7 +75,8 @@ def test_horizontal_plane_matches_the_closed_form():
 
 def test_rigid_box_accelerating_forward():
     """A non-rotating rigid body accelerating at a: the resultant passes through the CoM, so the
-    ZMP lies h·a/g behind the CoM projection."""
+    ZMP lies h·a/g behind the CoM projection.
+    """
     h, a = 0.9, 1.2
     zmp = zmp_on_plane([[0.0, 0.0, h]], [[a, 0.0, 0.0]], [[0.0, 0.0, 0.0]], 50.0, G,
                        [0.0, 0.0, 0.0], UP)

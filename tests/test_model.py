@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from conftest import REEMC_ROBOT_YAML
+from test_ingest import _write_robot
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import load_robot_config
 from pi_algorithms.model import RobotModel
-from test_ingest import _write_robot
 
 
 @pytest.fixture(scope="module")
@@ -23,16 +23,26 @@ def test_model_dimensions_and_mass(robot):
     assert robot.model_mass == pytest.approx(77.59998, abs=1e-5)
     assert robot.config.mass == 77.5 and robot.leg_length == 0.85853 and robot.knee_height == 0.415
     # index maps agree with Pinocchio's own joint table
-    for name, iq, iv in zip(robot.joint_names, robot.joint_q_indices, robot.joint_v_indices):
+    for name, iq, iv in zip(
+        robot.joint_names, robot.joint_q_indices, robot.joint_v_indices, strict=True
+    ):
         joint = robot.model.joints[robot.model.getJointId(name)]
         assert (joint.idx_q, joint.idx_v) == (iq, iv)
 
 
 def test_effort_limits_from_urdf(robot):
-    legs = dict(zip(robot.joint_names, robot.effort_limit))
+    legs = dict(zip(robot.joint_names, robot.effort_limit, strict=True))
     assert [legs[f"leg_left_{k}_joint"] for k in range(1, 7)] == [42.7, 64, 55.7, 138.3, 80.9, 64]
     # torso/arm/head: REEM-C's (PAL reemc_description), no longer 300 N m placeholders
-    assert [legs[f"arm_right_{k}_joint"] for k in range(1, 8)] == [44.64, 22.32, 17.86, 17.86, 3, 6.6, 6.6]
+    assert [legs[f"arm_right_{k}_joint"] for k in range(1, 8)] == [
+        44.64,
+        22.32,
+        17.86,
+        17.86,
+        3,
+        6.6,
+        6.6,
+    ]
     assert (legs["torso_2_joint"], legs["head_1_joint"], legs["head_2_joint"]) == (44.64, 3.4, 3.26)
 
 
@@ -73,7 +83,9 @@ def test_usable_bos_scaled_or_explicit(tmp_path, robot):
     np.testing.assert_allclose(scaled.bos_polygons["l"].mean(0), robot.sole_polygons["l"].mean(0))
     usable = [[0.12, 0.053, -0.0775], [0.12, 0.053, 0.0775], [0.12, -0.053, 0.0775],
               [0.12, -0.053, -0.0775]]
-    explicit = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=usable))
+    explicit = RobotModel.from_config(
+        _write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=usable)
+    )
     assert _area(explicit.bos_polygons["r"][:, 1:]) == pytest.approx(0.155 * 0.106)
     np.testing.assert_allclose(explicit.bos_polygons["l"], robot.sole_polygons["l"], atol=1e-15)
 
@@ -84,14 +96,34 @@ def test_urdf_override(tmp_path):
     assert cfg.urdf_path.name == "reemc_identified.urdf"
 
 
-@pytest.mark.parametrize("changes, key", [
-    ({"sts_joints": ["leg_left_4_joint", "knee"]}, "sts_joints[1]"),
-    ({"chair_contact": {"frames": ["leg_left_3_link", "thigh"], "point": [0, 0, 0]}}, "chair_contact.frames[1]"),
-    ({"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"frame": "palm"}]}, "hand_contacts[1].frame"),
-    ({"compliance": {"joints": ["leg_left_4_joint", "ankle"], "stiffness": 1, "motor_inertia": 1, "kp_motor": 1,
-                     "ankle_joints": ["ankle"], "alpha": 0}}, "compliance.joints[1]"),
-    ({"torso_link": "chest"}, "torso_link"),
-])
+@pytest.mark.parametrize(
+    "changes, key",
+    [
+        ({"sts_joints": ["leg_left_4_joint", "knee"]}, "sts_joints[1]"),
+        (
+            {"chair_contact": {"frames": ["leg_left_3_link", "thigh"], "point": [0, 0, 0]}},
+            "chair_contact.frames[1]",
+        ),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"frame": "palm"}]},
+            "hand_contacts[1].frame",
+        ),
+        (
+            {
+                "compliance": {
+                    "joints": ["leg_left_4_joint", "ankle"],
+                    "stiffness": 1,
+                    "motor_inertia": 1,
+                    "kp_motor": 1,
+                    "ankle_joints": ["ankle"],
+                    "alpha": 0,
+                }
+            },
+            "compliance.joints[1]",
+        ),
+        ({"torso_link": "chest"}, "torso_link"),
+    ],
+)
 def test_names_in_optional_keys_must_exist_in_the_urdf(tmp_path, changes, key):
     cfg = load_robot_config(_write_robot(tmp_path, **changes))
     with pytest.raises(InputError) as err:

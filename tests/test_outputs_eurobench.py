@@ -26,9 +26,13 @@ from pi_algorithms.outputs import (
 DOCS = {
     "scalar": scalar(np.float64(0.04), unit="m"),
     "vector": vector(np.array([1.0, np.nan, 3.0]), label=["a", "b", "c"], unit="N"),
-    "matrix": matrix(np.arange(6.0).reshape(2, 3), row_label=["r1", "r2"], col_label=["x", "y", "z"]),
+    "matrix": matrix(
+        np.arange(6.0).reshape(2, 3), row_label=["r1", "r2"], col_label=["x", "y", "z"]
+    ),
     "vector_of_vector": vector_of_vector([(["t1", "t2"], [1.0, 2.0]), (None, np.array([3.0]))]),
-    "vector_of_matrix": vector_of_matrix([(["a"], ["b", "c"], [[1.0, 2.0]]), (None, None, [[5.0]])]),
+    "vector_of_matrix": vector_of_matrix(
+        [(["a"], ["b", "c"], [[1.0, 2.0]]), (None, None, [[5.0]])]
+    ),
     "string": string("stood up"),
 }
 
@@ -44,9 +48,15 @@ def test_round_trip(tmp_path, kind):
 
 @pytest.mark.skipif(not hasattr(yaml, "CSafeDumper"), reason="PyYAML built without libyaml")
 def test_c_and_python_emitters_write_the_same_text():
-    odd = [vector([np.nan, -0.0, 1e-300, 123456789012345.0, -2.5e-7], label=["é ü", "a: b", "'q'", "#x", "-"],
-                  unit="N·m"),
-           string("two\nlines – μ = 0.7; x: y"), *DOCS.values()]
+    odd = [
+        vector(
+            [np.nan, -0.0, 1e-300, 123456789012345.0, -2.5e-7],
+            label=["é ü", "a: b", "'q'", "#x", "-"],
+            unit="N·m",
+        ),
+        string("two\nlines – μ = 0.7; x: y"),
+        *DOCS.values(),
+    ]
     assert eurobench._PiDumper.__mro__[1] is yaml.CSafeDumper  # the fast one is used
     def text(doc, base):
         return yaml.dump(doc, Dumper=eurobench.pi_dumper(base), sort_keys=False, allow_unicode=True,
@@ -54,7 +64,8 @@ def test_c_and_python_emitters_write_the_same_text():
 
     for doc in odd:
         assert text(doc, yaml.CSafeDumper) == text(doc, yaml.SafeDumper)
-    assert "value: [1.0, .nan, 3.0]\n" in text(DOCS["vector"], yaml.CSafeDumper)  # flow style for leaf lists
+    # flow style for leaf lists
+    assert "value: [1.0, .nan, 3.0]\n" in text(DOCS["vector"], yaml.CSafeDumper)
 
 
 def test_builders_give_plain_python_values_and_reference_keys(tmp_path):
@@ -128,7 +139,9 @@ def test_read_errors_name_file_and_row(tmp_path):
         read_pi(tmp_path / "missing.yaml")
     tagged = tmp_path / "tagged.yaml"
     tagged.write_text("!!python/object/apply:os.system ['true']\n")
-    with pytest.raises(InputError, match="tag 'tag:yaml.org,2002:python/object/apply:os.system' is not allowed"):
+    with pytest.raises(
+        InputError, match="tag 'tag:yaml.org,2002:python/object/apply:os.system' is not allowed"
+    ):
         read_pi(tagged)
     deep = tmp_path / "deep.yaml"
     deep.write_text("type: vector\nvalue: " + "[" * 1_000 + "]" * 1_000 + "\n")

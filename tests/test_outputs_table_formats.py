@@ -1,13 +1,14 @@
 """The per-frame table's fast writers: vectorised float text (against Python's own float parsing
-and ``repr``), metrics.csv and metrics.parquet holding the same values, the plot's reductions."""
+and ``repr``), metrics.csv and metrics.parquet holding the same values, the plot's reductions.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+
 from pi_algorithms.cli import main
 from pi_algorithms.outputs import METRICS_COLUMNS, MetricsCsvWriter, read_metrics_csv
 from pi_algorithms.outputs.float_text import RELATIVE_ERROR, format_block
@@ -19,8 +20,12 @@ def _parsed(text: bytes) -> np.ndarray:
 
 
 def test_float_text_of_special_and_short_values():
-    values = np.array([[0.0, -0.0, 1.0, -3.25, 0.5, 2.5e12, 1e-5, 1e100, 1e-310],
-                       [np.nan, np.inf, -np.inf, 123456789.0, 99999999999999.99, 7.0, -1e-100, 5e-324, 0.1]])
+    values = np.array(
+        [
+            [0.0, -0.0, 1.0, -3.25, 0.5, 2.5e12, 1e-5, 1e100, 1e-310],
+            [np.nan, np.inf, -np.inf, 123456789.0, 99999999999999.99, 7.0, -1e-100, 5e-324, 0.1],
+        ]
+    )
     assert format_block(values).decode().splitlines() == [
         "0,-0,1,-3.25,5e-01,2.5e+12,1e-05,1e+100,1e-310",
         "nan,inf,-inf,1.23456789e+08,1e+14,7,-1e-100,4.94065645841246e-324,1e-01"]
@@ -36,7 +41,9 @@ def test_float_text_is_repr_rounded_to_15_digits_for_any_double():
     back = _parsed(format_block(values.reshape(-1, 5))).ravel()
     regular = np.isfinite(values) & (values != 0)
     np.testing.assert_array_equal(back[~regular], values[~regular])
-    assert np.all(np.abs(back[regular] - values[regular]) <= RELATIVE_ERROR * np.abs(values[regular]))
+    assert np.all(
+        np.abs(back[regular] - values[regular]) <= RELATIVE_ERROR * np.abs(values[regular])
+    )
     # Python's correctly rounded 15 digits, or at most one unit of the 15th digit off it
     expected = np.array([float(f"{v:.14e}") for v in values[regular]])
     unit = 10.0 ** (np.floor(np.log10(np.abs(expected))) - 14)
@@ -49,13 +56,18 @@ def test_float_text_is_repr_rounded_to_15_digits_for_any_double():
 def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):
     out_csv, out_parquet = tmp_path / "csv", tmp_path / "parquet"
     trial = STS_EXPERIMENT / "477_104"
-    assert main(["compute", "--no-plot", "--robot", str(REEMC_ROBOT_YAML), str(trial), str(out_csv)]) == 0
+    assert (
+        main(["compute", "--no-plot", "--robot", str(REEMC_ROBOT_YAML), str(trial), str(out_csv)])
+        == 0
+    )
     assert main(["compute", "--no-plot", "--format", "parquet", "--robot", str(REEMC_ROBOT_YAML),
                  str(trial), str(out_parquet)]) == 0
     assert not (out_parquet / "metrics.csv").exists()
     csv = read_metrics_csv(out_csv / "metrics.csv")
     parquet = pq.read_table(out_parquet / "metrics.parquet").to_pandas()
-    assert list(parquet.columns) == list(csv.columns) and list(csv.columns[:len(METRICS_COLUMNS)]) == list(METRICS_COLUMNS)
+    assert list(parquet.columns) == list(csv.columns) and list(
+        csv.columns[: len(METRICS_COLUMNS)]
+    ) == list(METRICS_COLUMNS)
     assert len(parquet) == len(csv) == 774
     for name in csv.columns:
         a, b = parquet[name].to_numpy(), csv[name].to_numpy()

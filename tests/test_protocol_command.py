@@ -1,4 +1,6 @@
-"""``pibench protocol`` end to end: generated experiment with ground truth, the real REEM-C sample."""
+"""``pibench protocol`` end to end: generated experiment with ground truth, the real REEM-C
+sample.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +9,8 @@ import json
 import pandas as pd
 import pytest
 import yaml
+from conftest import SAMPLE_DATA, STS_EXPERIMENT
 
-from conftest import REPO, SAMPLE_DATA, STS_EXPERIMENT
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.outputs import read_pi
@@ -59,7 +61,10 @@ def test_generated_experiment_report_files(generated_result):
 
 def test_real_reemc_sample_reproduces_the_documented_results(tmp_path, capsys):
     """docs/protocols.md, 'The two REEM-C trials': 498_125 is P2 at 30 % (Table 1: 1.66 s)."""
-    assert main(["protocol", "sts_foot_position", str(STS_EXPERIMENT), str(tmp_path), "--no-progress"]) == 0
+    assert (
+        main(["protocol", "sts_foot_position", str(STS_EXPERIMENT), str(tmp_path), "--no-progress"])
+        == 0
+    )
     assert "1 runs" in capsys.readouterr().out  # 477_104 belongs to P1 and is left out
     summary = json.loads((tmp_path / "summary.json").read_text())
     (condition,) = summary["conditions"]
@@ -75,19 +80,46 @@ def test_real_reemc_sample_reproduces_the_documented_results(tmp_path, capsys):
 
 def test_min_successes_option(tmp_path, capsys):
     """--min-successes K overrides the protocol's 'every run': 2 of the one run cannot pass; a word
-    other than 'all' is an error naming the option."""
-    assert main(["protocol", "sts_foot_position", str(STS_EXPERIMENT), str(tmp_path / "a"), "--no-progress",
-                 "--min-successes", "2"]) == 0
+    other than 'all' is an error naming the option.
+    """
+    assert (
+        main(
+            [
+                "protocol",
+                "sts_foot_position",
+                str(STS_EXPERIMENT),
+                str(tmp_path / "a"),
+                "--no-progress",
+                "--min-successes",
+                "2",
+            ]
+        )
+        == 0
+    )
     assert json.loads((tmp_path / "a" / "summary.json").read_text())["score"]["value"] is None
-    assert main(["protocol", "sts_foot_position", str(STS_EXPERIMENT), str(tmp_path / "b"), "--no-progress",
-                 "--min-successes", "most"]) == 2
+    assert (
+        main(
+            [
+                "protocol",
+                "sts_foot_position",
+                str(STS_EXPERIMENT),
+                str(tmp_path / "b"),
+                "--no-progress",
+                "--min-successes",
+                "most",
+            ]
+        )
+        == 2
+    )
     assert "key '--min-successes': expected 'all' or an integer >= 1" in capsys.readouterr().err
 
 
 def test_experiment_errors(tmp_path, capsys):
     with pytest.raises(InputError, match="no run folder"):
         find_runs(tmp_path)
-    assert main(["protocol", "sts_chair_height", str(tmp_path / "missing"), str(tmp_path / "o")]) == 2
+    assert (
+        main(["protocol", "sts_chair_height", str(tmp_path / "missing"), str(tmp_path / "o")]) == 2
+    )
     assert "experiment folder not found" in capsys.readouterr().err
     with pytest.raises(InputError, match="for protocol push_recovery"):
         find_runs(STS_EXPERIMENT, load_protocol("push_recovery"))
@@ -97,8 +129,20 @@ def test_generated_push_experiment_max_survived_impulse(tmp_path):
     experiment = SAMPLE_DATA / "generated" / "push_recovery"
     if not experiment.is_dir():
         pytest.skip("sample_data/generated/push_recovery not generated")
-    assert main(["protocol", "push_recovery", str(experiment), str(tmp_path / "out"), "--no-progress",
-                 "--jobs", "2"]) == 0
+    assert (
+        main(
+            [
+                "protocol",
+                "push_recovery",
+                str(experiment),
+                str(tmp_path / "out"),
+                "--no-progress",
+                "--jobs",
+                "2",
+            ]
+        )
+        == 0
+    )
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     for truth_file in experiment.glob("*/summary.yaml"):
         truth = yaml.safe_load(truth_file.read_text())
@@ -106,5 +150,7 @@ def test_generated_push_experiment_max_survived_impulse(tmp_path):
         (score,) = [g["value"] for g in summary["score"]["groups"] if g["group"] == group]
         assert score == truth["max_push_impulse_survived"]
         for run in truth["runs"]:
-            recovered = read_pi(tmp_path / "out" / truth["controller"] / run["run"] / "push_recovered.yaml")
+            recovered = read_pi(
+                tmp_path / "out" / truth["controller"] / run["run"] / "push_recovered.yaml"
+            )
             assert recovered["value"] == float(run["success"])

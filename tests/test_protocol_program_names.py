@@ -14,17 +14,23 @@ from itertools import combinations
 
 import pytest
 import yaml
-
 from conftest import STS_EXPERIMENT
+
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.protocol import list_protocols
 from pi_algorithms.registry import check_inputs, get_program
 
 TRIAL = STS_EXPERIMENT / "477_104"
-#: series-elastic knees and ankles (alpha 0: lambda_min(T_D) > alpha, so every Lyapunov PI is written)
-COMPLIANCE = {"joints": ["leg_left_4_joint", "leg_right_4_joint", "leg_left_5_joint", "leg_right_5_joint"],
-              "stiffness": 3000.0, "motor_inertia": 0.5, "kp_motor": 500.0, "alpha": 0.0,
-              "ankle_joints": ["leg_left_5_joint", "leg_right_5_joint"]}
+#: series-elastic knees and ankles (alpha 0: lambda_min(T_D) > alpha, so every Lyapunov PI is
+#: written)
+COMPLIANCE = {
+    "joints": ["leg_left_4_joint", "leg_right_4_joint", "leg_left_5_joint", "leg_right_5_joint"],
+    "stiffness": 3000.0,
+    "motor_inertia": 0.5,
+    "kp_motor": 500.0,
+    "alpha": 0.0,
+    "ankle_joints": ["leg_left_5_joint", "leg_right_5_joint"],
+}
 
 
 def protocol_programs() -> list[str]:
@@ -57,13 +63,23 @@ def outputs(tmp_path_factory) -> dict[str, set[str]]:
 
 
 def test_every_program_writes_pis_it_declares(outputs):
-    assert {"sit_to_stand", "wrench_cone_margin", "lyapunov_margin", "push_recovery", "interaction"} <= set(outputs)
+    assert {
+        "sit_to_stand",
+        "wrench_cone_margin",
+        "lyapunov_margin",
+        "push_recovery",
+        "interaction",
+    } <= set(outputs)
     for name, pis in outputs.items():
         declared = get_program(name).outputs
         assert pis, name
-        assert [pi for pi in pis if not any(fnmatch.fnmatchcase(pi, p) for p in declared)] == [], name
+        assert [pi for pi in pis if not any(fnmatch.fnmatchcase(pi, p) for p in declared)] == [], (
+            name
+        )
     # the inputs above make the optional PIs appear
-    assert {"joint_deviation_mean", "joint_deviation_l2", "zmp_bos_distance_min_phase2"} <= outputs["sit_to_stand"]
+    assert {"joint_deviation_mean", "joint_deviation_l2", "zmp_bos_distance_min_phase2"} <= outputs[
+        "sit_to_stand"
+    ]
     assert "lyapunov_margin_min" in outputs["lyapunov_margin"]
     assert "metrics" not in outputs["balance"] and "computation_notes" in outputs["balance"]
 

@@ -6,8 +6,8 @@ import copy
 
 import pytest
 import yaml
-
 from conftest import REPO
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import list_protocols, load_protocol, protocols_dir
 from pi_algorithms.registry import get_program

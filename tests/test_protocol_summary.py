@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import json
 import subprocess
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,7 +23,12 @@ def sts_runs(successes: dict[int, list[int]], variable="chair_height_pct"):
     runs = []
     for level, outcome in successes.items():
         for rep, ok in enumerate(outcome, start=1):
-            condition = {"chair_height_pct": 120, "foot_position_pct": 25, variable: level, "repetition": rep}
+            condition = {
+                "chair_height_pct": 120,
+                "foot_position_pct": 25,
+                variable: level,
+                "repetition": rep,
+            }
             runs.append((condition, {"sts_success": pi(ok), "sts_duration": pi(1.5 + 0.01 * rep),
                                      "computation_notes": {"type": "string", "value": "x"}}))
     return runs
@@ -33,8 +37,15 @@ def sts_runs(successes: dict[int, list[int]], variable="chair_height_pct"):
 def test_p1_score_is_the_last_level_before_the_first_failure():
     p1 = load_protocol("sts_chair_height")
     # REEM-C in the paper: every level down to 100 % passes -> 100
-    assert summarize_experiment(p1, sts_runs({120: [1, 1, 1], 110: [1, 1, 1], 105: [1, 1, 1], 100: [1, 1, 1],
-                                              115: [1, 1, 1]}))["score"]["value"] == 100.0
+    assert (
+        summarize_experiment(
+            p1,
+            sts_runs(
+                {120: [1, 1, 1], 110: [1, 1, 1], 105: [1, 1, 1], 100: [1, 1, 1], 115: [1, 1, 1]}
+            ),
+        )["score"]["value"]
+        == 100.0
+    )
     # every repetition must succeed: 2 of 3 fails the level and stops the walk
     runs = sts_runs({120: [1, 1, 1], 115: [1, 0, 1], 110: [0, 0, 1], 105: [1, 1, 1]})
     summary = summarize_experiment(p1, runs)
@@ -47,14 +58,22 @@ def test_p1_score_is_the_last_level_before_the_first_failure():
     assert summarize_experiment(two, runs)["score"]["value"] == 115.0
     assert summarize_experiment(p1, sts_runs({120: [0, 0, 1]}))["score"]["value"] is None
     # one repetition per level (the generated ladders): 1 of 1
-    assert summarize_experiment(p1, sts_runs({120: [1], 115: [1], 110: [0]}))["score"]["value"] == 115.0
+    assert (
+        summarize_experiment(p1, sts_runs({120: [1], 115: [1], 110: [0]}))["score"]["value"]
+        == 115.0
+    )
     json.dumps(summary)  # JSON-ready
 
 
 def test_p2_harder_is_higher_and_aggregates_are_exact():
     p2 = load_protocol("sts_foot_position")
-    summary = summarize_experiment(p2, sts_runs({25: [1, 1, 1], 30: [1, 1, 1], 35: [1, 1, 0], 40: [1, 1, 1]},
-                                                variable="foot_position_pct"))
+    summary = summarize_experiment(
+        p2,
+        sts_runs(
+            {25: [1, 1, 1], 30: [1, 1, 1], 35: [1, 1, 0], 40: [1, 1, 1]},
+            variable="foot_position_pct",
+        ),
+    )
     assert summary["score"]["value"] == 30.0
     first = summary["conditions"][0]
     assert first["condition"] == {"chair_height_pct": 120.0, "foot_position_pct": 25.0}
@@ -84,11 +103,25 @@ def test_push_recovery_score_per_controller():
         for impulse in (10, 20, 30, 40, 50, 60):
             for rep in range(3):
                 ok = impulse <= survived
-                runs.append(({"controller": controller, "push_impulse": impulse, "push_direction": "forward",
-                              "repetition": rep}, {"push_recovered": pi(float(ok)),
-                                                   "push_com_excursion": pi(0.001 * impulse)}))
+                runs.append(
+                    (
+                        {
+                            "controller": controller,
+                            "push_impulse": impulse,
+                            "push_direction": "forward",
+                            "repetition": rep,
+                        },
+                        {
+                            "push_recovered": pi(float(ok)),
+                            "push_com_excursion": pi(0.001 * impulse),
+                        },
+                    )
+                )
     score = summarize_experiment(protocol, runs)["score"]
-    assert {g["group"]["controller"]: g["value"] for g in score["groups"]} == {"hyon": 30.0, "abi-farraj": 50.0}
+    assert {g["group"]["controller"]: g["value"] for g in score["groups"]} == {
+        "hyon": 30.0,
+        "abi-farraj": 50.0,
+    }
     assert score["value"] == 50.0
 
 
@@ -107,5 +140,7 @@ def test_inter_run_operators_on_known_values():
 
 def test_importing_the_protocol_package_does_not_import_scipy_stats():
     code = "import sys, pi_algorithms.protocol; print('scipy.stats' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
     assert out.strip() == "False"

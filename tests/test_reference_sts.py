@@ -12,12 +12,12 @@ import math
 
 import numpy as np
 import pytest
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_REFERENCE, STS_TRIALS
+from test_ingest import _write_robot
+
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.model import RobotModel
 from pi_algorithms.pipeline import compute_run
-from test_ingest import _write_robot
 
 #: RBDL's FPE: 15 bisection steps from [0, π/2] around π/4 -> final step π/8 · 2^-14 rad
 RBDL_FPE_STEP = math.pi / 8 * 2.0**-14
@@ -40,8 +40,9 @@ def trial(request, robot):
 
 
 def _errors(ours, theirs):
-    err = np.linalg.norm(np.atleast_2d((np.asarray(ours) - np.asarray(theirs)).T).T.reshape(len(ours), -1),
-                         axis=1)
+    err = np.linalg.norm(
+        np.atleast_2d((np.asarray(ours) - np.asarray(theirs)).T).T.reshape(len(ours), -1), axis=1
+    )
     return float(np.sqrt(np.mean(err**2))), float(err.max())
 
 
@@ -87,7 +88,8 @@ def test_fpe_within_the_reference_solver_tolerance(trial):
 def test_capture_point_differs_only_by_defect_9(trial):
     """The original uses only the CoM velocity along the FPE direction u:
     ξ = P + (u·ċ) √(h/g) u, u = n × k, n ∝ horizontal part of H_P (RBDL normalizes by
-    max(|n|, |J_P · 1e-6 (1,1,1)|)). Rebuilt from our quantities it matches to 2e-8 m."""
+    max(|n|, |J_P · 1e-6 (1,1,1)|)). Rebuilt from our quantities it matches to 2e-8 m.
+    """
     result, ref = trial
     fq, m = result.quantities, result.metrics
     ground = m["ground_z"].to_numpy()
@@ -112,7 +114,8 @@ def test_double_support_cop_differs_by_defect_1(trial, robot):
     """The original's double-support CoP gives both contacts force = left force and moment =
     right *force*, and uses the first foot's y twice. Rebuilt from the raw F/T data and the sole
     points it matches to 1e-9 m when the F/T rows are taken by row index as the original does
-    (defect 8); our CoP sums both real wrenches, interpolated on the kinematic clock, instead."""
+    (defect 8); our CoP sums both real wrenches, interpolated on the kinematic clock, instead.
+    """
     result, ref = trial
     fq, run = result.quantities, result.run
     sole = {s: fq.foot_position[s] + fq.foot_rotation[s] @ robot.config.sole_pos for s in "lr"}
@@ -131,7 +134,8 @@ BOS_REFERENCES = (("d_bos_zmp", "zero_moment_point_dist"), ("d_bos_cp", "capture
 @pytest.mark.parametrize("name", STS_TRIALS)
 def test_bos_distances_with_full_soles_are_far_off(tmp_path, name):
     """With the full 21 x 14 cm soles the distances differ by up to 4.6 cm (RMS 2.2-2.4 cm):
-    the original measured against the smaller usable base of support."""
+    the original measured against the smaller usable base of support.
+    """
     robot = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=None))
     result = compute_run(robot, STS_EXPERIMENT / name, mode="reference")
     for ours, stem in BOS_REFERENCES:
@@ -146,7 +150,8 @@ def test_bos_distances_with_the_usable_polygon(name):
     toe +7.5 cm from the ankle axis, fitted to the reference distances), ZMP and FPE distances:
     RMS < 0.1 mm, max < 0.4 mm; the rest is the
     polygon placement (its lateral edge is determined to a few mm only) and the original's
-    projection in the first foot's frame (defect 6). CP distances differ as the CP does (defect 9)."""
+    projection in the first foot's frame (defect 6). CP distances differ as the CP does (defect 9).
+    """
     robot = RobotModel.from_config(REEMC_ROBOT_YAML)
     assert robot.config.bos_polygon_l is not None and robot.config.bos_polygon_r is not None
     result = compute_run(robot, STS_EXPERIMENT / name, mode="reference")

@@ -9,8 +9,8 @@ pipeline, for the faults that touch their inputs most (resampling, noise, offset
 from __future__ import annotations
 
 import pytest
-
 from conftest import STS_EXPERIMENT, STS_TRIALS
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.model import RobotModel
@@ -55,12 +55,17 @@ def clean_events(robot):
 
 @pytest.mark.parametrize("trial", STS_TRIALS)
 @pytest.mark.parametrize("fault", [p.name for p in PERTURBATIONS])
-def test_events_move_less_than_20_ms_or_the_fault_is_refused(tmp_path, robot, trials, clean_events, trial, fault):
+def test_events_move_less_than_20_ms_or_the_fault_is_refused(
+    tmp_path, robot, trials, clean_events, trial, fault
+):
     folder = perturbed_folder(trials[trial], BY_NAME[fault], tmp_path / "run")
     if fault in REFUSED:
         with pytest.raises(InputError) as err:
             _events(robot, folder)
-        assert (err.value.file.name, REFUSED[fault][1] in err.value.message) == (REFUSED[fault][0], True)
+        assert (err.value.file.name, REFUSED[fault][1] in err.value.message) == (
+            REFUSED[fault][0],
+            True,
+        )
         return
     clean, moved = clean_events[trial], _events(robot, folder)
     for event in ("start", "seat_off", "end"):
@@ -74,7 +79,9 @@ def clean_outcomes(robot):
 
 @pytest.mark.parametrize("trial", STS_TRIALS)
 @pytest.mark.parametrize("fault", PI_FAULTS)
-def test_pis_move_within_the_stated_tolerances(tmp_path, robot, trials, clean_outcomes, trial, fault):
+def test_pis_move_within_the_stated_tolerances(
+    tmp_path, robot, trials, clean_outcomes, trial, fault
+):
     moved = run_outcome(robot, perturbed_folder(trials[trial], BY_NAME[fault], tmp_path / "run"))
     assert not isinstance(moved, str), moved
     assert moved["sts_success"] == 1.0

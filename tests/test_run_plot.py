@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+
 from pi_algorithms.metrics.support import signed_distance_to_hull
 from pi_algorithms.outputs.run_plot import plot_run, support_polygon_at
 from pi_algorithms.pipeline import compute_run
@@ -23,7 +23,9 @@ def test_drawn_support_polygon_gives_the_pipeline_distances(result, frame):
     row = result.metrics.iloc[frame]
     for prefix in ("zmp", "cp", "fpe"):
         point = np.array([[row[f"{prefix}_x"], row[f"{prefix}_y"]]])
-        assert signed_distance_to_hull(point, hull)[0] == pytest.approx(row[f"d_bos_{prefix}"], abs=1e-9)
+        assert signed_distance_to_hull(point, hull)[0] == pytest.approx(
+            row[f"d_bos_{prefix}"], abs=1e-9
+        )
 
 
 def test_plot_is_a_png(result, tmp_path):

@@ -1,13 +1,14 @@
 """The PI core's own defences, as the CLI meets them: the YAML budget loader and the rule that a
-robot.yaml's ``robotmodel`` stays inside its folder (tests/test_api_hostile.py covers the API)."""
+robot.yaml's ``robotmodel`` stays inside its folder (tests/test_api_hostile.py covers the API).
+"""
 
 from __future__ import annotations
 
 import shutil
 
 import pytest
-
 from conftest import REEMC_ROBOT_YAML
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.robot_config import load_robot_config
 from pi_algorithms.safe_yaml import load_yaml
@@ -45,7 +46,9 @@ def test_yaml_size_cap_and_non_finite_allowed_when_asked():
 
 
 def robot_folder(tmp_path, robotmodel: str, urdf_at: str):
-    """robot.yaml in tmp_path/robot naming ``robotmodel``, the REEM-C URDF at ``urdf_at`` (relative)."""
+    """robot.yaml in tmp_path/robot naming ``robotmodel``, the REEM-C URDF at ``urdf_at``
+    (relative).
+    """
     folder = tmp_path / "robot"
     (folder / urdf_at).parent.mkdir(parents=True, exist_ok=True)
     shutil.copy(REEMC_ROBOT_YAML.parent / URDF_NAME, folder / urdf_at)
@@ -55,13 +58,25 @@ def robot_folder(tmp_path, robotmodel: str, urdf_at: str):
 
 
 def test_robotmodel_beside_or_below_robot_yaml_loads(tmp_path):
-    assert load_robot_config(robot_folder(tmp_path, URDF_NAME, URDF_NAME)).urdf_path.name == URDF_NAME
-    nested = load_robot_config(robot_folder(tmp_path / "b", f"urdf/{URDF_NAME}", f"urdf/{URDF_NAME}"))
+    assert (
+        load_robot_config(robot_folder(tmp_path, URDF_NAME, URDF_NAME)).urdf_path.name == URDF_NAME
+    )
+    nested = load_robot_config(
+        robot_folder(tmp_path / "b", f"urdf/{URDF_NAME}", f"urdf/{URDF_NAME}")
+    )
     assert nested.urdf_path == (tmp_path / "b" / "robot" / "urdf" / URDF_NAME).resolve()
 
 
-@pytest.mark.parametrize("reference", ["../" + URDF_NAME, "sub/../../" + URDF_NAME, "/abs/" + URDF_NAME,
-                                       "..\\" + URDF_NAME, "C:" + URDF_NAME])
+@pytest.mark.parametrize(
+    "reference",
+    [
+        "../" + URDF_NAME,
+        "sub/../../" + URDF_NAME,
+        "/abs/" + URDF_NAME,
+        "..\\" + URDF_NAME,
+        "C:" + URDF_NAME,
+    ],
+)
 def test_robotmodel_outside_the_folder_is_refused_even_if_it_exists(tmp_path, reference):
     robot_yaml = robot_folder(tmp_path, reference, URDF_NAME)
     shutil.copy(robot_yaml.parent / URDF_NAME, tmp_path / URDF_NAME)  # ../ exists

@@ -20,11 +20,16 @@ def test_com_excursion_and_recovery_time_of_a_damped_sway():
     com = np.column_stack([0.01 + sway, np.zeros_like(T), np.full_like(T, 0.8)])
     vel = np.gradient(com, T, axis=0)
     u = T[T > push] - push
-    assert push_recovery.com_excursion(T, com, push) == pytest.approx(np.max(np.abs(sway)), abs=1e-12)
+    assert push_recovery.com_excursion(T, com, push) == pytest.approx(
+        np.max(np.abs(sway)), abs=1e-12
+    )
     speed = np.abs(np.gradient(sway, T))
     last_fast = T[np.flatnonzero(speed >= push_recovery.REST_SPEED)[-1]]
-    assert push_recovery.recovery_time(T, vel, push) == pytest.approx(last_fast + 0.01 - push, abs=1e-9)
-    assert u.size and np.isnan(push_recovery.recovery_time(T, vel + [0.1, 0, 0], push))  # never at rest
+    assert push_recovery.recovery_time(T, vel, push) == pytest.approx(
+        last_fast + 0.01 - push, abs=1e-9
+    )
+    # never at rest
+    assert u.size and np.isnan(push_recovery.recovery_time(T, vel + [0.1, 0, 0], push))
 
 
 def test_fall_and_tilt():
@@ -46,14 +51,17 @@ def test_max_sustained_hand_force():
     assert interaction.max_sustained_force(T, np.where(T >= 1.5, 150.0, force), kept) == 150.0
     lost = interaction.balance_kept(np.where(T < 1.2, 0.8, 0.5), None, 700.0)
     assert lost[T < 1.2].all() and not lost[T >= 1.2].any()
-    assert interaction.max_sustained_force(T, force, lost) == 0.0  # 100 N held 0.7 s before the fall
+    # 100 N held 0.7 s before the fall
+    assert interaction.max_sustained_force(T, force, lost) == 0.0
     feet = np.where(T < 2.5, 700.0, 10.0)  # a foot lifts at 2.5 s
     assert not interaction.balance_kept(np.full_like(T, 0.8), feet, 700.0)[-1]
 
 
 @pytest.fixture(scope="module")
 def pushes(tmp_path_factory):
-    """Two simulated pushes on REEM-C (Hyon controller): a small one it survives, a large one it does not."""
+    """Two simulated pushes on REEM-C (Hyon controller): a small one it survives, a large one it
+    does not.
+    """
     from simulation.scenarios.push_recovery import Push, run_push
 
     out = {}
@@ -76,8 +84,9 @@ def test_push_pis_against_the_simulator_ground_truth(pushes, impulse):
     assert pis["push_com_excursion"]["value"] == pytest.approx(
         push_recovery.com_excursion(truth["time"].to_numpy(), com, 0.5), abs=1e-6)
     if run.condition["success"]:
-        expected = push_recovery.recovery_time(truth["time"].to_numpy(),
-                                               np.gradient(com, truth["time"].to_numpy(), axis=0), 0.5, 0.1)
+        expected = push_recovery.recovery_time(
+            truth["time"].to_numpy(), np.gradient(com, truth["time"].to_numpy(), axis=0), 0.5, 0.1
+        )
         assert pis["push_recovery_time"]["value"] == pytest.approx(expected, abs=0.03)
     else:
         assert np.isnan(pis["push_recovery_time"]["value"])
@@ -85,7 +94,8 @@ def test_push_pis_against_the_simulator_ground_truth(pushes, impulse):
 
 def test_table_push_interaction_against_the_simulator(tmp_path):
     """A simulated table push (40 N per hand, Abi-Farraj controller): balance kept, and the held
-    force from condition.yaml within 10 % of the hands' measured contact force held for 1 s."""
+    force from condition.yaml within 10 % of the hands' measured contact force held for 1 s.
+    """
     from simulation.scenarios.heavy_interaction import run_interaction
 
     run_dir = tmp_path / "push_40N"
@@ -97,6 +107,8 @@ def test_table_push_interaction_against_the_simulator(tmp_path):
     truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
     hands = sum(truth[[f"{side}hand_f{axis}" for axis in "xyz"]].to_numpy() for side in "lr")
     t = truth["time"].to_numpy()
-    measured = interaction.max_sustained_force(t, np.linalg.norm(hands, axis=1), np.ones(len(t), dtype=bool))
+    measured = interaction.max_sustained_force(
+        t, np.linalg.norm(hands, axis=1), np.ones(len(t), dtype=bool)
+    )
     assert pis["interaction_max_sustained_force"]["value"] == 80.0
     assert measured == pytest.approx(80.0, rel=0.1)

@@ -1,4 +1,6 @@
-"""Sit-to-stand events and PIs: synthetic signals with known events, and the two real REEM-C trials."""
+"""Sit-to-stand events and PIs: synthetic signals with known events, and the two real REEM-C
+trials.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from conftest import STS_EXPERIMENT
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.programs import load_result
@@ -40,13 +42,17 @@ def chair_unloading(t_off: float, noise: float = 1.0, offset: float = 3.0) -> np
 def test_seat_off_from_a_known_unloading():
     force = chair_unloading(2.0)
     off = sts.seat_off(T, force, start=1.0)
-    assert off.seated == pytest.approx(503.0, abs=1.0) and off.unloaded == pytest.approx(3.0, abs=1.0)
+    assert off.seated == pytest.approx(503.0, abs=1.0) and off.unloaded == pytest.approx(
+        3.0, abs=1.0
+    )
     # threshold 5 % of the 500 N drop above the unloaded level: crossed 0.05 x 0.5 s before t_off
     assert off.time == pytest.approx(2.0 - sts.SEAT_OFF_RATIO * 0.5, abs=0.01)
     force[(T > 2.2) & (T < 2.21)] = 400.0  # a short bump is not a re-sit: still the first crossing
     assert sts.seat_off(T, force, start=1.0).time == pytest.approx(off.time, abs=1e-9)
-    assert np.isnan(sts.seat_off(T, np.full(len(T), 500.0), start=1.0).time)  # never leaves the chair
-    partial = np.where(T < 1.0, np.nan, force)  # chair recorded from 1 s only: seated level from its start
+    # never leaves the chair
+    assert np.isnan(sts.seat_off(T, np.full(len(T), 500.0), start=1.0).time)
+    # chair recorded from 1 s only: seated level from its start
+    partial = np.where(T < 1.0, np.nan, force)
     assert sts.seat_off(T, partial, start=0.5).time == pytest.approx(off.time, abs=0.01)
 
 
@@ -80,7 +86,9 @@ def test_joint_deviation_of_a_constant_offset_and_a_ramp():
     ref = np.column_stack([np.sin(ref_t + 1.0) - 0.02, np.cos(ref_t + 1.0) + ref_t * 0.01])
     mean, l2 = sts.joint_deviation(T, q, ref_t, ref, start=1.0)
     np.testing.assert_allclose(mean, [0.02, 0.01], atol=1e-4)  # |ramp| averages 0.01 over 2 s
-    np.testing.assert_allclose(l2, [0.02 * np.sqrt(2.0) / 2.0, np.sqrt(0.01**2 * 8 / 3) / 2.0], rtol=1e-3)
+    np.testing.assert_allclose(
+        l2, [0.02 * np.sqrt(2.0) / 2.0, np.sqrt(0.01**2 * 8 / 3) / 2.0], rtol=1e-3
+    )
 
 
 def test_motion_joints_exclude_the_head_unless_chosen():
@@ -120,8 +128,9 @@ def test_real_trials_match_table_1(trial_pis, trial, duration):
 def test_real_seat_off_is_where_the_base_starts_to_rise(trial_pis, trial):
     """Independent of the chair signal: the thighs leave the seat when the pelvis, which sinks
     while the robot leans forward, reaches its lowest point (pos.csv base height) and rises: within
-    25 ms (the 20 ms frame of the lowest point, whose bottom is flat to 0.2 mm over 3 frames). Measured
-    20 / 1 ms; the former half-way-point alignment put seat-off 24 / 87 ms after it."""
+    25 ms (the 20 ms frame of the lowest point, whose bottom is flat to 0.2 mm over 3 frames).
+    Measured 20 / 1 ms; the former half-way-point alignment put seat-off 24 / 87 ms after it.
+    """
     pos = pd.read_csv(STS_EXPERIMENT / trial / "pos.csv", sep=";")
     rising = pos["time"] > trial_pis[trial]["sts_motion_start"]["value"]
     lowest = pos["time"][rising].iloc[int(np.argmin(pos["base_link_tz"][rising].to_numpy()))]
@@ -145,12 +154,15 @@ def trial_copy(tmp_path, **condition) -> Path:
 
 
 def sts_pis_of(run: Path) -> dict[str, dict]:
-    return sit_to_stand_pis(load_result({**find_run_files(run), "robot": STS_EXPERIMENT / "robot.yaml"}))
+    return sit_to_stand_pis(
+        load_result({**find_run_files(run), "robot": STS_EXPERIMENT / "robot.yaml"})
+    )
 
 
 def test_joint_deviation_from_a_reference_input(tmp_path):
     """The trial itself from frame K on, on its own clock (from 100 s), one knee offset by 0.02 rad:
-    aligned at the motion start (= time[K]), the deviation is 0.02 rad there and 0 elsewhere."""
+    aligned at the motion start (= time[K]), the deviation is 0.02 rad there and 0 elsewhere.
+    """
     pos = pd.read_csv(STS_EXPERIMENT / "477_104" / "pos.csv", sep=";")
     k, knee = 300, "leg_left_4_joint"
     run = trial_copy(tmp_path, motion_start_time=float(pos["time"][k]))
@@ -161,8 +173,12 @@ def test_joint_deviation_from_a_reference_input(tmp_path):
     reference.to_csv(run / "reference.csv", sep=";", index=False, float_format="%.17g")
     pis = sts_pis_of(run)
     assert "joint_deviation_notes" not in pis
-    mean = dict(zip(pis["joint_deviation_mean"]["label"], pis["joint_deviation_mean"]["value"]))
-    l2 = dict(zip(pis["joint_deviation_l2"]["label"], pis["joint_deviation_l2"]["value"]))
+    mean = dict(
+        zip(pis["joint_deviation_mean"]["label"], pis["joint_deviation_mean"]["value"], strict=True)
+    )
+    l2 = dict(
+        zip(pis["joint_deviation_l2"]["label"], pis["joint_deviation_l2"]["value"], strict=True)
+    )
     assert set(mean) == {j for j in joints if not j.startswith("head")}  # the motion joints
     span = pos["time"].iloc[-1] - pos["time"][k]
     assert mean[knee] == pytest.approx(0.02, abs=1e-12)
@@ -171,7 +187,9 @@ def test_joint_deviation_from_a_reference_input(tmp_path):
     # starting one frame later, the reference lags by a frame: off wherever the joints move
     reference.iloc[1:].to_csv(run / "reference.csv", sep=";", index=False, float_format="%.17g")
     lagging = sts_pis_of(run)["joint_deviation_mean"]
-    assert max(v for j, v in zip(lagging["label"], lagging["value"]) if j != knee) > 1e-3
+    assert (
+        max(v for j, v in zip(lagging["label"], lagging["value"], strict=True) if j != knee) > 1e-3
+    )
 
 
 def test_reference_errors_name_file_column_and_key(tmp_path):
@@ -181,7 +199,9 @@ def test_reference_errors_name_file_column_and_key(tmp_path):
     with pytest.raises(InputError) as err:
         sts_pis_of(run)
     assert (err.value.file.name, err.value.column) == ("reference.csv", "leg_right_4_joint")
-    pos.rename(columns={"torso_1_joint": "waist"}).to_csv(run / "reference.csv", sep=";", index=False)
+    pos.rename(columns={"torso_1_joint": "waist"}).to_csv(
+        run / "reference.csv", sep=";", index=False
+    )
     with pytest.raises(InputError) as err:
         sts_pis_of(run)
     assert (err.value.file.name, err.value.column) == ("reference.csv", "waist")

@@ -8,8 +8,7 @@ import pytest
 
 from simulation.controllers.hyon import distribute_gaf, project_into_polygon
 from simulation.dataset_writer import RunRecorder
-from simulation.scenarios.push_recovery import (
-    CONTROLLERS, DEFAULT_ROBOT, Push, simulate)
+from simulation.scenarios.push_recovery import CONTROLLERS, DEFAULT_ROBOT, Push, simulate
 from simulation.scene import SceneOptions
 
 CONTROLLER_NAMES = sorted(CONTROLLERS)
@@ -21,10 +20,11 @@ def _setup(name):
 
 def _support_hull(scene):
     """World (x, y) corners (k, 2) of both feet's usable base of support (robot.yaml
-    ``bos_polygon_*``, smaller than the soles) at the scene's current state."""
+    ``bos_polygon_*``, smaller than the soles) at the scene's current state.
+    """
     d = scene.data
     corners = []
-    for side, body in zip("lr", scene.foot_body):
+    for side, body in zip("lr", scene.foot_body, strict=True):
         R, p = d.xmat[body].reshape(3, 3), d.xpos[body]
         corners.append(p + scene.robot.bos_polygons[side] @ R.T)
     return np.vstack(corners)[:, :2]
@@ -42,7 +42,8 @@ def test_hyon_distribution_reproduces_desired_wrench():
     ZMP of the desired force line through the CoM the moment about the CoM has no horizontal part.
 
     The paper's claim that every normal force presses down whenever the CoP is in the hull does
-    not hold for the minimum-norm solution: this CoP, well inside the hull, pulls on one corner."""
+    not hold for the minimum-norm solution: this CoP, well inside the hull, pulls on one corner.
+    """
     pts = np.array([[-0.09, 0.155], [0.12, 0.155], [0.12, 0.015], [-0.09, 0.015],
                     [-0.09, -0.155], [0.12, -0.155], [0.12, -0.015], [-0.09, -0.015]])
     com = np.array([0.02, 0.01, 0.8])
@@ -79,15 +80,19 @@ def test_com_relative_jacobians_match_finite_differences():
     (cp, ep, Rp), (cm, em, Rm) = relative(plus), relative(minus)
     np.testing.assert_allclose(s0.J_corners @ dq, (cp - cm) / (2 * h), atol=1e-6)
     np.testing.assert_allclose(s0.J_centres[:, :3] @ dq, (ep - em) / (2 * h), atol=1e-6)
-    omega = [pin.log3(a @ b.T) / (2 * h) for a, b in zip(Rp, Rm)]
+    omega = [pin.log3(a @ b.T) / (2 * h) for a, b in zip(Rp, Rm, strict=True)]
     np.testing.assert_allclose(s0.J_centres[:, 3:] @ dq, omega, atol=1e-6)
 
 
 def test_cop_projection_into_shrunk_hull():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     np.testing.assert_allclose(project_into_polygon([0.4, 0.5], square, 0.1), [0.4, 0.5])
-    np.testing.assert_allclose(project_into_polygon([2.0, 0.5], square, 0.1), [0.9, 0.5], atol=1e-12)
-    np.testing.assert_allclose(project_into_polygon([-1.0, -1.0], square, 0.1), [0.1, 0.1], atol=1e-12)
+    np.testing.assert_allclose(
+        project_into_polygon([2.0, 0.5], square, 0.1), [0.9, 0.5], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        project_into_polygon([-1.0, -1.0], square, 0.1), [0.1, 0.1], atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
@@ -129,11 +134,11 @@ def test_abi_farraj_qp_meets_wrench_balance_and_contact_model():
     assert step.exact
     s = ctrl.kin.update(q, v)
     total = np.zeros(6)
-    for c, F in zip(s.centres, step.F_bal):
+    for c, F in zip(s.centres, step.F_bal, strict=True):
         total += np.concatenate([F[:3], F[3:] + np.cross(c - s.com, F[:3])])
     expected = step.F_c - np.concatenate([ctrl.kin.mass * ctrl.kin.gravity, np.zeros(3)])
     np.testing.assert_allclose(total, expected, atol=1e-6)
-    for F, R in zip(step.F_bal, s.rotations):
+    for F, R in zip(step.F_bal, s.rotations, strict=True):
         f_local, t_local = R.T @ F[:3], R.T @ F[3:]
         assert f_local[2] >= ctrl.gains.min_normal - 1e-9
         assert np.all(np.abs(f_local[:2]) <= ctrl.gains.friction * f_local[2] + 1e-9)
@@ -169,7 +174,8 @@ def test_series_elastic_cop_bound_eq36_holds_in_simulation():
 
     Energies are taken relative to the settled pre-push value (contact compliance lets the robot
     sink by a fraction of a mm below q_d, V_0 ≈ −0.4 J). During the push itself the bound does not
-    apply (an external force moves the CoP directly)."""
+    apply (an external force moves the CoP directly).
+    """
     scene, ctrl = _setup("series-elastic")
     push = Push(18.0, "backward", start=0.6, duration=0.1)
     rec = RunRecorder(scene)

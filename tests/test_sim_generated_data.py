@@ -1,19 +1,19 @@
 """The shipped generated data say what the simulator did: contact equilibrium at the first frame,
 torques within the URDF limits written beside them, external wrenches that close the ZMP-CoP
-identity, the contacts MuJoCo used, and one clock for every time in condition.yaml."""
+identity, the contacts MuJoCo used, and one clock for every time in condition.yaml.
+"""
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from conftest import SAMPLE_DATA
+
 from pi_algorithms.pipeline import compute_run
 
 GENERATED = SAMPLE_DATA / "generated"
@@ -40,7 +40,8 @@ def read(run: Path, name: str) -> pd.DataFrame:
 def test_torques_stay_within_the_written_limits(run):
     """trq.csv is 'after the effort limits' in every run, falls and their braked tails included
     (the series-elastic springs too): |tau| <= the URDF limit beside the data, up to the 6
-    significant digits of the CSV."""
+    significant digits of the CSV.
+    """
     limits = effort_limits(experiment_of(run) / "reemc_identified.urdf")
     trq = read(run, "trq.csv")
     usage = max(trq[name].abs().max() / limit for name, limit in limits.items() if name in trq)
@@ -51,7 +52,8 @@ def test_torques_stay_within_the_written_limits(run):
 def test_runs_start_in_contact_equilibrium(run):
     """The data clock starts after the robot settled into its contacts: at the first frame floor
     and chair carry the weight (no free fall, formerly 0 N in every sit-to-stand) and the base
-    neither sinks nor rises (the joints may still sway by up to ~0.1 rad/s)."""
+    neither sinks nor rises (the joints may still sway by up to ~0.1 rad/s).
+    """
     truth, vel = read(run, "ground_truth.csv"), read(run, "vel.csv")
     weight = 77.6 * 9.81  # reemc_identified.urdf
     assert truth["floor_fz"][0] + truth["chair_fz"][0] == pytest.approx(weight, rel=0.01)
@@ -61,7 +63,8 @@ def test_runs_start_in_contact_equilibrium(run):
 def cop_residual(run: Path, with_external: bool) -> tuple[np.ndarray, np.ndarray]:
     """Per frame: distance (m) between the simulator's contact CoP and the CoP the model predicts
     from the recorded motion (REFERENCE.md §4: contact wrench = gravito-inertial wrench minus the
-    external wrenches of ext_wrench.csv), and the frames where the floor alone holds the robot."""
+    external wrenches of ext_wrench.csv), and the frames where the floor alone holds the robot.
+    """
     result = compute_run(experiment_of(run) / "robot.yaml", run)
     q = result.quantities
     force = q.mass * (q.com_acc - GRAVITY)
@@ -87,7 +90,8 @@ def cop_residual(run: Path, with_external: bool) -> tuple[np.ndarray, np.ndarray
 def test_external_wrenches_close_the_zmp_cop_identity(name, without_mm):
     """With ext_wrench.csv (push on the pelvis, payload grasps, table on the hands) the model ZMP
     equals MuJoCo's contact CoP to < 0.1 mm at every frame, during the push pulse too; without it
-    the push or the load moves the model ZMP away by more than ``without_mm`` (worst frame)."""
+    the push or the load moves the model ZMP away by more than ``without_mm`` (worst frame).
+    """
     run = GENERATED / name
     condition = yaml.safe_load((run / "condition.yaml").read_text())
     error, up = cop_residual(run, with_external=True)
@@ -99,14 +103,17 @@ def test_external_wrenches_close_the_zmp_cop_identity(name, without_mm):
         pushing = ext.loc[ext[["force_x", "force_y", "force_z"]].abs().sum(axis=1) > 0, "time"]
         (start, end), = condition["disturbance_windows"]
         assert start == pytest.approx(condition["push_time"])
-        assert pushing.min() == pytest.approx(start, abs=0.006) and pushing.max() == pytest.approx(end, abs=0.011)
+        assert pushing.min() == pytest.approx(start, abs=0.006) and pushing.max() == pytest.approx(
+            end, abs=0.011
+        )
 
 
 def test_contacts_section_declares_what_mujoco_simulated():
     """robot.yaml ``contacts`` of the experiments: the feet are the full soles (sole_shape_*, the
     face of MuJoCo's sole boxes: every contact point of a standing robot pressed 1 mm into the
     floor lies on it) and the frictions are those of MuJoCo's contacts (``mjContact.friction``, the
-    pair's value), thigh-seat and hand-table pairs included."""
+    pair's value), thigh-seat and hand-table pairs included.
+    """
     from simulation.scenarios.push_recovery import standing_configuration
     from simulation.scene import Chair, Scene
 
@@ -125,7 +132,8 @@ def test_contacts_section_declares_what_mujoco_simulated():
         touching = [i for i in range(d.ncon) if sole in d.contact.geom[i]]
         assert len(touching) >= 4
         body = scene.foot_body[k]
-        local = (d.contact.pos[touching] - d.xpos[body]) @ d.xmat[body].reshape(3, 3)  # foot link frame
+        # foot link frame
+        local = (d.contact.pos[touching] - d.xpos[body]) @ d.xmat[body].reshape(3, 3)
         lo, hi = polygon.min(axis=0), polygon.max(axis=0)
         assert np.all(local[:, 1:] >= lo[1:] - 1e-6) and np.all(local[:, 1:] <= hi[1:] + 1e-6)
         np.testing.assert_allclose(local[:, 0], polygon[0, 0], atol=0.0006)  # the sole plane
@@ -142,13 +150,18 @@ def test_sit_to_stand_times_are_on_the_data_clock_and_rises_are_real_paced():
     weight after motion_start_time. The rises follow the corrected Table 1 (P1 115 %: T2 1.20 s;
     real trial 477_104: 1.29 s): peak CoM speed below 0.35 m/s (real trials ~0.2 m/s; 0.33 at
     the hardest level passed, P1 95 %, whose hips saturate; formerly 0.53-0.66 m/s) and foot load
-    below 1100 N (real trials: 949 / 943 N; formerly 1,136 N)."""
-    for run in sorted((GENERATED / "sit_to_stand_P1").glob("P1_*")) + sorted((GENERATED / "sit_to_stand_P2").glob("P2_*")):
+    below 1100 N (real trials: 949 / 943 N; formerly 1,136 N).
+    """
+    for run in sorted((GENERATED / "sit_to_stand_P1").glob("P1_*")) + sorted(
+        (GENERATED / "sit_to_stand_P2").glob("P2_*")
+    ):
         condition = yaml.safe_load((run / "condition.yaml").read_text())
         chair, truth = read(run, "chair.csv"), read(run, "ground_truth.csv")
         after = chair["time"] >= condition["motion_start_time"] - 1e-9
         unloaded = after & (chair["force_z"] < 0.01 * 77.6 * 9.81)
-        assert chair["time"][unloaded].iloc[0] == pytest.approx(condition["seat_off_time"], abs=1e-6), run.name
+        assert chair["time"][unloaded].iloc[0] == pytest.approx(
+            condition["seat_off_time"], abs=1e-6
+        ), run.name
         if not condition["success"]:
             continue
         com = truth[["com_x", "com_y", "com_z"]].to_numpy()

@@ -15,8 +15,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from conftest import SAMPLE_DATA
+
 from pi_algorithms.cli import main
 from pi_algorithms.ingest import load_robot_config
 from pi_algorithms.outputs import read_pi
@@ -37,7 +37,10 @@ def test_heavy_interaction_scores_lift_and_push_as_the_generator(heavy_interacti
     summary = json.loads((heavy_interaction / "summary.json").read_text())
     assert not summary.get("errors")
     scores = {g["group"]["task"]: g["value"] for g in summary["score"]["groups"]}
-    truths = [yaml.safe_load(p.read_text()) for p in (GENERATED / "heavy_interaction").glob("*/summary.yaml")]
+    truths = [
+        yaml.safe_load(p.read_text())
+        for p in (GENERATED / "heavy_interaction").glob("*/summary.yaml")
+    ]
     assert sorted(t["task"] for t in truths) == ["payload_lift", "table_push"]
     for truth in truths:
         assert scores[truth["task"]] == truth["max_hand_force_survived"] is not None
@@ -77,7 +80,12 @@ def series_elastic(tmp_path_factory):
 
 def test_series_elastic_robot_yaml_declares_the_simulated_drives():
     """The appended compliance section parses with the PI core's loader and matches the drives."""
-    from simulation.controllers.series_elastic import ELASTIC_JOINTS, SAGITTAL_DRIVES, ElasticDrive, SeriesElasticGains
+    from simulation.controllers.series_elastic import (
+        ELASTIC_JOINTS,
+        SAGITTAL_DRIVES,
+        ElasticDrive,
+        SeriesElasticGains,
+    )
 
     experiment = GENERATED / "push_recovery"
     c = load_robot_config(experiment / "series-elastic" / "robot.yaml").compliance
@@ -87,7 +95,9 @@ def test_series_elastic_robot_yaml_declares_the_simulated_drives():
     np.testing.assert_array_equal(c.kp_motor, SeriesElasticGains().k_m1)
     np.testing.assert_array_equal(c.ankle, [j.endswith("_5_joint") for j in ELASTIC_JOINTS])
     assert c.alpha == pytest.approx(876.0, abs=1.0)
-    assert [[c.joints[i] for i in dof] for dof in c.dofs] == [list(pair) for pair in SAGITTAL_DRIVES]
+    assert [[c.joints[i] for i in dof] for dof in c.dofs] == [
+        list(pair) for pair in SAGITTAL_DRIVES
+    ]
     assert load_robot_config(experiment / "hyon" / "robot.yaml").compliance is None
 
 
@@ -103,20 +113,24 @@ def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
         pis = {p.stem: read_pi(p)["value"] for p in (out / run["run"]).glob("lyapunov_*.yaml")}
         assert pis["lyapunov_status"].startswith("ok"), pis["lyapunov_status"]
         assert read_pi(out / run["run"] / "push_recovered.yaml")["value"] == float(run["success"])
-        # the trigger energies (eq. 36) are those of the documented BoS edges: positive, front < rear
+        # the trigger energies (eq. 36) are those of the documented BoS edges: positive, front <
+        # rear
         assert 0 < pis["lyapunov_trigger_energy_front"] < pis["lyapunov_trigger_energy_rear"] < 0.1
         if condition["outcome"] == "fell":  # after the fall the controller is off: no logged V_T
             continue
         # V_T from the recorded files (theta = q + tau / P from trq.csv, theta_dot differentiated)
-        # about the PI's reference (the settled state) vs the controller's own eq. 10 over the elastic
-        # joints, logged at every frame, taken about the same frame, over the frames the PI evaluates
+        # about the PI's reference (the settled state) vs the controller's own eq. 10 over the
+        # elastic joints, logged at every frame, taken about the same frame, over the frames the PI
+        # evaluates
         t_ref = float(re.search(r"reference at ([0-9.]+) s", pis["lyapunov_status"]).group(1))
         truth_run = pd.read_csv(experiment / run["run"] / "ground_truth.csv", sep=";")
         time, logged = truth_run["time"].to_numpy(), truth_run["lyapunov_energy_elastic"].to_numpy()
         windows = np.array(condition.get("disturbance_windows", []), dtype=float).reshape(-1, 2)
         evaluated = (time >= t_ref - 1e-6) & ~in_windows(time, windows)
         logged_about_ref = logged - logged[np.argmin(np.abs(time - t_ref))]
-        assert pis["lyapunov_energy_max"] == pytest.approx(logged_about_ref[evaluated].max(), abs=0.005)
+        assert pis["lyapunov_energy_max"] == pytest.approx(
+            logged_about_ref[evaluated].max(), abs=0.005
+        )
         # a push drives V_T above the trigger energies (the bound is conservative), unless the CoP
         # only ever returns towards X_cop_d after the push window: then no trigger side is selected
         # and the margin is undefined in every evaluated frame (NaN, lyapunov.py "Trigger side")

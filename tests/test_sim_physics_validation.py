@@ -1,6 +1,7 @@
 """Physics validation on the bundled generated sit-to-stand data (sample_data/generated/):
 the PI core's model-based ZMP and F/T CoP equal the simulator's contact CoP, and its CoM equals
-MuJoCo's, wherever the floor carries the robot alone (standing and the slow rise)."""
+MuJoCo's, wherever the floor carries the robot alone (standing and the slow rise).
+"""
 
 from __future__ import annotations
 
@@ -10,8 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-
 from conftest import SAMPLE_DATA
+
 from pi_algorithms.model import RobotModel
 from pi_algorithms.pipeline import compute_run
 
@@ -47,7 +48,9 @@ def floor_only(truth: pd.DataFrame, phases) -> np.ndarray:
     return truth.phase.isin(phases).to_numpy() & (truth.chair_fz.to_numpy() == 0)
 
 
-@pytest.mark.parametrize("phases", [(STANDING,), (RISE, STANDING)], ids=["standing", "rise+standing"])
+@pytest.mark.parametrize(
+    "phases", [(STANDING,), (RISE, STANDING)], ids=["standing", "rise+standing"]
+)
 def test_model_zmp_matches_contact_cop_within_5mm_rms(computed, phases):
     assert len(computed) >= 8
     for name, (metrics, truth) in computed.items():
@@ -67,7 +70,10 @@ def test_force_torque_cop_matches_contact_cop(computed):
 
 def test_pinocchio_com_equals_mujoco_com(computed):
     for name, (metrics, truth) in computed.items():
-        diff = metrics[["com_x", "com_y", "com_z"]].to_numpy() - truth[["com_x", "com_y", "com_z"]].to_numpy()
+        diff = (
+            metrics[["com_x", "com_y", "com_z"]].to_numpy()
+            - truth[["com_x", "com_y", "com_z"]].to_numpy()
+        )
         assert np.abs(diff).max() < 5e-6, name  # 6 significant digits in the CSV files
 
 

@@ -41,8 +41,22 @@ def test_push_run_folder_is_unified_format_with_truth(tmp_path):
 def test_push_command_series_elastic_ladder_summary_and_energy(tmp_path):
     parser = argparse.ArgumentParser()
     push_recovery.add_arguments(parser)
-    args = parser.parse_args(["--out", str(tmp_path), "--controller", "series-elastic", "--impulse", "80",
-                              "--impulse", "8", "--duration", "1.5", "--push-time", "0.3"])
+    args = parser.parse_args(
+        [
+            "--out",
+            str(tmp_path),
+            "--controller",
+            "series-elastic",
+            "--impulse",
+            "80",
+            "--impulse",
+            "8",
+            "--duration",
+            "1.5",
+            "--push-time",
+            "0.3",
+        ]
+    )
     assert push_recovery.run(args) == 0
     experiment = tmp_path / "series-elastic"
     summary = yaml.safe_load((experiment / "summary.yaml").read_text())
@@ -81,9 +95,15 @@ def test_table_push_hand_force_matches_condition(tmp_path):
     # touch after the set-points have covered the 1 cm gap, before the full force, to the end
     force = sum(np.linalg.norm([truth[f"{s}hand_f{a}"] for a in "xyz"], axis=0) for s in "lr")
     touching = truth["time"][force > 0]
-    assert condition["hand_contact_start"] == touching[0] and condition["hand_contact_end"] == touching[-1]
+    assert (
+        condition["hand_contact_start"] == touching[0]
+        and condition["hand_contact_end"] == touching[-1]
+    )
     np.testing.assert_allclose(np.diff(touching), 0.01)  # one window (100 Hz), no bounce
-    assert condition["load_start"] < touching[0] < condition["load_time"] and touching[-1] == truth["time"][-1]
+    assert (
+        condition["load_start"] < touching[0] < condition["load_time"]
+        and touching[-1] == truth["time"][-1]
+    )
     # robot.yaml declares those contacts: the front of each hand sphere, normal -x (the table pushes
     # back), MuJoCo's friction of the hand-table pair (the larger of the geoms': 1.0 and 0.8)
     contacts = load_robot_config(run_dir / "robot.yaml").hand_contacts
@@ -94,7 +114,9 @@ def test_table_push_hand_force_matches_condition(tmp_path):
     pin.framesForwardKinematics(robot.model, data, read_run(run_dir, robot).q[0])
     for h in contacts:
         placement = data.oMf[robot.model.getFrameId(h.frame)]
-        np.testing.assert_allclose(placement.rotation @ h.point, [heavy_interaction.HAND_RADIUS, 0, 0], atol=1e-6)
+        np.testing.assert_allclose(
+            placement.rotation @ h.point, [heavy_interaction.HAND_RADIUS, 0, 0], atol=1e-6
+        )
         np.testing.assert_allclose(placement.rotation @ h.rotation[:, 2], [-1, 0, 0], atol=1e-6)
 
 
@@ -111,7 +133,8 @@ def test_lift_payload_grasp_carries_its_weight_and_com_moves_back(tmp_path):
     np.testing.assert_allclose(carried, -10.0 * 9.81, rtol=0.05)
     # the floor carries robot + payload, and the GIWC gradient moved the CoM back (eq. 15)
     np.testing.assert_allclose(truth["floor_fz"][late], (77.6 + 10.0) * 9.81, rtol=0.03)
-    # the arms carry the load ahead of the body: the CoM moves back (measured 9 mm with REEM-C's arm limits)
+    # the arms carry the load ahead of the body: the CoM moves back (measured 9 mm with REEM-C's arm
+    # limits)
     assert truth["com_x"][late].mean() < truth["com_x"][:40].mean() - 0.005
 
 

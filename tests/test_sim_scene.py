@@ -7,8 +7,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import REEMC_ROBOT_YAML
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_acceleration
@@ -80,7 +80,8 @@ def test_acceleration_map_against_pinocchio_forward_dynamics():
     q, v = random_state(scene, rng)
     q[2] = 5.0  # far above the floor
     scene.set_state(q, v)
-    tau = scene.apply_torques(rng.uniform(-20, 20, len(scene.joint_names)))  # clipped: wrists 3-6.6 N m
+    # clipped: wrists 3-6.6 N m
+    tau = scene.apply_torques(rng.uniform(-20, 20, len(scene.joint_names)))
     mujoco.mj_forward(scene.model, scene.data)
     assert scene.data.nefc == 0
     _, _, a = scene.state_to_pinocchio(scene.data.qpos, scene.data.qvel, scene.data.qacc)
@@ -114,7 +115,9 @@ def test_bad_robot_file_names_the_key(tmp_path):
     doc = yaml.safe_load(REEMC_ROBOT_YAML.read_text())
     doc["foot_l"] = "no_such_joint"
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc))
-    (tmp_path / doc["robotmodel"]).write_text((REEMC_ROBOT_YAML.parent / doc["robotmodel"]).read_text())
+    (tmp_path / doc["robotmodel"]).write_text(
+        (REEMC_ROBOT_YAML.parent / doc["robotmodel"]).read_text()
+    )
     with pytest.raises(InputError) as err:
         Scene(tmp_path / "robot.yaml")
     assert err.value.key == "foot_l"
@@ -173,9 +176,23 @@ def test_euler_coordinates_invert_the_core_conversion():
 def test_euler_rates_by_finite_differences():
     """Independent truth: θ(t) quadratic; ω, ω̇ from finite differences of R(t)."""
     t, h = 0.3, 1e-4
-    theta = lambda s: np.array([0.3, -0.4, 0.2]) + np.array([0.5, 0.7, -0.9]) * s + np.array([0.2, -0.3, 0.4]) * s**2  # noqa: E731
-    p = lambda s: np.array([0.1, 0.2, 0.8]) + np.array([0.3, -0.2, 0.1]) * s + np.array([1.0, 0.5, -0.7]) * s**2  # noqa: E731
-    rot = lambda s: pin.rpy.rpyToMatrix(*theta(s)[::-1])  # Rz Ry Rx  # noqa: E731
+
+    def theta(s):
+        return (
+            np.array([0.3, -0.4, 0.2])
+            + np.array([0.5, 0.7, -0.9]) * s
+            + np.array([0.2, -0.3, 0.4]) * s**2
+        )
+
+    def p(s):
+        return (
+            np.array([0.1, 0.2, 0.8])
+            + np.array([0.3, -0.2, 0.1]) * s
+            + np.array([1.0, 0.5, -0.7]) * s**2
+        )
+
+    def rot(s):  # Rz Ry Rx
+        return pin.rpy.rpyToMatrix(*theta(s)[::-1])
 
     def omega(s):
         dr = (rot(s + h) - rot(s - h)) / (2 * h)
@@ -190,7 +207,9 @@ def test_euler_rates_by_finite_differences():
     a = np.concatenate([r.T @ ddp - np.cross(w, v_lin), dw])[None]
     pos, vel, acc = euler_coordinates(q, v, a)
     np.testing.assert_allclose(pos[0, 3:], theta(t), atol=1e-12)
-    np.testing.assert_allclose(vel[0, 3:], [0.5 + 0.4 * t, 0.7 - 0.6 * t, -0.9 + 0.8 * t], atol=1e-6)
+    np.testing.assert_allclose(
+        vel[0, 3:], [0.5 + 0.4 * t, 0.7 - 0.6 * t, -0.9 + 0.8 * t], atol=1e-6
+    )
     np.testing.assert_allclose(acc[0, 3:], [0.4, -0.6, 0.8], atol=1e-4)
     np.testing.assert_allclose(vel[0, :3], dp, atol=1e-9)
     np.testing.assert_allclose(acc[0, :3], ddp, atol=1e-4)

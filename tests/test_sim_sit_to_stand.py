@@ -1,5 +1,6 @@
 """Sit-to-stand generator: ladders (Table 1), seated posture vs the real trials, simulated
-outcomes (easy level stands, hard level really fails), determinism and the experiment folder."""
+outcomes (easy level stands, hard level really fails), determinism and the experiment folder.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.csv_reader import read_table
 from simulation.command import SCENARIOS
@@ -41,7 +42,8 @@ def test_ladders_follow_table_1():
 @pytest.mark.parametrize("supported, max_speed", [(True, 0.02), (False, None)])
 def test_gravity_compensation_alone_holds_a_standing_robot(supported, max_speed):
     """Zero PD gains, 0.2 s of physics: the contact-consistent feed-forward holds the posture;
-    the free-floating gravity rows (legs compensated as if hanging from the pelvis) do not."""
+    the free-floating gravity rows (legs compensated as if hanging from the pelvis) do not.
+    """
     scene = Scene(REEMC_ROBOT_YAML)
     q0 = standing_configuration(scene.robot)
     scene.set_state(q0)
@@ -107,7 +109,9 @@ def test_easy_level_stands_up(easy_trial):
     # the chair carries a steady share at this highest chair (24 % after the settling; the
     # 27-38 % formerly seen here were the swing of the free-fall start, not an equilibrium)
     assert rec["chair_force"][seated, 2][-1] > 0.2 * weight
-    assert np.all(rec["chair_force"][-50:, 2] == 0) and np.all(rec["foot_wrench"][-50:, :, 2] > 0.3 * weight)
+    assert np.all(rec["chair_force"][-50:, 2] == 0) and np.all(
+        rec["foot_wrench"][-50:, :, 2] > 0.3 * weight
+    )
 
 
 def test_hard_level_really_fails_by_hip_saturation():

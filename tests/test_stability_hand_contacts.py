@@ -1,6 +1,7 @@
 """Hand contacts in the wrench-cone margin: an analytic wall push, activation from condition.yaml,
 and the generated table push (MuJoCo), whose robot.yaml and condition.yaml declare the contacts
-the simulator has and whose hands hold what the feet alone cannot."""
+the simulator has and whose hands hold what the feet alone cannot.
+"""
 
 from __future__ import annotations
 
@@ -12,19 +13,34 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import (
+    REEMC_ROBOT_YAML,
+    SAMPLE_DATA,
+    STS_EXPERIMENT,
+    module_experiment_without_ext_wrench,
+)
 
-from conftest import module_experiment_without_ext_wrench, REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
+from pi_algorithms.ingest import load_robot_config, read_run
 from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import read_pi
 from pi_algorithms.pipeline import compute_run
-from pi_algorithms.ingest import load_robot_config, read_run
-from pi_algorithms.stability.contacts import (active_contacts, frame_placements, hand_contact_frames,
-                                             placed_hand_contact)
+from pi_algorithms.stability.contacts import (
+    active_contacts,
+    frame_placements,
+    hand_contact_frames,
+    placed_hand_contact,
+)
 from pi_algorithms.stability.programs import contact_margin, wrench_cone_pis
-from pi_algorithms.stability.wrench_cone import (Contact, cone_margin, contact_wrench_cone, face_distances,
-                                                 gravito_inertial_wrench, margin_over_frames)
+from pi_algorithms.stability.wrench_cone import (
+    Contact,
+    cone_margin,
+    contact_wrench_cone,
+    face_distances,
+    gravito_inertial_wrench,
+    margin_over_frames,
+)
 
 G = np.array([0.0, 0.0, -9.81])
 M = 60.0  # kg
@@ -47,24 +63,32 @@ def test_wall_push_extends_the_balanced_com_range_to_the_analytic_bounds():
     friction and the toe bind, x = (X + mu H - x_w mu_h mu) / (1 - mu_h mu) (moments about the
     y axis, the hands' friction pulling them down). The feet alone: [-X, X]. The cone comes from the
     canonical geometry (corners to 1 mm, rotation vectors to 3 mrad: ``wrench_cone``), which moves
-    these bounds by up to 0.5 mm: probed at 1.5 mm."""
+    these bounds by up to 0.5 mm: probed at 1.5 mm.
+    """
     upper = (X + MU * HAND_Z - WALL_X * MU_HAND * MU) / (1.0 - MU_HAND * MU)
     eps = 1.5e-3
     probes = np.array([-X - eps, -X + eps, X - eps, X + eps, upper - eps, upper + eps])
-    np.testing.assert_array_equal(static_margins(probes, FEET) > 0, [False, True, True, False, False, False])
-    np.testing.assert_array_equal(static_margins(probes, FEET + HANDS) > 0, [False, True, True, True, True, False])
+    np.testing.assert_array_equal(
+        static_margins(probes, FEET) > 0, [False, True, True, False, False, False]
+    )
+    np.testing.assert_array_equal(
+        static_margins(probes, FEET + HANDS) > 0, [False, True, True, True, True, False]
+    )
 
 
 def test_wall_push_with_known_hand_force_leaves_the_feet_a_pure_vertical_load():
     """Leaning forward by H 2F / (m g) with the wall pushing each hand back with F: the feet alone
     cannot balance the gravito-inertial wrench, feet + hands can, and what remains once the known
-    hand wrench is taken away is a force through the feet's centre, inside their cone."""
+    hand wrench is taken away is a force through the feet's centre, inside their cone.
+    """
     force = 50.0  # N per hand
     com_x = HAND_Z * 2 * force / (M * 9.81)
     point = np.zeros(3)
-    w_c = -gravito_inertial_wrench(M, [[com_x, 0.0, 0.9]], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], point, G)[0]
+    w_c = -gravito_inertial_wrench(
+        M, [[com_x, 0.0, 0.9]], [[0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0]], point, G
+    )[0]
     hand_wrench = sum(np.concatenate([f, np.cross(c.corners[0] - point, f)])
-                      for c, f in zip(HANDS, [np.array([-force, 0.0, 0.0])] * 2))
+                      for c, f in zip(HANDS, [np.array([-force, 0.0, 0.0])] * 2, strict=True))
     np.testing.assert_allclose(w_c - hand_wrench, [2 * force, 0, M * 9.81, 0, 0, 0], atol=1e-9)
 
     def margin(contacts, wrench):
@@ -75,8 +99,9 @@ def test_wall_push_with_known_hand_force_leaves_the_feet_a_pure_vertical_load():
 
 
 def test_adding_contacts_never_lowers_the_margin_at_the_same_point():
-    """The feet's cone lies in the cone of feet + hands: at one reference point every wrench keeps at
-    least its distance to the boundary."""
+    """The feet's cone lies in the cone of feet + hands: at one reference point every wrench keeps
+    at least its distance to the boundary.
+    """
     rng = np.random.default_rng(3)
     point = np.array([0.0, 0.0, 0.0])
     wrenches = np.column_stack([rng.normal(0, 100, (200, 2)), np.full(200, M * 9.81),
@@ -98,19 +123,31 @@ def test_contacts_that_hold_any_wrench_have_an_unbounded_margin():
 
 
 def test_declared_palm_rectangle_turns_with_its_frame(tmp_path):
-    """robot.yaml palm: normal +x of the hand frame, so the contact x axis is the frame's y; with the
-    frame yawed by 90 deg the normal points along world y and the corners lie +-half sizes around."""
+    """robot.yaml palm: normal +x of the hand frame, so the contact x axis is the frame's y; with
+    the frame yawed by 90 deg the normal points along world y and the corners lie +-half sizes
+    around.
+    """
     doc = yaml.safe_load(REEMC_ROBOT_YAML.read_text())
-    doc["hand_contacts"] = [{"frame": "hand_left_mrl_link", "type": "rectangle", "point": [0.0, 0.0, 0.1],
-                             "normal": [1.0, 0.0, 0.0], "half_size": [0.05, 0.02], "friction": 0.3}]
+    doc["hand_contacts"] = [
+        {
+            "frame": "hand_left_mrl_link",
+            "type": "rectangle",
+            "point": [0.0, 0.0, 0.1],
+            "normal": [1.0, 0.0, 0.0],
+            "half_size": [0.05, 0.02],
+            "friction": 0.3,
+        }
+    ]
     shutil.copy(STS_EXPERIMENT / "reemc_identified.urdf", tmp_path)
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc))
     spec = load_robot_config(tmp_path / "robot.yaml").hand_contacts[0]
     yaw = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # world_R_frame
     frame_origin = np.array([0.3, 0.2, 0.9])
     palm = placed_hand_contact(spec, frame_origin + yaw @ spec.point, yaw, mu=0.7)
-    np.testing.assert_allclose(palm.rotation[:, 2], [0, 1, 0], atol=1e-12)  # frame x turned to world y
-    np.testing.assert_allclose(palm.rotation[:, 0], [-1, 0, 0], atol=1e-12)  # frame y turned to world -x
+    # frame x turned to world y
+    np.testing.assert_allclose(palm.rotation[:, 2], [0, 1, 0], atol=1e-12)
+    # frame y turned to world -x
+    np.testing.assert_allclose(palm.rotation[:, 0], [-1, 0, 0], atol=1e-12)
     centre = frame_origin + [0.0, 0.0, 0.1]
     offsets = palm.corners - centre
     np.testing.assert_allclose(np.sort(np.abs(offsets), axis=0), [[0.05, 0, 0.02]] * 4, atol=1e-12)
@@ -150,14 +187,17 @@ def feet_only_robot_yaml(tmp_path_factory):
 def measured_hand_force(run_dir) -> np.ndarray:
     """|force| (N,) N the table applies to both hands (the simulator's ground truth)."""
     truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
-    return sum(np.linalg.norm(truth[[f"{s}hand_f{a}" for a in "xyz"]].to_numpy(), axis=1) for s in "lr")
+    return sum(
+        np.linalg.norm(truth[[f"{s}hand_f{a}" for a in "xyz"]].to_numpy(), axis=1) for s in "lr"
+    )
 
 
 def test_generated_push_declares_the_contacts_the_simulator_has():
     """robot.yaml: a point at the front of each hand sphere, normal -x (the table pushes back), the
-    pair's MuJoCo friction; condition.yaml: the hand contacts are active exactly from the first to the
-    last frame where the table's measured force on the hands exceeds 5 N (at 80 N per hand the hands
-    bounce off the table for 30 ms in between)."""
+    pair's MuJoCo friction; condition.yaml: the hand contacts are active exactly from the first to
+    the last frame where the table's measured force on the hands exceeds 5 N (at 80 N per hand the
+    hands bounce off the table for 30 ms in between).
+    """
     robot = RobotModel.from_config(PUSH / "robot.yaml")
     assert [h.frame for h in robot.config.hand_contacts] == HAND_FRAMES
     assert all(h.half_size is None and h.friction == MU_TABLE for h in robot.config.hand_contacts)
@@ -170,14 +210,16 @@ def test_generated_push_declares_the_contacts_the_simulator_has():
         np.testing.assert_array_equal(active.hands, window)
         k = int(np.argmax(active.hands))
         positions, _ = frame_placements(result.robot, result.run.q[k:k + 1], HAND_FRAMES)
-        for hand, p in zip(active.per_frame[k][-2:], positions[0]):
-            np.testing.assert_allclose(hand.corners[0], p + [HAND_RADIUS, 0, 0], atol=2e-3)  # the hand barely turns
+        for hand, p in zip(active.per_frame[k][-2:], positions[0], strict=True):
+            # the hand barely turns
+            np.testing.assert_allclose(hand.corners[0], p + [HAND_RADIUS, 0, 0], atol=2e-3)
             np.testing.assert_allclose(hand.rotation[:, 2], [-1, 0, 0], atol=0.05)
 
 
 def test_run_pi_keeps_the_survived_push_inside_the_cone_while_the_hands_push(tmp_path):
-    """``run_pi wrench_cone_margin`` on every run the generator says survived: 100 % inside, with the
-    hand contacts in the frames the MuJoCo table holds the hands (> 5 N), each of them inside."""
+    """``run_pi wrench_cone_margin`` on every run the generator says survived: 100 % inside, with
+    the hand contacts in the frames the MuJoCo table holds the hands (> 5 N), each of them inside.
+    """
     summary = yaml.safe_load((PUSH / "summary.yaml").read_text())
     survived = [r["run"] for r in summary["runs"] if r["success"]]
     assert survived == ["push_20N"]
@@ -196,18 +238,21 @@ def test_run_pi_keeps_the_survived_push_inside_the_cone_while_the_hands_push(tmp
 
 
 def test_table_push_hands_hold_what_the_feet_cannot(feet_only_robot_yaml):
-    """push_80N (the robot falls): while the table pushes the hands (> 5 N measured) and the robot is
-    still up (CoM above 0.9 of its start height), the feet alone are outside the cone in many frames
-    (measured 13 of 69); with the declared hand contacts all but one such frame are inside (one at -40 N
-    while the hands bounce off the table at up to 350 N)."""
+    """push_80N (the robot falls): while the table pushes the hands (> 5 N measured) and the robot
+    is still up (CoM above 0.9 of its start height), the feet alone are outside the cone in many
+    frames (measured 13 of 69); with the declared hand contacts all but one such frame are inside
+    (one at -40 N while the hands bounce off the table at up to 350 N).
+    """
     result = compute_run(PUSH / "robot.yaml", PUSH / "push_80N")
     margin, active = contact_margin(result)
     feet_only = contact_margin(compute_run(feet_only_robot_yaml, PUSH / "push_80N"))[0].margin
     com_z = result.quantities.com[:, 2]
     held = active.hands & (measured_hand_force(PUSH / "push_80N") > 5.0) & (com_z > 0.9 * com_z[0])
     assert held.sum() > 50 and (feet_only[held] < 0).sum() >= 10
-    assert (margin.margin[held] > 1.0).sum() >= held.sum() - 1  # one frame of -40 N as the hands bounce (350 N)
-    before = slice(0, int(np.argmax(active.hands)))  # before the hands touch: the same contacts, the same cones
+    # one frame of -40 N as the hands bounce (350 N)
+    assert (margin.margin[held] > 1.0).sum() >= held.sum() - 1
+    # before the hands touch: the same contacts, the same cones
+    before = slice(0, int(np.argmax(active.hands)))
     np.testing.assert_array_equal(margin.margin[before], feet_only[before])
 
 
@@ -215,7 +260,8 @@ def test_declared_contacts_kept_after_the_fall_hold_any_wrench():
     """Without hand_contact_end the contacts stay declared after the hands leave the table: falling
     (CoM below 95 % of its start height; the run ends 0.3 s after the fall is detected), their
     frame-fixed normals point down and sideways and with the feet span every wrench (no face,
-    margin +inf), which the PIs leave out of min and mean."""
+    margin +inf), which the PIs leave out of min and mean.
+    """
     result = compute_run(PUSH / "robot.yaml", PUSH / "push_80N")
     condition = {k: v for k, v in result.run.condition.items() if k != "hand_contact_end"}
     result = dataclasses.replace(result, run=dataclasses.replace(result.run, condition=condition))
@@ -235,7 +281,9 @@ def test_hand_contact_window_from_condition_keys():
     def window(**condition):
         return hand_contact_frames(dataclasses.replace(run, condition=condition))
 
-    active, note = window(task="table_push", load_time=1.0, hand_contact_start=2.0, hand_contact_end=2.5)
+    active, note = window(
+        task="table_push", load_time=1.0, hand_contact_start=2.0, hand_contact_end=2.5
+    )
     np.testing.assert_array_equal(active, (run.time >= 2.0) & (run.time <= 2.5))
     assert "hand_contact_start" in note
     active, note = window(task="table_push", load_time=1.5)  # without the keys: from load_time

@@ -10,8 +10,8 @@ import pandas as pd
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import STS_EXPERIMENT
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance
 from pi_algorithms.pipeline import compute_run
@@ -33,8 +33,17 @@ def test_energy_is_zero_at_the_equilibrium_and_quadratic_around_it():
     q_d = np.array([0.1, -0.2, 0.3])
     g_d = np.array([20.0, -10.0, 5.0])  # joint torques holding q_d, N m
     theta_d = q_d + g_d / c.stiffness
-    zero = lyapunov.closed_loop_energy(np.zeros(1), np.zeros((1, 3)), q_d[None], theta_d[None], c, q_d, g_d,
-                                       np.array([100.0]), 100.0)
+    zero = lyapunov.closed_loop_energy(
+        np.zeros(1),
+        np.zeros((1, 3)),
+        q_d[None],
+        theta_d[None],
+        c,
+        q_d,
+        g_d,
+        np.array([100.0]),
+        100.0,
+    )
     assert zero[0] == pytest.approx(0.0, abs=1e-12)
     # deflect the ankle link by e (motor at rest at theta_d), moving at speed s, potential unchanged
     e, s = 0.01, 0.2
@@ -53,7 +62,8 @@ def test_trigger_energies_put_the_cop_bound_on_the_bos_edges():
     k = drives.cop_gain(alpha, mass, g)
     P, K = np.diag(c.stiffness), np.diag(c.kp_motor)
     delta = np.linalg.eigvalsh(np.block([[P, -P], [-P, K + P]])).min() - alpha  # eq. 7 with S_m = I
-    assert k == pytest.approx(2.0 * 400.0 / (np.sqrt(delta) * mass * g))  # sqrt(2 (1 + 1)) |G P| / ...
+    # sqrt(2 (1 + 1)) |G P| / ...
+    assert k == pytest.approx(2.0 * 400.0 / (np.sqrt(delta) * mass * g))
     front, rear = 0.12, 0.05
     e_f, e_b = trigger_energy(front, k), trigger_energy(rear, k)
     assert k * np.sqrt(e_f) == pytest.approx(front) and k * np.sqrt(e_b) == pytest.approx(rear)
@@ -61,25 +71,36 @@ def test_trigger_energies_put_the_cop_bound_on_the_bos_edges():
 
 
 def test_the_papers_double_support_model():
-    """Paper's model (Fig. 1): 3 DoFs (ankle, knee, hip), each driven by both legs' drives (n_max = 2),
-    S_m^T P S_m = 2P on each DoF; G selects the ankle DoF: |G S_m^T P| = sqrt(2) P. With equal P and
-    K the eigenvalues of T_D are those of [[2P, -sqrt(2)P], [-sqrt(2)P, K + P]] and K + P (the drives'
-    difference modes): lambda_min = (3P + K)/2 - sqrt(((P - K)/2)^2 + 2P^2) = (2 - sqrt(2)) P for P = K."""
+    """Paper's model (Fig. 1): 3 DoFs (ankle, knee, hip), each driven by both legs' drives (n_max =
+    2), S_m^T P S_m = 2P on each DoF; G selects the ankle DoF: |G S_m^T P| = sqrt(2) P. With equal P
+    and K the eigenvalues of T_D are those of [[2P, -sqrt(2)P], [-sqrt(2)P, K + P]] and K + P (the
+    drives' difference modes): lambda_min = (3P + K)/2 - sqrt(((P - K)/2)^2 + 2P^2) = (2 - sqrt(2))
+    P for P = K.
+    """
     P = K = 8000.0
-    c = compliance(joints=["l5", "r5", "l4", "r4", "l3", "r3"], stiffness=P, motor_inertia=0.3, kp_motor=K,
-                   ankle_joints=["l5", "r5"], dofs=[["l5", "r5"], ["l4", "r4"], ["l3", "r3"]], alpha=876.0)
+    c = compliance(
+        joints=["l5", "r5", "l4", "r4", "l3", "r3"],
+        stiffness=P,
+        motor_inertia=0.3,
+        kp_motor=K,
+        ankle_joints=["l5", "r5"],
+        dofs=[["l5", "r5"], ["l4", "r4"], ["l3", "r3"]],
+        alpha=876.0,
+    )
     drives = lyapunov.sagittal_model(c)
     assert drives.n_max == 2 and drives.ankle.tolist() == [True, False, False]
     assert drives.ankle_gain() == pytest.approx(np.sqrt(2) * P)
-    assert drives.lambda_min == pytest.approx(2 * P - np.sqrt(2) * P)  # (3P + K)/2 - sqrt(0 + 2P^2), P = K
+    # (3P + K)/2 - sqrt(0 + 2P^2), P = K
+    assert drives.lambda_min == pytest.approx(2 * P - np.sqrt(2) * P)
     mass, g = 77.6, 9.81
     expected = np.sqrt(6.0) * np.sqrt(2) * P / (np.sqrt(drives.lambda_min - 876.0) * mass * g)
     assert drives.cop_gain(876.0, mass, g) == pytest.approx(expected)
 
 
 def test_the_generator_uses_the_same_model():
-    """The series-elastic controller's eq. 36 (written into condition.yaml as trigger energies) is the
-    PI's: the same k from the compliance section it writes into robot.yaml."""
+    """The series-elastic controller's eq. 36 (written into condition.yaml as trigger energies) is
+    the PI's: the same k from the compliance section it writes into robot.yaml.
+    """
     from simulation.scenarios.push_recovery import DEFAULT_ROBOT, make_series_elastic
     from simulation.scene import SceneOptions
 
@@ -88,22 +109,29 @@ def test_the_generator_uses_the_same_model():
     c = parse_compliance(section)
     assert c.alpha == pytest.approx(ctrl.sagittal_alpha(), abs=0.05)
     bound = ctrl.cop_bound()
-    assert lyapunov.sagittal_model(c).cop_gain(bound["alpha"], ctrl.mass, 9.81) == pytest.approx(bound["k"], rel=1e-12)
+    assert lyapunov.sagittal_model(c).cop_gain(bound["alpha"], ctrl.mass, 9.81) == pytest.approx(
+        bound["k"], rel=1e-12
+    )
     assert bound["lambda_min_TD"] == pytest.approx(lyapunov.sagittal_model(c).lambda_min)
 
 
 def test_trigger_side_needs_position_and_velocity_of_the_same_sign():
-    """E_F ahead of X_cop_d unless moving back, E_B behind unless moving forward, none when returning."""
+    """E_F ahead of X_cop_d unless moving back, E_B behind unless moving forward, none when
+    returning.
+    """
     x = np.array([0.01, 0.01, 0.01, -0.01, -0.01, -0.01])
     rate = np.array([0.1, 0.0, -0.1, -0.1, 0.0, 0.1])
-    np.testing.assert_array_equal(lyapunov.selected_trigger(x, rate, 1.0, 2.0), [1.0, 1.0, np.nan, 2.0, 2.0, np.nan])
+    np.testing.assert_array_equal(
+        lyapunov.selected_trigger(x, rate, 1.0, 2.0), [1.0, 1.0, np.nan, 2.0, 2.0, np.nan]
+    )
 
 
 def test_settled_state_is_the_last_quiet_window_before_the_disturbance():
     t = np.round(np.arange(0.0, 2.0, 0.01), 6)
     com_speed = np.where(t < 0.3, 0.1, 0.002)  # settling until 0.3 s
     joint_speed = np.full(len(t), 0.01)
-    kinetic = (t - 0.9) ** 2 + (t - 0.42) ** 2 * (t < 0.6)  # least kinetic energy at 0.9 s (and 0.42 s before)
+    # least kinetic energy at 0.9 s (and 0.42 s before)
+    kinetic = (t - 0.9) ** 2 + (t - 0.42) ** 2 * (t < 0.6)
     ref, end = lyapunov.settled_window(t, com_speed, joint_speed, kinetic, before=1.0)
     assert (t[ref], t[end]) == (0.9, 1.0)  # the window [0.8, 1.0] just before the push at 1.0 s
     ref, end = lyapunov.settled_window(t, com_speed, joint_speed, (t - 0.42) ** 2)  # no disturbance
@@ -140,15 +168,21 @@ def test_bad_compliance_sections_name_the_key(changes, key):
 def test_reemc_without_compliance_says_so():
     result = compute_run(STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "477_104")
     pis = lyapunov_pis(result)
-    assert pis == {"lyapunov_status": {"type": "string",
-                                       "value": "not available: robot.yaml has no 'compliance' section"}}
+    assert pis == {
+        "lyapunov_status": {
+            "type": "string",
+            "value": "not available: robot.yaml has no 'compliance' section",
+        }
+    }
 
 
 @pytest.fixture(scope="module")
 def pushes(tmp_path_factory):
-    """MuJoCo pushes of REEM-C with series-elastic legs (simulation.controllers.series_elastic, which
-    logs its own V_T and writes its compliance section into robot.yaml), 2.5 s, the push at 0.6 s for
-    0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse)`` -> run folder."""
+    """MuJoCo pushes of REEM-C with series-elastic legs (simulation.controllers.series_elastic,
+    which logs its own V_T and writes its compliance section into robot.yaml), 2.5 s, the push at
+    0.6 s for 0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse)``
+    -> run folder.
+    """
     from simulation.scenarios.push_recovery import Push, run_push
 
     root, made = tmp_path_factory.mktemp("series_elastic"), {}
@@ -179,7 +213,8 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     frame, settling and push alike (measured 0.44 mJ: the CSV files' 6 significant digits); with
     the rigid joints' terms the section does not model (PD springs 1/2 K_p q~_R^2, joint armature,
     gravity -g_d,R^T q~_R with g_d,R their measured torques at the equilibrium) it equals the full
-    ``lyapunov_energy`` log within 1 mJ too."""
+    ``lyapunov_energy`` log within 1 mJ too.
+    """
     run_dir, rigid = series_elastic_push
     result = compute_run(run_dir / "robot.yaml", run_dir)
     assert lyapunov_pis(result)["lyapunov_status"]["value"].startswith("ok")
@@ -187,19 +222,32 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     c = robot.config.compliance
     idx = np.array([robot.joint_names.index(j) for j in c.joints])
     q, tau = run.q[:, robot.joint_q_indices[idx]], run.tau[:, idx]
-    theta, theta_dot = lyapunov.motor_state(q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness)
+    theta, theta_dot = lyapunov.motor_state(
+        q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness
+    )
     data = robot.model.createData()
-    kinetic = np.array([pin.computeKineticEnergy(robot.model, data, qk, vk) for qk, vk in zip(run.q, run.v)])
+    kinetic = np.array(
+        [
+            pin.computeKineticEnergy(robot.model, data, qk, vk)
+            for qk, vk in zip(run.q, run.v, strict=True)
+        ]
+    )
     potential = result.quantities.mass * 9.81 * result.quantities.com[:, 2]
-    v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0])
+    v_t = lyapunov.closed_loop_energy(
+        kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0]
+    )
     truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
     elastic, full = truth["lyapunov_energy_elastic"].to_numpy(), truth["lyapunov_energy"].to_numpy()
-    assert np.ptp(elastic) > 0.15 and np.ptp(full) > 0.4  # the push injects energy, settling removes it
+    # the push injects energy, settling removes it
+    assert np.ptp(elastic) > 0.15 and np.ptp(full) > 0.4
     np.testing.assert_allclose(v_t, elastic, atol=1e-3)
     others = np.setdiff1d(np.arange(len(robot.joint_names)), idx)
     q_rigid = run.q[:, robot.joint_q_indices[others]] - run.q[0, robot.joint_q_indices[others]]
-    rigid_terms = (0.5 * rigid["kp"] * np.sum(q_rigid**2, axis=1) + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:]**2, axis=1)
-                   - q_rigid @ run.tau[0, others])
+    rigid_terms = (
+        0.5 * rigid["kp"] * np.sum(q_rigid**2, axis=1)
+        + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:] ** 2, axis=1)
+        - q_rigid @ run.tau[0, others]
+    )
     assert np.ptp(rigid_terms) > 0.1
     np.testing.assert_allclose(v_t + rigid_terms, full, atol=1e-3)
 
@@ -211,13 +259,15 @@ def test_alpha_is_required():
 
 
 def test_a_recovered_push_keeps_the_cop_within_the_bound_and_a_fall_does_not(pushes):
-    """Eq. 36 from the settled state before the push (detected), outside the push pulse: the robot that
-    recovers from 10 N s keeps its CoP within k sqrt(V_T + E_0) in >= 90 % of the frames (measured
-    97.3 %: the misses are a few frames where V_T, which leaves out the rigid joints' PD energy, dips
-    while the CoP is ahead), more than the robot that falls from 40 N s (89.3 %: once fallen its feet
-    carry no load). A 20 N s push the robot stands through without coming to rest in the recording
-    ('moving', a failure of the scenario's at-rest rule) also keeps its CoP within the bound (100 %):
-    the bound is a guarantee while the robot stands on its feet, not a prediction of the outcome."""
+    """Eq. 36 from the settled state before the push (detected), outside the push pulse: the robot
+    that recovers from 10 N s keeps its CoP within k sqrt(V_T + E_0) in >= 90 % of the frames
+    (measured 97.3 %: the misses are a few frames where V_T, which leaves out the rigid joints' PD
+    energy, dips while the CoP is ahead), more than the robot that falls from 40 N s (89.3 %: once
+    fallen its feet carry no load). A 20 N s push the robot stands through without coming to rest in
+    the recording ('moving', a failure of the scenario's at-rest rule) also keeps its CoP within the
+    bound (100 %): the bound is a guarantee while the robot stands on its feet, not a prediction of
+    the outcome.
+    """
     scores = {}
     for impulse in (10.0, 20.0, 40.0):
         run_dir = pushes(impulse)
@@ -229,7 +279,8 @@ def test_a_recovered_push_keeps_the_cop_within_the_bound_and_a_fall_does_not(pus
         assert "11 in condition.yaml disturbance_windows left out" in status
         outcome = yaml.safe_load((run_dir / "condition.yaml").read_text())["outcome"]
         scores[outcome] = pis["lyapunov_cop_within_bound_pct"]["value"]
-        assert pis["lyapunov_energy_min"]["value"] > -0.005  # J: V_T >= 0 (eq. 10) to the settled state's E_0
+        # J: V_T >= 0 (eq. 10) to the settled state's E_0
+        assert pis["lyapunov_energy_min"]["value"] > -0.005
     assert set(scores) == {"recovered", "moving", "fell"}
     assert scores["recovered"] >= 90.0 and scores["recovered"] > scores["fell"]
     assert scores["moving"] >= 90.0
@@ -237,7 +288,8 @@ def test_a_recovered_push_keeps_the_cop_within_the_bound_and_a_fall_does_not(pus
 
 def test_alpha_from_the_model_is_the_generators_at_the_settled_state(pushes, tmp_path):
     """``alpha: model``: the sagittal gravity Hessian at the PI's reference (the settled state, a
-    fraction of a mm below the generator's q_d) is the generator's 876.0 N m/rad within 1 %."""
+    fraction of a mm below the generator's q_d) is the generator's 876.0 N m/rad within 1 %.
+    """
     run_dir = pushes(10.0)
     doc = yaml.safe_load((run_dir / "robot.yaml").read_text())
     doc["compliance"]["alpha"] = "model"

@@ -1,5 +1,6 @@
 """A payload carried in the hands in the wrench-cone margin: the analytic static case, the load
-model against the simulator's grasp forces, and the generated payload lifts against MuJoCo's CoP."""
+model against the simulator's grasp forces, and the generated payload lifts against MuJoCo's CoP.
+"""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import SAMPLE_DATA, module_experiment_without_ext_wrench
 
-from conftest import module_experiment_without_ext_wrench, SAMPLE_DATA
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.metrics import signed_distance_to_hull
@@ -38,8 +39,9 @@ def _without_ext_wrench(tmp_path_factory):
 
 
 def static_margins(com_x: np.ndarray, payload_mass: float) -> np.ndarray:
-    """Margins (N) of a robot standing still with its CoM at (com_x, 0, 0.9), holding ``payload_mass``
-    kg still at HOLD."""
+    """Margins (N) of a robot standing still with its CoM at (com_x, 0, 0.9), holding
+    ``payload_mass`` kg still at HOLD.
+    """
     n = len(com_x)
     com = np.column_stack([com_x, np.zeros(n), np.full(n, 0.9)])
     zeros = np.zeros_like(com)
@@ -49,7 +51,8 @@ def static_margins(com_x: np.ndarray, payload_mass: float) -> np.ndarray:
 
 def test_static_robot_holding_a_mass_is_balanced_while_the_joint_zmp_is_on_the_feet():
     """Static robot + payload: the CoP faces change sign where the ZMP of both,
-    (M x + m_p x_p) / (M + m_p), crosses the heel or the toe (+-X, to the 1 mm cone geometry)."""
+    (M x + m_p x_p) / (M + m_p), crosses the heel or the toe (+-X, to the 1 mm cone geometry).
+    """
     eps = 1.5e-3  # m of ZMP: the canonical cone geometry puts the edges within 0.5 mm
     zmp = np.array([-X - eps, -X + eps, X - eps, X + eps])
     com_x = ((M + M_P) * zmp - M_P * HOLD[0]) / M
@@ -68,7 +71,8 @@ def test_load_share_ramps_the_weight_in_from_load_start_to_load_time():
 
 def test_payload_force_includes_the_hands_acceleration():
     """Hands moving up and down sinusoidally: m_p (g - p_dd) with the analytic p_dd (finite
-    differences, 2 ms steps: within 0.1 %), the weight share applied."""
+    differences, 2 ms steps: within 0.1 %), the weight share applied.
+    """
     t = np.arange(0.0, 1.0, 0.002)
     z = 0.05 * np.sin(2 * np.pi * 2 * t)
     hands = np.stack([np.column_stack([t * 0, t * 0 + dy, 1.0 + z]) for dy in (0.2, -0.2)], axis=1)
@@ -98,34 +102,43 @@ LIFT_40KG_HELD = 1.05
 def test_payload_load_matches_the_simulated_grasp_forces(name, window, tolerance):
     """From 50 ms after the grasp (its transient) to the end or, for the run that falls, while the
     arms hold the payload, the modelled load agrees with MuJoCo's grasp forces to ~1 % of the
-    payload's weight (measured 1.0 / 1.7 N); before load_start it is zero."""
+    payload's weight (measured 1.0 / 1.7 N); before load_start it is zero.
+    """
     result = compute_run(LIFT / "robot.yaml", LIFT / name)
     active = active_contacts(result)
     truth, t = grasp_force(LIFT / name), result.run.time
     before = t < result.run.condition["load_start"]
-    assert before.sum() == 50 and np.all(active.load_force[before] == 0) and np.all(truth[before] == 0)
+    assert (
+        before.sum() == 50 and np.all(active.load_force[before] == 0) and np.all(truth[before] == 0)
+    )
     held = (t >= window[0]) & (t <= window[1])
     assert np.linalg.norm(active.load_force[held] - truth[held], axis=1).max() < tolerance
-    assert f"payload {result.run.condition['payload_mass']:g} kg at the hands" in "; ".join(active.notes)
+    assert f"payload {result.run.condition['payload_mass']:g} kg at the hands" in "; ".join(
+        active.notes
+    )
 
 
 @pytest.mark.parametrize("name, held_until", [("lift_10kg", np.inf), ("lift_40kg", LIFT_40KG_HELD)])
 def test_lift_margin_sign_agrees_with_the_simulated_cop_while_standing(name, held_until):
     """While the robot is up (CoM above 0.95 of its start height) and its arms hold the payload, the
     margin is positive exactly where MuJoCo's CoP lies inside the cone's support polygon (the soles
-    the generated robot.yaml declares in ``contacts``; frames more than 5 mm from its edge)."""
+    the generated robot.yaml declares in ``contacts``; frames more than 5 mm from its edge).
+    """
     result = compute_run(LIFT / "robot.yaml", LIFT / name)
     margin, _ = contact_margin(result)
     fq, robot = result.quantities, result.robot
     soles = robot.config.contacts
     polygon = np.concatenate([fq.foot_points(s, soles.foot(s).polygon) for s in ("l", "r")], axis=1)
     cop = pd.read_csv(LIFT / name / "ground_truth.csv", sep=";")[["cop_x", "cop_y"]].to_numpy()
-    d_bos = np.array([signed_distance_to_hull(cop[k:k + 1], polygon[k, :, :2])[0] for k in range(len(cop))])
+    d_bos = np.array(
+        [signed_distance_to_hull(cop[k : k + 1], polygon[k, :, :2])[0] for k in range(len(cop))]
+    )
     up = (fq.com[:, 2] > 0.95 * fq.com[0, 2]) & (result.run.time <= held_until)
     clear = up & (np.abs(d_bos) > 0.005)
     assert clear.sum() > 0.9 * up.sum()
     np.testing.assert_array_equal(margin.margin[clear] > 0, d_bos[clear] > 0)
-    if name == "lift_40kg":  # 40 kg held at 0.27 m brings the CoP within 2 cm of the toe before the arms give way
+    # 40 kg held at 0.27 m brings the CoP within 2 cm of the toe before the arms give way
+    if name == "lift_40kg":
         assert d_bos[clear].min() < 0.025
 
 
@@ -141,7 +154,9 @@ def test_run_pi_keeps_the_survived_lift_inside_the_cone(tmp_path):
 
 def test_payload_errors_name_the_key(monkeypatch):
     result = compute_run(LIFT / "robot.yaml", LIFT / "lift_10kg")
-    run = dataclasses.replace(result.run, condition={**result.run.condition, "payload_mass": "heavy"})
+    run = dataclasses.replace(
+        result.run, condition={**result.run.condition, "payload_mass": "heavy"}
+    )
     with pytest.raises(InputError) as err:
         carried_payload(result.robot, run)
     assert err.value.key == "payload_mass"

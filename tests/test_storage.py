@@ -50,9 +50,16 @@ def test_plain_names_pass(name):
 
 
 def test_media_types():
-    assert [media_type(n) for n in ("pos.csv", "robot.yaml", "r.urdf", "x.zip", "mesh.STL", "x")] == [
-        "text/csv", "application/yaml", "application/xml", "application/zip", "model/stl",
-        "application/octet-stream"]
+    assert [
+        media_type(n) for n in ("pos.csv", "robot.yaml", "r.urdf", "x.zip", "mesh.STL", "x")
+    ] == [
+        "text/csv",
+        "application/yaml",
+        "application/xml",
+        "application/zip",
+        "model/stl",
+        "application/octet-stream",
+    ]
 
 
 def _zip(members: dict[str, bytes], compression=zipfile.ZIP_STORED) -> io.BytesIO:

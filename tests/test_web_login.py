@@ -11,7 +11,6 @@ import re
 
 import httpx
 import pytest
-
 from conftest import STS_EXPERIMENT
 from test_api_fixtures import CONDITION
 from test_web_pages import RUN_FILES, TRIAL, accessibility_problems, browser, drop_files, new_page  # noqa: F401
@@ -26,7 +25,9 @@ def watch(page, base: str) -> dict[str, list[str]]:
     """CSP violations in the console and requests to any other origin, collected as they happen."""
     seen = {"csp": [], "foreign": []}
     page.on("console", lambda m: "Content Security Policy" in m.text and seen["csp"].append(m.text))
-    page.on("request", lambda r: not r.url.startswith((base, "data:")) and seen["foreign"].append(r.url))
+    page.on(
+        "request", lambda r: not r.url.startswith((base, "data:")) and seen["foreign"].append(r.url)
+    )
     return seen
 
 
@@ -43,7 +44,9 @@ def test_login_then_uploads_through_the_pages(browser, tmp_path):  # noqa: F811
         form.locator("button[type=submit]").click()
         refused = form.locator("[role=alert]")
         refused.wait_for()
-        assert "HTTP 401" in refused.inner_text() and "login or an API token" in refused.inner_text()
+        assert (
+            "HTTP 401" in refused.inner_text() and "login or an API token" in refused.inner_text()
+        )
 
         page.click("header >> text=Log in")
         assert accessibility_problems(page) == []
@@ -76,16 +79,28 @@ def test_login_then_uploads_through_the_pages(browser, tmp_path):  # noqa: F811
 
         auth = {"Authorization": f"Bearer {admin['token']}"}
         run = httpx.get(f"{base}/api/v1/runs/{run_id}", headers=auth, timeout=30).json()
-        assert sorted(f["name"] for f in run["inputs"]) == sorted(RUN_FILES) and run["lab_id"] is not None
-        assert httpx.get(f"{base}/api/v1/runs/{run_id}", timeout=30).status_code == 404  # unpublished
+        assert (
+            sorted(f["name"] for f in run["inputs"]) == sorted(RUN_FILES)
+            and run["lab_id"] is not None
+        )
+        # unpublished
+        assert httpx.get(f"{base}/api/v1/runs/{run_id}", timeout=30).status_code == 404
         events = httpx.get(f"{base}/api/v1/admin/audit", headers=auth, timeout=30).json()["items"]
-        assert [e["action"] for e in events][:4] == ["run.create", "experiment.create", "robot.create", "login"]
+        assert [e["action"] for e in events][:4] == [
+            "run.create",
+            "experiment.create",
+            "robot.create",
+            "login",
+        ]
         assert {e["detail"]["via"] for e in events[:3]} == {"session"}
 
         page.goto("/docs")
         page.wait_for_selector(".swagger-ui .info .title")
         assert "pibench" in page.inner_text(".swagger-ui .info .title")
-        assert page.locator(".opblock-summary-path", has_text="/api/v1/runs/{run_id}/retract").count() == 1
+        assert (
+            page.locator(".opblock-summary-path", has_text="/api/v1/runs/{run_id}/retract").count()
+            == 1
+        )
         assert seen == {"csp": [], "foreign": []}, seen
 
         page.goto("/")

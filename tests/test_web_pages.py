@@ -23,10 +23,10 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server
 from conftest import REPO, STS_EXPERIMENT
 from test_api_fixtures import CONDITION, create_experiment, upload_robot
+
+from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(240)]
 
@@ -63,7 +63,9 @@ def browser():
 
 
 def new_page(browser, base_url: str):
-    """A tab of a fresh browser context (own cache and cookies); ``page.js_errors`` collects errors."""
+    """A tab of a fresh browser context (own cache and cookies); ``page.js_errors`` collects
+    errors.
+    """
     context = browser.new_context(base_url=base_url, viewport={"width": 1280, "height": 900})
     page = context.new_page()
     page.set_default_timeout(30_000)
@@ -91,19 +93,25 @@ def shoot(page, name: str) -> None:
     page.mouse.move(0, 0)
     page.evaluate("""(clock) => {
         document.querySelectorAll('time').forEach((t) => { t.textContent = clock; });
-        document.querySelectorAll('[data-volatile]').forEach((e) => { e.style.visibility = 'hidden'; });
+        document.querySelectorAll('[data-volatile]')
+          .forEach((e) => { e.style.visibility = 'hidden'; });
     }""", FROZEN_CLOCK)
-    page.screenshot(path=str(SCREENSHOTS / f"{name}.png"), full_page=True, animations="disabled", caret="hide")
+    page.screenshot(
+        path=str(SCREENSHOTS / f"{name}.png"), full_page=True, animations="disabled", caret="hide"
+    )
 
 
 def drop_files(page, selector: str, files: dict[str, str | bytes]) -> None:
-    """Drag-and-drop ``{name: text or bytes}`` files onto the element, as a user dropping them does."""
+    """Drag-and-drop ``{name: text or bytes}`` files onto the element, as a user dropping them
+    does.
+    """
     encoded = {name: base64.b64encode(data.encode() if isinstance(data, str) else data).decode()
                for name, data in files.items()}
     page.evaluate("""([selector, files]) => {
         const transfer = new DataTransfer();
         for (const [name, b64] of Object.entries(files)) {
-            transfer.items.add(new File([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))], name));
+            const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+            transfer.items.add(new File([bytes], name));
         }
         const zone = document.querySelector(selector);
         zone.dispatchEvent(new DragEvent('dragover', {dataTransfer: transfer, bubbles: true}));
@@ -112,20 +120,34 @@ def drop_files(page, selector: str, files: dict[str, str | bytes]) -> None:
 
 
 #: roles of the controls a user operates (Chromium's accessibility tree)
-CONTROL_ROLES = {"button", "textbox", "spinbutton", "combobox", "listbox", "checkbox", "radio", "slider",
-                 "searchbox", "link"}
+CONTROL_ROLES = {
+    "button",
+    "textbox",
+    "spinbutton",
+    "combobox",
+    "listbox",
+    "checkbox",
+    "radio",
+    "slider",
+    "searchbox",
+    "link",
+}
 LANDMARKS = {"banner", "navigation", "main", "contentinfo"}
 
 
-#: form fields named by nothing the author wrote (Chromium names a file input "Choose File" by itself)
-UNLABELLED_JS = """() => Array.from(document.querySelectorAll('input:not([type=hidden]), select, textarea'))
-  .filter((el) => !el.labels.length && !el.getAttribute('aria-label') && !el.getAttribute('aria-labelledby'))
+#: form fields named by nothing the author wrote (Chromium names a file input "Choose File" by
+#: itself)
+UNLABELLED_JS = """() => Array.from(
+    document.querySelectorAll('input:not([type=hidden]), select, textarea'))
+  .filter((el) => !el.labels.length && !el.getAttribute('aria-label')
+                  && !el.getAttribute('aria-labelledby'))
   .map((el) => el.id || el.name || el.outerHTML.slice(0, 60))"""
 
 
 def accessibility_problems(page) -> list[str]:
     """Form fields without a label, controls without an accessible name and missing landmarks,
-    from the DOM and the accessibility tree Chromium computes (what a screen reader announces)."""
+    from the DOM and the accessibility tree Chromium computes (what a screen reader announces).
+    """
     problems = [f"field {name} has no label" for name in page.evaluate(UNLABELLED_JS)]
     cdp = page.context.new_cdp_session(page)
     try:
@@ -156,7 +178,10 @@ def run_zip(trial: Path) -> bytes:
 #: WCAG contrast ratio of each visible element's text against the first opaque background behind it
 CONTRAST_JS = """(selector) => {
   const rgb = (c) => (c.match(/[\\d.]+/g) || []).map(Number);
-  const channel = (v) => { v /= 255; return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4; };
+  const channel = (v) => {
+    v /= 255;
+    return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4;
+  };
   const lum = ([r, g, b]) => 0.2126 * channel(r) + 0.7152 * channel(g) + 0.0722 * channel(b);
   const behind = (el) => {
     for (; el; el = el.parentElement) {
@@ -169,15 +194,22 @@ CONTRAST_JS = """(selector) => {
     .filter((el) => el.offsetParent !== null && el.textContent.trim())
     .map((el) => {
       const [a, b] = [lum(rgb(getComputedStyle(el).color)), lum(behind(el))];
-      return [el.textContent.trim().slice(0, 40), (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05)];
+      const ratio = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
+      return [el.textContent.trim().slice(0, 40), ratio];
     });
 }"""
-TEXT_SELECTOR = ".badge, .muted, .hint, .file-error, .alert, a, button, label, th, td, caption, summary"
+TEXT_SELECTOR = (
+    ".badge, .muted, .hint, .file-error, .alert, a, button, label, th, td, caption, summary"
+)
 
 
 def low_contrast(page, minimum: float = 4.5) -> list:
     """Texts of the page whose contrast ratio is under ``minimum`` (WCAG AA for normal text)."""
-    return [(text, round(ratio, 2)) for text, ratio in page.evaluate(CONTRAST_JS, TEXT_SELECTOR) if ratio < minimum]
+    return [
+        (text, round(ratio, 2))
+        for text, ratio in page.evaluate(CONTRAST_JS, TEXT_SELECTOR)
+        if ratio < minimum
+    ]
 
 
 def test_home_shows_protocols_and_empty_state(page):
@@ -190,7 +222,9 @@ def test_home_shows_protocols_and_empty_state(page):
 
 def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     broken = tmp_path / "robot.yaml"
-    broken.write_text((STS_EXPERIMENT / "robot.yaml").read_text().replace("robotmodel:", "robot_model:"))
+    broken.write_text(
+        (STS_EXPERIMENT / "robot.yaml").read_text().replace("robotmodel:", "robot_model:")
+    )
     page.goto("/robots")
     assert accessibility_problems(page) == []
     page.set_input_files("#robot_yaml", str(broken))
@@ -207,7 +241,8 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
     page.click("button[type=submit]")
     page.wait_for_url(re.compile(r"/robots/\d+$"))
     facts = page.locator("dl.facts").inner_text()
-    assert re.search(r"Mass, URDF \[kg\]\s+77\.6", facts), facts  # reemc_identified.urdf sums to 77.59998 kg
+    # reemc_identified.urdf sums to 77.59998 kg
+    assert re.search(r"Mass, URDF \[kg\]\s+77\.6", facts), facts
     tree = page.locator("img[alt^='Kinematic tree']")
     tree.scroll_into_view_if_needed()
     page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=tree.element_handle())
@@ -240,7 +275,8 @@ FOCUS_JS = """() => {
 
 def test_run_form_by_keyboard_only(page):
     """Tab reaches every control with a visible focus ring; Enter on the drop zone opens the file
-    chooser; the chosen files are listed and checked like dropped ones."""
+    chooser; the chosen files are listed and checked like dropped ones.
+    """
     assert accessibility_problems(page) == []
     page.locator("body").focus()
     seen = []
@@ -261,7 +297,10 @@ def test_run_form_by_keyboard_only(page):
     assert page.locator("ul.files li.has-error").count() == 0
     page.keyboard.press("Tab")  # on to the first file's remove button
     assert page.evaluate(FOCUS_JS)["text"] == "remove"
-    assert page.evaluate("document.activeElement.getAttribute('aria-label')") == f"remove {RUN_FILES[0]}"
+    assert (
+        page.evaluate("document.activeElement.getAttribute('aria-label')")
+        == f"remove {RUN_FILES[0]}"
+    )
     page.reload()
 
 
@@ -279,7 +318,8 @@ def test_run_validation_error_is_shown_next_to_the_file(page):
     assert "not a file of the unified format" in client_side.inner_text()
     page.click('li[data-file="notes.txt"] button')
     page.wait_for_selector("#run-upload[data-checked='1']")
-    assert page.locator("ul.files li.has-error").count() == 0  # the bad cell is for the server to find
+    # the bad cell is for the server to find
+    assert page.locator("ul.files li.has-error").count() == 0
     page.click("#run-upload button[type=submit]")  # without the chair height the protocol scores by
     missing = page.locator("#cond-chair_height_pct ~ .file-error")
     missing.wait_for()
@@ -308,7 +348,10 @@ def test_real_run_upload_status_results_and_plots(page):
     assert page.inner_text("#run-status") in ("queued", "running")  # jobs take seconds
     assert "updates by itself" in page.inner_text("#live-note")
     polls = []
-    page.on("request", lambda request: polls.append(request.url) if "/api/v1/runs/" in request.url else None)
+    page.on(
+        "request",
+        lambda request: polls.append(request.url) if "/api/v1/runs/" in request.url else None,
+    )
     # the status badge updates by polling, then the page reloads with the results
     page.wait_for_selector("#run-status.succeeded, #run-status.failed", timeout=180_000)
     assert page.inner_text("#run-status") == "succeeded", page.inner_text("#jobs")
@@ -320,9 +363,14 @@ def test_real_run_upload_status_results_and_plots(page):
         assert trajectories[name] == TRIAL_FRAMES, plots
     assert trajectories["base of support at start (t = 0.00 s)"] >= 4  # a closed polygon
     assert {t["name"] for t in plots["plot-dist"]} == {"ZMP", "CoP", "capture point", "FPE"}
-    assert all(t["points"] == TRIAL_FRAMES for t in plots["plot-dist"] + plots["plot-am"] + plots["plot-chair"])
+    assert all(
+        t["points"] == TRIAL_FRAMES
+        for t in plots["plot-dist"] + plots["plot-am"] + plots["plot-chair"]
+    )
     # Plotly really drew the lines: the rendered figure holds the same data
-    drawn = page.evaluate("document.getElementById('plot-dist').data.map(t => t.y.filter(Number.isFinite).length)")
+    drawn = page.evaluate(
+        "document.getElementById('plot-dist').data.map(t => t.y.filter(Number.isFinite).length)"
+    )
     assert min(drawn) > TRIAL_FRAMES // 2, drawn
     # the protocol's PIs with units, then every other PI; seat-off marked on the time plots
     duration = page.locator("#pi-table tbody tr", has_text="sts_duration").locator("td")
@@ -354,7 +402,8 @@ def test_summary_follows_a_run_dropped_as_one_zip_and_leaderboard(page, base_url
     upload.wait_for_url(re.compile(r"/runs/\d+$"))
     run_id = upload.url.rsplit("/", 1)[1]
     inputs = httpx.get(f"{base_url}/api/v1/runs/{run_id}", timeout=30).json()["inputs"]
-    assert sorted(f["name"] for f in inputs) == sorted(RUN_FILES)  # the zip's members, folder dropped
+    # the zip's members, folder dropped
+    assert sorted(f["name"] for f in inputs) == sorted(RUN_FILES)
     # the summary page follows the new run's status and refreshes without a reload
     page.reload()
     page.evaluate("window.notReloaded = true")
@@ -365,14 +414,24 @@ def test_summary_follows_a_run_dropped_as_one_zip_and_leaderboard(page, base_url
                            arg=badge, timeout=120_000)
     page.wait_for_function("() => document.querySelectorAll('#levels tbody tr').length === 2")
     assert page.evaluate("window.notReloaded")
-    levels = [page.locator("#levels tbody tr").nth(i).locator("td").first.inner_text() for i in range(2)]
+    levels = [
+        page.locator("#levels tbody tr").nth(i).locator("td").first.inner_text() for i in range(2)
+    ]
     assert levels == ["105", "100"]  # easiest level first (lower is harder)
     assert all(t["points"] == 2 for t in page.evaluate("pibench.plots['plot-levels']"))
     # ... and the zip's run page shows its results
     upload.wait_for_selector("body[data-plots-ready='1']", timeout=60_000)
     assert upload.inner_text("#run-status") == "succeeded"
-    assert {t["name"]: t["points"] for t in upload.evaluate("pibench.plots['plot-bos']")}["ZMP"] == SECOND_FRAMES
-    assert upload.locator("#pi-table tbody tr", has_text="sts_success").locator("td").nth(1).inner_text() == "1"
+    assert {t["name"]: t["points"] for t in upload.evaluate("pibench.plots['plot-bos']")}[
+        "ZMP"
+    ] == SECOND_FRAMES
+    assert (
+        upload.locator("#pi-table tbody tr", has_text="sts_success")
+        .locator("td")
+        .nth(1)
+        .inner_text()
+        == "1"
+    )
     upload.close()
     assert low_contrast(page) == []
     shoot(page, "experiment-summary")
@@ -407,14 +466,19 @@ def run_status(base_url: str, run_id: int, wanted: set[str], timeout: float = 12
 def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
     """Jobs fail for real (a job timeout too small for the PI program to start); the run page says
     so with the log and a Retry button per job; after a restart with the normal timeout, Retry
-    re-runs the job, the page follows it live and shows the results it stored."""
+    re-runs the job, the page follows it live and shows the results it stored.
+    """
     data_dir = tmp_path / "data"
-    with running_server(data_dir, env={"PIBENCH_JOB_TIMEOUT": "0.2", "PIBENCH_MAX_ATTEMPTS": "1"}) as base:
+    with running_server(
+        data_dir, env={"PIBENCH_JOB_TIMEOUT": "0.2", "PIBENCH_MAX_ATTEMPTS": "1"}
+    ) as base:
         with httpx.Client(base_url=base, timeout=60) as client:
             robot = upload_robot(client).json()
             experiment = create_experiment(client, robot["id"])
             files = [("files", (name, (TRIAL / name).read_bytes())) for name in RUN_FILES]
-            response = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION)
+            response = client.post(
+                f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION
+            )
             assert response.status_code == 201, response.text
         run_id = response.json()["id"]
         assert run_status(base, run_id, {"failed", "succeeded"})["status"] == "failed"
@@ -428,7 +492,9 @@ def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
             assert "stopped (signal 9)" in text and "timed out after 0.2 s" in text, text
             assert "Read the log, then retry the job" in text
         assert page.locator("button[data-retry]").count() == 3
-        assert "No PI value was stored for this run" in page.inner_text("section[aria-labelledby=pis-h] .empty")
+        assert "No PI value was stored for this run" in page.inner_text(
+            "section[aria-labelledby=pis-h] .empty"
+        )
         assert accessibility_problems(page) == [] and low_contrast(page) == []
         shoot(page, "run-failed")
         page.context.close()
@@ -440,7 +506,8 @@ def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
             page.click(f"button[data-retry='{job}']")
         assert page.inner_text(f"tr[data-job='{job}'] .badge") in ("queued", "running")
         assert "updates by itself" in page.inner_text("#live-note")
-        page.wait_for_selector("body[data-plots-ready='1']", timeout=120_000)  # reloaded when it settled
+        # reloaded when it settled
+        page.wait_for_selector("body[data-plots-ready='1']", timeout=120_000)
         cells = page.locator(f"tr[data-job='{job}'] td")
         assert cells.nth(2).inner_text() == "succeeded" and cells.nth(3).inner_text() == "1"
         assert page.locator("button[data-retry]").count() == 2  # the other jobs are still failed

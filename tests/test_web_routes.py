@@ -7,16 +7,15 @@ In-process app (FastAPI TestClient, SQLite, no job worker: uploaded runs stay qu
 from __future__ import annotations
 
 import re
-from importlib import metadata
 from html.parser import HTMLParser
+from importlib import metadata
 
 import pytest
-from fastapi.testclient import TestClient
+from auth_helpers import api_client
+from conftest import STS_EXPERIMENT
+from test_api_fixtures import CONDITION, TRIAL_FILES, create_experiment, make_settings, upload_robot
 
 from app.web.routes import PLOTLY_FILE
-from auth_helpers import api_client
-from test_api_fixtures import CONDITION, TRIAL_FILES, create_experiment, make_settings, upload_robot
-from conftest import STS_EXPERIMENT
 
 
 class Blocks(HTMLParser):
@@ -48,7 +47,9 @@ class Blocks(HTMLParser):
 def blocks(html: str, css_class: str = "empty") -> list[dict]:
     parser = Blocks(css_class)
     parser.feed(html)
-    return [{"text": re.sub(r"\s+", " ", b["text"]).strip(), "links": b["links"]} for b in parser.blocks]
+    return [
+        {"text": re.sub(r"\s+", " ", b["text"]).strip(), "links": b["links"]} for b in parser.blocks
+    ]
 
 
 def page(client, path: str, status: int = 200) -> str:
@@ -96,8 +97,12 @@ def test_experiment_without_runs_and_run_waiting_for_its_jobs(client):
     experiment = create_experiment(client, robot["id"])
     [summary] = blocks(page(client, f"/experiments/{experiment['id']}"))
     assert summary["text"].startswith("No run yet. Upload the first run below")
-    files = [("files", (name, (STS_EXPERIMENT / "477_104" / name).read_bytes())) for name in TRIAL_FILES]
-    response = client.post(f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION)
+    files = [
+        ("files", (name, (STS_EXPERIMENT / "477_104" / name).read_bytes())) for name in TRIAL_FILES
+    ]
+    response = client.post(
+        f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION
+    )
     assert response.status_code == 201, response.text
     run = response.json()["id"]
     html = page(client, f"/runs/{run}")  # no worker here: the jobs stay queued
@@ -105,7 +110,8 @@ def test_experiment_without_runs_and_run_waiting_for_its_jobs(client):
     assert 'id="run-status" class="badge queued"' in html
     assert "plots-h" not in html and "pis-h" not in html  # no plot or PI table before results
     versioned = f'href="/static/plotly.min.js?v={metadata.version("plotly")}"'
-    assert versioned in page(client, f"/experiments/{experiment['id']}")  # preloaded once runs exist
+    # preloaded once runs exist
+    assert versioned in page(client, f"/experiments/{experiment['id']}")
     data = client.get(f"/runs/{run}/plot-data.json")
     assert data.status_code == 404 and "no per-frame metrics table" in data.json()["detail"]
 
@@ -123,7 +129,8 @@ def test_error_pages_say_what_went_wrong_and_where_to_go(client, path, status, m
     [alert] = blocks(html, "alert")
     assert message in alert["text"], alert
     main = html.split('<main id="main"')[1].split("</main>")[0]
-    assert re.findall(r'href="([^"]+)"', main) == ["/", "/robots", "/experiments/new"]  # the ways on
+    # the ways on
+    assert re.findall(r'href="([^"]+)"', main) == ["/", "/robots", "/experiments/new"]
 
 
 

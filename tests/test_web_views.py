@@ -1,5 +1,6 @@
 """Server-side pieces of the web pages, without a browser: the kinematic-tree drawing, the base of
-support drawn under the trajectories, and the shaping of PI values for the tables."""
+support drawn under the trajectories, and the shaping of PI values for the tables.
+"""
 
 from __future__ import annotations
 
@@ -8,11 +9,11 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import STS_EXPERIMENT
 
 from app.web import views
 from app.web.kinematic_tree import link_origins, render_kinematic_tree_svg
 from app.web.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
-from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
 from pi_algorithms.metrics.support import signed_distance_to_hull
 
@@ -33,7 +34,9 @@ def test_link_origins_match_pinocchio_forward_kinematics_at_zero():
 
 
 def test_tree_svg_labels_feet_by_joint_name_and_rejects_bad_urdf(tmp_path):
-    svg = render_kinematic_tree_svg(URDF, {"leg_left_6_joint": "left foot", "right_sole_link": "right sole"})
+    svg = render_kinematic_tree_svg(
+        URDF, {"leg_left_6_joint": "left foot", "right_sole_link": "right sole"}
+    )
     assert svg.lstrip().startswith("<?xml") and "<svg" in svg
     assert "left foot" in svg and "right sole" in svg
     broken = tmp_path / "broken.urdf"
@@ -45,7 +48,8 @@ def test_tree_svg_labels_feet_by_joint_name_and_rejects_bad_urdf(tmp_path):
 
 def test_support_polygon_is_the_one_the_bos_distances_were_computed_against():
     """The polygon drawn under the trajectories, rebuilt by the web layer, gives the pipeline's own
-    signed distances for ZMP, CoP, CP and FPE at the first and last frame."""
+    signed distances for ZMP, CoP, CP and FPE at the first and last frame.
+    """
     from pi_algorithms.pipeline import compute_run
 
     trial = STS_EXPERIMENT / "477_104"
@@ -74,10 +78,18 @@ def test_same_polygon_ignores_vertex_order_not_motion():
 def test_display_of_every_eurobench_type():
     assert views.display_value({"type": "scalar", "value": 0.0412345}) == "0.04123"
     assert views.display_value({"type": "scalar", "value": float("nan")}) == "—"
-    assert views.display_value({"type": "vector", "value": [1.0, 2.5], "label": ["a", "b"]}) == "a: 1, b: 2.5"
+    assert (
+        views.display_value({"type": "vector", "value": [1.0, 2.5], "label": ["a", "b"]})
+        == "a: 1, b: 2.5"
+    )
     assert views.display_value({"type": "vector", "value": list(range(10))}) == "10 values, 0 … 9"
-    assert views.display_value({"type": "matrix", "value": [[1, 2, 3], [4, 5, 6]]}) == "2 × 3 matrix"
-    assert views.display_value({"type": "vector_of_vector", "values": [{"value": [1]}] * 3}) == "3 vectors"
+    assert (
+        views.display_value({"type": "matrix", "value": [[1, 2, 3], [4, 5, 6]]}) == "2 × 3 matrix"
+    )
+    assert (
+        views.display_value({"type": "vector_of_vector", "values": [{"value": [1]}] * 3})
+        == "3 vectors"
+    )
     assert views.display_value({"type": "vector_of_matrix", "value": [{}, {}]}) == "2 matrices"
     assert views.display_value({"type": "string", "value": "ok"}) == "ok"
 
@@ -93,7 +105,9 @@ def test_pi_rows_follow_the_protocol_then_list_the_rest():
 
 
 def test_facts_get_captions_with_units():
-    scalars, lists = views.split_facts({"mass_model": 77.6, "foot_frames": {"left": "a"}, "joints": ["j1"]})
+    scalars, lists = views.split_facts(
+        {"mass_model": 77.6, "foot_frames": {"left": "a"}, "joints": ["j1"]}
+    )
     assert scalars == [("Mass, URDF [kg]", 77.6), ("Foot frames left", "a")]
     assert lists == [("Joints", ["j1"])]
 
@@ -101,7 +115,10 @@ def test_facts_get_captions_with_units():
 def test_timestamps_are_time_elements_and_validation_errors_name_the_parameter():
     from datetime import datetime
 
-    assert views.when(datetime(2026, 3, 4, 5, 6, 7)) == '<time datetime="2026-03-04T05:06:07">2026-03-04 05:06</time>'
+    assert (
+        views.when(datetime(2026, 3, 4, 5, 6, 7))
+        == '<time datetime="2026-03-04T05:06:07">2026-03-04 05:06</time>'
+    )
     assert views.when(None) == "—"
     errors = [{"loc": ("path", "run_id"), "msg": "Input should be a valid integer", "input": "abc"}]
     assert views.validation_message(errors) == "run_id 'abc': Input should be a valid integer"

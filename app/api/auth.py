@@ -97,7 +97,9 @@ def require_scope(principal: Principal, scope: str) -> Principal:
     return principal
 
 
-def guard_write(runtime: Runtime, headers: Mapping[str, str], cookies: Mapping[str, str]) -> Principal:
+def guard_write(
+    runtime: Runtime, headers: Mapping[str, str], cookies: Mapping[str, str]
+) -> Principal:
     """The checks of a state-changing request (see the module docstring)."""
     check_origin(headers, runtime.settings)
     principal = require_scope(resolve_principal(runtime, headers, cookies), "write")
@@ -123,7 +125,9 @@ class WriteGuard:
         request = Request(scope)
         runtime = scope["app"].state.runtime
         try:
-            principal = await run_in_threadpool(guard_write, runtime, request.headers, request.cookies)
+            principal = await run_in_threadpool(
+                guard_write, runtime, request.headers, request.cookies
+            )
         except ServiceError as exc:
             return await send_error(send, exc)
         scope.setdefault("state", {})["principal"] = principal
@@ -147,7 +151,9 @@ def current_principal(request: Request) -> Principal:
     return principal
 
 
-def reader(request: Request, principal: Annotated[Principal, Depends(current_principal)]) -> Principal:
+def reader(
+    request: Request, principal: Annotated[Principal, Depends(current_principal)]
+) -> Principal:
     """Anyone may read published data when ``public_read``; else a login or a token is needed."""
     if principal.via == "anonymous" and not request.app.state.runtime.settings.public_read:
         raise Unauthorized(f"this service publishes nothing anonymously: {TOKEN_HINT}")

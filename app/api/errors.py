@@ -19,8 +19,12 @@ from pi_algorithms.errors import InputError
 
 log = logging.getLogger("pibench")
 #: OS errors that mean "the store cannot take writes now", with the message the client gets
-STORE_ERRNOS = {errno.EROFS: "the file store is read-only", errno.ENOSPC: "the file store is full",
-                errno.EDQUOT: "the file store is over its quota", errno.EACCES: "the file store is not writable"}
+STORE_ERRNOS = {
+    errno.EROFS: "the file store is read-only",
+    errno.ENOSPC: "the file store is full",
+    errno.EDQUOT: "the file store is over its quota",
+    errno.EACCES: "the file store is not writable",
+}
 #: SQLite / PostgreSQL messages of a database that cannot take writes
 DATABASE_UNAVAILABLE = ("readonly database", "read-only", "disk is full", "disk i/o error",
                         "no space left", "could not extend file")
@@ -33,11 +37,17 @@ def error_response(status: int, message: str, **detail) -> JSONResponse:
 def unavailable(exc: BaseException) -> Unavailable | None:
     """The 503 for an OS or database error caused by an unwritable store or database, else None."""
     if isinstance(exc, OSError) and exc.errno in STORE_ERRNOS:
-        return Unavailable(f"{STORE_ERRNOS[exc.errno]}: nothing was stored; try again later or tell the "
-                           "operator", reason=errno.errorcode[exc.errno])
-    if isinstance(exc, OperationalError) and any(m in str(exc.orig).lower() for m in DATABASE_UNAVAILABLE):
-        return Unavailable("the database cannot take writes now (read-only or full): nothing was stored",
-                           reason="database")
+        return Unavailable(
+            f"{STORE_ERRNOS[exc.errno]}: nothing was stored; try again later or tell the operator",
+            reason=errno.errorcode[exc.errno],
+        )
+    if isinstance(exc, OperationalError) and any(
+        m in str(exc.orig).lower() for m in DATABASE_UNAVAILABLE
+    ):
+        return Unavailable(
+            "the database cannot take writes now (read-only or full): nothing was stored",
+            reason="database",
+        )
     return None
 
 
@@ -71,4 +81,6 @@ def install_error_handlers(app: FastAPI) -> None:
 
 def internal_error(request: Request, exc: Exception) -> JSONResponse:
     log.error("unexpected error on %s %s", request.method, request.url.path, exc_info=exc)
-    return error_response(500, "internal error: the server could not answer this request; it is logged")
+    return error_response(
+        500, "internal error: the server could not answer this request; it is logged"
+    )

@@ -2,9 +2,10 @@
 
 ``GET /api/v1/runs/{id}``, ``/results[?format=json|csv]`` and ``/metrics[?format=json]`` are the
 views polled by dashboards and scripts (app.services.views). When the view's cached body is fresh
-(checked less than a TTL ago; ``ViewCache.peek``), this middleware sends it straight away: no routing, dependencies or thread pool (~0.05 ms instead
-of ~0.4 ms of server CPU per request). Any other request, or a view that must be re-checked,
-goes through the app as usual, whose route re-checks the view and refills the cache.
+(checked less than a TTL ago; ``ViewCache.peek``), this middleware sends it straight away: no
+routing, dependencies or thread pool (~0.05 ms instead of ~0.4 ms of server CPU per request). Any
+other request, or a view that must be re-checked, goes through the app as usual, whose route
+re-checks the view and refills the cache.
 """
 
 from __future__ import annotations

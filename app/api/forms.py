@@ -13,19 +13,41 @@ from app.services.runs import parse_condition_value
 
 MAX_FIELDS = 100
 
-RUN_FORM_OPENAPI = {"requestBody": {"required": True, "content": {"multipart/form-data": {"schema": {
-    "type": "object", "required": ["files"],
-    "properties": {
-        "files": {"type": "array", "items": {"type": "string", "format": "binary"},
-                  "description": "pos/vel/acc/trq/ftl/ftr/ext_wrench/chair*.csv (+ condition.yaml), or one zip"},
-        "chair_height_pct": {"type": "number"}, "foot_position_pct": {"type": "number"},
-        "repetition": {"type": "integer"}},
-    "additionalProperties": {"type": "string", "description": "further condition fields"}}}}}}
+RUN_FORM_OPENAPI = {
+    "requestBody": {
+        "required": True,
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["files"],
+                    "properties": {
+                        "files": {
+                            "type": "array",
+                            "items": {"type": "string", "format": "binary"},
+                            "description": "pos/vel/acc/trq/ftl/ftr/ext_wrench/chair*.csv (+ "
+                            "condition.yaml), or one zip",
+                        },
+                        "chair_height_pct": {"type": "number"},
+                        "foot_position_pct": {"type": "number"},
+                        "repetition": {"type": "integer"},
+                    },
+                    "additionalProperties": {
+                        "type": "string",
+                        "description": "further condition fields",
+                    },
+                }
+            }
+        },
+    }
+}
 
 
 async def read_run_form(request: Request, settings: Settings
                         ) -> tuple[list[tuple[str | None, BinaryIO]], dict[str, Any]]:
-    """``(uploads, condition)``: files of field ``files``; every other field is a condition value."""
+    """``(uploads, condition)``: files of field ``files``; every other field is a condition
+    value.
+    """
     if not request.headers.get("content-type", "").startswith("multipart/form-data"):
         raise Invalid("send the run as multipart/form-data with the files in the field 'files'",
                       field="files")

@@ -14,12 +14,19 @@ HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8000, help="port (default 8000)")
-    parser.add_argument("--data-dir", type=Path, default=None,
-                        help="file store + SQLite folder (default: $PIBENCH_DATA_DIR or ./pibench-data)")
+    parser.add_argument(
+        "--data-dir",
+        type=Path,
+        default=None,
+        help="file store + SQLite folder (default: $PIBENCH_DATA_DIR or ./pibench-data)",
+    )
     parser.add_argument("--workers", type=int, default=None,
                         help="in-process worker threads (default: $PIBENCH_WORKERS or 2)")
-    parser.add_argument("--access-log", action="store_true",
-                        help="log every request (off by default: it doubles the CPU cost of a cached query)")
+    parser.add_argument(
+        "--access-log",
+        action="store_true",
+        help="log every request (off by default: it doubles the CPU cost of a cached query)",
+    )
     parser.add_argument("--no-samples", action="store_true",
                         help="do not load the bundled REEM-C robot and sit-to-stand experiments")
 
@@ -65,9 +72,17 @@ def main(args: argparse.Namespace) -> int:
         if not args.no_samples:
             load_sample_experiments(runtime)
     except (OSError, OperationalError) as exc:
-        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(getattr(exc, "orig", exc))
-        print(f"pibench: cannot use the data dir {settings.data_dir}: {reason} (make it writable or choose "
-              "another with --data-dir)", file=sys.stderr)
+        reason = (
+            exc.strerror
+            if isinstance(exc, OSError) and exc.strerror
+            else str(getattr(exc, "orig", exc))
+        )
+        print(
+            f"pibench: cannot use the data dir {settings.data_dir}: {reason} (make it writable or "
+            "choose "
+            "another with --data-dir)",
+            file=sys.stderr,
+        )
         return 1
     print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
           f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)

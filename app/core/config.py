@@ -70,7 +70,8 @@ class Settings(BaseSettings):
     sweep_seconds: float = 5.0
     poll_seconds: float = 0.5
     max_attempts: int = 3
-    #: root of the per-job temp dirs (default ``<system temp>/pibench-jobs``); keep it on a local disk
+    #: root of the per-job temp dirs (default ``<system temp>/pibench-jobs``); keep it on a local
+    #: disk
     job_work_dir: Path | None = None
 
     # accounts (docs/service.md, "Accounts and access")
@@ -106,7 +107,8 @@ class Settings(BaseSettings):
     @property
     def auth_mode(self) -> Literal["local", "tokens"]:
         """The access mode in force: ``auto`` means tokens here (``pibench serve`` resolves it
-        from its bind address first)."""
+        from its bind address first).
+        """
         return "local" if self.auth == "local" else "tokens"
 
     @property

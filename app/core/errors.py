@@ -61,7 +61,9 @@ class Unauthorized(ServiceError):
 
 
 class Forbidden(ServiceError):
-    """Known caller, not allowed: scope too small, another lab's data, a foreign Origin, no CSRF token."""
+    """Known caller, not allowed: scope too small, another lab's data, a foreign Origin, no CSRF
+    token.
+    """
 
     status_code = 403
 

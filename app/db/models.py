@@ -1,5 +1,6 @@
 """Tables: files, robots (+ robot_files), protocols, experiments, runs (+ run_files), jobs, results;
-accounts: labs, users, api_tokens, web_sessions, audit_events."""
+accounts: labs, users, api_tokens, web_sessions, audit_events.
+"""
 
 from __future__ import annotations
 
@@ -136,7 +137,8 @@ class Job(Base):
 
 class Result(Base):
     """One EUROBENCH PI value a job produced (the YAML document, type preserved); unique per job,
-    so a job's results are stored once however often it is re-run."""
+    so a job's results are stored once however often it is re-run.
+    """
 
     __tablename__ = "results"
     __table_args__ = (UniqueConstraint("job_id", "pi_name"),)

@@ -42,7 +42,8 @@ def celery_config(settings: Settings, celery_settings: CelerySettings) -> dict:
     return {
         "broker_url": celery_settings.broker_url,
         "broker_connection_retry_on_startup": True,
-        # a message stays in the broker until its task returned: a worker killed mid-job loses nothing
+        # a message stays in the broker until its task returned: a worker killed mid-job loses
+        # nothing
         "task_acks_late": True,
         "task_reject_on_worker_lost": True,
         "worker_prefetch_multiplier": 1,
@@ -58,7 +59,9 @@ def celery_config(settings: Settings, celery_settings: CelerySettings) -> dict:
     }
 
 
-def make_celery(settings: Settings | None = None, celery_settings: CelerySettings | None = None) -> Celery:
+def make_celery(
+    settings: Settings | None = None, celery_settings: CelerySettings | None = None
+) -> Celery:
     """A Celery app configured from the environment (or the given settings), tasks registered."""
     settings = settings or get_settings()
     celery_settings = celery_settings or CelerySettings()

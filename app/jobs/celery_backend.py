@@ -57,7 +57,8 @@ class CeleryBackend(JobBackend):
 
     def enqueue(self, job_ids: Sequence[int]) -> None:
         """Send one task per job. With the broker unreachable (after Celery's publish retries) the
-        jobs stay ``queued`` in the database and a worker's sweeper re-sends them later."""
+        jobs stay ``queued`` in the database and a worker's sweeper re-sends them later.
+        """
         try:
             for job_id in job_ids:
                 self.app.send_task(RUN_JOB, args=[int(job_id)])
@@ -80,13 +81,19 @@ class CeleryBackend(JobBackend):
 
     def resend_lost(self, age_seconds: float) -> list[int]:
         """Re-send jobs ``queued`` for more than ``age_seconds`` while the broker holds no message:
-        theirs was lost (broker data lost, API stopped between commit and send)."""
+        theirs was lost (broker data lost, API stopped between commit and send).
+        """
         if self.broker_backlog() > 0:
             return []
         cutoff = utcnow() - timedelta(seconds=age_seconds)
         with self.queue.sessions() as session:
-            ids = list(session.scalars(select(Job.id).where(Job.status == "queued", Job.created_at < cutoff)
-                                       .order_by(Job.id)))
+            ids = list(
+                session.scalars(
+                    select(Job.id)
+                    .where(Job.status == "queued", Job.created_at < cutoff)
+                    .order_by(Job.id)
+                )
+            )
         self.enqueue(ids)
         return ids
 
@@ -129,7 +136,9 @@ def worker_runtime(app: Celery) -> Runtime:
 
 def run_job(app: Celery, job_id: int) -> str:
     """Claim job ``job_id`` and run it: ``"finished"`` (outcome stored), ``"lost"`` (the lease was
-    lost meanwhile: outcome dropped) or ``"skipped"`` (not queued: done, running elsewhere, cancelled)."""
+    lost meanwhile: outcome dropped) or ``"skipped"`` (not queued: done, running elsewhere,
+    cancelled).
+    """
     runtime = worker_runtime(app)
     worker = runtime.make_worker(runtime.backend, "celery")
     claim = runtime.backend.claim(worker.worker_id, job_id)
@@ -138,7 +147,9 @@ def run_job(app: Celery, job_id: int) -> str:
             status = session.scalar(select(Job.status).where(Job.id == job_id))
         log.info("job %s skipped: %s", job_id, status or "unknown job")
         return "skipped"
-    log.info("job %s (%s) attempt %s on %s", job_id, claim.pi_program, claim.attempt, worker.worker_id)
+    log.info(
+        "job %s (%s) attempt %s on %s", job_id, claim.pi_program, claim.attempt, worker.worker_id
+    )
     if worker.executor.execute(claim, runtime.backend):
         log.info("job %s finished", job_id)
         return "finished"
@@ -148,7 +159,8 @@ def run_job(app: Celery, job_id: int) -> str:
 
 def sweep_loop(app: Celery, stop: threading.Event) -> None:
     """Every ``sweep_seconds`` until ``stop``: re-queue and re-send jobs whose lease expired, and
-    re-send queued jobs the broker lost."""
+    re-send queued jobs the broker lost.
+    """
     settings: Settings = app.pibench_settings
     while not stop.wait(settings.sweep_seconds):
         try:
@@ -188,9 +200,16 @@ def register(app: Celery) -> None:
     """Add the ``pibench.run_job`` task and the sweeper to ``app``."""
     celery_settings = app.pibench_celery_settings
 
-    @app.task(name=RUN_JOB, shared=False, acks_late=True, autoretry_for=TRANSIENT, retry_backoff=True,
-              retry_backoff_max=celery_settings.retry_backoff_max, retry_jitter=True,
-              max_retries=celery_settings.max_retries)
+    @app.task(
+        name=RUN_JOB,
+        shared=False,
+        acks_late=True,
+        autoretry_for=TRANSIENT,
+        retry_backoff=True,
+        retry_backoff_max=celery_settings.retry_backoff_max,
+        retry_jitter=True,
+        max_retries=celery_settings.max_retries,
+    )
     def _run_job(job_id: int) -> str:
         return run_job(app, job_id)
 

@@ -27,7 +27,9 @@ def settings_env(settings: Settings, celery_settings: CelerySettings) -> dict[st
     for prefix, model in (("PIBENCH_", settings), ("PIBENCH_CELERY_", celery_settings)):
         for key, value in model.model_dump().items():
             if value is not None:
-                env[f"{prefix}{key.upper()}"] = json.dumps(value) if isinstance(value, list) else str(value)
+                env[f"{prefix}{key.upper()}"] = (
+                    json.dumps(value) if isinstance(value, list) else str(value)
+                )
     return env
 
 

@@ -16,7 +16,7 @@ from app.jobs.queue import Claim, JobOutcome
 from app.jobs.runners import Runner, RunSpec
 from app.jobs.workdir import job_dir, remove_orphans
 from app.services.pi_core import materialize
-from app.services.robots import robot_file_keys, get_robot
+from app.services.robots import get_robot, robot_file_keys
 from app.services.runs import CONDITION_YAML, run_input_keys
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError

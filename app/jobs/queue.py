@@ -88,13 +88,23 @@ class JobQueue:
         return self._finish(claim, outcome, status)
 
     def _finish(self, claim: Claim, outcome: JobOutcome, status: str) -> bool:
-        stmt = (update(Job).where(Job.id == claim.job_id, Job.status == "running",
-                                  Job.lease_owner == claim.token)
-                .values(status=status, finished_at=utcnow(), lease_owner=None, lease_expires_at=None,
-                        exit_code=outcome.exit_code, log=outcome.log, error=outcome.error,
-                        runner=outcome.runner, program=outcome.program,
-                        program_version=outcome.program_version)
-                .execution_options(synchronize_session=False))
+        stmt = (
+            update(Job)
+            .where(Job.id == claim.job_id, Job.status == "running", Job.lease_owner == claim.token)
+            .values(
+                status=status,
+                finished_at=utcnow(),
+                lease_owner=None,
+                lease_expires_at=None,
+                exit_code=outcome.exit_code,
+                log=outcome.log,
+                error=outcome.error,
+                runner=outcome.runner,
+                program=outcome.program,
+                program_version=outcome.program_version,
+            )
+            .execution_options(synchronize_session=False)
+        )
         with self.sessions.begin() as session:  # the guarded UPDATE first: it takes the lock
             if session.execute(stmt).rowcount != 1:
                 session.execute(self._cancelled_log(claim, outcome))
@@ -125,10 +135,18 @@ class JobQueue:
         requeue = (update(Job).where(*expired, Job.attempts < Job.max_attempts)
                    .values(status="queued", lease_owner=None, lease_expires_at=None, error=lost)
                    .returning(Job.id).execution_options(synchronize_session=False))
-        give_up = (update(Job).where(*expired, Job.attempts >= Job.max_attempts)
-                   .values(status="failed", lease_owner=None, lease_expires_at=None, finished_at=now,
-                           error=f"{lost}; no attempts left")
-                   .execution_options(synchronize_session=False))
+        give_up = (
+            update(Job)
+            .where(*expired, Job.attempts >= Job.max_attempts)
+            .values(
+                status="failed",
+                lease_owner=None,
+                lease_expires_at=None,
+                finished_at=now,
+                error=f"{lost}; no attempts left",
+            )
+            .execution_options(synchronize_session=False)
+        )
         with self.sessions.begin() as session:
             ids = list(session.scalars(requeue))
             session.execute(give_up)
@@ -136,7 +154,8 @@ class JobQueue:
 
     def cancel(self, job_id: int) -> bool:
         """Cancel a queued or running job (a running one is stopped at its next heartbeat). The
-        lease owner stays recorded until that attempt reports, so its log is kept."""
+        lease owner stays recorded until that attempt reports, so its log is kept.
+        """
         stmt = (update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE))
                 .values(status="cancelled", finished_at=utcnow(), lease_expires_at=None)
                 .execution_options(synchronize_session=False))

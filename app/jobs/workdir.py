@@ -54,7 +54,8 @@ def _age(path: Path) -> float:
 
 def remove_orphans(root: Path, pattern: str = "job*-*") -> list[Path]:
     """Delete the folders ``root/<pattern>`` whose process is gone (job folders by default);
-    returns them."""
+    returns them.
+    """
     removed = []
     for path in root.glob(pattern):
         try:

@@ -1,5 +1,6 @@
 """The worker loop: sweep expired leases (and orphaned job dirs) now and then, claim a job,
-execute it, repeat."""
+execute it, repeat.
+"""
 
 from __future__ import annotations
 

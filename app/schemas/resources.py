@@ -19,7 +19,9 @@ class FileInfo(ORMModel):
 class RobotOut(ORMModel):
     id: int
     name: str
-    facts: dict[str, Any] = Field(description="mass_model/mass_nominal (kg), dof, joints, foot frames")
+    facts: dict[str, Any] = Field(
+        description="mass_model/mass_nominal (kg), dof, joints, foot frames"
+    )
     files: list[FileInfo]
     lab_id: int | None = Field(description="owning lab (None: data from before accounts)")
     published: bool = Field(description="readable by everyone; else by its lab and admins")

@@ -45,7 +45,9 @@ class Principal:
     @property
     def rate_key(self) -> str:
         """What the write rate limit counts by: the token, else the user."""
-        return f"token:{self.token_id}" if self.token_id is not None else f"{self.via}:{self.user_id}"
+        return (
+            f"token:{self.token_id}" if self.token_id is not None else f"{self.via}:{self.user_id}"
+        )
 
     def can_read(self, row: Robot | Experiment) -> bool:
         return row.published or self.owns(row)
@@ -70,7 +72,9 @@ def visible(model: type[Robot] | type[Experiment], principal: Principal) -> Colu
     return or_(model.published.is_(True), own)
 
 
-def readable(session: Session, principal: Principal, model: type[Owned], key: int, what: str) -> Owned:
+def readable(
+    session: Session, principal: Principal, model: type[Owned], key: int, what: str
+) -> Owned:
     """The row, or 404 ("<what> <key> does not exist") when it is missing or not readable."""
     row = get_or_not_found(session, model, key, what)
     if not principal.can_read(row):
@@ -84,7 +88,9 @@ def check_owner(principal: Principal, row: Robot | Experiment | Run, what: str) 
                         f"change it", **{f"{what}_id": row.id})
 
 
-def writable(session: Session, principal: Principal, model: type[Owned], key: int, what: str) -> Owned:
+def writable(
+    session: Session, principal: Principal, model: type[Owned], key: int, what: str
+) -> Owned:
     """The row if the principal may change it: 404 when not readable, 403 when readable only."""
     row = readable(session, principal, model, key, what)
     check_owner(principal, row, what)
@@ -102,8 +108,13 @@ def readable_run(session: Session, principal: Principal, run_id: int) -> Run:
 
 def run_is_public(session: Session, run_id: int) -> bool:
     """Whether the run's experiment is published (its views may then be served to anyone)."""
-    return bool(session.scalar(select(Experiment.published).join(Run, Run.experiment_id == Experiment.id)
-                               .where(Run.id == run_id)))
+    return bool(
+        session.scalar(
+            select(Experiment.published)
+            .join(Run, Run.experiment_id == Experiment.id)
+            .where(Run.id == run_id)
+        )
+    )
 
 
 def writable_job(session: Session, principal: Principal, job_id: int) -> Job:

@@ -51,12 +51,17 @@ def check_password(password: str, stored: str | None) -> bool:
     if not stored:
         return False
     _, n, r, p, salt, digest = stored.split("$")
-    actual = hashlib.scrypt(password.encode(), salt=bytes.fromhex(salt), n=int(n), r=int(r), p=int(p))
+    actual = hashlib.scrypt(
+        password.encode(), salt=bytes.fromhex(salt), n=int(n), r=int(r), p=int(p)
+    )
     return hmac.compare_digest(actual.hex(), digest)
 
 
 def _check_name(name: str, what: str) -> str:
-    if not (1 <= len(name) <= 100) or not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
+    if (
+        not (1 <= len(name) <= 100)
+        or not name.replace("-", "").replace("_", "").replace(".", "").isalnum()
+    ):
         raise Invalid(f"{what} name must be 1-100 letters, digits, '-', '_' or '.', got {name!r}",
                       field="name")
     return name
@@ -100,7 +105,9 @@ def create_user(session: Session, actor: Principal, lab_id: int, name: str, role
                 password_hash=hash_password(password) if password else None)
     session.add(user)
     session.flush()
-    audit.record(session, actor, "user.create", "user", user.id, name=name, lab_id=lab_id, role=role)
+    audit.record(
+        session, actor, "user.create", "user", user.id, name=name, lab_id=lab_id, role=role
+    )
     session.commit()
     return user
 
@@ -157,7 +164,9 @@ def list_tokens(session: Session, actor: Principal) -> list[ApiToken]:
 
 
 def _principal(user: User, via: str, scope: str, **extra) -> Principal:
-    return Principal(via=via, scope=scope, user_id=user.id, lab_id=user.lab_id, name=user.name, **extra)
+    return Principal(
+        via=via, scope=scope, user_id=user.id, lab_id=user.lab_id, name=user.name, **extra
+    )
 
 
 def principal_for_token(session: Session, secret: str) -> Principal | None:
@@ -185,12 +194,20 @@ def principal_for_session(session: Session, cookie: str) -> Principal | None:
     return _principal(row.user, "session", max_scope(row.user), csrf=row.csrf_token)
 
 
-def login(session: Session, settings: Settings, name: str, password: str) -> tuple[str, User] | None:
+def login(
+    session: Session, settings: Settings, name: str, password: str
+) -> tuple[str, User] | None:
     """``(session cookie, user)`` when the password is right, else None (audited either way)."""
     user = session.scalar(select(User).where(User.name == name))
     if user is None or user.disabled or not check_password(password, user.password_hash):
-        audit.record(session, Principal(name=name), "login.failed", "user", user.id if user else None,
-                     name=name[:100])
+        audit.record(
+            session,
+            Principal(name=name),
+            "login.failed",
+            "user",
+            user.id if user else None,
+            name=name[:100],
+        )
         session.commit()
         return None
     cookie = start_session(session, settings, user)
@@ -235,7 +252,8 @@ class LocalAdmin:
 def ensure_local_admin(sessions: sessionmaker, settings: Settings) -> LocalAdmin:
     """On a database without users: lab ``local``, its admin ``admin`` with a token and a
     password written to ``settings.admin_credentials_file`` (mode 0600). Safe against a
-    concurrent first start of another process (the unique names decide)."""
+    concurrent first start of another process (the unique names decide).
+    """
     with sessions() as session:
         admin = session.scalar(select(User).where(User.role == "admin").order_by(User.id))
         if admin is not None:
@@ -252,7 +270,9 @@ def _create_local_admin(session: Session, settings: Settings) -> LocalAdmin:
     session.add(lab)
     session.flush()
     password = secrets.token_urlsafe(16)
-    user = User(lab_id=lab.id, name=LOCAL_ADMIN, role="admin", password_hash=hash_password(password))
+    user = User(
+        lab_id=lab.id, name=LOCAL_ADMIN, role="admin", password_hash=hash_password(password)
+    )
     session.add(user)
     session.flush()
     actor = system_principal(lab.id)

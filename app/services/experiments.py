@@ -9,10 +9,10 @@ from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
 
 from app.core.errors import Invalid
+from app.db.models import Experiment, Protocol, Robot
 from app.services import audit
 from app.services.access import Principal
 from app.services.lookup import get_or_not_found, in_db_range
-from app.db.models import Experiment, Protocol, Robot
 from app.services.pagination import Page, paginate
 
 

@@ -24,7 +24,8 @@ def escape_cell(value) -> str:
 
 def results_csv(rows: Iterable[dict]) -> str:
     """One row per (run, program, PI): run_id, condition, program, pi, type, unit, value (JSON
-    for non-scalars)."""
+    for non-scalars).
+    """
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     header = ["run_id", "condition", "program", "pi", "type", "unit", "value"]
@@ -32,7 +33,15 @@ def results_csv(rows: Iterable[dict]) -> str:
     for row in rows:
         doc = row["value"]
         value = doc.get("value", doc.get("values"))
-        writer.writerow([escape_cell(row["run_id"]), escape_cell(row["condition"]),
-                         escape_cell(row["program"]), escape_cell(row["pi"]), escape_cell(doc.get("type")),
-                         escape_cell(doc.get("unit")), escape_cell(value)])
+        writer.writerow(
+            [
+                escape_cell(row["run_id"]),
+                escape_cell(row["condition"]),
+                escape_cell(row["program"]),
+                escape_cell(row["pi"]),
+                escape_cell(doc.get("type")),
+                escape_cell(doc.get("unit")),
+                escape_cell(value),
+            ]
+        )
     return out.getvalue()

@@ -51,16 +51,22 @@ def _get_pool(settings: Settings) -> ProcessPoolExecutor:
         if _pool is None or _pool_key != key:
             if _pool is not None:
                 _pool.shutdown(wait=False, cancel_futures=True)
-            _pool = ProcessPoolExecutor(settings.parse_workers, mp_context=multiprocessing.get_context("spawn"),
-                                        initializer=_limit_memory, initargs=(settings.parse_memory_bytes,),
-                                        max_tasks_per_child=TASKS_PER_WORKER)
+            _pool = ProcessPoolExecutor(
+                settings.parse_workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_limit_memory,
+                initargs=(settings.parse_memory_bytes,),
+                max_tasks_per_child=TASKS_PER_WORKER,
+            )
             _pool_key = key
             _pool.submit(_ready).result(timeout=STARTUP_SECONDS)
         return _pool
 
 
 def _discard(pool: ProcessPoolExecutor) -> None:
-    """Kill the workers of ``pool`` (a call overran its time) and forget it; the next call starts afresh."""
+    """Kill the workers of ``pool`` (a call overran its time) and forget it; the next call starts
+    afresh.
+    """
     global _pool
     with _lock:
         for process in list((getattr(pool, "_processes", None) or {}).values()):
@@ -80,8 +86,9 @@ def shutdown() -> None:
 
 
 def run_isolated(settings: Settings, what: str, function: Callable[..., T], *args: Any) -> T:
-    """``function(*args)`` in a parse worker within the budgets; ``what`` names the upload for errors
-    (e.g. ``"the robot"``). ``function`` and its arguments must be picklable (module-level)."""
+    """``function(*args)`` in a parse worker within the budgets; ``what`` names the upload for
+    errors (e.g. ``"the robot"``). ``function`` and its arguments must be picklable (module-level).
+    """
     pool = _get_pool(settings)
     try:
         future = pool.submit(function, *args)
@@ -93,13 +100,21 @@ def run_isolated(settings: Settings, what: str, function: Callable[..., T], *arg
         return future.result(timeout=settings.parse_timeout)
     except TimeoutError:
         _discard(pool)
-        raise Invalid(f"checking {what} took longer than {settings.parse_timeout:g} s: the upload is too "
-                      "large or too complex", limit_seconds=settings.parse_timeout) from None
+        raise Invalid(
+            f"checking {what} took longer than {settings.parse_timeout:g} s: the upload is too "
+            "large or too complex",
+            limit_seconds=settings.parse_timeout,
+        ) from None
     except MemoryError:
-        raise Invalid(f"checking {what} needs more than {settings.parse_memory_bytes // MiB} MiB of memory: "
-                      "the upload is too large or too complex",
-                      limit_bytes=settings.parse_memory_bytes) from None
+        raise Invalid(
+            f"checking {what} needs more than {settings.parse_memory_bytes // MiB} MiB of memory: "
+            "the upload is too large or too complex",
+            limit_bytes=settings.parse_memory_bytes,
+        ) from None
     except BrokenProcessPool:
         _discard(pool)
-        raise Invalid(f"checking {what} stopped its worker process (out of memory or crashed): the upload "
-                      "is too large or too complex", limit_bytes=settings.parse_memory_bytes) from None
+        raise Invalid(
+            f"checking {what} stopped its worker process (out of memory or crashed): the upload "
+            "is too large or too complex",
+            limit_bytes=settings.parse_memory_bytes,
+        ) from None

@@ -20,7 +20,8 @@ def in_db_range(key: int | str) -> bool:
 
 def get_or_not_found(session: Session, model: type[Row], key: int | str, what: str) -> Row:
     """``session.get(model, key)``; ``NotFound`` ("<what> <key> does not exist", with a
-    ``<what>_id`` detail) when there is no such row."""
+    ``<what>_id`` detail) when there is no such row.
+    """
     row = session.get(model, key) if in_db_range(key) else None
     if row is None:
         shown = repr(key) if isinstance(key, str) else key

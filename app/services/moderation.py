@@ -1,5 +1,6 @@
 """Changes owners (and admins) make after upload: rename, publish or unpublish robots and
-experiments; retract a run (kept for audit, left out of summaries and leaderboards) or restore it."""
+experiments; retract a run (kept for audit, left out of summaries and leaderboards) or restore it.
+"""
 
 from __future__ import annotations
 
@@ -32,13 +33,16 @@ def update(session: Session, principal: Principal, model: type[Robot] | type[Exp
 def update_experiment(session: Session, principal: Principal, experiment_id: int,
                       name: str | None, published: bool | None) -> Experiment:
     """``update`` of an experiment; publishing it needs its robot published (409 otherwise:
-    a published experiment shows its robot)."""
+    a published experiment shows its robot).
+    """
     if published:
         experiment = writable(session, principal, Experiment, experiment_id, "experiment")
         robot = session.get(Robot, experiment.robot_id)
         if not robot.published:
-            raise Conflict(f"publish robot {robot.id} first: a published experiment shows its robot",
-                           robot_id=robot.id)
+            raise Conflict(
+                f"publish robot {robot.id} first: a published experiment shows its robot",
+                robot_id=robot.id,
+            )
     return update(session, principal, Experiment, experiment_id, "experiment", name, published)
 
 

@@ -35,7 +35,9 @@ def invalid_from(exc: InputError) -> Invalid:
 
 
 def robot_facts(robot_yaml: Path, urdf: Path) -> dict[str, Any]:
-    """Load ``robot.yaml`` + the ``urdf`` file as the PI core does; facts: mass (kg), dof, joints, feet."""
+    """Load ``robot.yaml`` + the ``urdf`` file as the PI core does; facts: mass (kg), dof, joints,
+    feet.
+    """
     try:
         cfg = load_robot_config(robot_yaml, urdf_path=urdf)
         model = RobotModel.from_config(cfg)
@@ -44,9 +46,12 @@ def robot_facts(robot_yaml: Path, urdf: Path) -> dict[str, Any]:
     return model_facts(cfg, model)
 
 
-def check_robot(robot_yaml: Path, urdf: Path, mesh_names: list[str], max_links: int) -> dict[str, Any]:
-    """Run in a parse worker (``app.services.isolation``): the URDF checked by ``check_urdf``, then the
-    robot loaded as the PI core does; its facts."""
+def check_robot(
+    robot_yaml: Path, urdf: Path, mesh_names: list[str], max_links: int
+) -> dict[str, Any]:
+    """Run in a parse worker (``app.services.isolation``): the URDF checked by ``check_urdf``, then
+    the robot loaded as the PI core does; its facts.
+    """
     check_urdf(urdf.read_bytes(), urdf.name, mesh_names, max_links)
     return robot_facts(robot_yaml, urdf)
 
@@ -61,9 +66,14 @@ def model_facts(cfg, model) -> dict[str, Any]:
         "dof": int(model.nv),
         "actuated_joints": len(model.joint_names),
         "joints": list(model.joint_names),
-        "foot_frames": {"left": frame(model.foot_frames["l"]), "right": frame(model.foot_frames["r"])},
-        "wrench_frames": {"left": frame(model.wrench_frames["l"]),
-                          "right": frame(model.wrench_frames["r"])},
+        "foot_frames": {
+            "left": frame(model.foot_frames["l"]),
+            "right": frame(model.foot_frames["r"]),
+        },
+        "wrench_frames": {
+            "left": frame(model.wrench_frames["l"]),
+            "right": frame(model.wrench_frames["r"]),
+        },
         "leg_length": float(cfg.leg_length),
         "knee_height": None if cfg.knee_height is None else float(cfg.knee_height),
     }
@@ -71,7 +81,8 @@ def model_facts(cfg, model) -> dict[str, Any]:
 
 def validate_run(robot_yaml: Path, urdf: Path, run_dir: Path) -> None:
     """Run in a parse worker: check the files' roles as PI programs will (by name), then read the
-    run with the core's reader."""
+    run with the core's reader.
+    """
     try:
         classify_inputs(sorted(run_dir.iterdir()))
         read_run(run_dir, RobotModel.from_config(load_robot_config(robot_yaml, urdf_path=urdf)))

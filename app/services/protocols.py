@@ -19,7 +19,6 @@ from pi_algorithms.protocol.schema import parse_protocol
 
 def sync_protocols(session: Session, protocols_dir: Path) -> list[str]:
     """Insert or update every protocol file of ``protocols_dir``; returns the protocol ids."""
-
     ids = []
     for path in sorted(Path(protocols_dir).glob("*.yaml")):
         protocol = load_protocol(path)  # the core's validation: a broken file fails at start

@@ -21,19 +21,25 @@ DAY = timedelta(hours=24)
 
 def lab_bytes(session: Session, lab_id: int) -> int:
     """Bytes of the distinct files the lab uploaded (its robots' files and its runs' inputs)."""
-    robot_files = (select(RobotFile.file_id.label("file_id")).join(Robot, Robot.id == RobotFile.robot_id)
-                   .where(Robot.lab_id == lab_id))
+    robot_files = (
+        select(RobotFile.file_id.label("file_id"))
+        .join(Robot, Robot.id == RobotFile.robot_id)
+        .where(Robot.lab_id == lab_id)
+    )
     run_files = (select(RunFile.file_id.label("file_id")).join(Run, Run.id == RunFile.run_id)
                  .where(Run.lab_id == lab_id, RunFile.kind == "input"))
     ids = union(robot_files, run_files).subquery()
-    total = session.scalar(select(func.sum(StoredFile.size)).where(StoredFile.id.in_(select(ids.c.file_id))))
+    total = session.scalar(
+        select(func.sum(StoredFile.size)).where(StoredFile.id.in_(select(ids.c.file_id)))
+    )
     return int(total or 0)
 
 
 def check_upload(session: Session, settings: Settings, lab_id: int | None, incoming_bytes: int,
                  is_run: bool) -> None:
     """429 when the lab already has its runs of the last 24 h (``is_run``); 413 when the upload
-    could take it over its byte quota. Rows without a lab (old data) are not limited."""
+    could take it over its byte quota. Rows without a lab (old data) are not limited.
+    """
     if lab_id is None:
         return
     if is_run and settings.lab_runs_per_day:

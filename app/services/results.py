@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 import orjson
-
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -29,7 +28,9 @@ METRICS_CSV = "metrics.csv"
 
 def precedence(session: Session, run: Run) -> list[str]:
     """The run's programs, most authoritative first."""
-    protocol_id = session.scalar(select(Experiment.protocol_id).where(Experiment.id == run.experiment_id))
+    protocol_id = session.scalar(
+        select(Experiment.protocol_id).where(Experiment.id == run.experiment_id)
+    )
     preferred = session.get(Protocol, protocol_id).pi_programs
     return [*preferred, *(j.pi_program for j in run.jobs if j.pi_program not in preferred)]
 
@@ -51,7 +52,9 @@ def _by_program(session: Session, run_ids: list[int]) -> dict[int, dict[str, dic
     return out
 
 
-def run_results(session: Session, run_id: int) -> tuple[dict[str, dict], dict[str, dict[str, dict]]]:
+def run_results(
+    session: Session, run_id: int
+) -> tuple[dict[str, dict], dict[str, dict[str, dict]]]:
     """``(merged PI values, values by program)`` of a run (EUROBENCH documents, type kept)."""
     run = get_run(session, run_id)
     by_program = _by_program(session, [run_id])[run_id]
@@ -80,7 +83,9 @@ def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
 
 def experiment_rows(session: Session, experiment_id: int) -> list[dict[str, Any]]:
     get_experiment(session, experiment_id)
-    return _rows(session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id))))
+    return _rows(
+        session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id)))
+    )
 
 
 def run_file(session: Session, run_id: int, name: str) -> RunFile:
@@ -102,12 +107,15 @@ def metrics_file(session: Session, run_id: int) -> StoredFile:
         return run_file(session, run_id, METRICS_CSV).file
     except NotFound:
         get_run(session, run_id)
-        raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id) from None
+        raise NotFound(
+            f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id
+        ) from None
 
 
 def metrics_json(path: Path, run_id: int) -> bytes:
     """``metrics.csv`` as columnar JSON ``{"run_id", "frames", "columns": {name: [...]}}``; NaN and
-    infinities become null. Values are the CSV's floats."""
+    infinities become null. Values are the CSV's floats.
+    """
     frame = read_metrics_csv(path)  # an InputError names a bad row and column
     columns = {name: np.ascontiguousarray(frame[name].to_numpy(dtype=float)) for name in frame}
     return orjson.dumps({"run_id": run_id, "frames": len(frame), "columns": columns},

@@ -9,13 +9,13 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings
 from app.core.errors import Invalid
-from app.services.lookup import get_or_not_found
 from app.db.models import Robot, RobotFile
 from app.services import audit, pi_core
 from app.services.access import Principal
 from app.services.files import register_blob
-from app.services.pagination import Page, paginate
 from app.services.isolation import run_isolated
+from app.services.lookup import get_or_not_found
+from app.services.pagination import Page, paginate
 from app.storage.filestore import FileStore
 from app.storage.names import safe_name
 from app.storage.uploads import NamedBlob, store_uploads
@@ -29,7 +29,8 @@ ROBOT_YAML = "robot.yaml"
 
 def _urdf_name(doc: dict) -> str:
     """The URDF's name inside the robot folder: the file name robot.yaml's ``robotmodel`` refers to
-    (a relative path inside the robot's folder: the server never resolves it on its own disk)."""
+    (a relative path inside the robot's folder: the server never resolves it on its own disk).
+    """
     model = doc.get("robotmodel")
     if not isinstance(model, str) or not model:
         raise Invalid("robot.yaml: required key missing", file=ROBOT_YAML, key="robotmodel")
@@ -43,23 +44,42 @@ def _urdf_name(doc: dict) -> str:
     return safe_name(name, field="robotmodel")
 
 
-def create_robot(session: Session, store: FileStore, settings: Settings, owner: Principal,
-                 robot_yaml: Upload, urdf: Upload, extras: list[Upload], published: bool = False) -> Robot:
+def create_robot(
+    session: Session,
+    store: FileStore,
+    settings: Settings,
+    owner: Principal,
+    robot_yaml: Upload,
+    urdf: Upload,
+    extras: list[Upload],
+    published: bool = False,
+) -> Robot:
     """Store and validate a robot of ``owner``'s lab (safe URDF, its meshes uploaded); nothing is
-    recorded, and no blob kept, unless the PI core loads it (checked in a parse worker)."""
+    recorded, and no blob kept, unless the PI core loads it (checked in a parse worker).
+    """
     with store.scratch() as scratch:
         yaml_blob = scratch.put(robot_yaml[1], settings.max_file_bytes, ROBOT_YAML)
         config = load_yaml_mapping(store.read_bytes(yaml_blob.key), ROBOT_YAML)
         urdf_name = _urdf_name(config)
         if not (urdf[0] or "").lower().endswith(".urdf"):
-            raise Invalid(f"urdf: expected a .urdf file, got {urdf[0]!r}", field="urdf", file=urdf[0])
+            raise Invalid(
+                f"urdf: expected a .urdf file, got {urdf[0]!r}", field="urdf", file=urdf[0]
+            )
         files = [NamedBlob(ROBOT_YAML, yaml_blob),
                  NamedBlob(urdf_name, scratch.put(urdf[1], settings.max_urdf_bytes, urdf_name))]
-        files += store_uploads(scratch, extras, settings.max_file_bytes, settings.max_files_per_request,
-                               field="meshes", max_total_bytes=settings.max_request_bytes)
+        files += store_uploads(
+            scratch,
+            extras,
+            settings.max_file_bytes,
+            settings.max_files_per_request,
+            field="meshes",
+            max_total_bytes=settings.max_request_bytes,
+        )
         names = [f.name for f in files]
         if len(set(names)) != len(names):
-            raise Invalid("file names of robot.yaml, the URDF and the meshes must differ", field="meshes")
+            raise Invalid(
+                "file names of robot.yaml, the URDF and the meshes must differ", field="meshes"
+            )
         folder = scratch.folder("robot")
         pi_core.materialize(store, [(f.name, f.blob.key) for f in files[:2]], folder)
         facts = run_isolated(settings, "the robot", pi_core.check_robot, folder / ROBOT_YAML,

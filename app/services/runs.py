@@ -12,14 +12,14 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings
 from app.core.errors import Invalid
-from app.services.lookup import get_or_not_found
 from app.db.models import Experiment, Job, Protocol, Run, RunFile
 from app.services import audit, pi_core
 from app.services.access import Principal, writable
 from app.services.files import register_blob
+from app.services.isolation import run_isolated
+from app.services.lookup import get_or_not_found
 from app.services.pagination import Page, paginate
 from app.services.protocols import parsed_protocol
-from app.services.isolation import run_isolated
 from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys, robot_urdf_name
 from app.storage.filestore import FileStore
 from app.storage.uploads import NamedBlob, store_uploads
@@ -49,11 +49,16 @@ def _condition_from_file(data: bytes) -> dict[str, Any]:
 
 def _check_condition(protocol, condition: dict[str, Any]) -> None:
     """The condition must give the variables the protocol's score is computed over, each of the
-    type and in the range the protocol file gives (``Protocol.check_condition``)."""
+    type and in the range the protocol file gives (``Protocol.check_condition``).
+    """
     for name in (protocol.scoring.variable, *protocol.scoring.group_by):
         if name not in condition:
-            raise Invalid(f"the condition lacks {name!r} (a form field or a key of condition.yaml), "
-                          f"which protocol {protocol.id!r} scores by", key=name, field=name)
+            raise Invalid(
+                f"the condition lacks {name!r} (a form field or a key of condition.yaml), "
+                f"which protocol {protocol.id!r} scores by",
+                key=name,
+                field=name,
+            )
     try:
         protocol.check_condition(condition, CONDITION_YAML)
     except InputError as exc:
@@ -64,8 +69,11 @@ def _check_required_files(protocol, names: list[str]) -> None:
     """Every ``input_files.required`` pattern of the protocol must match a file of the job."""
     for pattern in protocol.required_files:
         if not any(fnmatch.fnmatchcase(name, pattern) for name in names):
-            raise Invalid(f"protocol {protocol.id!r} requires {pattern!r} but no such file was given",
-                          file=pattern, field="files")
+            raise Invalid(
+                f"protocol {protocol.id!r} requires {pattern!r} but no such file was given",
+                file=pattern,
+                field="files",
+            )
 
 
 def create_run(session: Session, store: FileStore, settings: Settings, owner: Principal,
@@ -73,20 +81,30 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
                condition: dict[str, Any]) -> Run:
     """Store, validate (in a parse worker) and record a run with its queued jobs, in an experiment
     ``owner`` may change: all or nothing, no blob kept for a rejected run. The run belongs to the
-    experiment's lab."""
+    experiment's lab.
+    """
     experiment = writable(session, owner, Experiment, experiment_id, "experiment")
     if not uploads:
-        raise Invalid("no files: send the run's files in the repeatable field 'files'", field="files")
+        raise Invalid(
+            "no files: send the run's files in the repeatable field 'files'", field="files"
+        )
     protocol = session.get(Protocol, experiment.protocol_id)
     spec = parsed_protocol(protocol)
     robot = get_robot(session, experiment.robot_id)
     with store.scratch() as scratch:
-        files = store_uploads(scratch, uploads, settings.max_file_bytes, settings.max_files_per_request,
-                              max_total_bytes=settings.max_request_bytes)
+        files = store_uploads(
+            scratch,
+            uploads,
+            settings.max_file_bytes,
+            settings.max_files_per_request,
+            max_total_bytes=settings.max_request_bytes,
+        )
         given = {f.name: f for f in files}
         if CONDITION_YAML in given:
-            condition = {**_condition_from_file(store.read_bytes(given.pop(CONDITION_YAML).blob.key)),
-                         **condition}
+            condition = {
+                **_condition_from_file(store.read_bytes(given.pop(CONDITION_YAML).blob.key)),
+                **condition,
+            }
         _check_condition(spec, condition)
         _check_required_files(spec, [*given, CONDITION_YAML, *(f.name for f in robot.files)])
         robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
@@ -126,7 +144,9 @@ def run_ids(session: Session, experiment_id: int) -> list[int]:
 
 
 def run_status(jobs: list[Job]) -> str:
-    """``succeeded`` when every job did; ``queued``/``running`` while any is active; else ``failed``."""
+    """``succeeded`` when every job did; ``queued``/``running`` while any is active; else
+    ``failed``.
+    """
     statuses = {job.status for job in jobs}
     if not jobs or statuses == {"succeeded"}:
         return "succeeded"

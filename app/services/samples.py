@@ -55,14 +55,18 @@ def load_sample_robot(runtime: Runtime) -> Robot:
         robot = session.scalar(select(Robot).where(Robot.name == SAMPLE_ROBOT).order_by(Robot.id))
         if robot is not None:
             return robot
-        with open(SAMPLE_DIR / "robot.yaml", "rb") as y, open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u:
+        with (
+            open(SAMPLE_DIR / "robot.yaml", "rb") as y,
+            open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u,
+        ):
             return create_robot(session, runtime.store, runtime.settings, sample_owner(runtime),
                                 ("robot.yaml", y), ("reemc_identified.urdf", u), [], published=True)
 
 
 def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
     """One experiment per protocol named by the trials' condition.yaml, with those trials as
-    runs (jobs queued on creation); existing sample experiments are returned as they are."""
+    runs (jobs queued on creation); existing sample experiments are returned as they are.
+    """
     robot = load_sample_robot(runtime)
     experiments = []
     with runtime.sessions() as session:
@@ -82,8 +86,15 @@ def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
 def _create(runtime: Runtime, session, protocol_id: str, robot_id: int, name: str,
             trials: list[Path]) -> Experiment:
     owner = sample_owner(runtime)
-    experiment = create_experiment(session, owner, protocol_id, robot_id, name,
-                                   {"sample": True, "source": "sample_data/reemc_sts"}, published=True)
+    experiment = create_experiment(
+        session,
+        owner,
+        protocol_id,
+        robot_id,
+        name,
+        {"sample": True, "source": "sample_data/reemc_sts"},
+        published=True,
+    )
     for trial in trials:
         with ExitStack() as stack:
             uploads = [(p.name, stack.enter_context(open(p, "rb")))

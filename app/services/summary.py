@@ -22,13 +22,14 @@ def _finished_runs(session: Session, experiment_id: int, protocol: Protocol
     """``(condition, pis)`` of the experiment's succeeded runs, counts of runs by status, and the
     runs skipped because their stored condition does not fit the protocol (``{run_id, reason}``:
     one bad stored value never makes a summary or a leaderboard fail). Retracted runs are
-    neither used nor counted."""
+    neither used nor counted.
+    """
     runs = list(session.scalars(select(Run).where(Run.experiment_id == experiment_id,
                                                   Run.retracted_at.is_(None)).order_by(Run.id)))
     statuses = [run_status(run.jobs) for run in runs]
     counts = dict(Counter(statuses))
     finished, skipped = [], []
-    for run, status in zip(runs, statuses):
+    for run, status in zip(runs, statuses, strict=True):
         problem = _condition_problem(protocol, run.condition)
         if problem:
             skipped.append({"run_id": run.id, "reason": problem})
@@ -42,7 +43,9 @@ def _condition_problem(protocol: Protocol, condition) -> str | None:
     """Why a stored condition cannot be summarised, or None."""
     if not isinstance(condition, dict):
         return "the condition is not a mapping"
-    missing = [n for n in (protocol.scoring.variable, *protocol.scoring.group_by) if n not in condition]
+    missing = [
+        n for n in (protocol.scoring.variable, *protocol.scoring.group_by) if n not in condition
+    ]
     if missing:
         return f"the condition lacks {missing[0]!r}"
     try:
@@ -54,7 +57,8 @@ def _condition_problem(protocol: Protocol, condition) -> str | None:
 
 def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
     """``summarize_experiment`` over the runs whose jobs all succeeded; others are counted, runs
-    with a condition that does not fit the protocol are listed in ``skipped``."""
+    with a condition that does not fit the protocol are listed in ``skipped``.
+    """
     experiment = get_experiment(session, experiment_id)
     protocol = parsed_protocol(get_protocol(session, experiment.protocol_id))
     runs, counts, skipped = _finished_runs(session, experiment_id, protocol)
@@ -66,19 +70,27 @@ def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
 def leaderboard(session: Session, protocol_id: str,
                 visible: ColumnElement[bool] = true()) -> dict[str, Any]:
     """Robots ranked by their best experiment's score, with the PI aggregates of that level,
-    over the experiments matching ``visible`` (app.services.access.visible)."""
+    over the experiments matching ``visible`` (app.services.access.visible).
+    """
     protocol_row = get_protocol(session, protocol_id)
     protocol = parsed_protocol(protocol_row)
     harder_lower = protocol.scoring.harder == "lower"
     best: dict[int, dict] = {}
-    experiments = session.scalars(select(Experiment).where(Experiment.protocol_id == protocol_id, visible)
-                                  .order_by(Experiment.id))
+    experiments = session.scalars(
+        select(Experiment)
+        .where(Experiment.protocol_id == protocol_id, visible)
+        .order_by(Experiment.id)
+    )
     for experiment in experiments:
         summary = experiment_summary(session, experiment.id)
         score = summary["score"]["value"]
-        entry = {"robot_id": experiment.robot_id, "experiment_id": experiment.id, "score": score,
-                 "unit": summary["score"]["unit"],
-                 "explained_by": next((c for c in summary["conditions"] if c["level"] == score), None)}
+        entry = {
+            "robot_id": experiment.robot_id,
+            "experiment_id": experiment.id,
+            "score": score,
+            "unit": summary["score"]["unit"],
+            "explained_by": next((c for c in summary["conditions"] if c["level"] == score), None),
+        }
         current = best.get(experiment.robot_id)
         if current is None or _better(score, current["score"], harder_lower):
             best[experiment.robot_id] = entry

@@ -21,12 +21,27 @@ from app.core.errors import Invalid
 
 XINCLUDE_NS = "http://www.w3.org/2001/XInclude"
 #: numeric attributes of URDF elements (space-separated lists for xyz, rpy, size, scale)
-NUMERIC_ATTRIBUTES = {"mass": ("value",), "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
-                      "origin": ("xyz", "rpy"), "axis": ("xyz",), "limit": ("lower", "upper", "effort", "velocity"),
-                      "dynamics": ("damping", "friction"), "box": ("size",), "cylinder": ("radius", "length"),
-                      "sphere": ("radius",), "mesh": ("scale",)}
-_PARSER_OPTIONS = dict(resolve_entities=False, load_dtd=False, no_network=True, dtd_validation=False,
-                       huge_tree=False, remove_blank_text=True, remove_comments=True)
+NUMERIC_ATTRIBUTES = {
+    "mass": ("value",),
+    "inertia": ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"),
+    "origin": ("xyz", "rpy"),
+    "axis": ("xyz",),
+    "limit": ("lower", "upper", "effort", "velocity"),
+    "dynamics": ("damping", "friction"),
+    "box": ("size",),
+    "cylinder": ("radius", "length"),
+    "sphere": ("radius",),
+    "mesh": ("scale",),
+}
+_PARSER_OPTIONS = dict(
+    resolve_entities=False,
+    load_dtd=False,
+    no_network=True,
+    dtd_validation=False,
+    huge_tree=False,
+    remove_blank_text=True,
+    remove_comments=True,
+)
 
 
 def _parse(data: bytes, urdf_name: str) -> etree._Element:
@@ -37,14 +52,23 @@ def _parse(data: bytes, urdf_name: str) -> etree._Element:
                       row=exc.lineno, field="urdf") from None
     docinfo = root.getroottree().docinfo
     if docinfo.doctype or docinfo.internalDTD is not None:
-        raise Invalid(f"{urdf_name}: a DOCTYPE (DTD or entity declarations) is not allowed in a URDF",
-                      file=urdf_name, row=1, field="urdf")
+        raise Invalid(
+            f"{urdf_name}: a DOCTYPE (DTD or entity declarations) is not allowed in a URDF",
+            file=urdf_name,
+            row=1,
+            field="urdf",
+        )
     if root.tag != "robot":
         raise Invalid(f"{urdf_name}: the root element must be <robot>, got <{root.tag}>",
                       file=urdf_name, row=root.sourceline, field="urdf")
     for element in root.iter(f"{{{XINCLUDE_NS}}}*"):
-        raise Invalid(f"{urdf_name} line {element.sourceline}: XInclude is not allowed in a URDF "
-                      "(upload one self-contained file)", file=urdf_name, row=element.sourceline, field="urdf")
+        raise Invalid(
+            f"{urdf_name} line {element.sourceline}: XInclude is not allowed in a URDF "
+            "(upload one self-contained file)",
+            file=urdf_name,
+            row=element.sourceline,
+            field="urdf",
+        )
     return root
 
 
@@ -53,13 +77,18 @@ def _check_counts(root: etree._Element, urdf_name: str, max_links: int) -> None:
     for tag in ("link", "joint"):
         count = sum(1 for _ in root.iterchildren(tag))
         if count > max_links:
-            raise Invalid(f"{urdf_name}: {count} <{tag}> elements, more than the limit of {max_links}",
-                          file=urdf_name, field="urdf", limit=max_links)
+            raise Invalid(
+                f"{urdf_name}: {count} <{tag}> elements, more than the limit of {max_links}",
+                file=urdf_name,
+                field="urdf",
+                limit=max_links,
+            )
 
 
 def _check_numbers(root: etree._Element, urdf_name: str) -> None:
     """Every numeric attribute (``NUMERIC_ATTRIBUTES``) holds finite numbers: a NaN mass or an
-    ``inf`` inertia would be accepted by the model builders and poison every PI."""
+    ``inf`` inertia would be accepted by the model builders and poison every PI.
+    """
     for tag, names in NUMERIC_ATTRIBUTES.items():
         for element in root.iter(tag):
             for name in names:
@@ -67,13 +96,22 @@ def _check_numbers(root: etree._Element, urdf_name: str) -> None:
                 if text is None:
                     continue
                 try:
-                    finite = bool(text.split()) and all(math.isfinite(float(v)) for v in text.split())
+                    finite = bool(text.split()) and all(
+                        math.isfinite(float(v)) for v in text.split()
+                    )
                 except ValueError:
                     finite = False
                 if not finite:
                     where = _element_path(element)
-                    raise Invalid(f"{urdf_name} line {element.sourceline}: {name}={text[:60]!r} at {where} must be "
-                                  "finite numbers", file=urdf_name, row=element.sourceline, key=where, field="urdf")
+                    raise Invalid(
+                        f"{urdf_name} line {element.sourceline}: {name}={text[:60]!r} at {where} "
+                        "must be "
+                        "finite numbers",
+                        file=urdf_name,
+                        row=element.sourceline,
+                        key=where,
+                        field="urdf",
+                    )
 
 
 def _element_path(element: etree._Element) -> str:
@@ -87,13 +125,16 @@ def _element_path(element: etree._Element) -> str:
 
 
 def mesh_base_name(filename: str) -> str:
-    """The file name of a URDF mesh reference (``package://pkg/meshes/foot.stl`` -> ``foot.stl``)."""
+    """The file name of a URDF mesh reference (``package://pkg/meshes/foot.stl`` ->
+    ``foot.stl``).
+    """
     return filename.replace("\\", "/").rstrip("/").rsplit("/", 1)[-1]
 
 
 def check_urdf(data: bytes, urdf_name: str, mesh_names: Iterable[str], max_links: int) -> None:
     """Raise ``Invalid`` unless ``data`` is a safe, valid URDF of at most ``max_links`` links and
-    joints whose meshes are all uploaded."""
+    joints whose meshes are all uploaded.
+    """
     root = _parse(data, urdf_name)
     _check_counts(root, urdf_name, max_links)
     _check_numbers(root, urdf_name)
@@ -112,8 +153,13 @@ def check_urdf(data: bytes, urdf_name: str, mesh_names: Iterable[str], max_links
         where = _element_path(mesh)
         filename = mesh.get("filename")
         if not filename:
-            raise Invalid(f"{urdf_name} line {mesh.sourceline}: <mesh> without a filename at {where}",
-                          file=urdf_name, row=mesh.sourceline, key=where, field="urdf")
+            raise Invalid(
+                f"{urdf_name} line {mesh.sourceline}: <mesh> without a filename at {where}",
+                file=urdf_name,
+                row=mesh.sourceline,
+                key=where,
+                field="urdf",
+            )
         base = mesh_base_name(filename)
         if base not in available:
             raise Invalid(f"{urdf_name} line {mesh.sourceline}: mesh {base!r} ({filename!r} at "

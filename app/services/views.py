@@ -60,7 +60,8 @@ class ViewCache:
     def fresh(self, key: tuple) -> bytes | None:
         """The body of a public entry if it was checked less than ``ttl`` ago or another request
         is re-checking it (no database access); None tells the caller to check access and the
-        entry (:meth:`get`)."""
+        entry (:meth:`get`).
+        """
         with self._lock:
             entry = self._items.get(key)
             if entry is None or not entry.public:
@@ -73,7 +74,8 @@ class ViewCache:
 
     def peek(self, key: tuple) -> bytes | None:
         """The body of a public entry if it was checked less than ``ttl`` ago, else None; never
-        claims the re-check (the caller then goes through :meth:`fresh`)."""
+        claims the re-check (the caller then goes through :meth:`fresh`).
+        """
         with self._lock:
             entry = self._items.get(key)
             if entry is None or not entry.public or time.monotonic() - entry.checked >= self.ttl:
@@ -94,9 +96,12 @@ class ViewCache:
             if entry is not None:
                 entry.checking = False
 
-    def get(self, key: tuple, version: tuple, make: Callable[[], bytes], public: bool = False) -> bytes:
+    def get(
+        self, key: tuple, version: tuple, make: Callable[[], bytes], public: bool = False
+    ) -> bytes:
         """The entry's body if its version is ``version``, else ``make()`` stored; ``public``:
-        whether anyone may read it (the caller checked)."""
+        whether anyone may read it (the caller checked).
+        """
         with self._lock:
             entry = self._items.get(key)
             if entry is not None and entry.version == version:
@@ -139,7 +144,9 @@ def _results_csv(session: Session, store: FileStore, run_id: int) -> bytes:
 
 
 def _metrics(session: Session, store: FileStore, run_id: int) -> bytes:
-    return results.metrics_json(store.path(results.metrics_file(session, run_id).storage_key), run_id)
+    return results.metrics_json(
+        store.path(results.metrics_file(session, run_id).storage_key), run_id
+    )
 
 
 def _metrics_parquet(session: Session, store: FileStore, run_id: int) -> bytes:
@@ -160,7 +167,8 @@ def cached_view(cache: ViewCache, name: str, run_id: int) -> bytes | None:
 def view(cache: ViewCache, sessions: sessionmaker, store: FileStore, name: str, run_id: int,
          public: bool = False) -> bytes:
     """The view, checked against the run's jobs and rebuilt when they changed; ``public``:
-    whether anyone may read it (the caller checked access)."""
+    whether anyone may read it (the caller checked access).
+    """
     key = (name, run_id)
     try:
         with sessions() as session:

@@ -44,7 +44,9 @@ class FileStore:
 
     def put(self, source: BinaryIO, limit: int, name: str = "upload") -> Blob:
         """Stream ``source`` into the store; ``TooLarge`` (nothing kept) beyond ``limit`` bytes."""
-        return self._write(source, limit, name, lambda sha: f"objects/{sha[:2]}/{sha}", self.root / "tmp")
+        return self._write(
+            source, limit, name, lambda sha: f"objects/{sha[:2]}/{sha}", self.root / "tmp"
+        )
 
     def _write(self, source: BinaryIO, limit: int, name: str, key_of, tmp_dir: Path) -> Blob:
         """Stream ``source`` to a temp file in ``tmp_dir``, then move it to ``key_of(sha256)``."""
@@ -79,7 +81,8 @@ class FileStore:
 
     def sweep(self) -> list[Path]:
         """Remove what killed processes left in ``tmp/``: unlocked scratch folders, and temp files
-        of direct writes older than ``LOOSE_TEMP_SECONDS``. Returns the removed paths."""
+        of direct writes older than ``LOOSE_TEMP_SECONDS``. Returns the removed paths.
+        """
         tmp = self.root / "tmp"
         removed = remove_orphans(tmp, "req-*")
         for path in tmp.glob("tmp*"):
@@ -108,20 +111,27 @@ class FileStore:
 
 
 class Scratch:
-    """Uploads of one request: blobs kept in ``<folder>/blobs`` until ``promote`` moves them into the
-    store; ``folder(name)`` gives a subfolder for files copied out for validation."""
+    """Uploads of one request: blobs kept in ``<folder>/blobs`` until ``promote`` moves them into
+    the store; ``folder(name)`` gives a subfolder for files copied out for validation.
+    """
 
     def __init__(self, store: FileStore, path: Path) -> None:
         self.store, self.path = store, path
         self.prefix = path.relative_to(store.root).as_posix()
 
     def put(self, source: BinaryIO, limit: int, name: str = "upload") -> Blob:
-        """Like ``FileStore.put``, into the scratch folder (readable through the store by its key)."""
+        """Like ``FileStore.put``, into the scratch folder (readable through the store by its
+        key).
+        """
         (self.path / "blobs").mkdir(exist_ok=True)
-        return self.store._write(source, limit, name, lambda sha: f"{self.prefix}/blobs/{sha}", self.path)
+        return self.store._write(
+            source, limit, name, lambda sha: f"{self.prefix}/blobs/{sha}", self.path
+        )
 
     def promote(self, blob: Blob) -> Blob:
-        """The blob moved into the store's ``objects/`` (kept once when the store has it already)."""
+        """The blob moved into the store's ``objects/`` (kept once when the store has it
+        already).
+        """
         key = f"objects/{blob.sha256[:2]}/{blob.sha256}"
         source = self.store.path(blob.key)
         if source.exists():

@@ -39,10 +39,18 @@ class _Budget:
         self.files += 1
         self.bytes += blob.size
         if self.files > self.max_files:
-            raise TooLarge(f"too many files (more than {self.max_files})", field=self.field, limit=self.max_files)
+            raise TooLarge(
+                f"too many files (more than {self.max_files})",
+                field=self.field,
+                limit=self.max_files,
+            )
         if self.bytes > self.max_bytes:
-            raise TooLarge(f"the files of this request exceed the limit of {self.max_bytes} bytes in all "
-                           "(zip members included)", field=self.field, limit=self.max_bytes)
+            raise TooLarge(
+                f"the files of this request exceed the limit of {self.max_bytes} bytes in all "
+                "(zip members included)",
+                field=self.field,
+                limit=self.max_bytes,
+            )
         return blob
 
 
@@ -50,7 +58,8 @@ def store_uploads(store: FileStore | Scratch, uploads: list[tuple[str | None, Bi
                   max_file_bytes: int, max_files: int, field: str = "files",
                   max_total_bytes: int | None = None) -> list[NamedBlob]:
     """Store each upload; a ``*.zip`` upload is expanded into its members. Names must be unique;
-    at most ``max_files`` files of ``max_total_bytes`` in all (zip members counted as stored)."""
+    at most ``max_files`` files of ``max_total_bytes`` in all (zip members counted as stored).
+    """
     budget = _Budget(max_files, max_total_bytes or max_files * max_file_bytes, field)
     out: list[NamedBlob] = []
     for client_name, fileobj in uploads:
@@ -81,9 +90,13 @@ def _expand_zip(store: FileStore | Scratch, name: str, fileobj: BinaryIO, max_fi
                 continue
             try:
                 with archive.open(info) as src:  # size checked while streaming: no zip bombs
-                    members.append(NamedBlob(member, budget.add(store.put(src, max_file_bytes, member))))
+                    members.append(
+                        NamedBlob(member, budget.add(store.put(src, max_file_bytes, member)))
+                    )
             except (zipfile.BadZipFile, RuntimeError, NotImplementedError) as exc:
-                raise Invalid(f"cannot read {info.filename!r} from {name}: {exc}", file=name) from None
+                raise Invalid(
+                    f"cannot read {info.filename!r} from {name}: {exc}", file=name
+                ) from None
     if not members:
         raise Invalid(f"{name} contains no files", file=name)
     return members

@@ -100,7 +100,9 @@ async def logout(request: Request) -> Response:
         if cookie:
             with runtime.sessions() as session:
                 principal = accounts.principal_for_session(session, cookie)
-        if principal is not None and not hmac.compare_digest(form.get("csrf_token", ""), principal.csrf):
+        if principal is not None and not hmac.compare_digest(
+            form.get("csrf_token", ""), principal.csrf
+        ):
             raise Forbidden("missing or wrong CSRF token: reload the page and log out again")
     except ServiceError as exc:
         return _refuse(exc)

@@ -1,6 +1,7 @@
 """A real uvicorn server on loopback in a child process, for browser tests, screenshots and the
 page-latency benchmark: ``with running_server(data_dir) as base_url: ...``; and how they start
-headless Chromium (``CHROMIUM_ARGS``, ``chromium_executable()``)."""
+headless Chromium (``CHROMIUM_ARGS``, ``chromium_executable()``).
+"""
 
 from __future__ import annotations
 
@@ -44,17 +45,26 @@ def running_server(data_dir: Path, env: dict[str, str] | None = None,
     port = free_port()
     data_dir.mkdir(parents=True, exist_ok=True)
     log_path = data_dir / "server.log"
-    child_env = {"PIBENCH_AUTH": "local", **os.environ, "PIBENCH_DATA_DIR": str(data_dir), **(env or {})}
+    child_env = {
+        "PIBENCH_AUTH": "local",
+        **os.environ,
+        "PIBENCH_DATA_DIR": str(data_dir),
+        **(env or {}),
+    }
     command = [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app",
                "--host", "127.0.0.1", "--port", str(port), "--log-level", "warning"]
     with open(log_path, "wb") as log:
-        process = subprocess.Popen(command, cwd=REPO, env=child_env, stdout=log, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(
+            command, cwd=REPO, env=child_env, stdout=log, stderr=subprocess.STDOUT
+        )
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + startup_timeout
         while True:
             if process.poll() is not None:
-                raise RuntimeError(f"server exited with {process.returncode}:\n{log_path.read_text()[-3000:]}")
+                raise RuntimeError(
+                    f"server exited with {process.returncode}:\n{log_path.read_text()[-3000:]}"
+                )
             try:
                 with urllib.request.urlopen(base + "/api/v1/health", timeout=2) as response:
                     if response.status == 200:
@@ -62,7 +72,9 @@ def running_server(data_dir: Path, env: dict[str, str] | None = None,
             except OSError:
                 pass
             if time.monotonic() > deadline:
-                raise RuntimeError(f"server not healthy after {startup_timeout} s:\n{log_path.read_text()[-3000:]}")
+                raise RuntimeError(
+                    f"server not healthy after {startup_timeout} s:\n{log_path.read_text()[-3000:]}"
+                )
             time.sleep(0.2)
         yield base
     finally:

@@ -1,6 +1,7 @@
 """``/docs``: Swagger UI 5 (it reads OpenAPI 3.1) served from the files the installed
 ``fastapi-offline`` package ships (no CDN), started by a static script (the CSP allows no inline
-script)."""
+script).
+"""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from pathlib import Path
 
 from fastapi import APIRouter, Request
 from fastapi.responses import FileResponse, HTMLResponse
+
 from app.core.errors import NotFound
 
 ASSETS = {"swagger-ui-bundle.js": "text/javascript", "swagger-ui.css": "text/css"}

@@ -23,12 +23,14 @@ JOINT_COLOURS = {
 }
 
 
-def link_origins(urdf_path: str | Path) -> tuple[dict[str, np.ndarray], list[tuple[str, str, str, str]]]:
+def link_origins(
+    urdf_path: str | Path,
+) -> tuple[dict[str, np.ndarray], list[tuple[str, str, str, str]]]:
     """Positions of all link frames at q = 0, in the root link's frame (m).
 
     Returns ``(positions, edges)``: ``positions[link] = (x, y, z)`` and one edge
-    ``(joint, parent_link, child_link, joint_type)`` per joint. Raises ``InputError`` naming the file when
-    the URDF cannot be parsed or has no single root.
+    ``(joint, parent_link, child_link, joint_type)`` per joint. Raises ``InputError`` naming the
+    file when the URDF cannot be parsed or has no single root.
     """
     import yourdfpy
 

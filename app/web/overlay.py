@@ -19,7 +19,8 @@ POLYGON_TOLERANCE = 0.005
 
 def support_polygon(robot, q: np.ndarray, feet: tuple[str, ...]) -> list[list[float]]:
     """Convex hull (x, y), m, world frame, counter-clockwise, of the usable soles of ``feet`` at
-    configuration ``q`` (one forward-kinematics pass)."""
+    configuration ``q`` (one forward-kinematics pass).
+    """
     import pinocchio as pin
 
     from pi_algorithms.metrics.support import convex_hull_vertices
@@ -34,7 +35,9 @@ def support_polygon(robot, q: np.ndarray, feet: tuple[str, ...]) -> list[list[fl
 
 
 def same_polygon(a: list, b: list, tolerance: float = POLYGON_TOLERANCE) -> bool:
-    """True when every vertex of each polygon lies within ``tolerance`` (m) of one of the other's."""
+    """True when every vertex of each polygon lies within ``tolerance`` (m) of one of the
+    other's.
+    """
     gaps = np.linalg.norm(np.asarray(a)[:, None, :] - np.asarray(b)[None, :, :], axis=-1)
     return max(gaps.min(axis=0).max(), gaps.min(axis=1).max()) <= tolerance
 

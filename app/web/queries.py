@@ -1,6 +1,7 @@
 """Read-only queries the pages need beyond ``app.services`` (recent experiments, robot names),
 and the run plots' data: the plotted columns of ``metrics.csv`` plus the overlay derived from the
-run's stored files, serialised once per content and cached."""
+run's stored files, serialised once per content and cached.
+"""
 
 from __future__ import annotations
 
@@ -22,14 +23,26 @@ PLOT_COLUMNS = ("time", "zmp_x", "zmp_y", "cop_x", "cop_y", "cp_x", "cp_y", "fpe
                 "d_bos_zmp", "d_bos_cop", "d_bos_cp", "d_bos_fpe", "am_x", "am_y", "am_z")
 
 
-def recent_experiments(session: Session, limit: int, visible: ColumnElement[bool]) -> list[Experiment]:
+def recent_experiments(
+    session: Session, limit: int, visible: ColumnElement[bool]
+) -> list[Experiment]:
     """The ``limit`` most recently created experiments matching ``visible``, newest first."""
-    return list(session.scalars(select(Experiment).where(visible)
-                                .order_by(Experiment.created_at.desc(), Experiment.id.desc()).limit(limit)))
+    return list(
+        session.scalars(
+            select(Experiment)
+            .where(visible)
+            .order_by(Experiment.created_at.desc(), Experiment.id.desc())
+            .limit(limit)
+        )
+    )
 
 
 def robot_names(session: Session, ids: set[int]) -> dict[int, str]:
-    return dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(ids))).all()) if ids else {}
+    return (
+        dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(ids))).all())
+        if ids
+        else {}
+    )
 
 
 @lru_cache(maxsize=16)

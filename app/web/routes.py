@@ -10,13 +10,12 @@ import gzip
 from functools import lru_cache
 from importlib import metadata, util
 from pathlib import Path
-
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Request
 from fastapi.exceptions import RequestValidationError
-from fastapi.routing import APIRoute
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, Response
+from fastapi.routing import APIRoute
 from fastapi.templating import Jinja2Templates
 from jinja2 import pass_context
 
@@ -72,25 +71,42 @@ templates.env.globals["caller"] = caller
 
 class PageRoute(APIRoute):
     """A page route: service errors (404, 422, ...) become an HTML page telling what to do next;
-    routes that answer JSON or images answer errors as the API does (``detail`` + ``error``)."""
+    routes that answer JSON or images answer errors as the API does (``detail`` + ``error``).
+    """
 
     def get_route_handler(self):
         handler = super().get_route_handler()
-        html = isinstance(self.response_class, type) and issubclass(self.response_class, HTMLResponse)
+        html = isinstance(self.response_class, type) and issubclass(
+            self.response_class, HTMLResponse
+        )
 
         async def handle(request: Request) -> Response:
             try:
                 return set_new_session_cookie(request, await handler(request))
             except ServiceError as exc:
                 if html:
-                    return page(request, "error.html", status_code=exc.status_code, message=exc.message,
-                                status=exc.status_code, hint=PAGE_HINTS.get(exc.status_code))
-                return JSONResponse({"detail": exc.message, "error": exc.to_dict()}, status_code=exc.status_code)
+                    return page(
+                        request,
+                        "error.html",
+                        status_code=exc.status_code,
+                        message=exc.message,
+                        status=exc.status_code,
+                        hint=PAGE_HINTS.get(exc.status_code),
+                    )
+                return JSONResponse(
+                    {"detail": exc.message, "error": exc.to_dict()}, status_code=exc.status_code
+                )
             except RequestValidationError as exc:  # e.g. /runs/abc: a page, not FastAPI's JSON
                 if not html:
                     raise
-                return page(request, "error.html", status_code=422, message=views.validation_message(exc.errors()),
-                            status=422, hint="Check the address: ids in it are whole numbers.")
+                return page(
+                    request,
+                    "error.html",
+                    status_code=422,
+                    message=views.validation_message(exc.errors()),
+                    status=422,
+                    hint="Check the address: ids in it are whole numbers.",
+                )
 
         return handle
 
@@ -113,21 +129,31 @@ def home(request: Request, session: SessionDep, principal: PrincipalDep):
     protocol_rows = protocols.list_protocols(session, LIST_LIMIT, 0).items
     recent = queries.recent_experiments(session, RECENT_EXPERIMENTS, visible(Experiment, principal))
     names = queries.robot_names(session, {e.robot_id for e in recent})
-    return page(request, "home.html", nav="home", protocols=[protocol_view(p) for p in protocol_rows],
-                experiments=[experiment_out(e).model_dump() for e in recent], robot_names=names)
+    return page(
+        request,
+        "home.html",
+        nav="home",
+        protocols=[protocol_view(p) for p in protocol_rows],
+        experiments=[experiment_out(e).model_dump() for e in recent],
+        robot_names=names,
+    )
 
 
 @router.get("/robots", name="web_robots", response_class=HTMLResponse)
 def robot_list(request: Request, session: SessionDep, principal: PrincipalDep):
     items = robots.list_robots(session, LIST_LIMIT, 0, visible=visible(Robot, principal)).items
-    return page(request, "robots.html", nav="robots", robots=[robot_out(r).model_dump() for r in items])
+    return page(
+        request, "robots.html", nav="robots", robots=[robot_out(r).model_dump() for r in items]
+    )
 
 
 @router.get("/robots/{robot_id}", name="web_robot", response_class=HTMLResponse)
 def robot_page(request: Request, robot_id: int, session: SessionDep, principal: PrincipalDep):
     robot = robot_out(readable(session, principal, Robot, robot_id, "robot")).model_dump()
     scalars, lists = views.split_facts(robot["facts"])
-    return page(request, "robot.html", nav="robots", robot=robot, facts_scalar=scalars, facts_lists=lists)
+    return page(
+        request, "robot.html", nav="robots", robot=robot, facts_scalar=scalars, facts_lists=lists
+    )
 
 
 @lru_cache(maxsize=32)
@@ -152,11 +178,22 @@ def robot_tree(robot_id: int, session: SessionDep, runtime: RuntimeDep, principa
 @router.get("/experiments/new", name="web_experiment_new", response_class=HTMLResponse)
 def experiment_new(request: Request, session: SessionDep, principal: PrincipalDep,
                    protocol_id: str | None = None, robot_id: int | None = None):
-    return page(request, "experiment_new.html", nav="new",
-                protocols=[protocol_view(p) for p in protocols.list_protocols(session, LIST_LIMIT, 0).items],
-                robots=[robot_out(r).model_dump() for r in
-                        robots.list_robots(session, LIST_LIMIT, 0, visible=visible(Robot, principal)).items],
-                selected_protocol=protocol_id, selected_robot=robot_id)
+    return page(
+        request,
+        "experiment_new.html",
+        nav="new",
+        protocols=[
+            protocol_view(p) for p in protocols.list_protocols(session, LIST_LIMIT, 0).items
+        ],
+        robots=[
+            robot_out(r).model_dump()
+            for r in robots.list_robots(
+                session, LIST_LIMIT, 0, visible=visible(Robot, principal)
+            ).items
+        ],
+        selected_protocol=protocol_id,
+        selected_robot=robot_id,
+    )
 
 
 @router.get("/experiments/{experiment_id}", name="web_experiment", response_class=HTMLResponse)
@@ -169,10 +206,18 @@ def experiment_page(request: Request, experiment_id: int, session: SessionDep, r
     robot = robot_out(robots.get_robot(session, experiment.robot_id)).model_dump()
     context = {"summary_url": f"/api/v1/experiments/{experiment_id}/summary",
                "plot_pis": views.plotted_pis(protocol), "poll_ms": 2 * POLL_MS}
-    return page(request, "experiment.html", experiment=experiment_out(experiment).model_dump(),
-                protocol=protocol, robot=robot, runs=run_rows, difficulty=views.difficulty(protocol),
-                context_json=context, max_file_bytes=runtime.settings.max_file_bytes,
-                required_files=views.run_files(protocol.get("input_files", {}).get("required", [])))
+    return page(
+        request,
+        "experiment.html",
+        experiment=experiment_out(experiment).model_dump(),
+        protocol=protocol,
+        robot=robot,
+        runs=run_rows,
+        difficulty=views.difficulty(protocol),
+        context_json=context,
+        max_file_bytes=runtime.settings.max_file_bytes,
+        required_files=views.run_files(protocol.get("input_files", {}).get("required", [])),
+    )
 
 
 @router.get("/runs/{run_id}", name="web_run", response_class=HTMLResponse)
@@ -189,32 +234,52 @@ def run_page(request: Request, run_id: int, session: SessionDep, principal: Prin
     context = {"run_id": run_id, "status": status, "poll_ms": POLL_MS, "seat_off": seat_off,
                # the content address in the URL makes the cached data immutable
                "data_url": f"{data_url}?v={metrics.file.sha256[:16]}" if metrics else None}
-    return page(request, "run.html", run=run_out(run, status).model_dump(),
-                experiment=experiment_out(experiment).model_dump(), jobs=views.job_rows(run.jobs),
-                pis=main_pis, other_pis=other_pis, seat_off=seat_off, has_metrics=metrics is not None,
-                context_json=context)
+    return page(
+        request,
+        "run.html",
+        run=run_out(run, status).model_dump(),
+        experiment=experiment_out(experiment).model_dump(),
+        jobs=views.job_rows(run.jobs),
+        pis=main_pis,
+        other_pis=other_pis,
+        seat_off=seat_off,
+        has_metrics=metrics is not None,
+        context_json=context,
+    )
 
 
 def metrics_file(run):
     """The run's ``metrics.csv`` output link, None before a PI program wrote it."""
-    return next((f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None)
+    return next(
+        (f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None
+    )
 
 
 @router.get("/runs/{run_id}/plot-data.json", name="web_run_plot_data")
 def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, principal: PrincipalDep):
-    """What the run plots draw: metrics columns incl. chair force, base of support (app.web.queries)."""
+    """What the run plots draw: metrics columns incl. chair force, base of support
+    (app.web.queries).
+    """
     run = readable_run(session, principal, run_id)
     metrics = metrics_file(run)
     if metrics is None:
         raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id)
     robot = robots.get_robot(session, session.get(Experiment, run.experiment_id).robot_id)
-    text = queries.plot_data(runtime.store, metrics.file.storage_key, tuple(robots.robot_file_keys(robot)),
-                             tuple(runs.run_input_keys(run)))
+    text = queries.plot_data(
+        runtime.store,
+        metrics.file.storage_key,
+        tuple(robots.robot_file_keys(robot)),
+        tuple(runs.run_input_keys(run)),
+    )
     return Response(text, media_type="application/json", headers={"Cache-Control": "max-age=86400"})
 
 
-@router.get("/protocols/{protocol_id}/leaderboard", name="web_leaderboard", response_class=HTMLResponse)
-def leaderboard_page(request: Request, protocol_id: str, session: SessionDep, principal: PrincipalDep):
+@router.get(
+    "/protocols/{protocol_id}/leaderboard", name="web_leaderboard", response_class=HTMLResponse
+)
+def leaderboard_page(
+    request: Request, protocol_id: str, session: SessionDep, principal: PrincipalDep
+):
     protocol = protocol_view(protocols.get_protocol(session, protocol_id))
     board = summary.leaderboard(session, protocol_id, visible(Experiment, principal))
     return page(request, "leaderboard.html", protocol=protocol, board=board,
@@ -230,9 +295,13 @@ def _plotly_gzip() -> bytes:
 @router.get("/static/{path}", name="web_static")
 def static(path: str, request: Request):
     """The pages' CSS/JS from app/web/static, and Plotly from the installed package (gzip when the
-    client accepts it; immutable: its URL carries the package version, see ``plotly_url``)."""
+    client accepts it; immutable: its URL carries the package version, see ``plotly_url``).
+    """
     if path == PLOTLY_JS:
-        headers = {"Cache-Control": "public, max-age=31536000, immutable", "Vary": "Accept-Encoding"}
+        headers = {
+            "Cache-Control": "public, max-age=31536000, immutable",
+            "Vary": "Accept-Encoding",
+        }
         if "gzip" in request.headers.get("accept-encoding", ""):
             return Response(_plotly_gzip(), media_type="text/javascript",
                             headers={**headers, "Content-Encoding": "gzip"})

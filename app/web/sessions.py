@@ -25,7 +25,8 @@ def on_loopback(request: Request) -> bool:
 
 def page_principal(request: Request) -> Principal:
     """The page's viewer. In local mode a browser on a loopback address without a session gets
-    one of the local admin (the single user); ``public_read`` off: anonymous viewers get 401."""
+    one of the local admin (the single user); ``public_read`` off: anonymous viewers get 401.
+    """
     principal = current_principal(request)
     runtime = request.app.state.runtime
     if (principal.via == "anonymous" and runtime.settings.auth_mode == "local"

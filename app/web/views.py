@@ -29,7 +29,8 @@ def num(value: Any, digits: int = 3) -> Any:
 
 
 def when(value: datetime | str | None) -> Markup | str:
-    """A timestamp (UTC as stored) as ``<time datetime="ISO">YYYY-MM-DD HH:MM</time>``; '—' for None.
+    """A timestamp (UTC as stored) as ``<time datetime="ISO">YYYY-MM-DD HH:MM</time>``; '—' for
+    None.
 
     The ``<time>`` element is what screenshots freeze (tests/test_web_pages.py: ``shoot``).
     """
@@ -61,7 +62,9 @@ def display_value(pi: dict) -> str:
             finite = [v for v in values if isinstance(v, Real) and math.isfinite(v)]
             span = f", {num(min(finite))} … {num(max(finite))}" if finite else ""
             return f"{len(values)} values{span}"
-        return ", ".join(f"{lab}: {num(v)}" if lab else num(v) for lab, v in zip(labels, values))
+        return ", ".join(
+            f"{lab}: {num(v)}" if lab else num(v) for lab, v in zip(labels, values, strict=True)
+        )
     if kind == "matrix":
         rows = pi.get("value") or []
         return f"{len(rows)} × {len(rows[0]) if rows else 0} matrix"
@@ -104,7 +107,8 @@ FACT_LABELS = {
 
 def split_facts(facts: dict) -> tuple[list[tuple[str, Any]], list[tuple[str, list]]]:
     """Robot facts as (scalars, lists) of (caption, value): dicts become one scalar per entry
-    ('Foot frames left'), lists are kept whole."""
+    ('Foot frames left'), lists are kept whole.
+    """
     scalars, lists = [], []
     for key, value in facts.items():
         caption = FACT_LABELS.get(key, label(key))
@@ -131,13 +135,16 @@ NOT_UPLOADED_WITH_RUN = ("robot.yaml", "*.urdf", "condition.yaml")
 
 
 def run_files(required: list[str]) -> list[str]:
-    """The protocol's required inputs a user uploads per run (robot files and condition excluded)."""
+    """The protocol's required inputs a user uploads per run (robot files and condition
+    excluded).
+    """
     return [name for name in required if name not in NOT_UPLOADED_WITH_RUN]
 
 
 def job_rows(jobs) -> list[dict]:
     """The run page's job table: id, program, status, attempts, duration (s, None while
-    unknown), exit code, program version, log and error."""
+    unknown), exit code, program version, log and error.
+    """
     return [{"id": j.id, "pi_program": j.pi_program, "status": j.status, "attempts": j.attempts,
              "duration": (j.finished_at - j.started_at).total_seconds()
              if j.started_at and j.finished_at else None,
@@ -155,7 +162,8 @@ def difficulty(protocol: dict) -> dict:
 
 def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
     """The PIs the experiment summary plots against the level: the protocol's ``plot`` list, else
-    its first PIs."""
+    its first PIs.
+    """
     return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
 
 

@@ -11,7 +11,8 @@ from pi_algorithms.commands._errors import report_input_errors
 from pi_algorithms.errors import InputError
 
 HELP = "compute every balance PI of one run folder: <pi>.yaml files and metrics.csv in OUT_DIR"
-#: --format -> per-frame table file name (pipeline.TABLE_FORMATS; kept here so --help imports nothing)
+#: --format -> per-frame table file name (pipeline.TABLE_FORMATS; kept here so --help imports
+#: nothing)
 TABLE_FILES = {"csv": "metrics.csv", "parquet": "metrics.parquet"}
 
 
@@ -23,17 +24,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=("physical", "reference"), default="physical",
                         help="physical (default): ZMP at sole height, contact-aware BoS; "
                              "reference: as the original EUROBENCH tool (plane z = 0)")
-    parser.add_argument("--phase", dest="phases", action="append", default=[], metavar="NAME=T0:T1",
-                        help="also aggregate over this time interval (s), e.g. --phase before=0:9.6; "
-                             "repeatable")
-    parser.add_argument("--crop-to-common", action="store_true",
-                        help="cut the clock to the time span every input file covers instead of refusing "
-                             "a file shorter than pos.csv (the PI notes say what was cut)")
+    parser.add_argument(
+        "--phase",
+        dest="phases",
+        action="append",
+        default=[],
+        metavar="NAME=T0:T1",
+        help="also aggregate over this time interval (s), e.g. --phase before=0:9.6; repeatable",
+    )
+    parser.add_argument(
+        "--crop-to-common",
+        action="store_true",
+        help="cut the clock to the time span every input file covers instead of refusing "
+        "a file shorter than pos.csv (the PI notes say what was cut)",
+    )
     parser.add_argument("--format", choices=tuple(TABLE_FILES), default="csv", dest="table_format",
                         help="per-frame table: metrics.csv (default; 15 significant digits) or "
                              "metrics.parquet (float64, lossless)")
-    parser.add_argument("--no-plot", action="store_true",
-                        help="do not draw OUT_DIR/balance.png (trajectories over the BoS, distances)")
+    parser.add_argument(
+        "--no-plot",
+        action="store_true",
+        help="do not draw OUT_DIR/balance.png (trajectories over the BoS, distances)",
+    )
 
 
 def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
@@ -45,7 +57,9 @@ def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
         try:
             phases[name.strip()] = (float(t0), float(t1))
         except ValueError:
-            raise InputError(f"expected NAME=T0:T1 (seconds), got {item!r}", key="--phase") from None
+            raise InputError(
+                f"expected NAME=T0:T1 (seconds), got {item!r}", key="--phase"
+            ) from None
     return phases
 
 
@@ -63,9 +77,13 @@ def main(args: argparse.Namespace) -> int:
             from pi_algorithms.outputs.run_plot import plot_run
 
             picture = f", {plot_run(result, Path(args.out_dir) / 'balance.png').name}"
-        print(f"{result.run.n_frames} frames, {len(paths) - 1} PI files + {TABLE_FILES[args.table_format]}"
-              f"{picture} in "
-              f"{args.out_dir} ({time.perf_counter() - start:.2f} s, mode {args.mode})", file=sys.stderr)
+        print(
+            f"{result.run.n_frames} frames, {len(paths) - 1} PI files + "
+            f"{TABLE_FILES[args.table_format]}"
+            f"{picture} in "
+            f"{args.out_dir} ({time.perf_counter() - start:.2f} s, mode {args.mode})",
+            file=sys.stderr,
+        )
         return 0
 
     return report_input_errors(work)

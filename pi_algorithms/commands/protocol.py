@@ -13,18 +13,28 @@ from pathlib import Path
 
 from pi_algorithms.commands._errors import report_input_errors
 
-HELP = "compute every PI of an experiment (runs x conditions), the inter-run aggregates and the score"
+HELP = (
+    "compute every PI of an experiment (runs x conditions), the inter-run aggregates and the score"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("protocol", help="protocol id (protocols/<id>.yaml) or a protocol YAML path")
+    parser.add_argument(
+        "protocol", help="protocol id (protocols/<id>.yaml) or a protocol YAML path"
+    )
     parser.add_argument("experiment_dir", type=Path, help="robot.yaml + URDF + one folder per run")
     parser.add_argument("out_dir", type=Path, help="output folder")
-    parser.add_argument("--jobs", "-j", type=int, default=1, help="runs computed in parallel (processes)")
-    parser.add_argument("--min-successes", default=None, metavar="K|all",
-                        help="override the protocol's quota of successful runs per level: an integer, "
-                             "or 'all' (every run of a level; the default unless the protocol file "
-                             "sets min_successes)")
+    parser.add_argument(
+        "--jobs", "-j", type=int, default=1, help="runs computed in parallel (processes)"
+    )
+    parser.add_argument(
+        "--min-successes",
+        default=None,
+        metavar="K|all",
+        help="override the protocol's quota of successful runs per level: an integer, "
+        "or 'all' (every run of a level; the default unless the protocol file "
+        "sets min_successes)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -34,9 +44,9 @@ def main(args: argparse.Namespace) -> int:
 
         from pi_algorithms.errors import InputError
         from pi_algorithms.protocol import load_protocol, summarize_experiment
-        from pi_algorithms.protocol.schema import parse_min_successes
         from pi_algorithms.protocol.report import write_report
         from pi_algorithms.protocol.runner import compute_runs, find_runs
+        from pi_algorithms.protocol.schema import parse_min_successes
 
         protocol = load_protocol(args.protocol)
         if args.min_successes is not None:
@@ -46,7 +56,9 @@ def main(args: argparse.Namespace) -> int:
             protocol = replace(protocol, scoring=replace(protocol.scoring, min_successes=quota))
         runs = find_runs(args.experiment_dir, protocol)
         with tqdm(total=len(runs), desc=protocol.id, unit="run", disable=args.no_progress) as bar:
-            runs = compute_runs(protocol, runs, args.out_dir, jobs=args.jobs, progress=lambda run: bar.update())
+            runs = compute_runs(
+                protocol, runs, args.out_dir, jobs=args.jobs, progress=lambda run: bar.update()
+            )
         summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
         write_report(summary, protocol, args.out_dir, {r.name: r.errors for r in runs if r.errors})
         for run in runs:

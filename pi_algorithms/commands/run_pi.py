@@ -12,9 +12,13 @@ HELP = "run one PI program EUROBENCH-style: inputs recognised by file name, outp
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("pi_name", help="PI program (see 'pibench list-pis')")
-    parser.add_argument("files", nargs="+", type=Path,
-                        help="input files (pos/vel/acc/trq/ftl/ftr.csv, chair*.csv, reference*.csv, "
-                             "condition.yaml, robot.yaml, *.urdf) followed by the output folder")
+    parser.add_argument(
+        "files",
+        nargs="+",
+        type=Path,
+        help="input files (pos/vel/acc/trq/ftl/ftr.csv, chair*.csv, reference*.csv, "
+        "condition.yaml, robot.yaml, *.urdf) followed by the output folder",
+    )
 
 
 def main(args: argparse.Namespace) -> int:

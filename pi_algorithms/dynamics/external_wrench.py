@@ -8,8 +8,11 @@ from pi_algorithms.ingest.ext_wrench import WORLD, ExternalWrenches
 from pi_algorithms.metrics import wrench_to_world
 
 
-def external_wrench_world(ext: ExternalWrenches, placements: dict[str, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
-    """Sum (N, 6) ``[f; tau_O]`` of every source, world axes, moment about the world origin (N, N m).
+def external_wrench_world(
+    ext: ExternalWrenches, placements: dict[str, tuple[np.ndarray, np.ndarray]]
+) -> np.ndarray:
+    """Sum (N, 6) ``[f; tau_O]`` of every source, world axes, moment about the world origin (N, N
+    m).
 
     ``placements[frame]``: (world_R_frame (N, 3, 3), frame origin (N, 3) m) of each non-world
     ``ext.frames``. A source's moment about its frame's origin is ``tau + point x f`` (frame axes),

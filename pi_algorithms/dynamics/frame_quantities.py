@@ -36,7 +36,8 @@ class FrameQuantities:
     mass, kg. ``base_acc_differentiated``: True when the base acceleration was taken as the time
     derivative of the base velocity (physical mode, acc.csv base columns all zero).
     ``external_wrench``: (N, 6) ``[f; tau_O]`` the total external wrench of ext_wrench.csv (N, N·m,
-    world axes, moment about the world origin; ``dynamics.external_wrench``), None without that file.
+    world axes, moment about the world origin; ``dynamics.external_wrench``), None without that
+    file.
     """
 
     com: np.ndarray
@@ -54,8 +55,12 @@ class FrameQuantities:
     external_wrench: np.ndarray | None = None
 
     def foot_points(self, side: str, local: np.ndarray) -> np.ndarray:
-        """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame of ``side``."""
-        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(0, 2, 1)
+        """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame
+        of ``side``.
+        """
+        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(
+            0, 2, 1
+        )
 
 
 def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
@@ -79,7 +84,8 @@ def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
 def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physical",
                              progress: bool = False) -> FrameQuantities:
     """Run the Pinocchio pass over all frames of ``run`` (see module docstring); ``progress``
-    shows a tqdm bar on stderr."""
+    shows a tqdm bar on stderr.
+    """
     import pinocchio as pin
     from tqdm import tqdm
 
@@ -90,7 +96,9 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     frames.update({("wrench", s): robot.wrench_frames[s] for s in SIDES})
     ext = run.ext_wrench
     if ext is not None:
-        frames.update({("ext", name): model.getFrameId(name) for name in ext.frames if name != WORLD})
+        frames.update(
+            {("ext", name): model.getFrameId(name) for name in ext.frames if name != WORLD}
+        )
     # frames are placed after the loop from their parent joints' placements (one copy per joint)
     joints = sorted({model.frames[fid].parentJoint for fid in frames.values()})
     joint_pose = np.empty((len(joints), n, 4, 4))

@@ -32,7 +32,9 @@ def axis_rotation(axis: str, angle: np.ndarray) -> np.ndarray:
 
 
 def base_rotation(angles: np.ndarray, order: str) -> np.ndarray:
-    """R_world_base (N, 3, 3) = R_a R_b R_c from Euler angles (N, 3) given in ``order`` (intrinsic)."""
+    """R_world_base (N, 3, 3) = R_a R_b R_c from Euler angles (N, 3) given in ``order``
+    (intrinsic).
+    """
     angles = np.asarray(angles, dtype=float).reshape(-1, 3)
     a, b, c = (axis_rotation(axis, angles[:, k]) for k, axis in enumerate(order.lower()))
     return a @ b @ c
@@ -40,7 +42,8 @@ def base_rotation(angles: np.ndarray, order: str) -> np.ndarray:
 
 def base_configuration(base: np.ndarray, order: str) -> np.ndarray:
     """Free-flyer q (N, 7) = [p, quaternion xyzw] from base columns (N, 6): the Hamilton product
-    q_a q_b q_c of the three axis quaternions."""
+    q_a q_b q_c of the three axis quaternions.
+    """
     quat = None
     for k, axis in enumerate(order.lower()):
         half = 0.5 * base[:, 3 + k]
@@ -53,7 +56,9 @@ def base_configuration(base: np.ndarray, order: str) -> np.ndarray:
 def _quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton products p q of stacks (N, 4) of quaternions xyzw."""
     pv, pw, qv, qw = p[:, :3], p[:, 3:], q[:, :3], q[:, 3:]
-    return np.hstack([pw * qv + qw * pv + np.cross(pv, qv), pw * qw - np.sum(pv * qv, axis=1, keepdims=True)])
+    return np.hstack(
+        [pw * qv + qw * pv + np.cross(pv, qv), pw * qw - np.sum(pv * qv, axis=1, keepdims=True)]
+    )
 
 
 def _unit(axis: str) -> np.ndarray:

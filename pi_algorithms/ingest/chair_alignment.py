@@ -9,16 +9,17 @@ where ``feet`` is the summed normal force of both foot F/T sensors (N) and ``b``
 weight the two sensors see (REEM-C trials: 0.87 and 0.80 × m·g; the rest hangs in the safety
 harness or sits below the F/T sensors). The offset δ (s) minimises a truncated quadratic loss
 
-    L(δ) = mean_i min((r_i − median r)², k²),   r_i = chair(s_i) + feet(s_i + δ),  k = OUTLIER · m·g,
+    L(δ) = mean_i min((r_i − median r)², k²),   r_i = chair(s_i) + feet(s_i + δ),  k = OUTLIER ·
+    m·g,
 
 over the whole chair recording: a coarse grid (``COARSE_STEP``) over every δ that keeps the shorter
 recording inside the longer one, then a fine grid (``FINE_STEP``) around the best coarse point.
 Samples farther than k from the level count k² only, so a spike or a dropout adds a constant to
 every δ instead of pulling the fit (the former half-way-point match locked onto such a glitch and
 put seat-off 0.5 s late). k = 40 % keeps the foot-force swing after standing (±320 N on 498_125)
-mostly inside and a dropout of the seated load (~530 N) outside. The dynamics term m·c̈_z is left out: on the REEM-C trials it is below
-40 N and changes the residual by less than 3 N RMS, while the F/T sum itself swings ±250 N at 2.3 Hz
-after standing (harness), which the kinematics do not show.
+mostly inside and a dropout of the seated load (~530 N) outside. The dynamics term m·c̈_z is left
+out: on the REEM-C trials it is below 40 N and changes the residual by less than 3 N RMS, while the
+F/T sum itself swings ±250 N at 2.3 Hz after standing (harness), which the kinematics do not show.
 
 The fit reports the residual r − b (N RMS over the non-outlier samples, also relative to m·g) and
 the number of outlier samples. Above ``REFUSE_RESIDUAL`` × m·g (RMS) or with more than
@@ -57,7 +58,8 @@ BLOCK_ELEMENTS = 2_000_000
 class ChairFit:
     """Result of the alignment: ``offset`` (s) added to the chair stamps gives the kinematic clock;
     ``level`` b (N); ``residual_rms`` (N) over the ``n_samples − n_outliers`` non-outlier samples;
-    ``weight`` m·g (N)."""
+    ``weight`` m·g (N).
+    """
 
     offset: float
     level: float
@@ -73,20 +75,25 @@ class ChairFit:
 
     def note(self) -> str:
         """One sentence for the run's notes, with a warning above ``WARN_RESIDUAL``."""
-        text = (f"aligned by its own signal: least-squares fit (truncated at {OUTLIER:.0%} of the weight) "
-                f"of chair + feet = constant over the chair recording, offset {self.offset:.4f} s, "
-                f"level {self.level:.1f} N ({self.level / self.weight:.0%} of the weight), residual "
-                f"{self.residual_rms:.1f} N RMS ({self.relative_residual:.1%} of the weight), "
-                f"{self.n_outliers} of {self.n_samples} samples outliers")
+        text = (
+            f"aligned by its own signal: least-squares fit (truncated at {OUTLIER:.0%} of the "
+            "weight) "
+            f"of chair + feet = constant over the chair recording, offset {self.offset:.4f} s, "
+            f"level {self.level:.1f} N ({self.level / self.weight:.0%} of the weight), residual "
+            f"{self.residual_rms:.1f} N RMS ({self.relative_residual:.1%} of the weight), "
+            f"{self.n_outliers} of {self.n_samples} samples outliers"
+        )
         if self.relative_residual > WARN_RESIDUAL:
-            text += (f"; WARNING: residual above {WARN_RESIDUAL:.0%} of the weight, check the alignment "
-                     f"or give chair_start_time in condition.yaml")
+            text += (
+                f"; WARNING: residual above {WARN_RESIDUAL:.0%} of the weight, check the alignment "
+                f"or give chair_start_time in condition.yaml"
+            )
         return text
 
 
 def _residuals(offsets: np.ndarray, stamps: np.ndarray, chair: np.ndarray,
                t_feet: np.ndarray, feet: np.ndarray) -> np.ndarray:
-    """r (G, M) = chair + feet(stamps + δ) for each offset δ (G,); NaN outside the feet's span."""
+    """R (G, M) = chair + feet(stamps + δ) for each offset δ (G,); NaN outside the feet's span."""
     shifted = stamps[None, :] + offsets[:, None]
     r = chair[None, :] + np.interp(shifted, t_feet, feet)
     r[(shifted < t_feet[0]) | (shifted > t_feet[-1])] = np.nan
@@ -118,29 +125,47 @@ def fit_chair_offset(stamps: np.ndarray, chair: np.ndarray, t_feet: np.ndarray, 
     """Fit the offset (module docstring) of the chair force ``chair`` (M,) N at ``stamps`` (M,) s
     to the summed foot force ``feet`` (N,) N at ``t_feet`` (N,) s (finite samples only);
     ``weight`` m·g (N). ``InputError`` (naming ``path``) when the chair does not unload or the
-    residual is above the refusal threshold."""
+    residual is above the refusal threshold.
+    """
     k = max(1, len(chair) // 20)
     unloading = np.median(chair[:k]) - np.median(chair[-k:])
     if len(chair) < 3 or len(t_feet) < 2 or unloading < MIN_UNLOADING * weight:
-        raise InputError(f"cannot align the chair force: it does not unload (by at least "
-                         f"{MIN_UNLOADING:.0%} of the weight); give chair_start_time in condition.yaml",
-                         file=path, column="force_z")
+        raise InputError(
+            f"cannot align the chair force: it does not unload (by at least "
+            f"{MIN_UNLOADING:.0%} of the weight); give chair_start_time in condition.yaml",
+            file=path,
+            column="force_z",
+        )
     cap = OUTLIER * weight
     low, high = offset_range(stamps, t_feet)
     coarse = np.arange(low, high + COARSE_STEP / 2, COARSE_STEP)
     best = _best_offset(coarse, stamps, chair, t_feet, feet, cap)
-    fine = np.arange(max(low, best - COARSE_STEP), min(high, best + COARSE_STEP) + FINE_STEP / 2, FINE_STEP)
+    fine = np.arange(
+        max(low, best - COARSE_STEP), min(high, best + COARSE_STEP) + FINE_STEP / 2, FINE_STEP
+    )
     best = _best_offset(fine, stamps, chair, t_feet, feet, cap)
     r = _residuals(np.array([best]), stamps, chair, t_feet, feet)[0]
     r = r[np.isfinite(r)]
     level = float(np.median(r))
     inlier = np.abs(r - level) <= cap
-    fit = ChairFit(offset=best, level=level, residual_rms=float(np.sqrt(np.mean((r[inlier] - level) ** 2))),
-                   n_samples=len(r), n_outliers=int((~inlier).sum()), weight=weight)
-    if fit.relative_residual > REFUSE_RESIDUAL or fit.n_outliers > MAX_OUTLIER_FRACTION * fit.n_samples:
-        raise InputError(f"chair force does not fit the foot forces (chair + feet = constant): residual "
-                         f"{fit.residual_rms:.0f} N RMS ({fit.relative_residual:.0%} of the weight, limit "
-                         f"{REFUSE_RESIDUAL:.0%}), {fit.n_outliers} of {fit.n_samples} samples off by more "
-                         f"than {OUTLIER:.0%} of the weight; give chair_start_time in condition.yaml",
-                         file=path, column="force_z")
+    fit = ChairFit(
+        offset=best,
+        level=level,
+        residual_rms=float(np.sqrt(np.mean((r[inlier] - level) ** 2))),
+        n_samples=len(r),
+        n_outliers=int((~inlier).sum()),
+        weight=weight,
+    )
+    if (
+        fit.relative_residual > REFUSE_RESIDUAL
+        or fit.n_outliers > MAX_OUTLIER_FRACTION * fit.n_samples
+    ):
+        raise InputError(
+            f"chair force does not fit the foot forces (chair + feet = constant): residual "
+            f"{fit.residual_rms:.0f} N RMS ({fit.relative_residual:.0%} of the weight, limit "
+            f"{REFUSE_RESIDUAL:.0%}), {fit.n_outliers} of {fit.n_samples} samples off by more "
+            f"than {OUTLIER:.0%} of the weight; give chair_start_time in condition.yaml",
+            file=path,
+            column="force_z",
+        )
     return fit

@@ -10,9 +10,12 @@ read by the Lyapunov margin (``stability.lyapunov``, Spyrakos-Papastavridis et a
       kd_link: [...]          # K_j2, N m s/rad, optional (damping: not part of V_T)
       voltage_to_torque: [...]  # V_TG, optional (1: gains at torque level)
       ankle_joints: [leg_left_5_joint, leg_right_5_joint]   # G: the ankle DoF's drives
-      dofs: [[leg_left_5_joint, leg_right_5_joint], ...]    # optional: the model DoFs (eq. 36's S_m)
-      alpha: 876.0            # required: bound of the gravity Hessian |dg/dq| of the model, N m/rad,
-                              # or "model": computed from the URDF (stability.cop_bound.sagittal_alpha)
+      dofs: [[leg_left_5_joint, leg_right_5_joint], ...]    # optional: the model DoFs (eq. 36's
+      S_m)
+      alpha: 876.0            # required: bound of the gravity Hessian |dg/dq| of the model, N
+      m/rad,
+                              # or "model": computed from the URDF
+                              (stability.cop_bound.sagittal_alpha)
 
 A list of numbers follows ``joints``; a single number applies to every joint. ``dofs`` groups the
 compliant joints (each exactly once) into the DoFs of the paper's sagittal model, the drives acting
@@ -41,8 +44,9 @@ ALPHA_FROM_MODEL = "model"
 
 @dataclass(frozen=True)
 class Compliance:
-    """Parsed ``compliance:`` section; arrays (n,) in the order of ``joints``; ``dofs``: per model DoF
-    the indices of its drives (joints); ``alpha`` N m/rad, None for ``alpha: model``."""
+    """Parsed ``compliance:`` section; arrays (n,) in the order of ``joints``; ``dofs``: per model
+    DoF the indices of its drives (joints); ``alpha`` N m/rad, None for ``alpha: model``.
+    """
 
     joints: tuple[str, ...]
     stiffness: np.ndarray
@@ -61,13 +65,17 @@ class Compliance:
 
 def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
     """Validate a robot.yaml ``compliance`` mapping; ``InputError`` names the key
-    (``compliance.<key>`` or ``compliance.joints[i]``)."""
+    (``compliance.<key>`` or ``compliance.joints[i]``).
+    """
     if not isinstance(raw, dict):
         raise InputError("expected a mapping", file=file, key="compliance")
     get = KeyReader(file, raw, prefix="compliance.")
     if "equilibrium_time" in raw:
-        raise get.fail("equilibrium_time", "moved to condition.yaml (equilibrium_time: a time of the run, s); "
-                                           "without it the settled state is detected")
+        raise get.fail(
+            "equilibrium_time",
+            "moved to condition.yaml (equilibrium_time: a time of the run, s); "
+            "without it the settled state is detected",
+        )
     unknown = sorted(set(raw) - set(KEYS))
     if unknown:
         raise get.fail(unknown[0], f"unknown key (known: {', '.join(KEYS)})")
@@ -75,8 +83,11 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
         if key not in raw:
             raise get.fail(key, "missing required key")
     if "alpha" not in raw:
-        raise get.fail("alpha", "missing required key: a bound of the gravity Hessian |dg/dq| of the model "
-                                f"(N m/rad, eq. 4), or '{ALPHA_FROM_MODEL}' to compute it from the URDF")
+        raise get.fail(
+            "alpha",
+            "missing required key: a bound of the gravity Hessian |dg/dq| of the model "
+            f"(N m/rad, eq. 4), or '{ALPHA_FROM_MODEL}' to compute it from the URDF",
+        )
     joints = get.names("joints")
     ankles = get.names("ankle_joints")
     if any(a not in joints for a in ankles):
@@ -84,7 +95,9 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
     n = len(joints)
 
     def per_joint(key: str, default: float | None = None) -> np.ndarray | None:
-        """(n,) values > 0 of a list following ``joints`` or one number for all; ``default`` if absent."""
+        """(n,) values > 0 of a list following ``joints`` or one number for all; ``default`` if
+        absent.
+        """
         value = raw.get(key)
         if value is None:
             return None if default is None else np.full(n, float(default))
@@ -117,7 +130,9 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
 
 
 def _dofs(get: KeyReader, raw: dict, joints: tuple[str, ...]) -> tuple[tuple[int, ...], ...]:
-    """``dofs`` as drive indices per DoF (default: one DoF per joint); each joint listed exactly once."""
+    """``dofs`` as drive indices per DoF (default: one DoF per joint); each joint listed exactly
+    once.
+    """
     if "dofs" not in raw:
         return tuple((i,) for i in range(len(joints)))
     groups = raw["dofs"]

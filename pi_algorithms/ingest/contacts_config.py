@@ -1,9 +1,12 @@
-"""robot.yaml ``contacts:``: the contact geometry and friction the wrench-cone margin uses, per contact::
+"""robot.yaml ``contacts:``: the contact geometry and friction the wrench-cone margin uses, per
+contact::
 
     contacts:
-      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}   # polygon in the foot frame (like sole_shape_l), m
+      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}   # polygon in the foot frame (like
+      sole_shape_l), m
       foot_r: {polygon: [[x, y, z], ...], friction: 1.0}
-      chair:  {friction: 0.5}                              # optional: the seat contacts (chair_contact)
+      chair:  {friction: 0.5}                              # optional: the seat contacts
+      (chair_contact)
       hands:  {friction: 1.0}                              # optional: the declared hand_contacts
 
 Every entry is optional and needs ``friction`` (friction-pyramid coefficient mu > 0); a foot's
@@ -31,8 +34,9 @@ ENTRY_KEYS = {"foot_l": ("polygon", "friction"), "foot_r": ("polygon", "friction
 
 @dataclass(frozen=True)
 class DeclaredContact:
-    """One ``contacts`` entry: ``friction`` mu, ``polygon`` (k, 3) m in the foot frame (feet only; None
-    when not given)."""
+    """One ``contacts`` entry: ``friction`` mu, ``polygon`` (k, 3) m in the foot frame (feet only;
+    None when not given).
+    """
 
     friction: float
     polygon: np.ndarray | None = None
@@ -53,17 +57,24 @@ class ContactsConfig:
 
 
 def parse_contacts(raw, file: str | Path | None = None) -> ContactsConfig:
-    """Validate a robot.yaml ``contacts`` mapping; ``InputError`` names the key (``contacts.foot_l.friction``)."""
+    """Validate a robot.yaml ``contacts`` mapping; ``InputError`` names the key
+    (``contacts.foot_l.friction``).
+    """
     if not isinstance(raw, dict) or not raw:
-        raise InputError(f"expected a mapping of contacts ({', '.join(ENTRY_KEYS)}), got {raw!r}", file=file,
-                         key="contacts")
+        raise InputError(
+            f"expected a mapping of contacts ({', '.join(ENTRY_KEYS)}), got {raw!r}",
+            file=file,
+            key="contacts",
+        )
     top = KeyReader(file, raw, prefix="contacts.")
     entries = {}
     for name, spec in raw.items():
         if name not in ENTRY_KEYS:
             raise top.fail(str(name), f"unknown contact (known: {', '.join(ENTRY_KEYS)})")
         if not isinstance(spec, dict):
-            raise top.fail(name, f"expected a mapping with {' and '.join(ENTRY_KEYS[name])}, got {spec!r}")
+            raise top.fail(
+                name, f"expected a mapping with {' and '.join(ENTRY_KEYS[name])}, got {spec!r}"
+            )
         get = KeyReader(file, spec, prefix=f"contacts.{name}.")
         unknown = sorted(set(spec) - set(ENTRY_KEYS[name]), key=str)
         if unknown:

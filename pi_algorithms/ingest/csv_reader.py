@@ -11,7 +11,6 @@ import codecs
 import re
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,7 +23,9 @@ if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do
 
 @dataclass(frozen=True)
 class Table:
-    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column ``columns[j]``."""
+    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column
+    ``columns[j]``.
+    """
 
     path: Path
     columns: list[str]
@@ -110,8 +111,9 @@ def _read_table(path: Path, required) -> Table:
 
 
 def file_separator(path: Path) -> str:
-    """The separator of the CSV file ``path`` (``detect_separator`` of its header line); ``InputError``
-    for a missing file or an empty header."""
+    """The separator of the CSV file ``path`` (``detect_separator`` of its header line);
+    ``InputError`` for a missing file or an empty header.
+    """
     if not path.is_file():
         raise InputError("file not found", file=path)
     with path.open(encoding="utf-8-sig") as handle:
@@ -126,7 +128,8 @@ _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-
 
 def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
     """Columns and values when every cell is a finite number (pandas' C parser, ~8x faster than
-    the text path); None otherwise."""
+    the text path); None otherwise.
+    """
     import pandas as pd
 
     try:
@@ -151,7 +154,8 @@ def parse_text(path: Path, sep: str) -> pd.DataFrame:
 
 def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
     """Parse all cells of the text table ``frame`` (columns named ``columns``) as floats; report the
-    first non-numeric or non-finite cell (its line: row index + 2)."""
+    first non-numeric or non-finite cell (its line: row index + 2).
+    """
     import pandas as pd
 
     values = frame.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)

@@ -13,8 +13,9 @@ Format (``;`` or ``,`` separated, header as below, one row per source per time s
   point (a pure force: zeros); ``point_*`` m: the point of application, in ``frame``.
 
 Each row is taken at the ``pos.csv`` frame nearest to its time; a row farther than
-``CLOCK_TOLERANCE`` of a frame step from every frame (not on the run's clock) is an error naming it; several rows of one (source, frame) in one frame are
-averaged. Every problem is an ``InputError`` naming the file, row (header = line 1) and column.
+``CLOCK_TOLERANCE`` of a frame step from every frame (not on the run's clock) is an error naming it;
+several rows of one (source, frame) in one frame are averaged. Every problem is an ``InputError``
+naming the file, row (header = line 1) and column.
 """
 
 from __future__ import annotations
@@ -45,8 +46,9 @@ class ExternalWrenches:
     """External wrenches on the kinematic clock (N frames), per (source, frame) pair s.
 
     ``sources[s]``, ``frames[s]``: the names (``frames[s]`` is ``world`` or a URDF frame);
-    ``force``, ``torque`` (S, N, 3) N, N m: force on the robot and its moment about ``point`` (S, N, 3)
-    m, all in the axes of ``frames[s]`` (zero where the source is absent); ``active`` (S, N) bool.
+    ``force``, ``torque`` (S, N, 3) N, N m: force on the robot and its moment about ``point`` (S, N,
+    3) m, all in the axes of ``frames[s]`` (zero where the source is absent); ``active`` (S, N)
+    bool.
     """
 
     sources: tuple[str, ...]
@@ -60,7 +62,8 @@ class ExternalWrenches:
 def read_ext_wrench(path: str | Path, time: np.ndarray, frame_exists=None) -> ExternalWrenches:
     """Read ``ext_wrench.csv`` onto the kinematic clock ``time`` (N,) s (module docstring).
 
-    ``frame_exists(name) -> bool`` checks a ``frame`` against the URDF (None: not checked)."""
+    ``frame_exists(name) -> bool`` checks a ``frame`` against the URDF (None: not checked).
+    """
     path = Path(path)
     table = _read_text_table(path)
     values = cells_to_float(table[["time", *VALUE_COLUMNS]], ["time", *VALUE_COLUMNS], path)
@@ -73,24 +76,38 @@ def read_ext_wrench(path: str | Path, time: np.ndarray, frame_exists=None) -> Ex
         for frame in dict.fromkeys(names["frame"]):
             if frame != WORLD and not frame_exists(frame):
                 row = int(np.argmax(names["frame"] == frame)) + 2
-                raise InputError(f"frame {frame!r} is neither 'world' nor a frame of the URDF", file=path,
-                                 row=row, column="frame")
+                raise InputError(
+                    f"frame {frame!r} is neither 'world' nor a frame of the URDF",
+                    file=path,
+                    row=row,
+                    column="frame",
+                )
     frame_of_row = _frame_indices(values[:, 0], time, path)
-    pairs = list(dict.fromkeys(zip(names["source"], names["frame"])))
+    pairs = list(dict.fromkeys(zip(names["source"], names["frame"], strict=True)))
     n = len(time)
     sums, counts = np.zeros((len(pairs), n, 9)), np.zeros((len(pairs), n))
-    pair_of_row = np.array([pairs.index(p) for p in zip(names["source"], names["frame"])], dtype=int)
+    pair_of_row = np.array(
+        [pairs.index(p) for p in zip(names["source"], names["frame"], strict=True)], dtype=int
+    )
     _check_increasing_per_source(values[:, 0], pair_of_row, path)
     np.add.at(sums, (pair_of_row, frame_of_row), values[:, 1:])
     np.add.at(counts, (pair_of_row, frame_of_row), 1.0)
     active = counts > 0
     mean = sums / np.where(active, counts, 1.0)[..., None]
-    return ExternalWrenches(sources=tuple(p[0] for p in pairs), frames=tuple(p[1] for p in pairs),
-                            force=mean[..., 0:3], torque=mean[..., 3:6], point=mean[..., 6:9], active=active)
+    return ExternalWrenches(
+        sources=tuple(p[0] for p in pairs),
+        frames=tuple(p[1] for p in pairs),
+        force=mean[..., 0:3],
+        torque=mean[..., 3:6],
+        point=mean[..., 6:9],
+        active=active,
+    )
 
 
 def _read_text_table(path: Path) -> pd.DataFrame:
-    """The file as text cells with exactly the ``COLUMNS`` (any order); errors name the file/row/column."""
+    """The file as text cells with exactly the ``COLUMNS`` (any order); errors name the
+    file/row/column.
+    """
     try:
         table = parse_text(path, file_separator(path))
     except UnicodeDecodeError:
@@ -98,7 +115,9 @@ def _read_text_table(path: Path) -> pd.DataFrame:
     table.columns = [c.strip() for c in table.columns]
     for column in table.columns:
         if column not in COLUMNS:
-            raise InputError(f"unknown column (expected {';'.join(COLUMNS)})", file=path, column=column)
+            raise InputError(
+                f"unknown column (expected {';'.join(COLUMNS)})", file=path, column=column
+            )
     for column in COLUMNS:
         if column not in table.columns:
             raise InputError("missing column", file=path, column=column)
@@ -108,25 +127,43 @@ def _read_text_table(path: Path) -> pd.DataFrame:
 
 
 def _frame_indices(stamps: np.ndarray, time: np.ndarray, path: Path) -> np.ndarray:
-    """Index (M,) of the kinematic frame nearest to each row's time; an error beyond ``CLOCK_TOLERANCE`` steps."""
+    """Index (M,) of the kinematic frame nearest to each row's time; an error beyond
+    ``CLOCK_TOLERANCE`` steps.
+    """
     step = float(np.median(np.diff(time))) if len(time) > 1 else np.inf
-    right = np.clip(np.searchsorted(time, stamps), 1, len(time) - 1) if len(time) > 1 else np.zeros(len(stamps), int)
+    right = (
+        np.clip(np.searchsorted(time, stamps), 1, len(time) - 1)
+        if len(time) > 1
+        else np.zeros(len(stamps), int)
+    )
     left = np.maximum(right - 1, 0)
     nearest = np.where(np.abs(stamps - time[left]) <= np.abs(stamps - time[right]), left, right)
     far = np.abs(stamps - time[nearest]) > CLOCK_TOLERANCE * step + 1e-9
     if far.any():
         row = int(np.argmax(far))
-        raise InputError(f"time {stamps[row]!r} s is not on the run's clock (pos.csv: {time[0]:g} to {time[-1]:g} s, "
-                         f"step {step:g} s)", file=path, row=row + 2, column="time")
+        raise InputError(
+            f"time {stamps[row]!r} s is not on the run's clock (pos.csv: {time[0]:g} to "
+            f"{time[-1]:g} s, "
+            f"step {step:g} s)",
+            file=path,
+            row=row + 2,
+            column="time",
+        )
     return nearest
 
 
 def _check_increasing_per_source(stamps: np.ndarray, pair_of_row: np.ndarray, path: Path) -> None:
-    """Within one (source, frame), times must strictly increase; the first row that does not is an error."""
+    """Within one (source, frame), times must strictly increase; the first row that does not is an
+    error.
+    """
     order = np.lexsort((np.arange(len(stamps)), pair_of_row))
     same = pair_of_row[order][1:] == pair_of_row[order][:-1]
     back = same & (np.diff(stamps[order]) <= 0)
     if back.any():
         row = int(order[1:][np.argmax(back)])
-        raise InputError(f"time not increasing for this source ({stamps[row]!r} s after a later or equal one)",
-                         file=path, row=row + 2, column="time")
+        raise InputError(
+            f"time not increasing for this source ({stamps[row]!r} s after a later or equal one)",
+            file=path,
+            row=row + 2,
+            column="time",
+        )

@@ -1,8 +1,8 @@
 """``robot.yaml``: the robot description of the original EUROBENCH tool, validated.
 
 Required keys: ``robotmodel`` (the URDF: a relative path inside robot.yaml's folder, usually a bare
-file name beside it; absolute paths and ``..`` are refused, see ``model_reference``), ``base_link`` (the 6
-base column names: translation x, y, z in m, then 3 Euler angles in rad in the order of
+file name beside it; absolute paths and ``..`` are refused, see ``model_reference``), ``base_link``
+(the 6 base column names: translation x, y, z in m, then 3 Euler angles in rad in the order of
 ``base_rotation_order``), ``leg_length`` (m), ``mass`` (kg, used for normalisation), ``gravity``
 (3 floats, m/s², world frame), ``foot_l``/``foot_r`` (a URDF joint name, meaning its child link,
 or a frame name), ``sole_shape_l``/``sole_shape_r`` (>= 3 sole corners in the foot frame, m, in
@@ -11,16 +11,17 @@ order around the sole) and ``sole_pos`` (sole centre in the foot frame, m).
 Optional: ``robotname`` (str), ``modelformat`` (``urdf``, the only format read),
 ``base_rotation_order`` (default ``zyx``: R = Rz(rz) Ry(ry) Rx(rx)), ``knee_height`` (m),
 ``torso_link`` (joint or frame name), ``sole_frame_l``/``sole_frame_r`` (frames whose axes express
-the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default 0),
-``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its centre),
-``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like ``sole_shape``;
-a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid coefficient μ > 0 of the contact wrench cone),
-``sts_joints`` (joint names defining the sit-to-stand events), ``chair_contact``
-(``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m, in each frame, e.g. the
-thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to URDF frames, see
-``HandContact``), ``contacts`` (per-contact geometry and friction of the wrench cone, see
-``ingest.contacts_config``) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
-Other keys are ignored. That joint and frame names exist is checked by ``model.RobotModel``.
+the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default
+0), ``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its
+centre), ``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like
+``sole_shape``; a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid
+coefficient μ > 0 of the contact wrench cone), ``sts_joints`` (joint names defining the sit-to-stand
+events), ``chair_contact`` (``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m,
+in each frame, e.g. the thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to
+URDF frames, see ``HandContact``), ``contacts`` (per-contact geometry and friction of the wrench
+cone, see ``ingest.contacts_config``) and ``compliance`` (series-elastic joints and gains, see
+``ingest.compliance``). Other keys are ignored. That joint and frame names exist is checked by
+``model.RobotModel``.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ from pi_algorithms.safe_yaml import load_yaml_mapping
 
 @dataclass(frozen=True)
 class ChairContact:
-    """robot.yaml ``chair_contact``: the seat contact ``point`` (3,) m, the same in each of ``frames``."""
+    """robot.yaml ``chair_contact``: the seat contact ``point`` (3,) m, the same in each of
+    ``frames``.
+    """
 
     frames: tuple[str, ...]
     point: np.ndarray
@@ -47,15 +50,16 @@ class ChairContact:
 
 @dataclass(frozen=True)
 class HandContact:
-    """robot.yaml ``hand_contacts[i]``: a contact the environment may apply to a hand (a wall, a table).
+    """robot.yaml ``hand_contacts[i]``: a contact the environment may apply to a hand (a wall, a
+    table).
 
     ``frame``: the URDF frame it is fixed to. ``rotation`` (3, 3): frame_R_contact, the contact
-    frame's axes in ``frame``'s: z is the unit ``normal`` (the direction of the force the environment
-    applies to the robot; default the frame's z), x the frame's x axis projected onto the contact
-    plane (its y axis when x is along the normal). ``point`` (3,) m: the contact point or rectangle
-    centre in ``frame``. ``half_size`` (2,) m: a rectangle's half length along the contact x and half
-    width along y, None for a point contact. ``friction``: friction-pyramid coefficient, None for
-    robot.yaml ``friction``.
+    frame's axes in ``frame``'s: z is the unit ``normal`` (the direction of the force the
+    environment applies to the robot; default the frame's z), x the frame's x axis projected onto
+    the contact plane (its y axis when x is along the normal). ``point`` (3,) m: the contact point
+    or rectangle centre in ``frame``. ``half_size`` (2,) m: a rectangle's half length along the
+    contact x and half width along y, None for a point contact. ``friction``: friction-pyramid
+    coefficient, None for robot.yaml ``friction``.
     """
 
     frame: str
@@ -121,8 +125,11 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         reference = model_reference(get.string("robotmodel"), path)
         urdf_path = path.parent.joinpath(*reference.parts)
         if not urdf_path.is_file():
-            raise InputError(f"robot model {str(reference)!r} not found in robot.yaml's folder", file=path,
-                             key="robotmodel")
+            raise InputError(
+                f"robot model {str(reference)!r} not found in robot.yaml's folder",
+                file=path,
+                key="robotmodel",
+            )
     urdf_path = Path(urdf_path).resolve()
     order = str(doc.get("base_rotation_order", "zyx")).lower()
     if sorted(order) != ["x", "y", "z"]:
@@ -135,7 +142,9 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     if bos_scale is not None and not 0.0 < bos_scale <= 1.0:
         raise InputError("must be in (0, 1]", file=path, key="bos_scale")
     if str(doc.get("modelformat", "urdf")).lower() != "urdf":
-        raise InputError(f"only 'urdf' models are read, got {doc['modelformat']!r}", file=path, key="modelformat")
+        raise InputError(
+            f"only 'urdf' models are read, got {doc['modelformat']!r}", file=path, key="modelformat"
+        )
     return RobotConfig(
         path=path,
         urdf_path=urdf_path,
@@ -156,8 +165,12 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         sole_frame_r=get.string("sole_frame_r") if "sole_frame_r" in doc else None,
         ft_sensor_height=get.number("ft_sensor_height") if "ft_sensor_height" in doc else 0.0,
         bos_scale=bos_scale,
-        bos_polygon_l=get.points("bos_polygon_l", shape=(-1, 3)) if "bos_polygon_l" in doc else None,
-        bos_polygon_r=get.points("bos_polygon_r", shape=(-1, 3)) if "bos_polygon_r" in doc else None,
+        bos_polygon_l=get.points("bos_polygon_l", shape=(-1, 3))
+        if "bos_polygon_l" in doc
+        else None,
+        bos_polygon_r=get.points("bos_polygon_r", shape=(-1, 3))
+        if "bos_polygon_r" in doc
+        else None,
         friction=get.positive("friction") if "friction" in doc else None,
         sts_joints=get.names("sts_joints") if "sts_joints" in doc else None,
         chair_contact=_chair_contact(get) if "chair_contact" in doc else None,
@@ -175,17 +188,28 @@ def model_reference(robotmodel: str, file: str | Path | None) -> PurePosixPath:
     file exists). A local robot.yaml may name a URDF beside it or in a subfolder.
     """
     reference = PurePosixPath(robotmodel)
-    if ("\\" in robotmodel or ":" in robotmodel or reference.is_absolute() or ".." in reference.parts
-            or not reference.name):
-        raise InputError(f"must be a relative path inside robot.yaml's folder (no absolute path, drive, "
-                         f"backslash or '..'), got {robotmodel!r}", file=file, key="robotmodel")
+    if (
+        "\\" in robotmodel
+        or ":" in robotmodel
+        or reference.is_absolute()
+        or ".." in reference.parts
+        or not reference.name
+    ):
+        raise InputError(
+            f"must be a relative path inside robot.yaml's folder (no absolute path, drive, "
+            f"backslash or '..'), got {robotmodel!r}",
+            file=file,
+            key="robotmodel",
+        )
     return reference
 
 
 def _chair_contact(get: KeyReader) -> ChairContact:
     spec = get.doc["chair_contact"]
     if not isinstance(spec, dict) or set(spec) != {"frames", "point"}:
-        raise get.fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
+        raise get.fail(
+            "chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}"
+        )
     sub = KeyReader(get.path, spec, prefix="chair_contact.")
     return ChairContact(frames=sub.names("frames"), point=sub.points("point", shape=(3,)))
 
@@ -199,8 +223,12 @@ def _hand_contacts(get: KeyReader) -> tuple[HandContact, ...]:
 
 def _hand_contact(get: KeyReader, spec, key: str) -> HandContact:
     if not isinstance(spec, dict) or "frame" not in spec or not set(spec) <= HAND_CONTACT_KEYS:
-        raise get.fail(key, f"expected a mapping with 'frame' and optional {sorted(HAND_CONTACT_KEYS - {'frame'})}, "
-                             f"got {spec!r}")
+        raise get.fail(
+            key,
+            "expected a mapping with 'frame' and optional "
+            f"{sorted(HAND_CONTACT_KEYS - {'frame'})}, "
+            f"got {spec!r}",
+        )
     sub = KeyReader(get.path, spec, prefix=f"{key}.")
     kind = spec.get("type", "point")
     if kind not in ("point", "rectangle"):
@@ -213,14 +241,19 @@ def _hand_contact(get: KeyReader, spec, key: str) -> HandContact:
     normal = sub.points("normal", shape=(3,)) if "normal" in spec else np.array([0.0, 0.0, 1.0])
     if np.linalg.norm(normal) == 0:
         raise sub.fail("normal", "must not be zero")
-    return HandContact(frame=sub.string("frame"),
-                       point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
-                       rotation=_contact_rotation(normal / np.linalg.norm(normal)), half_size=half_size,
-                       friction=sub.positive("friction") if "friction" in spec else None)
+    return HandContact(
+        frame=sub.string("frame"),
+        point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
+        rotation=_contact_rotation(normal / np.linalg.norm(normal)),
+        half_size=half_size,
+        friction=sub.positive("friction") if "friction" in spec else None,
+    )
 
 
 def _contact_rotation(normal: np.ndarray) -> np.ndarray:
-    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto the plane."""
+    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto
+    the plane.
+    """
     axis = np.eye(3)[0] if abs(normal[0]) < 0.9 else np.eye(3)[1]
     x = axis - (axis @ normal) * normal
     x /= np.linalg.norm(x)

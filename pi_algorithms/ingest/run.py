@@ -4,7 +4,8 @@ Files (see REFERENCE.md §1): ``pos.csv``, ``vel.csv``, ``acc.csv`` (required), 
 ``ftl.csv``, ``ftr.csv`` (optional), a chair force ``chair_z_pre.csv`` (``secs;nsecs;force_z``,
 wall clock) or ``chair.csv`` (``time;force_z``, kinematic clock), a reference joint trajectory
 ``reference*.csv`` (pos.csv-like, any subset of the joint and base columns, its own clock from its
-first ``time``), external wrenches ``ext_wrench.csv`` (``ingest.ext_wrench``) and ``condition.yaml``.
+first ``time``), external wrenches ``ext_wrench.csv`` (``ingest.ext_wrench``) and
+``condition.yaml``.
 
 The clock is ``pos.csv``'s ``time``. Other files are interpolated onto it (linearly) whenever their
 stamps differ. A per-frame file (vel, acc, trq, ftl, ftr) that does not cover the clock's span (to
@@ -22,8 +23,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest.chair_alignment import ChairFit, fit_chair_offset
 from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_acceleration
+from pi_algorithms.ingest.chair_alignment import ChairFit, fit_chair_offset
 from pi_algorithms.ingest.csv_reader import Table, check_increasing, read_table
 from pi_algorithms.ingest.ext_wrench import ExternalWrenches, read_ext_wrench
 from pi_algorithms.safe_yaml import load_yaml_mapping
@@ -78,8 +79,9 @@ class RunData:
 
 
 def find_run_files(run_dir: str | Path) -> dict[str, Path]:
-    """Map roles (pos, vel, acc, trq, ftl, ftr, ext_wrench, chair, reference, condition) to the files present in
-    ``run_dir`` (the first ``chair*.csv`` and ``reference*.csv`` in name order)."""
+    """Map roles (pos, vel, acc, trq, ftl, ftr, ext_wrench, chair, reference, condition) to the
+    files present in ``run_dir`` (the first ``chair*.csv`` and ``reference*.csv`` in name order).
+    """
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError("run folder not found", file=run_dir)
@@ -95,12 +97,16 @@ def find_run_files(run_dir: str | Path) -> dict[str, Path]:
     return files
 
 
-def read_run(run_dir: str | Path, robot: "RobotModel", crop_to_common: bool | None = None) -> RunData:
+def read_run(
+    run_dir: str | Path, robot: "RobotModel", crop_to_common: bool | None = None
+) -> RunData:
     """Read the run folder ``run_dir`` for ``robot`` (see ``read_run_files``)."""
     return read_run_files(find_run_files(run_dir), robot, crop_to_common)
 
 
-def read_run_files(files: dict[str, Path], robot: "RobotModel", crop_to_common: bool | None = None) -> RunData:
+def read_run_files(
+    files: dict[str, Path], robot: "RobotModel", crop_to_common: bool | None = None
+) -> RunData:
     """Read a run given as role -> file (roles as in ``find_run_files``); raise ``InputError``.
 
     Every per-frame file (vel, acc, trq, ftl, ftr) must cover ``pos.csv``'s time span (to one
@@ -116,15 +122,27 @@ def read_run_files(files: dict[str, Path], robot: "RobotModel", crop_to_common: 
     pos = _read_joint_table(files["pos"], columns, robot)
     _check_units(pos, cfg.base_columns, robot.joint_names)
     condition = read_condition(files["condition"]) if "condition" in files else {}
-    tables = {role: _read_joint_table(files[role], columns, robot) for role in ("vel", "acc", "trq") if role in files}
-    tables.update({role: read_table(files[role], ("time", *WRENCH_COLUMNS)) for role in ("ftl", "ftr") if role in files})
+    tables = {
+        role: _read_joint_table(files[role], columns, robot)
+        for role in ("vel", "acc", "trq")
+        if role in files
+    }
+    tables.update(
+        {
+            role: read_table(files[role], ("time", *WRENCH_COLUMNS))
+            for role in ("ftl", "ftr")
+            if role in files
+        }
+    )
     if crop_to_common is None:
         crop_to_common = _condition_flag(condition, "crop_to_common", files.get("condition"))
     pos, clock_note = common_clock(pos, list(tables.values()), crop_to_common)
     time = pos.time
     vel, acc = (_on_clock(tables[r], columns[1:], time) for r in ("vel", "acc"))
     base = pos.select(list(cfg.base_columns))
-    v_base, a_base = base_velocity_acceleration(base, vel[:, :6], acc[:, :6], cfg.base_rotation_order)
+    v_base, a_base = base_velocity_acceleration(
+        base, vel[:, :6], acc[:, :6], cfg.base_rotation_order
+    )
     q = np.zeros((len(time), robot.nq))
     q[:, :7] = base_configuration(base, cfg.base_rotation_order)
     q[:, robot.joint_q_indices] = pos.select(robot.joint_names)
@@ -132,8 +150,16 @@ def read_run_files(files: dict[str, Path], robot: "RobotModel", crop_to_common: 
     a = np.zeros((len(time), robot.nv))
     v[:, :6], a[:, :6] = v_base, a_base
     v[:, robot.joint_v_indices], a[:, robot.joint_v_indices] = vel[:, 6:], acc[:, 6:]
-    run = RunData(files=dict(files), time=time, q=q, v=v, a=a, condition=condition, clock_note=clock_note,
-                  base_acc_all_zero=not np.any(acc[:, :6]))
+    run = RunData(
+        files=dict(files),
+        time=time,
+        q=q,
+        v=v,
+        a=a,
+        condition=condition,
+        clock_note=clock_note,
+        base_acc_all_zero=not np.any(acc[:, :6]),
+    )
     if "trq" in tables:
         run.tau = _on_clock(tables["trq"], robot.joint_names, time)
     if "ftl" in tables:
@@ -142,7 +168,9 @@ def read_run_files(files: dict[str, Path], robot: "RobotModel", crop_to_common: 
         run.wrench_r = _on_clock(tables["ftr"], WRENCH_COLUMNS, time)
     if "chair" in files:
         weight = cfg.mass * float(np.linalg.norm(cfg.gravity))
-        run.chair_force, run.chair_alignment, run.chair_fit = _read_chair(files["chair"], run, weight)
+        run.chair_force, run.chair_alignment, run.chair_fit = _read_chair(
+            files["chair"], run, weight
+        )
     if "ext_wrench" in files:
         run.ext_wrench = read_ext_wrench(files["ext_wrench"], time, robot.model.existFrame)
     if "reference" in files:
@@ -166,16 +194,23 @@ def common_clock(pos: Table, others: list[Table], crop: bool) -> tuple[Table, st
     """``pos`` (the clock) unchanged when every table of ``others`` covers its time span to one
     median step, else an ``InputError`` naming the first short file and both spans; with ``crop``
     the rows of ``pos`` inside the span every table covers to the same one median step (so that F/T
-    stamps a millisecond late do not cost a frame), and a note saying so."""
+    stamps a millisecond late do not cost a frame), and a note saying so.
+    """
     time = pos.time
     tolerance = float(np.median(np.diff(time))) if len(time) > 1 else 0.0
-    short = [t for t in others if t.time[0] > time[0] + tolerance or t.time[-1] < time[-1] - tolerance]
+    short = [
+        t for t in others if t.time[0] > time[0] + tolerance or t.time[-1] < time[-1] - tolerance
+    ]
     if not short:
         return pos, ""
     if not crop:
-        raise InputError(f"shorter than pos.csv: {_span(short[0])} against {_span(pos)}; give files of "
-                         f"equal length, or crop to the common span (pibench compute --crop-to-common, or "
-                         f"crop_to_common: true in condition.yaml)", file=short[0].path, column="time")
+        raise InputError(
+            f"shorter than pos.csv: {_span(short[0])} against {_span(pos)}; give files of "
+            f"equal length, or crop to the common span (pibench compute --crop-to-common, or "
+            f"crop_to_common: true in condition.yaml)",
+            file=short[0].path,
+            column="time",
+        )
     start = max(t.time[0] for t in others) - tolerance
     end = min(t.time[-1] for t in others) + tolerance
     keep = (time >= start) & (time <= end)
@@ -183,13 +218,19 @@ def common_clock(pos: Table, others: list[Table], crop: bool) -> tuple[Table, st
         raise InputError(f"no common time span: {', '.join(_span(t) for t in [pos, *others])}",
                          file=short[0].path, column="time")
     cropped = pos.rows(keep)
-    note = (f"clock cropped to the span every file covers, {cropped.time[0]:.3f}-{cropped.time[-1]:.3f} s "
-            f"({int(keep.sum())} of {len(time)} pos.csv rows; shortest: {', '.join(_span(t) for t in short)})")
+    note = (
+        "clock cropped to the span every file covers, "
+        f"{cropped.time[0]:.3f}-{cropped.time[-1]:.3f} s "
+        f"({int(keep.sum())} of {len(time)} pos.csv rows; shortest: "
+        f"{', '.join(_span(t) for t in short)})"
+    )
     return cropped, note
 
 
 def read_condition(path: Path) -> dict:
-    """``condition.yaml`` as a dict (testbed settings such as ``chair_height``, ``chair_start_time``)."""
+    """``condition.yaml`` as a dict (testbed settings such as ``chair_height``,
+    ``chair_start_time``).
+    """
     if not Path(path).is_file():
         raise InputError("file not found", file=path)
     return load_yaml_mapping(Path(path).read_bytes(), path, empty_ok=True)
@@ -198,42 +239,67 @@ def read_condition(path: Path) -> dict:
 def condition_number(run: RunData, key: str, default: float | None = None) -> float:
     """condition.yaml ``key`` of ``run`` as a finite float (its unit is the key's, e.g. s or N);
     ``default`` when the key is absent, an ``InputError`` naming the key when it is absent without
-    a default or not a finite number."""
+    a default or not a finite number.
+    """
     value = run.condition.get(key, default)
-    if value is None or isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise InputError(f"expected a number, got {value!r}", file=run.files.get("condition"), key=key)
+    if (
+        value is None
+        or isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or not np.isfinite(value)
+    ):
+        raise InputError(
+            f"expected a number, got {value!r}", file=run.files.get("condition"), key=key
+        )
     return float(value)
 
 
 def condition_windows(run: RunData, key: str) -> np.ndarray:
     """condition.yaml ``key`` of ``run`` as time windows (K, 2) s, ``[[t_start, t_end], ...]`` with
-    t_start <= t_end (e.g. ``disturbance_windows``); (0, 2) when absent; an ``InputError`` naming the
-    key (``key[i]``) otherwise."""
+    t_start <= t_end (e.g. ``disturbance_windows``); (0, 2) when absent; an ``InputError`` naming
+    the key (``key[i]``) otherwise.
+    """
     value = run.condition.get(key)
     if value is None:
         return np.zeros((0, 2))
     file = run.files.get("condition")
     if not isinstance(value, list):
-        raise InputError(f"expected a list of [t_start, t_end] windows (s), got {value!r}", file=file, key=key)
+        raise InputError(
+            f"expected a list of [t_start, t_end] windows (s), got {value!r}", file=file, key=key
+        )
     windows = []
     for i, window in enumerate(value):
-        ok = (isinstance(window, list) and len(window) == 2
-              and all(isinstance(t, (int, float)) and not isinstance(t, bool) and np.isfinite(t) for t in window))
+        ok = (
+            isinstance(window, list)
+            and len(window) == 2
+            and all(
+                isinstance(t, (int, float)) and not isinstance(t, bool) and np.isfinite(t)
+                for t in window
+            )
+        )
         if not ok or window[0] > window[1]:
-            raise InputError(f"expected [t_start, t_end] in s with t_start <= t_end, got {window!r}", file=file,
-                             key=f"{key}[{i}]")
+            raise InputError(
+                f"expected [t_start, t_end] in s with t_start <= t_end, got {window!r}",
+                file=file,
+                key=f"{key}[{i}]",
+            )
         windows.append([float(window[0]), float(window[1])])
     return np.array(windows).reshape(-1, 2)
 
 
-def _read_joint_table(path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True) -> Table:
+def _read_joint_table(
+    path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True
+) -> Table:
     """Read a pos/vel/acc/trq table; every column must be time, a base column or a model joint,
-    and with ``require_all`` every one of ``columns`` must be there."""
+    and with ``require_all`` every one of ``columns`` must be there.
+    """
     table = read_table(path, required=("time",))
     known = set(columns)
     for name in table.columns:
         if name not in known:
-            raise InputError(f"joint not in the URDF {robot.config.urdf_path.name}", file=path, column=name)
+            raise InputError(
+                f"joint not in the URDF {robot.config.urdf_path.name}", file=path, column=name
+            )
     for name in columns if require_all else ():
         if name not in table.columns:
             raise InputError("missing column", file=path, column=name)
@@ -249,8 +315,12 @@ def _check_units(pos: Table, base_columns: tuple[str, ...], joint_names: list[st
         bad = values > bound
         if bad.any():
             row, col = np.argwhere(bad)[0]
-            raise InputError(f"implausible value {pos.values[row, pos.index(names[col])]!r}: {hint}",
-                             file=pos.path, row=int(row) + 2, column=names[col])
+            raise InputError(
+                f"implausible value {pos.values[row, pos.index(names[col])]!r}: {hint}",
+                file=pos.path,
+                row=int(row) + 2,
+                column=names[col],
+            )
 
 
 def interpolate_rows(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray,
@@ -273,7 +343,9 @@ def interpolate_rows(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray,
 
 
 def _on_clock(table: Table, names, time: np.ndarray) -> np.ndarray:
-    """Columns ``names`` of ``table`` on the kinematic clock ``time`` (identity when stamps match)."""
+    """Columns ``names`` of ``table`` on the kinematic clock ``time`` (identity when stamps
+    match).
+    """
     values = table.select(list(names))
     t_src = table.time
     if len(t_src) == len(time) and np.allclose(t_src, time, rtol=0.0, atol=1e-9):
@@ -283,7 +355,8 @@ def _on_clock(table: Table, names, time: np.ndarray) -> np.ndarray:
 
 def _read_chair(path: Path, run: RunData, weight: float) -> tuple[np.ndarray, str, ChairFit | None]:
     """Chair force (N) on the kinematic clock, a sentence saying how it was aligned and the fit
-    when it was aligned by its own signal; ``weight`` m·g (N) scales the fit (``chair_alignment``)."""
+    when it was aligned by its own signal; ``weight`` m·g (N) scales the fit (``chair_alignment``).
+    """
     table = read_table(path, required=("force_z",))
     force = table.column("force_z")
     if "secs" in table.columns and "nsecs" in table.columns:
@@ -303,8 +376,12 @@ def _read_chair(path: Path, run: RunData, weight: float) -> tuple[np.ndarray, st
         t_kin, how = stamps, "chair 'time' column taken as the kinematic clock"
     else:
         if run.wrench_l is None or run.wrench_r is None:
-            raise InputError("chair stamps are on another clock: give chair_start_time in condition.yaml "
-                             "or the foot F/T files to align by the chair's own signal", file=path, column="secs")
+            raise InputError(
+                "chair stamps are on another clock: give chair_start_time in condition.yaml "
+                "or the foot F/T files to align by the chair's own signal",
+                file=path,
+                column="secs",
+            )
         feet = run.wrench_l[:, 2] + run.wrench_r[:, 2]
         ok = np.isfinite(feet)
         fit = fit_chair_offset(stamps, force, run.time[ok], feet[ok], weight, path)

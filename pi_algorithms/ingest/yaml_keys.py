@@ -11,7 +11,9 @@ from pi_algorithms.errors import InputError
 
 class KeyReader:
     """Typed access to the keys of a YAML mapping ``doc`` read from ``path``: every problem is an
-    ``InputError`` naming the file and the key path (``prefix`` + key, e.g. ``compliance.joints[2]``)."""
+    ``InputError`` naming the file and the key path (``prefix`` + key, e.g.
+    ``compliance.joints[2]``).
+    """
 
     def __init__(self, path: Path | None, doc: dict, prefix: str = ""):
         self.path, self.doc, self.prefix = path, doc, prefix

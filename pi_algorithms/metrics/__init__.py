@@ -6,7 +6,11 @@ World coordinates, z up, SI units (m, m/s, N, N·m, kg·m²/s). Undefined frames
 from pi_algorithms.metrics.capture_point import capture_point
 from pi_algorithms.metrics.cop import cop_in_sensor_frame, cop_of_wrenches, wrench_to_world
 from pi_algorithms.metrics.fpe import foot_placement_estimator, step_direction
-from pi_algorithms.metrics.support import convex_hull_vertices, scale_polygon, signed_distance_to_hull
+from pi_algorithms.metrics.support import (
+    convex_hull_vertices,
+    scale_polygon,
+    signed_distance_to_hull,
+)
 from pi_algorithms.metrics.torque import torque_usage
 from pi_algorithms.metrics.zmp import zero_tangential_moment_point, zmp_on_plane
 

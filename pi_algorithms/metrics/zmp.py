@@ -41,9 +41,17 @@ def zero_tangential_moment_point(force: np.ndarray, moment_about_origin: np.ndar
     return np.where(supported, zmp, np.nan)
 
 
-def zmp_on_plane(com: np.ndarray, com_acc: np.ndarray, ang_mom_rate: np.ndarray, mass: float,
-                 gravity: np.ndarray, plane_point: np.ndarray, plane_normal: np.ndarray,
-                 min_normal_force: float = 1e-9, external_wrench: np.ndarray | None = None) -> np.ndarray:
+def zmp_on_plane(
+    com: np.ndarray,
+    com_acc: np.ndarray,
+    ang_mom_rate: np.ndarray,
+    mass: float,
+    gravity: np.ndarray,
+    plane_point: np.ndarray,
+    plane_normal: np.ndarray,
+    min_normal_force: float = 1e-9,
+    external_wrench: np.ndarray | None = None,
+) -> np.ndarray:
     """ZMP from whole-body dynamics (gravito-inertial wrench) on the plane (P, n).
 
     The total contact force is f = m (c̈ − g) and its moment about the world origin

@@ -55,8 +55,11 @@ class RobotModel:
         for jid in range(2, model.njoints):
             joint = model.joints[jid]
             if joint.nq != 1 or joint.nv != 1:
-                raise InputError(f"joint '{model.names[jid]}' has {joint.nq} coordinates; only 1-DoF "
-                                 "joints are supported", file=cfg.urdf_path)
+                raise InputError(
+                    f"joint '{model.names[jid]}' has {joint.nq} coordinates; only 1-DoF "
+                    "joints are supported",
+                    file=cfg.urdf_path,
+                )
             names.append(model.names[jid])
             q_idx.append(joint.idx_q)
             v_idx.append(joint.idx_v)
@@ -64,8 +67,12 @@ class RobotModel:
         feet = {"l": _frame_id(model, cfg, cfg.foot_l, "foot_l"),
                 "r": _frame_id(model, cfg, cfg.foot_r, "foot_r")}
         wrench_names = {"l": cfg.sole_frame_l, "r": cfg.sole_frame_r}
-        wrench_frames = {s: feet[s] if wrench_names[s] is None
-                         else _frame_id(model, cfg, wrench_names[s], f"sole_frame_{s}") for s in SIDES}
+        wrench_frames = {
+            s: feet[s]
+            if wrench_names[s] is None
+            else _frame_id(model, cfg, wrench_names[s], f"sole_frame_{s}")
+            for s in SIDES
+        }
         _check_names(model, cfg, names)
         soles = {"l": cfg.sole_shape_l, "r": cfg.sole_shape_r}
         return cls(config=cfg, model=model, joint_names=names,
@@ -125,13 +132,27 @@ def _check_names(model: pin.Model, cfg: RobotConfig, joint_names: list[str]) -> 
     """The optional robot.yaml keys naming joints or frames name ones of the model."""
     if cfg.torso_link is not None:
         _frame_id(model, cfg, cfg.torso_link, "torso_link")
-    lists = [("sts_joints", cfg.sts_joints, "joint", joint_names.__contains__),
-             ("compliance.joints", cfg.compliance and cfg.compliance.joints, "joint", joint_names.__contains__),
-             ("chair_contact.frames", cfg.chair_contact and cfg.chair_contact.frames, "frame", model.existFrame)]
+    lists = [
+        ("sts_joints", cfg.sts_joints, "joint", joint_names.__contains__),
+        (
+            "compliance.joints",
+            cfg.compliance and cfg.compliance.joints,
+            "joint",
+            joint_names.__contains__,
+        ),
+        (
+            "chair_contact.frames",
+            cfg.chair_contact and cfg.chair_contact.frames,
+            "frame",
+            model.existFrame,
+        ),
+    ]
     for key, names, kind, exists in lists:
         for i, name in enumerate(names or ()):
             if not exists(name):
-                raise InputError(f"no {kind} '{name}' in {cfg.urdf_path.name}", file=cfg.path, key=f"{key}[{i}]")
+                raise InputError(
+                    f"no {kind} '{name}' in {cfg.urdf_path.name}", file=cfg.path, key=f"{key}[{i}]"
+                )
     for i, hand in enumerate(cfg.hand_contacts):
         if not model.existFrame(hand.frame):
             raise InputError(f"no frame '{hand.frame}' in {cfg.urdf_path.name}", file=cfg.path,
@@ -142,5 +163,7 @@ def _usable_polygons(cfg: RobotConfig, soles: dict[str, np.ndarray]) -> dict[str
     """Explicit ``bos_polygon_*``, else the soles scaled by ``bos_scale`` about their centroid."""
     explicit = {"l": cfg.bos_polygon_l, "r": cfg.bos_polygon_r}
     scale = 1.0 if cfg.bos_scale is None else cfg.bos_scale
-    return {side: explicit[side] if explicit[side] is not None else scale_polygon(soles[side], scale)
-            for side in SIDES}
+    return {
+        side: explicit[side] if explicit[side] is not None else scale_polygon(soles[side], scale)
+        for side in SIDES
+    }

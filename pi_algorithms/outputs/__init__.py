@@ -1,5 +1,6 @@
 """PI outputs: EUROBENCH PI YAML files (``eurobench``) and the per-frame table (``metrics_table``,
-CSV through ``float_text`` or Parquet)."""
+CSV through ``float_text`` or Parquet).
+"""
 
 from pi_algorithms.outputs.eurobench import (
     matrix,
@@ -12,8 +13,13 @@ from pi_algorithms.outputs.eurobench import (
     vector_of_vector,
     write_pi,
 )
-from pi_algorithms.outputs.metrics_table import (METRICS_COLUMNS, MetricsCsvWriter, read_metrics_csv,
-                                                 write_metrics_csv, write_metrics_parquet)
+from pi_algorithms.outputs.metrics_table import (
+    METRICS_COLUMNS,
+    MetricsCsvWriter,
+    read_metrics_csv,
+    write_metrics_csv,
+    write_metrics_parquet,
+)
 
 __all__ = [
     "METRICS_COLUMNS",

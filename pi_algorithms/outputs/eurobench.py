@@ -10,10 +10,11 @@ A PI value is a plain dict, exactly as in the YAML file (REFERENCE.md §2), plus
 - ``{type: vector_of_matrix, value: [{row_label, col_label, value}, ...]}``
 - ``{type: string, value: '...'}``
 
-Numbers are plain Python ints or floats (the builders convert numpy values); NaN (an undefined value) is allowed and written as ``.nan``,
-infinities are rejected. ``validate_pi`` is meant for untrusted files (the service validates PI
-outputs of third-party programs with it): unknown keys, wrong types, label/value length mismatches,
-non-numeric values and oversized documents all raise :class:`InputError` naming the file and key.
+Numbers are plain Python ints or floats (the builders convert numpy values); NaN (an undefined
+value) is allowed and written as ``.nan``, infinities are rejected. ``validate_pi`` is meant for
+untrusted files (the service validates PI outputs of third-party programs with it): unknown keys,
+wrong types, label/value length mismatches, non-numeric values and oversized documents all raise
+:class:`InputError` naming the file and key.
 """
 
 from __future__ import annotations
@@ -146,7 +147,11 @@ def write_pi(out_dir: str | Path, name: str, doc: dict) -> Path:
 
     ``name`` must match ``[a-z0-9_]+`` (it becomes a file name and a database key).
     """
-    if not isinstance(name, str) or len(name) > MAX_NAME_LENGTH or not PI_NAME_PATTERN.fullmatch(name):
+    if (
+        not isinstance(name, str)
+        or len(name) > MAX_NAME_LENGTH
+        or not PI_NAME_PATTERN.fullmatch(name)
+    ):
         raise InputError(f"invalid PI name {name!r}: use 1-{MAX_NAME_LENGTH} characters [a-z0-9_]",
                          key="name")
     validate_pi(doc, source=name)
@@ -176,7 +181,9 @@ def read_pi(path: str | Path) -> dict:
     except OSError as exc:
         raise InputError(f"cannot read PI file: {exc.strerror}", file=path) from None
     if size > MAX_FILE_BYTES:
-        raise InputError(f"PI file is {size} bytes, more than the limit {MAX_FILE_BYTES}", file=path)
+        raise InputError(
+            f"PI file is {size} bytes, more than the limit {MAX_FILE_BYTES}", file=path
+        )
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
@@ -194,7 +201,8 @@ def _represent_list(dumper: yaml.SafeDumper, data: list):
 def pi_dumper(base: type = getattr(yaml, "CSafeDumper", yaml.SafeDumper)) -> type:
     """A safe dumper (libyaml's C emitter when PyYAML has it, ~5x faster; else the Python one)
     with block style for mappings and flow style for lists of numbers/labels:
-    ``value: [1.0, .nan]``. Both emitters write the same text."""
+    ``value: [1.0, .nan]``. Both emitters write the same text.
+    """
     dumper = type(f"Pi{base.__name__}", (base,), {})
     dumper.add_representer(list, _represent_list)
     return dumper
@@ -232,8 +240,10 @@ class _Validator:
         allowed = PI_KEYS[pi_type] | _COMMON_KEYS
         for key in doc:
             if key not in allowed:
-                self.fail(f"key not allowed for type {pi_type} (allowed: {', '.join(sorted(allowed))})",
-                          str(key))
+                self.fail(
+                    f"key not allowed for type {pi_type} (allowed: {', '.join(sorted(allowed))})",
+                    str(key),
+                )
         data_key = _DATA_KEY[pi_type]
         if data_key not in doc:
             self.fail(f"missing key for type {pi_type}", data_key)
@@ -278,7 +288,9 @@ class _Validator:
             self.fail(f"expected a mapping, got {_kind(entry)}", key)
         for name in entry:
             if name not in allowed:
-                self.fail(f"key not allowed (allowed: {', '.join(sorted(allowed))})", f"{key}.{name}")
+                self.fail(
+                    f"key not allowed (allowed: {', '.join(sorted(allowed))})", f"{key}.{name}"
+                )
         if "value" not in entry:
             self.fail("missing key", f"{key}.value")
 
@@ -328,7 +340,9 @@ class _Validator:
             if type(item) is str:
                 self.text(item, f"{where}[{i}]")
             elif type(item) not in (int, float):
-                self.fail(f"a label must be a string or a number, got {_kind(item)}", f"{where}[{i}]")
+                self.fail(
+                    f"a label must be a string or a number, got {_kind(item)}", f"{where}[{i}]"
+                )
 
 
 def _kind(value) -> str:

@@ -40,10 +40,16 @@ _TRAILING_ZEROS = np.array([4 - len(f"{k:04d}".rstrip("0")) for k in range(10_00
 #: significant fraction digits s (0..14) -> keep-mask of the 16 fraction bytes
 _FRACTION_KEEP = _table([bytes([1] * s + [0] * (16 - s)) for s in range(DIGITS)], np.uint32)
 #: decimal exponent e (row e − _E_MIN) -> bytes 24..31: 'e', sign, 3 digits, separator, 2 pads
-_EXPONENT_TEXT = _table([f"e{e:+04d},\0\0".encode() for e in range(_E_MIN, _E_MAX)], np.uint64)[:, 0]
-_EXPONENT_KEEP = _table([bytes([0] * 5 + [1, 0, 0]) if e == 0 else
-                         bytes([1, 1, abs(e) >= 100, 1, 1, 1, 0, 0]) for e in range(_E_MIN, _E_MAX)],
-                        np.uint64)[:, 0]
+_EXPONENT_TEXT = _table([f"e{e:+04d},\0\0".encode() for e in range(_E_MIN, _E_MAX)], np.uint64)[
+    :, 0
+]
+_EXPONENT_KEEP = _table(
+    [
+        bytes([0] * 5 + [1, 0, 0]) if e == 0 else bytes([1, 1, abs(e) >= 100, 1, 1, 1, 0, 0])
+        for e in range(_E_MIN, _E_MAX)
+    ],
+    np.uint64,
+)[:, 0]
 _TENS = 10.0 ** np.arange(-170, 171)  # 10^k at row k + 170 (|k| ≤ 170: finite, normal)
 #: word 0 text (sign, lead digit added, '.', pad) and keep-mask (sign, lead, '.' added)
 _WORD0 = int(np.frombuffer(b"-\0.\0", dtype=np.uint32)[0])
@@ -54,7 +60,8 @@ _SPECIAL = {"zero": (b"-0\0\0", b"\0\1\0\0"), "nan": (b"\0nan", b"\0\1\1\1"),
 
 def format_block(values: np.ndarray) -> bytes:
     """CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
-    each line ending with ``\\n``."""
+    each line ending with ``\\n``.
+    """
     values = np.ascontiguousarray(values, dtype=np.float64)
     n, c = values.shape
     if n == 0 or c == 0:
@@ -101,7 +108,8 @@ def format_block(values: np.ndarray) -> bytes:
 
 def _decimal(magnitude: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Decimal exponent e and 15-digit integer d (10^14 ≤ d < 10^15, a float64) of each positive
-    finite value: value ≈ d · 10^(e − 14)."""
+    finite value: value ≈ d · 10^(e − 14).
+    """
     exponent = np.floor(np.log10(magnitude)).astype(np.intp)
     digits = np.rint(_scaled(magnitude, DIGITS - 1 - exponent))
     for _ in range(2):  # log10 may be one off next to powers of ten

@@ -1,4 +1,5 @@
-"""The per-frame metrics table: one row per frame of the kinematic clock, ``metrics.csv`` or Parquet.
+"""The per-frame metrics table: one row per frame of the kinematic clock, ``metrics.csv`` or
+Parquet.
 
 Comma-separated, one header row, SI units (s, m, m/s; ``am_*`` is the angular momentum about the
 CoM normalized by m·l², 1/s), NaN written as ``nan`` where a quantity is undefined. The columns of
@@ -12,7 +13,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -39,9 +39,12 @@ METRICS_COLUMNS: tuple[str, ...] = (
 )
 
 
-def ordered_columns(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame) -> dict[str, np.ndarray]:
+def ordered_columns(
+    path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame
+) -> dict[str, np.ndarray]:
     """The columns of ``table`` as float64 arrays, ``METRICS_COLUMNS`` first; ``InputError``
-    (naming ``path`` and the column) for a missing column or one of another length."""
+    (naming ``path`` and the column) for a missing column or one of another length.
+    """
     missing = [c for c in METRICS_COLUMNS if c not in table]
     if missing:
         raise InputError(f"metrics table lacks columns {', '.join(missing)}", file=path,
@@ -59,7 +62,8 @@ def ordered_columns(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataF
 
 class MetricsCsvWriter:
     """``metrics.csv`` written block by block (a run streamed through the pipeline): the header
-    from the first block's columns, which every later block must repeat in the same order."""
+    from the first block's columns, which every later block must repeat in the same order.
+    """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
@@ -90,7 +94,8 @@ class MetricsCsvWriter:
 
 def write_metrics_csv(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame) -> Path:
     """Write ``table`` (column name -> 1-D array, all the same length) to ``path``; every column
-    of ``METRICS_COLUMNS`` must be present."""
+    of ``METRICS_COLUMNS`` must be present.
+    """
     with MetricsCsvWriter(path) as writer:
         writer.write(table)
     return writer.path
@@ -115,7 +120,8 @@ def read_metrics_csv(path: str | Path) -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise InputError("metrics table not found", file=path)
-    try:  # the C parser on clean numbers (correctly rounded); the checked text path locates a bad cell
+    # the C parser on clean numbers (correctly rounded); the checked text path locates a bad cell
+    try:
         frame = pd.read_csv(path, sep=",", dtype=float, keep_default_na=False, na_values=["nan"],
                             float_precision="round_trip")
     except ValueError:

@@ -27,10 +27,13 @@ TIME_BINS = 2000
 TRAJECTORY_GRID = 2000
 
 
-def envelope(time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS) -> tuple[np.ndarray, np.ndarray]:
+def envelope(
+    time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS
+) -> tuple[np.ndarray, np.ndarray]:
     """``(time, values)`` reduced to 2 points per bin of equal sample count: the bin's minimum at
     its first time and its maximum at its last time (NaN where the bin is all NaN). Series of at
-    most ``2 * bins`` samples are returned as they are."""
+    most ``2 * bins`` samples are returned as they are.
+    """
     n = len(time)
     if n <= 2 * bins:
         return time, values
@@ -41,9 +44,12 @@ def envelope(time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS) -> tup
             np.column_stack([low, high]).ravel())
 
 
-def thin_trajectory(x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID) -> tuple[np.ndarray, np.ndarray]:
+def thin_trajectory(
+    x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID
+) -> tuple[np.ndarray, np.ndarray]:
     """The points of the path ``(x, y)`` that lie in another grid cell than the point before
-    (cells: ``grid`` per axis over the finite range); NaN points are kept (they break the line)."""
+    (cells: ``grid`` per axis over the finite range); NaN points are kept (they break the line).
+    """
     finite = np.isfinite(x) & np.isfinite(y)
     if finite.sum() <= 2 * grid:
         return x, y
@@ -59,7 +65,8 @@ def thin_trajectory(x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID) -
 
 def support_polygon_at(result, frame: int) -> np.ndarray:
     """Convex hull (M, 2), m, world x-y, of the usable soles in contact at ``frame`` (both feet
-    when the contact columns say neither), from the feet placements of the Pinocchio pass."""
+    when the contact columns say neither), from the feet placements of the Pinocchio pass.
+    """
     fq, robot, table = result.quantities, result.robot, result.metrics
     sides = [s for s in SIDES if bool(table[f"contact_{s}"].iloc[frame])] or list(SIDES)
     corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
@@ -81,8 +88,11 @@ def plot_run(result, path: str | Path) -> Path:
     over_bos.fill(hull[:, 0], hull[:, 1], color="0.88", edgecolor="0.4",
                   label=f"base of support at t = {time[0]:.2f} s")
     for prefix, label in POINTS:
-        over_bos.plot(*thin_trajectory(table[f"{prefix}_x"].to_numpy(), table[f"{prefix}_y"].to_numpy()),
-                      lw=1, label=label)
+        over_bos.plot(
+            *thin_trajectory(table[f"{prefix}_x"].to_numpy(), table[f"{prefix}_y"].to_numpy()),
+            lw=1,
+            label=label,
+        )
     over_bos.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="Trajectories over the BoS")
     over_bos.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
 
@@ -95,7 +105,9 @@ def plot_run(result, path: str | Path) -> Path:
 
     momentum = fig.add_subplot(grid[1, 1], sharex=distances)
     for axis in "xyz":
-        momentum.plot(*envelope(time, table[f"am_{axis}"].to_numpy()), lw=1, label=f"L{axis} / (m l²)")
+        momentum.plot(
+            *envelope(time, table[f"am_{axis}"].to_numpy()), lw=1, label=f"L{axis} / (m l²)"
+        )
     momentum.set(ylabel="[1/s]")
     momentum.legend(fontsize=8, ncol=3, loc="upper right")
 

@@ -25,18 +25,27 @@ from pi_algorithms.protocol.schema import Protocol
 
 
 def _label(condition: dict) -> str:
-    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in condition.items())
+    return ", ".join(
+        f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in condition.items()
+    )
 
 
 def _float_or_nan(value) -> float:
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else np.nan
+    return (
+        float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else np.nan
+    )
 
 
 def summary_table(summary: dict) -> pd.DataFrame:
     """One row per condition of a ``summarize_experiment`` result (scalar aggregates only)."""
     rows = []
     for c in summary["conditions"]:
-        row = {**c["condition"], "n_runs": c["n_runs"], "successes": c["successes"], "achieved": c["achieved"]}
+        row = {
+            **c["condition"],
+            "n_runs": c["n_runs"],
+            "successes": c["successes"],
+            "achieved": c["achieved"],
+        }
         for pi, entry in c["pis"].items():
             for op, value in entry.items():
                 if op not in ("n", "unit") and not isinstance(value, list):
@@ -52,9 +61,13 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
     paths = []
     for spec in protocol.pis:
         for _, op in spec.inter_run:
-            values = [_float_or_nan(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]]
+            values = [
+                _float_or_nan(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]
+            ]
             unit = f"({spec.unit})^2" if op == "var" else spec.unit
-            paths.append(write_pi(folder, f"{spec.name}_{op}", vector(values, label=labels, unit=unit)))
+            paths.append(
+                write_pi(folder, f"{spec.name}_{op}", vector(values, label=labels, unit=unit))
+            )
     score = summary["score"]
     if score["groups"]:
         doc = vector([_float_or_nan(g["value"]) for g in score["groups"]],
@@ -79,13 +92,15 @@ def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
     for c in summary["conditions"]:
         groups.setdefault(_label(c["group"]), []).append(c)
     variable = summary["difficulty"]["variable"]
-    for ax, name in zip(axes[0], names):
+    for ax, name in zip(axes[0], names, strict=True):
         spec = protocol.pi(name)
         for label, conditions in groups.items():
             level = np.array([c["level"] for c in conditions], dtype=float)
             mean = np.array([_float_or_nan(c["pis"].get(name, {}).get("mean")) for c in conditions])
             std = np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
-            ax.errorbar(level, mean, yerr=np.nan_to_num(std), marker="o", capsize=3, label=label or None)
+            ax.errorbar(
+                level, mean, yerr=np.nan_to_num(std), marker="o", capsize=3, label=label or None
+            )
         if summary["difficulty"]["harder"] == "lower":
             ax.invert_xaxis()
         score = summary["score"]["value"]
@@ -96,14 +111,19 @@ def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
         ax.grid(alpha=0.3)
         if any(groups):
             ax.legend(fontsize=7)
-    fig.suptitle(f"{protocol.name}: score {summary['score']['value']} {summary['score']['unit']}", fontsize=10)
+    fig.suptitle(
+        f"{protocol.name}: score {summary['score']['value']} {summary['score']['unit']}",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 
 
-def write_report(summary: dict, protocol: Protocol, out_dir: str | Path, errors: dict[str, list[str]]) -> list[Path]:
+def write_report(
+    summary: dict, protocol: Protocol, out_dir: str | Path, errors: dict[str, list[str]]
+) -> list[Path]:
     """All result files of a protocol (module docstring); returns their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

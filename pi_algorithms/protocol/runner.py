@@ -44,9 +44,13 @@ def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> l
     for condition_file in sorted(root.rglob("condition.yaml")):
         folder = condition_file.parent
         between = [folder, *folder.relative_to(root).parents]  # the run folder up to the experiment
-        robot = next((root / d / "robot.yaml" for d in between if (root / d / "robot.yaml").is_file()), None)
+        robot = next(
+            (root / d / "robot.yaml" for d in between if (root / d / "robot.yaml").is_file()), None
+        )
         if robot is None:
-            raise InputError("no robot.yaml in the run folder or above it in the experiment", file=folder)
+            raise InputError(
+                "no robot.yaml in the run folder or above it in the experiment", file=folder
+            )
         condition = read_condition(condition_file)
         if protocol is not None and condition.get("protocol", protocol.id) not in protocol.names():
             continue
@@ -54,15 +58,20 @@ def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> l
         inputs["robot"] = robot
         runs.append(ExperimentRun(folder.relative_to(root).as_posix(), condition, inputs))
     if not runs:
-        raise InputError("no run folder (a folder with condition.yaml)"
-                         + (f" for protocol {protocol.id}" if protocol else "") + " in the experiment", file=root)
+        raise InputError(
+            "no run folder (a folder with condition.yaml)"
+            + (f" for protocol {protocol.id}" if protocol else "")
+            + " in the experiment",
+            file=root,
+        )
     return runs
 
 
 def compute_run_pis(protocol: Protocol, run: ExperimentRun, out_dir: str | Path) -> ExperimentRun:
     """Run each ``pi_algo`` program of ``protocol`` on ``run``, writing ``out_dir/<run>/<pi>.yaml``
     and reading the protocol's PIs back into ``run.pis``. A program whose required inputs are
-    missing, or that raises InputError, is recorded in ``run.errors`` and the others go on."""
+    missing, or that raises InputError, is recorded in ``run.errors`` and the others go on.
+    """
     run_out = Path(out_dir) / run.name
     for algo in protocol.pi_algo:
         program = get_program(algo.name)
@@ -79,7 +88,8 @@ def compute_run_pis(protocol: Protocol, run: ExperimentRun, out_dir: str | Path)
 def compute_runs(protocol: Protocol, runs: list[ExperimentRun], out_dir: str | Path, jobs: int = 1,
                  progress: Callable[[ExperimentRun], None] | None = None) -> list[ExperimentRun]:
     """:func:`compute_run_pis` for every run, in ``jobs`` processes; ``progress`` is called as each
-    run finishes. Returns the runs in their order."""
+    run finishes. Returns the runs in their order.
+    """
     if jobs <= 1:
         done = []
         for run in runs:

@@ -20,7 +20,9 @@ PROTOCOLS_ENV = "PIBENCH_PROTOCOLS_DIR"
 
 
 def protocols_dir() -> Path:
-    """Folder of the protocol YAML files: ``$PIBENCH_PROTOCOLS_DIR`` or the repository's ``protocols/``."""
+    """Folder of the protocol YAML files: ``$PIBENCH_PROTOCOLS_DIR`` or the repository's
+    ``protocols/``.
+    """
     env = os.environ.get(PROTOCOLS_ENV)
     return Path(env) if env else Path(__file__).resolve().parents[2] / "protocols"
 
@@ -38,20 +40,28 @@ class ControlledVariable:
 
     def check(self, value, file: str | Path | None = None) -> None:
         """``InputError`` naming this variable unless ``value`` is a number in ``range`` (numeric
-        variables) or a string or number (the others)."""
+        variables) or a string or number (the others).
+        """
         number = isinstance(value, (int, float)) and not isinstance(value, bool)
         if self.range is not None:
             low, high = self.range
             if not (number and math.isfinite(value) and low <= value <= high):
-                raise InputError(f"must be a number in [{low:g}, {high:g}] ({self.unit}), got {value!r}",
-                                 file=file, key=self.name)
-        elif not (number and math.isfinite(value) or isinstance(value, str) and 0 < len(value) <= 200):
+                raise InputError(
+                    f"must be a number in [{low:g}, {high:g}] ({self.unit}), got {value!r}",
+                    file=file,
+                    key=self.name,
+                )
+        elif not (
+            number and math.isfinite(value) or isinstance(value, str) and 0 < len(value) <= 200
+        ):
             raise InputError(f"must be a name or a number, got {value!r}", file=file, key=self.name)
 
 
 @dataclass(frozen=True)
 class PISpec:
-    """One PI of the protocol; ``inter_run`` is a list of ``(axis, operator)`` applied across runs."""
+    """One PI of the protocol; ``inter_run`` is a list of ``(axis, operator)`` applied across
+    runs.
+    """
 
     name: str
     unit: str
@@ -112,14 +122,22 @@ class Protocol:
     def check_condition(self, condition: dict, file: str | Path | None = None) -> None:
         """Raise an ``InputError`` naming the key unless every controlled variable in ``condition``
         has the protocol's type: a finite number within ``range`` for a numeric one, a string or a
-        number for the others; ``repetition``, when given, is a whole number >= 1."""
+        number for the others; ``repetition``, when given, is a whole number >= 1.
+        """
         for variable in self.controlled_variables:
             if variable.name in condition:
                 variable.check(condition[variable.name], file)
         repetition = condition.get("repetition", 1)
-        if isinstance(repetition, bool) or not isinstance(repetition, int) or not 1 <= repetition <= 10**6:
-            raise InputError(f"must be a whole number in [1, 1000000], got {repetition!r}", file=file,
-                             key="repetition")
+        if (
+            isinstance(repetition, bool)
+            or not isinstance(repetition, int)
+            or not 1 <= repetition <= 10**6
+        ):
+            raise InputError(
+                f"must be a whole number in [1, 1000000], got {repetition!r}",
+                file=file,
+                key="repetition",
+            )
 
     def pi(self, name: str) -> PISpec:
         for spec in self.pis:
@@ -190,8 +208,12 @@ def _inter_run(r: _Reader) -> tuple[tuple[int, str], ...]:
     ops = r.get("inter_run", list, [[0, "mean"]])
     out = []
     for i, op in enumerate(ops):
-        if not (isinstance(op, list) and len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS):
-            raise r.error(f"inter_run[{i}]", f"expected [axis, operator] with operator in {OPERATORS}")
+        if not (
+            isinstance(op, list) and len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS
+        ):
+            raise r.error(
+                f"inter_run[{i}]", f"expected [axis, operator] with operator in {OPERATORS}"
+            )
         out.append((op[0], op[1]))
     return tuple(out)
 
@@ -242,7 +264,8 @@ def _scoring(r: _Reader, variables: set[str], pis: set[str]) -> Scoring:
 
 def parse_min_successes(value, error) -> int | None:
     """``all`` -> None (every run of a level must succeed), an int >= 1 -> itself; otherwise the
-    ``InputError`` made by ``error(message)``."""
+    ``InputError`` made by ``error(message)``.
+    """
     if value == "all":
         return None
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -263,7 +286,9 @@ def parse_protocol(data, file: Path) -> Protocol:
         raise r.error("pis", f"duplicate PI names {duplicates}")
     files = r.sub("input_files", r.get("input_files", dict))
     repetitions = r.get("repetitions", int)
-    scoring = _scoring(r.sub("scoring", r.get("scoring", dict)), {v.name for v in variables}, set(names))
+    scoring = _scoring(
+        r.sub("scoring", r.get("scoring", dict)), {v.name for v in variables}, set(names)
+    )
     if scoring.min_successes is not None and scoring.min_successes > repetitions:
         raise r.error("scoring.min_successes", f"exceeds repetitions ({repetitions})")
     plot = _strings(r, "plot", [])
@@ -306,7 +331,9 @@ def load_protocol(id_or_path: str | Path) -> Protocol:
     data = load_yaml(text, path)
     protocol = parse_protocol(data, path)
     if path.parent == protocols_dir() and protocol.id != path.stem:
-        raise InputError(f"id '{protocol.id}' differs from the file name '{path.stem}'", file=path, key="id")
+        raise InputError(
+            f"id '{protocol.id}' differs from the file name '{path.stem}'", file=path, key="id"
+        )
     return protocol
 
 

@@ -15,7 +15,8 @@ SUCCESS_THRESHOLD = 0.5
 
 def _mode(a: np.ndarray, axis: int) -> np.ndarray:
     """Most frequent value along ``axis``, NaN ignored (scipy.stats, imported here: importing it
-    costs the service's start-up ~0.3 s and only ``mode`` needs it)."""
+    costs the service's start-up ~0.3 s and only ``mode`` needs it).
+    """
     from scipy import stats
 
     return stats.mode(a, axis=axis, nan_policy="omit", keepdims=False).mode
@@ -70,7 +71,11 @@ def _level_key(protocol: Protocol, condition: dict, index: int) -> tuple:
             key.append(None)
             continue
         value = condition[var.name]
-        key.append(float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value)
+        key.append(
+            float(value)
+            if isinstance(value, (int, float)) and not isinstance(value, bool)
+            else value
+        )
     return tuple(key)
 
 
@@ -116,7 +121,9 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
 
     reverse = scoring.harder == "lower"  # easiest first
     def order(key: tuple) -> tuple:
-        return tuple(str(key[g]) for g in group_index), -key[level_index] if reverse else key[level_index]
+        return tuple(str(key[g]) for g in group_index), -key[level_index] if reverse else key[
+            level_index
+        ]
 
     ordered = sorted(by_condition, key=order)
     conditions = []
@@ -125,7 +132,7 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
         successes = sum(_succeeded(p, scoring.success_pi) for p in pis_of_runs)
         required = len(pis_of_runs) if scoring.min_successes is None else scoring.min_successes
         conditions.append({
-            "condition": {n: v for n, v in zip(names, key) if v is not None},
+            "condition": {n: v for n, v in zip(names, key, strict=True) if v is not None},
             "level": key[level_index],
             "group": {names[g]: key[g] for g in group_index},
             "n_runs": len(pis_of_runs),
@@ -147,18 +154,25 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
             groups[g] = c["level"]
         else:
             stopped.add(g)
-    group_scores = [{"group": dict(zip(scoring.group_by, g)), "value": v} for g, v in groups.items()]
+    group_scores = [
+        {"group": dict(zip(scoring.group_by, g, strict=True)), "value": v}
+        for g, v in groups.items()
+    ]
     passed = [s["value"] for s in group_scores if s["value"] is not None]
     best = (min(passed) if reverse else max(passed)) if passed else None
     return {
         "protocol": protocol.id,
-        "difficulty": {"variable": scoring.variable, "harder": scoring.harder, "unit": scoring.unit},
+        "difficulty": {
+            "variable": scoring.variable,
+            "harder": scoring.harder,
+            "unit": scoring.unit,
+        },
         "conditions": conditions,
         "score": {
             "value": best,
             "unit": scoring.unit,
             "rule": f"{scoring.rule}: hardest {scoring.variable} with {quota} successful, "
-                    f"levels walked from the easiest until the first failure",
+            f"levels walked from the easiest until the first failure",
             "groups": group_scores if scoring.group_by else [],
         },
     }

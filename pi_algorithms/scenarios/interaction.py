@@ -25,7 +25,9 @@ def balance_kept(com_z: np.ndarray, feet_force_z: np.ndarray | None, weight: flo
     return np.cumprod(ok).astype(bool)
 
 
-def max_sustained_force(time: np.ndarray, hand_force: np.ndarray, kept: np.ndarray, hold: float = HOLD) -> float:
+def max_sustained_force(
+    time: np.ndarray, hand_force: np.ndarray, kept: np.ndarray, hold: float = HOLD
+) -> float:
     """Max over the run of the ``hold``-window minimum of |hand force| (N,) N while ``kept``."""
     dt = float(np.median(np.diff(time)))
     size = max(1, int(round(hold / dt)) + 1)

@@ -39,9 +39,15 @@ def com_excursion(time: np.ndarray, com: np.ndarray, push_time: float) -> float:
     return float(np.max(np.linalg.norm(com[k:, :2] - com[k, :2], axis=1)))
 
 
-def recovery_time(time: np.ndarray, com_vel: np.ndarray, push_time: float, push_duration: float = 0.0) -> float:
-    """Time (s) from the push start until the horizontal CoM speed (from (N, 3) m/s) stays at rest."""
-    moving = (np.linalg.norm(com_vel[:, :2], axis=1) >= REST_SPEED) | (time < push_time + push_duration)
+def recovery_time(
+    time: np.ndarray, com_vel: np.ndarray, push_time: float, push_duration: float = 0.0
+) -> float:
+    """Time (s) from the push start until the horizontal CoM speed (from (N, 3) m/s) stays at
+    rest.
+    """
+    moving = (np.linalg.norm(com_vel[:, :2], axis=1) >= REST_SPEED) | (
+        time < push_time + push_duration
+    )
     i = int(np.flatnonzero(moving)[-1]) + 1 if moving.any() else 0
     if i >= len(time) or time[-1] - time[i] < REST_HOLD:
         return np.nan
@@ -50,6 +56,7 @@ def recovery_time(time: np.ndarray, com_vel: np.ndarray, push_time: float, push_
 
 def fell(time: np.ndarray, com: np.ndarray, tilt: np.ndarray, push_time: float) -> bool:
     """True when, from ``push_time`` (s) on, the CoM (N, 3) m drops below FALL_HEIGHT_RATIO of its
-    height at the push or the base ``tilt`` (N,) rad exceeds FALL_TILT."""
+    height at the push or the base ``tilt`` (N,) rad exceeds FALL_TILT.
+    """
     k = _frame_at(time, push_time)
     return bool(np.min(com[k:, 2]) < FALL_HEIGHT_RATIO * com[k, 2] or np.max(tilt[k:]) > FALL_TILT)

@@ -5,10 +5,10 @@ Events, all in s on the kinematic clock (``pos.csv`` time):
 The events use the motion joints (``motion_joints``: robot.yaml ``sts_joints`` if given, else every
 joint except head, neck, hand and wrist joints).
 
-- **motion start**: the first frame at which any motion joint leaves its resting band (min - 0.03 rad,
-  max + 0.03 rad over the rest window = the first ``min(5 s, 10 % of the run)``), moved back by
-  ``START_BACKOFF`` (0.04 s, i.e. 2 frames of the 50 Hz REEM-C data: the time a joint needs to
-  cross the band; it reproduces Table 1's T1 on the real trials). No joint leaving the band:
+- **motion start**: the first frame at which any motion joint leaves its resting band (min -
+  0.03 rad, max + 0.03 rad over the rest window = the first ``min(5 s, 10 % of the run)``), moved
+  back by ``START_BACKOFF`` (0.04 s, i.e. 2 frames of the 50 Hz REEM-C data: the time a joint needs
+  to cross the band; it reproduces Table 1's T1 on the real trials). No joint leaving the band:
   start = first frame. A ``motion_start_time`` in condition.yaml (a recorded trigger, or the
   generator's plan) replaces the detection: slow onsets (minimum-jerk plans) leave the band late.
 - **seat-off**: the chair force falls below ``F0 + 5 % (Fs - F0)`` and stays below for
@@ -52,10 +52,14 @@ IGNORED_JOINTS = re.compile(r"head|neck|gripper|hand|finger|wrist|eye", re.IGNOR
 
 
 def motion_joints(joint_names: list[str], selected: list[str] | None = None) -> np.ndarray:
-    """Indices of the joints that define the events: ``selected`` names, else all but IGNORED_JOINTS."""
+    """Indices of the joints that define the events: ``selected`` names, else all but
+    IGNORED_JOINTS.
+    """
     if selected:
         return np.array([joint_names.index(n) for n in selected], dtype=int)
-    return np.array([i for i, n in enumerate(joint_names) if not IGNORED_JOINTS.search(n)], dtype=int)
+    return np.array(
+        [i for i, n in enumerate(joint_names) if not IGNORED_JOINTS.search(n)], dtype=int
+    )
 
 
 def motion_start(time: np.ndarray, q_joints: np.ndarray) -> float:
@@ -70,9 +74,11 @@ def motion_start(time: np.ndarray, q_joints: np.ndarray) -> float:
 
 
 def _first_lasting(time: np.ndarray, below: np.ndarray, hold: float) -> int | None:
-    """Index of the first sample starting a run of ``below`` lasting >= ``hold`` s (or to the end)."""
+    """Index of the first sample starting a run of ``below`` lasting >= ``hold`` s (or to the
+    end).
+    """
     edges = np.flatnonzero(np.diff(np.concatenate([[0], below.astype(int), [0]])))
-    for begin, end in zip(edges[::2], edges[1::2]):
+    for begin, end in zip(edges[::2], edges[1::2], strict=True):
         if time[end - 1] - time[begin] >= hold or end == len(time):
             return int(begin)
     return None
@@ -145,16 +151,23 @@ class StsEvents:
         return self.end - self.start
 
 
-def detect_events(time, q_joints, v_joints, chair_force, start: float | None = None) -> tuple[StsEvents, SeatOff]:
+def detect_events(
+    time, q_joints, v_joints, chair_force, start: float | None = None
+) -> tuple[StsEvents, SeatOff]:
     """All sit-to-stand events of a run (arrays on the kinematic clock, see the functions above);
-    ``start`` (s), when known (e.g. a trigger recorded with the run), replaces the detected one."""
+    ``start`` (s), when known (e.g. a trigger recorded with the run), replaces the detected one.
+    """
     start = motion_start(time, q_joints) if start is None else float(start)
     off = seat_off(time, chair_force, start)
     return StsEvents(start, off.time, standing_time(time, v_joints, off.time)), off
 
 
-def sts_success(events: StsEvents, time, base_height, leg_length, feet_force_z=None, weight=None) -> bool:
-    """Success as defined in the module docstring; ``base_height`` (N,) m, ``feet_force_z`` (N,) N."""
+def sts_success(
+    events: StsEvents, time, base_height, leg_length, feet_force_z=None, weight=None
+) -> bool:
+    """Success as defined in the module docstring; ``base_height`` (N,) m, ``feet_force_z`` (N,)
+    N.
+    """
     if not (np.isfinite(events.seat_off) and np.isfinite(events.end)):
         return False
     moving = time >= events.start
@@ -172,7 +185,8 @@ def sts_success(events: StsEvents, time, base_height, leg_length, feet_force_z=N
 
 def window_max(time: np.ndarray, signal: np.ndarray, t0: float, t1: float) -> float:
     """Max of ``signal`` (N,), in its own unit, over the frames with ``time`` (N,) s in [t0, t1] s
-    (NaN when the window is empty or undefined)."""
+    (NaN when the window is empty or undefined).
+    """
     if not (np.isfinite(t0) and np.isfinite(t1)):
         return np.nan
     inside = (time >= t0) & (time <= t1) & np.isfinite(signal)
@@ -183,9 +197,9 @@ def joint_deviation(time, q_joints, ref_time, ref_q, start: float) -> tuple[np.n
     """d_RS = |q - q_ref| per joint over the reference's span, with reference t = 0 at ``start``.
 
     ``q_joints`` (N, J) and ``ref_q`` (M, J) rad (same joint order), ``ref_time`` (M,) s from the
-    reference's own start. Returns (mean |d| (J,) rad, ``sqrt(integral d^2 dt) / T`` (J,) rad/sqrt(s):
-    the paper's |d_RS|_2 x 1/t with the time integral instead of a sum over samples, so that it
-    does not depend on the sampling rate).
+    reference's own start. Returns (mean |d| (J,) rad, ``sqrt(integral d^2 dt) / T`` (J,)
+    rad/sqrt(s): the paper's |d_RS|_2 x 1/t with the time integral instead of a sum over samples, so
+    that it does not depend on the sampling rate).
     """
     t_ref = np.asarray(ref_time, dtype=float) - ref_time[0] + start
     inside = (time >= t_ref[0]) & (time <= t_ref[-1])

@@ -1,4 +1,5 @@
-"""The active contacts of every frame for the wrench-cone margin: feet, seat and declared hand contacts.
+"""The active contacts of every frame for the wrench-cone margin: feet, seat and declared hand
+contacts.
 
 All positions in the world frame (m), friction = friction-pyramid coefficient mu. robot.yaml
 ``contacts`` (``ingest.contacts_config``) declares the geometry and friction per contact; what it
@@ -15,17 +16,17 @@ leaves out falls back as below, and the PI's ``cwc_notes`` say what each contact
 - **hands**: robot.yaml ``hand_contacts`` (points or rectangles fixed to URDF frames, normal and
   friction of their own, else ``contacts.hands.friction``, else the left foot's) while
   condition.yaml says the hands touch the environment: from
-  ``hand_contact_start`` to ``hand_contact_end`` (s, kinematic clock; default: to the end), or, without
-  these keys, for ``task: table_push`` from ``load_time`` (when the documented hand force acts,
-  ``scenarios.programs.hand_force``). A payload held in the hands (``payload_lift``) is carried, not
-  a support: no hand contact; its load (``stability.payload``) is added to what the contacts hold
-  (``load_force`` at ``load_point``).
+  ``hand_contact_start`` to ``hand_contact_end`` (s, kinematic clock; default: to the end), or,
+  without these keys, for ``task: table_push`` from ``load_time`` (when the documented hand force
+  acts, ``scenarios.programs.hand_force``). A payload held in the hands (``payload_lift``) is
+  carried, not a support: no hand contact; its load (``stability.payload``) is added to what the
+  contacts hold (``load_force`` at ``load_point``).
 - **measured external wrenches** (``ext_wrench.csv``, ``FrameQuantities.external_wrench``): when the
   run gives them, they account for everything but the feet and the seat: the contacts hold the
   gravito-inertial wrench minus them, and neither the hand contacts nor the payload model is added.
-- **no contact force** (free fall, flight): a frame whose contact force ``|m (c_dd - g) - f_ext|`` is
-  below ``NO_CONTACT_FORCE`` of the weight gets no contacts (NaN margin, left out of the PIs, counted
-  in the notes): no wrench needs holding there, the cone's apex is not a balance state.
+- **no contact force** (free fall, flight): a frame whose contact force ``|m (c_dd - g) - f_ext|``
+  is below ``NO_CONTACT_FORCE`` of the weight gets no contacts (NaN margin, left out of the PIs,
+  counted in the notes): no wrench needs holding there, the cone's apex is not a balance state.
 """
 
 from __future__ import annotations
@@ -35,12 +36,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from pi_algorithms.ingest import RunData
-from pi_algorithms.ingest.run import condition_number
 from pi_algorithms.ingest.robot_config import HandContact
+from pi_algorithms.ingest.run import condition_number
 from pi_algorithms.model import SIDES, RobotModel
 from pi_algorithms.pipeline import RunResult
 from pi_algorithms.stability.payload import carried_payload
-from pi_algorithms.stability.wrench_cone import Contact, frames_from_normals, point_force_wrench, polygon_normals
+from pi_algorithms.stability.wrench_cone import (
+    Contact,
+    frames_from_normals,
+    point_force_wrench,
+    polygon_normals,
+)
 
 #: friction-pyramid coefficient when robot.yaml has no ``friction``
 DEFAULT_FRICTION = 0.7
@@ -55,12 +61,14 @@ _UP = np.array([0.0, 0.0, 1.0])
 
 @dataclass(frozen=True)
 class ActiveContacts:
-    """``per_frame[k]``: the contacts of frame k (may be empty); ``seated``, ``hands`` (N,) bool: the
-    frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the force
-    a carried payload applies to the robot at ``load_point`` (N, 3) m (zero without payload);
+    """``per_frame[k]``: the contacts of frame k (may be empty); ``seated``, ``hands`` (N,) bool:
+    the
+    frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the
+    force a carried payload applies to the robot at ``load_point`` (N, 3) m (zero without payload);
     ``external`` (N, 6) ``[f; tau_O]``: the external wrench the contacts hold besides the
     gravito-inertial one (measured, else the payload's); ``no_force`` (N,) bool: frames left out for
-    want of contact force; ``notes``: what was modelled."""
+    want of contact force; ``notes``: what was modelled.
+    """
 
     per_frame: list[list[Contact]]
     seated: np.ndarray
@@ -76,15 +84,23 @@ def friction(robot: RobotModel, side: str = "l") -> tuple[float, str]:
     """Foot ``side``'s friction coefficient and a note on where it comes from."""
     declared = robot.config.contacts.foot(side) if robot.config.contacts else None
     if declared is not None:
-        return declared.friction, f"friction {declared.friction:g} (robot.yaml contacts.foot_{side})"
+        return (
+            declared.friction,
+            f"friction {declared.friction:g} (robot.yaml contacts.foot_{side})",
+        )
     value = robot.config.friction
     if value is None:
-        return DEFAULT_FRICTION, f"friction {DEFAULT_FRICTION:g} (default: robot.yaml has no 'friction')"
+        return (
+            DEFAULT_FRICTION,
+            f"friction {DEFAULT_FRICTION:g} (default: robot.yaml has no 'friction')",
+        )
     return value, f"friction {value:g} (robot.yaml friction)"
 
 
 def foot_polygon(robot: RobotModel, side: str) -> tuple[np.ndarray, str]:
-    """Foot ``side``'s contact polygon (k, 3) m in the foot frame and a note on where it comes from."""
+    """Foot ``side``'s contact polygon (k, 3) m in the foot frame and a note on where it comes
+    from.
+    """
     declared = robot.config.contacts.foot(side) if robot.config.contacts else None
     if declared is not None and declared.polygon is not None:
         return declared.polygon, f"polygon of robot.yaml contacts.foot_{side}"
@@ -92,38 +108,65 @@ def foot_polygon(robot: RobotModel, side: str) -> tuple[np.ndarray, str]:
 
 
 def declared_friction(robot: RobotModel, entry: str, fallback: float) -> tuple[float, str]:
-    """Friction of robot.yaml ``contacts.<entry>`` (``chair``, ``hands``), else ``fallback``; and a note."""
+    """Friction of robot.yaml ``contacts.<entry>`` (``chair``, ``hands``), else ``fallback``; and a
+    note.
+    """
     declared = getattr(robot.config.contacts, entry, None) if robot.config.contacts else None
     if declared is not None:
-        return declared.friction, f"{entry} friction {declared.friction:g} (robot.yaml contacts.{entry})"
+        return (
+            declared.friction,
+            f"{entry} friction {declared.friction:g} (robot.yaml contacts.{entry})",
+        )
     return fallback, f"{entry} friction {fallback:g} (the left foot's)"
 
 
 def foot_contacts(result: RunResult) -> tuple[list[list[Contact]], list[str]]:
-    """Per frame, the contact polygons (world) of the feet in contact as flat contacts (``foot_polygon``,
-    ``friction``), and a note per foot."""
+    """Per frame, the contact polygons (world) of the feet in contact as flat contacts
+    (``foot_polygon``, ``friction``), and a note per foot.
+    """
     fq, table, robot = result.quantities, result.metrics, result.robot
     feet, notes = {}, []
     for s in SIDES:
         polygon, where = foot_polygon(robot, s)
         mu, mu_note = friction(robot, s)
         corners = fq.foot_points(s, polygon)
-        feet[s] = (corners, frames_from_normals(polygon_normals(corners)), table[f"contact_{s}"].to_numpy() > 0, mu)
+        feet[s] = (
+            corners,
+            frames_from_normals(polygon_normals(corners)),
+            table[f"contact_{s}"].to_numpy() > 0,
+            mu,
+        )
         notes.append(f"foot {s}: {where}, {mu_note}")
-    return ([[Contact(corners[k], rotation[k], mu) for corners, rotation, contact, mu in feet.values() if contact[k]]
-             for k in range(result.run.n_frames)], notes)
+    return (
+        [
+            [
+                Contact(corners[k], rotation[k], mu)
+                for corners, rotation, contact, mu in feet.values()
+                if contact[k]
+            ]
+            for k in range(result.run.n_frames)
+        ],
+        notes,
+    )
 
 
 def no_contact_force(result: RunResult, external: np.ndarray) -> np.ndarray:
-    """Frames (N,) bool whose contact force |m (c_dd - g) - f_ext| is below ``NO_CONTACT_FORCE`` of the weight."""
+    """Frames (N,) bool whose contact force |m (c_dd - g) - f_ext| is below ``NO_CONTACT_FORCE`` of
+    the weight.
+    """
     fq, gravity = result.quantities, np.asarray(result.robot.config.gravity, dtype=float)
     force = fq.mass * (fq.com_acc - gravity) - external[:, :3]
-    return np.linalg.norm(force, axis=1) < NO_CONTACT_FORCE * fq.mass * float(np.linalg.norm(gravity))
+    return np.linalg.norm(force, axis=1) < NO_CONTACT_FORCE * fq.mass * float(
+        np.linalg.norm(gravity)
+    )
 
 
-def frame_placements(robot: RobotModel, q: np.ndarray, frames: list[str]) -> tuple[np.ndarray, np.ndarray]:
+def frame_placements(
+    robot: RobotModel, q: np.ndarray, frames: list[str]
+) -> tuple[np.ndarray, np.ndarray]:
     """World positions (N, K, 3) m and rotations world_R_frame (N, K, 3, 3) of the URDF ``frames``
-    at the configurations ``q`` (N, nq): one ``pin.framesForwardKinematics`` per configuration."""
+    at the configurations ``q`` (N, nq): one ``pin.framesForwardKinematics`` per configuration.
+    """
     import pinocchio as pin  # here: ``pibench list-pis`` does not load Pinocchio
 
     model, data = robot.model, robot.model.createData()
@@ -137,7 +180,9 @@ def frame_placements(robot: RobotModel, q: np.ndarray, frames: list[str]) -> tup
 
 
 def seated_frames(result: RunResult) -> np.ndarray:
-    """Frames (N,) bool from the first one to the chair's last sample above ``CHAIR_LOADED`` of the weight."""
+    """Frames (N,) bool from the first one to the chair's last sample above ``CHAIR_LOADED`` of the
+    weight.
+    """
     run, config = result.run, result.robot.config
     seated = np.zeros(run.n_frames, dtype=bool)
     if run.chair_force is not None:
@@ -151,12 +196,20 @@ def hand_contact_frames(run: RunData) -> tuple[np.ndarray, str]:
     """Frames (N,) bool where the hand contacts are active (module docstring) and a note on why."""
     condition = run.condition
     if "hand_contact_start" in condition:
-        start, key = condition_number(run, "hand_contact_start"), "condition.yaml hand_contact_start"
+        start, key = (
+            condition_number(run, "hand_contact_start"),
+            "condition.yaml hand_contact_start",
+        )
     elif condition.get("task") == PUSH_TASK and "load_time" in condition:
-        start, key = condition_number(run, "load_time"), f"task {PUSH_TASK}: from condition.yaml load_time"
+        start, key = (
+            condition_number(run, "load_time"),
+            f"task {PUSH_TASK}: from condition.yaml load_time",
+        )
     else:
-        return np.zeros(run.n_frames, dtype=bool), ("declared hand contacts inactive: condition.yaml gives no "
-                                                    f"hand_contact_start and the task is not {PUSH_TASK}")
+        return np.zeros(run.n_frames, dtype=bool), (
+            "declared hand contacts inactive: condition.yaml gives no "
+            f"hand_contact_start and the task is not {PUSH_TASK}"
+        )
     end = condition_number(run, "hand_contact_end") if "hand_contact_end" in condition else np.inf
     active = (run.time >= start) & (run.time <= end)
     return active, f"hand contacts ({key}) in {int(active.sum())} frames"
@@ -165,7 +218,8 @@ def hand_contact_frames(run: RunData) -> tuple[np.ndarray, str]:
 def active_contacts(result: RunResult) -> ActiveContacts:
     """Feet, seat and hand contacts of every frame and a carried payload's load (module docstring);
     the seat, hand and payload frames are placed by one forward-kinematics pass over the frames
-    that need them."""
+    that need them.
+    """
     robot, run = result.robot, result.run
     per_frame, notes = foot_contacts(result)
     mu_chair, chair_note = declared_friction(robot, "chair", friction(robot, "l")[0])
@@ -173,13 +227,21 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     measured = result.quantities.external_wrench
     seat, hand_specs = robot.config.chair_contact, robot.config.hand_contacts
     if measured is not None:
-        notes.append("external wrenches of ext_wrench.csv held by the feet and seat (no hand contact, no payload model)")
+        notes.append(
+            "external wrenches of ext_wrench.csv held by the feet and seat (no hand contact, no "
+            "payload model)"
+        )
         hand_specs = ()
     seated = seated_frames(result)
     if seated.any():
-        notes.append(f"{int(seated.sum())} seated frames " + (f"with the chair contacts of robot.yaml, {chair_note}"
-                                                              if seat else
-                                                              "(chair loaded) left out: robot.yaml has no chair_contact"))
+        notes.append(
+            f"{int(seated.sum())} seated frames "
+            + (
+                f"with the chair contacts of robot.yaml, {chair_note}"
+                if seat
+                else "(chair loaded) left out: robot.yaml has no chair_contact"
+            )
+        )
     hands = np.zeros(run.n_frames, dtype=bool)
     if hand_specs:
         hands, hand_note = hand_contact_frames(run)
@@ -193,36 +255,54 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     placed += payload.holds if payload is not None else []
     rows = np.flatnonzero((seated & (seat is not None)) | hands | carried)
     positions, rotations = frame_placements(robot, run.q[rows], [name for name, _ in placed])
-    points = positions + np.einsum("nkij,kj->nki", rotations, np.array([p for _, p in placed]).reshape(-1, 3))
+    points = positions + np.einsum(
+        "nkij,kj->nki", rotations, np.array([p for _, p in placed]).reshape(-1, 3)
+    )
     load_force, load_point = np.zeros((run.n_frames, 3)), np.zeros((run.n_frames, 3))
     if payload is not None:
         held = carried[rows]
         load_point[carried] = points[held, n_fixed:].mean(axis=1)
-        load_force[carried] = payload.force(run.time[carried], points[held, n_fixed:], robot.config.gravity)
-        notes.append(f"payload {payload.mass:g} kg at the hands ({', '.join(f for f, _ in payload.holds)}) in "
-                     f"{int(carried.sum())} frames, moving with them, weight ramped in from condition.yaml "
-                     "load_start to load_time")
+        load_force[carried] = payload.force(
+            run.time[carried], points[held, n_fixed:], robot.config.gravity
+        )
+        notes.append(
+            f"payload {payload.mass:g} kg at the hands ({', '.join(f for f, _ in payload.holds)}) "
+            "in "
+            f"{int(carried.sum())} frames, moving with them, weight ramped in from condition.yaml "
+            "load_start to load_time"
+        )
     for row, k in enumerate(rows):
         if seated[k]:
-            per_frame[k] = per_frame[k] + [Contact.point(p, _UP, mu_chair) for p in points[row, :n_seat]]
+            per_frame[k] = per_frame[k] + [
+                Contact.point(p, _UP, mu_chair) for p in points[row, :n_seat]
+            ]
         if hands[k]:
             per_frame[k] = per_frame[k] + [
-                placed_hand_contact(h, points[row, n_seat + j], rotations[row, n_seat + j], mu_hands)
-                for j, h in enumerate(hand_specs)]
+                placed_hand_contact(
+                    h, points[row, n_seat + j], rotations[row, n_seat + j], mu_hands
+                )
+                for j, h in enumerate(hand_specs)
+            ]
     external = measured if measured is not None else point_force_wrench(load_force, load_point)
     no_force = no_contact_force(result, external)
     if no_force.any():
-        notes.append(f"{int(no_force.sum())} frames without contact force (< {NO_CONTACT_FORCE:.0%} of the weight: "
-                     "free fall) left out")
+        notes.append(
+            f"{int(no_force.sum())} frames without contact force (< {NO_CONTACT_FORCE:.0%} of the "
+            "weight: "
+            "free fall) left out"
+        )
     for k in np.flatnonzero(no_force | (seated & (seat is None))):
         per_frame[k] = []
     return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, load_force=load_force,
                           load_point=load_point, external=external, no_force=no_force, notes=notes)
 
 
-def placed_hand_contact(spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float) -> Contact:
+def placed_hand_contact(
+    spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float
+) -> Contact:
     """The world contact of ``spec`` at ``point`` (3,) m, world (its ``point`` placed with its
-    frame), its frame turned by ``frame_rotation`` world_R_frame (3, 3); friction its own or ``mu``."""
+    frame), its frame turned by ``frame_rotation`` world_R_frame (3, 3); friction its own or ``mu``.
+    """
     rotation = frame_rotation @ spec.rotation
     friction_h = mu if spec.friction is None else spec.friction
     if spec.half_size is None:

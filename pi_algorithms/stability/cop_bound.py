@@ -1,6 +1,7 @@
-"""Eq. 36 of Spyrakos-Papastavridis et al. ("Lyapunov stability margins for humanoid robot balancing"):
-the CoP bound of the sagittal double-support model, shared by the PI (``stability.programs``) and
-the generator (``simulation.controllers.series_elastic``). Pinocchio only, no MuJoCo.
+"""Eq. 36 of Spyrakos-Papastavridis et al. ("Lyapunov stability margins for humanoid robot
+balancing"): the CoP bound of the sagittal double-support model, shared by the PI
+(``stability.programs``) and the generator (``simulation.controllers.series_elastic``). Pinocchio
+only, no MuJoCo.
 
 Model (paper §II): d sagittal DoFs (ankle, knee, hip) driven by n series-elastic drives; the drive
 matrix S_m (n, d) has a 1 where drive i acts on DoF j (in double support both legs' drives act on
@@ -8,7 +9,8 @@ each DoF: n_j = 2). With the drives' stiffness P and motor position gains V_TG K
 
     T_D = [[S_m^T P S_m, -S_m^T P], [-P S_m, V_TG K_m1 + P]]                 (eq. 7)
     delta = lambda_min(T_D) - alpha > 0                                        (eq. 35)
-    |X_cop - X_cop_d| <= k sqrt(V_T),  k = sqrt(2 (n_max + 1)) |G S_m^T P| / (sqrt(delta) m g)   (eq. 36)
+    |X_cop - X_cop_d| <= k sqrt(V_T),  k = sqrt(2 (n_max + 1)) |G S_m^T P| / (sqrt(delta) m g)
+    (eq. 36)
 
 with n_max = max_j n_j, G selecting the ankle DoF (its row of S_m^T P) and alpha a bound of the
 gravity Hessian |d^2 U_g / dq^2| of the model (eq. 4; ``sagittal_alpha``: its 2-norm at q_d with
@@ -29,8 +31,10 @@ if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` does not load Pin
 
 @dataclass(frozen=True)
 class SagittalModel:
-    """The paper's drive model: ``drive_matrix`` S_m (n, d) of 0/1, ``stiffness`` P and ``motor_gain``
-    V_TG K_m1 (n,) N m/rad per drive, ``ankle`` (d,) bool: the DoFs G sums to the ankle torque."""
+    """The paper's drive model: ``drive_matrix`` S_m (n, d) of 0/1, ``stiffness`` P and
+    ``motor_gain`` V_TG K_m1 (n,) N m/rad per drive, ``ankle`` (d,) bool: the DoFs G sums to the
+    ankle torque.
+    """
 
     drive_matrix: np.ndarray
     stiffness: np.ndarray
@@ -55,15 +59,20 @@ class SagittalModel:
 
     def ankle_gain(self) -> float:
         """|G S_m^T P|, N m/rad: norm of the ankle row(s) of S_m^T P, summed."""
-        return float(np.linalg.norm(self.ankle.astype(float) @ (self.drive_matrix.T * self.stiffness)))
+        return float(
+            np.linalg.norm(self.ankle.astype(float) @ (self.drive_matrix.T * self.stiffness))
+        )
 
     def cop_gain(self, alpha: float, mass: float, g: float) -> float:
-        """k of eq. 36 (m / sqrt(J)) for ``alpha`` N m/rad, ``mass`` kg, ``g`` m/s^2; NaN when
-        delta = lambda_min(T_D) - alpha <= 0 (the gains give no guarantee)."""
+        """K of eq. 36 (m / sqrt(J)) for ``alpha`` N m/rad, ``mass`` kg, ``g`` m/s^2; NaN when
+        delta = lambda_min(T_D) - alpha <= 0 (the gains give no guarantee).
+        """
         delta = self.lambda_min - alpha
         if delta <= 0:
             return float("nan")
-        return float(np.sqrt(2.0 * (self.n_max + 1)) * self.ankle_gain() / (np.sqrt(delta) * mass * g))
+        return float(
+            np.sqrt(2.0 * (self.n_max + 1)) * self.ankle_gain() / (np.sqrt(delta) * mass * g)
+        )
 
 
 def drive_matrix(dofs: list[list[int]] | tuple[tuple[int, ...], ...], n_drives: int) -> np.ndarray:
@@ -79,13 +88,16 @@ def trigger_energy(edge_offset: float, k: float) -> float:
     return float((edge_offset / k) ** 2)
 
 
-def sagittal_alpha(model: pin.Model, q_d: np.ndarray, foot_frame: int, dof_q_indices, step: float = 1e-3) -> float:
-    """alpha (eq. 4): 2-norm of the gravity Hessian d^2 U_g / dq^2 (N m/rad) of the sagittal model at
-    ``q_d`` (nq,), by central differences of ``step`` rad.
+def sagittal_alpha(
+    model: pin.Model, q_d: np.ndarray, foot_frame: int, dof_q_indices, step: float = 1e-3
+) -> float:
+    """Alpha (eq. 4): 2-norm of the gravity Hessian d^2 U_g / dq^2 (N m/rad) of the sagittal model
+    at ``q_d`` (nq,), by central differences of ``step`` rad.
 
     DoF j moves the configuration entries ``dof_q_indices[j]`` (the joints of its drives) together;
     the base follows so that the frame ``foot_frame`` (id) keeps its pose at q_d (double support,
-    feet fixed). U_g = -m g . c (J)."""
+    feet fixed). U_g = -m g . c (J).
+    """
     import pinocchio as pin
 
     data = model.createData()

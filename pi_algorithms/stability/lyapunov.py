@@ -1,4 +1,5 @@
-"""Lyapunov stability margin of a compliant (series-elastic) humanoid (Spyrakos-Papastavridis et al.).
+"""Lyapunov stability margin of a compliant (series-elastic) humanoid (Spyrakos-Papastavridis et
+al.).
 
 Model (paper eqs. 1-10): link angles q, motor angles theta of the compliant joints' drives, spring
 torque ``tau = P (theta - q)``, joint controller ``V_m = K_m1 (q_d - theta) - K_m2 theta_dot -
@@ -21,20 +22,21 @@ gives the trigger energies E_F, E_B. **Trigger side** (paper §IV: position and 
 must have equal signs): E_F while the CoP is ahead of X_cop_d and not moving backward, E_B while
 behind and not moving forward; when the signs are opposite the CoP is returning towards X_cop_d (a
 stabilising motion the energy cannot tell from a destabilising one) and no trigger is selected: the
-margin (trigger - V_T) is undefined there. A CoP at rest (velocity 0, e.g. held on the toe edge while
-the foot tips) keeps the trigger of its side.
+margin (trigger - V_T) is undefined there. A CoP at rest (velocity 0, e.g. held on the toe edge
+while the foot tips) keeps the trigger of its side.
 
 **CoP bound check**: ``|X_cop - X_cop_d| <= k sqrt(V_T + E_0)`` with E_0 the largest |V_T| over the
 settled window (the reference is an equilibrium only to within the energy the settled robot still
-exchanges, e.g. with a soft floor, and the recorded files' precision). A frame whose feet carry no load
-(CoP undefined although F/T data are given: fallen or airborne) is outside the bound: the CoP has left
-the support.
+exchanges, e.g. with a soft floor, and the recorded files' precision). A frame whose feet carry no
+load (CoP undefined although F/T data are given: fallen or airborne) is outside the bound: the CoP
+has left the support.
 
 **Frames evaluated**: from the reference frame on, outside condition.yaml ``disturbance_windows``
 (``[[t_start, t_end], ...]``, s: while an external force injects energy eq. 36 does not apply).
 
 **Reference state** (``settled_window``): condition.yaml ``equilibrium_time`` (s, the frame nearest
-to it; its settled window: the ``SETTLED_WINDOW`` s from there), else the detected settled state: the last window of ``SETTLED_WINDOW`` s ending before the
+to it; its settled window: the ``SETTLED_WINDOW`` s from there), else the detected settled state:
+the last window of ``SETTLED_WINDOW`` s ending before the
 first disturbance window (without disturbance windows: the first window of the run) in which the
 CoM speed stays below ``SETTLED_COM_SPEED`` and every link and motor joint speed below
 ``SETTLED_JOINT_SPEED``; the reference is that window's frame of least kinetic energy (links +
@@ -61,22 +63,36 @@ SETTLED_JOINT_SPEED = 0.05
 
 
 def sagittal_model(c: Compliance) -> SagittalModel:
-    """The eq. 36 drive model of the ``compliance`` section: S_m from ``dofs``, G the ankle joints' DoFs."""
+    """The eq. 36 drive model of the ``compliance`` section: S_m from ``dofs``, G the ankle joints'
+    DoFs.
+    """
     S = drive_matrix(c.dofs, len(c.joints))
     return SagittalModel(drive_matrix=S, stiffness=c.stiffness, motor_gain=c.motor_gain,
                          ankle=(S[c.ankle] > 0).any(axis=0))
 
 
-def motor_state(q: np.ndarray, qd: np.ndarray, tau: np.ndarray, time: np.ndarray, stiffness: np.ndarray):
-    """Motor angles and rates (N, n) from link angles/rates and spring torques: theta = q + tau / P."""
+def motor_state(
+    q: np.ndarray, qd: np.ndarray, tau: np.ndarray, time: np.ndarray, stiffness: np.ndarray
+):
+    """Motor angles and rates (N, n) from link angles/rates and spring torques: theta = q + tau /
+    P.
+    """
     theta = q + tau / stiffness
     theta_dot = qd + np.gradient(tau, time, axis=0) / stiffness
     return theta, theta_dot
 
 
-def closed_loop_energy(kinetic_links: np.ndarray, theta_dot: np.ndarray, q: np.ndarray, theta: np.ndarray,
-                       c: Compliance, q_d: np.ndarray, g_d: np.ndarray, potential: np.ndarray,
-                       potential_d: float) -> np.ndarray:
+def closed_loop_energy(
+    kinetic_links: np.ndarray,
+    theta_dot: np.ndarray,
+    q: np.ndarray,
+    theta: np.ndarray,
+    c: Compliance,
+    q_d: np.ndarray,
+    g_d: np.ndarray,
+    potential: np.ndarray,
+    potential_d: float,
+) -> np.ndarray:
     """V_T (N,) J of eq. 10 (see the module docstring).
 
     ``kinetic_links`` (N,) J: 1/2 v^T M v; ``q``/``theta`` (N, n) rad; ``q_d`` (n,) rad; ``g_d``
@@ -94,15 +110,22 @@ def in_windows(time: np.ndarray, windows: np.ndarray) -> np.ndarray:
     return ((time[:, None] >= windows[:, 0]) & (time[:, None] <= windows[:, 1])).any(axis=1)
 
 
-def settled_window(time: np.ndarray, com_speed: np.ndarray, joint_speed: np.ndarray, kinetic: np.ndarray,
-                   before: float = np.inf) -> tuple[int, int] | None:
+def settled_window(
+    time: np.ndarray,
+    com_speed: np.ndarray,
+    joint_speed: np.ndarray,
+    kinetic: np.ndarray,
+    before: float = np.inf,
+) -> tuple[int, int] | None:
     """The detected reference (module docstring): the last window of ``SETTLED_WINDOW`` s ending by
-    ``before`` s (the first window when ``before`` is inf) whose every frame has ``com_speed`` (N,) m/s
-    and ``joint_speed`` (N,) rad/s (the largest link or motor speed) below the thresholds; returns its
-    frame of least ``kinetic`` (N,) J and its last frame; None if there is none."""
+    ``before`` s (the first window when ``before`` is inf) whose every frame has ``com_speed`` (N,)
+    m/s and ``joint_speed`` (N,) rad/s (the largest link or motor speed) below the thresholds;
+    returns its frame of least ``kinetic`` (N,) J and its last frame; None if there is none.
+    """
     quiet = (com_speed < SETTLED_COM_SPEED) & (joint_speed < SETTLED_JOINT_SPEED)
     loud_before = np.concatenate([[0], np.cumsum(~quiet)])
-    end = np.searchsorted(time, time + SETTLED_WINDOW + 1e-6, side="right") - 1  # 1 us: rounded stamps
+    # 1 us: rounded stamps
+    end = np.searchsorted(time, time + SETTLED_WINDOW + 1e-6, side="right") - 1
     complete = time[end] >= time + SETTLED_WINDOW - 1e-6
     ok = complete & (loud_before[end + 1] == loud_before[:-1]) & (time[end] <= before)
     if not ok.any():
@@ -112,13 +135,19 @@ def settled_window(time: np.ndarray, com_speed: np.ndarray, joint_speed: np.ndar
 
 
 def window_end(time: np.ndarray, start: int) -> int:
-    """Last frame within ``SETTLED_WINDOW`` s from frame ``start`` (a given reference's settled window)."""
+    """Last frame within ``SETTLED_WINDOW`` s from frame ``start`` (a given reference's settled
+    window).
+    """
     return int(np.searchsorted(time, time[start] + SETTLED_WINDOW + 1e-6, side="right") - 1)
 
 
-def selected_trigger(x_rel: np.ndarray, x_rate: np.ndarray, e_front: float, e_rear: float) -> np.ndarray:
-    """Trigger energy (N,) J per frame: ``e_front`` where the CoP (``x_rel`` m from X_cop_d) is ahead and
-    not moving backward (``x_rate`` m/s), ``e_rear`` where behind and not moving forward, NaN otherwise."""
+def selected_trigger(
+    x_rel: np.ndarray, x_rate: np.ndarray, e_front: float, e_rear: float
+) -> np.ndarray:
+    """Trigger energy (N,) J per frame: ``e_front`` where the CoP (``x_rel`` m from X_cop_d) is
+    ahead and not moving backward (``x_rate`` m/s), ``e_rear`` where behind and not moving forward,
+    NaN otherwise.
+    """
     trigger = np.full(len(x_rel), np.nan)
     trigger[(x_rel > 0) & (x_rate >= 0)] = e_front
     trigger[(x_rel < 0) & (x_rate <= 0)] = e_rear

@@ -35,7 +35,8 @@ DEFAULT_HAND_FRAMES = ("hand_left_mrl_link", "hand_right_mrl_link")
 @dataclass(frozen=True)
 class Payload:
     """A carried payload: ``mass`` kg, ``share`` (N,) of its weight the robot carries, ``carried``
-    (N,) bool: grasped (t >= load_start), ``holds``: (frame, point (3,) m in it) of each hand."""
+    (N,) bool: grasped (t >= load_start), ``holds``: (frame, point (3,) m in it) of each hand.
+    """
 
     mass: float
     share: np.ndarray
@@ -44,17 +45,21 @@ class Payload:
 
     def force(self, time: np.ndarray, hand_points: np.ndarray, gravity: np.ndarray) -> np.ndarray:
         """Force (M, 3) N the payload applies to the robot in the ``carried`` frames, whose times
-        (M,) s and hand points (M, H, 3) m (world) are given: ``m_p (s g - p_dd)``, p the centroid."""
+        (M,) s and hand points (M, H, 3) m (world) are given: ``m_p (s g - p_dd)``, p the centroid.
+        """
         centroid = hand_points.mean(axis=1)
         acc = (np.gradient(np.gradient(centroid, time, axis=0), time, axis=0) if len(time) > 2
                else np.zeros_like(centroid))
-        return self.mass * (self.share[self.carried][:, None] * np.asarray(gravity, dtype=float) - acc)
+        return self.mass * (
+            self.share[self.carried][:, None] * np.asarray(gravity, dtype=float) - acc
+        )
 
 
 def load_share(time: np.ndarray, start: float | None, full: float | None) -> np.ndarray:
     """Share (N,) of the payload's weight on the robot: a linear ramp from ``start`` to ``full`` s;
     a step at ``full`` without ``start``, at ``start`` without ``full`` or when ``full <= start``;
-    1 without both."""
+    1 without both.
+    """
     if start is None:
         return (time >= (full if full is not None else -np.inf)).astype(float)
     if full is None or full <= start:
@@ -65,7 +70,8 @@ def load_share(time: np.ndarray, start: float | None, full: float | None) -> np.
 def carried_payload(robot: RobotModel, run: RunData) -> Payload | None:
     """The payload of condition.yaml ``payload_mass`` (module docstring), None without that key.
     Its hands: robot.yaml ``hand_contacts`` or ``DEFAULT_HAND_FRAMES``; neither in the model is an
-    ``InputError`` naming robot.yaml ``hand_contacts``."""
+    ``InputError`` naming robot.yaml ``hand_contacts``.
+    """
     if "payload_mass" not in run.condition:
         return None
     mass = condition_number(run, "payload_mass")
@@ -76,8 +82,13 @@ def carried_payload(robot: RobotModel, run: RunData) -> Payload | None:
     elif all(robot.model.existFrame(name) for name in DEFAULT_HAND_FRAMES):
         holds = [(name, np.zeros(3)) for name in DEFAULT_HAND_FRAMES]
     else:
-        raise InputError("condition.yaml gives a payload_mass: declare the hands holding it (hand_contacts), "
-                         f"the model has no frames {', '.join(DEFAULT_HAND_FRAMES)}", file=robot.config.path,
-                         key="hand_contacts")
+        raise InputError(
+            "condition.yaml gives a payload_mass: declare the hands holding it (hand_contacts), "
+            f"the model has no frames {', '.join(DEFAULT_HAND_FRAMES)}",
+            file=robot.config.path,
+            key="hand_contacts",
+        )
     grasp = start if start is not None else (full if full is not None else -np.inf)
-    return Payload(mass=mass, share=load_share(run.time, start, full), carried=run.time >= grasp, holds=holds)
+    return Payload(
+        mass=mass, share=load_share(run.time, start, full), carried=run.time >= grasp, holds=holds
+    )

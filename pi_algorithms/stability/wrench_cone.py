@@ -4,9 +4,9 @@ Conventions (all arrays in the world frame, SI units):
 
 - A wrench is ``w = [f; tau]`` (6,): force [N] first, then the moment [N m] about a stated point.
 - A cone in face form is a matrix ``A`` (F, 6) with unit rows: ``w`` is inside iff ``A @ w <= 0``.
-- The contact wrench that holds the robot is ``w_c = -w_gi`` where the gravito-inertial wrench at P is
-  ``w_gi = [m (g - c_dd); (c - P) x m (g - c_dd) - L_dot]`` (``L_dot``: rate of angular momentum
-  about the CoM). Balance is possible iff ``w_c`` lies in the cone of the active contacts.
+- The contact wrench that holds the robot is ``w_c = -w_gi`` where the gravito-inertial wrench at
+  P is ``w_gi = [m (g - c_dd); (c - P) x m (g - c_dd) - L_dot]`` (``L_dot``: rate of angular
+  momentum about the CoM). Balance is possible iff ``w_c`` lies in the cone of the active contacts.
 - Face distances (Abi-Farraj et al. 2019, eq. 9 with b = 0 for a cone): ``d_i = -A_i w_c / |A_i|``
   [N or N m, mixed]: positive inside, the margin is ``min_i d_i`` and ``H = sum_i 1 / d_i``.
 
@@ -34,14 +34,16 @@ _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
 #: the 5-D section is used when every normalized ray is at least this far along the mean ray
 #: (smaller: the section points are far out and the hull ill-conditioned)
 _SECTION_MIN_HEIGHT = 1e-3
-#: a frame's cone is that of its contact corners, in the frame of its first contact, rounded to this (m)
-#: (``_canonical_key``); frames with the same rounded geometry share one hull
+#: a frame's cone is that of its contact corners, in the frame of its first contact, rounded to this
+#: (m) (``_canonical_key``); frames with the same rounded geometry share one hull
 GEOMETRY_RESOLUTION = 1e-3
-#: ... and of its contacts' rotations (friction pyramids, normals) there, rotation vectors rounded to this (rad);
-#: together they change an inside margin by at most ``rounding_bound`` (~0.55 % of the normal force)
+#: ... and of its contacts' rotations (friction pyramids, normals) there, rotation vectors rounded
+#: to this (rad); together they change an inside margin by at most ``rounding_bound`` (~0.55 % of
+#: the normal force)
 ORIENTATION_RESOLUTION = 3e-3
-#: a frame is inside the (closed) cone when its margin exceeds -F_n times this (m): half the corners'
-#: rounding, which the canonical geometry cannot resolve (a CoP on a sole edge, the foot tipping)
+#: a frame is inside the (closed) cone when its margin exceeds -F_n times this (m): half the
+#: corners' rounding, which the canonical geometry cannot resolve (a CoP on a sole edge, the foot
+#: tipping)
 BOUNDARY_TOLERANCE = 0.5 * GEOMETRY_RESOLUTION
 
 
@@ -99,7 +101,9 @@ def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray
 
 
 def frames_from_normals(normals: np.ndarray) -> np.ndarray:
-    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent basis."""
+    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent
+    basis.
+    """
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
@@ -109,9 +113,14 @@ def frames_from_normals(normals: np.ndarray) -> np.ndarray:
 
 
 def polygon_normals(corners: np.ndarray) -> np.ndarray:
-    """Upward unit normals (..., 3) of flat polygons (..., k, 3) from the cross product of diagonals."""
+    """Upward unit normals (..., 3) of flat polygons (..., k, 3) from the cross product of
+    diagonals.
+    """
     k = corners.shape[-2]
-    n = np.cross(corners[..., k // 2, :] - corners[..., 0, :], corners[..., (3 * k) // 4, :] - corners[..., k // 4, :])
+    n = np.cross(
+        corners[..., k // 2, :] - corners[..., 0, :],
+        corners[..., (3 * k) // 4, :] - corners[..., k // 4, :],
+    )
     n = np.where(n[..., 2:] < 0, -n, n)
     return n / np.linalg.norm(n, axis=-1, keepdims=True)
 
@@ -125,7 +134,8 @@ def normalize_rows(A: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Contact:
-    """A flat contact: corner points (k, 3) in the world, normal = world_R_contact[:, 2], friction mu.
+    """A flat contact: corner points (k, 3) in the world, normal = world_R_contact[:, 2], friction
+    mu.
 
     A point contact has one corner; a rectangle has four (any order around the rectangle).
     """
@@ -146,14 +156,23 @@ class Contact:
     @classmethod
     def point(cls, position, normal, friction) -> "Contact":
         """Point contact with friction at ``position`` (m), unit ``normal`` into the robot."""
-        return cls(corners=np.asarray(position, dtype=float).reshape(1, 3), rotation=frames_from_normals(normal),
-                   friction=float(friction))
+        return cls(
+            corners=np.asarray(position, dtype=float).reshape(1, 3),
+            rotation=frames_from_normals(normal),
+            friction=float(friction),
+        )
 
     @classmethod
     def polygon(cls, corners, friction) -> "Contact":
-        """Flat polygon of corners (k >= 3, 3) in the world, in order around it; normal points up."""
+        """Flat polygon of corners (k >= 3, 3) in the world, in order around it; normal points
+        up.
+        """
         corners = np.asarray(corners, dtype=float)
-        return cls(corners=corners, rotation=frames_from_normals(polygon_normals(corners)), friction=float(friction))
+        return cls(
+            corners=corners,
+            rotation=frames_from_normals(polygon_normals(corners)),
+            friction=float(friction),
+        )
 
     def force_rays(self) -> np.ndarray:
         """Edges (4, 3) of the friction pyramid in the world frame."""
@@ -169,7 +188,9 @@ class Contact:
         return np.hstack([forces, np.cross(arms, forces)])
 
 
-def rectangle_cone_at(contact_centre, rotation, half_length, half_width, friction, point) -> np.ndarray:
+def rectangle_cone_at(
+    contact_centre, rotation, half_length, half_width, friction, point
+) -> np.ndarray:
     """Unit-row face matrix (16, 6) of one rectangle for world wrenches taken at ``point``."""
     local = rectangle_face_matrix(half_length, half_width, friction)
     return normalize_rows(local @ wrench_transform(rotation, contact_centre, point))
@@ -196,11 +217,14 @@ def _faces_of_section(rays: np.ndarray) -> np.ndarray | None:
     """Cone faces (F, 6) from the hull of the rays' section by the hyperplane ``e . x = 1``.
 
     With ``B`` (6, 5) an orthonormal basis of e's complement, ray r meets the hyperplane at
-    ``e + B y``, ``y = B^T r / (e . r)``. A hull facet ``n . y + c <= 0`` holds for ``x = s (e + B y)``,
-    s > 0, iff ``(B n + c e) . x <= 0``: that is the cone face. None when some ``e . r`` is not
-    positive or the section is degenerate.
+    ``e + B y``, ``y = B^T r / (e . r)``. A hull facet ``n . y + c <= 0`` holds for ``x = s (e + B
+    y)``, s > 0, iff ``(B n + c e) . x <= 0``: that is the cone face. None when some ``e . r`` is
+    not positive or the section is degenerate.
     """
-    from scipy.spatial import ConvexHull, QhullError  # here: ``pibench list-pis`` does not load scipy
+    from scipy.spatial import (  # here: ``pibench list-pis`` does not load scipy
+        ConvexHull,
+        QhullError,
+    )
 
     e = rays.mean(axis=0)
     norm = np.linalg.norm(e)
@@ -230,7 +254,9 @@ def _faces_through_origin(rays: np.ndarray) -> np.ndarray:
         except QhullError as exc:
             error = exc
     if hull is None:
-        raise ValueError(f"wrench cone is degenerate (not 6-dimensional): {str(error).splitlines()[0]}")
+        raise ValueError(
+            f"wrench cone is degenerate (not 6-dimensional): {str(error).splitlines()[0]}"
+        )
     eq = hull.equations
     return eq[np.abs(eq[:, -1]) < _ORIGIN_TOL, :-1]
 
@@ -242,7 +268,9 @@ def _unique_rows(A: np.ndarray) -> np.ndarray:
 
 
 def contact_wrench_cone(contacts: list[Contact], point: np.ndarray) -> np.ndarray:
-    """Face matrix (F, 6) of the total contact wrench, taken at ``point`` (world), of all contacts."""
+    """Face matrix (F, 6) of the total contact wrench, taken at ``point`` (world), of all
+    contacts.
+    """
     if not contacts:
         raise ValueError("no active contact")
     gens = np.vstack([c.generators(point) for c in contacts])
@@ -250,7 +278,8 @@ def contact_wrench_cone(contacts: list[Contact], point: np.ndarray) -> np.ndarra
 
 
 def gravito_inertial_wrench(mass, com, com_acc, dL, point, gravity=(0.0, 0.0, -9.81)) -> np.ndarray:
-    """Gravito-inertial wrench (N, 6) at ``point``: ``[m (g - c_dd); (c - P) x m (g - c_dd) - L_dot]``.
+    """Gravito-inertial wrench (N, 6) at ``point``: ``[m (g - c_dd); (c - P) x m (g - c_dd) -
+    L_dot]``.
 
     ``com`` (N, 3) m, ``com_acc`` (N, 3) m/s^2, ``dL`` (N, 3) N m (rate of angular momentum about
     the CoM, world axes), ``point`` (3,) or (N, 3) m, ``gravity`` (3,) m/s^2.
@@ -275,7 +304,9 @@ def face_distances(faces: np.ndarray, contact_wrench: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ConeMargin:
-    """Per-frame margin ``min_i d_i`` (N,), potential ``H = sum 1/d_i`` (N,; inf outside) and inside flags."""
+    """Per-frame margin ``min_i d_i`` (N,), potential ``H = sum 1/d_i`` (N,; inf outside) and inside
+    flags.
+    """
 
     margin: np.ndarray
     potential: np.ndarray
@@ -283,8 +314,9 @@ class ConeMargin:
 
     @property
     def percent_inside(self) -> float:
-        """Share of frames whose contact wrench lies inside the cone (``margin_over_frames``: to the boundary
-        tolerance), in %."""
+        """Share of frames whose contact wrench lies inside the cone (``margin_over_frames``: to the
+        boundary tolerance), in %.
+        """
         return float(100.0 * np.mean(self.inside)) if self.inside.size else float("nan")
 
 
@@ -292,7 +324,8 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
     """Margin, H and inside flags from face distances (N, F); NaN rows (no contact) stay NaN/False.
 
     A cone without faces (F = 0: the contacts can hold any wrench, e.g. hands pressing on opposite
-    sides) has margin +inf and H = 0."""
+    sides) has margin +inf and H = 0.
+    """
     d = np.atleast_2d(np.asarray(distances, dtype=float))
     margin = np.min(d, axis=1, initial=np.inf)
     inside = margin > 0
@@ -304,7 +337,8 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
 
 def contact_frame(contact: Contact) -> np.ndarray:
     """A rotation fixed to the contact's corners: z = its normal, x along its first edge (a point
-    contact: its own rotation)."""
+    contact: its own rotation).
+    """
     if len(contact.corners) < 2:
         return contact.rotation
     n = contact.rotation[:, 2]
@@ -330,32 +364,47 @@ def rotation_vector(rotation: np.ndarray) -> np.ndarray:
 def _canonical_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple:
     """Key of the contacts' geometry in the frame (``centre``, world_R ``frame``): per contact its
     corners there in units of GEOMETRY_RESOLUTION and its rotation vector in units of
-    ORIENTATION_RESOLUTION (rounded integers), its friction."""
-    return tuple((np.round((c.corners - centre) @ frame / GEOMETRY_RESOLUTION).astype(np.int64).tobytes(),
-                  np.round(rotation_vector(frame.T @ c.rotation) / ORIENTATION_RESOLUTION)
-                  .astype(np.int64).tobytes(), c.friction)
-                 for c in contacts)
+    ORIENTATION_RESOLUTION (rounded integers), its friction.
+    """
+    return tuple(
+        (
+            np.round((c.corners - centre) @ frame / GEOMETRY_RESOLUTION).astype(np.int64).tobytes(),
+            np.round(rotation_vector(frame.T @ c.rotation) / ORIENTATION_RESOLUTION)
+            .astype(np.int64)
+            .tobytes(),
+            c.friction,
+        )
+        for c in contacts
+    )
 
 
 def canonical_contacts(key: tuple) -> list[Contact]:
     """The contacts a ``_canonical_key`` stands for: the rounded corners and rotation vectors; a
-    function of the key alone, so a frame's cone does not depend on which other frames share it."""
+    function of the key alone, so a frame's cone does not depend on which other frames share it.
+    """
     from scipy.spatial.transform import Rotation
 
-    return [Contact(corners=np.frombuffer(corners, dtype=np.int64).reshape(-1, 3) * GEOMETRY_RESOLUTION,
-                    rotation=Rotation.from_rotvec(np.frombuffer(rotation, dtype=np.int64)
-                                                  * ORIENTATION_RESOLUTION).as_matrix(), friction=friction)
-            for corners, rotation, friction in key]
+    return [
+        Contact(
+            corners=np.frombuffer(corners, dtype=np.int64).reshape(-1, 3) * GEOMETRY_RESOLUTION,
+            rotation=Rotation.from_rotvec(
+                np.frombuffer(rotation, dtype=np.int64) * ORIENTATION_RESOLUTION
+            ).as_matrix(),
+            friction=friction,
+        )
+        for corners, rotation, friction in key
+    ]
 
 
 def rounding_bound(normal_force, margin, friction, reach):
     """Bound (N) on the change of an inside margin (``margin`` >= 0, N) by the canonical geometry,
     for contacts whose normals are parallel (feet on level ground, a seat): ``c (F_n + margin)``
-    with ``c = sqrt(1 + 2 mu^2) (delta + theta (1 + reach))``, ``delta = sqrt(3)/2`` GEOMETRY_RESOLUTION
-    (corner shift, m), ``theta = sqrt(3)/2`` ORIENTATION_RESOLUTION (rotation error of a rotation
-    vector rounded by half a unit per axis, rad), ``reach`` (m): the largest corner distance from
-    the centroid, ``normal_force`` F_n (N): the contact force along the normals, ``friction`` the
-    largest mu. Proof in docs/protocols.md §5."""
+    with ``c = sqrt(1 + 2 mu^2) (delta + theta (1 + reach))``, ``delta = sqrt(3)/2``
+    GEOMETRY_RESOLUTION (corner shift, m), ``theta = sqrt(3)/2`` ORIENTATION_RESOLUTION (rotation
+    error of a rotation vector rounded by half a unit per axis, rad), ``reach`` (m): the largest
+    corner distance from the centroid, ``normal_force`` F_n (N): the contact force along the
+    normals, ``friction`` the largest mu. Proof in docs/protocols.md §5.
+    """
     delta = np.sqrt(3.0) / 2.0 * GEOMETRY_RESOLUTION
     theta = np.sqrt(3.0) / 2.0 * ORIENTATION_RESOLUTION
     c = np.sqrt(1.0 + 2.0 * friction**2) * (delta + theta * (1.0 + reach))
@@ -363,14 +412,17 @@ def rounding_bound(normal_force, margin, friction, reach):
 
 
 def point_force_wrench(force, point) -> np.ndarray:
-    """Wrench (N, 6) ``[f; p x f]`` of forces (N, 3) N applied at points (N, 3) m: moment about the origin."""
+    """Wrench (N, 6) ``[f; p x f]`` of forces (N, 3) N applied at points (N, 3) m: moment about the
+    origin.
+    """
     f = np.asarray(force, dtype=float)
     return np.hstack([f, np.cross(np.asarray(point, dtype=float), f)])
 
 
 def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81),
                        external_wrench=None) -> ConeMargin:
-    """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be empty).
+    """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be
+    empty).
 
     The contacts hold the robot's gravito-inertial wrench minus the external wrench on the robot:
     ``external_wrench`` (N, 6) ``[f; tau_O]`` (N, N m, world axes, moment about the world origin),
@@ -400,12 +452,16 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     if external_wrench is not None:
         f = np.asarray(external_wrench, dtype=float)[:, :3]
         w -= np.hstack([f, np.asarray(external_wrench, dtype=float)[:, 3:] - np.cross(centres, f)])
-    w_local = np.hstack([np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])])
+    w_local = np.hstack(
+        [np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])]
+    )
     margin = np.full(n, np.nan)
     potential = np.full(n, np.nan)
     for key, members in groups.items():
         idx = np.asarray(members)
-        m = cone_margin(face_distances(contact_wrench_cone(canonical_contacts(key), np.zeros(3)), w_local[idx]))
+        m = cone_margin(
+            face_distances(contact_wrench_cone(canonical_contacts(key), np.zeros(3)), w_local[idx])
+        )
         margin[idx] = m.margin
         potential[idx] = m.potential
     normal_force = np.maximum(w_local[:, 2], 0.0)  # along the first contact's normal, N

@@ -1,14 +1,15 @@
 """Passivity-based balancing: wrench-distribution QP and GIWC potential (Abi-Farraj et al. 2019).
 
-Paper: F. Abi-Farraj, B. Henze, C. Ott, P. Robuffo Giordano, M. A. Roa, "Torque-based balancing for a
-humanoid robot performing high-force interaction tasks", IEEE RA-L 4(2), 2019
+Paper: F. Abi-Farraj, B. Henze, C. Ott, P. Robuffo Giordano, M. A. Roa, "Torque-based balancing for
+a humanoid robot performing high-force interaction tasks", IEEE RA-L 4(2), 2019
 (``papers/abi-farraj-...``); the balancing framework is Henze, Roa, Ott, IJRR 2016.
 
 Conventions (world frame, z up, SI units; the paper's signs are restated physically):
 
-- ``F_bal`` (12,): the wrenches ``[f; τ]`` the floor applies *to* the left and right sole, world axes,
-  moments about each sole centre. ``p`` (3,) per hand: the force the hand compliance commands the
-  hand to apply *to the environment* (the paper's F_int, eq. 9, "commanded, not measured").
+- ``F_bal`` (12,): the wrenches ``[f; τ]`` the floor applies *to* the left and right sole,
+  world axes, moments about each sole centre. ``p`` (3,) per hand: the force the hand compliance
+  commands the hand to apply *to the environment* (the paper's F_int, eq. 9, "commanded, not
+  measured").
 - CoM wrench balance (eq. 5): ``Σ Ad_k F_k = F_c − [m g; 0] + Σ Ad_h [p_h; 0]`` about the CoM, where
   ``Ad_k`` moves a wrench from sole centre k to the CoM and ``F_c`` is the compliance wrench.
 - Joint torques (eq. 7): ``τ = −J̄_balᵀ F_bal + J̄_intᵀ p − D q̇`` with J̄ the CoM-relative Jacobians
@@ -29,7 +30,11 @@ import numpy as np
 import pinocchio as pin
 
 from pi_algorithms.stability.wrench_cone import (
-    Contact, contact_wrench_cone, rectangle_face_matrix, skew)
+    Contact,
+    contact_wrench_cone,
+    rectangle_face_matrix,
+    skew,
+)
 from simulation.controllers.hyon import CONTROL_PERIOD, SupportKinematics, SupportState
 from simulation.controllers.qp import INF, DenseQP, InfeasibleQP
 
@@ -74,7 +79,8 @@ class AbiFarrajGains:
 @dataclass
 class AbiFarrajStep:
     """Diagnostics of the last step: CoM wrench F_c (6,), floor wrenches F_bal (2, 6), hand forces
-    p (h, 3), GIWC potential H, margin min d_i, whether the QP equality held (False: relaxed)."""
+    p (h, 3), GIWC potential H, margin min d_i, whether the QP equality held (False: relaxed).
+    """
 
     F_c: np.ndarray
     F_bal: np.ndarray
@@ -105,17 +111,19 @@ class AbiFarrajController:
         self.com_z = s0.com[2]
         self.R_ref = kinematics.data.oMi[1].rotation.copy()
         names = [model.names[j] for j in range(2, model.njoints)]
-        self.posture = np.array([i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)],
-                                dtype=int)
+        self.posture = np.array(
+            [i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)], dtype=int
+        )
         self._posture_ref = self.q_ref[7 + self.posture]
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
         self._no_hands = (np.zeros((0, 3)), np.zeros((0, 3, kinematics.n_joints)), np.zeros((0, 3)))
         hands = [kinematics.data.oMf[i].translation for i in self.hand_ids]
         self.hand_targets = np.array(hands).reshape(-1, 3)
         self.point = s0.centres.mean(axis=0)
-        half = 0.5 * np.ptp(self._local_sole(kinematics), axis=1) * g.cop_scale  # (2, 2): X, Y per foot
+        # (2, 2): X, Y per foot
+        half = 0.5 * np.ptp(self._local_sole(kinematics), axis=1) * g.cop_scale
         contacts = [Contact.rectangle(c, R, hx, hy, g.friction)
-                    for c, R, (hx, hy) in zip(s0.centres, s0.rotations, half)]
+                    for c, R, (hx, hy) in zip(s0.centres, s0.rotations, half, strict=True)]
         self.faces = contact_wrench_cone(contacts, self.point)  # eq. 8, constant for static feet
         self._foot_faces = [rectangle_face_matrix(hx, hy, g.friction) for hx, hy in half]
         self.faces /= np.linalg.norm(self.faces, axis=1)[:, None]  # unit rows: d_i = -A_i w
@@ -156,7 +164,9 @@ class AbiFarrajController:
         return w
 
     def potential(self, w: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """H (eq. 13), its gradient over c_xy (eq. 14) and the distances d_i (eq. 11) of wrench w."""
+        """H (eq. 13), its gradient over c_xy (eq. 14) and the distances d_i (eq. 11) of wrench
+        w.
+        """
         d = -(self.faces @ w)
         if d.min() <= 0:
             return float("inf"), np.zeros(2), d
@@ -205,7 +215,9 @@ class AbiFarrajController:
         return {"giwc_potential": self.last.potential, "giwc_margin": self.last.margin}
 
     def _hands(self, v: np.ndarray):
-        """Hand positions (h, 3), CoM-relative translational Jacobians (h, 3, n), velocities (h, 3)."""
+        """Hand positions (h, 3), CoM-relative translational Jacobians (h, 3, n), velocities (h,
+        3).
+        """
         if not self.hand_ids:
             return self._no_hands
         model, data = self.kin.model, self.kin.data
@@ -217,7 +229,8 @@ class AbiFarrajController:
 
     def _init_qp(self) -> None:
         """Constraint rows of eqs. 5-6 with their constant entries, bounds, and the two solvers
-        (exact: eq. 5 as equality; relaxed: eq. 5 as a penalty), which keep their workspaces."""
+        (exact: eq. 5 as equality; relaxed: eq. 5 as a penalty), which keep their workspaces.
+        """
         self._A = np.zeros((6 + 34, 12))  # eq. 5 (6 rows), per foot 16 cone rows + f_z >= f_min
         self._A[:3, 0:3] = self._A[:3, 6:9] = np.eye(3)  # Σ forces
         self._A[3:6, 3:6] = self._A[3:6, 9:12] = np.eye(3)  # Σ moments + arms x forces

@@ -1,7 +1,7 @@
 """Gravity-compensating, passivity-based full-body force control (Hyon, Hale, Cheng 2007).
 
-Paper: S.-H. Hyon, J. G. Hale, G. Cheng, "Full-body compliant human-humanoid interaction: balancing in
-the presence of unknown external forces", IEEE T-RO 23(5), 2007 (``papers/hyon-2007-...``).
+Paper: S.-H. Hyon, J. G. Hale, G. Cheng, "Full-body compliant human-humanoid interaction: balancing
+in the presence of unknown external forces", IEEE T-RO 23(5), 2007 (``papers/hyon-2007-...``).
 
 Conventions (world frame, z up, SI units):
 
@@ -53,7 +53,8 @@ class SupportState:
 
     def _relative_point_jacobians(self, arms: np.ndarray) -> np.ndarray:
         """(2, p, 3, n) for arms (2, p, 3): J_point = J_lin + J_ang x r = J_lin - [r]x J_ang,
-        minus the CoM Jacobian (eq. 28)."""
+        minus the CoM Jacobian (eq. 28).
+        """
         arm_skew = (arms @ _LEVI_CIVITA).reshape(*arms.shape, 3)  # (2, p, 3, 3)
         J = self.J_feet
         return J[:, None, :3] - arm_skew @ J[:, None, 3:] - self.J_com
@@ -87,20 +88,26 @@ class SupportKinematics:
         #: gravity (3,) [m/s^2] of the model (robot.yaml ``gravity``, set by the scene)
         self.gravity = model.gravity.linear.copy()
         self.frame_ids = [model.getFrameId(name) for name in foot_frames]
-        for name, fid in zip(foot_frames, self.frame_ids):
+        for name, fid in zip(foot_frames, self.frame_ids, strict=True):
             if fid >= model.nframes:
                 raise ValueError(f"frame '{name}' is not in the model")
         self.local_corners = np.asarray(sole_corners, dtype=float)
         self.local_centres = self.local_corners.mean(axis=1)
         self.local_rotations = np.stack([_sole_rotation(c) for c in self.local_corners])
         #: (2, k+1, 3) the corners then the centre of each sole, in the foot frame
-        self._local_points = np.concatenate([self.local_corners, self.local_centres[:, None]], axis=1)
+        self._local_points = np.concatenate(
+            [self.local_corners, self.local_centres[:, None]], axis=1
+        )
 
     @classmethod
     def from_robot(cls, robot) -> "SupportKinematics":
-        """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole polygons)."""
+        """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole
+        polygons).
+        """
         names = [robot.model.frames[robot.foot_frames[s]].name for s in "lr"]
-        return cls(robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in "lr"]))
+        return cls(
+            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in "lr"])
+        )
 
     @property
     def n_joints(self) -> int:
@@ -158,9 +165,11 @@ def hull_order(points_xy: np.ndarray) -> np.ndarray:
     return ConvexHull(np.asarray(points_xy, dtype=float)).vertices
 
 
-def project_into_polygon(point: np.ndarray, vertices: np.ndarray, margin: float = 0.0) -> np.ndarray:
-    """Closest point (2,) to ``point`` inside the convex polygon ``vertices`` (k, 2, counter-clockwise)
-    shrunk by ``margin`` [m]; the point itself when it already lies inside.
+def project_into_polygon(
+    point: np.ndarray, vertices: np.ndarray, margin: float = 0.0
+) -> np.ndarray:
+    """Closest point (2,) to ``point`` inside the convex polygon ``vertices`` (k, 2,
+    counter-clockwise) shrunk by ``margin`` [m]; the point itself when it already lies inside.
 
     Solved exactly as a 2-variable QP over the edge half-planes. When the shrunk polygon is empty
     (feet lifting or crossed while falling) the vertices' mean is returned.
@@ -184,8 +193,8 @@ def distribute_gaf(points_xy: np.ndarray, cop: np.ndarray, f_P: np.ndarray) -> n
 
     ``points_xy`` (α, 2) contact point coordinates [m], ``cop`` (2,) the desired CoP [m] (inside
     their convex hull), ``f_P`` (3,) the desired GAF [N]. Returns ``f_S`` (α, 3) [N]: the
-    minimum-L2-norm forces with ``sum f_S = f_P`` (eq. 20) and ``sum r_xy f_zS = cop f_zP`` (eq. 19),
-    the tangential forces distributed with the same CoP weighting (eqs. 23-26).
+    minimum-L2-norm forces with ``sum f_S = f_P`` (eq. 20) and ``sum r_xy f_zS = cop f_zP`` (eq.
+    19), the tangential forces distributed with the same CoP weighting (eqs. 23-26).
 
     Each is a right pseudo-inverse ``A^# b = Aᵀ (A Aᵀ)⁻¹ b`` (eqs. 22, 25, 26) with
     A_z = [x; y; 1] (eq. 21), A_x = [x; 1] (eq. 23), A_y = [y; 1] (eq. 24). The Gram matrices of
@@ -217,7 +226,7 @@ def _solve3(m, r) -> tuple[float, float, float]:
     def det(c0, c1, c2):
         return (c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1])
                 + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]))
-    cols = tuple(zip(*m))
+    cols = tuple(zip(*m, strict=True))
     full = det(*cols)
     return tuple(det(*(r if j == i else cols[j] for j in range(3))) / full for i in range(3))
 
@@ -250,7 +259,8 @@ class HyonGains:
 @dataclass
 class HyonStep:
     """Diagnostics of the last control step: desired GRF sum (3,) [N], desired CoP (2,) [m],
-    distributed contact forces f_S (α, 3) [N] (applied by the robot), torques (n,) [N m]."""
+    distributed contact forces f_S (α, 3) [N] (applied by the robot), torques (n,) [N m].
+    """
 
     grf: np.ndarray
     cop: np.ndarray
@@ -269,8 +279,13 @@ class HyonController:
     The support hull's vertex order is taken at ``q_ref`` (feet flat, both in contact).
     """
 
-    def __init__(self, kinematics: SupportKinematics, q_ref: np.ndarray, gains: HyonGains | None = None,
-                 ground_z: float = 0.0):
+    def __init__(
+        self,
+        kinematics: SupportKinematics,
+        q_ref: np.ndarray,
+        gains: HyonGains | None = None,
+        ground_z: float = 0.0,
+    ):
         self.kin = kinematics
         self.gains = gains or HyonGains()
         self.q_ref = np.asarray(q_ref, dtype=float).copy()
@@ -279,7 +294,10 @@ class HyonController:
         start = kinematics.update(self.q_ref, np.zeros(kinematics.model.nv))
         self._hull = hull_order(start.corners[:, :2])
         self._weight = -kinematics.mass * kinematics.gravity
-        self._kp, self._kd = np.asarray(self.gains.kp, dtype=float), np.asarray(self.gains.kd, dtype=float)
+        self._kp, self._kd = (
+            np.asarray(self.gains.kp, dtype=float),
+            np.asarray(self.gains.kd, dtype=float),
+        )
         self.last: HyonStep | None = None
         self.control_period = CONTROL_PERIOD
 

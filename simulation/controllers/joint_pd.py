@@ -32,7 +32,8 @@ MOMENT_ARM = 0.05
 class Support:
     """A contact of the gravity distribution: a Pinocchio frame id and whether it transmits a
     full wrench (``wrench=True``, a flat foot, at the frame origin) or a force only (a point
-    contact at ``offset``, m, in the frame; e.g. the thigh on the chair)."""
+    contact at ``offset``, m, in the frame; e.g. the thigh on the chair).
+    """
 
     frame: int
     wrench: bool = True
@@ -42,7 +43,8 @@ class Support:
 @dataclass
 class JointPD:
     """PD + gravity compensation. ``kp``/``kd``: scalars or per-joint arrays;
-    ``gravity``: ``"pinocchio"`` (exact at the current state) or ``"mujoco"`` (qfrc_bias)."""
+    ``gravity``: ``"pinocchio"`` (exact at the current state) or ``"mujoco"`` (qfrc_bias).
+    """
 
     scene: Scene
     kp: float | np.ndarray = 1000.0
@@ -58,7 +60,8 @@ class JointPD:
 
     def gravity_torque(self, q: np.ndarray) -> np.ndarray:
         """Joint torques (N m) that balance gravity at Pinocchio configuration ``q`` on the
-        ``supports`` (see module docstring)."""
+        ``supports`` (see module docstring).
+        """
         s = self.scene
         if self.gravity == "mujoco":
             g = np.empty(s.pin_model.nv)
@@ -79,7 +82,8 @@ class JointPD:
 
     def torque(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
         """Torques (N m) for joint targets ``q_ref`` (rad) and ``qd_ref`` (rad/s) at the scene's
-        current state, clipped to the effort limits (not yet applied)."""
+        current state, clipped to the effort limits (not yet applied).
+        """
         q, v = self.scene.robot_state()
         qd_ref = np.zeros_like(q_ref) if qd_ref is None else qd_ref
         tau = self.gravity_torque(q) + self.kp * (q_ref - q[7:]) + self.kd * (qd_ref - v[6:])
@@ -102,7 +106,8 @@ def support_weights(supports: tuple[Support, ...]) -> np.ndarray:
 def support_jacobian(scene: Scene, q: np.ndarray, supports: tuple[Support, ...],
                      kinematics_done: bool = False) -> np.ndarray:
     """Stacked frame Jacobians (LOCAL_WORLD_ALIGNED; 6 rows per wrench support, 3 per point).
-    ``kinematics_done``: the joint Jacobians of ``scene.pin_data`` are already those at ``q``."""
+    ``kinematics_done``: the joint Jacobians of ``scene.pin_data`` are already those at ``q``.
+    """
     model, data = scene.pin_model, scene.pin_data
     if not kinematics_done:
         pin.computeJointJacobians(model, data, q)

@@ -65,7 +65,8 @@ class DenseQP:
     solved repeatedly with changing data; see the module docstring for the problem form.
 
     ``H`` (n, n) and ``f`` (n,): the cost, kept until a :meth:`solve` call changes them. Bounds
-    use ±:data:`INF` where absent; equality rows take their value from ``upper``."""
+    use ±:data:`INF` where absent; equality rows take their value from ``upper``.
+    """
 
     def __init__(self, H: np.ndarray, f: np.ndarray, n_eq: int = 0):
         self.H, self.f = _array(H), _array(f)
@@ -79,7 +80,8 @@ class DenseQP:
 
         The workspace's previous working set is the warm start. When it does not converge (it
         can make the active set cycle on an infeasible problem) the problem is solved cold by
-        DAQP's one-shot solver, and the workspace set up anew for the next call."""
+        DAQP's one-shot solver, and the workspace set up anew for the next call.
+        """
         A, upper, lower = _array(A), _array(upper), _array(lower).copy()
         lower[:self.n_eq] = upper[:self.n_eq]
         new_cost = {key: _array(value) for key, value in (("H", H), ("f", f)) if value is not None}

@@ -50,8 +50,11 @@ from simulation.scene import Scene
 ELASTIC_JOINTS = ("leg_left_3_joint", "leg_left_4_joint", "leg_left_5_joint",
                   "leg_right_3_joint", "leg_right_4_joint", "leg_right_5_joint")
 #: sagittal model DoFs (ankle, knee, hip) -> the two drives (left, right) of each
-SAGITTAL_DRIVES = (("leg_left_5_joint", "leg_right_5_joint"), ("leg_left_4_joint", "leg_right_4_joint"),
-                   ("leg_left_3_joint", "leg_right_3_joint"))
+SAGITTAL_DRIVES = (
+    ("leg_left_5_joint", "leg_right_5_joint"),
+    ("leg_left_4_joint", "leg_right_4_joint"),
+    ("leg_left_3_joint", "leg_right_3_joint"),
+)
 
 
 @dataclass(frozen=True)
@@ -110,7 +113,8 @@ class SeriesElasticScene(Scene):
         effort limits; the elastic drives act as torque-limited clutches: each motor is slaved to
         its link (θ = q + τ/P, θ̇ = q̇, command τ + D q̇) so that the spring transmits exactly the
         clipped torque. The motors no longer obey eq. 2 then (the controller is off): without it
-        the braked rotors' inertia and damping put up to 6x the limits on the springs in a fall."""
+        the braked rotors' inertia and damping put up to 6x the limits on the springs in a fall.
+        """
         tau = np.clip(tau, -self.effort_limit, self.effort_limit)
         d, E = self.data, self.elastic_index
         link_q, link_v = d.qpos[self.qpos_adr[E]], d.qvel[self.dof_adr[E]]
@@ -133,8 +137,9 @@ class SeriesElasticScene(Scene):
 
 @dataclass
 class SeriesElasticGains:
-    """``k_m1``, ``k_m2``, ``k_j2`` (eq. 5: motor position [N m/rad], motor velocity and link velocity
-    [N m s/rad] gains, elastic joints); ``kp``/``kd``: link PD of the rigid joints."""
+    """``k_m1``, ``k_m2``, ``k_j2`` (eq. 5: motor position [N m/rad], motor velocity and link
+    velocity [N m s/rad] gains, elastic joints); ``kp``/``kd``: link PD of the rigid joints.
+    """
 
     k_m1: float = 8000.0
     k_m2: float = 40.0
@@ -186,7 +191,8 @@ class SeriesElasticController:
         robot has settled into the soft contacts (``Scene.settle``) it rests slightly below q_d,
         and eq. 10 about q_d would start negative (the floor's compression energy is not in it).
         Holding torques: the spring torques P (θ − q) on the elastic joints, the applied ones on
-        the rigid joints: what the recorded files give at that instant."""
+        the rigid joints: what the recorded files give at that instant.
+        """
         q, _ = self.scene.robot_state()
         theta, _ = self.scene.motor_state()
         held = self.scene.data.actuator_force.copy()
@@ -213,7 +219,8 @@ class SeriesElasticController:
     # -- control ----------------------------------------------------------------------------
     def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Actuator commands (n,) [N m], Pinocchio joint order: motor torques u (eq. 5) on the
-        elastic joints, link torques on the rigid ones. Keeps the state for :meth:`logged`."""
+        elastic joints, link torques on the rigid ones. Keeps the state for :meth:`logged`.
+        """
         g, E, R = self.gains, self.E, self.R
         theta, dtheta = self.scene.motor_state()
         q_j, dq = q[7:], v[6:]
@@ -228,7 +235,8 @@ class SeriesElasticController:
         """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇),
         and its part over the elastic joints only (what the robot.yaml ``compliance:`` section
         describes: without the joint armature's kinetic energy and the rigid joints' terms
-        ½ K_p q̃_R² − g_d,Rᵀ q̃_R)."""
+        ½ K_p q̃_R² − g_d,Rᵀ q̃_R).
+        """
         g, E, R = self.gains, self.E, self.R
         q_ref, theta_ref, g_ref, u_ref = self._reference
         M = pin.crba(self.model, self.data, q)
@@ -245,77 +253,114 @@ class SeriesElasticController:
     def logged(self) -> dict[str, float]:
         """Values for the ground truth [J]: the Lyapunov energy V_T at the state of the last
         :meth:`torques` call and its elastic-joint part (:meth:`lyapunov_energy`); evaluated
-        here, at the recorded frames only: the control law itself needs no ``crba``."""
+        here, at the recorded frames only: the control law itself needs no ``crba``.
+        """
         total, elastic = self.lyapunov_energy(*self._state)
         return {"lyapunov_energy": total, "lyapunov_energy_elastic": elastic}
 
     def compliance_section(self) -> str:
-        """robot.yaml ``compliance:`` section (schema: ``pi_algorithms.stability.lyapunov``) of these
-        drives and gains, as YAML text with one comment per key.
+        """robot.yaml ``compliance:`` section (schema: ``pi_algorithms.stability.lyapunov``) of
+        these drives and gains, as YAML text with one comment per key.
 
         The PI side models eq. 10 with the elastic joints only: its V_T is the logged
         ``lyapunov_energy_elastic`` (:meth:`lyapunov_energy`), without the armature and the rigid
         joints' terms, which the schema does not describe. ``alpha`` is
         :meth:`sagittal_alpha` (both legs moving together, feet fixed): the free-floating gravity
         derivative the PI would use by default ignores the contacts that make the standing robot
-        an inverted pendulum."""
+        an inverted pendulum.
+        """
         drive, g, n = self.scene.drive, self.gains, len(self.scene.elastic)
         entries = [
-            ("joints", list(self.scene.elastic), "joints driven through a motor and a spring (eq. 1)"),
+            (
+                "joints",
+                list(self.scene.elastic),
+                "joints driven through a motor and a spring (eq. 1)",
+            ),
             ("stiffness", [drive.stiffness] * n, "P, spring stiffness [N m/rad]"),
             ("motor_inertia", [drive.inertia] * n, "J, rotor inertia [kg m^2] (eq. 2)"),
             ("kp_motor", [g.k_m1] * n, "K_m1, motor position gain [N m/rad] (eq. 5, torque level)"),
             ("kd_motor", [g.k_m2] * n, "K_m2, motor velocity gain [N m s/rad] (eq. 5)"),
             ("kd_link", [g.k_j2] * n, "K_j2, link velocity gain [N m s/rad] (eq. 5)"),
             ("ankle_joints", list(SAGITTAL_DRIVES[0]), "G: the ankle DoF's drives (eq. 36)"),
-            ("dofs", [list(pair) for pair in SAGITTAL_DRIVES], "S_m: the sagittal DoFs (ankle, knee, hip) and their drives"),
-            ("alpha", round(self.sagittal_alpha(), 1),
-             "N m/rad: gravity Hessian norm of the sagittal model at q_d, feet fixed (eq. 4)"),
+            (
+                "dofs",
+                [list(pair) for pair in SAGITTAL_DRIVES],
+                "S_m: the sagittal DoFs (ankle, knee, hip) and their drives",
+            ),
+            (
+                "alpha",
+                round(self.sagittal_alpha(), 1),
+                "N m/rad: gravity Hessian norm of the sagittal model at q_d, feet fixed (eq. 4)",
+            ),
         ]
-        lines = ["", "# Series-elastic drives and their controller (simulation/controllers/series_elastic.py,",
-                 "# Spyrakos-Papastavridis et al.), for run_pi lyapunov_margin; commands are motor torques",
-                 "# (voltage_to_torque = 1). Schema: pi_algorithms/stability/lyapunov.py.", "compliance:"]
+        lines = [
+            "",
+            "# Series-elastic drives and their controller "
+            "(simulation/controllers/series_elastic.py,",
+            "# Spyrakos-Papastavridis et al.), for run_pi lyapunov_margin; commands are motor "
+            "torques",
+            "# (voltage_to_torque = 1). Schema: pi_algorithms/stability/lyapunov.py.",
+            "compliance:",
+        ]
         lines += [f"  {key}: {json.dumps(value)}  # {comment}" for key, value, comment in entries]
         return "\n".join(lines) + "\n"
 
     # -- eq. 36 -----------------------------------------------------------------------------
     def sagittal_alpha(self) -> float:
         """α (eq. 4): 2-norm of the gravity Hessian [N m/rad] of the sagittal model at q_d
-        (``cop_bound.sagittal_alpha``): both legs move together, the left foot held at its q_d pose."""
+        (``cop_bound.sagittal_alpha``): both legs move together, the left foot held at its q_d pose.
+        """
         model = self.model
         dofs = [[model.joints[model.getJointId(j)].idx_q for j in pair] for pair in SAGITTAL_DRIVES]
         return sagittal_alpha(model, self.q_d, self.scene.robot.foot_frames["l"], dofs)
 
     def sagittal_model(self) -> SagittalModel:
-        """The eq. 36 drive model (``cop_bound.SagittalModel``): the :data:`SAGITTAL_DRIVES` on 3 DoFs."""
+        """The eq. 36 drive model (``cop_bound.SagittalModel``): the :data:`SAGITTAL_DRIVES` on 3
+        DoFs.
+        """
         elastic = list(self.scene.elastic)
-        S = drive_matrix([[elastic.index(j) for j in pair] for pair in SAGITTAL_DRIVES], len(elastic))
+        S = drive_matrix(
+            [[elastic.index(j) for j in pair] for pair in SAGITTAL_DRIVES], len(elastic)
+        )
         n = len(elastic)
-        return SagittalModel(drive_matrix=S, stiffness=np.full(n, self.P), motor_gain=np.full(n, self.gains.k_m1),
-                             ankle=np.array([True, False, False]))
+        return SagittalModel(
+            drive_matrix=S,
+            stiffness=np.full(n, self.P),
+            motor_gain=np.full(n, self.gains.k_m1),
+            ankle=np.array([True, False, False]),
+        )
 
     def support_trigger_energies(self) -> dict[str, float]:
-        """:meth:`trigger_energies` for the sole polygons' front/rear x edges at q_d and X_CoP,d = the
-        CoM's ground projection at q_d (static CoP)."""
+        """:meth:`trigger_energies` for the sole polygons' front/rear x edges at q_d and X_CoP,d =
+        the CoM's ground projection at q_d (static CoP).
+        """
         robot, model, data = self.scene.robot, self.model, self.data
         pin.framesForwardKinematics(model, data, self.q_d)
-        x = np.concatenate([(data.oMf[robot.foot_frames[s]].translation
-                             + robot.sole_polygons[s] @ data.oMf[robot.foot_frames[s]].rotation.T)[:, 0]
-                            for s in "lr"])
+        x = np.concatenate(
+            [
+                (
+                    data.oMf[robot.foot_frames[s]].translation
+                    + robot.sole_polygons[s] @ data.oMf[robot.foot_frames[s]].rotation.T
+                )[:, 0]
+                for s in "lr"
+            ]
+        )
         x_d = pin.centerOfMass(model, data, self.q_d)[0]
         return self.trigger_energies(float(x.max()), float(x.min()), float(x_d))
 
     def cop_bound(self) -> dict[str, float]:
         """Gain ``k`` [m/√J] of eq. 36, ``|X_CoP − X_CoP,d| ≤ k √V_T``, with δ (eq. 35), λ_min(T_D)
-        (eq. 7) and α (eq. 4) of the sagittal model (3 DoF, n_max = 2 drives each)."""
+        (eq. 7) and α (eq. 4) of the sagittal model (3 DoF, n_max = 2 drives each).
+        """
         drives, alpha = self.sagittal_model(), self.sagittal_alpha()
         g = float(np.linalg.norm(self.model.gravity.linear))
         return {"k": drives.cop_gain(alpha, self.mass, g), "lambda_min_TD": drives.lambda_min,
                 "alpha": alpha, "delta": drives.lambda_min - alpha, "gamma": float(self.gamma)}
 
     def trigger_energies(self, x_front: float, x_back: float, x_d: float) -> dict[str, float]:
-        """E_F, E_B [J] (eq. 36) for CoP limits ``x_front`` > ``x_d`` > ``x_back`` [m] (same origin),
-        with the quantities of :meth:`cop_bound`."""
+        """E_F, E_B [J] (eq. 36) for CoP limits ``x_front`` > ``x_d`` > ``x_back`` [m] (same
+        origin), with the quantities of :meth:`cop_bound`.
+        """
         bound = self.cop_bound()
         k = bound.pop("k")
         return {"trigger_energy_front": float(((x_front - x_d) / k) ** 2),

@@ -1,2 +1,3 @@
 """Scenarios behind ``pibench generate``: each module exposes ``add_arguments(parser)`` and
-``run(args) -> int`` and writes an experiment folder (robot files + one folder per run)."""
+``run(args) -> int`` and writes an experiment folder (robot files + one folder per run).
+"""

@@ -31,7 +31,9 @@ HELP = "every scenario (both sit-to-stand ladders, push series, heavy interactio
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder receiving every experiment")
-    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
+    parser.add_argument(
+        "--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="sit-to-stand perturbations")
     size = parser.add_mutually_exclusive_group()
     size.add_argument("--full", action="store_true",
@@ -73,5 +75,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _cpu_seconds() -> float:
     """CPU time [s] of this process and its finished children (the pool's workers)."""
-    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    own, children = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime

@@ -1,4 +1,5 @@
-"""``pibench generate heavy-interaction``: lifting a payload, pushing a table (Abi-Farraj controller).
+"""``pibench generate heavy-interaction``: lifting a payload, pushing a table (Abi-Farraj
+controller).
 
 The hands are under Cartesian compliance (Abi-Farraj et al. 2019, F_int of eq. 9): the controller
 does not know the payload or the table, it sees only the compliance forces its hands command.
@@ -24,8 +25,8 @@ payload's weight], ``payload_mass`` [kg, lift], ``load_start`` [s], ``load_time`
 full hand force acts = load_start + LOAD_RAMP], for ``push`` ``hand_contact_start`` /
 ``hand_contact_end`` [s, kinematic clock: the first / last recorded frame where the table's force on
 the hands exceeds ``TOUCH_FORCE``; absent when they never touch], ``success``, the controller and
-the GIWC potential summary. ``pibench generate heavy-interaction --out OUT`` writes one experiment folder per task
-(robot files, run folders, ``summary.yaml``).
+the GIWC potential summary. ``pibench generate heavy-interaction --out OUT`` writes one experiment
+folder per task (robot files, run folders, ``summary.yaml``).
 """
 
 from __future__ import annotations
@@ -41,8 +42,13 @@ from tqdm import tqdm
 
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
-from simulation.scenarios.push_recovery import (DEFAULT_ROBOT, make_abi_farraj, settle_standing, simulate,
-                                               write_summary)
+from simulation.scenarios.push_recovery import (
+    DEFAULT_ROBOT,
+    make_abi_farraj,
+    settle_standing,
+    simulate,
+    write_summary,
+)
 from simulation.scene import SIDES, BoxObject, Scene, SceneOptions
 
 HELP = "lifting a payload / pushing a table of increasing load, Abi-Farraj controller"
@@ -69,13 +75,14 @@ class GraspScene(Scene):
     the ``payload`` box; :meth:`grasp` anchors them where the hands are and activates them.
 
     The box's CoM lies on the line through both grasp points (no gravity moment about it) and the
-    box does not collide (it is carried by the two grasps only)."""
+    box does not collide (it is carried by the two grasps only).
+    """
 
     def _build_spec(self) -> mujoco.MjSpec:
         spec = super()._build_spec()
         box = spec.geom("payload")
         box.contype, box.conaffinity = 2, 2  # no common bit with the robot and the floor (1)
-        for side, link in zip(SIDES, self.options.hand_links):
+        for side, link in zip(SIDES, self.options.hand_links, strict=True):
             spec.add_equality(name=f"grasp_{side}", type=mujoco.mjtEq.mjEQ_CONNECT, name1=link,
                               name2="payload", objtype=mujoco.mjtObj.mjOBJ_BODY, active=False)
         return spec
@@ -84,15 +91,17 @@ class GraspScene(Scene):
         m, d = self.model, self.data
         box = m.body("payload").id
         R, p = d.xmat[box].reshape(3, 3), d.xpos[box]
-        for side, link in zip(SIDES, self.options.hand_links):
+        for side, link in zip(SIDES, self.options.hand_links, strict=True):
             eq = m.equality(f"grasp_{side}").id
             m.eq_data[eq, :3] = 0.0  # the hand link origin ...
-            m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)  # ... stays where it is on the box
+            # ... stays where it is on the box
+            m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)
             d.eq_active[eq] = 1
 
     def grasp_forces(self) -> dict[str, float]:
         """Force (N, world) the payload applies to each hand through the grasp, as ground-truth
-        columns ``{l,r}grasp_f{x,y,z}`` (MuJoCo's constraint force on the hand body)."""
+        columns ``{l,r}grasp_f{x,y,z}`` (MuJoCo's constraint force on the hand body).
+        """
         m, d = self.model, self.data
         out = {}
         for side in SIDES:
@@ -100,18 +109,23 @@ class GraspScene(Scene):
             rows = np.where((d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
                             & (d.efc_id[:d.nefc] == eq))[0]
             force = d.efc_force[rows] if len(rows) == 3 else np.zeros(3)
-            out.update({f"{side[0]}grasp_f{a}": float(f) for a, f in zip("xyz", force)})
+            out.update(
+                {f"{side[0]}grasp_f{a}": float(f) for a, f in zip("xyz", force, strict=True)}
+            )
         return out
 
     def external_wrenches(self, contacts) -> dict[str, np.ndarray]:
         """:meth:`Scene.external_wrenches` plus ``payload_left``/``payload_right``: the grasp force
         (:meth:`grasp_forces`) at the hand link origin, where the ``connect`` anchor holds the
-        box (a point: no torque)."""
+        box (a point: no torque).
+        """
         out = super().external_wrenches(contacts)
         forces = self.grasp_forces()
-        for side, link in zip(SIDES, self.options.hand_links):
+        for side, link in zip(SIDES, self.options.hand_links, strict=True):
             force = [forces[f"{side[0]}grasp_f{a}"] for a in "xyz"]
-            out[f"payload_{side}"] = np.concatenate([force, np.zeros(3), self.data.xpos[self.model.body(link).id]])
+            out[f"payload_{side}"] = np.concatenate(
+                [force, np.zeros(3), self.data.xpos[self.model.body(link).id]]
+            )
         return out
 
 
@@ -134,32 +148,43 @@ def hand_contacts_section(scene: Scene) -> str:
     sphere (its radius [m] along world +x from the link origin, where the sphere meets the
     table's near face) with the normal ``TABLE_NORMAL``, both in the link frame at the scene's
     current (standing) configuration; friction = MuJoCo's for the pair (the larger of the two
-    geoms' sliding friction, MuJoCo's default combination)."""
+    geoms' sliding friction, MuJoCo's default combination).
+    """
     m = scene.model
     q, _ = scene.robot_state()
     data = scene.pin_model.createData()
     pin.framesForwardKinematics(scene.pin_model, data, q)
     mu = max(m.geom_friction[m.geom("table").id, 0],
              *(m.geom_friction[m.geom(f"{side}_hand").id, 0] for side in SIDES))
-    lines = ["", "# Hand contacts of the simulated table push (simulation/scenarios/heavy_interaction.py):",
-             "# the front of each hand sphere, normal: the table pushes back along world -x (link axes at",
-             "# the standing posture); active from condition.yaml hand_contact_start to hand_contact_end.",
-             "hand_contacts:"]
+    lines = [
+        "",
+        "# Hand contacts of the simulated table push (simulation/scenarios/heavy_interaction.py):",
+        "# the front of each hand sphere, normal: the table pushes back along world -x (link axes "
+        "at",
+        "# the standing posture); active from condition.yaml hand_contact_start to "
+        "hand_contact_end.",
+        "hand_contacts:",
+    ]
     for link in scene.options.hand_links:
         world_R_link = data.oMf[scene.pin_model.getFrameId(link)].rotation
         point = world_R_link.T @ (-scene.options.hand_radius * TABLE_NORMAL)
         normal = world_R_link.T @ TABLE_NORMAL
-        lines += [f"  - frame: {link}", "    type: point",
-                  f"    point: [{', '.join(f'{x:.6f}' for x in point)}]  # m, link frame",
-                  f"    normal: [{', '.join(f'{x:.6f}' for x in normal)}]  # force on the hand, link frame",
-                  f"    friction: {float(mu)}"]
+        lines += [
+            f"  - frame: {link}",
+            "    type: point",
+            f"    point: [{', '.join(f'{x:.6f}' for x in point)}]  # m, link frame",
+            f"    normal: [{', '.join(f'{x:.6f}' for x in normal)}]  # force on the hand, link "
+            "frame",
+            f"    friction: {float(mu)}",
+        ]
     return "\n".join(lines) + "\n"
 
 
 def contact_window(recorder: RunRecorder) -> dict[str, float]:
     """``hand_contact_start`` / ``hand_contact_end`` [s, from the first recorded frame]: first and
     last recorded frame where the objects' force on both hands together exceeds ``TOUCH_FORCE``
-    (the simulator's contact forces); empty when they never touch."""
+    (the simulator's contact forces); empty when they never touch.
+    """
     time = np.array([f.time for f in recorder.frames])
     force = np.array([np.linalg.norm(f.contacts.hand_force, axis=1).sum() for f in recorder.frames])
     touching = np.flatnonzero(force > TOUCH_FORCE)
@@ -174,7 +199,8 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
                     experiment: Path | None = None) -> dict:
     """Simulate one ``lift`` (load = payload mass, kg) or ``push`` (load = force per hand, N) run,
     write its folder (robot files in it, or in ``experiment`` when given) and return its
-    condition.yaml content (``success`` among it)."""
+    condition.yaml content (``success`` among it).
+    """
     lift = task == "lift"
     scene, ctrl = make_abi_farraj(Path(robot_yaml), SceneOptions(timestep=timestep),
                                   (payload(load),) if lift else (table(),), HAND_FRAMES,
@@ -220,11 +246,18 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     if lift and success:
         box_z = scene.data.xpos[scene.model.body("payload").id][2]
         success = bool(box_z > HANDS_Z - 0.2)
-    condition = {"protocol": "heavy_interaction", "task": TASK_NAMES[task],
-                 "hand_force": hand_force(task, load, gravity),
-                 **({"payload_mass": float(load)} if lift else {}),
-                 "load_start": load_start, "load_time": load_start + LOAD_RAMP,
-                 **({} if lift else contact_window(recorder)), "controller": "abi-farraj", "success": success, **outcome.energy}
+    condition = {
+        "protocol": "heavy_interaction",
+        "task": TASK_NAMES[task],
+        "hand_force": hand_force(task, load, gravity),
+        **({"payload_mass": float(load)} if lift else {}),
+        "load_start": load_start,
+        "load_time": load_start + LOAD_RAMP,
+        **({} if lift else contact_window(recorder)),
+        "controller": "abi-farraj",
+        "success": success,
+        **outcome.energy,
+    }
     recorder.write(run_dir, condition, copy_robot=experiment is None)
     if experiment is not None:
         copy_robot_files(scene, experiment)
@@ -233,7 +266,8 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
 
 def hand_force(task: str, load: float, gravity: float) -> float:
     """Sustained force per hand [N]: the commanded push (``push``: ``load`` N), or half the weight
-    of the payload (``lift``: ``load`` kg, ``gravity`` m/s^2; both hands carry it)."""
+    of the payload (``lift``: ``load`` kg, ``gravity`` m/s^2; both hands carry it).
+    """
     return round(float(load * gravity / 2.0 if task == "lift" else load), 6)
 
 
@@ -247,7 +281,9 @@ def load_ladder(task: str, quick: bool) -> list[float]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True,
                         help="folder receiving one experiment folder per task (lift/, push/)")
-    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
+    parser.add_argument(
+        "--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)"
+    )
     parser.add_argument("--task", action="append", choices=("lift", "push"), help="default: both")
     parser.add_argument("--duration", type=float, default=3.0, help="run length [s]")
     parser.add_argument("--quick", action="store_true", help="two loads per task")
@@ -263,7 +299,8 @@ def run(args: argparse.Namespace) -> int:
 
 def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     """Submit the load ladders of ``args`` (the options of :func:`add_arguments`) to ``runner``;
-    returns the function that collects them and writes each task's ``summary.yaml``."""
+    returns the function that collects them and writes each task's ``summary.yaml``.
+    """
     tasks = {}
     for task in args.task or ["lift", "push"]:
         unit = "kg" if task == "lift" else "N"
@@ -275,9 +312,12 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
 
     def finish() -> None:
         runs: dict[str, list[dict]] = {task: [] for task, _ in tasks}
-        for (task, _), arguments, condition in tqdm(zip(tasks, tasks.values(), conditions),
-                                                    total=len(tasks), desc="heavy-interaction",
-                                                    unit="run"):
+        for (task, _), arguments, condition in tqdm(
+            zip(tasks, tasks.values(), conditions, strict=True),
+            total=len(tasks),
+            desc="heavy-interaction",
+            unit="run",
+        ):
             runs[task].append({"run": arguments[2].name,
                                **{k: condition[k] for k in ("hand_force", "payload_mass")
                                   if k in condition}, "success": condition["success"]})

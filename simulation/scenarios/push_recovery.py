@@ -53,7 +53,12 @@ REST_SPEED = 0.05
 REST_WINDOW = 0.2
 #: period of the recorded frames [s] (100 Hz)
 RECORD_PERIOD = 0.01
-DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
+DIRECTIONS = {
+    "forward": (1.0, 0.0),
+    "backward": (-1.0, 0.0),
+    "left": (0.0, 1.0),
+    "right": (0.0, -1.0),
+}
 #: standing posture (rad): knees bent, feet flat (hip + knee + ankle pitch = 0), arms down
 STANDING_JOINTS = {
     "leg_left_3_joint": -0.32, "leg_left_4_joint": 0.66, "leg_left_5_joint": -0.34,
@@ -64,8 +69,9 @@ STANDING_JOINTS = {
 
 
 def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) -> np.ndarray:
-    """Pinocchio q (nq,) of ``robot`` (RobotModel) in the given joint posture, soles on z = 0 and the
-    feet's midpoint at the world origin (unlisted joints at 0)."""
+    """Pinocchio q (nq,) of ``robot`` (RobotModel) in the given joint posture, soles on z = 0 and
+    the feet's midpoint at the world origin (unlisted joints at 0).
+    """
     model = robot.model
     q = pin.neutral(model)
     for name, value in joints.items():
@@ -76,7 +82,7 @@ def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) ->
     soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in "lr"])
     feet = [data.oMf[robot.foot_frames[s]] for s in "lr"]
     corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T
-                         for f, s in zip(feet, "lr")])
+                         for f, s in zip(feet, "lr", strict=True)])
     q[0] -= soles[:, 0].mean()
     q[1] -= soles[:, 1].mean()
     q[2] -= corners[:, 2].min()
@@ -86,7 +92,8 @@ def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) ->
 @dataclass
 class Push:
     """A rectangular force pulse: ``impulse`` [N s] over ``duration`` [s] from ``start`` [s], in the
-    horizontal ``direction`` (a key of :data:`DIRECTIONS`, world axes), on ``body``."""
+    horizontal ``direction`` (a key of :data:`DIRECTIONS`, world axes), on ``body``.
+    """
 
     impulse: float
     direction: str = "forward"
@@ -100,14 +107,16 @@ class Push:
 
     def force(self, t: float) -> np.ndarray:
         """World force [N] at time ``t`` [s]: one of two arrays (do not modify), so that a caller
-        can tell a change by identity."""
+        can tell a change by identity.
+        """
         return self._on if self.start <= t < self.start + self.duration else self._off
 
 
 @dataclass
 class Outcome:
     """Result of one simulated run: success flag, fall flag, simulated time [s], wall time [s],
-    energy summary."""
+    energy summary.
+    """
 
     success: bool
     fell: bool
@@ -122,7 +131,8 @@ class Outcome:
 
 def has_fallen(scene: Scene, com_z0: float) -> bool:
     """Fall criterion of this module (CoM height ratio, pelvis tilt: the angle between the pelvis
-    z axis and the world's, whose cosine is R[2, 2])."""
+    z axis and the world's, whose cosine is R[2, 2]).
+    """
     d, root = scene.data, scene.root_body
     return bool(d.subtree_com[root, 2] < FALL_HEIGHT_RATIO * com_z0
                 or d.xmat[root, 8] < COS_FALL_TILT)
@@ -130,7 +140,8 @@ def has_fallen(scene: Scene, com_z0: float) -> bool:
 
 def at_rest(recorder: RunRecorder) -> bool:
     """Horizontal CoM speed (finite differences of the recorded MuJoCo CoM) below REST_SPEED over
-    the last REST_WINDOW s of the recorded frames."""
+    the last REST_WINDOW s of the recorded frames.
+    """
     t = np.array([f.time for f in recorder.frames])
     com = np.array([f.com[:2] for f in recorder.frames])
     speed = np.linalg.norm(np.gradient(com, t, axis=0), axis=1)
@@ -141,7 +152,8 @@ def control_steps(scene: Scene, controller) -> int:
     """Physics steps per control update: the controller's ``control_period`` [s] (its attribute;
     default: every physics step) over the scene's time step; 1 when the period is shorter than a
     step. Between updates the torques are held (zero-order hold). Raises ValueError when the
-    period is not a whole number of steps."""
+    period is not a whole number of steps.
+    """
     dt = scene.model.opt.timestep
     period = max(getattr(controller, "control_period", dt), dt)
     steps = round(period / dt)
@@ -159,9 +171,10 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
     Every :func:`control_steps` physics steps, ``controller.torques(q, v)`` gives joint torques
     from the Pinocchio state, held until the next update, and the fall criterion is checked. A
     controller with a ``logged()`` method (name -> float, e.g. its energy, evaluated at every
-    ``record_every``-th physics step, a multiple of the control period) has those values written as ground-truth columns (NaN once the controller is
-    off after a fall) and their maximum and last finite values in the outcome. ``force(t)``:
-    external force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each physics
+    ``record_every``-th physics step, a multiple of the control period) has those values written as
+    ground-truth columns (NaN once the controller is off after a fall) and their maximum and last
+    finite values in the outcome. ``force(t)``: external force [N] on ``push_body``; ``on_step(t)``:
+    scenario hook called before each physics
     step (e.g. to move hand targets); ``probe()``: scenario values (name -> float) recorded as
     further ground-truth columns. Every ``record_every``-th physics step is recorded (default:
     :data:`RECORD_PERIOD`). After a
@@ -221,8 +234,11 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
 def settle_standing(scene: Scene, controller) -> None:
     """Let the standing robot settle under ``controller`` for STANDING_SETTLE s; the data clock
     starts after it. A controller logging an energy about its equilibrium
-    (``reference_energy_to_current_state``) takes the settled state as that equilibrium."""
-    scene.settle(lambda: scene.apply_torques(controller.torques(*scene.robot_state())), STANDING_SETTLE)
+    (``reference_energy_to_current_state``) takes the settled state as that equilibrium.
+    """
+    scene.settle(
+        lambda: scene.apply_torques(controller.torques(*scene.robot_state())), STANDING_SETTLE
+    )
     rebase = getattr(controller, "reference_energy_to_current_state", None)
     if rebase is not None:
         rebase()
@@ -242,7 +258,8 @@ def make_hyon(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject,
 def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = (),
                     hand_frames: tuple[str, ...] = (), scene_class: type[Scene] = Scene):
     """Scene (of ``scene_class``) + Abi-Farraj 2019 controller standing in :data:`STANDING_JOINTS`,
-    the ``hand_frames`` under Cartesian compliance."""
+    the ``hand_frames`` under Cartesian compliance.
+    """
     from simulation.controllers.abi_farraj import AbiFarrajController
     from simulation.controllers.hyon import SupportKinematics
 
@@ -253,9 +270,12 @@ def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxO
     return scene, AbiFarrajController(kin, q0, hand_frames=hand_frames)
 
 
-def make_series_elastic(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()):
+def make_series_elastic(
+    robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()
+):
     """Series-elastic scene + gravity-compensation controller, motors at their equilibrium; the
-    robot.yaml the scene writes gets the controller's ``compliance:`` section."""
+    robot.yaml the scene writes gets the controller's ``compliance:`` section.
+    """
     from simulation.controllers.series_elastic import SeriesElasticController, SeriesElasticScene
 
     scene = SeriesElasticScene(robot_yaml, objects=objects, options=options)
@@ -278,15 +298,21 @@ def push_ladder(quick: bool) -> list[float]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True,
                         help="folder receiving one experiment folder per controller")
-    parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
+    parser.add_argument(
+        "--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)"
+    )
     parser.add_argument("--controller", action="append", choices=sorted(CONTROLLERS),
                         help="controller(s) to run (repeatable; default: all)")
     parser.add_argument("--direction", choices=sorted(DIRECTIONS), default="forward")
-    parser.add_argument("--body", default="base_link", help="pushed link (base_link or torso_2_link)")
+    parser.add_argument(
+        "--body", default="base_link", help="pushed link (base_link or torso_2_link)"
+    )
     parser.add_argument("--impulse", type=float, action="append", help="push impulse(s) [N s]")
     parser.add_argument("--push-time", type=float, default=1.0, help="push start [s]")
     parser.add_argument("--push-duration", type=float, default=0.1, help="push length [s]")
-    parser.add_argument("--duration", type=float, default=None, help="run length [s] (3, quick 2.5)")
+    parser.add_argument(
+        "--duration", type=float, default=None, help="run length [s] (3, quick 2.5)"
+    )
     parser.add_argument("--quick", action="store_true", help="small ladder, short runs")
     add_run_arguments(parser)
 
@@ -300,7 +326,8 @@ def run(args: argparse.Namespace) -> int:
 
 def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     """Submit the push series of ``args`` (the options of :func:`add_arguments`) to ``runner``;
-    returns the function that collects them and writes each controller's ``summary.yaml``."""
+    returns the function that collects them and writes each controller's ``summary.yaml``.
+    """
     controllers = args.controller or sorted(CONTROLLERS)
     impulses = sorted(args.impulse or push_ladder(args.quick))
     duration = args.duration or (2.5 if args.quick else 3.0)
@@ -313,8 +340,12 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
 
     def finish() -> None:
         runs: dict[str, list[dict]] = {name: [] for name in controllers}
-        for (name, impulse), task, outcome in tqdm(zip(tasks, tasks.values(), outcomes),
-                                                   total=len(tasks), desc="push-recovery", unit="run"):
+        for (name, impulse), task, outcome in tqdm(
+            zip(tasks, tasks.values(), outcomes, strict=True),
+            total=len(tasks),
+            desc="push-recovery",
+            unit="run",
+        ):
             runs[name].append({"run": task[2].name, "push_impulse": impulse,
                                "success": outcome.success})
         for name in controllers:
@@ -327,7 +358,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
 def write_summary(experiment: Path, header: dict, runs: list[dict], *load_keys: str) -> dict:
     """``summary.yaml`` of an experiment: the runs and, per load key, ``max_<key>_survived``: the
     load of the last success before the first failure, walking the runs by the first key (None
-    when the first fails)."""
+    when the first fails).
+    """
     survived = None
     for entry in sorted(runs, key=lambda r: r[load_keys[0]]):
         if not entry["success"]:
@@ -339,11 +371,19 @@ def write_summary(experiment: Path, header: dict, runs: list[dict], *load_keys: 
     return summary
 
 
-def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
-             duration: float = 3.0, timestep: float = 0.002, experiment: Path | None = None) -> Outcome:
+def run_push(
+    controller: str,
+    push: Push,
+    run_dir: Path,
+    robot_yaml: Path = DEFAULT_ROBOT,
+    duration: float = 3.0,
+    timestep: float = 0.002,
+    experiment: Path | None = None,
+) -> Outcome:
     """Simulate one push with ``controller`` and write its run folder; returns the outcome.
 
-    The robot files go into the run folder, or into ``experiment`` (its parent) when given."""
+    The robot files go into the run folder, or into ``experiment`` (its parent) when given.
+    """
     scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), SceneOptions(timestep=timestep))
     if mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
         raise InputError(f"no link '{push.body}' to push in the robot model", file=scene.urdf,

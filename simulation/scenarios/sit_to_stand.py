@@ -71,9 +71,10 @@ SEATED_BASE_PITCH = 0.131
 STANDING = {"torso_2_joint": 0.0, "arm_{s}_1_joint": 0.05, "arm_{s}_2_joint": 0.13,
             "arm_{s}_4_joint": 0.88, HIP: -0.32, KNEE: 0.66, ANKLE: -0.32}
 #: lean direction per unit of lean (rad), as in the real trials: hips flex while the torso
-#: straightens against the pelvis and the arms swing back (477_104: torso_2 0.1 -> 0.0, arm_1 0.23 ->
-#: -0.28, arm_4 1.0 -> 0.88 rad), which keeps the torso pitch torque (REEM-C limit 44.64 N m) at the
-#: seated 29 N m instead of 38-45 N m for a torso pitching forward with the arms reaching forward
+#: straightens against the pelvis and the arms swing back (477_104: torso_2 0.1 -> 0.0, arm_1 0.23
+#: -> -0.28, arm_4 1.0 -> 0.88 rad), which keeps the torso pitch torque (REEM-C limit 44.64 N m) at
+#: the seated 29 N m instead of 38-45 N m for a torso pitching forward with the arms reaching
+#: forward
 LEAN = {HIP: -1.0, "torso_2_joint": -0.4, "arm_{s}_1_joint": -1.0, "arm_{s}_4_joint": -0.4}
 #: sitting contact in the thigh link frame (m): 0.11 m from the hip along the thigh, 0.09 m
 #: behind its axis (thigh capsule 0.06 + chair radius 0.03); fits both real trials' seated poses
@@ -161,7 +162,7 @@ class SitToStandPlan:
         return float(q[self.index[pattern.format(s="left")]])
 
     def _place(self, q: np.ndarray, frame: int, placement: pin.SE3) -> np.ndarray:
-        """q with the base moved so that ``frame`` is at ``placement`` (world)."""
+        """Q with the base moved so that ``frame`` is at ``placement`` (world)."""
         q = q.copy()
         q[:7] = [0, 0, 0, 0, 0, 0, 1]
         pin.framesForwardKinematics(self.model, self.data, q)
@@ -236,7 +237,8 @@ class SitToStandPlan:
 
     def reference(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint position (rad) and velocity (rad/s) references at ``t`` s from the motion start
-        (t < 0: seated; t > T1 + T2: standing); ``t`` scalar or (N,) -> (30,) or (N, 30)."""
+        (t < 0: seated; t > T1 + T2: standing); ``t`` scalar or (N,) -> (30,) or (N, 30).
+        """
         t = np.asarray(t, dtype=float)
         sit, lean = self.q_seated_ref[7:], self.q_lean[7:]
         w, dw = _min_jerk(t / self.t1)
@@ -319,12 +321,16 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
 def chair_contact_section(scene: Scene) -> str:
     """robot.yaml ``chair_contact`` (YAML text) of the simulated seat: the point of each thigh
     capsule that faces the chair cylinder in the seated posture, ``THIGH_CONTACT`` moved from
-    the cylinder axis onto the capsule surface (thigh link frame, m)."""
+    the cylinder axis onto the capsule surface (thigh link frame, m).
+    """
     point = THIGH_CONTACT * [1.0, scene.options.thigh_radius / THIGH_CONTACT[1], 1.0]
     frames = ", ".join(THIGH_LINK.format(s=side) for side in ("left", "right"))
-    return ("\n# Seat contact of the simulated chair (simulation/scenarios/sit_to_stand.py): the thigh\n"
-            "# capsules' point facing the cylinder when seated, thigh link frame (m).\n"
-            f"chair_contact: {{frames: [{frames}], point: [{', '.join(f'{x:g}' for x in point)}]}}\n")
+    return (
+        "\n# Seat contact of the simulated chair (simulation/scenarios/sit_to_stand.py): the "
+        "thigh\n"
+        "# capsules' point facing the cylinder when seated, thigh link frame (m).\n"
+        f"chair_contact: {{frames: [{frames}], point: [{', '.join(f'{x:g}' for x in point)}]}}\n"
+    )
 
 
 def _upper_body_mask(scene: Scene) -> np.ndarray:
@@ -383,15 +389,17 @@ class _Monitor:
     def _support_polygon(self) -> tuple[np.ndarray, np.ndarray]:
         """Outward unit edge normals (k, 2) and offsets (k,) of the convex hull (world xy) of both
         soles, taken at seat-off (the feet stay put while they carry the robot): a point p is
-        inside where ``offsets - normals @ p`` >= 0."""
+        inside where ``offsets - normals @ p`` >= 0.
+        """
         if self._edges is not None:
             return self._edges
         d = self.scene.data
         points = []
-        for body, sole in zip(self.scene.foot_body, self._soles):
+        for body, sole in zip(self.scene.foot_body, self._soles, strict=True):
             points.append(d.xpos[body] + np.asarray(sole) @ d.xmat[body].reshape(3, 3).T)
         xy = np.vstack(points)[:, :2]
-        hull = xy[ConvexHull(xy).vertices]  # counter-clockwise: outward normal of (dx, dy) is (dy, -dx)
+        # counter-clockwise: outward normal of (dx, dy) is (dy, -dx)
+        hull = xy[ConvexHull(xy).vertices]
         edges = np.roll(hull, -1, axis=0) - hull
         normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
@@ -404,7 +412,9 @@ class _Monitor:
         return float(np.min(offsets - normals @ cop))
 
     def _is_fallen(self, frame) -> bool:
-        """Base below 45 % of its standing height, or a robot geom other than a sole on the floor."""
+        """Base below 45 % of its standing height, or a robot geom other than a sole on the
+        floor.
+        """
         s = self.scene
         geoms = s.data.contact.geom[:s.data.ncon]
         on_floor = (geoms == s.floor_geom).any(axis=1)
@@ -414,7 +424,8 @@ class _Monitor:
 
     def outcome(self, clock_offset: float) -> dict:
         """The outcome keys of condition.yaml; times on the data clock (motion start at
-        ``clock_offset`` s)."""
+        ``clock_offset`` s).
+        """
         s, frame = self.scene, self.last
         c = frame.contacts
         rot = pin.Quaternion(np.asarray(frame.qpos[[4, 5, 6, 3]])).matrix()
@@ -440,14 +451,21 @@ class _Monitor:
         return {
             "success": success,
             "outcome": reason,
-            "seat_off_time": (None if self.seat_off_time is None
-                              else round(self.seat_off_time + clock_offset, 4)),
-            "fall_time": None if self.fall_time is None else round(self.fall_time + clock_offset, 4),
-            "max_torque_ratio": {g: round(float(self.ratio_max[i].max()), 4) for g, i in idx.items()},
-            "saturation_fraction": {g: round(float(self.saturation_steps[i].max() / steps), 4)
-                                    for g, i in idx.items()},
-            "min_cop_margin": (None if not np.isfinite(self.min_cop_margin)
-                               else round(self.min_cop_margin, 4)),
+            "seat_off_time": (
+                None if self.seat_off_time is None else round(self.seat_off_time + clock_offset, 4)
+            ),
+            "fall_time": None
+            if self.fall_time is None
+            else round(self.fall_time + clock_offset, 4),
+            "max_torque_ratio": {
+                g: round(float(self.ratio_max[i].max()), 4) for g, i in idx.items()
+            },
+            "saturation_fraction": {
+                g: round(float(self.saturation_steps[i].max() / steps), 4) for g, i in idx.items()
+            },
+            "min_cop_margin": (
+                None if not np.isfinite(self.min_cop_margin) else round(self.min_cop_margin, 4)
+            ),
             "final_base_height": round(float(frame.qpos[2]), 4),
             "final_tilt": round(tilt, 4),
         }
@@ -461,7 +479,8 @@ SUMMARY_KEYS = ("success", "outcome", "seat_off_time", "max_torque_ratio", "min_
 def run_trial(level: Level, repetition: int, seed: int, robot_yaml: Path, rate_hz: float,
               timestep: float, run_dir: Path) -> dict:
     """Simulate one trial and write its run folder (robot files not included); returns its
-    entry of summary.yaml. A task of :class:`simulation.parallel.Runner`."""
+    entry of summary.yaml. A task of :class:`simulation.parallel.Runner`.
+    """
     result = simulate_trial(level, repetition, seed, robot_yaml, rate_hz, timestep)
     result.recorder.write(run_dir, result.condition, copy_robot=False)
     return {"run": run_dir.name, **{key: result.condition[key] for key in SUMMARY_KEYS}}
@@ -473,7 +492,8 @@ def run_protocol(protocol: str, out_dir: Path, seed: int = 0, repetitions: int =
                  jobs: int = 1) -> dict:
     """Run a ladder into the experiment folder ``out_dir`` (robot files + one folder per run +
     ``summary.yaml``) on ``jobs`` worker processes; returns the summary (levels, outcomes,
-    score)."""
+    score).
+    """
     with Runner(jobs) as runner:
         return start_protocol(runner, protocol, out_dir, seed, repetitions, max_levels, rate_hz,
                               robot_yaml, stop_at_failure, progress, timestep)()
@@ -488,7 +508,8 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
 
     With a pool, trials of levels beyond the first failed one may have run ahead: with
     ``stop_at_failure`` their run folders are removed, so the folder holds what a serial run
-    writes."""
+    writes.
+    """
     out_dir = Path(out_dir)
     knee = Scene(robot_yaml).config.knee_height
     if knee is None:
@@ -500,15 +521,20 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
     copy_robot_files(scene, out_dir)
     names = [[f"{protocol}_{level.pct:03d}_rep{rep}" for rep in range(1, repetitions + 1)]
              for level in levels]
-    results = runner.map(run_trial, [(level, rep, seed, robot_yaml, rate_hz, timestep, out_dir / name)
-                                     for level, row in zip(levels, names)
-                                     for rep, name in enumerate(row, start=1)])
+    results = runner.map(
+        run_trial,
+        [
+            (level, rep, seed, robot_yaml, rate_hz, timestep, out_dir / name)
+            for level, row in zip(levels, names, strict=True)
+            for rep, name in enumerate(row, start=1)
+        ],
+    )
 
     def finish() -> dict:
         summary = {"protocol": protocol, "seed": seed, "repetitions": repetitions, "levels": []}
         with tqdm(total=len(levels) * repetitions, desc=f"sit-to-stand {protocol}",
                   disable=not progress) as bar:
-            for level, row in zip(levels, names):
+            for level, row in zip(levels, names, strict=True):
                 runs = [next(results) for _ in row]
                 bar.update(len(runs))
                 ok = all(r["success"] for r in runs)
@@ -536,7 +562,8 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
 def plot_ladder(experiment: Path, png: Path) -> Path:
     """Figure of one ladder from its experiment folder: hip pitch torque usage |τ|/τ_max and the
     simulator's CoP (x, world) against the soles' heel/toe lines, time from the motion start, one
-    line per run (dashed: failed, with the PI core's model ZMP dotted), dots at seat-off."""
+    line per run (dashed: failed, with the PI core's model ZMP dotted), dots at seat-off.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -554,14 +581,16 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
     fig, (ax_tau, ax_cop) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(summary["levels"])))
     data = robot.model.createData()
-    for level, color in zip(summary["levels"], colors):
+    for level, color in zip(summary["levels"], colors, strict=True):
         for entry in level["runs"]:
             run_dir = experiment / entry["run"]
             run = read_run(run_dir, robot)
             truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
             t = run.time - run.condition["motion_start_time"]
             style = "-" if entry["success"] else "--"
-            label = f"{level['level_pct']} %" + ("" if entry["success"] else f" ({entry['outcome']})")
+            label = f"{level['level_pct']} %" + (
+                "" if entry["success"] else f" ({entry['outcome']})"
+            )
             usage = np.abs(run.tau[:, hips]).max(axis=1) / robot.effort_limit[hips[0]]
             ax_tau.plot(t, usage, style, color=color, label=label)
             ax_cop.plot(t, truth.cop_x, style, color=color)
@@ -628,7 +657,8 @@ def run(args: argparse.Namespace) -> int:
 def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     """Submit the ladder of ``args`` (the options of :func:`add_arguments`) to ``runner``;
     returns the function that collects it, writes ``summary.yaml``, prints the score and draws
-    the figure (``--plot``)."""
+    the figure (``--plot``).
+    """
     repetitions = args.repetitions or (1 if args.quick else 3)
     rate = args.rate or (50.0 if args.quick else 200.0)
     finish = start_protocol(runner, args.protocol, args.out, args.seed, repetitions,
@@ -637,7 +667,9 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
 
     def report() -> None:
         summary = finish()
-        print(f"{args.protocol} score: {summary['score']} (levels passed: {summary['levels_passed']})")
+        print(
+            f"{args.protocol} score: {summary['score']} (levels passed: {summary['levels_passed']})"
+        )
         if args.plot is not None:
             print(f"figure: {plot_ladder(args.out, args.plot)}")
 

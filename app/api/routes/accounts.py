@@ -11,8 +11,17 @@ from app.api.auth import AdminDep, WriterDep, current_principal, require_scope
 from app.api.deps import PageDep, SessionDep
 from app.core.errors import Forbidden
 from app.db.models import Lab, User
-from app.schemas.accounts import (AuditEventOut, LabIn, LabOut, Me, NewTokenOut, TokenIn, TokenOut,
-                                  UserIn, UserOut)
+from app.schemas.accounts import (
+    AuditEventOut,
+    LabIn,
+    LabOut,
+    Me,
+    NewTokenOut,
+    TokenIn,
+    TokenOut,
+    UserIn,
+    UserOut,
+)
 from app.schemas.common import Page
 from app.services import accounts, audit
 from app.services.access import SCOPES, Principal
@@ -39,7 +48,8 @@ def list_tokens(session: SessionDep, principal: CallerDep):
 @router.post("/tokens", status_code=201, response_model=NewTokenOut)
 def create_token(body: TokenIn, session: SessionDep, principal: WriterDep):
     """A new token of the caller (of any user for an admin), of at most the caller's scope.
-    The answer's ``token`` is shown this once."""
+    The answer's ``token`` is shown this once.
+    """
     if SCOPES.index(body.scope) > SCOPES.index(principal.scope):
         raise Forbidden(f"a {principal.scope!r} caller cannot make a {body.scope!r} token")
     user_id = body.user_id if body.user_id is not None else principal.user_id

@@ -9,11 +9,19 @@ from starlette.concurrency import run_in_threadpool
 
 from app.api.auth import ReaderDep, WriterDep
 from app.api.deps import PageDep, RuntimeDep, SessionDep, upload_bytes
-from app.api.forms import read_run_form, RUN_FORM_OPENAPI
+from app.api.forms import RUN_FORM_OPENAPI, read_run_form
 from app.db.models import Experiment
 from app.schemas.common import Page
-from app.schemas.resources import (ExperimentIn, ExperimentOut, OwnedUpdate, RunBrief, RunOut,
-                                   experiment_out, run_brief, run_out)
+from app.schemas.resources import (
+    ExperimentIn,
+    ExperimentOut,
+    OwnedUpdate,
+    RunBrief,
+    RunOut,
+    experiment_out,
+    run_brief,
+    run_out,
+)
 from app.services import experiments as service
 from app.services import moderation, quotas
 from app.services import results as results_service
@@ -34,11 +42,15 @@ def create_experiment(body: ExperimentIn, session: SessionDep, principal: Writer
 
 
 @router.get("", response_model=Page[ExperimentOut])
-def list_experiments(session: SessionDep, page: PageDep, principal: ReaderDep,
-                     robot_id: Annotated[int | None, Query(ge=-MAX_DB_INT - 1, le=MAX_DB_INT)] = None,
-                     protocol_id: Annotated[str | None, Query()] = None,
-                     created_after: Annotated[datetime | None, Query()] = None,
-                     created_before: Annotated[datetime | None, Query()] = None):
+def list_experiments(
+    session: SessionDep,
+    page: PageDep,
+    principal: ReaderDep,
+    robot_id: Annotated[int | None, Query(ge=-MAX_DB_INT - 1, le=MAX_DB_INT)] = None,
+    protocol_id: Annotated[str | None, Query()] = None,
+    created_after: Annotated[datetime | None, Query()] = None,
+    created_before: Annotated[datetime | None, Query()] = None,
+):
     """The experiments the caller may read: published ones and its lab's."""
     result = service.list_experiments(session, page.limit, page.offset, robot_id, protocol_id,
                                       created_after, created_before, visible(Experiment, principal))
@@ -55,7 +67,8 @@ def get_experiment(experiment_id: int, session: SessionDep, principal: ReaderDep
 def update_experiment(experiment_id: int, body: OwnedUpdate, session: SessionDep,
                       runtime: RuntimeDep, principal: WriterDep):
     """Rename or (un)publish an experiment of the caller's lab (any for an admin); a published
-    experiment needs a published robot."""
+    experiment needs a published robot.
+    """
     experiment = moderation.update_experiment(session, principal, experiment_id, body.name,
                                               body.published)
     for run_id in runs_service.run_ids(session, experiment_id):  # their cached views' audience
@@ -66,10 +79,13 @@ def update_experiment(experiment_id: int, body: OwnedUpdate, session: SessionDep
 
 @router.post("/{experiment_id}/runs", status_code=201, response_model=RunOut,
              openapi_extra=RUN_FORM_OPENAPI)
-async def upload_run(experiment_id: int, request: Request, runtime: RuntimeDep, principal: WriterDep):
+async def upload_run(
+    experiment_id: int, request: Request, runtime: RuntimeDep, principal: WriterDep
+):
     """Upload a run's files (repeatable ``files``, or one zip) and its condition as form fields
     into an experiment of the caller's lab; validated with the PI core's reader, then one job
-    per PI program of the protocol is queued. Counts against the lab's quotas."""
+    per PI program of the protocol is queued. Counts against the lab's quotas.
+    """
 
     def check() -> None:
         with runtime.sessions() as session:
@@ -114,6 +130,12 @@ def export_results(experiment_id: int, session: SessionDep, principal: ReaderDep
     readable(session, principal, Experiment, experiment_id, "experiment")
     rows = results_service.experiment_rows(session, experiment_id)
     if format == "csv":
-        return Response(results_csv(rows), media_type="text/csv", headers={
-            "Content-Disposition": f'attachment; filename="experiment_{experiment_id}_results.csv"'})
+        return Response(
+            results_csv(rows),
+            media_type="text/csv",
+            headers={
+                "Content-Disposition":
+                    f'attachment; filename="experiment_{experiment_id}_results.csv"'
+            },
+        )
     return {"experiment_id": experiment_id, "results": rows}

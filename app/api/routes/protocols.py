@@ -29,5 +29,6 @@ def get_protocol(protocol_id: str, session: SessionDep, _: ReaderDep):
 @router.get("/{protocol_id}/leaderboard")
 def get_leaderboard(protocol_id: str, session: SessionDep, principal: ReaderDep) -> dict:
     """Robots ranked by protocol score (best experiment each), with the PIs of the scored level:
-    over published experiments and the caller's lab's; retracted runs left out."""
+    over published experiments and the caller's lab's; retracted runs left out.
+    """
     return leaderboard(session, protocol_id, visible(Experiment, principal))

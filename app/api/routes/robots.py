@@ -22,7 +22,8 @@ def create_robot(request: Request, session: SessionDep, runtime: RuntimeDep, pri
                  urdf: Annotated[UploadFile, File(description="the URDF robot.yaml names")],
                  meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):
     """Upload a robot of the caller's lab (unpublished); answers with its facts (mass, DoF,
-    joints, foot frames) as the PI core sees it."""
+    joints, foot frames) as the PI core sees it.
+    """
     quotas.check_upload(session, runtime.settings, principal.lab_id, upload_bytes(request, runtime),
                         is_run=False)
     robot = service.create_robot(session, runtime.store, runtime.settings, principal,

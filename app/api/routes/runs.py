@@ -63,13 +63,18 @@ async def read_metrics(run_id: int, runtime: RuntimeDep, principal: ReaderDep,
                        format: Literal["json", "csv", "parquet"] = "json"):
     """The per-frame metrics table (SI units, see pi_algorithms.outputs.metrics_table): the stored
     CSV, columnar JSON ``{run_id, frames, columns: {name: [values]}}`` (NaN as null) or Parquet
-    (float64 columns, the CSV's values); JSON and Parquet are cached."""
+    (float64 columns, the CSV's values); JSON and Parquet are cached.
+    """
     if format == "csv":
         stored = await run_in_threadpool(_metrics_file, runtime, principal, run_id)
         return FileResponse(runtime.store.path(stored.storage_key), media_type="text/csv")
     if format == "parquet":
-        return await _view(runtime, principal, "metrics.parquet", run_id, PARQUET, runtime.metrics_views)
-    return await _view(runtime, principal, "metrics", run_id, "application/json", runtime.metrics_views)
+        return await _view(
+            runtime, principal, "metrics.parquet", run_id, PARQUET, runtime.metrics_views
+        )
+    return await _view(
+        runtime, principal, "metrics", run_id, "application/json", runtime.metrics_views
+    )
 
 
 def _metrics_file(runtime: Runtime, principal: Principal, run_id: int):
@@ -79,7 +84,9 @@ def _metrics_file(runtime: Runtime, principal: Principal, run_id: int):
 
 
 @router.get("/{run_id}/files/{name}")
-def read_file(run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, principal: ReaderDep):
+def read_file(
+    run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, principal: ReaderDep
+):
     """An input file of the run, or a file its PI programs wrote."""
     readable_run(session, principal, run_id)
     link = service.run_file(session, run_id, name)
@@ -91,7 +98,8 @@ def read_file(run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, 
 def retract(run_id: int, body: RetractIn, session: SessionDep, runtime: RuntimeDep,
             principal: WriterDep):
     """Retract a run of the caller's lab (any run for an admin): it stays stored and readable,
-    marked, and leaves its experiment's summary and the leaderboards."""
+    marked, and leaves its experiment's summary and the leaderboards.
+    """
     run = moderation.retract_run(session, principal, run_id, body.reason)
     return _changed(runtime, run)
 

@@ -1,5 +1,6 @@
 """Alembic environment: online migrations only; PostgreSQL serialises concurrent upgrades; SQLite
-migrates with foreign keys off (batch mode rebuilds tables that others reference)."""
+migrates with foreign keys off (batch mode rebuilds tables that others reference).
+"""
 
 from __future__ import annotations
 
@@ -23,11 +24,14 @@ def run_migrations_online() -> None:
             conn.execute(text("SELECT pg_advisory_lock(:k)"), {"k": _LOCK_KEY})
             conn.commit()
         sqlite = conn.dialect.name == "sqlite"
-        if sqlite:  # batch migrations copy tables: other tables' foreign keys must not fire meanwhile
+        # batch migrations copy tables: other tables' foreign keys must not fire meanwhile
+        if sqlite:
             conn.exec_driver_sql("PRAGMA foreign_keys=OFF")
             conn.commit()
         try:
-            context.configure(connection=conn, target_metadata=Base.metadata, render_as_batch=sqlite)
+            context.configure(
+                connection=conn, target_metadata=Base.metadata, render_as_batch=sqlite
+            )
             with context.begin_transaction():
                 context.run_migrations()
         finally:

@@ -34,7 +34,8 @@ class Runner(ABC):
     @abstractmethod
     def run(self, spec: RunSpec) -> RunnerResult:
         """Run the program to completion, timeout, cancellation or a limit; never raises for
-        failures of the program itself."""
+        failures of the program itself.
+        """
 
 
 def dir_size(path: Path) -> int:

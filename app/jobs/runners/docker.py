@@ -114,7 +114,8 @@ class DockerRunner(Runner):
 
     def _memory_error(self, container, exit_code: int) -> str | None:
         """The error of an out-of-memory kill: the engine's ``OOMKilled``, or else a SIGKILL
-        (exit code 137) the runner did not send (podman on cgroup v1 does not report OOM kills)."""
+        (exit code 137) the runner did not send (podman on cgroup v1 does not report OOM kills).
+        """
         container.reload()
         if container.attrs.get("State", {}).get("OOMKilled"):
             return f"the PI program exceeded its memory limit of {self.memory_bytes} bytes"
@@ -125,7 +126,8 @@ class DockerRunner(Runner):
 
     def _wait(self, container, spec: RunSpec) -> tuple[int | None, str | None]:
         """Exit code and the limit that stopped the container, if any (the output cap is checked
-        while it runs and once more after it exits)."""
+        while it runs and once more after it exits).
+        """
         import docker.errors
         import requests
 

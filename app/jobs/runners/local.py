@@ -6,10 +6,10 @@ It gets SIGKILL when the worker thread that started it dies (Linux ``PR_SET_PDEA
 killed worker leaves no program running. Its environment is minimal (no service secrets), with
 single-threaded BLAS.
 
-Warm mode (``warm``; ``PIBENCH_PI_WARM``): when the command is this interpreter (``python -m MODULE ...`` or
-``python SCRIPT ...``), the runner keeps ``pool_size`` warm processes (``runners.zygote``), started
-in the background as soon as it exists, each of which imported the ``preload`` modules once; a
-program is a fork of an idle one running the command in-process, with the same isolation
+Warm mode (``warm``; ``PIBENCH_PI_WARM``): when the command is this interpreter (``python -m MODULE
+...`` or ``python SCRIPT ...``), the runner keeps ``pool_size`` warm processes (``runners.zygote``),
+started in the background as soon as it exists, each of which imported the ``preload`` modules once;
+a program is a fork of an idle one running the command in-process, with the same isolation
 (session, group kill, ``RLIMIT_AS``, environment, working dir, log; it dies with its warm process,
 which dies with the runner's process). While none is idle (starting, all busy, or they cannot
 start), a program runs as a fresh subprocess, as other commands always do.
@@ -114,14 +114,25 @@ class LocalRunner(Runner):
 
     def _run_cold(self, spec: RunSpec, env: dict, log_path: Path) -> tuple[str | None, int | None]:
         with open(log_path, "ab") as log:
-            proc = subprocess.Popen(self.argv(spec), cwd=spec.out_dir.parent, stdin=subprocess.DEVNULL,
-                                    stdout=log, stderr=subprocess.STDOUT, env=env,
-                                    start_new_session=True, preexec_fn=_die_with(os.getpid()))
+            proc = subprocess.Popen(
+                self.argv(spec),
+                cwd=spec.out_dir.parent,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env=env,
+                start_new_session=True,
+                preexec_fn=_die_with(os.getpid()),
+            )
             try:
-                resource.prlimit(proc.pid, resource.RLIMIT_AS, (self.memory_bytes, self.memory_bytes))
+                resource.prlimit(
+                    proc.pid, resource.RLIMIT_AS, (self.memory_bytes, self.memory_bytes)
+                )
             except (ProcessLookupError, ValueError, OSError):
                 pass  # already exited
-            error = self._watch(lambda: proc.poll() is None, lambda: _kill_group(proc), spec, log_path)
+            error = self._watch(
+                lambda: proc.poll() is None, lambda: _kill_group(proc), spec, log_path
+            )
         return error, proc.returncode
 
     def _spawn_loop(self) -> None:
@@ -240,7 +251,8 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 def _kill_pid_group(pid: int) -> None:
     """SIGKILL the process group led by ``pid`` (and ``pid`` itself, in case it has not yet
-    made its group)."""
+    made its group).
+    """
     for kill in (os.killpg, os.kill):
         try:
             kill(pid, signal.SIGKILL)
