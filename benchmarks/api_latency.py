@@ -7,8 +7,8 @@ twice: open loop (every client polls at ``--rate`` req/s) and closed loop (back 
 saturation throughput; its latency is clients / throughput). Targets: p99 < 50 ms for queries,
 < 3 s from upload to stored results.
 
-    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--rate 4] [--trial 477_104]
-    [--json]
+    python3 benchmarks/api_latency.py [--clients 50] [--requests 40] [--rate 4] \
+        [--trial 477_104] [--json]
 """
 
 from __future__ import annotations

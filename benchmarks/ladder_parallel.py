@@ -1,7 +1,7 @@
 """Wall time of a whole generated ladder, serial against a process pool, in the same run.
 
-    python3 benchmarks/ladder_parallel.py                 # sit-to-stand P1, 8 levels x 3
-    repetitions python3 benchmarks/ladder_parallel.py --repetitions 1 --jobs 2 --timestep 0.001
+    python3 benchmarks/ladder_parallel.py      # sit-to-stand P1, 8 levels x 3 repetitions
+    python3 benchmarks/ladder_parallel.py --repetitions 1 --jobs 2 --timestep 0.001
 
 The ladder is ``pibench generate sit-to-stand --all-levels`` (every level, 200 Hz output), once
 with ``--jobs 1`` and once with ``--jobs N`` (default: all cores), each into its own folder; the

@@ -1,10 +1,10 @@
 """Real-time factors (simulated s per wall-clock s and per CPU s) of the MuJoCo scenarios, this tree
 against a baseline revision measured in the same run.
 
-    python3 benchmarks/sim_realtime.py                    # 2 ms and 1 ms steps, baseline
-    BASELINE_REV python3 benchmarks/sim_realtime.py --dt 0.001         # one step size
-    python3 benchmarks/sim_realtime.py --baseline-rev main~3 | --baseline /path/to/checkout |
-    --no-baseline
+    python3 benchmarks/sim_realtime.py                # 2 ms and 1 ms steps, baseline BASELINE_REV
+    python3 benchmarks/sim_realtime.py --dt 0.001     # one step size
+    python3 benchmarks/sim_realtime.py --baseline-rev main~3 | --baseline /path/to/checkout \
+        | --no-baseline
 
 Each figure includes the controller, the contact bookkeeping and (for the scenarios) writing the
 run folder, i.e. what ``pibench generate`` costs. Target: >= 10x at the 1 ms step on one core.

@@ -123,7 +123,8 @@ def aggregate_phases(
 
     Args:
         metric: metric name, e.g. ``zmp_bos_distance``.
-        values: (N,) per-frame values; time: (N,) s.
+        values: (N,) per-frame values.
+        time: (N,) frame times, s.
         phases: ``name: (t0, t1)`` intervals (s), intersected with ``mask``.
         mask: (N,) frames of the analysed window (default: all).
         bos_distance: add ``percent_inside`` / ``percent_outside`` (values are signed distances).

@@ -120,6 +120,6 @@ def check_inputs(program: PIProgram, inputs: dict[str, Path]) -> None:
     for role in program.required_inputs:
         if role not in inputs:
             raise InputError(f"{program.name} needs a '{role}' input file", key=role)
-    for role, path in inputs.items():
+    for path in inputs.values():
         if not Path(path).is_file():
             raise InputError("file not found", file=path)

@@ -68,8 +68,10 @@ def euler_coordinates(q: np.ndarray, v: np.ndarray, a: np.ndarray, order: str = 
     w2 = R_bᵀ e_a θ̇a + e_b θ̇b. Translation rates: ṗ = R v_lin, p̈ = R (a_lin + ω × v_lin).
 
     Args:
-        q: (N, 7) [p (m, world), quaternion xyzw]; v: (N, 6) [Rᵀṗ, ω] (base frame);
+        q: (N, 7) [p (m, world), quaternion xyzw].
+        v: (N, 6) [Rᵀṗ, ω] (base frame).
         a: (N, 6) spatial acceleration [Rᵀp̈ − ω × Rᵀṗ, ω̇] (base frame).
+        order: the intrinsic Euler axis order abc of the pos.csv angles, e.g. ``"zyx"``.
 
     Returns:
         (pos, vel, acc) base columns: [p, θa, θb, θc] and their first / second time derivatives

@@ -7,9 +7,10 @@ from pi_algorithms.metrics import capture_point, step_direction
 GRAVITY = 9.81
 
 
-def lip(x0, v0, z, t, pivot=np.zeros(2)):
+def lip(x0, v0, z, t, pivot=(0.0, 0.0)):
     """LIP with constant height z above the ground and a fixed pivot: closed-form CoM state."""
     w = np.sqrt(GRAVITY / z)
+    pivot = np.asarray(pivot, dtype=float)
     c = pivot + np.outer(np.cosh(w * t), x0 - pivot) + np.outer(np.sinh(w * t), v0 / w)
     v = np.outer(w * np.sinh(w * t), x0 - pivot) + np.outer(np.cosh(w * t), v0)
     return c, v, w

@@ -94,11 +94,6 @@ class FileStore:
                 continue
         return removed
 
-    def put_bytes(self, data: bytes, name: str = "data") -> Blob:
-        import io
-
-        return self.put(io.BytesIO(data), limit=len(data), name=name)
-
     def path(self, key: str) -> Path:
         """Filesystem path of a stored blob (keys come from the store, never from clients)."""
         return self.root / key

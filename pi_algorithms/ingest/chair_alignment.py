@@ -9,8 +9,8 @@ where ``feet`` is the summed normal force of both foot F/T sensors (N) and ``b``
 weight the two sensors see (REEM-C trials: 0.87 and 0.80 × m·g; the rest hangs in the safety
 harness or sits below the F/T sensors). The offset δ (s) minimises a truncated quadratic loss
 
-    L(δ) = mean_i min((r_i − median r)², k²),   r_i = chair(s_i) + feet(s_i + δ),  k = OUTLIER ·
-    m·g,
+    L(δ) = mean_i min((r_i − median r)², k²),
+    r_i = chair(s_i) + feet(s_i + δ),   k = OUTLIER · m·g,
 
 over the whole chair recording: a coarse grid (``COARSE_STEP``) over every δ that keeps the shorter
 recording inside the longer one, then a fine grid (``FINE_STEP``) around the best coarse point.

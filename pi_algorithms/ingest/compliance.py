@@ -1,5 +1,7 @@
 """robot.yaml ``compliance:``: joint compliance and controller gains of a series-elastic robot,
-read by the Lyapunov margin (``stability.lyapunov``, Spyrakos-Papastavridis et al.)::
+read by the Lyapunov margin (``stability.lyapunov``, Spyrakos-Papastavridis et al.).
+
+For example::
 
     compliance:
       joints: [leg_left_5_joint, leg_right_5_joint, ...]   # compliant joints (URDF names)
@@ -10,12 +12,11 @@ read by the Lyapunov margin (``stability.lyapunov``, Spyrakos-Papastavridis et a
       kd_link: [...]          # K_j2, N m s/rad, optional (damping: not part of V_T)
       voltage_to_torque: [...]  # V_TG, optional (1: gains at torque level)
       ankle_joints: [leg_left_5_joint, leg_right_5_joint]   # G: the ankle DoF's drives
-      dofs: [[leg_left_5_joint, leg_right_5_joint], ...]    # optional: the model DoFs (eq. 36's
-      S_m)
-      alpha: 876.0            # required: bound of the gravity Hessian |dg/dq| of the model, N
-      m/rad,
-                              # or "model": computed from the URDF
-                              (stability.cop_bound.sagittal_alpha)
+      # optional: the model DoFs (eq. 36's S_m)
+      dofs: [[leg_left_5_joint, leg_right_5_joint], ...]
+      # required: bound of the gravity Hessian |dg/dq| of the model, N m/rad,
+      # or "model": computed from the URDF (stability.cop_bound.sagittal_alpha)
+      alpha: 876.0
 
 A list of numbers follows ``joints``; a single number applies to every joint. ``dofs`` groups the
 compliant joints (each exactly once) into the DoFs of the paper's sagittal model, the drives acting

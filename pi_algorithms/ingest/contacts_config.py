@@ -1,13 +1,14 @@
 """robot.yaml ``contacts:``: the contact geometry and friction the wrench-cone margin uses, per
-contact::
+contact.
+
+For example::
 
     contacts:
-      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}   # polygon in the foot frame (like
-      sole_shape_l), m
+      # polygon in the foot frame (like sole_shape_l), m
+      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}
       foot_r: {polygon: [[x, y, z], ...], friction: 1.0}
-      chair:  {friction: 0.5}                              # optional: the seat contacts
-      (chair_contact)
-      hands:  {friction: 1.0}                              # optional: the declared hand_contacts
+      chair:  {friction: 0.5}   # optional: the seat contacts (chair_contact)
+      hands:  {friction: 1.0}   # optional: the declared hand_contacts
 
 Every entry is optional and needs ``friction`` (friction-pyramid coefficient mu > 0); a foot's
 ``polygon`` (>= 3 corners in order around it, like ``sole_shape_*``) is optional too. What an entry

@@ -65,7 +65,8 @@ def cop_of_wrenches(world_wrenches: Sequence[np.ndarray], plane_point: np.ndarra
 
     Args:
         world_wrenches: list of (N, 6) wrenches [f_W, τ_O] (see :func:`wrench_to_world`).
-        plane_point: (3,) or (N, 3), m.  plane_normal: (3,) or (N, 3).
+        plane_point: (3,) or (N, 3) a point P of the plane, world, m.
+        plane_normal: (3,) or (N, 3) plane normal n, world (any length > 0).
         min_normal_force: rows with n·Σf ≤ this are NaN, N.
 
     Returns:

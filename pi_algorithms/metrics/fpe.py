@@ -37,7 +37,8 @@ def foot_placement_estimator(com: np.ndarray, com_vel: np.ndarray, ang_mom_com: 
         ang_mom_com: (N, 3) angular momentum about the CoM H_C, world axes, kg·m²/s.
         inertia_com: (N, 3, 3) composite inertia about the CoM J_C, world axes, kg·m²
             (Pinocchio ``ccrba``: ``data.Ig`` angular block). May be singular (e.g. 0).
-        mass: m, kg.  gravity_norm: g, m/s².
+        mass: m, kg.
+        gravity_norm: g, m/s².
         ground_height: z of the ground, scalar or (N,), m.
         tol: bracket width on φ at which the bisection stops, rad (|φ − φ*| ≤ tol/2).
 
@@ -76,7 +77,9 @@ def step_direction(com_vel: np.ndarray, ang_mom_com: np.ndarray, mass: float,
     H_G = H_C + (0, 0, h) × m ċ is the angular momentum about the CoM ground projection.
 
     Args:
-        com_vel: (N, 3) CoM velocity, m/s.  ang_mom_com: (N, 3) H_C, kg·m²/s.  mass: kg.
+        com_vel: (N, 3) CoM velocity, world, m/s.
+        ang_mom_com: (N, 3) angular momentum about the CoM H_C, world axes, kg·m²/s.
+        mass: total mass m, kg.
         com_height: (N,) CoM height above the ground h, m.
 
     Returns:

@@ -68,7 +68,10 @@ def zmp_on_plane(
         ang_mom_rate: (N, 3) rate of the angular momentum about the CoM L̇ (world axes), N·m.
         mass: total mass m, kg.
         gravity: (3,) gravity vector g, m/s² (e.g. [0, 0, -9.81]).
-        plane_point, plane_normal, min_normal_force: as in :func:`zero_tangential_moment_point`.
+        plane_point: (3,) or (N, 3) a point P of the plane, m (as in
+            :func:`zero_tangential_moment_point`).
+        plane_normal: (3,) or (N, 3) plane normal n, pointing to the side the robot stands on.
+        min_normal_force: rows with n·f ≤ this are NaN, N.
         external_wrench: (N, 6) [f_e; τ_e,O] the total external wrench on the robot (world axes,
             moment about the world origin; N, N·m), or None.
 

@@ -198,11 +198,12 @@ def _represent_list(dumper: yaml.SafeDumper, data: list):
     return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=leaf)
 
 
-def pi_dumper(base: type = getattr(yaml, "CSafeDumper", yaml.SafeDumper)) -> type:
+def pi_dumper(base: type | None = None) -> type:
     """A safe dumper (libyaml's C emitter when PyYAML has it, ~5x faster; else the Python one)
     with block style for mappings and flow style for lists of numbers/labels:
     ``value: [1.0, .nan]``. Both emitters write the same text.
     """
+    base = base or getattr(yaml, "CSafeDumper", yaml.SafeDumper)
     dumper = type(f"Pi{base.__name__}", (base,), {})
     dumper.add_representer(list, _represent_list)
     return dumper

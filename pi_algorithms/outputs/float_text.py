@@ -59,8 +59,8 @@ _SPECIAL = {"zero": (b"-0\0\0", b"\0\1\0\0"), "nan": (b"\0nan", b"\0\1\1\1"),
 
 
 def format_block(values: np.ndarray) -> bytes:
-    """CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
-    each line ending with ``\\n``.
+    r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
+    each line ending with ``\n``.
     """
     values = np.ascontiguousarray(values, dtype=np.float64)
     n, c = values.shape

@@ -9,8 +9,8 @@ each DoF: n_j = 2). With the drives' stiffness P and motor position gains V_TG K
 
     T_D = [[S_m^T P S_m, -S_m^T P], [-P S_m, V_TG K_m1 + P]]                 (eq. 7)
     delta = lambda_min(T_D) - alpha > 0                                        (eq. 35)
-    |X_cop - X_cop_d| <= k sqrt(V_T),  k = sqrt(2 (n_max + 1)) |G S_m^T P| / (sqrt(delta) m g)
-    (eq. 36)
+    |X_cop - X_cop_d| <= k sqrt(V_T),
+    k = sqrt(2 (n_max + 1)) |G S_m^T P| / (sqrt(delta) m g)                  (eq. 36)
 
 with n_max = max_j n_j, G selecting the ankle DoF (its row of S_m^T P) and alpha a bound of the
 gravity Hessian |d^2 U_g / dq^2| of the model (eq. 4; ``sagittal_alpha``: its 2-norm at q_d with

@@ -1,3 +1,7 @@
+"""``/api/v1/experiments``: create and list experiments (a robot on a protocol), their runs,
+results table (JSON or CSV) and score summary.
+"""
+
 from __future__ import annotations
 
 from datetime import datetime

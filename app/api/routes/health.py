@@ -1,3 +1,5 @@
+"""``/health``: liveness and database reachability, for load balancers and compose checks."""
+
 from __future__ import annotations
 
 from fastapi import APIRouter

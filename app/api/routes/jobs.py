@@ -1,3 +1,5 @@
+"""``/api/v1/jobs``: one PI job's state, and retrying or cancelling it."""
+
 from __future__ import annotations
 
 from fastapi import APIRouter

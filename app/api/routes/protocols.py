@@ -1,3 +1,5 @@
+"""``/api/v1/protocols``: the benchmark protocols the service knows and their leaderboards."""
+
 from __future__ import annotations
 
 from fastapi import APIRouter

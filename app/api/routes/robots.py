@@ -1,3 +1,5 @@
+"""``/api/v1/robots``: upload a robot (robot.yaml, URDF, meshes), list and read robots."""
+
 from __future__ import annotations
 
 from typing import Annotated
@@ -20,7 +22,7 @@ router = APIRouter(prefix="/robots", tags=["robots"])
 def create_robot(request: Request, session: SessionDep, runtime: RuntimeDep, principal: WriterDep,
                  robot_yaml: Annotated[UploadFile, File(description="robot.yaml")],
                  urdf: Annotated[UploadFile, File(description="the URDF robot.yaml names")],
-                 meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):
+                 meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):  # noqa: B006 (FastAPI copies defaults per request)
     """Upload a robot of the caller's lab (unpublished); answers with its facts (mass, DoF,
     joints, foot frames) as the PI core sees it.
     """

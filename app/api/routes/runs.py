@@ -1,3 +1,5 @@
+"""``/api/v1/runs``: one run, its PI results and its per-frame metrics table."""
+
 from __future__ import annotations
 
 from typing import Literal
