@@ -25,6 +25,9 @@ from app.storage.filestore import FileStore
 
 @dataclass
 class Runtime:
+    """What a service process needs, assembled from ``Settings``: database engine and sessions, file
+    store, job queue and backend, view caches, the local admin.
+    """
     settings: Settings
     engine: Engine
     sessions: sessionmaker
@@ -67,11 +70,13 @@ class Runtime:
         return runtime
 
     def make_worker(self, backend: JobBackend, suffix: str = "") -> Worker:
+        """A job worker of this process on ``backend`` (name: host, pid and ``suffix``)."""
         executor = JobExecutor(self.sessions, self.store, self.settings, make_runner(self.settings))
         return Worker(backend, executor, worker_name(suffix), self.settings.poll_seconds,
                       self.settings.sweep_seconds)
 
     def close(self) -> None:
+        """Stop the job backend and the isolation pool, dispose of the database engine."""
         self.backend.stop()
         isolation.shutdown()
         self.engine.dispose()

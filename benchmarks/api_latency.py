@@ -150,6 +150,7 @@ class Connection:
         return int(lines[0].split()[1])
 
     def close(self) -> None:
+        """Close the output file, if one was opened."""
         if self.writer is not None:
             self.writer.close()
 

@@ -44,6 +44,7 @@ def _closure(requirements: list[str]) -> dict[str, str]:
 
 
 def main() -> int:
+    """Print constraints.txt: the pinned closure of pyproject's dependencies, as installed here."""
     project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
     pins = _closure(project["dependencies"])
     pins.update(BUILD_TOOLS)

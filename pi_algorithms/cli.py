@@ -46,6 +46,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``pibench``: run the sub-command (its module imported only when chosen); the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     # Import only the chosen sub-command's module; with none chosen, list them all cheaply.
     selected = argv[0] if argv and argv[0] in COMMANDS else ""

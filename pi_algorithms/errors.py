@@ -25,6 +25,7 @@ class InputError(ValueError):
         super().__init__(str(self))
 
     def location(self) -> str:
+        """Where the error is, e.g. ``pos.csv row 12, column q1``; empty without a place."""
         parts = []
         if self.file is not None:
             parts.append(Path(self.file).name)

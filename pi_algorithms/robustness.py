@@ -73,6 +73,7 @@ class Trial:
         self.frames = {p.name: pd.read_csv(p, sep=";") for p in sorted(self.folder.glob("*.csv"))}
 
     def copy(self) -> dict[str, pd.DataFrame]:
+        """A copy of every CSV of the trial, by file name, for one perturbation to change."""
         return {name: frame.copy() for name, frame in self.frames.items()}
 
     def write(self, frames: dict[str, pd.DataFrame], dest: Path) -> Path:
@@ -103,6 +104,7 @@ def _spikes(frame: pd.DataFrame, column: str, amplitude: float, rng, count: int 
 
 
 def chair_spikes(frames, rng):
+    """Chair force spikes of +-300 N at a few seated and loaded frames."""
     chair = frames[CHAIR]
     force = chair["force_z"].to_numpy()
     seated, loaded = np.flatnonzero(_seated(chair)), np.flatnonzero(force > 0.5 * force.max())
@@ -115,6 +117,7 @@ def chair_spikes(frames, rng):
 
 
 def chair_dropout(frames, rng):
+    """The chair force reads 0 N for 0.1 s while seated."""
     chair = frames[CHAIR]
     t = chair_seconds(chair)
     start = t[np.flatnonzero(_seated(chair))[len(chair) // 10]]
@@ -122,42 +125,50 @@ def chair_dropout(frames, rng):
 
 
 def ft_spikes(frames, rng):
+    """Foot F/T normal force spikes of 300 N at a few frames of both feet."""
     for name in FT_FILES:
         _spikes(frames[name], "force_z", 300.0, rng)
 
 
 def ft_dropout(frames, rng):
+    """The left foot F/T reads all-zero for 0.1 s at 30 % of the run."""
     ft = frames["ftl.csv"]
     t = ft["time"].to_numpy()
     ft.loc[(t >= 0.3 * t[-1]) & (t < 0.3 * t[-1] + 0.1), ft.columns[1:]] = 0.0
 
 
 def chair_offset(frames, rng):
+    """A constant +20 N on the chair force."""
     frames[CHAIR]["force_z"] += 20.0
 
 
 def ft_offset(frames, rng):
+    """A constant +10 N on both feet's normal force."""
     for name in FT_FILES:
         frames[name]["force_z"] += 10.0
 
 
 def chair_drift(frames, rng):
+    """The chair force drifts linearly from 0 to +20 N over the recording."""
     t = chair_seconds(frames[CHAIR])
     frames[CHAIR]["force_z"] += 20.0 * (t - t[0]) / (t[-1] - t[0])
 
 
 def ft_drift(frames, rng):
+    """Both feet's normal force drifts linearly from 0 to +10 N over the run."""
     for name in FT_FILES:
         t = frames[name]["time"]
         frames[name]["force_z"] += 10.0 * t / t.iloc[-1]
 
 
 def ft_clock_offset(frames, rng):
+    """The F/T clocks run 10 ms late against pos.csv."""
     for name in FT_FILES:
         frames[name]["time"] += 0.010
 
 
 def chair_clock_offset(frames, rng):
+    """The chair clock is 1 h 0.5 s ahead (the alignment must find it)."""
     chair = frames[CHAIR]
     nsecs = chair["nsecs"] + 500_000_000
     chair["secs"] += 3600 + nsecs // 1_000_000_000
@@ -165,15 +176,18 @@ def chair_clock_offset(frames, rng):
 
 
 def chair_disconnected(frames, rng):
+    """The chair sensor is unplugged: 0.5 +- 0.3 N noise only."""
     chair = frames[CHAIR]
     chair["force_z"] = 0.5 + 0.3 * rng.standard_normal(len(chair))
 
 
 def vel_short(frames, rng):
+    """vel.csv stops after 299 rows (shorter than pos.csv)."""
     frames["vel.csv"] = frames["vel.csv"].iloc[:299]
 
 
 def resample_200hz(frames, rng):
+    """Every per-frame file resampled to 200 Hz (linear interpolation)."""
     pos_time = frames["pos.csv"]["time"].to_numpy()
     clock = np.arange(pos_time[0], pos_time[-1] + 1e-9, 0.005)
     for name in PER_FRAME:
@@ -203,6 +217,7 @@ def noise_levels(frames: dict[str, pd.DataFrame]) -> dict[str, pd.Series]:
 
 
 def noise(frames, rng, gain: float = 1.0):
+    """Gaussian noise of ``gain`` times each signal's own noise level (``noise_levels``)."""
     for name, sigma in noise_levels(frames).items():
         frame = frames[name]
         frame[sigma.index] += (
@@ -212,6 +227,9 @@ def noise(frames, rng, gain: float = 1.0):
 
 @dataclass(frozen=True)
 class Perturbation:
+    """One perturbation of a real trial: name, what it models, how it changes the frames, and the
+    PIs it may move by how much.
+    """
     name: str
     what: str
     apply: Callable[[dict[str, pd.DataFrame], np.random.Generator], None]

@@ -37,6 +37,7 @@ class _LazyScenarioAction(argparse.Action):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench generate``: the scenario, then that scenario's own options."""
     parser.add_argument("scenario", nargs=argparse.REMAINDER, action=_LazyScenarioAction,
                         metavar="SCENARIO ...",
                         help=f"one of {', '.join(SCENARIOS)}, then its options "
@@ -44,4 +45,5 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run the chosen scenario's ``run``; its exit code."""
     return int(args.scenario_module.run(args) or 0)

@@ -117,6 +117,7 @@ class RunRecorder:
         return len(self.frames)
 
     def record(self, frame: Frame, **extra: float) -> None:
+        """Append one frame and its scenario ``extra`` columns (floats)."""
         self.frames.append(frame)
         for key, value in extra.items():
             self.extras.setdefault(key, []).append(float(value))

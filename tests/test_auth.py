@@ -45,7 +45,7 @@ OWN_LAB_CREATES = {
 
 
 @pytest.fixture(scope="module")
-def platform(db_url, tmp_path_factory):
+def platform(db_url, tmp_path_factory):  # noqa: F811
     """Lab A (write and read-only tokens) with an unpublished robot, experiment, run and job;
     lab B (write token); the admin. No worker: jobs stay queued.
     """

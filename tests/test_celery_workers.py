@@ -48,7 +48,7 @@ SLOW_PI_COMMAND = [
 
 
 @contextmanager
-def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):
+def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):  # noqa: F811
     """The API (ASGI client, Celery backend) and two workers (not started) on one database and
     Redis queue; yields ``(workers, client, broker_url, queue)``.
     """

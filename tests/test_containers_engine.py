@@ -180,7 +180,7 @@ def test_per_pi_image_runs_its_pi(engine, tmp_path, local_zmp):
 # ----------------------------------------------------------------------------- docker runner
 
 
-def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:
+def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:  # noqa: F811
     """The run's jobs all succeeded and its balance values are ``pibench compute``'s (the
     ``computed`` fixture of test_api_e2e); the jobs.
     """

@@ -89,6 +89,9 @@ def check_csrf(principal: Principal, sent: str | None) -> None:
 
 
 def require_scope(principal: Principal, scope: str) -> Principal:
+    """``principal`` if it may act with ``scope`` (read < write < admin); 401 for an anonymous
+    caller, 403 for a too narrow token or role.
+    """
     if principal.via == "anonymous":
         raise Unauthorized(f"this needs a login or an API token: {TOKEN_HINT}")
     if not principal.allows(scope):
@@ -119,6 +122,9 @@ class WriteGuard:
         self.app = app
 
     async def __call__(self, scope, receive, send):
+        """ASGI entry: state-changing HTTP requests pass ``guard_write`` first; others go straight
+        through.
+        """
         if (scope["type"] != "http" or scope["method"] in SAFE_METHODS
                 or scope["path"] in SELF_CHECKED):
             return await self.app(scope, receive, send)
@@ -144,6 +150,9 @@ async def send_error(send, exc: ServiceError) -> None:
 
 
 def current_principal(request: Request) -> Principal:
+    """Who sends the request (token, session cookie, local mode or anonymous), resolved once per
+    request and kept on ``request.state``.
+    """
     principal = getattr(request.state, "principal", None)
     if principal is None:
         principal = resolve_principal(request.app.state.runtime, request.headers, request.cookies)
@@ -161,10 +170,12 @@ def reader(
 
 
 def writer(principal: Annotated[Principal, Depends(current_principal)]) -> Principal:
+    """FastAPI dependency: the caller, if they may write (403/401 otherwise)."""
     return require_scope(principal, "write")
 
 
 def admin(principal: Annotated[Principal, Depends(current_principal)]) -> Principal:
+    """FastAPI dependency: the caller, if they are an admin (403/401 otherwise)."""
     return require_scope(principal, "admin")
 
 

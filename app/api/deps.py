@@ -16,22 +16,26 @@ PAGE_LIMIT_MAX = 500
 
 
 def get_runtime(request: Request) -> Runtime:
+    """FastAPI dependency: the process's ``Runtime`` (settings, database, store, job backend)."""
     return request.app.state.runtime
 
 
 def get_session(runtime: Annotated[Runtime, Depends(get_runtime)]) -> Iterator[Session]:
+    """FastAPI dependency: one database session per request, closed afterwards."""
     with runtime.sessions() as session:
         yield session
 
 
 @dataclass(frozen=True)
 class PageParams:
+    """The ``limit`` / ``offset`` query parameters of a list endpoint."""
     limit: int
     offset: int
 
 
 def page_params(limit: Annotated[int, Query(ge=1, le=PAGE_LIMIT_MAX)] = 50,
                 offset: Annotated[int, Query(ge=0, le=MAX_DB_INT)] = 0) -> PageParams:
+    """FastAPI dependency: validated ``limit`` (1 to ``PAGE_LIMIT_MAX``) and ``offset``."""
     return PageParams(limit, offset)
 
 

@@ -31,6 +31,7 @@ DATABASE_UNAVAILABLE = ("readonly database", "read-only", "disk is full", "disk 
 
 
 def error_response(status: int, message: str, **detail) -> JSONResponse:
+    """JSON error body ``{detail, error: {message, ...}}`` with HTTP status ``status``."""
     return JSONResponse({"detail": message, "error": {"message": message, **detail}}, status)
 
 
@@ -52,6 +53,7 @@ def unavailable(exc: BaseException) -> Unavailable | None:
 
 
 def install_error_handlers(app: FastAPI) -> None:
+    """Register the handlers turning service, validation and unexpected errors into JSON."""
     @app.exception_handler(ServiceError)
     async def service_error(_request: Request, exc: ServiceError) -> JSONResponse:
         return JSONResponse({"detail": exc.message, "error": exc.to_dict()}, exc.status_code,
@@ -80,6 +82,9 @@ def install_error_handlers(app: FastAPI) -> None:
 
 
 def internal_error(request: Request, exc: Exception) -> JSONResponse:
+    """500 for an unexpected exception: logged with its traceback; the body tells the caller it was
+    logged, never the trace.
+    """
     log.error("unexpected error on %s %s", request.method, request.url.path, exc_info=exc)
     return error_response(
         500, "internal error: the server could not answer this request; it is logged"

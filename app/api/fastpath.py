@@ -27,10 +27,12 @@ HOT_VIEWS = {
 
 
 class CachedViews:
+    """ASGI middleware answering GETs of cached run views without entering FastAPI."""
     def __init__(self, app) -> None:
         self.app = app
 
     async def __call__(self, scope, receive, send):
+        """ASGI entry: a fresh cached body is sent at once; everything else goes to the app."""
         if scope["type"] == "http" and scope["method"] == "GET":
             body, media_type = self._fresh(scope)
             if body is not None:

@@ -15,11 +15,15 @@ class BodyTooLarge(HTTPException):
 
 
 class BodySizeLimit:
+    """ASGI middleware refusing (413) request bodies larger than ``max_bytes``, by their declared
+    length and as they stream.
+    """
     def __init__(self, app, max_bytes: int) -> None:
         self.app = app
         self.max_bytes = max_bytes
 
     async def __call__(self, scope, receive, send):
+        """ASGI entry: counts the body of HTTP requests; other scopes pass through."""
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
         headers = dict(scope.get("headers") or [])

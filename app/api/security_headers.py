@@ -20,10 +20,14 @@ HEADERS = [
 
 
 class SecurityHeaders:
+    """ASGI middleware adding the security headers (CSP, frame, referrer and content-type policies)
+    to every HTTP answer.
+    """
     def __init__(self, app) -> None:
         self.app = app
 
     async def __call__(self, scope, receive, send):
+        """ASGI entry: HTTP answers get the headers; other scopes pass through."""
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
 

@@ -16,6 +16,7 @@ HELP = "manage labs, users and API tokens; read the audit log"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench admin`` (data dir) and its ``lab``, ``user`` and ``token`` verbs."""
     parser.add_argument(
         "--data-dir",
         type=Path,
@@ -50,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run one ``pibench admin`` verb on the service's database; 0 on success, 1 with the error on
+    stderr.
+    """
     from app.core.config import Settings
     from app.core.errors import ServiceError
     from app.runtime import Runtime

@@ -12,6 +12,7 @@ HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench serve``: bind address, port, data dir, workers."""
     parser.add_argument("--host", default="127.0.0.1", help="bind address (default 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8000, help="port (default 8000)")
     parser.add_argument(
@@ -32,6 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def is_loopback(host: str) -> bool:
+    """True for a loopback address (127.0.0.0/8, ::1, or ``localhost``)."""
     try:
         return ipaddress.ip_address(host.strip("[]")).is_loopback
     except ValueError:
@@ -51,6 +53,9 @@ def access_summary(runtime) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Start the API, the web pages and the embedded workers with uvicorn; 1 with a message when the
+    data dir or the database cannot be used.
+    """
     import uvicorn
     from sqlalchemy.exc import OperationalError
 

@@ -9,6 +9,7 @@ HELP = "run PI jobs from the shared database (PIBENCH_DATABASE_URL) until stoppe
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench worker``: data dir shared with the API, worker threads."""
     parser.add_argument("--data-dir", type=Path, default=None,
                         help="file store shared with the API (default: $PIBENCH_DATA_DIR)")
     parser.add_argument("--threads", type=int, default=1, help="jobs run in parallel (default 1)")
@@ -16,6 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run job workers against the service's database until SIGINT/SIGTERM; 0 on a clean stop."""
     import signal
     import threading
 

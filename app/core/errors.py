@@ -18,6 +18,7 @@ class ServiceError(Exception):
         self.detail = detail
 
     def to_dict(self) -> dict[str, Any]:
+        """The error body: ``message`` and the detail fields (file, field, ...)."""
         return {"message": self.message, **self.detail}
 
     def __reduce__(self):
@@ -30,6 +31,7 @@ def _rebuild(kind: type[ServiceError], message: str, detail: dict[str, Any]) -> 
 
 
 class NotFound(ServiceError):
+    """404: the named resource does not exist or the caller may not see it."""
     status_code = 404
 
 
@@ -40,10 +42,12 @@ class Invalid(ServiceError):
 
 
 class TooLarge(ServiceError):
+    """413: an upload or a request body beyond the configured limits."""
     status_code = 413
 
 
 class Conflict(ServiceError):
+    """409: the request contradicts the current state (a duplicate name, a finished job)."""
     status_code = 409
 
 

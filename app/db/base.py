@@ -30,6 +30,9 @@ def as_utc(value: datetime | None) -> datetime | None:
 
 
 class Base(DeclarativeBase):
+    """Declarative base of the service's tables: constraint naming convention, JSON and timezone-
+    aware datetime columns.
+    """
     metadata = MetaData(naming_convention=NAMING)
     type_annotation_map = {
         dict[str, Any]: JSON,

@@ -26,6 +26,9 @@ class StoredFile(Base):
 
 
 class Robot(Base):
+    """An uploaded robot: robot.yaml, URDF and meshes (``RobotFile``) and the facts the PI core
+    found (mass, DoF, foot frames).
+    """
     __tablename__ = "robots"
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200), index=True)
@@ -42,6 +45,7 @@ class Robot(Base):
 
 
 class RobotFile(Base):
+    """One file of a robot (its role: robot_yaml, urdf or mesh), stored in the file store."""
     __tablename__ = "robot_files"
     __table_args__ = (UniqueConstraint("robot_id", "name"),)
     id: Mapped[int] = mapped_column(primary_key=True)
@@ -66,6 +70,7 @@ class Protocol(Base):
 
 
 class Experiment(Base):
+    """A robot on a protocol: its runs, score summary and publication state."""
     __tablename__ = "experiments"
     id: Mapped[int] = mapped_column(primary_key=True)
     name: Mapped[str] = mapped_column(String(200))
@@ -80,6 +85,7 @@ class Experiment(Base):
 
 
 class Run(Base):
+    """One run of an experiment: its condition, input files and PI jobs."""
     __tablename__ = "runs"
     id: Mapped[int] = mapped_column(primary_key=True)
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
@@ -162,6 +168,7 @@ class Lab(Base):
 
 
 class User(Base):
+    """A person of a lab: name, role (member or admin), optional password (scrypt hash)."""
     __tablename__ = "users"
     id: Mapped[int] = mapped_column(primary_key=True)
     lab_id: Mapped[int] = mapped_column(ForeignKey("labs.id"), index=True)

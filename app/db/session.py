@@ -25,4 +25,5 @@ def make_engine(url: str) -> Engine:
 
 
 def make_sessionmaker(engine: Engine) -> sessionmaker:
+    """Session factory whose objects stay readable after commit."""
     return sessionmaker(engine, expire_on_commit=False)

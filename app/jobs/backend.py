@@ -16,6 +16,9 @@ from app.jobs.queue import Claim, JobOutcome, JobQueue
 
 
 class JobBackend:
+    """How jobs reach workers: the database queue plus a way to wake workers (embedded threads or
+    Celery).
+    """
     def __init__(self, queue: JobQueue) -> None:
         self.queue = queue
         #: called with the run id after a job of this process stored its outcome (e.g. to expire
@@ -26,12 +29,17 @@ class JobBackend:
         """Tell workers that these jobs (already ``queued`` in the database) are ready."""
 
     def claim(self, worker_id: str, job_id: int | None = None) -> Claim | None:
+        """Lease a queued job for ``worker_id`` (see ``JobQueue.claim``)."""
         return self.queue.claim(worker_id, job_id)
 
     def heartbeat(self, claim: Claim) -> bool:
+        """Extend the lease of ``claim``; False once the lease was lost."""
         return self.queue.heartbeat(claim)
 
     def complete(self, claim: Claim, outcome: JobOutcome) -> bool:
+        """Store the outcome of ``claim`` and tell the finished listeners; False if the lease was
+        lost first.
+        """
         stored = self.queue.finish(claim, outcome)
         for listener in self.finished_listeners:
             listener(claim.run_id)
@@ -72,17 +80,20 @@ class EmbeddedBackend(JobBackend):
         self._threads: list[threading.Thread] = []
 
     def enqueue(self, job_ids: Sequence[int]) -> None:
+        """Wake the embedded workers for ``job_ids``."""
         with self._wake:
             self._pending += len(job_ids)
             self._wake.notify_all()
 
     def wait(self, timeout: float) -> None:
+        """Block until a job is announced, the backend stops, or ``timeout`` s pass."""
         with self._wake:
             if self._pending == 0 and not self._stop.is_set():
                 self._wake.wait(timeout)
             self._pending = max(0, self._pending - 1)
 
     def start(self) -> None:
+        """Start the ``workers`` worker threads."""
         for i in range(self.workers):
             worker = self.worker_factory(self, f"embedded-{i}")
             thread = threading.Thread(target=worker.run, args=(self._stop,), daemon=True,
@@ -91,6 +102,7 @@ class EmbeddedBackend(JobBackend):
             self._threads.append(thread)
 
     def stop(self) -> None:
+        """Stop the worker threads and wait for them (a running job finishes first)."""
         self._stop.set()
         with self._wake:
             self._wake.notify_all()

@@ -186,11 +186,13 @@ class SweeperStep(bootsteps.StartStopStep):
         self.thread: threading.Thread | None = None
 
     def start(self, worker) -> None:
+        """Start the sweeper thread with the worker."""
         self.thread = threading.Thread(target=sweep_loop, args=(worker.app, self.stop_event),
                                        name="pibench-sweeper", daemon=True)
         self.thread.start()
 
     def stop(self, worker) -> None:
+        """Stop the sweeper thread (waits up to 10 s)."""
         self.stop_event.set()
         if self.thread is not None:
             self.thread.join(timeout=10)

@@ -71,6 +71,7 @@ class LocalWorkers:
         self.procs: dict[str, subprocess.Popen] = {}
 
     def start(self, name: str) -> None:
+        """Start the Celery worker ``name``, its output into ``<log_dir>/<name>.log``."""
         with open(self.log_dir / f"{name}.log", "wb") as log:
             self.procs[name] = subprocess.Popen(
                 [sys.executable, "-m", "celery", "-A", "app.jobs.celery_app", "worker",
@@ -80,6 +81,7 @@ class LocalWorkers:
                 start_new_session=True)
 
     def log(self, name: str) -> str:
+        """The output of worker ``name`` so far."""
         return (self.log_dir / f"{name}.log").read_text(errors="replace")
 
     def wait_ready(self, timeout: float = 60.0) -> None:

@@ -31,6 +31,7 @@ class Heartbeat(threading.Thread):
         self.done = threading.Event()
 
     def run(self) -> None:
+        """Heartbeat until ``done`` is set; a lost lease sets ``cancel`` and stops."""
         while not self.done.wait(self.interval):
             try:
                 alive = self.backend.heartbeat(self.claim)
@@ -42,6 +43,9 @@ class Heartbeat(threading.Thread):
 
 
 class JobExecutor:
+    """Runs one claimed job: inputs from the file store into a work folder, the PI program through
+    the runner, outputs back into the store, outcome to the backend.
+    """
     def __init__(self, sessions: sessionmaker, store: FileStore, settings: Settings,
                  runner: Runner) -> None:
         self.sessions, self.store, self.settings, self.runner = sessions, store, settings, runner

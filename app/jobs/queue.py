@@ -48,6 +48,9 @@ class JobOutcome:
 
 
 class JobQueue:
+    """The job queue in the database: claims with leases (``SELECT ... FOR UPDATE SKIP LOCKED`` on
+    PostgreSQL), heartbeats, outcomes, sweeps of expired leases.
+    """
     def __init__(self, sessions: sessionmaker, lease_seconds: float) -> None:
         self.sessions = sessions
         self.lease = timedelta(seconds=lease_seconds)

@@ -22,6 +22,9 @@ def worker_name(suffix: str = "") -> str:
 
 
 class Worker:
+    """Claims jobs from the backend and executes them, sweeping expired leases and orphaned work
+    folders now and then.
+    """
     def __init__(self, backend: JobBackend, executor: JobExecutor, worker_id: str,
                  poll_seconds: float, sweep_seconds: float) -> None:
         self.backend, self.executor, self.worker_id = backend, executor, worker_id
@@ -37,6 +40,9 @@ class Worker:
         return True
 
     def run(self, stop: threading.Event) -> None:
+        """Work until ``stop`` is set: claim and execute jobs, wait for new ones when none is
+        queued.
+        """
         last_sweep = float("-inf")
         while not stop.is_set():
             try:

@@ -12,6 +12,7 @@ Scope = Literal["read", "write", "admin"]
 
 
 class Me(BaseModel):
+    """The caller as the service sees them: how they authenticated, name, user, lab and scope."""
     via: str = Field(description="token | session | local | anonymous")
     name: str
     user_id: int | None
@@ -20,16 +21,19 @@ class Me(BaseModel):
 
 
 class LabIn(BaseModel):
+    """Body of creating a lab."""
     name: str = Field(min_length=1, max_length=100)
 
 
 class LabOut(ORMModel):
+    """A lab."""
     id: int
     name: str
     created_at: UTCDateTime
 
 
 class UserIn(BaseModel):
+    """Body of creating a user of a lab."""
     lab_id: int
     name: str = Field(min_length=1, max_length=100)
     role: Literal["member", "admin"] = "member"
@@ -38,6 +42,7 @@ class UserIn(BaseModel):
 
 
 class UserOut(ORMModel):
+    """A user account (never its password hash)."""
     id: int
     lab_id: int
     name: str
@@ -47,12 +52,14 @@ class UserOut(ORMModel):
 
 
 class TokenIn(BaseModel):
+    """Body of creating an API token: its name, scope and (admins) owner."""
     name: str = Field("token", min_length=1, max_length=100)
     scope: Scope = "write"
     user_id: int | None = Field(None, description="admins only: a token of another user")
 
 
 class TokenOut(ORMModel):
+    """An API token's record (never the token itself)."""
     id: int
     user_id: int
     name: str
@@ -64,10 +71,12 @@ class TokenOut(ORMModel):
 
 
 class NewTokenOut(TokenOut):
+    """A token just created: the record and, this once, the token."""
     token: str = Field(description="the token: shown this once, only its sha256 is stored")
 
 
 class AuditEventOut(ORMModel):
+    """One entry of the audit log: who did what to which object, when."""
     id: int
     at: UTCDateTime
     user_id: int | None

@@ -21,10 +21,12 @@ T = TypeVar("T")
 
 
 class ORMModel(BaseModel):
+    """Base of the answer models read from database rows (``from_attributes``)."""
     model_config = ConfigDict(from_attributes=True)
 
 
 class Page(BaseModel, Generic[T]):
+    """One page of a list: ``items``, the ``total`` count and the ``limit`` / ``offset`` used."""
     items: list[T]
     total: int
     limit: int

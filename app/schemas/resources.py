@@ -10,6 +10,7 @@ from app.schemas.common import ORMModel, UTCDateTime
 
 
 class FileInfo(ORMModel):
+    """A stored file: name, sha256 and size (bytes)."""
     name: str
     sha256: str
     size: int = Field(description="bytes")
@@ -17,6 +18,7 @@ class FileInfo(ORMModel):
 
 
 class RobotOut(ORMModel):
+    """A robot: its facts (as the PI core sees the model), files, lab and publication state."""
     id: int
     name: str
     facts: dict[str, Any] = Field(
@@ -29,6 +31,7 @@ class RobotOut(ORMModel):
 
 
 class ProtocolOut(ORMModel):
+    """A protocol: title, PI programs, and the condition fields of its runs."""
     id: str
     title: str
     pi_programs: list[str]
@@ -37,6 +40,7 @@ class ProtocolOut(ORMModel):
 
 
 class ExperimentIn(BaseModel):
+    """Body of creating an experiment: protocol, robot and name."""
     protocol_id: str
     robot_id: int
     name: str = Field(min_length=1, max_length=200)
@@ -44,6 +48,7 @@ class ExperimentIn(BaseModel):
 
 
 class ExperimentOut(ORMModel):
+    """An experiment: protocol, robot, metadata, lab and publication state."""
     id: int
     name: str
     protocol_id: str
@@ -62,10 +67,12 @@ class OwnedUpdate(BaseModel):
 
 
 class RetractIn(BaseModel):
+    """Body of retracting a run: the reason, kept in the audit log."""
     reason: str = Field(min_length=1, max_length=1000, description="why (kept in the audit log)")
 
 
 class JobOut(ORMModel):
+    """A PI job: program, status, attempts, times, runner and error."""
     id: int
     run_id: int
     pi_program: str
@@ -86,6 +93,7 @@ class JobOut(ORMModel):
 
 
 class JobBrief(ORMModel):
+    """A PI job in a run's listing: program and status."""
     id: int
     pi_program: str
     status: str
@@ -93,6 +101,7 @@ class JobBrief(ORMModel):
 
 
 class RunBrief(BaseModel):
+    """A run in a listing: condition, status (from its jobs) and its jobs."""
     id: int
     experiment_id: int
     condition: dict[str, Any]
@@ -106,11 +115,13 @@ class RunBrief(BaseModel):
 
 
 class RunOut(RunBrief):
+    """A run with its input and output files."""
     inputs: list[FileInfo]
     outputs: list[FileInfo]
 
 
 class RunResults(BaseModel):
+    """The PI values of a run, by PI name, with the run's status."""
     run_id: int
     status: str
     pis: dict[str, dict[str, Any]] = Field(
@@ -127,12 +138,14 @@ def file_info(link) -> FileInfo:
 
 
 def robot_out(robot) -> RobotOut:
+    """The answer model of a ``Robot`` row."""
     return RobotOut(id=robot.id, name=robot.name, facts=robot.facts, created_at=robot.created_at,
                     files=[file_info(f) for f in robot.files], lab_id=robot.lab_id,
                     published=robot.published)
 
 
 def experiment_out(exp) -> ExperimentOut:
+    """The answer model of an ``Experiment`` row."""
     return ExperimentOut(id=exp.id, name=exp.name, protocol_id=exp.protocol_id,
                          robot_id=exp.robot_id, metadata=exp.meta, created_at=exp.created_at,
                          lab_id=exp.lab_id, published=exp.published)
@@ -145,10 +158,12 @@ def _run_fields(run, status: str) -> dict[str, Any]:
 
 
 def run_brief(run, status: str) -> RunBrief:
+    """The listing model of a ``Run`` row with its ``status``."""
     return RunBrief(**_run_fields(run, status), jobs=[JobBrief.model_validate(j) for j in run.jobs])
 
 
 def run_out(run, status: str) -> RunOut:
+    """The answer model of a ``Run`` row with its ``status`` and files."""
     return RunOut(**_run_fields(run, status),
                   inputs=[file_info(f) for f in run.files if f.kind == "input"],
                   outputs=[file_info(f) for f in run.files if f.kind == "output"],

@@ -36,10 +36,12 @@ class Principal:
     csrf: str | None = None
 
     def allows(self, scope: str) -> bool:
+        """True if this caller's scope covers ``scope`` (read < write < admin)."""
         return self.scope is not None and SCOPES.index(self.scope) >= SCOPES.index(scope)
 
     @property
     def is_admin(self) -> bool:
+        """True for an admin caller."""
         return self.allows("admin")
 
     @property
@@ -50,9 +52,11 @@ class Principal:
         )
 
     def can_read(self, row: Robot | Experiment) -> bool:
+        """True if the row is published or of the caller's lab (or the caller is an admin)."""
         return row.published or self.owns(row)
 
     def owns(self, row: Robot | Experiment | Run) -> bool:
+        """True if the row is of the caller's lab, or the caller is an admin."""
         return self.is_admin or (self.lab_id is not None and row.lab_id == self.lab_id)
 
 
@@ -83,6 +87,7 @@ def readable(
 
 
 def check_owner(principal: Principal, row: Robot | Experiment | Run, what: str) -> None:
+    """``Forbidden`` unless the caller owns ``row`` (``what`` names it in the message)."""
     if not principal.owns(row):
         raise Forbidden(f"{what} {row.id} belongs to another lab: only its lab or an admin may "
                         f"change it", **{f"{what}_id": row.id})
@@ -129,6 +134,7 @@ def writable_job(session: Session, principal: Principal, job_id: int) -> Job:
 
 
 def readable_job(session: Session, principal: Principal, job_id: int) -> Job:
+    """The job ``job_id`` if the caller may read its run; 404 otherwise."""
     job = get_or_not_found(session, Job, job_id, "job")
     try:
         readable_run(session, principal, job.run_id)

@@ -38,16 +38,21 @@ LAST_USED_RESOLUTION = timedelta(minutes=1)
 
 
 def sha256_hex(secret: str) -> str:
+    """Hex SHA-256 of a secret: how tokens and session cookies are stored."""
     return hashlib.sha256(secret.encode()).hexdigest()
 
 
 def hash_password(password: str) -> str:
+    """``scrypt$N$r$p$salt$digest`` of ``password`` with a new random salt."""
     salt = os.urandom(16)
     digest = hashlib.scrypt(password.encode(), salt=salt, n=SCRYPT_N, r=SCRYPT_R, p=SCRYPT_P)
     return f"scrypt${SCRYPT_N}${SCRYPT_R}${SCRYPT_P}${salt.hex()}${digest.hex()}"
 
 
 def check_password(password: str, stored: str | None) -> bool:
+    """True if ``password`` matches the stored scrypt hash (constant-time compare); False without
+    one.
+    """
     if not stored:
         return False
     _, n, r, p, salt, digest = stored.split("$")
@@ -80,6 +85,7 @@ def _by_name(session: Session, model: type[Lab] | type[User], name: str, what: s
 
 
 def create_lab(session: Session, actor: Principal, name: str) -> Lab:
+    """Create the lab ``name`` (admins); ``Conflict`` if it exists. Audited."""
     if _named(session, Lab, name) is not None:
         raise Conflict(f"lab {name!r} exists", field="name")
     lab = Lab(name=_check_name(name, "lab"))
@@ -91,11 +97,15 @@ def create_lab(session: Session, actor: Principal, name: str) -> Lab:
 
 
 def lab_by_name(session: Session, name: str) -> Lab:
+    """The lab called ``name``; ``NotFound`` otherwise."""
     return _by_name(session, Lab, name, "lab")
 
 
 def create_user(session: Session, actor: Principal, lab_id: int, name: str, role: str = "member",
                 password: str | None = None) -> User:
+    """Create a user of lab ``lab_id`` with ``role`` and an optional password (admins); ``Conflict``
+    if the name exists. Audited.
+    """
     get_or_not_found(session, Lab, lab_id, "lab")
     if role not in ROLES:
         raise Invalid(f"role must be one of {', '.join(ROLES)}, got {role!r}", field="role")
@@ -113,15 +123,18 @@ def create_user(session: Session, actor: Principal, lab_id: int, name: str, role
 
 
 def user_by_name(session: Session, name: str) -> User:
+    """The user called ``name``; ``NotFound`` otherwise."""
     return _by_name(session, User, name, "user")
 
 
 def max_scope(user: User) -> str:
+    """The widest scope ``user``'s role grants: admin for admins, write for members."""
     return "admin" if user.role == "admin" else "write"
 
 
 @dataclass(frozen=True)
 class NewToken:
+    """A token just made: its database row and the secret (shown once, never stored)."""
     row: ApiToken
     #: the token itself: shown once, never stored
     secret: str
@@ -157,6 +170,7 @@ def revoke_token(session: Session, actor: Principal, token_id: int) -> ApiToken:
 
 
 def list_tokens(session: Session, actor: Principal) -> list[ApiToken]:
+    """The caller's API tokens (an admin's: everyone's), oldest first."""
     stmt = select(ApiToken).order_by(ApiToken.id)
     if not actor.is_admin:
         stmt = stmt.where(ApiToken.user_id == actor.user_id)
@@ -184,10 +198,12 @@ def principal_for_token(session: Session, secret: str) -> Principal | None:
 
 
 def user_principal(user: User, via: str) -> Principal:
+    """The caller ``user`` authenticated ``via`` (token, session, ...), with their role's scope."""
     return _principal(user, via, max_scope(user))
 
 
 def principal_for_session(session: Session, cookie: str) -> Principal | None:
+    """The user of a web session cookie; None for an unknown, expired or revoked session."""
     row = session.scalar(select(WebSession).where(WebSession.cookie_sha256 == sha256_hex(cookie)))
     if row is None or as_utc(row.expires_at) <= utcnow() or row.user.disabled:
         return None
@@ -226,6 +242,7 @@ def start_session(session: Session, settings: Settings, user: User) -> str:
 
 
 def logout(session: Session, cookie: str) -> None:
+    """End the web session of ``cookie`` (audited); nothing for an unknown cookie."""
     row = session.scalar(select(WebSession).where(WebSession.cookie_sha256 == sha256_hex(cookie)))
     if row is not None:
         audit.record(session, user_principal(row.user, "session"), "logout", "user", row.user_id)
@@ -245,6 +262,7 @@ class LocalAdmin:
 
     @property
     def principal(self) -> Principal:
+        """The local admin as a caller (local mode's principal, admin scope)."""
         return Principal(via="local", scope="admin", user_id=self.user_id, lab_id=self.lab_id,
                          name=self.name)
 

@@ -35,6 +35,7 @@ def create_experiment(session: Session, owner: Principal, protocol_id: str, robo
 
 
 def get_experiment(session: Session, experiment_id: int) -> Experiment:
+    """The experiment ``experiment_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Experiment, experiment_id, "experiment")
 
 

@@ -12,6 +12,9 @@ from app.services.access import Principal, writable_job
 
 
 def retry_job(session: Session, backend: JobBackend, principal: Principal, job_id: int) -> Job:
+    """Queue the job again (the caller must own its run); ``Conflict`` while it is queued or
+    running.
+    """
     job = writable_job(session, principal, job_id)
     if not backend.queue.retry(job_id):
         raise Conflict(
@@ -27,6 +30,7 @@ def retry_job(session: Session, backend: JobBackend, principal: Principal, job_i
 
 
 def cancel_job(session: Session, backend: JobBackend, principal: Principal, job_id: int) -> Job:
+    """Cancel the job (the caller must own its run); ``Conflict`` once it has finished."""
     job = writable_job(session, principal, job_id)
     if not backend.queue.cancel(job_id):
         raise Conflict(

@@ -47,6 +47,9 @@ def update_experiment(session: Session, principal: Principal, experiment_id: int
 
 
 def retract_run(session: Session, principal: Principal, run_id: int, reason: str) -> Run:
+    """Mark the run retracted with ``reason`` (its lab or an admin): it leaves its experiment's
+    summary and the leaderboards. Audited.
+    """
     run = readable_run(session, principal, run_id)
     check_owner(principal, run, "run")
     if run.retracted_at is not None:
@@ -58,6 +61,7 @@ def retract_run(session: Session, principal: Principal, run_id: int, reason: str
 
 
 def restore_run(session: Session, principal: Principal, run_id: int) -> Run:
+    """Undo a retraction (its lab or an admin). Audited."""
     run = readable_run(session, principal, run_id)
     check_owner(principal, run, "run")
     if run.retracted_at is None:

@@ -11,6 +11,7 @@ from sqlalchemy.orm import Session
 
 @dataclass(frozen=True)
 class Page:
+    """One page of query results: the rows, the total count and the ``limit`` / ``offset`` used."""
     items: list[Any]
     total: int
     limit: int

@@ -31,6 +31,7 @@ def materialize(store: FileStore, files: Iterable[tuple[str, str]], dest: Path) 
 
 
 def invalid_from(exc: InputError) -> Invalid:
+    """The service's 422 ``Invalid`` for a PI core ``InputError`` (keeps file, row, column, key)."""
     return Invalid(str(exc), **{k: v for k, v in exc.to_dict().items() if k != "message"})
 
 

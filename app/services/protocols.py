@@ -46,8 +46,10 @@ def parsed_protocol(row: Protocol):
 
 
 def get_protocol(session: Session, protocol_id: str) -> Protocol:
+    """The protocol ``protocol_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Protocol, protocol_id, "protocol")
 
 
 def list_protocols(session: Session, limit: int, offset: int) -> Page:
+    """A page of the protocols, by id."""
     return paginate(session, select(Protocol).order_by(Protocol.id), limit, offset)

@@ -78,10 +78,12 @@ def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
 
 
 def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
+    """The results table rows (one per PI value) of run ``run_id``."""
     return _rows(session, [get_run(session, run_id)])
 
 
 def experiment_rows(session: Session, experiment_id: int) -> list[dict[str, Any]]:
+    """The results table rows of every run of experiment ``experiment_id``."""
     get_experiment(session, experiment_id)
     return _rows(
         session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id)))

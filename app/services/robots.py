@@ -99,6 +99,7 @@ def create_robot(
 
 
 def get_robot(session: Session, robot_id: int) -> Robot:
+    """The robot ``robot_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Robot, robot_id, "robot")
 
 

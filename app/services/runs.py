@@ -130,6 +130,7 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
 
 
 def get_run(session: Session, run_id: int) -> Run:
+    """The run ``run_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Run, run_id, "run")
 
 
@@ -140,6 +141,7 @@ def list_runs(session: Session, experiment_id: int, limit: int, offset: int) -> 
 
 
 def run_ids(session: Session, experiment_id: int) -> list[int]:
+    """Ids of the runs of experiment ``experiment_id``."""
     return list(session.scalars(select(Run.id).where(Run.experiment_id == experiment_id)))
 
 
@@ -156,4 +158,5 @@ def run_status(jobs: list[Job]) -> str:
 
 
 def run_input_keys(run: Run) -> list[tuple[str, str]]:
+    """``(file name, storage key)`` of each input file of ``run``."""
     return [(f.name, f.file.storage_key) for f in run.files if f.kind == "input"]

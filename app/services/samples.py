@@ -29,6 +29,7 @@ SAMPLE_ROBOT = "reemc"
 
 
 def experiment_name(protocol_id: str) -> str:
+    """Name of the bundled sample experiment of ``protocol_id``."""
     return f"REEM-C {protocol_id} (bundled sample)"
 
 
@@ -46,6 +47,7 @@ def sample_trials(sample_dir: Path = SAMPLE_DIR) -> dict[str, list[Path]]:
 
 
 def sample_owner(runtime: Runtime) -> Principal:
+    """The caller the bundled samples are created as: the local admin."""
     return system_principal(runtime.local_admin.lab_id, runtime.local_admin.user_id)
 
 

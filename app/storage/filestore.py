@@ -29,6 +29,7 @@ LOOSE_TEMP_SECONDS = 3600.0
 
 @dataclass(frozen=True)
 class Blob:
+    """A stored file: content sha256, size (bytes) and storage key (relative to the store root)."""
     sha256: str
     size: int  # bytes
     key: str  # storage key, relative to the store root
@@ -99,9 +100,11 @@ class FileStore:
         return self.root / key
 
     def read_bytes(self, key: str) -> bytes:
+        """Content of the blob ``key``."""
         return self.path(key).read_bytes()
 
     def copy_to(self, key: str, dest: Path) -> None:
+        """Copy the blob ``key`` to the file ``dest``."""
         shutil.copyfile(self.path(key), dest)
 
 
@@ -136,4 +139,5 @@ class Scratch:
         return Blob(blob.sha256, blob.size, key)
 
     def folder(self, name: str) -> Path:
+        """The work folder ``name`` under the store's temporary root."""
         return self.path / name

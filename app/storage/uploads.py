@@ -14,6 +14,7 @@ from app.storage.names import safe_name
 
 @dataclass(frozen=True)
 class NamedBlob:
+    """An uploaded file as stored: the client's file name and the blob."""
     name: str
     blob: Blob
 

@@ -45,6 +45,7 @@ def _login_form(request: Request, status_code: int = 200, message: str | None = 
 
 @router.get("/login", name="web_login", response_class=HTMLResponse)
 def login_page(request: Request, next: str | None = None):
+    """The login form; after logging in the browser goes to ``next`` (a local path)."""
     return _login_form(request, next_path=_next_path(next))
 
 
@@ -61,6 +62,9 @@ def _refuse(exc: ServiceError) -> HTMLResponse:
 
 @router.post("/login", name="web_login_post", response_class=HTMLResponse)
 async def login(request: Request) -> Response:
+    """Check the login form (CSRF, name, password); on success set the session cookie and redirect,
+    else show the form again with the error.
+    """
     runtime = request.app.state.runtime
     form = await _form(request)
     try:
@@ -91,6 +95,7 @@ async def login(request: Request) -> Response:
 
 @router.post("/logout", name="web_logout")
 async def logout(request: Request) -> Response:
+    """End the session of the cookie (CSRF-checked) and go to the home page."""
     runtime = request.app.state.runtime
     form = await _form(request)
     cookie = request.cookies.get(SESSION_COOKIE)

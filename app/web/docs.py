@@ -36,12 +36,14 @@ router = APIRouter(include_in_schema=False)
 
 @router.get("/docs", response_class=HTMLResponse)
 def docs(request: Request) -> HTMLResponse:
+    """Swagger UI for the OpenAPI schema, served from the bundled assets (no CDN)."""
     root = request.scope.get("root_path", "")
     return HTMLResponse(PAGE.format(root=root, openapi=f"{root}{request.app.openapi_url}"))
 
 
 @router.get("/docs/assets/{name}")
 def docs_asset(name: str) -> FileResponse:
+    """One bundled Swagger UI file; 404 for any other name."""
     if name not in ASSETS:
         raise NotFound(f"no docs asset {name!r}")
     return FileResponse(SWAGGER_DIR / name, media_type=ASSETS[name],

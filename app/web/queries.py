@@ -38,6 +38,7 @@ def recent_experiments(
 
 
 def robot_names(session: Session, ids: set[int]) -> dict[int, str]:
+    """Robot id -> name for ``ids`` (one query; empty for no ids)."""
     return (
         dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(ids))).all())
         if ids

@@ -75,6 +75,9 @@ class PageRoute(APIRoute):
     """
 
     def get_route_handler(self):
+        """The route's handler with service errors answered as HTML pages (or JSON for non-HTML
+        routes).
+        """
         handler = super().get_route_handler()
         html = isinstance(self.response_class, type) and issubclass(
             self.response_class, HTMLResponse
@@ -116,6 +119,7 @@ PrincipalDep = Annotated[Principal, Depends(page_principal)]
 
 
 def page(request: Request, name: str, status_code: int = 200, **context) -> HTMLResponse:
+    """Render the template ``name`` with ``context`` as an HTML answer."""
     return templates.TemplateResponse(request, name, context, status_code=status_code)
 
 
@@ -126,6 +130,7 @@ def protocol_view(row) -> dict:
 
 @router.get("/", name="web_home", response_class=HTMLResponse)
 def home(request: Request, session: SessionDep, principal: PrincipalDep):
+    """Home page: the protocols, their leaderboard leaders and the recent experiments."""
     protocol_rows = protocols.list_protocols(session, LIST_LIMIT, 0).items
     recent = queries.recent_experiments(session, RECENT_EXPERIMENTS, visible(Experiment, principal))
     names = queries.robot_names(session, {e.robot_id for e in recent})
@@ -141,6 +146,7 @@ def home(request: Request, session: SessionDep, principal: PrincipalDep):
 
 @router.get("/robots", name="web_robots", response_class=HTMLResponse)
 def robot_list(request: Request, session: SessionDep, principal: PrincipalDep):
+    """Page of the robots the caller may read."""
     items = robots.list_robots(session, LIST_LIMIT, 0, visible=visible(Robot, principal)).items
     return page(
         request, "robots.html", nav="robots", robots=[robot_out(r).model_dump() for r in items]
@@ -149,6 +155,7 @@ def robot_list(request: Request, session: SessionDep, principal: PrincipalDep):
 
 @router.get("/robots/{robot_id}", name="web_robot", response_class=HTMLResponse)
 def robot_page(request: Request, robot_id: int, session: SessionDep, principal: PrincipalDep):
+    """Page of one robot: its facts, files and kinematic tree."""
     robot = robot_out(readable(session, principal, Robot, robot_id, "robot")).model_dump()
     scalars, lists = views.split_facts(robot["facts"])
     return page(
@@ -165,6 +172,7 @@ def _tree_svg(urdf_path: Path, labels: tuple[tuple[str, str], ...]) -> str:
 
 @router.get("/robots/{robot_id}/kinematic-tree.svg", name="web_robot_tree")
 def robot_tree(robot_id: int, session: SessionDep, runtime: RuntimeDep, principal: PrincipalDep):
+    """SVG of the robot's kinematic tree (links and joints of its URDF), feet labelled."""
     robot = readable(session, principal, Robot, robot_id, "robot")
     urdf = next((f for f in robot.files if f.role == "urdf"), None)
     if urdf is None:
@@ -178,6 +186,7 @@ def robot_tree(robot_id: int, session: SessionDep, runtime: RuntimeDep, principa
 @router.get("/experiments/new", name="web_experiment_new", response_class=HTMLResponse)
 def experiment_new(request: Request, session: SessionDep, principal: PrincipalDep,
                    protocol_id: str | None = None, robot_id: int | None = None):
+    """Form creating an experiment (protocol and robot preselected when given)."""
     return page(
         request,
         "experiment_new.html",
@@ -199,6 +208,7 @@ def experiment_new(request: Request, session: SessionDep, principal: PrincipalDe
 @router.get("/experiments/{experiment_id}", name="web_experiment", response_class=HTMLResponse)
 def experiment_page(request: Request, experiment_id: int, session: SessionDep, runtime: RuntimeDep,
                     principal: PrincipalDep):
+    """Page of one experiment: its runs, score summary and the form adding a run."""
     experiment = readable(session, principal, Experiment, experiment_id, "experiment")
     protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
     run_rows = [run_out(r, runs.run_status(r.jobs)).model_dump()
@@ -222,6 +232,7 @@ def experiment_page(request: Request, experiment_id: int, session: SessionDep, r
 
 @router.get("/runs/{run_id}", name="web_run", response_class=HTMLResponse)
 def run_page(request: Request, run_id: int, session: SessionDep, principal: PrincipalDep):
+    """Page of one run: status, PI values, plots over the base of support, files."""
     run = readable_run(session, principal, run_id)
     status = runs.run_status(run.jobs)
     experiment = session.get(Experiment, run.experiment_id)
@@ -280,6 +291,7 @@ def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, princip
 def leaderboard_page(
     request: Request, protocol_id: str, session: SessionDep, principal: PrincipalDep
 ):
+    """Page of a protocol's leaderboard: robots ranked by their best experiment's score."""
     protocol = protocol_view(protocols.get_protocol(session, protocol_id))
     board = summary.leaderboard(session, protocol_id, visible(Experiment, principal))
     return page(request, "leaderboard.html", protocol=protocol, board=board,

@@ -42,6 +42,9 @@ def page_principal(request: Request) -> Principal:
 
 
 def set_session_cookie(request: Request, response: Response, cookie: str) -> None:
+    """Set the session cookie on ``response``: HttpOnly, SameSite=Lax, Secure over HTTPS, for
+    ``session_hours``.
+    """
     hours = request.app.state.runtime.settings.session_hours
     response.set_cookie(SESSION_COOKIE, cookie, max_age=int(hours * 3600), httponly=True,
                         samesite="lax", secure=request.url.scheme == "https", path="/")

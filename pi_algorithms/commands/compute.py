@@ -17,6 +17,7 @@ TABLE_FILES = {"csv": "metrics.csv", "parquet": "metrics.parquet"}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench compute``: robot.yaml, run folder, output folder, phases, format."""
     parser.add_argument("--robot", required=True, type=Path, help="robot.yaml (names the URDF)")
     parser.add_argument("run_dir", type=Path,
                         help="run folder: pos/vel/acc.csv [trq, ftl, ftr, chair*, condition.yaml]")
@@ -64,6 +65,9 @@ def parse_phases(items: list[str]) -> dict[str, tuple[float, float]]:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Compute every PI of one run folder into the output folder; input errors exit 2 with the file,
+    row and column.
+    """
     def work() -> int:
         from pi_algorithms.pipeline import compute_run, write_run_outputs
 

@@ -8,10 +8,12 @@ HELP = "list the PI programs (name, inputs, outputs)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench list-pis``."""
     parser.add_argument("--names", action="store_true", help="print the names only")
 
 
 def main(args: argparse.Namespace) -> int:
+    """Print the PI programs with their inputs and outputs (or their names only)."""
     from pi_algorithms.registry import list_programs
 
     for program in list_programs():

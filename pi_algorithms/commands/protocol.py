@@ -19,6 +19,9 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench protocol``: protocol, experiment folder, robot, output folder, jobs,
+    quota.
+    """
     parser.add_argument(
         "protocol", help="protocol id (protocols/<id>.yaml) or a protocol YAML path"
     )
@@ -39,6 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Compute a whole experiment (runs x conditions), the inter-run aggregates and the score."""
     def work() -> int:
         from tqdm import tqdm
 

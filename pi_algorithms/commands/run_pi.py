@@ -11,6 +11,7 @@ HELP = "run one PI program EUROBENCH-style: inputs recognised by file name, outp
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``run_pi``: the PI program, its input files, the output folder."""
     parser.add_argument("pi_name", help="PI program (see 'pibench list-pis')")
     parser.add_argument(
         "files",
@@ -22,6 +23,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    """Run one PI program on files named by their EUROBENCH roles; input errors exit 2."""
     def work() -> int:
         from pi_algorithms.errors import InputError
         from pi_algorithms.registry import check_inputs, classify_inputs, get_program

@@ -32,12 +32,14 @@ class Table:
     values: np.ndarray
 
     def index(self, name: str) -> int:
+        """Column index of ``name``; ``InputError`` naming the file and column if it is missing."""
         try:
             return self.columns.index(name)
         except ValueError:
             raise InputError("missing column", file=self.path, column=name) from None
 
     def column(self, name: str) -> np.ndarray:
+        """Values of the column ``name``, (N,)."""
         return self.values[:, self.index(name)]
 
     def select(self, names: list[str]) -> np.ndarray:
@@ -46,6 +48,7 @@ class Table:
 
     @property
     def time(self) -> np.ndarray:
+        """The ``time`` column, s."""
         return self.column("time")
 
     def rows(self, keep: np.ndarray) -> "Table":

@@ -75,6 +75,7 @@ class RunData:
 
     @property
     def n_frames(self) -> int:
+        """Number of frames N (rows of pos.csv on the run's clock)."""
         return len(self.time)
 
 

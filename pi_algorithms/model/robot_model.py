@@ -83,10 +83,12 @@ class RobotModel:
 
     @property
     def nq(self) -> int:
+        """Size of the configuration vector q (free flyer: 7 + joints)."""
         return self.model.nq
 
     @property
     def nv(self) -> int:
+        """Size of the velocity vector v (free flyer: 6 + joints)."""
         return self.model.nv
 
     @property

@@ -72,6 +72,7 @@ class MetricsCsvWriter:
         self.columns: list[str] | None = None
 
     def write(self, table: Mapping[str, np.ndarray] | pd.DataFrame) -> None:
+        """Append the rows of ``table`` (the first call fixes the columns and writes the header)."""
         data = ordered_columns(self.path, table)
         if self.columns is None:
             self.columns = list(data)
@@ -83,6 +84,7 @@ class MetricsCsvWriter:
             self._handle.write(format_block(block[start:start + BLOCK_ROWS]))
 
     def close(self) -> None:
+        """Close the file."""
         self._handle.close()
 
     def __enter__(self) -> MetricsCsvWriter:

@@ -99,6 +99,7 @@ class Scoring:
 
 @dataclass(frozen=True)
 class Protocol:
+    """A benchmark protocol (protocols/<id>.yaml): its conditions, PI programs, PIs and scoring."""
     id: str
     name: str
     description: str
@@ -140,6 +141,7 @@ class Protocol:
             )
 
     def pi(self, name: str) -> PISpec:
+        """The PI called ``name``; ``KeyError`` if the protocol has none."""
         for spec in self.pis:
             if spec.name == name:
                 return spec

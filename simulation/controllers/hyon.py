@@ -111,6 +111,7 @@ class SupportKinematics:
 
     @property
     def n_joints(self) -> int:
+        """Number of actuated joints (nv - 6)."""
         return self.model.nv - 6
 
     def update(self, q: np.ndarray, v: np.ndarray) -> SupportState:

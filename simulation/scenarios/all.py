@@ -30,6 +30,7 @@ HELP = "every scenario (both sit-to-stand ladders, push series, heavy interactio
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench generate all``: output folder, robot, jobs, time step."""
     parser.add_argument("--out", type=Path, required=True, help="folder receiving every experiment")
     parser.add_argument(
         "--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)"
@@ -55,6 +56,9 @@ def scenario_arguments(args: argparse.Namespace) -> dict[str, list[list[str]]]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Generate every scenario's experiment into ``--out`` through one process pool; prints wall and
+    CPU time.
+    """
     start, cpu = time.perf_counter(), _cpu_seconds()
     with Runner(args.jobs) as runner:
         finishers = []

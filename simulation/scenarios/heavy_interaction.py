@@ -88,6 +88,7 @@ class GraspScene(Scene):
         return spec
 
     def grasp(self) -> None:
+        """Weld the payload box to both hands where they touch it (MuJoCo equality constraints)."""
         m, d = self.model, self.data
         box = m.body("payload").id
         R, p = d.xmat[box].reshape(3, 3), d.xpos[box]
@@ -279,6 +280,7 @@ def load_ladder(task: str, quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench generate heavy-interaction``: output, tasks, levels, robot, jobs."""
     parser.add_argument("--out", type=Path, required=True,
                         help="folder receiving one experiment folder per task (lift/, push/)")
     parser.add_argument(

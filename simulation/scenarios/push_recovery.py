@@ -126,6 +126,7 @@ class Outcome:
 
     @property
     def real_time_factor(self) -> float:
+        """Simulated seconds per wall-clock second (inf for no wall time)."""
         return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
 
@@ -296,6 +297,9 @@ def push_ladder(quick: bool) -> list[float]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench generate push-recovery``: output folder, controllers, push levels,
+    robot, jobs.
+    """
     parser.add_argument("--out", type=Path, required=True,
                         help="folder receiving one experiment folder per controller")
     parser.add_argument(

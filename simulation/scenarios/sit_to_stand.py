@@ -108,6 +108,7 @@ class Level:
 
     @property
     def pct(self) -> int:
+        """The ladder level in percent: chair height (P1) or foot position (P2)."""
         return self.chair_height_pct if self.protocol == "P1" else self.foot_position_pct
 
 
@@ -233,6 +234,7 @@ class SitToStandPlan:
     # -- references -----------------------------------------------------------------------------
     @property
     def duration(self) -> float:
+        """Length of the reference motion T1 + T2, s."""
         return self.t1 + self.t2
 
     def reference(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -629,6 +631,9 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``pibench generate sit-to-stand``: protocol ladder, output folder, levels,
+    repetitions, robot, jobs.
+    """
     parser.add_argument("--protocol", choices=("P1", "P2"), default="P1",
                         help="P1: chair height ladder; P2: ankle distance ladder")
     parser.add_argument("--out", type=Path, required=True, help="experiment folder to write")
@@ -649,6 +654,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Generate the sit-to-stand experiment of the chosen ladder into ``--out``."""
     with Runner(args.jobs) as runner:
         start(runner, args)()
     return 0

@@ -68,16 +68,19 @@ def revoke_token(token_id: int, session: SessionDep, principal: WriterDep):
 
 @router.get("/admin/labs", response_model=list[LabOut])
 def list_labs(session: SessionDep, _: AdminDep):
+    """Every lab (admins only)."""
     return [LabOut.model_validate(lab) for lab in session.scalars(select(Lab).order_by(Lab.id))]
 
 
 @router.post("/admin/labs", status_code=201, response_model=LabOut)
 def create_lab(body: LabIn, session: SessionDep, principal: AdminDep):
+    """Create a lab (admins only); its name must be new."""
     return LabOut.model_validate(accounts.create_lab(session, principal, body.name))
 
 
 @router.get("/admin/users", response_model=list[UserOut])
 def list_users(session: SessionDep, _: AdminDep):
+    """Every user account (admins only)."""
     return [UserOut.model_validate(u) for u in session.scalars(select(User).order_by(User.id))]
 
 

@@ -64,6 +64,7 @@ def list_experiments(
 
 @router.get("/{experiment_id}", response_model=ExperimentOut)
 def get_experiment(experiment_id: int, session: SessionDep, principal: ReaderDep):
+    """One experiment the caller may read (published, or of their lab)."""
     return experiment_out(readable(session, principal, Experiment, experiment_id, "experiment"))
 
 

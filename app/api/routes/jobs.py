@@ -21,9 +21,13 @@ def read_job(job_id: int, session: SessionDep, principal: ReaderDep):
 
 @router.post("/{job_id}/retry", response_model=JobOut)
 def retry(job_id: int, session: SessionDep, runtime: RuntimeDep, principal: WriterDep):
+    """Queue a failed or cancelled job again (its lab or an admin); 409 when it is queued or
+    running.
+    """
     return JobOut.model_validate(service.retry_job(session, runtime.backend, principal, job_id))
 
 
 @router.post("/{job_id}/cancel", response_model=JobOut)
 def cancel(job_id: int, session: SessionDep, runtime: RuntimeDep, principal: WriterDep):
+    """Cancel a queued or running job (its lab or an admin); 409 when it has finished."""
     return JobOut.model_validate(service.cancel_job(session, runtime.backend, principal, job_id))

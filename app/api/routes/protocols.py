@@ -18,6 +18,7 @@ router = APIRouter(prefix="/protocols", tags=["protocols"])
 
 @router.get("", response_model=Page[ProtocolOut])
 def list_protocols(session: SessionDep, page: PageDep, _: ReaderDep):
+    """The protocols the service knows, a page at a time."""
     result = service.list_protocols(session, page.limit, page.offset)
     return Page(items=[ProtocolOut.model_validate(p) for p in result.items], total=result.total,
                 limit=result.limit, offset=result.offset)
@@ -25,6 +26,7 @@ def list_protocols(session: SessionDep, page: PageDep, _: ReaderDep):
 
 @router.get("/{protocol_id}", response_model=ProtocolOut)
 def get_protocol(protocol_id: str, session: SessionDep, _: ReaderDep):
+    """One protocol: its PI programs and scoring."""
     return ProtocolOut.model_validate(service.get_protocol(session, protocol_id))
 
 

@@ -45,6 +45,7 @@ def list_robots(session: SessionDep, page: PageDep, principal: ReaderDep,
 
 @router.get("/{robot_id}", response_model=RobotOut)
 def get_robot(robot_id: int, session: SessionDep, principal: ReaderDep):
+    """One robot the caller may read: its facts and files."""
     return robot_out(readable(session, principal, Robot, robot_id, "robot"))
 
 

@@ -16,6 +16,7 @@ _LOCK_KEY = 774_211_505
 
 
 def run_migrations_online() -> None:
+    """Apply the migrations on a connection to the configured database (Alembic's online mode)."""
     url = context.config.get_main_option("sqlalchemy.url")
     engine = make_engine(url)
     with engine.connect() as conn:

@@ -21,6 +21,9 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class RunnerResult:
+    """What running a PI program gave: exit code (None: killed), log tail, program and version,
+    error (None: exit 0 within the limits).
+    """
     exit_code: int | None
     log: str
     program: str  # exact command (local) or image (docker)
@@ -29,6 +32,7 @@ class RunnerResult:
 
 
 class Runner(ABC):
+    """Runs a PI program on a job's inputs with time, memory and output limits."""
     name: str
 
     @abstractmethod

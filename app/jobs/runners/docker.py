@@ -30,6 +30,9 @@ def _docker_client():
 
 
 class DockerRunner(Runner):
+    """Runs the PI program in a container of the PI image: no network, read-only root, memory, CPU,
+    PID and output limits.
+    """
     name = "docker"
 
     def __init__(self, image: str, timeout: float, memory_bytes: int, cpus: float, pids: int,
@@ -49,6 +52,7 @@ class DockerRunner(Runner):
 
     @classmethod
     def from_settings(cls, settings: Settings, **kwargs: Any) -> DockerRunner:
+        """A runner with the image and limits of ``settings``."""
         return cls(settings.pi_image, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_cpus, settings.job_pids, settings.job_output_bytes,
                    settings.job_log_bytes, settings.pi_container_user, **kwargs)
@@ -87,6 +91,9 @@ class DockerRunner(Runner):
         }
 
     def run(self, spec: RunSpec) -> RunnerResult:
+        """Run ``spec`` in a new container; container and engine errors become a result with
+        ``error``.
+        """
         import docker.errors
 
         try:

@@ -50,6 +50,9 @@ def _version() -> str | None:
 
 
 class LocalRunner(Runner):
+    """Runs the PI program as a child process (or forked from a warm zygote) with address-space,
+    time and output limits.
+    """
     name = "local"
 
     def __init__(self, command: list[str], timeout: float, memory_bytes: int, output_bytes: int,
@@ -74,14 +77,19 @@ class LocalRunner(Runner):
 
     @classmethod
     def from_settings(cls, settings: Settings) -> LocalRunner:
+        """A runner with the command and limits of ``settings``."""
         return cls(settings.pi_command, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_output_bytes, settings.job_log_bytes, warm=settings.pi_warm,
                    preload=settings.pi_preload, pool_size=settings.workers)
 
     def argv(self, spec: RunSpec) -> list[str]:
+        """The command line for ``spec``: the program, the input files, the output folder."""
         return [*self.command, spec.pi_program, *map(str, spec.inputs), str(spec.out_dir)]
 
     def run(self, spec: RunSpec) -> RunnerResult:
+        """Run ``spec`` to completion, timeout, cancellation or a limit; the log goes to
+        ``program.log`` beside the outputs.
+        """
         work = spec.out_dir.parent
         log_path = work / "program.log"
         log_path.write_bytes(b"")

@@ -109,6 +109,9 @@ def serve(requests, replies) -> None:
 
 
 def main() -> None:
+    """Zygote process: import the modules named on the command line, then fork one child per request
+    read from stdin and report its pid and exit code on stdout.
+    """
     _die_with_parent()
     for module in sys.argv[1:]:
         importlib.import_module(module)
