@@ -16,7 +16,10 @@ A run folder holds (all CSV ``;``-separated, header row, ``time`` in s from the 
   carries, on the kinematic clock.
 - ``ground_truth.csv``: ``time, cop_x, cop_y`` (CoP of all floor contacts on z = 0, m, world),
   ``floor_f{x,y,z}`` (N), per foot ``{l,r}foot_f{x,y,z}, {l,r}foot_m{x,y,z}`` (floor-on-foot
-  wrench, world axes, moment about the F/T sensor origin), ``chair_f{x,y,z}`` (chair on robot),
+  wrench, world axes, moment about the F/T sensor origin), ``{l,r}foot_contacts`` (number of
+  the simulator's contact points between the sole box and the floor: 4 flat, 1-2 tipping on an
+  edge or corner, 0 lifted) and ``{l,r}foot_slip`` (largest horizontal speed of those points, m/s:
+  sliding), ``chair_f{x,y,z}`` (chair on robot),
   ``{l,r}hand_f{x,y,z}`` (objects on the hands; scenes with objects only), ``com_{x,y,z}`` (MuJoCo subtree CoM, m), then
   any scenario extras (e.g. controller energy).
 - ``ext_wrench.csv`` (when something besides the floor and the chair acts on the robot: a push,
@@ -127,7 +130,7 @@ class RunRecorder:
         out = {"time": np.array([f.time for f in frames]), "q": q, "v": v, "a": a,
                "tau": np.array([f.tau for f in frames]), "com": np.array([f.com for f in frames])}
         for name in ("foot_wrench", "sensor_wrench", "floor_force", "cop", "chair_force",
-                     "hand_force"):
+                     "hand_force", "foot_points", "foot_slip"):
             out[name] = np.array([getattr(f.contacts, name) for f in frames])
         return out
 
@@ -254,6 +257,9 @@ def _ground_truth(rec: dict[str, np.ndarray], hands: bool):
     for k, side in enumerate("lr"):
         cols += [f"{side}foot_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
         parts.append(rec["foot_wrench"][:, k])
+    for k, side in enumerate("lr"):
+        cols += [f"{side}foot_contacts", f"{side}foot_slip"]
+        parts += [rec["foot_points"][:, k:k + 1], rec["foot_slip"][:, k:k + 1]]
     cols += ["chair_fx", "chair_fy", "chair_fz"]
     parts.append(rec["chair_force"])
     for k, side in enumerate("lr" if hands else ""):

@@ -100,7 +100,10 @@ class Contacts:
     unloaded). ``chair_force``: force the chair applies to the robot. ``hand_force[k]``: force the
     environment applies to the left/right hand; ``hand_object[k]`` (9,): the objects' part of it,
     its moment about the mean contact point and that point (NaN without contact).
-    ``object_force``: force the robot applies to each object.
+    ``object_force``: force the robot applies to each object. ``foot_points[k]``: number of the
+    simulator's contact points between that sole box and the floor (4: flat on its corners, 1-2:
+    tipping on an edge or a corner, 0: lifted); ``foot_slip[k]``: the largest horizontal speed
+    (m/s, world) of those contact points (0 without contact): the sole sliding on the floor.
     """
 
     foot_wrench: np.ndarray
@@ -112,6 +115,8 @@ class Contacts:
     hand_force: np.ndarray
     object_force: dict[str, np.ndarray] = field(default_factory=dict)
     hand_object: np.ndarray = field(default_factory=lambda: np.zeros((2, 9)))
+    foot_points: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=int))
+    foot_slip: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
 @dataclass
@@ -308,7 +313,8 @@ class Scene:
         self.sensor_site = np.array([m.site(f"{s}_ft").id for s in SIDES])
         self.floor_geom = m.geom("floor").id
         self.chair_geom = m.geom("chair").id if self.chair is not None else -1
-        groups = {m.geom(f"{s}_sole").id: k for k, s in enumerate(SIDES)}
+        self._sole_geom = [m.geom(f"{s}_sole").id for s in SIDES]
+        groups = {geom: k for k, geom in enumerate(self._sole_geom)}
         groups.update({m.geom(f"{link}_thigh").id: 2 for link in self.options.thigh_links})
         if self.objects:
             groups.update({m.geom(f"{s}_hand").id: 3 + k for k, s in enumerate(SIDES)})
@@ -492,11 +498,27 @@ class Scene:
         cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2]
                if floor_force[2] > 1e-6 else np.full(2, np.nan))
         object_force = {name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)}
+        on_sole = membership[:, :2] > 0  # (n, 2): contact of the left/right sole with the floor
         return Contacts(foot_wrench=foot_wrench, floor_force=floor_force,
                         floor_moment=floor_moment, cop=cop,
                         sensor_wrench=self.sensor_wrench(foot_wrench), chair_force=sums[3, :3],
                         hand_force=sums[4:6, :3], object_force=object_force,
-                        hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot))
+                        hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot),
+                        foot_points=on_sole.sum(axis=0), foot_slip=self._sole_slip(con.pos[:n], on_sole))
+
+    def _sole_slip(self, pos: np.ndarray, on_sole: np.ndarray) -> np.ndarray:
+        """(2,) largest horizontal speed (m/s, world) of each sole's floor contact points ``pos``
+        (n, 3) m, ``on_sole`` (n, 2) bool; 0 without contact. The point velocity of the sole box:
+        v_c + omega x (p - c), from ``mj_objectVelocity`` at its centre c."""
+        slip = np.zeros(2)
+        for k in np.flatnonzero(on_sole.any(axis=0)):
+            geom = self._sole_geom[k]
+            twist = np.empty(6)  # [omega, v_c], world axes
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_GEOM, geom, twist, 0)
+            points = pos[on_sole[:, k]]
+            velocity = twist[3:] + _cross(np.broadcast_to(twist[:3], points.shape), points - self.data.geom_xpos[geom])
+            slip[k] = np.hypot(velocity[:, 0], velocity[:, 1]).max()
+        return slip
 
     def _hand_object_wrenches(self, robot_group, other, pos, on_robot) -> np.ndarray:
         """(2, 9) per hand: the objects' contact force on it, its moment about the mean contact

@@ -108,11 +108,14 @@ def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
         if condition["outcome"] == "fell":  # after the fall the controller is off: no logged V_T
             continue
         # V_T from the recorded files (theta = q + tau / P from trq.csv, theta_dot differentiated)
-        # about the PI's reference (the settled state) vs the controller's own eq. 10 over the elastic
-        # joints, logged at every frame, taken about the same frame, over the frames the PI evaluates
+        # about the PI's reference (the settled state) vs the controller's own eq. 10, logged at every
+        # frame, taken about the same frame, over the frames the PI evaluates: the whole robot's when
+        # robot.yaml gives the rigid joints' gains, else over the elastic joints
         t_ref = float(re.search(r"reference at ([0-9.]+) s", pis["lyapunov_status"]).group(1))
         truth_run = pd.read_csv(experiment / run["run"] / "ground_truth.csv", sep=";")
-        time, logged = truth_run["time"].to_numpy(), truth_run["lyapunov_energy_elastic"].to_numpy()
+        whole = load_robot_config(experiment / "robot.yaml").compliance.rigid_kp is not None
+        time = truth_run["time"].to_numpy()
+        logged = truth_run["lyapunov_energy" if whole else "lyapunov_energy_elastic"].to_numpy()
         windows = np.array(condition.get("disturbance_windows", []), dtype=float).reshape(-1, 2)
         evaluated = (time >= t_ref - 1e-6) & ~in_windows(time, windows)
         logged_about_ref = logged - logged[np.argmin(np.abs(time - t_ref))]

@@ -99,6 +99,36 @@ def test_trigger_side_needs_position_and_velocity_of_the_same_sign():
     np.testing.assert_array_equal(lyapunov.selected_trigger(x, rate, 1.0, 2.0), [1.0, 1.0, np.nan, 2.0, 2.0, np.nan])
 
 
+def sole(x0: float = 0.0, pitch: float = 0.0, n: int = 5) -> np.ndarray:
+    """(n, 4, 3) corners of a 0.2 x 0.1 m sole, its heel at x0, pitched by ``pitch`` rad about its toe
+    edge (heel up), the same in every frame."""
+    corners = np.array([[0.0, -0.05, 0.0], [0.2, -0.05, 0.0], [0.2, 0.05, 0.0], [0.0, 0.05, 0.0]])
+    x, z = corners[:, 0] - 0.2, corners[:, 2]
+    corners[:, 0] = 0.2 + x0 + x * np.cos(pitch) - z * np.sin(pitch)
+    corners[:, 2] = -x * np.sin(pitch) + z * np.cos(pitch)
+    return np.tile(corners, (n, 1, 1))
+
+
+def test_flat_contact_flags_tipping_sliding_and_unloaded_feet():
+    """Frame 0 is the reference. A foot whose CoP is 1 mm from the toe edge (< 2 mm) or whose sole
+    pitches by 0.02 rad (> 0.01) tips; a sole moved 6 mm (> 5) forward slid, one moved 4 mm did not;
+    a foot without a CoP (unloaded) leaves double support; the other frames keep the premise."""
+    centre = np.tile([0.1, 0.0], (5, 1))
+    left, right = sole(), sole()
+    right[3] = sole(pitch=0.02)[3]
+    left[2], left[4] = sole(x0=0.006)[2], sole(x0=0.004)[4]
+    cops = {"l": centre.copy(), "r": centre.copy()}
+    cops["l"][1] = [0.199, 0.0]
+    cops["r"][1] = [0.1, 0.0]
+    cops["l"][4] = [0.104, 0.0]  # the moved sole's centre
+    cops["r"][4] = np.nan
+    feet = lyapunov.flat_contact({"l": left, "r": right}, cops, reference=0)
+    assert feet.tipping.tolist() == [False, True, False, True, False]
+    assert feet.sliding.tolist() == [False, False, True, False, False]
+    assert feet.unloaded.tolist() == [False, False, False, False, True]
+    assert feet.violated.tolist() == [False, True, True, True, True]
+
+
 def test_settled_state_is_the_last_quiet_window_before_the_disturbance():
     t = np.round(np.arange(0.0, 2.0, 0.01), 6)
     com_speed = np.where(t < 0.3, 0.1, 0.002)  # settling until 0.3 s
@@ -130,6 +160,8 @@ def test_motor_state_from_spring_torque():
     ({"equilibrium_time": 0.0}, "compliance.equilibrium_time"),
     ({"dofs": [["ank", "knee"]]}, "compliance.dofs"),
     ({"dofs": [["ank", "knee"], ["hip", "toe"]]}, "compliance.dofs[1]"),
+    ({"rigid_kp": -1.0}, "compliance.rigid_kp"),
+    ({"joint_armature": "0.05"}, "compliance.joint_armature"),
 ])
 def test_bad_compliance_sections_name_the_key(changes, key):
     with pytest.raises(InputError) as err:
@@ -148,20 +180,19 @@ def test_reemc_without_compliance_says_so():
 def pushes(tmp_path_factory):
     """MuJoCo pushes of REEM-C with series-elastic legs (simulation.controllers.series_elastic, which
     logs its own V_T and writes its compliance section into robot.yaml), 2.5 s, the push at 0.6 s for
-    0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse)`` -> run folder."""
+    0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse, friction)``
+    -> run folder (``friction``: the soles' on the floor)."""
     from simulation.scenarios.push_recovery import Push, run_push
 
     root, made = tmp_path_factory.mktemp("series_elastic"), {}
 
-    def make(impulse: float):
-        if impulse not in made:
-            push, run_dir = Push(impulse, "forward", start=0.6), root / f"forward_{impulse:g}Ns"
-            run_push("series-elastic", push, run_dir, duration=2.5)  # at rest >= 1.5 s after 10 N s
-            condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
-            condition.setdefault("disturbance_windows", [[push.start, push.start + push.duration]])
-            (run_dir / "condition.yaml").write_text(yaml.safe_dump(condition))
-            made[impulse] = run_dir
-        return made[impulse]
+    def make(impulse: float, friction: float = 1.0):
+        if (impulse, friction) not in made:
+            push, run_dir = Push(impulse, "forward", start=0.6), root / f"forward_{impulse:g}Ns_mu{friction:g}"
+            # at rest >= 1.5 s after 10 N s
+            run_push("series-elastic", push, run_dir, duration=2.5, foot_friction=friction)
+            made[impulse, friction] = run_dir
+        return made[impulse, friction]
     return make
 
 
@@ -177,8 +208,9 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     """V_T from the recorded files alone equals the controller's eq. 10 over the elastic joints (its
     ``lyapunov_energy_elastic`` log, what the compliance section describes) within 1 mJ at every
     frame, settling and push alike (measured 0.44 mJ: the CSV files' 6 significant digits); with
-    the rigid joints' terms the section does not model (PD springs 1/2 K_p q~_R^2, joint armature,
-    gravity -g_d,R^T q~_R with g_d,R their measured torques at the equilibrium) it equals the full
+    the rigid joints' terms (PD springs 1/2 K_p q~_R^2, joint armature, gravity -g_d,R^T q~_R with
+    g_d,R their measured torques at the equilibrium; ``lyapunov.rigid_energy`` with the section's
+    ``rigid_kp`` and ``joint_armature``, the controller's values) it equals the full
     ``lyapunov_energy`` log within 1 mJ too."""
     run_dir, rigid = series_elastic_push
     result = compute_run(run_dir / "robot.yaml", run_dir)
@@ -202,6 +234,10 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
                    - q_rigid @ run.tau[0, others])
     assert np.ptp(rigid_terms) > 0.1
     np.testing.assert_allclose(v_t + rigid_terms, full, atol=1e-3)
+    assert (c.rigid_kp, c.joint_armature) == (rigid["kp"], rigid["armature"])
+    q_r = run.q[:, robot.joint_q_indices[others]]
+    np.testing.assert_allclose(lyapunov.rigid_energy(q_r, run.v[:, 6:], q_r[0], run.tau[0, others], c.rigid_kp,
+                                                     c.joint_armature), rigid_terms, atol=1e-9)
 
 
 def test_alpha_is_required():
@@ -210,29 +246,61 @@ def test_alpha_is_required():
     assert err.value.key == "compliance.alpha"
 
 
-def test_a_recovered_push_keeps_the_cop_within_the_bound_and_a_fall_does_not(pushes):
-    """Eq. 36 from the settled state before the push (detected), outside the push pulse: the robot that
-    recovers from 10 N s keeps its CoP within k sqrt(V_T + E_0) in >= 90 % of the frames (measured
-    97.3 %: the misses are a few frames where V_T, which leaves out the rigid joints' PD energy, dips
-    while the CoP is ahead), more than the robot that falls from 40 N s (89.3 %: once fallen its feet
-    carry no load). A 20 N s push the robot stands through without coming to rest in the recording
-    ('moving', a failure of the scenario's at-rest rule) also keeps its CoP within the bound (100 %):
-    the bound is a guarantee while the robot stands on its feet, not a prediction of the outcome."""
-    scores = {}
-    for impulse in (10.0, 20.0, 40.0):
-        run_dir = pushes(impulse)
-        pis = lyapunov_pis(compute_run(run_dir / "robot.yaml", run_dir))
+def physics_of_the_push(run_dir, evaluated: np.ndarray) -> tuple[str, int]:
+    """MuJoCo's truth (ground_truth.csv, condition.yaml) over the ``evaluated`` frames: ``fell`` (the
+    generator's fall criterion), ``feet tipped`` (a sole on an edge or a corner: at most 2 contact
+    points with the floor), ``feet slid`` (a sole's contact points travelled more than 10 mm), else
+    ``stood`` (flat and fixed throughout); and the number of evaluated frames with a sole on an edge."""
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+    on_edge = (np.minimum(truth["lfoot_contacts"], truth["rfoot_contacts"]).to_numpy() <= 2) & evaluated
+    slid = max(truth[f"{s}foot_slip"].sum() for s in "lr") * 0.01  # m: 100 Hz frames
+    if yaml.safe_load((run_dir / "condition.yaml").read_text())["outcome"] == "fell":
+        return "fell", int(on_edge.sum())
+    return ("feet slid" if slid > 0.01 else "feet tipped" if on_edge.any() else "stood"), int(on_edge.sum())
+
+
+def test_the_cop_bound_holds_while_the_feet_stay_flat_and_not_when_they_tip_slide_or_fall(pushes):
+    """Eq. 36 from the settled state before the push (detected), outside the push pulse, with V_T of
+    the whole controlled robot (rigid joints' PD energy and rotor inertia from robot.yaml: the
+    controller's logged ``lyapunov_energy`` within 5 mJ, measured <= 3.1 mJ) and frames off the
+    model's premise (feet flat and fixed in double support) counted outside. MuJoCo's truth of the
+    series: 10 N s stands on flat feet and recovers; 20 N s tips the feet onto their toes (84 frames
+    with <= 2 contact points each, 'moving' at the end); 40 N s falls; 10 N s on a floor of friction
+    0.05 slides the feet (~20 mm) and comes to rest there (V_T, the controller's too, then drops to
+    -0.27 J: eq. 10 is a Lyapunov function of the fixed-feet model only). The recovered push keeps its
+    CoP within the bound in every frame (measured 100 %); each failure scores far below (measured
+    51.7 %, 0.8 %, 2.2 %), and the PI counts the frames the feet tip (every MuJoCo frame with a sole
+    on an edge, and <= 6 frames more: the CoP reaching the edge just before the heel lifts) or slide."""
+    scores, physics = {}, {}
+    for impulse, friction in ((10.0, 1.0), (20.0, 1.0), (40.0, 1.0), (10.0, 0.05)):
+        run_dir = pushes(impulse, friction)
+        result = compute_run(run_dir / "robot.yaml", run_dir)
+        pis = lyapunov_pis(result)
         status = pis["lyapunov_status"]["value"]
         # the frame of least kinetic energy in the last settled 0.2 s before the push at 0.6 s
         reference = float(status.removeprefix("ok: reference at ").split(" s ")[0])
         assert 0.4 <= reference < 0.6 and "(settled: the last 0.2 s before" in status, status
-        assert "11 in condition.yaml disturbance_windows left out" in status
-        outcome = yaml.safe_load((run_dir / "condition.yaml").read_text())["outcome"]
+        assert "11 in condition.yaml disturbance_windows left out" in status and "rigid joints' PD energy" in status
+        time = result.run.time
+        evaluated = (time >= reference - 1e-9) & ~lyapunov.in_windows(time, np.array([[0.6, 0.7]]))
+        outcome, on_edge = physics_of_the_push(run_dir, evaluated)
+        physics[impulse, friction] = outcome
         scores[outcome] = pis["lyapunov_cop_within_bound_pct"]["value"]
-        assert pis["lyapunov_energy_min"]["value"] > -0.005  # J: V_T >= 0 (eq. 10) to the settled state's E_0
-    assert set(scores) == {"recovered", "moving", "fell"}
-    assert scores["recovered"] >= 90.0 and scores["recovered"] > scores["fell"]
-    assert scores["moving"] >= 90.0
+        tipping, sliding = pis["lyapunov_feet_tipping_frames"]["value"], pis["lyapunov_feet_sliding_frames"]["value"]
+        unloaded = pis["lyapunov_feet_unloaded_frames"]["value"]
+        assert on_edge <= tipping + unloaded <= on_edge + 10, (outcome, on_edge, tipping)
+        assert (sliding > 100) == (outcome == "feet slid"), (outcome, sliding)
+        # J: V_T >= 0 (eq. 10) to the settled state's E_0 while the feet are fixed; sliding feet break it
+        # (the controller's own log too: -0.25 J), the model's configuration space has no such motion
+        assert (pis["lyapunov_energy_min"]["value"] > -0.005) == (outcome != "feet slid")
+        if outcome != "fell":  # after a fall the controller is off: no logged V_T
+            logged = pd.read_csv(run_dir / "ground_truth.csv", sep=";")["lyapunov_energy"].to_numpy()
+            about_reference = logged - logged[np.argmin(np.abs(time - reference))]
+            assert pis["lyapunov_energy_max"]["value"] == pytest.approx(about_reference[evaluated].max(), abs=0.005)
+    assert physics == {(10.0, 1.0): "stood", (20.0, 1.0): "feet tipped", (40.0, 1.0): "fell", (10.0, 0.05): "feet slid"}
+    assert yaml.safe_load((pushes(10.0) / "condition.yaml").read_text())["outcome"] == "recovered"
+    recovered = scores.pop("stood")
+    assert recovered >= 90.0 and recovered > max(scores.values()), (recovered, scores)
 
 
 def test_alpha_from_the_model_is_the_generators_at_the_settled_state(pushes, tmp_path):

@@ -13,11 +13,16 @@ read by the Lyapunov margin (``stability.lyapunov``, Spyrakos-Papastavridis et a
       dofs: [[leg_left_5_joint, leg_right_5_joint], ...]    # optional: the model DoFs (eq. 36's S_m)
       alpha: 876.0            # required: bound of the gravity Hessian |dg/dq| of the model, N m/rad,
                               # or "model": computed from the URDF (stability.cop_bound.sagittal_alpha)
+      rigid_kp: 600.0         # optional: PD position gain holding each other actuated joint, N m/rad
+      joint_armature: 0.05    # optional: rotor inertia on every joint's link side, kg m^2
 
 A list of numbers follows ``joints``; a single number applies to every joint. ``dofs`` groups the
 compliant joints (each exactly once) into the DoFs of the paper's sagittal model, the drives acting
 on one DoF (both legs' ankle, knee, hip in double support); default: one DoF per joint. That the
 joints exist in the URDF is checked when the model is built (``model.RobotModel.from_config``).
+``rigid_kp`` and ``joint_armature`` describe the rest of the controlled robot, whose closed-loop
+energy eq. 10 must contain for V_T to be a Lyapunov function (V_T >= 0) of a robot that has more
+joints than the paper's sagittal model; without them those terms are left out (the status says so).
 The reference (equilibrium) state is a run's: condition.yaml ``equilibrium_time`` or the detected
 settled state (``stability.lyapunov``), not a robot.yaml key.
 """
@@ -34,7 +39,9 @@ from pi_algorithms.ingest.yaml_keys import KeyReader
 
 GAIN_KEYS = ("stiffness", "motor_inertia", "kp_motor")
 OPTIONAL_GAIN_KEYS = ("kd_motor", "kd_link", "voltage_to_torque")
-KEYS = ("joints", "ankle_joints", "dofs", "alpha", *GAIN_KEYS, *OPTIONAL_GAIN_KEYS)
+#: optional numbers >= 0 describing the robot's other joints (module docstring)
+RIGID_KEYS = ("rigid_kp", "joint_armature")
+KEYS = ("joints", "ankle_joints", "dofs", "alpha", *GAIN_KEYS, *OPTIONAL_GAIN_KEYS, *RIGID_KEYS)
 #: ``alpha`` value asking for the gravity Hessian of the model instead of a number
 ALPHA_FROM_MODEL = "model"
 
@@ -42,7 +49,8 @@ ALPHA_FROM_MODEL = "model"
 @dataclass(frozen=True)
 class Compliance:
     """Parsed ``compliance:`` section; arrays (n,) in the order of ``joints``; ``dofs``: per model DoF
-    the indices of its drives (joints); ``alpha`` N m/rad, None for ``alpha: model``."""
+    the indices of its drives (joints); ``alpha`` N m/rad, None for ``alpha: model``; ``rigid_kp``
+    N m/rad and ``joint_armature`` kg m^2, None when not given."""
 
     joints: tuple[str, ...]
     stiffness: np.ndarray
@@ -52,6 +60,8 @@ class Compliance:
     ankle: np.ndarray  # bool (n,)
     dofs: tuple[tuple[int, ...], ...]
     alpha: float | None
+    rigid_kp: float | None = None
+    joint_armature: float | None = None
 
     @property
     def motor_gain(self) -> np.ndarray:
@@ -104,6 +114,10 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
     alpha = None if raw["alpha"] == ALPHA_FROM_MODEL else get.number("alpha")
     if alpha is not None and alpha < 0:
         raise get.fail("alpha", f"expected a number >= 0 or '{ALPHA_FROM_MODEL}'")
+    rigid = {key: get.number(key) if key in raw else None for key in RIGID_KEYS}
+    for key, value in rigid.items():
+        if value is not None and value < 0:
+            raise get.fail(key, "expected a number >= 0")
     return Compliance(
         joints=joints,
         stiffness=per_joint("stiffness"),
@@ -113,6 +127,7 @@ def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
         ankle=np.isin(np.asarray(joints), ankles),
         dofs=_dofs(get, raw, joints),
         alpha=alpha,
+        **rigid,
     )
 
 

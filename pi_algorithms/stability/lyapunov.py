@@ -13,7 +13,14 @@ energy (eq. 10) with ``q~ = q - q_d``, ``theta~ = theta - theta_d`` per drive is
 
 the paper's ``1/2 q_E^T T_D q_E`` with each drive's own link angle (``S_m q`` of the model: both
 legs' drives of one DoF see the same angle in double support); the link kinetic energy is the
-whole robot's, free-flyer included; rigid joints add no term.
+whole robot's, free-flyer included. The paper's robot has no other joints; a robot that has
+(REEM-C: hip yaw/roll, ankle roll, torso, arms, head, position-controlled) needs their closed-loop
+energy too, or V_T is no Lyapunov function (measured: -36 mJ after a 2 N s push on the generated
+REEM-C, whose full controller energy stays >= 0): ``rigid_energy`` adds, when robot.yaml gives
+``rigid_kp`` and ``joint_armature``, the PD potential and the rotor kinetic energy of the rigid
+joints R about the reference (joint torques g_R there)::
+
+    V_R = 1/2 K_p |q~_R|^2 - g_R^T q~_R + 1/2 I_a |q_dot|^2 (every joint)                    [J]
 
 Eq. 36 (``stability.cop_bound``, the one model the generator uses too) bounds the CoP:
 ``|X_cop - X_cop_d| <= k sqrt(V_T)``; inverted at the front/rear edges of the support polygon it
@@ -26,9 +33,18 @@ the foot tips) keeps the trigger of its side.
 
 **CoP bound check**: ``|X_cop - X_cop_d| <= k sqrt(V_T + E_0)`` with E_0 the largest |V_T| over the
 settled window (the reference is an equilibrium only to within the energy the settled robot still
-exchanges, e.g. with a soft floor, and the recorded files' precision). A frame whose feet carry no load
-(CoP undefined although F/T data are given: fallen or airborne) is outside the bound: the CoP has left
-the support.
+exchanges, e.g. with a soft floor, and the recorded files' precision), in a frame that meets the
+model's premise (``flat_contact``); a frame that does not is outside the bound.
+
+**Premise of eq. 36** (paper §II-A, Fig. 1, and eqs. 11-16): double support with both feet flat and
+fixed on the floor: the feet are the model's fixed base, and X_cop = tau_a / F_z (eq. 11) is the
+CoP of a foot that can hold an ankle torque, i.e. whose CoP is inside its sole. Per frame and foot
+(``flat_contact``): **unloaded** (its F/T CoP undefined: normal force below the loaded threshold;
+single support, airborne or fallen), **tipping** (its CoP within ``EDGE_TOLERANCE`` of its contact
+polygon's boundary, or its sole tilted more than ``TILT_TOLERANCE`` from the reference: the foot
+rotates about a sole edge, the paper's "CoP reaching the support polygon's limits", where balance is
+lost), **sliding** (every corner of its sole moved more than ``SLIP_TOLERANCE`` horizontally from the
+reference: no point of the sole stayed put).
 
 **Frames evaluated**: from the reference frame on, outside condition.yaml ``disturbance_windows``
 (``[[t_start, t_end], ...]``, s: while an external force injects energy eq. 36 does not apply).
@@ -47,9 +63,12 @@ robot.yaml ``compliance:`` section: ``ingest.compliance``.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from pi_algorithms.ingest.compliance import Compliance
+from pi_algorithms.metrics.support import signed_distance_to_hull
 from pi_algorithms.stability.cop_bound import SagittalModel, drive_matrix
 
 #: settled: a window of this length (s) ...
@@ -58,6 +77,12 @@ SETTLED_WINDOW = 0.2
 SETTLED_COM_SPEED = 0.01
 #: ... and every link and motor joint speed (rad/s) stay below these
 SETTLED_JOINT_SPEED = 0.05
+#: a foot's CoP this close (m) to its contact polygon's boundary: the foot rotates about that edge
+EDGE_TOLERANCE = 0.002
+#: a sole tilted by more than this (rad) from its reference orientation (2 mm over a 0.2 m sole) tips
+TILT_TOLERANCE = 0.01
+#: every corner of a sole more than this (m) from its reference position, horizontally: it slid
+SLIP_TOLERANCE = 0.005
 
 
 def sagittal_model(c: Compliance) -> SagittalModel:
@@ -87,6 +112,15 @@ def closed_loop_energy(kinetic_links: np.ndarray, theta_dot: np.ndarray, q: np.n
     motor_kinetic = 0.5 * np.sum(c.motor_inertia * theta_dot**2, axis=1)
     gravity = potential - potential_d - q_e @ g_d
     return kinetic_links + motor_kinetic + elastic + gravity
+
+
+def rigid_energy(q_rigid: np.ndarray, joint_rate: np.ndarray, q_rigid_d: np.ndarray, g_rigid_d: np.ndarray,
+                 kp: float, armature: float) -> np.ndarray:
+    """V_R (N,) J of the module docstring: ``q_rigid`` (N, r) rad, the rigid joints' angles and
+    ``q_rigid_d``/``g_rigid_d`` (r,) rad, N m at the reference; ``joint_rate`` (N, nj) rad/s every
+    joint's rate; ``kp`` N m/rad, ``armature`` kg m^2."""
+    q_e = q_rigid - q_rigid_d
+    return 0.5 * kp * np.sum(q_e**2, axis=1) - q_e @ g_rigid_d + 0.5 * armature * np.sum(joint_rate**2, axis=1)
 
 
 def in_windows(time: np.ndarray, windows: np.ndarray) -> np.ndarray:
@@ -123,3 +157,34 @@ def selected_trigger(x_rel: np.ndarray, x_rate: np.ndarray, e_front: float, e_re
     trigger[(x_rel > 0) & (x_rate >= 0)] = e_front
     trigger[(x_rel < 0) & (x_rate <= 0)] = e_rear
     return trigger
+
+
+@dataclass(frozen=True)
+class FlatContact:
+    """Per-frame (N,) bool violations of eq. 36's premise (module docstring), any foot."""
+
+    unloaded: np.ndarray
+    tipping: np.ndarray
+    sliding: np.ndarray
+
+    @property
+    def violated(self) -> np.ndarray:
+        return self.unloaded | self.tipping | self.sliding
+
+
+def flat_contact(corners: dict[str, np.ndarray], cops: dict[str, np.ndarray], reference: int) -> FlatContact:
+    """The premise check of the module docstring: ``corners[side]`` (N, K, 3) m, world: the foot's
+    contact polygon (ordered around it); ``cops[side]`` (N, 2) m, world: its F/T CoP (NaN when
+    unloaded); ``reference``: the reference frame."""
+    n = len(next(iter(corners.values())))
+    unloaded, tipping, sliding = np.zeros(n, bool), np.zeros(n, bool), np.zeros(n, bool)
+    for side, c in corners.items():
+        normal = np.cross(c, np.roll(c, -1, axis=1)).sum(axis=1)  # Newell: the polygon's plane normal
+        normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+        tilt = np.arccos(np.clip(normal @ normal[reference], -1.0, 1.0))
+        unloaded |= np.isnan(cops[side]).any(axis=1)
+        edge = signed_distance_to_hull(cops[side], c[:, :, :2])
+        tipping |= (edge < EDGE_TOLERANCE) | (tilt > TILT_TOLERANCE)  # NaN (unloaded): not tipping
+        moved = np.linalg.norm(c[:, :, :2] - c[reference, :, :2], axis=2)
+        sliding |= moved.min(axis=1) > SLIP_TOLERANCE
+    return FlatContact(unloaded=unloaded, tipping=tipping, sliding=sliding)

@@ -72,10 +72,27 @@ def lyapunov_reference(result: RunResult, joint_speed: np.ndarray, kinetic: np.n
     return ref, rule
 
 
+def rigid_joints_energy(result: RunResult, compliant: np.ndarray, eq: int) -> tuple[np.ndarray | float, str]:
+    """V_R (N,) J of the joints not in ``compliant`` (indices into the robot's joints) about the
+    reference frame ``eq`` (``lyapunov.rigid_energy``) when robot.yaml gives ``rigid_kp`` and
+    ``joint_armature``, else 0; and a note for the status."""
+    robot, run = result.robot, result.run
+    c = robot.config.compliance
+    if c.rigid_kp is None or c.joint_armature is None:
+        return 0.0, "V_T of the compliant joints only (robot.yaml gives no rigid_kp and joint_armature)"
+    rigid = np.setdiff1d(np.arange(len(robot.joint_names)), compliant)
+    q_r = run.q[:, robot.joint_q_indices[rigid]]
+    energy = lyapunov.rigid_energy(q_r, run.v[:, 6:], q_r[eq], run.tau[eq, rigid], c.rigid_kp, c.joint_armature)
+    return energy, (f"V_T with the {len(rigid)} rigid joints' PD energy (rigid_kp {c.rigid_kp:g} N m/rad) and "
+                    f"rotor inertia (joint_armature {c.joint_armature:g} kg m^2)")
+
+
 def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     """Lyapunov margin PIs (``stability.lyapunov``) over the evaluated frames (from the reference on,
-    outside the disturbance windows); a ``lyapunov_status`` string says how, or why not when robot.yaml
-    has no ``compliance`` section, the run lacks joint torques or no settled reference is found."""
+    outside the disturbance windows); frames off eq. 36's premise (``lyapunov.flat_contact``: a foot
+    unloaded, tipping or sliding) count outside the CoP bound and are counted by cause; a
+    ``lyapunov_status`` string says how, or why not when robot.yaml has no ``compliance`` section,
+    the run lacks joint torques or no settled reference is found."""
     robot, run, fq = result.robot, result.run, result.quantities
     if robot.config.compliance is None:
         return {"lyapunov_status": string("not available: robot.yaml has no 'compliance' section")}
@@ -107,6 +124,8 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     g = float(np.linalg.norm(robot.config.gravity))
     potential = fq.mass * g * fq.com[:, 2]
     v_t = lyapunov.closed_loop_energy(kinetic_links, theta_dot, q, theta, c, q[eq], tau[eq], potential, potential[eq])
+    rigid, energy_note = rigid_joints_energy(result, idx, eq)
+    v_t = v_t + rigid
     drives = lyapunov.sagittal_model(c)
     k_bound = drives.cop_gain(alpha, fq.mass, g)
     if not np.isfinite(k_bound):
@@ -124,16 +143,24 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     margin = (trigger - v_t)[evaluated]
     e_0 = float(np.max(np.abs(v_t[eq:settled_end + 1])))
     bound = k_bound * np.sqrt(np.maximum(v_t + e_0, 0.0))
-    within = np.abs(x_cop - x_d) <= bound  # False where the CoP is undefined (feet unloaded)
+    feet = lyapunov.flat_contact({s: fq.foot_points(s, foot_polygon(robot, s)[0]) for s in SIDES},
+                                 {s: result.metrics[[f"cop_{s}_x", f"cop_{s}_y"]].to_numpy() for s in SIDES}, eq)
+    within = (np.abs(x_cop - x_d) <= bound) & ~feet.violated  # False where the CoP is undefined too
+    off = {name: int((getattr(feet, name) & evaluated).sum()) for name in ("unloaded", "tipping", "sliding")}
     disturbed = int((lyapunov.in_windows(run.time, windows) & (np.arange(run.n_frames) >= eq)).sum())
     return {
         "lyapunov_status": string(
-            f"ok: reference at {run.time[eq]:.3f} s ({how}); {alpha_note}: {alpha:.1f} N m/rad; model: "
+            f"ok: reference at {run.time[eq]:.3f} s ({how}); {energy_note}; {alpha_note}: {alpha:.1f} N m/rad; model: "
             f"{drives.drive_matrix.shape[1]} DoFs, n_max {drives.n_max}, lambda_min(T_D) {drives.lambda_min:.1f} N m/rad, "
             f"k {k_bound:.4g} m/sqrt(J); support x edges from the {foot_polygon(robot, 'l')[1]}; "
             f"{int(evaluated.sum())} frames evaluated ({eq} before the reference and {disturbed} in "
             f"condition.yaml disturbance_windows left out); CoP bound with E_0 {1e3 * e_0:.2f} mJ (settled window), "
-            f"{int((evaluated & np.isnan(x_cop)).sum())} evaluated frames with the feet unloaded count outside"),
+            f"feet off eq. 36's flat double support in {int((feet.violated & evaluated).sum())} evaluated frames "
+            f"(count outside the bound): {off['tipping']} tipping (a foot's CoP within "
+            f"{1e3 * lyapunov.EDGE_TOLERANCE:g} mm of its sole's edge or its sole tilted > "
+            f"{lyapunov.TILT_TOLERANCE:g} rad), "
+            f"{off['sliding']} sliding (every sole corner > {1e3 * lyapunov.SLIP_TOLERANCE:g} mm from its reference "
+            f"position), {off['unloaded']} with a foot unloaded"),
         "lyapunov_energy_max": scalar(float(np.max(v_t[evaluated])), unit="J"),
         "lyapunov_energy_min": scalar(float(np.min(v_t[evaluated])), unit="J"),
         "lyapunov_trigger_energy_front": scalar(e_front, unit="J"),
@@ -142,6 +169,9 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
         "lyapunov_below_trigger_pct": scalar(float(100.0 * np.mean(~(margin <= 0))), unit="%"),
         "lyapunov_cop_within_bound_pct": scalar(
             float(100.0 * np.mean(within[evaluated])) if np.isfinite(x_cop).any() else np.nan, unit="%"),
+        "lyapunov_feet_tipping_frames": scalar(off["tipping"]),
+        "lyapunov_feet_sliding_frames": scalar(off["sliding"]),
+        "lyapunov_feet_unloaded_frames": scalar(off["unloaded"]),
     }
 
 
@@ -161,7 +191,8 @@ PI_PROGRAMS = [
         optional_inputs=("trq", "ftl", "ftr", "ext_wrench", "condition", "urdf"),
         outputs=("lyapunov_status", "lyapunov_energy_max", "lyapunov_energy_min", "lyapunov_trigger_energy_front",
                  "lyapunov_trigger_energy_rear", "lyapunov_margin_min", "lyapunov_below_trigger_pct",
-                 "lyapunov_cop_within_bound_pct"),
+                 "lyapunov_cop_within_bound_pct", "lyapunov_feet_tipping_frames", "lyapunov_feet_sliding_frames",
+                 "lyapunov_feet_unloaded_frames"),
         run=partial(write_result_pis, lyapunov_pis),
     ),
 ]

@@ -253,9 +253,9 @@ class SeriesElasticController:
         """robot.yaml ``compliance:`` section (schema: ``pi_algorithms.stability.lyapunov``) of these
         drives and gains, as YAML text with one comment per key.
 
-        The PI side models eq. 10 with the elastic joints only: its V_T is the logged
-        ``lyapunov_energy_elastic`` (:meth:`lyapunov_energy`), without the armature and the rigid
-        joints' terms, which the schema does not describe. ``alpha`` is
+        With ``rigid_kp`` and ``joint_armature`` the PI's V_T is the logged ``lyapunov_energy``
+        (:meth:`lyapunov_energy`: the elastic joints' eq. 10 plus the armature and the rigid
+        joints' PD terms). ``alpha`` is
         :meth:`sagittal_alpha` (both legs moving together, feet fixed): the free-floating gravity
         derivative the PI would use by default ignores the contacts that make the standing robot
         an inverted pendulum."""
@@ -271,6 +271,8 @@ class SeriesElasticController:
             ("dofs", [list(pair) for pair in SAGITTAL_DRIVES], "S_m: the sagittal DoFs (ankle, knee, hip) and their drives"),
             ("alpha", round(self.sagittal_alpha(), 1),
              "N m/rad: gravity Hessian norm of the sagittal model at q_d, feet fixed (eq. 4)"),
+            ("rigid_kp", g.kp, "K_p, PD position gain of the other (rigid) joints [N m/rad]"),
+            ("joint_armature", self.scene.options.armature, "rotor inertia on every joint's link side [kg m^2]"),
         ]
         lines = ["", "# Series-elastic drives and their controller (simulation/controllers/series_elastic.py,",
                  "# Spyrakos-Papastavridis et al.), for run_pi lyapunov_margin; commands are motor torques",

@@ -340,11 +340,14 @@ def write_summary(experiment: Path, header: dict, runs: list[dict], *load_keys: 
 
 
 def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFAULT_ROBOT,
-             duration: float = 3.0, timestep: float = 0.002, experiment: Path | None = None) -> Outcome:
+             duration: float = 3.0, timestep: float = 0.002, experiment: Path | None = None,
+             foot_friction: float = SceneOptions.foot_friction) -> Outcome:
     """Simulate one push with ``controller`` and write its run folder; returns the outcome.
 
-    The robot files go into the run folder, or into ``experiment`` (its parent) when given."""
-    scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), SceneOptions(timestep=timestep))
+    The robot files go into the run folder, or into ``experiment`` (its parent) when given;
+    ``foot_friction``: the soles' friction on the floor (robot.yaml ``contacts`` says it too)."""
+    options = SceneOptions(timestep=timestep, foot_friction=foot_friction)
+    scene, ctrl = CONTROLLERS[controller](Path(robot_yaml), options)
     if mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
         raise InputError(f"no link '{push.body}' to push in the robot model", file=scene.urdf,
                          key="--body")
