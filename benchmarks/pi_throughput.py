@@ -50,9 +50,9 @@ def run_once(robot, run, mode, clock=time.process_time):
     t0 = clock()
     fq = compute_frame_quantities(robot, run, mode)
     t1 = clock()
-    metrics = per_frame_metrics(robot, run, fq, mode)
+    table = per_frame_metrics(robot, run, fq, mode)
     t2 = clock()
-    aggregate_pis(RunResult(robot=robot, run=run, quantities=fq, mode=mode, metrics=metrics))
+    aggregate_pis(RunResult(robot=robot, run=run, quantities=fq, mode=mode, table=table))
     t3 = clock()
     return t1 - t0, t2 - t1, t3 - t2
 

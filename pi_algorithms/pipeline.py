@@ -20,6 +20,7 @@ velocity and the CP/FPE ground height is that of the contact sole centres (as th
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -60,15 +61,23 @@ AGGREGATED = {
 
 @dataclass
 class RunResult:
-    """Result of ``compute_run``: the per-frame table ``metrics`` (SI units, one row per frame of
-    the kinematic clock) and the EUROBENCH PI values ``pis`` (name -> dict)."""
+    """Result of ``compute_run``: the per-frame table ``table`` (column name -> (N,) float array,
+    SI units, one row per frame of the kinematic clock; ``metrics`` is the same as a DataFrame)
+    and the EUROBENCH PI values ``pis`` (name -> dict)."""
 
     robot: RobotModel
     run: RunData
     quantities: FrameQuantities
     mode: str
-    metrics: pd.DataFrame
+    table: dict[str, np.ndarray]
     pis: dict[str, dict] = field(default_factory=dict)
+
+    @cached_property
+    def metrics(self) -> pd.DataFrame:
+        """``table`` as a DataFrame, built on first use (``pibench compute`` never imports pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.table)
 
 
 def load_robot(robot: RobotModel | str | Path) -> RobotModel:
@@ -99,14 +108,15 @@ def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict
         run = (read_run_files(run, robot, crop_to_common) if isinstance(run, dict)
                else read_run(run, robot, crop_to_common))
     quantities = compute_frame_quantities(robot, run, mode, progress=progress)
-    metrics = per_frame_metrics(robot, run, quantities, mode)
-    result = RunResult(robot=robot, run=run, quantities=quantities, mode=mode, metrics=metrics)
+    table = per_frame_metrics(robot, run, quantities, mode)
+    result = RunResult(robot=robot, run=run, quantities=quantities, mode=mode, table=table)
     result.pis = aggregate_pis(result, phases)
     return result
 
 
-def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> pd.DataFrame:
-    """The per-frame table (see ``outputs.metrics_table``; extra columns documented in docs/pi_core.md)."""
+def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode: str) -> dict[str, np.ndarray]:
+    """The per-frame table, column name -> (N,) array (see ``outputs.metrics_table``; extra columns
+    documented in docs/pi_core.md)."""
     cfg = robot.config
     g_norm = float(np.linalg.norm(cfg.gravity))
     up = -cfg.gravity / g_norm
@@ -164,9 +174,7 @@ def per_frame_metrics(robot: RobotModel, run: RunData, fq: FrameQuantities, mode
         table.update({f"tu_{j}": usage[:, k] for k, j in enumerate(robot.joint_names)})
     if run.chair_force is not None:
         table["chair_force"] = run.chair_force
-    import pandas as pd
-
-    return pd.DataFrame(table)
+    return {name: np.asarray(values, dtype=float) for name, values in table.items()}
 
 
 def _columns(prefix: str, values: np.ndarray, axes: str, sep: str = "_") -> dict[str, np.ndarray]:
@@ -217,7 +225,7 @@ def _stat_unit(unit: str, stat: str) -> str:
 def aggregate_pis(result: RunResult, phases: dict[str, tuple[float, float]] | None = None) -> dict[str, dict]:
     """EUROBENCH PI values: the aggregates of ``AGGREGATED`` (per run and per phase), the peak
     torque usage per joint and a ``computation_notes`` string."""
-    table, time = result.metrics, result.metrics["time"].to_numpy()
+    table, time = result.table, result.table["time"]
     pis: dict[str, dict] = {}
     for metric, (column, unit, bos) in AGGREGATED.items():
         if column not in table:
@@ -225,13 +233,13 @@ def aggregate_pis(result: RunResult, phases: dict[str, tuple[float, float]] | No
         stats = aggregates.SERIES_STATS + (aggregates.BOS_STATS if bos else ())
         stat_of = {aggregates.pi_name(metric, stat, phase): stat
                    for stat in stats for phase in (None, *(phases or {}))}
-        flat = aggregates.aggregate_phases(metric, table[column].to_numpy(), time, phases,
+        flat = aggregates.aggregate_phases(metric, table[column], time, phases,
                                            bos_distance=bos)
         pis.update({name: scalar(value, unit=_stat_unit(unit, stat_of[name]))
                     for name, value in flat.items()})
-    joints = [c for c in table.columns if c.startswith("tu_")]
+    joints = [c for c in table if c.startswith("tu_")]
     if joints:
-        usage = table[joints].to_numpy()
+        usage = np.column_stack([table[c] for c in joints])
         peak = np.full(len(joints), np.nan)
         finite = np.isfinite(usage).any(axis=0)
         peak[finite] = np.nanmax(usage[:, finite], axis=0)
@@ -273,5 +281,5 @@ def write_run_outputs(result: RunResult, out_dir: str | Path, names: list[str] |
     paths = [write_pi(out_dir, name, doc) for name, doc in selected.items()]
     if metrics_csv:
         file_name, write_table = TABLE_FORMATS[table_format]
-        paths.append(write_table(out_dir / file_name, result.metrics))
+        paths.append(write_table(out_dir / file_name, result.table))
     return paths

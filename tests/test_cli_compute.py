@@ -191,3 +191,28 @@ def test_help_and_list_pis_import_no_heavy_library():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_program_catalog_is_current():
+    """``program_catalog.json`` (what ``list-pis`` prints without importing the programs) lists
+    the programs the modules define; after changing a program: ``python -m pi_algorithms.registry``."""
+    from pi_algorithms.registry import catalog_of_modules, get_program, program_catalog
+
+    assert program_catalog() == catalog_of_modules()
+    assert get_program("zmp").outputs == ("zmp_*",)
+    with pytest.raises(InputError) as err:
+        get_program("no_such_pi")
+    assert err.value.key == "PI_NAME" and "known: angular_momentum" in err.value.message
+
+
+def test_compute_of_a_trial_imports_no_pandas_matplotlib_or_scipy(tmp_path):
+    """``pibench compute`` on a trial reads with numpy, keeps the table as arrays and draws with
+    Pillow: the libraries whose imports alone took longer than the PIs are not loaded."""
+    code = ("import sys\n"
+            "from pi_algorithms.cli import main\n"
+            f"assert main(['compute', '--robot', {str(REEMC_ROBOT_YAML)!r}, {str(TRIAL)!r}, {str(tmp_path)!r}]) == 0\n"
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'pandas', 'scipy', 'matplotlib', 'tqdm'}))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
+    assert (tmp_path / "balance.png").stat().st_size > 20_000 and (tmp_path / "metrics.csv").is_file()

@@ -12,9 +12,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from pi_algorithms.registry import list_programs
+    from pi_algorithms.registry import program_catalog
 
-    for program in list_programs():
+    for program in program_catalog():
         if args.names:
             print(program.name)
             continue

@@ -22,6 +22,9 @@ from pi_algorithms.model import SIDES, RobotModel
 MODES = ("physical", "reference")
 #: frames per block of the vectorized momentum products (bounds memory at ~2 MB per block)
 BLOCK = 512
+#: runs shorter than this show no progress bar (they take well under a second; tqdm's import alone
+#: is a tenth of one)
+PROGRESS_MIN_FRAMES = 20_000
 
 
 @dataclass
@@ -76,12 +79,17 @@ def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
     return a, True
 
 
+def _progress_bar(frames: int):
+    from tqdm import tqdm
+
+    return tqdm(total=frames, unit="frame", desc="dynamics", file=sys.stderr)
+
+
 def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physical",
                              progress: bool = False) -> FrameQuantities:
     """Run the Pinocchio pass over all frames of ``run`` (see module docstring); ``progress``
-    shows a tqdm bar on stderr."""
+    shows a tqdm bar on stderr (runs of at least ``PROGRESS_MIN_FRAMES`` frames)."""
     import pinocchio as pin
-    from tqdm import tqdm
 
     acc, derived = base_acceleration(run, mode)
     model, data = robot.model, robot.model.createData()
@@ -102,10 +110,11 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     dag = np.empty((BLOCK, 6, nv))
     q_all, v_all = run.q, run.v
     dccrba, omi, data_com = pin.dccrba, data.oMi, data.com
-    bar = tqdm(total=n, unit="frame", desc="dynamics", file=sys.stderr, disable=not progress)
+    bar = _progress_bar(n) if progress and n >= PROGRESS_MIN_FRAMES else None
     for start in range(0, n, BLOCK):
         stop = min(start + BLOCK, n)
-        bar.update(stop - start)
+        if bar is not None:
+            bar.update(stop - start)
         for i in range(start, stop):
             dccrba(model, data, q_all[i], v_all[i])
             ag[i - start] = data.Ag
@@ -119,7 +128,8 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
         momentum[start:stop] = np.einsum("nij,nj->ni", ag[:k], v_block)
         rate[start:stop] = (np.einsum("nij,nj->ni", ag[:k], a_block)
                             + np.einsum("nij,nj->ni", dag[:k], v_block))
-    bar.close()
+    if bar is not None:
+        bar.close()
     poses = {key: joint_pose[joints.index(model.frames[fid].parentJoint)]
              @ model.frames[fid].placement.homogeneous for key, fid in frames.items()}
     rotations = {key: pose[:, :3, :3] for key, pose in poses.items()}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import codecs
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -125,16 +126,20 @@ _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-
 
 
 def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
-    """Columns and values when every cell is a finite number (pandas' C parser, ~8x faster than
-    the text path); None otherwise."""
-    import pandas as pd
-
-    try:
-        frame = pd.read_csv(path, sep=sep, dtype=float, **_CSV_OPTIONS)
-    except ValueError:  # a non-numeric cell or a malformed row (ParserError is a ValueError)
+    """Columns and values when every cell is a finite number (numpy's C parser, correctly rounded,
+    no pandas import); None otherwise (an empty, non-numeric or non-finite cell, a row of another
+    length, no data rows)."""
+    with path.open(encoding="utf-8-sig") as handle:
+        columns = [c.strip() for c in handle.readline().rstrip("\r\n").split(sep)]
+        try:
+            with warnings.catch_warnings():  # "input contained no data": reported below
+                warnings.simplefilter("ignore", UserWarning)
+                values = np.loadtxt(handle, delimiter=sep, dtype=np.float64, comments=None, ndmin=2)
+        except ValueError:  # a non-numeric cell or a malformed row
+            return None
+    if values.shape[0] == 0 or values.shape[1] != len(columns) or not np.isfinite(values).all():
         return None
-    values = frame.to_numpy()
-    return ([c.strip() for c in frame.columns], values) if np.isfinite(values).all() else None
+    return columns, values
 
 
 def parse_text(path: Path, sep: str) -> pd.DataFrame:

@@ -7,7 +7,9 @@ inside), the normalized centroidal angular momentum (1/s) and, when recorded, th
 Long runs are reduced to what the figure can show before drawing: each time series to its minimum
 and maximum per column of ``TIME_BINS`` (the envelope a line of every sample would paint), each
 trajectory to the points that move to another cell of a ``TRAJECTORY_GRID`` x ``TRAJECTORY_GRID``
-grid over its range. Legends sit at fixed places (no search over the data).
+grid over its range. Legends sit at fixed places (no search over the data). The picture is drawn
+with ``outputs.raster`` (Pillow), not matplotlib: the import and layout of a matplotlib figure
+cost about 1.5 s, longer than computing a trial's PIs.
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ POINTS = (("zmp", "ZMP"), ("cop", "CoP"), ("cp", "capture point"), ("fpe", "FPE"
 TIME_BINS = 2000
 #: cells per axis of the grid a trajectory is thinned on (> the ~650 pixels of the x-y axes)
 TRAJECTORY_GRID = 2000
+#: picture size (pixels) and the layout of the three time panels on the right
+WIDTH, HEIGHT = 1320, 715
+RIGHT_LEFT, RIGHT_WIDTH, PANEL_HEIGHT, PANEL_STEP = 650, 655, 180, 228
 
 
 def envelope(time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS) -> tuple[np.ndarray, np.ndarray]:
@@ -60,53 +65,57 @@ def thin_trajectory(x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID) -
 def support_polygon_at(result, frame: int) -> np.ndarray:
     """Convex hull (M, 2), m, world x-y, of the usable soles in contact at ``frame`` (both feet
     when the contact columns say neither), from the feet placements of the Pinocchio pass."""
-    fq, robot, table = result.quantities, result.robot, result.metrics
-    sides = [s for s in SIDES if bool(table[f"contact_{s}"].iloc[frame])] or list(SIDES)
+    fq, robot, table = result.quantities, result.robot, result.table
+    sides = [s for s in SIDES if bool(table[f"contact_{s}"][frame])] or list(SIDES)
     corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
     return convex_hull_vertices(np.vstack(corners)[:, :2])
 
 
 def plot_run(result, path: str | Path) -> Path:
-    """Write the PNG at ``path`` (matplotlib, Agg backend) and return its path."""
-    import matplotlib
+    """Write the PNG (``WIDTH`` x ``HEIGHT`` pixels, ``outputs.raster``) at ``path``; return its path."""
+    from pi_algorithms.outputs.raster import COLORS, Canvas, Panel, equal_aspect, limits
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    table, time = result.metrics, result.metrics["time"].to_numpy()
-    fig = plt.figure(figsize=(12, 6.5), layout="constrained")
-    grid = fig.add_gridspec(3, 2, width_ratios=(1, 1.4))
-    over_bos = fig.add_subplot(grid[:, 0])
+    table, time = result.table, result.table["time"]
+    canvas = Canvas(WIDTH, HEIGHT)
     hull = support_polygon_at(result, 0)
-    over_bos.fill(hull[:, 0], hull[:, 1], color="0.88", edgecolor="0.4",
-                  label=f"base of support at t = {time[0]:.2f} s")
-    for prefix, label in POINTS:
-        over_bos.plot(*thin_trajectory(table[f"{prefix}_x"].to_numpy(), table[f"{prefix}_y"].to_numpy()),
-                      lw=1, label=label)
-    over_bos.set(xlabel="x [m]", ylabel="y [m]", aspect="equal", title="Trajectories over the BoS")
-    over_bos.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3)
+    paths = [thin_trajectory(table[f"{p}_x"], table[f"{p}_y"]) for p, _ in POINTS]
+    box = (90, 45, 440, 560)
+    xlim, ylim = equal_aspect(limits(hull[:, 0], *(x for x, _ in paths)),
+                              limits(hull[:, 1], *(y for _, y in paths)), box[2], box[3])
+    over_bos = Panel(canvas, box, xlim, ylim)
+    over_bos.fill(hull[:, 0], hull[:, 1], "#e0e0e0", "#666666")
+    for (x, y), color in zip(paths, COLORS):
+        over_bos.line(x, y, color)
+    over_bos.finish("x [m]", "y [m]", "Trajectories over the BoS")
+    canvas.legend((box[0] + box[2] / 2, box[1] + box[3] + 45),
+                  [(f"base of support at t = {time[0]:.2f} s", "#e0e0e0", "patch"),
+                   *((label, color, "line") for (_, label), color in zip(POINTS, COLORS))],
+                  columns=3, anchor="mt")
 
-    distances = fig.add_subplot(grid[0, 1])
-    for prefix, label in POINTS:
-        distances.plot(*envelope(time, table[f"d_bos_{prefix}"].to_numpy()), lw=1, label=label)
-    distances.axhline(0.0, color="k", lw=0.8)
-    distances.set(ylabel="distance to BoS [m]", title="> 0 inside the base of support")
-    distances.legend(fontsize=8, ncol=4, loc="upper right")
-
-    momentum = fig.add_subplot(grid[1, 1], sharex=distances)
-    for axis in "xyz":
-        momentum.plot(*envelope(time, table[f"am_{axis}"].to_numpy()), lw=1, label=f"L{axis} / (m l²)")
-    momentum.set(ylabel="[1/s]")
-    momentum.legend(fontsize=8, ncol=3, loc="upper right")
-
-    chair = fig.add_subplot(grid[2, 1], sharex=distances)
-    if "chair_force" in table and np.isfinite(table["chair_force"]).any():
-        chair.plot(*envelope(time, table["chair_force"].to_numpy()), color="k", lw=1)
-    else:
-        chair.text(0.5, 0.5, "no chair force recorded", ha="center", va="center",
-                   transform=chair.transAxes)
-    chair.set(xlabel="time [s]", ylabel="chair force [N]")
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    series = [
+        ("distance to BoS [m]", "> 0 inside the base of support",
+         [(label, table[f"d_bos_{p}"]) for p, label in POINTS], 4),
+        ("[1/s]", "", [(f"L{a} / (m l²)", table[f"am_{a}"]) for a in "xyz"], 3),
+    ]
+    chair = table["chair_force"] if "chair_force" in table else np.full(len(time), np.nan)
+    time_range = limits(time, margin=0.04)
+    for k, (ylabel, title, lines, columns) in enumerate(series):
+        reduced = [(label, *envelope(time, values)) for label, values in lines]
+        panel = Panel(canvas, (RIGHT_LEFT, 30 + k * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT), time_range,
+                      limits(*(v for _, _, v in reduced)))
+        if k == 0:
+            panel.hline(0.0)
+        for (_, t, v), color in zip(reduced, COLORS):
+            panel.line(t, v, color)
+        panel.finish(ylabel=ylabel, title=title)
+        canvas.legend((RIGHT_LEFT + RIGHT_WIDTH - 4, 34 + k * PANEL_STEP),
+                      [(label, color, "line") for (label, _, _), color in zip(reduced, COLORS)], columns)
+    box = (RIGHT_LEFT, 30 + 2 * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT)
+    recorded = np.isfinite(chair).any()
+    t, force = envelope(time, chair)
+    panel = Panel(canvas, box, time_range, limits(force) if recorded else (0.0, 1.0))
+    panel.line(t, force, "black")
+    panel.finish("time [s]", "chair force [N]")
+    if not recorded:
+        canvas.text((box[0] + box[2] / 2, box[1] + box[3] / 2), "no chair force recorded")
+    return canvas.save(path)

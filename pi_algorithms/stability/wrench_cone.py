@@ -21,6 +21,7 @@ plus the normalized rays, keeping the facets through the origin.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -348,6 +349,20 @@ def canonical_contacts(key: tuple) -> list[Contact]:
             for corners, rotation, friction in key]
 
 
+#: canonical cones kept (``canonical_cone``): a few MB at about 100 faces each
+CONE_CACHE_SIZE = 4096
+
+
+@lru_cache(maxsize=CONE_CACHE_SIZE)
+def canonical_cone(key: tuple) -> np.ndarray:
+    """Face matrix (F, 6), read-only, of the contacts ``key`` stands for (``canonical_contacts``),
+    wrenches taken at the key's origin. A function of the key alone, so it is kept: the frames of
+    one run, and the runs of one protocol, repeat most contact geometries (standing, seated)."""
+    faces = contact_wrench_cone(canonical_contacts(key), np.zeros(3))
+    faces.setflags(write=False)
+    return faces
+
+
 def rounding_bound(normal_force, margin, friction, reach):
     """Bound (N) on the change of an inside margin (``margin`` >= 0, N) by the canonical geometry,
     for contacts whose normals are parallel (feet on level ground, a seat): ``c (F_n + margin)``
@@ -405,7 +420,7 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     potential = np.full(n, np.nan)
     for key, members in groups.items():
         idx = np.asarray(members)
-        m = cone_margin(face_distances(contact_wrench_cone(canonical_contacts(key), np.zeros(3)), w_local[idx]))
+        m = cone_margin(face_distances(canonical_cone(key), w_local[idx]))
         margin[idx] = m.margin
         potential[idx] = m.potential
     normal_force = np.maximum(w_local[:, 2], 0.0)  # along the first contact's normal, N
