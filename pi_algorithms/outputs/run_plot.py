@@ -93,14 +93,14 @@ def plot_run(result, path: str | Path) -> Path:
                               limits(hull[:, 1], *(y for _, y in paths)), box[2], box[3])
     over_bos = Panel(canvas, box, xlim, ylim)
     over_bos.fill(hull[:, 0], hull[:, 1], "#e0e0e0", "#666666")
-    for (x, y), color in zip(paths, COLORS, strict=True):
+    for (x, y), color in zip(paths, COLORS, strict=False):
         over_bos.line(x, y, color)
     over_bos.finish("x [m]", "y [m]", "Trajectories over the BoS")
     canvas.legend(
         (box[0] + box[2] / 2, box[1] + box[3] + 45),
         [
             (f"base of support at t = {time[0]:.2f} s", "#e0e0e0", "patch"),
-            *((label, color, "line") for (_, label), color in zip(POINTS, COLORS, strict=True)),
+            *((label, color, "line") for (_, label), color in zip(POINTS, COLORS, strict=False)),
         ],
         columns=3,
         anchor="mt",
@@ -123,12 +123,12 @@ def plot_run(result, path: str | Path) -> Path:
         )
         if k == 0:
             panel.hline(0.0)
-        for (_, t, v), color in zip(reduced, COLORS, strict=True):
+        for (_, t, v), color in zip(reduced, COLORS, strict=False):
             panel.line(t, v, color)
         panel.finish(ylabel=ylabel, title=title)
         canvas.legend(
             (RIGHT_LEFT + RIGHT_WIDTH - 4, 34 + k * PANEL_STEP),
-            [(label, color, "line") for (label, _, _), color in zip(reduced, COLORS, strict=True)],
+            [(label, color, "line") for (label, _, _), color in zip(reduced, COLORS, strict=False)],
             columns,
         )
     box = (RIGHT_LEFT, 30 + 2 * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT)
