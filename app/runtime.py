@@ -7,15 +7,13 @@ from dataclasses import dataclass, field
 from sqlalchemy import Engine
 from sqlalchemy.orm import sessionmaker
 
-from app.api.ratelimit import RateLimiter
 from app.core.config import Settings
+from app.core.ratelimit import RateLimiter
 from app.db.migrate import upgrade
 from app.db.session import make_engine, make_sessionmaker
 from app.jobs.backend import EmbeddedBackend, JobBackend, PollingBackend
-from app.jobs.executor import JobExecutor
 from app.jobs.queue import JobQueue
-from app.jobs.runners import make_runner
-from app.jobs.worker import Worker, worker_name
+from app.jobs.worker import Worker, make_worker
 from app.services import isolation
 from app.services.accounts import LocalAdmin, ensure_local_admin
 from app.services.protocols import sync_protocols
@@ -71,9 +69,7 @@ class Runtime:
 
     def make_worker(self, backend: JobBackend, suffix: str = "") -> Worker:
         """A job worker of this process on ``backend`` (name: host, pid and ``suffix``)."""
-        executor = JobExecutor(self.sessions, self.store, self.settings, make_runner(self.settings))
-        return Worker(backend, executor, worker_name(suffix), self.settings.poll_seconds,
-                      self.settings.sweep_seconds)
+        return make_worker(backend, self.sessions, self.store, self.settings, suffix)
 
     def close(self) -> None:
         """Stop the job backend and the isolation pool, dispose of the database engine."""

@@ -42,9 +42,9 @@ from hypothesis import HealthCheck, settings
 from test_api_fixtures import make_settings
 from test_api_serve import serve
 
-from app.jobs.workdir import locked_dir
 from app.runtime import Runtime
 from app.storage.filestore import LOOSE_TEMP_SECONDS
+from app.storage.workdir import locked_dir
 
 MAX_RSS_GROWTH = 200 * MiB
 CASES = all_cases()

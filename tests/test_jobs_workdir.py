@@ -10,12 +10,12 @@ import subprocess
 import sys
 import time
 
-from app.jobs.workdir import GRACE_SECONDS, LOCK, job_dir, remove_orphans
+from app.storage.workdir import GRACE_SECONDS, LOCK, job_dir, remove_orphans
 
 HOLDER = """
 import sys, time
 from pathlib import Path
-from app.jobs.workdir import job_dir
+from app.storage.workdir import job_dir
 with job_dir(Path(sys.argv[1]), 7) as path:
     print(path, flush=True)
     time.sleep(60)

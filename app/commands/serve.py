@@ -59,10 +59,10 @@ def main(args: argparse.Namespace) -> int:
     import uvicorn
     from sqlalchemy.exc import OperationalError
 
+    from app.commands.samples import load_sample_experiments
     from app.core.config import Settings
     from app.main import create_app
     from app.runtime import Runtime
-    from app.services.samples import load_sample_experiments
 
     overrides = {}
     if Settings().auth == "auto":

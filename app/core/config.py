@@ -118,7 +118,7 @@ class Settings(BaseSettings):
 
     @property
     def work_root(self) -> Path:
-        """Root of the per-job temp dirs (see app.jobs.workdir)."""
+        """Root of the per-job temp dirs (see app.storage.workdir)."""
         return self.job_work_dir or Path(tempfile.gettempdir()) / "pibench-jobs"
 
     @property

@@ -43,6 +43,10 @@ class Robot(Base):
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     files: Mapped[list[RobotFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
 
+    def file_keys(self) -> list[tuple[str, str]]:
+        """``(name, storage_key)`` of the robot's files, for materialising its folder."""
+        return [(f.name, f.file.storage_key) for f in self.files]
+
 
 class RobotFile(Base):
     """One file of a robot (its role: robot_yaml, urdf or mesh), stored in the file store."""
@@ -97,6 +101,10 @@ class Run(Base):
     retract_reason: Mapped[str | None] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
     files: Mapped[list[RunFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+    def input_keys(self) -> list[tuple[str, str]]:
+        """``(file name, storage key)`` of each input file of the run."""
+        return [(f.name, f.file.storage_key) for f in self.files if f.kind == "input"]
     jobs: Mapped[list[Job]] = relationship(lazy="selectin", order_by="Job.id")
 
 

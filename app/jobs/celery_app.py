@@ -69,10 +69,20 @@ def make_celery(
     app.conf.update(celery_config(settings, celery_settings))
     app.pibench_settings = settings  # read by the tasks and the sweeper of app.jobs.celery_backend
     app.pibench_celery_settings = celery_settings
-    from app.jobs import celery_backend  # noqa: PLC0415 - registers the tasks and the sweeper
+    from app.jobs import celery_backend  # the backend module imports this one
 
     celery_backend.register(app)
     return app
 
 
-celery_app = make_celery()
+
+def __getattr__(name: str) -> Celery:
+    """``celery -A app.jobs.celery_app`` looks up the module's ``app``: it is made from the
+    environment on that first access, not when the module is imported (``celery_app`` is the same
+    app).
+    """
+    if name not in ("app", "celery_app"):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    app = make_celery()
+    globals().update(app=app, celery_app=app)
+    return app

@@ -20,13 +20,15 @@ import logging
 import os
 import threading
 from collections.abc import Sequence
+from dataclasses import dataclass
 from datetime import timedelta
 
 from celery import Celery, bootsteps
 from kombu.exceptions import ChannelError
 from kombu.exceptions import OperationalError as KombuOperationalError
-from sqlalchemy import select
+from sqlalchemy import Engine, select
 from sqlalchemy.exc import InterfaceError, OperationalError
+from sqlalchemy.orm import sessionmaker
 
 from app.core.config import Settings
 from app.db.base import utcnow
@@ -34,7 +36,7 @@ from app.db.models import Job
 from app.db.session import make_engine, make_sessionmaker
 from app.jobs.backend import JobBackend
 from app.jobs.queue import JobQueue
-from app.runtime import Runtime
+from app.jobs.worker import make_worker
 from app.storage.filestore import FileStore
 
 log = logging.getLogger("pibench.celery")
@@ -100,38 +102,59 @@ class CeleryBackend(JobBackend):
 
 # ------------------------------------------------------------------ worker side
 
-_runtime: Runtime | None = None
-_runtime_pid: int | None = None
-_runtime_lock = threading.Lock()
 
+@dataclass
+class WorkerProcess:
+    """The job wiring of one Celery worker process: database, file store, queue and backend
+    (no migration: the API migrates on start).
+    """
 
-def _fresh_lock_after_fork() -> None:
-    """A pool process forked while the sweeper thread held the lock must not inherit it held."""
-    global _runtime_lock
-    _runtime_lock = threading.Lock()
+    settings: Settings
+    engine: Engine
+    sessions: sessionmaker
+    store: FileStore
+    backend: CeleryBackend
 
-
-os.register_at_fork(after_in_child=_fresh_lock_after_fork)
-
-
-def connect(settings: Settings, app: Celery) -> Runtime:
-    """The service wiring for a worker process, without migrating (the API migrates on start)."""
-    engine = make_engine(settings.db_url)
-    sessions = make_sessionmaker(engine)
-    queue = JobQueue(sessions, settings.lease_seconds)
-    return Runtime(settings, engine, sessions, FileStore(settings.store_dir), queue,
+    @classmethod
+    def connect(cls, settings: Settings, app: Celery) -> WorkerProcess:
+        """Open the database and the file store of ``settings`` for the tasks of ``app``."""
+        engine = make_engine(settings.db_url)
+        sessions = make_sessionmaker(engine)
+        queue = JobQueue(sessions, settings.lease_seconds)
+        return cls(settings, engine, sessions, FileStore(settings.store_dir),
                    CeleryBackend(queue, settings, app))
 
 
-def worker_runtime(app: Celery) -> Runtime:
-    """This process's runtime; a forked pool process drops the parent's connections unclosed."""
-    global _runtime, _runtime_pid
-    with _runtime_lock:
-        if _runtime_pid != os.getpid():
-            if _runtime is not None:
-                _runtime.engine.dispose(close=False)  # the parent's sockets: not ours to close
-            _runtime, _runtime_pid = connect(app.pibench_settings, app), os.getpid()
-        return _runtime
+class ProcessWiring:
+    """Per-process ``WorkerProcess`` of a Celery app: made on first use in each process, so a
+    forked pool process drops its parent's connections (unclosed: the parent's sockets) and makes
+    its own. ``register`` attaches one to the app and resets its lock after a fork.
+    """
+
+    def __init__(self, app: Celery) -> None:
+        self.app = app
+        self.process: WorkerProcess | None = None
+        self.pid: int | None = None
+        self.lock = threading.Lock()
+
+    def after_fork(self) -> None:
+        """A pool process forked while the sweeper thread held the lock must not inherit it held."""
+        self.lock = threading.Lock()
+
+    def get(self) -> WorkerProcess:
+        """This process's wiring, made on first use."""
+        with self.lock:
+            if self.pid != os.getpid():
+                if self.process is not None:
+                    self.process.engine.dispose(close=False)
+                self.process = WorkerProcess.connect(self.app.pibench_settings, self.app)
+                self.pid = os.getpid()
+            return self.process
+
+
+def worker_process(app: Celery) -> WorkerProcess:
+    """The ``WorkerProcess`` of this process for ``app`` (see ``ProcessWiring``)."""
+    return app.pibench_wiring.get()
 
 
 def run_job(app: Celery, job_id: int) -> str:
@@ -139,18 +162,19 @@ def run_job(app: Celery, job_id: int) -> str:
     lost meanwhile: outcome dropped) or ``"skipped"`` (not queued: done, running elsewhere,
     cancelled).
     """
-    runtime = worker_runtime(app)
-    worker = runtime.make_worker(runtime.backend, "celery")
-    claim = runtime.backend.claim(worker.worker_id, job_id)
+    process = worker_process(app)
+    worker = make_worker(process.backend, process.sessions, process.store, process.settings,
+                         "celery")
+    claim = process.backend.claim(worker.worker_id, job_id)
     if claim is None:
-        with runtime.sessions() as session:
+        with process.sessions() as session:
             status = session.scalar(select(Job.status).where(Job.id == job_id))
         log.info("job %s skipped: %s", job_id, status or "unknown job")
         return "skipped"
     log.info(
         "job %s (%s) attempt %s on %s", job_id, claim.pi_program, claim.attempt, worker.worker_id
     )
-    if worker.executor.execute(claim, runtime.backend):
+    if worker.executor.execute(claim, process.backend):
         log.info("job %s finished", job_id)
         return "finished"
     log.warning("job %s lost its lease meanwhile: outcome dropped", job_id)
@@ -164,7 +188,7 @@ def sweep_loop(app: Celery, stop: threading.Event) -> None:
     settings: Settings = app.pibench_settings
     while not stop.wait(settings.sweep_seconds):
         try:
-            backend = worker_runtime(app).backend
+            backend = worker_process(app).backend
             requeued = backend.sweep()
             if requeued:
                 log.warning("re-queued job(s) %s: their worker stopped heartbeating", requeued)
@@ -199,8 +223,10 @@ class SweeperStep(bootsteps.StartStopStep):
 
 
 def register(app: Celery) -> None:
-    """Add the ``pibench.run_job`` task and the sweeper to ``app``."""
+    """Add the ``pibench.run_job`` task, the sweeper and the per-process wiring to ``app``."""
     celery_settings = app.pibench_celery_settings
+    app.pibench_wiring = ProcessWiring(app)
+    os.register_at_fork(after_in_child=app.pibench_wiring.after_fork)
 
     @app.task(
         name=RUN_JOB,

@@ -10,15 +10,13 @@ import yaml
 from sqlalchemy.orm import sessionmaker
 
 from app.core.config import Settings
-from app.db.models import Experiment, Run
+from app.db.models import Experiment, Robot, Run
 from app.jobs.outputs import collect_outputs
 from app.jobs.queue import Claim, JobOutcome
 from app.jobs.runners import Runner, RunSpec
-from app.jobs.workdir import job_dir, remove_orphans
-from app.services.pi_core import materialize
-from app.services.robots import get_robot, robot_file_keys
-from app.services.runs import CONDITION_YAML, run_input_keys
 from app.storage.filestore import FileStore
+from app.storage.names import CONDITION_YAML
+from app.storage.workdir import job_dir, remove_orphans
 from pi_algorithms.errors import InputError
 
 
@@ -58,10 +56,10 @@ class JobExecutor:
         """The run's files, the robot's files and ``condition.yaml`` in ``dest``."""
         with self.sessions() as session:
             run = session.get(Run, run_id)
-            robot = get_robot(session, session.get(Experiment, run.experiment_id).robot_id)
-            keys = robot_file_keys(robot) + run_input_keys(run)
+            robot = session.get(Robot, session.get(Experiment, run.experiment_id).robot_id)
+            keys = robot.file_keys() + run.input_keys()
             condition = dict(run.condition)
-        paths = materialize(self.store, keys, dest)
+        paths = self.store.materialize(keys, dest)
         (dest / CONDITION_YAML).write_text(yaml.safe_dump(condition))
         return [*paths, dest / CONDITION_YAML]
 

@@ -16,7 +16,7 @@ from sqlalchemy.orm import sessionmaker
 
 from app.db.base import utcnow
 from app.db.models import Job, Result, RunFile
-from app.services.files import register_blob
+from app.storage.files import register_blob
 from app.storage.filestore import Blob
 
 ACTIVE = ("queued", "running")

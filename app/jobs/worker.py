@@ -10,8 +10,13 @@ import socket
 import threading
 import time
 
+from sqlalchemy.orm import sessionmaker
+
+from app.core.config import Settings
 from app.jobs.backend import JobBackend
 from app.jobs.executor import JobExecutor
+from app.jobs.runners import make_runner
+from app.storage.filestore import FileStore
 
 log = logging.getLogger("pibench.worker")
 
@@ -55,3 +60,13 @@ class Worker:
             except Exception:  # database down or similar: log, back off, keep serving
                 log.exception("worker loop error")
                 stop.wait(self.poll_seconds)
+
+
+def make_worker(backend: JobBackend, sessions: sessionmaker, store: FileStore, settings: Settings,
+                suffix: str = "") -> Worker:
+    """A job worker of this process on ``backend``: the runner of ``settings`` behind a
+    ``JobExecutor`` (worker name: host, pid and ``suffix``).
+    """
+    executor = JobExecutor(sessions, store, settings, make_runner(settings))
+    return Worker(backend, executor, worker_name(suffix), settings.poll_seconds,
+                  settings.sweep_seconds)

@@ -5,29 +5,16 @@ Every ``InputError`` becomes an ``Invalid`` (HTTP 422) carrying its file/row/col
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from app.core.errors import Invalid
 from app.services.urdf import check_urdf
-from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.robot_config import load_robot_config
 from pi_algorithms.model.robot_model import RobotModel
 from pi_algorithms.registry import classify_inputs
-
-
-def materialize(store: FileStore, files: Iterable[tuple[str, str]], dest: Path) -> list[Path]:
-    """Copy ``(name, storage_key)`` blobs into ``dest`` under their (already validated) names."""
-    dest.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, key in files:
-        path = dest / name
-        store.copy_to(key, path)
-        paths.append(path)
-    return paths
 
 
 def invalid_from(exc: InputError) -> Invalid:

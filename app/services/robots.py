@@ -12,10 +12,10 @@ from app.core.errors import Invalid
 from app.db.models import Robot, RobotFile
 from app.services import audit, pi_core
 from app.services.access import Principal
-from app.services.files import register_blob
 from app.services.isolation import run_isolated
 from app.services.lookup import get_or_not_found
 from app.services.pagination import Page, paginate
+from app.storage.files import register_blob
 from app.storage.filestore import FileStore
 from app.storage.names import safe_name
 from app.storage.uploads import NamedBlob, store_uploads
@@ -81,7 +81,7 @@ def create_robot(
                 "file names of robot.yaml, the URDF and the meshes must differ", field="meshes"
             )
         folder = scratch.folder("robot")
-        pi_core.materialize(store, [(f.name, f.blob.key) for f in files[:2]], folder)
+        store.materialize([(f.name, f.blob.key) for f in files[:2]], folder)
         facts = run_isolated(settings, "the robot", pi_core.check_robot, folder / ROBOT_YAML,
                              folder / urdf_name, names[2:], settings.max_urdf_links)
         files = [NamedBlob(f.name, scratch.promote(f.blob)) for f in files]
@@ -110,11 +110,6 @@ def list_robots(session: Session, limit: int, offset: int, name: str | None = No
     if name:
         stmt = stmt.where(Robot.name == name)
     return paginate(session, stmt, limit, offset)
-
-
-def robot_file_keys(robot: Robot) -> list[tuple[str, str]]:
-    """``(name, storage_key)`` of the robot's files, for materialising its folder."""
-    return [(f.name, f.file.storage_key) for f in robot.files]
 
 
 def robot_urdf_name(robot: Robot) -> str:

@@ -15,18 +15,18 @@ from app.core.errors import Invalid
 from app.db.models import Experiment, Job, Protocol, Run, RunFile
 from app.services import audit, pi_core
 from app.services.access import Principal, writable
-from app.services.files import register_blob
 from app.services.isolation import run_isolated
 from app.services.lookup import get_or_not_found
 from app.services.pagination import Page, paginate
 from app.services.protocols import parsed_protocol
-from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys, robot_urdf_name
+from app.services.robots import ROBOT_YAML, get_robot, robot_urdf_name
+from app.storage.files import register_blob
 from app.storage.filestore import FileStore
+from app.storage.names import CONDITION_YAML
 from app.storage.uploads import NamedBlob, store_uploads
 from pi_algorithms.errors import InputError
 from pi_algorithms.safe_yaml import load_yaml_mapping
 
-CONDITION_YAML = "condition.yaml"
 ACTIVE = ("queued", "running")
 
 
@@ -108,8 +108,8 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
         _check_condition(spec, condition)
         _check_required_files(spec, [*given, CONDITION_YAML, *(f.name for f in robot.files)])
         robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
-        pi_core.materialize(store, robot_file_keys(robot), robot_dir)
-        pi_core.materialize(store, [(f.name, f.blob.key) for f in given.values()], run_dir)
+        store.materialize(robot.file_keys(), robot_dir)
+        store.materialize([(f.name, f.blob.key) for f in given.values()], run_dir)
         (run_dir / CONDITION_YAML).write_text(yaml.safe_dump(condition))
         run_isolated(settings, "the run", pi_core.validate_run, robot_dir / ROBOT_YAML,
                      robot_dir / robot_urdf_name(robot), run_dir)
@@ -157,6 +157,3 @@ def run_status(jobs: list[Job]) -> str:
     return "failed"
 
 
-def run_input_keys(run: Run) -> list[tuple[str, str]]:
-    """``(file name, storage key)`` of each input file of ``run``."""
-    return [(f.name, f.file.storage_key) for f in run.files if f.kind == "input"]

@@ -2,7 +2,7 @@
 
 Uploads go to a request's scratch folder first (``FileStore.scratch``, below ``<root>/tmp``): a
 rejected request leaves nothing behind, and only the blobs of an accepted one are promoted into
-``objects/``. Scratch folders are locked by their process (``app.jobs.workdir``); the ones of a
+``objects/``. Scratch folders are locked by their process (``app.storage.workdir``); the ones of a
 killed process are swept by ``FileStore.sweep`` (at start and with every new scratch folder).
 """
 
@@ -13,14 +13,14 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
 from app.core.errors import TooLarge
-from app.jobs.workdir import locked_dir, remove_orphans
+from app.storage.workdir import locked_dir, remove_orphans
 
 CHUNK = 1024 * 1024
 #: a temp file of a direct ``put`` (job outputs, samples) older than this is a killed writer's (s)
@@ -106,6 +106,16 @@ class FileStore:
     def copy_to(self, key: str, dest: Path) -> None:
         """Copy the blob ``key`` to the file ``dest``."""
         shutil.copyfile(self.path(key), dest)
+
+    def materialize(self, files: Iterable[tuple[str, str]], dest: Path) -> list[Path]:
+        """Copy ``(name, storage_key)`` blobs into ``dest`` under their (validated) names."""
+        dest.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for name, key in files:
+            path = dest / name
+            self.copy_to(key, path)
+            paths.append(path)
+        return paths
 
 
 class Scratch:

@@ -7,6 +7,9 @@ import re
 
 from app.core.errors import Invalid
 
+#: the run condition file of a run folder (EUROBENCH), beside the data files
+CONDITION_YAML = "condition.yaml"
+
 _SAFE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,127}$")
 _MEDIA = {".csv": "text/csv", ".yaml": "application/yaml", ".yml": "application/yaml",
           ".urdf": "application/xml", ".xml": "application/xml", ".zip": "application/zip",

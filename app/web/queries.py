@@ -13,7 +13,7 @@ from sqlalchemy import ColumnElement, select
 from sqlalchemy.orm import Session
 
 from app.db.models import Experiment, Robot
-from app.services.pi_core import invalid_from, materialize
+from app.services.pi_core import invalid_from
 from app.services.robots import ROBOT_YAML
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
@@ -65,8 +65,8 @@ def plot_data(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, 
                else np.ones(len(frame), dtype=bool) for side in ("l", "r")}
     with store.scratch() as scratch:  # swept at the next start if this process is killed
         robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
-        materialize(store, robot_files, robot_dir)
-        materialize(store, run_files, run_dir)
+        store.materialize(robot_files, robot_dir)
+        store.materialize(run_files, run_dir)
         try:
             bos = support_polygons(robot_dir / ROBOT_YAML, run_dir, contact)
         except InputError as exc:

@@ -279,8 +279,8 @@ def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, princip
     text = queries.plot_data(
         runtime.store,
         metrics.file.storage_key,
-        tuple(robots.robot_file_keys(robot)),
-        tuple(runs.run_input_keys(run)),
+        tuple(robot.file_keys()),
+        tuple(run.input_keys()),
     )
     return Response(text, media_type="application/json", headers={"Cache-Control": "max-age=86400"})
 

@@ -21,7 +21,8 @@ from app.services.access import Principal, system_principal
 from app.services.experiments import create_experiment
 from app.services.protocols import parsed_protocol
 from app.services.robots import create_robot
-from app.services.runs import CONDITION_YAML, create_run
+from app.services.runs import create_run
+from app.storage.names import CONDITION_YAML
 from pi_algorithms.errors import InputError
 
 SAMPLE_DIR = REPO_ROOT / "sample_data" / "reemc_sts"
