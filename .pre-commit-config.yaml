@@ -8,3 +8,9 @@ repos:
         entry: python3 -m ruff check --force-exclude
         language: system
         types: [python]
+      - id: mypy
+        name: mypy (files and options in pyproject.toml)
+        entry: python3 -m mypy
+        language: system
+        types: [python]
+        pass_filenames: false

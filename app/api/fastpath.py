@@ -48,7 +48,7 @@ class CachedViews:
         match = _RUN_VIEW.fullmatch(scope.get("raw_path") or scope["path"].encode())
         hot = match and HOT_VIEWS.get((match[2] or b"", scope.get("query_string", b"")))
         runtime = getattr(scope["app"].state, "runtime", None) if hot else None
-        if runtime is None:
+        if runtime is None or not hot or match is None:
             return None, b""
         name, media_type, metrics = hot
         cache = runtime.metrics_views if metrics else runtime.views

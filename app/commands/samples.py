@@ -49,7 +49,10 @@ def sample_trials(sample_dir: Path = SAMPLE_DIR) -> dict[str, list[Path]]:
 
 def sample_owner(runtime: Runtime) -> Principal:
     """The caller the bundled samples are created as: the local admin."""
-    return system_principal(runtime.local_admin.lab_id, runtime.local_admin.user_id)
+    admin = runtime.local_admin
+    if admin is None:
+        raise RuntimeError("the bundled samples need the local admin (made by Runtime.create)")
+    return system_principal(admin.lab_id, admin.user_id)
 
 
 def load_sample_robot(runtime: Runtime) -> Robot:

@@ -7,6 +7,7 @@ import gc
 import ipaddress
 import sys
 from pathlib import Path
+from typing import Any
 
 HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner by default)"
 
@@ -64,7 +65,7 @@ def main(args: argparse.Namespace) -> int:
     from app.main import create_app
     from app.runtime import Runtime
 
-    overrides = {}
+    overrides: dict[str, Any] = {}
     if Settings().auth == "auto":
         overrides["auth"] = "local" if is_loopback(args.host) else "tokens"
     if args.data_dir is not None:

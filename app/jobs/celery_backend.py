@@ -144,12 +144,13 @@ class ProcessWiring:
     def get(self) -> WorkerProcess:
         """This process's wiring, made on first use."""
         with self.lock:
-            if self.pid != os.getpid():
-                if self.process is not None:
-                    self.process.engine.dispose(close=False)
-                self.process = WorkerProcess.connect(self.app.pibench_settings, self.app)
-                self.pid = os.getpid()
-            return self.process
+            process = self.process
+            if process is None or self.pid != os.getpid():
+                if process is not None:  # the parent's sockets: not ours to close
+                    process.engine.dispose(close=False)
+                process = WorkerProcess.connect(self.app.pibench_settings, self.app)
+                self.process, self.pid = process, os.getpid()
+        return process
 
 
 def worker_process(app: Celery) -> WorkerProcess:

@@ -55,8 +55,8 @@ class JobExecutor:
     def write_inputs(self, run_id: int, dest: Path) -> list[Path]:
         """The run's files, the robot's files and ``condition.yaml`` in ``dest``."""
         with self.sessions() as session:
-            run = session.get(Run, run_id)
-            robot = session.get(Robot, session.get(Experiment, run.experiment_id).robot_id)
+            run = session.get_one(Run, run_id)
+            robot = session.get_one(Robot, session.get_one(Experiment, run.experiment_id).robot_id)
             keys = robot.file_keys() + run.input_keys()
             condition = dict(run.condition)
         paths = self.store.materialize(keys, dest)

@@ -60,10 +60,10 @@ class JobQueue:
         pick = select(Job.id).where(Job.status == "queued")
         if job_id is not None:
             pick = pick.where(Job.id == job_id)
-        pick = pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
+        oldest = pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
         now = utcnow()
         token = f"{worker_id}/{uuid.uuid4().hex[:12]}"
-        stmt = (update(Job).where(Job.id == pick, Job.status == "queued")
+        stmt = (update(Job).where(Job.id == oldest, Job.status == "queued")
                 .values(status="running", attempts=Job.attempts + 1, lease_owner=token,
                         lease_expires_at=now + self.lease, heartbeat_at=now, started_at=now,
                         finished_at=None, exit_code=None, error=None)

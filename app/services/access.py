@@ -105,7 +105,7 @@ def writable(
 def readable_run(session: Session, principal: Principal, run_id: int) -> Run:
     """The run if its experiment is readable (else 404)."""
     run = get_or_not_found(session, Run, run_id, "run")
-    experiment = session.get(Experiment, run.experiment_id)
+    experiment = session.get_one(Experiment, run.experiment_id)
     if not principal.can_read(experiment):
         raise NotFound(f"run {run_id} does not exist", run_id=run_id)
     return run

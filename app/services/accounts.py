@@ -14,6 +14,7 @@ import secrets
 from dataclasses import dataclass
 from datetime import timedelta
 from pathlib import Path
+from typing import TypeVar
 
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
@@ -26,6 +27,9 @@ from app.db.models import ApiToken, Lab, User, WebSession
 from app.services import audit
 from app.services.access import SCOPES, Principal, system_principal
 from app.services.lookup import get_or_not_found
+
+#: a row with a unique ``name``
+Named = TypeVar("Named", Lab, User)
 
 TOKEN_PREFIX = "pib_"
 LOCAL_LAB = "local"
@@ -72,12 +76,12 @@ def _check_name(name: str, what: str) -> str:
     return name
 
 
-def _named(session: Session, model: type[Lab] | type[User], name: str) -> Lab | User | None:
+def _named(session: Session, model: type[Named], name: str) -> Named | None:
     """The lab or user called ``name`` (names are unique), or None."""
     return session.scalar(select(model).where(model.name == name))
 
 
-def _by_name(session: Session, model: type[Lab] | type[User], name: str, what: str) -> Lab | User:
+def _by_name(session: Session, model: type[Named], name: str, what: str) -> Named:
     row = _named(session, model, name)
     if row is None:
         raise NotFound(f"{what} {name!r} does not exist", **{what: name})

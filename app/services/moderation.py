@@ -10,14 +10,14 @@ from app.core.errors import Conflict
 from app.db.base import utcnow
 from app.db.models import Experiment, Robot, Run
 from app.services import audit
-from app.services.access import Principal, check_owner, readable_run, writable
+from app.services.access import Owned, Principal, check_owner, readable_run, writable
 
 
-def update(session: Session, principal: Principal, model: type[Robot] | type[Experiment], key: int,
-           what: str, name: str | None, published: bool | None) -> Robot | Experiment:
+def update(session: Session, principal: Principal, model: type[Owned], key: int,
+           what: str, name: str | None, published: bool | None) -> Owned:
     """Rename and/or (un)publish a robot or experiment the principal may change."""
     row = writable(session, principal, model, key, what)
-    changes = {}
+    changes: dict[str, list] = {}
     if name is not None and name != row.name:
         changes["name"] = [row.name, name]
         row.name = name
@@ -37,7 +37,7 @@ def update_experiment(session: Session, principal: Principal, experiment_id: int
     """
     if published:
         experiment = writable(session, principal, Experiment, experiment_id, "experiment")
-        robot = session.get(Robot, experiment.robot_id)
+        robot = session.get_one(Robot, experiment.robot_id)
         if not robot.published:
             raise Conflict(
                 f"publish robot {robot.id} first: a published experiment shows its robot",

@@ -45,11 +45,11 @@ def check_upload(session: Session, settings: Settings, lab_id: int | None, incom
     if is_run and settings.lab_runs_per_day:
         since = utcnow() - DAY
         recent = select(Run.created_at).where(Run.lab_id == lab_id, Run.created_at > since)
-        count = session.scalar(select(func.count()).select_from(recent.subquery()))
+        count = session.scalar(select(func.count()).select_from(recent.subquery())) or 0
         if count >= settings.lab_runs_per_day:
             oldest = session.scalar(select(func.min(Run.created_at)).where(Run.lab_id == lab_id,
                                                                            Run.created_at > since))
-            wait = (as_utc(oldest) + DAY - utcnow()).total_seconds()
+            wait = (as_utc(oldest) + DAY - utcnow()).total_seconds() if oldest else 0.0
             raise TooManyRequests(f"the lab uploaded {count} runs in the last 24 h, its quota is "
                                   f"{settings.lab_runs_per_day}", retry_after=max(wait, 1.0),
                                   runs_per_day=settings.lab_runs_per_day)

@@ -31,7 +31,7 @@ def precedence(session: Session, run: Run) -> list[str]:
     protocol_id = session.scalar(
         select(Experiment.protocol_id).where(Experiment.id == run.experiment_id)
     )
-    preferred = session.get(Protocol, protocol_id).pi_programs
+    preferred = session.get_one(Protocol, protocol_id).pi_programs
     return [*preferred, *(j.pi_program for j in run.jobs if j.pi_program not in preferred)]
 
 
@@ -97,7 +97,8 @@ def run_file(session: Session, run_id: int, name: str) -> RunFile:
     rank = {program: i for i, program in enumerate(precedence(session, run))}
     programs = {job.id: job.pi_program for job in run.jobs}
     matches = sorted((f for f in run.files if f.name == name),
-                     key=lambda f: -1 if f.kind == "input" else rank[programs[f.job_id]])
+                     key=lambda f: -1 if f.kind == "input" or f.job_id is None
+                     else rank[programs[f.job_id]])
     if not matches:
         raise NotFound(f"run {run_id} has no file {name!r}", run_id=run_id, file=name)
     return matches[0]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import BinaryIO
+from typing import IO
 
 from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
@@ -23,7 +23,7 @@ from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.robot_config import model_reference
 from pi_algorithms.safe_yaml import load_yaml_mapping
 
-Upload = tuple[str | None, BinaryIO]
+Upload = tuple[str | None, IO[bytes]]
 ROBOT_YAML = "robot.yaml"
 
 

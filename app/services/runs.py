@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import fnmatch
 import math
-from typing import Any, BinaryIO
+from collections.abc import Sequence
+from typing import IO, Any
 
 import yaml
 from sqlalchemy import select
@@ -77,7 +78,7 @@ def _check_required_files(protocol, names: list[str]) -> None:
 
 
 def create_run(session: Session, store: FileStore, settings: Settings, owner: Principal,
-               experiment_id: int, uploads: list[tuple[str | None, BinaryIO]],
+               experiment_id: int, uploads: Sequence[tuple[str | None, IO[bytes]]],
                condition: dict[str, Any]) -> Run:
     """Store, validate (in a parse worker) and record a run with its queued jobs, in an experiment
     ``owner`` may change: all or nothing, no blob kept for a rejected run. The run belongs to the
@@ -88,7 +89,7 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
         raise Invalid(
             "no files: send the run's files in the repeatable field 'files'", field="files"
         )
-    protocol = session.get(Protocol, experiment.protocol_id)
+    protocol = session.get_one(Protocol, experiment.protocol_id)
     spec = parsed_protocol(protocol)
     robot = get_robot(session, experiment.robot_id)
     with store.scratch() as scratch:

@@ -145,7 +145,12 @@ def check_urdf(data: bytes, urdf_name: str, mesh_names: Iterable[str], max_links
         raise Invalid(f"{urdf_name}: not a valid URDF model: {exc}", file=urdf_name,
                       field="urdf") from None
     errors: list = []
-    if not model.validate(lambda found: not errors.extend(found) and not found):
+
+    def collect(found: list) -> bool:
+        errors.extend(found)
+        return not found
+
+    if not model.validate(collect):
         raise Invalid(f"{urdf_name}: not a valid URDF model: " + "; ".join(map(str, errors)),
                       file=urdf_name, field="urdf")
     available = set(mesh_names)

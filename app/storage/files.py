@@ -21,6 +21,6 @@ def register_blob(session: Session, blob: Blob, name: str) -> StoredFile:
             row = StoredFile(sha256=blob.sha256, size=blob.size, media_type=media_type(name),
                              storage_key=blob.key)
             session.add(row)
-    except IntegrityError:
-        row = session.scalar(select(StoredFile).where(StoredFile.sha256 == blob.sha256))
+    except IntegrityError:  # a concurrent insert won: its row
+        row = session.scalars(select(StoredFile).where(StoredFile.sha256 == blob.sha256)).one()
     return row

@@ -17,7 +17,7 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO
+from typing import IO
 
 from app.core.errors import TooLarge
 from app.storage.workdir import locked_dir, remove_orphans
@@ -43,13 +43,13 @@ class FileStore:
         (self.root / "tmp").mkdir(parents=True, exist_ok=True)
         (self.root / "objects").mkdir(parents=True, exist_ok=True)
 
-    def put(self, source: BinaryIO, limit: int, name: str = "upload") -> Blob:
+    def put(self, source: IO[bytes], limit: int, name: str = "upload") -> Blob:
         """Stream ``source`` into the store; ``TooLarge`` (nothing kept) beyond ``limit`` bytes."""
         return self._write(
             source, limit, name, lambda sha: f"objects/{sha[:2]}/{sha}", self.root / "tmp"
         )
 
-    def _write(self, source: BinaryIO, limit: int, name: str, key_of, tmp_dir: Path) -> Blob:
+    def _write(self, source: IO[bytes], limit: int, name: str, key_of, tmp_dir: Path) -> Blob:
         """Stream ``source`` to a temp file in ``tmp_dir``, then move it to ``key_of(sha256)``."""
         digest = hashlib.sha256()
         size = 0
@@ -127,7 +127,7 @@ class Scratch:
         self.store, self.path = store, path
         self.prefix = path.relative_to(store.root).as_posix()
 
-    def put(self, source: BinaryIO, limit: int, name: str = "upload") -> Blob:
+    def put(self, source: IO[bytes], limit: int, name: str = "upload") -> Blob:
         """Like ``FileStore.put``, into the scratch folder (readable through the store by its
         key).
         """

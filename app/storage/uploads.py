@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import zipfile
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import PurePosixPath
-from typing import BinaryIO
+from typing import IO
 
 from app.core.errors import Invalid, TooLarge
 from app.storage.filestore import Blob, FileStore, Scratch
@@ -55,7 +56,7 @@ class _Budget:
         return blob
 
 
-def store_uploads(store: FileStore | Scratch, uploads: list[tuple[str | None, BinaryIO]],
+def store_uploads(store: FileStore | Scratch, uploads: Sequence[tuple[str | None, IO[bytes]]],
                   max_file_bytes: int, max_files: int, field: str = "files",
                   max_total_bytes: int | None = None) -> list[NamedBlob]:
     """Store each upload; a ``*.zip`` upload is expanded into its members. Names must be unique;
@@ -77,7 +78,7 @@ def store_uploads(store: FileStore | Scratch, uploads: list[tuple[str | None, Bi
     return out
 
 
-def _expand_zip(store: FileStore | Scratch, name: str, fileobj: BinaryIO, max_file_bytes: int,
+def _expand_zip(store: FileStore | Scratch, name: str, fileobj: IO[bytes], max_file_bytes: int,
                 budget: _Budget) -> list[NamedBlob]:
     try:
         archive = zipfile.ZipFile(fileobj)

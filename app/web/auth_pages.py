@@ -105,13 +105,13 @@ async def logout(request: Request) -> Response:
         if cookie:
             with runtime.sessions() as session:
                 principal = accounts.principal_for_session(session, cookie)
-        if principal is not None and not hmac.compare_digest(
-            form.get("csrf_token", ""), principal.csrf
+        if principal is not None and not (
+            principal.csrf and hmac.compare_digest(form.get("csrf_token", ""), principal.csrf)
         ):
             raise Forbidden("missing or wrong CSRF token: reload the page and log out again")
     except ServiceError as exc:
         return _refuse(exc)
-    if principal is not None:
+    if principal is not None and cookie:
         with runtime.sessions() as session:
             accounts.logout(session, cookie)
     response = RedirectResponse("/", status_code=303)

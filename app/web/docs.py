@@ -5,16 +5,14 @@ script).
 
 from __future__ import annotations
 
-from importlib import util
-from pathlib import Path
-
 from fastapi import APIRouter, Request
 from fastapi.responses import FileResponse, HTMLResponse
 
 from app.core.errors import NotFound
+from app.core.packages import package_dir
 
 ASSETS = {"swagger-ui-bundle.js": "text/javascript", "swagger-ui.css": "text/css"}
-SWAGGER_DIR = Path(util.find_spec("fastapi_offline").origin).parent / "static"
+SWAGGER_DIR = package_dir("fastapi_offline") / "static"
 PAGE = """<!doctype html>
 <html lang="en">
 <head>

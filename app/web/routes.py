@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import gzip
 from functools import lru_cache
-from importlib import metadata, util
+from importlib import metadata
 from pathlib import Path
 from typing import Annotated
 
@@ -21,6 +21,7 @@ from jinja2 import pass_context
 
 from app.api.deps import RuntimeDep, SessionDep
 from app.core.errors import NotFound, ServiceError
+from app.core.packages import package_dir
 from app.db.models import Experiment, Robot
 from app.schemas.resources import experiment_out, robot_out, run_out
 from app.services import protocols, results, robots, runs, summary
@@ -32,7 +33,7 @@ HERE = Path(__file__).resolve().parent
 STATIC_DIR = HERE / "static"
 #: the Plotly bundle shipped inside the installed ``plotly`` package (no CDN)
 PLOTLY_JS = "plotly.min.js"
-PLOTLY_FILE = Path(util.find_spec("plotly").origin).parent / "package_data" / PLOTLY_JS
+PLOTLY_FILE = package_dir("plotly") / "package_data" / PLOTLY_JS
 #: run page: status polling period while jobs are active, ms
 POLL_MS = 1000
 RECENT_EXPERIMENTS = 10
@@ -235,7 +236,7 @@ def run_page(request: Request, run_id: int, session: SessionDep, principal: Prin
     """Page of one run: status, PI values, plots over the base of support, files."""
     run = readable_run(session, principal, run_id)
     status = runs.run_status(run.jobs)
-    experiment = session.get(Experiment, run.experiment_id)
+    experiment = session.get_one(Experiment, run.experiment_id)
     protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
     values = results.run_results(session, run_id)[0] if status not in runs.ACTIVE else {}
     main_pis, other_pis = views.pi_rows(values, protocol.get("pis", [])) if values else ([], [])
@@ -275,7 +276,7 @@ def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, princip
     metrics = metrics_file(run)
     if metrics is None:
         raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id)
-    robot = robots.get_robot(session, session.get(Experiment, run.experiment_id).robot_id)
+    robot = robots.get_robot(session, session.get_one(Experiment, run.experiment_id).robot_id)
     text = queries.plot_data(
         runtime.store,
         metrics.file.storage_key,

@@ -35,7 +35,7 @@ def page_principal(request: Request) -> Principal:
             user = session.get(User, runtime.local_admin.user_id)
             cookie = accounts.start_session(session, runtime.settings, user)
             session.commit()
-            principal = accounts.principal_for_session(session, cookie)
+            principal = accounts.principal_for_session(session, cookie) or principal
         request.state.new_session = cookie
         request.state.principal = principal
     return reader(request, principal)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from datetime import datetime
 from numbers import Real
 from typing import Any
@@ -23,9 +24,10 @@ def num(value: Any, digits: int = 3) -> Any:
         return value
     if isinstance(value, int):
         return str(value)
-    if not math.isfinite(value):
+    number = float(value)
+    if not math.isfinite(number):
         return "—"
-    return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.{digits}e}"
+    return f"{number:.{digits}g}" if abs(number) < 1e5 else f"{number:.{digits}e}"
 
 
 def when(value: datetime | str | None) -> Markup | str:
@@ -167,7 +169,7 @@ def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
     return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
 
 
-def validation_message(errors: list[dict]) -> str:
+def validation_message(errors: Sequence[Any]) -> str:
     """FastAPI's request validation errors as one sentence: "run_id 'abc': Input should be ..."."""
     parts = []
     for error in errors:

@@ -55,6 +55,8 @@ def create_token(body: TokenIn, session: SessionDep, principal: WriterDep):
     user_id = body.user_id if body.user_id is not None else principal.user_id
     if user_id != principal.user_id and not principal.is_admin:
         raise Forbidden("only admins make tokens of other users")
+    if user_id is None:
+        raise Forbidden("this caller has no user account: name the token's user_id")
     user = get_or_not_found(session, User, user_id, "user")
     new = accounts.create_token(session, principal, user, body.scope, body.name)
     return NewTokenOut(**TokenOut.model_validate(new.row).model_dump(), token=new.secret)

@@ -14,5 +14,5 @@ router = APIRouter(tags=["health"])
 def health(session: SessionDep, runtime: RuntimeDep) -> dict:
     """Liveness + database reachability."""
     session.execute(text("SELECT 1"))
-    return {"status": "ok", "database": session.bind.dialect.name,
+    return {"status": "ok", "database": session.get_bind().dialect.name,
             "runner": runtime.settings.runner, "job_backend": type(runtime.backend).__name__}

@@ -18,6 +18,8 @@ _LOCK_KEY = 774_211_505
 def run_migrations_online() -> None:
     """Apply the migrations on a connection to the configured database (Alembic's online mode)."""
     url = context.config.get_main_option("sqlalchemy.url")
+    if url is None:
+        raise RuntimeError("alembic config has no sqlalchemy.url (app.db.migrate.alembic_config)")
     engine = make_engine(url)
     with engine.connect() as conn:
         postgres = conn.dialect.name == "postgresql"

@@ -107,7 +107,7 @@ class DockerRunner(Runner):
         try:
             exit_code, error = self._wait(container, spec)
             log = container.logs(stdout=True, stderr=True)
-            if error is None and exit_code != 0:
+            if error is None and exit_code is not None and exit_code != 0:
                 error = self._memory_error(container, exit_code)
         finally:
             container.remove(force=True)
