@@ -32,7 +32,7 @@ from sqlalchemy.orm import sessionmaker
 
 from app.core.config import Settings
 from app.db.base import utcnow
-from app.db.models import Job
+from app.db.models import Job, JobStatus
 from app.db.session import make_engine, make_sessionmaker
 from app.jobs.backend import JobBackend
 from app.jobs.queue import JobQueue
@@ -92,7 +92,7 @@ class CeleryBackend(JobBackend):
             ids = list(
                 session.scalars(
                     select(Job.id)
-                    .where(Job.status == "queued", Job.created_at < cutoff)
+                    .where(Job.status == JobStatus.QUEUED, Job.created_at < cutoff)
                     .order_by(Job.id)
                 )
             )

@@ -15,11 +15,9 @@ from sqlalchemy import select, update
 from sqlalchemy.orm import sessionmaker
 
 from app.db.base import utcnow
-from app.db.models import Job, Result, RunFile
+from app.db.models import ACTIVE_STATUSES, Job, JobStatus, Result, RunFile
 from app.storage.files import register_blob
 from app.storage.filestore import Blob
-
-ACTIVE = ("queued", "running")
 
 
 @dataclass(frozen=True)
@@ -57,14 +55,14 @@ class JobQueue:
 
     def claim(self, worker_id: str, job_id: int | None = None) -> Claim | None:
         """Lease the oldest queued job (or ``job_id`` if still queued); None when there is none."""
-        pick = select(Job.id).where(Job.status == "queued")
+        pick = select(Job.id).where(Job.status == JobStatus.QUEUED)
         if job_id is not None:
             pick = pick.where(Job.id == job_id)
         oldest = pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
         now = utcnow()
         token = f"{worker_id}/{uuid.uuid4().hex[:12]}"
-        stmt = (update(Job).where(Job.id == oldest, Job.status == "queued")
-                .values(status="running", attempts=Job.attempts + 1, lease_owner=token,
+        stmt = (update(Job).where(Job.id == oldest, Job.status == JobStatus.QUEUED)
+                .values(status=JobStatus.RUNNING, attempts=Job.attempts + 1, lease_owner=token,
                         lease_expires_at=now + self.lease, heartbeat_at=now, started_at=now,
                         finished_at=None, exit_code=None, error=None)
                 .returning(Job.id, Job.run_id, Job.pi_program, Job.attempts)
@@ -78,7 +76,7 @@ class JobQueue:
     def heartbeat(self, claim: Claim) -> bool:
         """Extend the lease; False when the job was cancelled or the lease was lost."""
         now = utcnow()
-        stmt = (update(Job).where(Job.id == claim.job_id, Job.status == "running",
+        stmt = (update(Job).where(Job.id == claim.job_id, Job.status == JobStatus.RUNNING,
                                   Job.lease_owner == claim.token)
                 .values(heartbeat_at=now, lease_expires_at=now + self.lease)
                 .execution_options(synchronize_session=False))
@@ -87,13 +85,17 @@ class JobQueue:
 
     def finish(self, claim: Claim, outcome: JobOutcome) -> bool:
         """Record the outcome (results and output files on success) if the lease still holds."""
-        status = "succeeded" if outcome.error is None else "failed"
+        status = JobStatus.SUCCEEDED if outcome.error is None else JobStatus.FAILED
         return self._finish(claim, outcome, status)
 
     def _finish(self, claim: Claim, outcome: JobOutcome, status: str) -> bool:
         stmt = (
             update(Job)
-            .where(Job.id == claim.job_id, Job.status == "running", Job.lease_owner == claim.token)
+            .where(
+                Job.id == claim.job_id,
+                Job.status == JobStatus.RUNNING,
+                Job.lease_owner == claim.token,
+            )
             .values(
                 status=status,
                 finished_at=utcnow(),
@@ -123,7 +125,7 @@ class JobQueue:
     @staticmethod
     def _cancelled_log(claim: Claim, outcome: JobOutcome):
         """Keep the log (and exit code) of the attempt a cancel stopped; no results."""
-        return (update(Job).where(Job.id == claim.job_id, Job.status == "cancelled",
+        return (update(Job).where(Job.id == claim.job_id, Job.status == JobStatus.CANCELLED,
                                   Job.lease_owner == claim.token)
                 .values(lease_owner=None, exit_code=outcome.exit_code, log=outcome.log,
                         error=outcome.error, runner=outcome.runner, program=outcome.program,
@@ -133,16 +135,20 @@ class JobQueue:
     def sweep(self) -> list[int]:
         """Re-queue running jobs whose lease expired (or fail them after ``max_attempts``)."""
         now = utcnow()
-        expired = (Job.status == "running", Job.lease_expires_at < now)
+        expired = (Job.status == JobStatus.RUNNING, Job.lease_expires_at < now)
         lost = "lease expired: the worker stopped heartbeating"
-        requeue = (update(Job).where(*expired, Job.attempts < Job.max_attempts)
-                   .values(status="queued", lease_owner=None, lease_expires_at=None, error=lost)
-                   .returning(Job.id).execution_options(synchronize_session=False))
+        requeue = (
+            update(Job)
+            .where(*expired, Job.attempts < Job.max_attempts)
+            .values(status=JobStatus.QUEUED, lease_owner=None, lease_expires_at=None, error=lost)
+            .returning(Job.id)
+            .execution_options(synchronize_session=False)
+        )
         give_up = (
             update(Job)
             .where(*expired, Job.attempts >= Job.max_attempts)
             .values(
-                status="failed",
+                status=JobStatus.FAILED,
                 lease_owner=None,
                 lease_expires_at=None,
                 finished_at=now,
@@ -159,17 +165,27 @@ class JobQueue:
         """Cancel a queued or running job (a running one is stopped at its next heartbeat). The
         lease owner stays recorded until that attempt reports, so its log is kept.
         """
-        stmt = (update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE))
-                .values(status="cancelled", finished_at=utcnow(), lease_expires_at=None)
+        stmt = (update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE_STATUSES))
+                .values(status=JobStatus.CANCELLED, finished_at=utcnow(), lease_expires_at=None)
                 .execution_options(synchronize_session=False))
         with self.sessions.begin() as session:
             return session.execute(stmt).rowcount == 1
 
     def retry(self, job_id: int) -> bool:
         """Queue a failed or cancelled job again with a fresh attempt budget."""
-        stmt = (update(Job).where(Job.id == job_id, Job.status.in_(("failed", "cancelled")))
-                .values(status="queued", attempts=0, error=None, exit_code=None, finished_at=None,
-                        started_at=None, lease_owner=None)
-                .execution_options(synchronize_session=False))
+        stmt = (
+            update(Job)
+            .where(Job.id == job_id, Job.status.in_((JobStatus.FAILED, JobStatus.CANCELLED)))
+            .values(
+                status=JobStatus.QUEUED,
+                attempts=0,
+                error=None,
+                exit_code=None,
+                finished_at=None,
+                started_at=None,
+                lease_owner=None,
+            )
+            .execution_options(synchronize_session=False)
+        )
         with self.sessions.begin() as session:
             return session.execute(stmt).rowcount == 1

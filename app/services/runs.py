@@ -13,7 +13,7 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings
 from app.core.errors import Invalid
-from app.db.models import Experiment, Job, Protocol, Run, RunFile
+from app.db.models import ACTIVE_STATUSES, Experiment, Job, JobStatus, Protocol, Run, RunFile
 from app.services import audit, pi_core
 from app.services.access import Principal, writable
 from app.services.isolation import run_isolated
@@ -27,8 +27,6 @@ from app.storage.names import CONDITION_YAML
 from app.storage.uploads import NamedBlob, store_uploads
 from pi_algorithms.errors import InputError
 from pi_algorithms.safe_yaml import load_yaml_mapping
-
-ACTIVE = ("queued", "running")
 
 
 def parse_condition_value(text: str) -> Any:
@@ -146,15 +144,15 @@ def run_ids(session: Session, experiment_id: int) -> list[int]:
     return list(session.scalars(select(Run.id).where(Run.experiment_id == experiment_id)))
 
 
-def run_status(jobs: list[Job]) -> str:
+def run_status(jobs: list[Job]) -> JobStatus:
     """``succeeded`` when every job did; ``queued``/``running`` while any is active; else
     ``failed``.
     """
     statuses = {job.status for job in jobs}
-    if not jobs or statuses == {"succeeded"}:
-        return "succeeded"
-    if statuses & set(ACTIVE):
-        return "running" if statuses - {"queued"} else "queued"
-    return "failed"
+    if not jobs or statuses == {JobStatus.SUCCEEDED}:
+        return JobStatus.SUCCEEDED
+    if statuses & set(ACTIVE_STATUSES):
+        return JobStatus.RUNNING if statuses - {JobStatus.QUEUED} else JobStatus.QUEUED
+    return JobStatus.FAILED
 
 

@@ -8,7 +8,7 @@ from typing import Any
 from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
 
-from app.db.models import Experiment, Robot, Run
+from app.db.models import Experiment, JobStatus, Robot, Run
 from app.services.experiments import get_experiment
 from app.services.protocols import get_protocol, parsed_protocol
 from app.services.results import merged_results
@@ -33,7 +33,7 @@ def _finished_runs(session: Session, experiment_id: int, protocol: Protocol
         problem = _condition_problem(protocol, run.condition)
         if problem:
             skipped.append({"run_id": run.id, "reason": problem})
-        elif status == "succeeded":
+        elif status == JobStatus.SUCCEEDED:
             finished.append(run)
     pis = merged_results(session, finished)
     return [(run.condition, pis[run.id]) for run in finished], counts, skipped
@@ -63,8 +63,14 @@ def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
     protocol = parsed_protocol(get_protocol(session, experiment.protocol_id))
     runs, counts, skipped = _finished_runs(session, experiment_id, protocol)
     summary = summarize_experiment(protocol, runs)
-    return {"experiment_id": experiment.id, "robot_id": experiment.robot_id, "runs": counts,
-            "complete": set(counts) <= {"succeeded"} and not skipped, "skipped": skipped, **summary}
+    return {
+        "experiment_id": experiment.id,
+        "robot_id": experiment.robot_id,
+        "runs": counts,
+        "complete": set(counts) <= {JobStatus.SUCCEEDED} and not skipped,
+        "skipped": skipped,
+        **summary,
+    }
 
 
 def leaderboard(session: Session, protocol_id: str,

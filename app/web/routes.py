@@ -22,7 +22,7 @@ from jinja2 import pass_context
 from app.api.deps import RuntimeDep, SessionDep
 from app.core.errors import NotFound, ServiceError
 from app.core.packages import package_dir
-from app.db.models import Experiment, Robot
+from app.db.models import ACTIVE_STATUSES, Experiment, Robot
 from app.schemas.resources import experiment_out, robot_out, run_out
 from app.services import protocols, results, robots, runs, summary
 from app.services.access import Principal, readable, readable_run, visible
@@ -238,7 +238,7 @@ def run_page(request: Request, run_id: int, session: SessionDep, principal: Prin
     status = runs.run_status(run.jobs)
     experiment = session.get_one(Experiment, run.experiment_id)
     protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
-    values = results.run_results(session, run_id)[0] if status not in runs.ACTIVE else {}
+    values = results.run_results(session, run_id)[0] if status not in ACTIVE_STATUSES else {}
     main_pis, other_pis = views.pi_rows(values, protocol.get("pis", [])) if values else ([], [])
     seat_off = views.scalar_value(values, views.SEAT_OFF_PI)
     metrics = metrics_file(run)
