@@ -50,6 +50,7 @@ import yaml
 from scipy.spatial.transform import Rotation
 
 from pi_algorithms.ingest.base_motion import axis_rotation
+from pi_algorithms.model import SIDE_NAMES, SIDES
 from simulation.scene import Frame, Scene
 
 _AXES = "xyz"
@@ -215,7 +216,7 @@ def contacts_section(scene: Scene) -> str:
         "value).",
         "contacts:",
     ]
-    for side, key in zip(("left", "right"), ("foot_l", "foot_r"), strict=True):
+    for side, key in zip(SIDE_NAMES.values(), ("foot_l", "foot_r"), strict=True):
         g = m.geom(f"{side}_sole").id
         rot = np.empty(9)
         mujoco.mju_quat2Mat(rot, m.geom_quat[g])
@@ -273,15 +274,15 @@ def _write_atomically(path: Path, content: bytes) -> None:
 def _ground_truth(rec: dict[str, np.ndarray], hands: bool):
     cols = ["cop_x", "cop_y", "floor_fx", "floor_fy", "floor_fz"]
     parts = [rec["cop"], rec["floor_force"]]
-    for k, side in enumerate("lr"):
+    for k, side in enumerate(SIDES):
         cols += [f"{side}foot_{c}" for c in ("fx", "fy", "fz", "mx", "my", "mz")]
         parts.append(rec["foot_wrench"][:, k])
-    for k, side in enumerate("lr"):
+    for k, side in enumerate(SIDES):
         cols += [f"{side}foot_contacts", f"{side}foot_slip"]
         parts += [rec["foot_points"][:, k:k + 1], rec["foot_slip"][:, k:k + 1]]
     cols += ["chair_fx", "chair_fy", "chair_fz"]
     parts.append(rec["chair_force"])
-    for k, side in enumerate("lr" if hands else ""):
+    for k, side in enumerate(SIDES if hands else ()):
         cols += [f"{side}hand_{c}" for c in ("fx", "fy", "fz")]
         parts.append(rec["hand_force"][:, k])
     cols += ["com_x", "com_y", "com_z"]

@@ -17,6 +17,7 @@ from app.services.pi_core import invalid_from
 from app.services.robots import ROBOT_YAML
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
+from pi_algorithms.model import SIDES
 
 #: metrics.csv columns the run plots draw (chair* columns are added when present)
 PLOT_COLUMNS = ("time", "zmp_x", "zmp_y", "cop_x", "cop_y", "cp_x", "cp_y", "fpe_x", "fpe_y",
@@ -62,7 +63,7 @@ def plot_data(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, 
     split = json.loads(frame[names].to_json(orient="split", double_precision=6))
     columns = {name: [row[i] for row in split["data"]] for i, name in enumerate(split["columns"])}
     contact = {side: frame[f"contact_{side}"].to_numpy() > 0.5 if f"contact_{side}" in frame
-               else np.ones(len(frame), dtype=bool) for side in ("l", "r")}
+               else np.ones(len(frame), dtype=bool) for side in SIDES}
     with store.scratch() as scratch:  # swept at the next start if this process is killed
         robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
         store.materialize(robot_files, robot_dir)

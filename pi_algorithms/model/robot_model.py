@@ -15,7 +15,10 @@ from pi_algorithms.metrics.support import scale_polygon
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load Pinocchio
     import pinocchio as pin
 
+#: the feet (and hands): keys "l", "r" of every per-side mapping, and of the ``ftl``/``ftr`` roles
 SIDES = ("l", "r")
+#: a side's word in URDF link, MuJoCo geom and ground-truth column names (``leg_left_6_link``)
+SIDE_NAMES = {"l": "left", "r": "right"}
 
 
 @dataclass

@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from pi_algorithms.model import SIDES
 from pi_algorithms.stability.cop_bound import SagittalModel, drive_matrix, sagittal_alpha
 from simulation.scene import Scene
 
@@ -207,7 +208,7 @@ class SeriesElasticController:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         J = np.vstack([pin.getFrameJacobian(model, data, self.scene.robot.foot_frames[s],
-                                            pin.LOCAL_WORLD_ALIGNED) for s in "lr"])
+                                            pin.LOCAL_WORLD_ALIGNED) for s in SIDES])
         wrenches = np.linalg.lstsq(J[:, :6].T, grav[:6], rcond=None)[0]  # base rows: J_bᵀ λ = g_b
         return grav[6:] - J[:, 6:].T @ wrenches
 
@@ -348,7 +349,7 @@ class SeriesElasticController:
                     data.oMf[robot.foot_frames[s]].translation
                     + robot.sole_polygons[s] @ data.oMf[robot.foot_frames[s]].rotation.T
                 )[:, 0]
-                for s in "lr"
+                for s in SIDES
             ]
         )
         x_d = pin.centerOfMass(model, data, self.q_d)[0]

@@ -40,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 from tqdm import tqdm
 
+from pi_algorithms.model import SIDE_NAMES
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scenarios.push_recovery import (
@@ -49,7 +50,7 @@ from simulation.scenarios.push_recovery import (
     simulate,
     write_summary,
 )
-from simulation.scene import SIDES, BoxObject, Scene, SceneOptions
+from simulation.scene import BoxObject, Scene, SceneOptions
 
 HELP = "lifting a payload / pushing a table of increasing load, Abi-Farraj controller"
 HAND_FRAMES = ("hand_left_mrl_link", "hand_right_mrl_link")
@@ -82,7 +83,7 @@ class GraspScene(Scene):
         spec = super()._build_spec()
         box = spec.geom("payload")
         box.contype, box.conaffinity = 2, 2  # no common bit with the robot and the floor (1)
-        for side, link in zip(SIDES, self.options.hand_links, strict=True):
+        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
             spec.add_equality(name=f"grasp_{side}", type=mujoco.mjtEq.mjEQ_CONNECT, name1=link,
                               name2="payload", objtype=mujoco.mjtObj.mjOBJ_BODY, active=False)
         return spec
@@ -92,7 +93,7 @@ class GraspScene(Scene):
         m, d = self.model, self.data
         box = m.body("payload").id
         R, p = d.xmat[box].reshape(3, 3), d.xpos[box]
-        for side, link in zip(SIDES, self.options.hand_links, strict=True):
+        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
             eq = m.equality(f"grasp_{side}").id
             m.eq_data[eq, :3] = 0.0  # the hand link origin ...
             # ... stays where it is on the box
@@ -105,7 +106,7 @@ class GraspScene(Scene):
         """
         m, d = self.model, self.data
         out = {}
-        for side in SIDES:
+        for side in SIDE_NAMES.values():
             eq = m.equality(f"grasp_{side}").id
             rows = np.where((d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
                             & (d.efc_id[:d.nefc] == eq))[0]
@@ -122,7 +123,7 @@ class GraspScene(Scene):
         """
         out = super().external_wrenches(contacts)
         forces = self.grasp_forces()
-        for side, link in zip(SIDES, self.options.hand_links, strict=True):
+        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
             force = [forces[f"{side[0]}grasp_f{a}"] for a in "xyz"]
             out[f"payload_{side}"] = np.concatenate(
                 [force, np.zeros(3), self.data.xpos[self.model.body(link).id]]
@@ -156,7 +157,7 @@ def hand_contacts_section(scene: Scene) -> str:
     data = scene.pin_model.createData()
     pin.framesForwardKinematics(scene.pin_model, data, q)
     mu = max(m.geom_friction[m.geom("table").id, 0],
-             *(m.geom_friction[m.geom(f"{side}_hand").id, 0] for side in SIDES))
+             *(m.geom_friction[m.geom(f"{side}_hand").id, 0] for side in SIDE_NAMES.values()))
     lines = [
         "",
         "# Hand contacts of the simulated table push (simulation/scenarios/heavy_interaction.py):",

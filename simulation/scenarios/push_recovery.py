@@ -28,6 +28,7 @@ import yaml
 from tqdm import tqdm
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.model import SIDES
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import BoxObject, Scene, SceneOptions
@@ -79,10 +80,10 @@ def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) ->
             q[model.joints[model.getJointId(name)].idx_q] = value
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
-    soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in "lr"])
-    feet = [data.oMf[robot.foot_frames[s]] for s in "lr"]
+    soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in SIDES])
+    feet = [data.oMf[robot.foot_frames[s]] for s in SIDES]
     corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T
-                         for f, s in zip(feet, "lr", strict=True)])
+                         for f, s in zip(feet, SIDES, strict=True)])
     q[0] -= soles[:, 0].mean()
     q[1] -= soles[:, 1].mean()
     q[2] -= corners[:, 2].min()

@@ -43,6 +43,7 @@ from scipy.optimize import brentq, least_squares
 from scipy.spatial import ConvexHull
 from tqdm import tqdm
 
+from pi_algorithms.model import SIDE_NAMES, SIDES
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
@@ -155,7 +156,7 @@ class SitToStandPlan:
     def _set(self, q: np.ndarray, values: dict) -> np.ndarray:
         q = q.copy()
         for pattern, value in values.items():
-            for side in ("left", "right"):
+            for side in SIDE_NAMES.values():
                 q[self.index[pattern.format(s=side)]] = value
         return q
 
@@ -284,9 +285,9 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
     q0[7:] += rng.normal(0.0, pert["posture_noise"], len(q0) - 7) * _upper_body_mask(scene)
     scene.set_state(q0)
     model = scene.pin_model
-    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr")
+    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in SIDES)
     thighs = tuple(Support(model.getFrameId(THIGH_LINK.format(s=side)), False,
-                           tuple(THIGH_CONTACT)) for side in ("left", "right"))
+                           tuple(THIGH_CONTACT)) for side in SIDE_NAMES.values())
     gains = pert["gain_scale"] * np.minimum(1.0, scene.effort_limit / GAIN_EFFORT)
     controller = JointPD(scene, kp=KP * gains, kd=KD * gains, supports=feet + thighs)
     scene.robot_yaml_extra = chair_contact_section(scene)
@@ -326,7 +327,7 @@ def chair_contact_section(scene: Scene) -> str:
     the cylinder axis onto the capsule surface (thigh link frame, m).
     """
     point = THIGH_CONTACT * [1.0, scene.options.thigh_radius / THIGH_CONTACT[1], 1.0]
-    frames = ", ".join(THIGH_LINK.format(s=side) for side in ("left", "right"))
+    frames = ", ".join(THIGH_LINK.format(s=side) for side in SIDE_NAMES.values())
     return (
         "\n# Seat contact of the simulated chair (simulation/scenarios/sit_to_stand.py): the "
         "thigh\n"
@@ -447,7 +448,7 @@ class _Monitor:
             reason = "not standing upright"
         names = s.joint_names
         group = {"hip": HIP, "knee": KNEE, "ankle": ANKLE}
-        idx = {g: [names.index(p.format(s=side)) for side in ("left", "right")]
+        idx = {g: [names.index(p.format(s=side)) for side in SIDE_NAMES.values()]
                for g, p in group.items()}
         steps = max(self.rise_steps, 1)
         return {
@@ -579,7 +580,7 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
     experiment = Path(experiment)
     summary = yaml.safe_load((experiment / "summary.yaml").read_text())
     robot = RobotModel.from_config(experiment / "robot.yaml")
-    hips = [robot.joint_names.index(HIP.format(s=side)) for side in ("left", "right")]
+    hips = [robot.joint_names.index(HIP.format(s=side)) for side in SIDE_NAMES.values()]
     fig, (ax_tau, ax_cop) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(summary["levels"])))
     data = robot.model.createData()
