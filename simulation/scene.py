@@ -33,10 +33,10 @@ import numpy as np
 import pinocchio as pin
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.model import RobotModel
+from pi_algorithms.geometry import rotation_from_normal
+from pi_algorithms.model import SIDE_NAMES, SIDES, RobotModel
 
 ROBOT_GROUPS = ("left_foot", "right_foot", "thigh", "left_hand", "right_hand")
-SIDES = ("left", "right")
 #: geom thickness of the sole boxes (m), above the sole plane
 SOLE_THICKNESS = 0.02
 #: multiplies a wxyz quaternion into its conjugate (the inverse rotation)
@@ -184,10 +184,7 @@ def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
     normal = np.linalg.svd(points - centre)[2][2]
     if normal @ centre < 0:
         normal = -normal
-    u = points[1] - points[0]
-    u = u - (u @ normal) * normal
-    u /= np.linalg.norm(u)
-    w = np.cross(normal, u)
+    u, w, _ = rotation_from_normal(normal, points[1] - points[0]).T
     proj = (points - centre) @ np.stack([u, w]).T
     lo, hi = proj.min(axis=0), proj.max(axis=0)
     box_centre = centre + u * (lo[0] + hi[0]) / 2 + w * (lo[1] + hi[1]) / 2 - normal * thickness / 2
@@ -228,7 +225,7 @@ class Scene:
         self.effort_limit = self.robot.effort_limit.copy()
 
         frames = self.pin_model.frames
-        self._foot_links = [frames[self.robot.foot_frames[s]].name for s in "lr"]
+        self._foot_links = [frames[self.robot.foot_frames[s]].name for s in SIDES]
         self.model = self._build_spec().compile()
         self.data = mujoco.MjData(self.model)
         self._index()
@@ -258,13 +255,13 @@ class Scene:
 
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10, 10, 0.1],
                                 friction=[opt.foot_friction, 0.005, 0.0001])
-        for k, (side, link) in enumerate(zip(SIDES, self._foot_links, strict=True)):
+        for k, (side, link) in enumerate(zip(SIDE_NAMES.values(), self._foot_links, strict=True)):
             sole = (self.config.sole_shape_l, self.config.sole_shape_r)[k]
             centre, half, quat = sole_box(np.asarray(sole, dtype=float))
             body = spec.body(link)
             body.add_geom(name=f"{side}_sole", type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre,
                           size=half, quat=quat, friction=[opt.foot_friction, 0.005, 0.0001])
-            site = self._sensor_placement("lr"[k])
+            site = self._sensor_placement(SIDES[k])
             body.add_site(name=f"{side}_ft", pos=site.translation,
                           quat=pin.Quaternion(site.rotation).coeffs()[[3, 0, 1, 2]])
         for link in opt.thigh_links:
@@ -273,7 +270,7 @@ class Scene:
             body.add_geom(name=f"{link}_thigh", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                           fromto=[0, 0, 0, *child.pos], size=[opt.thigh_radius, 0, 0])
         if self.objects:
-            for side, link in zip(SIDES, opt.hand_links, strict=True):
+            for side, link in zip(SIDE_NAMES.values(), opt.hand_links, strict=True):
                 spec.body(link).add_geom(name=f"{side}_hand", type=mujoco.mjtGeom.mjGEOM_SPHERE,
                                          size=[opt.hand_radius, 0, 0])
         if self.chair is not None:
@@ -321,14 +318,16 @@ class Scene:
         self.dof_adr = m.jnt_dofadr[jid].copy()
         self.root_body = m.joint("root").bodyid[0]
         self.foot_body = np.array([m.body(n).id for n in self._foot_links])
-        self.sensor_site = np.array([m.site(f"{s}_ft").id for s in SIDES])
+        self.sensor_site = np.array([m.site(f"{s}_ft").id for s in SIDE_NAMES.values()])
         self.floor_geom = m.geom("floor").id
         self.chair_geom = m.geom("chair").id if self.chair is not None else -1
-        self._sole_geom = [m.geom(f"{s}_sole").id for s in SIDES]
+        self._sole_geom = [m.geom(f"{s}_sole").id for s in SIDE_NAMES.values()]
         groups = {geom: k for k, geom in enumerate(self._sole_geom)}
         groups.update({m.geom(f"{link}_thigh").id: 2 for link in self.options.thigh_links})
         if self.objects:
-            groups.update({m.geom(f"{s}_hand").id: 3 + k for k, s in enumerate(SIDES)})
+            groups.update(
+                {m.geom(f"{s}_hand").id: 3 + k for k, s in enumerate(SIDE_NAMES.values())}
+            )
         #: geom id -> index into ROBOT_GROUPS (-1: environment)
         self.geom_group = np.full(m.ngeom, -1)
         self.geom_group[list(groups)] = list(groups.values())
@@ -483,7 +482,7 @@ class Scene:
         out = {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
                for body, bid in self._pushed.items()}
         if self.objects:
-            for k, side in enumerate(SIDES):
+            for k, side in enumerate(SIDE_NAMES.values()):
                 wrench = contacts.hand_object[k].copy()
                 if np.isnan(wrench[6:]).any():
                     wrench[6:] = d.xpos[self._hand_body[k]]

@@ -32,6 +32,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.geometry import rotation_from_normal, tangent_hint
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance
 from pi_algorithms.ingest.contacts_config import ContactsConfig, parse_contacts
 from pi_algorithms.ingest.yaml_keys import KeyReader
@@ -244,17 +245,10 @@ def _hand_contact(get: KeyReader, spec, key: str) -> HandContact:
     return HandContact(
         frame=sub.string("frame"),
         point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
-        rotation=_contact_rotation(normal / np.linalg.norm(normal)),
+        # frame_R_contact: z = the normal, x = the frame's x (else y) axis projected onto the plane
+        rotation=rotation_from_normal(normal, tangent_hint(normal / np.linalg.norm(normal))),
         half_size=half_size,
         friction=sub.positive("friction") if "friction" in spec else None,
     )
 
 
-def _contact_rotation(normal: np.ndarray) -> np.ndarray:
-    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto
-    the plane.
-    """
-    axis = np.eye(3)[0] if abs(normal[0]) < 0.9 else np.eye(3)[1]
-    x = axis - (axis @ normal) * normal
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(normal, x), normal])

@@ -26,6 +26,14 @@ from functools import lru_cache
 
 import numpy as np
 
+from pi_algorithms.geometry import (
+    polygon_normal,
+    rotation_from_normal,
+    rotation_vector,
+    skew,
+    tangent_hint,
+)
+
 #: two face normals closer than this (after normalisation) are the same face
 _FACE_TOL = 1e-9
 #: a hull facet is a cone face when its plane passes this close to the origin
@@ -47,12 +55,6 @@ ORIENTATION_RESOLUTION = 3e-3
 #: corners' rounding, which the canonical geometry cannot resolve (a CoP on a sole edge, the foot
 #: tipping)
 BOUNDARY_TOLERANCE = 0.5 * GEOMETRY_RESOLUTION
-
-
-def skew(r: np.ndarray) -> np.ndarray:
-    """Cross-product matrix ``[r]x`` (3, 3) with ``[r]x @ f == r x f``."""
-    x, y, z = r
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def rectangle_face_matrix(half_length: float, half_width: float, friction: float) -> np.ndarray:
@@ -103,28 +105,18 @@ def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray
 
 
 def frames_from_normals(normals: np.ndarray) -> np.ndarray:
-    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent
-    basis.
+    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x = z x (world x,
+    or world y near x): a tangent basis fixed by the normal alone.
     """
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
-    helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    t1 = np.cross(n, helper)
-    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return np.stack([t1, np.cross(n, t1), n], axis=-1)
+    return rotation_from_normal(n, np.cross(n, tangent_hint(n)))
 
 
 def polygon_normals(corners: np.ndarray) -> np.ndarray:
-    """Upward unit normals (..., 3) of flat polygons (..., k, 3) from the cross product of
-    diagonals.
-    """
-    k = corners.shape[-2]
-    n = np.cross(
-        corners[..., k // 2, :] - corners[..., 0, :],
-        corners[..., (3 * k) // 4, :] - corners[..., k // 4, :],
-    )
-    n = np.where(n[..., 2:] < 0, -n, n)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+    """Upward unit normals (..., 3) of flat polygons (..., k, 3) (``geometry.polygon_normal``)."""
+    n = polygon_normal(corners)
+    return np.where(n[..., 2:] < 0, -n, n)
 
 
 def normalize_rows(A: np.ndarray) -> np.ndarray:
@@ -343,24 +335,7 @@ def contact_frame(contact: Contact) -> np.ndarray:
     """
     if len(contact.corners) < 2:
         return contact.rotation
-    n = contact.rotation[:, 2]
-    x = contact.corners[1] - contact.corners[0]
-    x = x - (x @ n) * n
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(n, x), n])
-
-
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Rotation vector (3,) rad (axis times angle) of a rotation matrix (3, 3)."""
-    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
-    if angle > np.pi - 1e-3:  # the axis formula below loses precision near a half turn
-        from scipy.spatial.transform import Rotation
-
-        return Rotation.from_matrix(rotation).as_rotvec()
-    skew_part = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                          rotation[1, 0] - rotation[0, 1]])
-    return skew_part * (0.5 if angle < 1e-8 else angle / (2.0 * np.sin(angle)))
+    return rotation_from_normal(contact.rotation[:, 2], contact.corners[1] - contact.corners[0])
 
 
 def _canonical_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple:

@@ -29,12 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from pi_algorithms.stability.wrench_cone import (
-    Contact,
-    contact_wrench_cone,
-    rectangle_face_matrix,
-    skew,
-)
+from pi_algorithms.geometry import skew
+from pi_algorithms.stability.wrench_cone import Contact, contact_wrench_cone, rectangle_face_matrix
 from simulation.controllers.hyon import CONTROL_PERIOD, SupportKinematics, SupportState
 from simulation.controllers.qp import INF, DenseQP, InfeasibleQP
 

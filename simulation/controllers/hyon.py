@@ -27,6 +27,8 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial import ConvexHull
 
+from pi_algorithms.geometry import polygon_frame
+from pi_algorithms.model import SIDES
 from simulation.controllers.qp import INF, InfeasibleQP, solve_qp
 
 
@@ -104,9 +106,9 @@ class SupportKinematics:
         """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole
         polygons).
         """
-        names = [robot.model.frames[robot.foot_frames[s]].name for s in "lr"]
+        names = [robot.model.frames[robot.foot_frames[s]].name for s in SIDES]
         return cls(
-            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in "lr"])
+            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in SIDES])
         )
 
     @property
@@ -150,15 +152,7 @@ def _sole_rotation(corners: np.ndarray) -> np.ndarray:
     The corners of robot.yaml run around the sole; the normal is oriented towards the foot frame
     origin (the ankle), i.e. out of the ground into the robot.
     """
-    centre = corners.mean(axis=0)
-    x = corners[1] - corners[0]
-    x /= np.linalg.norm(x)
-    n = np.cross(corners[1] - corners[0], corners[2] - corners[1])
-    n /= np.linalg.norm(n)
-    if np.dot(n, -centre) < 0:
-        n = -n
-    y = np.cross(n, x)
-    return np.column_stack([x, y, n])
+    return polygon_frame(corners, towards=np.zeros(3))
 
 
 def hull_order(points_xy: np.ndarray) -> np.ndarray:
