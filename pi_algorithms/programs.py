@@ -16,21 +16,10 @@ from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import write_pi
 from pi_algorithms.pipeline import RunResult, compute_run, write_run_outputs
 from pi_algorithms.registry import PIProgram
+from pi_algorithms.roles import RUN_ROLES
 
 REQUIRED = ("robot", "pos", "vel", "acc")
 OPTIONAL = ("urdf", "trq", "ftl", "ftr", "ext_wrench", "chair", "condition")
-RUN_ROLES = (
-    "pos",
-    "vel",
-    "acc",
-    "trq",
-    "ftl",
-    "ftr",
-    "ext_wrench",
-    "chair",
-    "reference",
-    "condition",
-)
 
 
 def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:

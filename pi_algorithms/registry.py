@@ -20,6 +20,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.roles import KINEMATIC_ROLES, OPTIONAL_FRAME_ROLES, PREFIX_ROLES, InputRole
 
 #: modules exposing ``PI_PROGRAMS``
 PROGRAM_MODULES: list[str] = [
@@ -28,21 +29,8 @@ PROGRAM_MODULES: list[str] = [
     "pi_algorithms.stability.programs",
 ]
 
-#: input role -> how a file of that role is recognised (see ``classify_inputs``)
-INPUT_ROLES = (
-    "pos",
-    "vel",
-    "acc",
-    "trq",
-    "ftl",
-    "ftr",
-    "ext_wrench",
-    "chair",
-    "reference",
-    "condition",
-    "robot",
-    "urdf",
-)
+#: every input role, in the order ``list-pis`` and the errors name them
+INPUT_ROLES = tuple(InputRole)
 
 
 #: the static list of programs (``program_catalog``)
@@ -163,10 +151,10 @@ def _role_of(name: str) -> str | None:
         return None
     if ext != "csv":
         return None
-    for role in ("chair", "reference"):
+    for role in PREFIX_ROLES:
         if stem.startswith(role):
             return role
-    for role in ("pos", "vel", "acc", "trq", "ftl", "ftr", "ext_wrench"):
+    for role in (*KINEMATIC_ROLES, *OPTIONAL_FRAME_ROLES):
         if stem == role or stem.endswith(f"_{role}"):
             return role
     return None

@@ -27,13 +27,12 @@ from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_a
 from pi_algorithms.ingest.chair_alignment import ChairFit, fit_chair_offset
 from pi_algorithms.ingest.csv_reader import Table, check_increasing, read_table
 from pi_algorithms.ingest.ext_wrench import ExternalWrenches, read_ext_wrench
+from pi_algorithms.roles import KINEMATIC_ROLES, OPTIONAL_FRAME_ROLES, PREFIX_ROLES
 from pi_algorithms.safe_yaml import load_yaml_mapping
 
 if TYPE_CHECKING:  # the model package depends on ingest, not the other way round
     from pi_algorithms.model import RobotModel
 
-KINEMATIC_FILES = ("pos", "vel", "acc")
-OPTIONAL_FILES = ("trq", "ftl", "ftr", "ext_wrench")
 WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 #: |angle| above this (rad) is taken as a unit error (degrees recorded instead of radians)
 MAX_ANGLE = 2.0 * np.pi
@@ -86,10 +85,10 @@ def find_run_files(run_dir: str | Path) -> dict[str, Path]:
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise InputError("run folder not found", file=run_dir)
-    files = {role: run_dir / f"{role}.csv" for role in KINEMATIC_FILES + OPTIONAL_FILES}
+    files = {role: run_dir / f"{role}.csv" for role in (*KINEMATIC_ROLES, *OPTIONAL_FRAME_ROLES)}
     files = {role: path for role, path in files.items()
-             if path.is_file() or role in KINEMATIC_FILES}
-    for role in ("chair", "reference"):
+             if path.is_file() or role in KINEMATIC_ROLES}
+    for role in PREFIX_ROLES:
         found = sorted(run_dir.glob(f"{role}*.csv"))
         if found:
             files[role] = found[0]
@@ -115,7 +114,7 @@ def read_run_files(
     (None: condition.yaml ``crop_to_common``, default false) the clock is cut to the span all of
     them cover instead, and ``RunData.clock_note`` says so.
     """
-    for role in KINEMATIC_FILES:
+    for role in KINEMATIC_ROLES:
         if role not in files:
             raise InputError(f"required input {role}.csv not given", file=f"{role}.csv")
     cfg = robot.config
