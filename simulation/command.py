@@ -1,6 +1,6 @@
 """``pibench generate SCENARIO ...``: MuJoCo reference datasets in the unified format.
 
-Each scenario module (imported only when chosen) exposes ``add_arguments(parser)`` and
+Each scenario module (imported only when chosen) exposes ``HELP``, ``add_arguments(parser)`` and
 ``run(args) -> int`` and writes an experiment folder: the robot files, one folder per run
 (pos/vel/acc/trq/ftl/ftr CSV, condition.yaml, ground_truth.csv, ...) and a summary.
 """
@@ -12,7 +12,8 @@ import importlib
 
 HELP = "generate MuJoCo reference datasets (sit-to-stand, push-recovery, heavy-interaction, all)"
 
-#: scenario name -> module exposing add_arguments(parser) and run(args) -> int
+#: scenario name -> module exposing HELP (its description), add_arguments(parser) and
+#: run(args) -> int
 SCENARIOS: dict[str, str] = {
     "sit-to-stand": "simulation.scenarios.sit_to_stand",
     "push-recovery": "simulation.scenarios.push_recovery",
@@ -28,9 +29,8 @@ class _LazyScenarioAction(argparse.Action):
         if not values or values[0] not in SCENARIOS:
             parser.error(f"choose a scenario: {', '.join(SCENARIOS)}")
         name, rest = values[0], values[1:]
-        sub = argparse.ArgumentParser(prog=f"{parser.prog} {name}",
-                                      description=f"pibench generate {name}")
         module = importlib.import_module(SCENARIOS[name])
+        sub = argparse.ArgumentParser(prog=f"{parser.prog} {name}", description=module.HELP)
         module.add_arguments(sub)
         sub.parse_args(rest, namespace)
         namespace.scenario_module = module

@@ -610,10 +610,6 @@ class Scene:
         return (foot_wrench.reshape(2, 2, 3) @ rot).reshape(2, 6)  # rows: R^T f, R^T tau
 
     # -- Pinocchio helpers ------------------------------------------------------------------
-    def pin_com(self, q: np.ndarray) -> np.ndarray:
-        """CoM (m, world) from Pinocchio for a Pinocchio configuration."""
-        return pin.centerOfMass(self.pin_model, self.pin_data, np.asarray(q, dtype=float))
-
     def mujoco_com(self) -> np.ndarray:
         """CoM (m, world) of the robot subtree at the current MuJoCo state (after mj_forward)."""
         return self.data.subtree_com[self.root_body].copy()

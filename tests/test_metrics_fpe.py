@@ -8,10 +8,18 @@ import pytest
 from scipy.optimize import brentq
 
 from pi_algorithms.metrics import capture_point, foot_placement_estimator, step_direction
-from pi_algorithms.metrics.fpe import fpe_residual
 
 G = 9.81
 MASS = 77.6
+
+
+def fpe_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
+    """Millard's constraint f(φ) (eq. 45), an energy (J); the arguments broadcast."""
+    c, s = np.cos(phi), np.sin(phi)
+    momentum = c * c * j_n * omega_n + c * h * mass * (s * v_k + c * v_u)
+    return (
+        momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * c * gravity_norm * h * mass
+    )
 
 
 def random_states(rng, frames):

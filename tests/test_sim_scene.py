@@ -23,6 +23,11 @@ def scene():
     return Scene(REEMC_ROBOT_YAML)
 
 
+def pin_com(scene: Scene, q: np.ndarray) -> np.ndarray:
+    """CoM (m, world) from Pinocchio for a Pinocchio configuration of the scene's robot."""
+    return pin.centerOfMass(scene.pin_model, scene.pin_data, np.asarray(q, dtype=float))
+
+
 def random_state(scene, rng):
     q = pin.randomConfiguration(scene.pin_model, -np.ones(scene.pin_model.nq),
                                 np.ones(scene.pin_model.nq))
@@ -38,7 +43,7 @@ def test_mass_and_com_agree_for_random_configurations(scene):
     for _ in range(20):
         q, _ = random_state(scene, rng)
         scene.set_state(q)
-        np.testing.assert_allclose(scene.mujoco_com(), scene.pin_com(q), atol=1e-9)
+        np.testing.assert_allclose(scene.mujoco_com(), pin_com(scene, q), atol=1e-9)
 
 
 def test_joint_maps_and_actuators_follow_names(scene):

@@ -27,11 +27,21 @@ from pi_algorithms.stability.wrench_cone import (
     face_distances,
     gravito_inertial_wrench,
     margin_over_frames,
-    rectangle_cone_at,
+    normalize_rows,
+    rectangle_face_matrix,
+    wrench_transform,
 )
 
 G = np.array([0.0, 0.0, -9.81])
 X, Y, MU = 0.0775, 0.053, 0.7  # REEM-C usable sole half sizes (15.5 x 10.6 cm)
+
+
+def rectangle_cone_at(
+    contact_centre, rotation, half_length, half_width, friction, point
+) -> np.ndarray:
+    """Unit-row face matrix (16, 6) of one rectangle for world wrenches taken at ``point``."""
+    local = rectangle_face_matrix(half_length, half_width, friction)
+    return normalize_rows(local @ wrench_transform(rotation, contact_centre, point))
 
 
 def same_faces(a: np.ndarray, b: np.ndarray) -> bool:

@@ -93,10 +93,6 @@ class Settings(BaseSettings):
     lab_quota_bytes: int = Field(50 * GiB, ge=0)
     lab_runs_per_day: int = Field(5000, ge=0)
 
-    # pagination
-    page_limit_default: int = 50
-    page_limit_max: int = 500
-
     @property
     def db_url(self) -> str:
         """The database URL actually used."""

@@ -32,9 +32,3 @@ class Page(BaseModel, Generic[T]):
     limit: int
     offset: int
 
-
-class ErrorBody(BaseModel):
-    """Every 4xx body: ``detail`` is the message; file/row/column/key where they apply."""
-
-    detail: str
-    error: dict[str, Any] = {}

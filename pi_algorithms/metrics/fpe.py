@@ -95,15 +95,6 @@ def step_direction(com_vel: np.ndarray, ang_mom_com: np.ndarray, mass: float,
     return np.stack([n_xy[:, 1], -n_xy[:, 0]], axis=1)
 
 
-def fpe_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
-    """Millard's constraint f(φ) (eq. 45), an energy (J); the arguments broadcast."""
-    c, s = np.cos(phi), np.sin(phi)
-    momentum = c * c * j_n * omega_n + c * h * mass * (s * v_k + c * v_u)
-    return (
-        momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * c * gravity_norm * h * mass
-    )
-
-
 def _reduced_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
     """f(φ)/cos φ, finite and strictly negative at φ = π/2."""
     c, s = np.cos(phi), np.sin(phi)

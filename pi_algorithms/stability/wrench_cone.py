@@ -182,14 +182,6 @@ class Contact:
         return np.hstack([forces, np.cross(arms, forces)])
 
 
-def rectangle_cone_at(
-    contact_centre, rotation, half_length, half_width, friction, point
-) -> np.ndarray:
-    """Unit-row face matrix (16, 6) of one rectangle for world wrenches taken at ``point``."""
-    local = rectangle_face_matrix(half_length, half_width, friction)
-    return normalize_rows(local @ wrench_transform(rotation, contact_centre, point))
-
-
 def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:
     """Face form (F, 6), unit rows, of the cone spanned by ``generators`` (k, 6).
 

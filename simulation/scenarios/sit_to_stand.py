@@ -49,6 +49,7 @@ from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import Chair, Scene, SceneOptions
 
+HELP = "sit-to-stand from a chair of decreasing height (P1) or increasing foot distance (P2)"
 DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
 
 #: Table 1 of the paper: (protocol, level %) -> (T1, T2) s; levels beyond use the last row. The
