@@ -32,9 +32,9 @@ import numpy as np
 import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+sys.path[:0] = [str(REPO), str(REPO / "tests")]  # the service, and the served app of the tests
 
-from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server  # noqa: E402
+from helpers.devserver import CHROMIUM_ARGS, chromium_executable, running_server  # noqa: E402
 
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 TRIAL = SAMPLE / "498_125"

@@ -38,8 +38,10 @@ from app.core.config import Settings
 from app.db.base import as_utc
 from app.db.models import Job, Run
 from app.jobs.celery_app import CelerySettings
-from app.jobs.celery_local import LocalWorkers, forget_queue, settings_env
 from app.main import create_app
+
+sys.path.insert(0, str(REPO / "tests"))  # the local Celery workers of the tests
+from helpers.celery_local import LocalWorkers, forget_queue, settings_env  # noqa: E402
 
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 TRIALS = ("477_104", "498_125")

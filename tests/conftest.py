@@ -1,32 +1,14 @@
-"""Shared test fixtures: paths of the bundled data and access to the services CI starts."""
+"""Fixtures shared by the test modules (plain helpers: the ``helpers`` package beside this file)."""
 
 from __future__ import annotations
 
-import os
-import shutil
-from contextlib import contextmanager
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
-
-REPO = Path(__file__).resolve().parents[1]
-SAMPLE_DATA = REPO / "sample_data"
-#: experiment folder: REEM-C robot files + one folder per real sit-to-stand trial
-STS_EXPERIMENT = SAMPLE_DATA / "reemc_sts"
-REEMC_ROBOT_YAML = STS_EXPERIMENT / "robot.yaml"
-STS_TRIALS = ("477_104", "498_125")
-#: the original EUROBENCH tool's per-frame outputs for the trials above
-STS_REFERENCE = REPO / "tests" / "data" / "sts_reference"
-
-
-def service_url(env_var: str) -> str:
-    """URL of a service CI starts (PostgreSQL, Redis); skip locally, fail in CI when missing."""
-    url = os.environ.get(env_var)
-    if not url:
-        if os.environ.get("PIBENCH_REQUIRE_SERVICES"):
-            pytest.fail(f"{env_var} is not set but PIBENCH_REQUIRE_SERVICES is")
-        pytest.skip(f"{env_var} not set (.ci/run starts the service and sets it)")
-    return url
+import yaml
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_TRIALS, service_url
 
 
 @pytest.fixture(scope="session")
@@ -39,27 +21,52 @@ def sts_trial(request) -> str:
     return request.param
 
 
-def copy_without_ext_wrench(experiment: Path, folder: Path) -> Path:
-    """A copy of a generated experiment folder without its ``ext_wrench.csv`` files: the runs as a
-    lab without a record of the external forces has them, so that the PIs fall back on the declared
-    hand contacts and the payload model (which ``ext_wrench.csv`` replaces).
+@pytest.fixture(scope="module", params=["sqlite", "postgres"])
+def db_url(request, tmp_path_factory):
+    """A fresh database per test module and kind: a SQLite file, and a new schema of the CI
+    PostgreSQL (``PIBENCH_TEST_POSTGRES_URL``; skipped locally when unset, failing in CI).
     """
-    shutil.copytree(experiment, folder, ignore=shutil.ignore_patterns("ext_wrench.csv"))
-    return folder
+    if request.param == "sqlite":
+        yield f"sqlite:///{tmp_path_factory.mktemp('sqlite') / 'pibench.db'}"
+        return
+    from helpers.api import postgres_schema  # the service's modules only for the tests using it
+
+    with postgres_schema(service_url("PIBENCH_TEST_POSTGRES_URL")) as url:
+        yield url
 
 
-@contextmanager
-def module_experiment_without_ext_wrench(module, name: str, tmp_path_factory):
-    """Point the test module's experiment folder ``module.<name>`` at a copy without its
-    ``ext_wrench.csv`` files (``copy_without_ext_wrench``) while the context lasts: for tests of
-    the hand-contact and payload models against the simulator, which apply when that file is absent
-    (with it, the recorded wrenches replace them: test_ext_wrench.py, test_sim_generated_data.py).
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium through Playwright, one per test module."""
+    from helpers.browser import chromium_path
+    from helpers.devserver import CHROMIUM_ARGS
+
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
+        yield browser
+        browser.close()
+
+
+@pytest.fixture(scope="module")
+def computed(tmp_path_factory) -> dict[str, dict]:
+    """``pibench compute`` on the real trial 477_104: ``pis`` (PI name -> value, NaN as None as the
+    API serves it) and the ``metrics`` CSV text.
     """
-    shipped = getattr(module, name)
-    setattr(
-        module, name, copy_without_ext_wrench(shipped, tmp_path_factory.mktemp(name) / shipped.name)
-    )
-    try:
-        yield
-    finally:
-        setattr(module, name, shipped)
+    from helpers.api import TRIAL_FILES
+
+    from app.jobs.outputs import json_safe
+
+    trial = STS_EXPERIMENT / "477_104"
+    out = tmp_path_factory.mktemp("compute")
+    run_dir = out / "run"
+    run_dir.mkdir()
+    for name in TRIAL_FILES:
+        (run_dir / name).write_bytes((trial / name).read_bytes())
+    (run_dir / "condition.yaml").write_text(yaml.safe_dump(
+        {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1}))
+    subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "compute", "--robot",
+                    str(REEMC_ROBOT_YAML), str(run_dir), str(out / "pis")], check=True,
+                   capture_output=True)
+    pis = {p.stem: json_safe(yaml.safe_load(p.read_text())) for p in (out / "pis").glob("*.yaml")}
+    return {"pis": pis, "metrics": (out / "pis" / "metrics.csv").read_text()}

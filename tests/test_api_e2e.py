@@ -7,48 +7,28 @@ from __future__ import annotations
 
 import csv
 import io
-import subprocess
-import sys
 
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
-from auth_helpers import api_client
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
-from test_api_fixtures import (  # noqa: F401
+from helpers.api import (
     TRIAL_FILES,
     create_experiment,
-    db_url,
     make_settings,
     upload_robot,
     upload_run,
     wait_run,
 )
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
 
 from app.jobs.outputs import json_safe
 
 TRIAL = STS_EXPERIMENT / "477_104"
 
 
-@pytest.fixture(scope="module")
-def computed(tmp_path_factory) -> dict[str, dict]:
-    """``pibench compute`` on the trial: PI name -> value (NaN as None, as the API serves it)."""
-    out = tmp_path_factory.mktemp("compute")
-    run_dir = out / "run"
-    run_dir.mkdir()
-    for name in TRIAL_FILES:
-        (run_dir / name).write_bytes((TRIAL / name).read_bytes())
-    (run_dir / "condition.yaml").write_text(yaml.safe_dump(
-        {"chair_height_pct": 100, "foot_position_pct": 25, "repetition": 1}))
-    subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "compute", "--robot",
-                    str(REEMC_ROBOT_YAML), str(run_dir), str(out / "pis")], check=True,
-                   capture_output=True)
-    pis = {p.stem: json_safe(yaml.safe_load(p.read_text())) for p in (out / "pis").glob("*.yaml")}
-    return {"pis": pis, "metrics": (out / "pis" / "metrics.csv").read_text()}
-
-
-def test_upload_run_results_equal_pibench_compute(tmp_path, db_url, computed):  # noqa: F811
+def test_upload_run_results_equal_pibench_compute(tmp_path, db_url, computed):
     with api_client(make_settings(tmp_path, db_url)) as client:
         assert client.get("/api/v1/health").json()["status"] == "ok"
         robot = upload_robot(client)

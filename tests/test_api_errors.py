@@ -8,19 +8,18 @@ import io
 import zipfile
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
-from sqlalchemy import func, select
-from test_api_fixtures import (  # noqa: F401
+from helpers.api import (
     CONDITION,
     TRIAL_FILES,
     URDF,
     create_experiment,
-    db_url,
     make_settings,
     upload_robot,
     upload_run,
 )
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
+from sqlalchemy import func, select
 
 from app.db.models import Job, Robot, Run, RunFile, StoredFile
 from app.jobs.queue import JobOutcome
@@ -29,7 +28,7 @@ TRIAL = STS_EXPERIMENT / "477_104"
 
 
 @pytest.fixture(scope="module")
-def client(tmp_path_factory, db_url):  # noqa: F811
+def client(tmp_path_factory, db_url):
     settings = make_settings(
         tmp_path_factory.mktemp("errors"),
         db_url,

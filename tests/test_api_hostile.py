@@ -24,8 +24,10 @@ from pathlib import Path
 import httpx
 import pytest
 import schemathesis
-from conftest import REPO
-from hostile_cases import (
+from helpers.api import make_settings
+from helpers.data import REPO
+from helpers.devserver import serve
+from helpers.hostile_cases import (
     CONDITION,
     ROBOT_YAML,
     SERVER_LIMITS,
@@ -39,8 +41,6 @@ from hostile_cases import (
     urdf_with,
 )
 from hypothesis import HealthCheck, settings
-from test_api_fixtures import make_settings
-from test_api_serve import serve
 
 from app.runtime import Runtime
 from app.storage.filestore import LOOSE_TEMP_SECONDS

@@ -9,10 +9,10 @@ import io
 import zipfile
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
+from helpers.api import URDF, make_settings
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
 from sqlalchemy import func, select
-from test_api_fixtures import URDF, db_url, make_settings  # noqa: F401
 
 from app.db.models import Robot, StoredFile
 
@@ -38,7 +38,7 @@ DAE = b"<COLLADA/>"
 
 
 @pytest.fixture(scope="module")
-def client(tmp_path_factory, db_url):  # noqa: F811
+def client(tmp_path_factory, db_url):
     settings = make_settings(tmp_path_factory.mktemp("robots"), db_url, job_backend="none")
     with api_client(settings) as c:
         yield c

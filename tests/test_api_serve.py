@@ -5,64 +5,11 @@ the protocols and one sit-to-stand experiment per protocol of its real trials, o
 
 from __future__ import annotations
 
-import os
-import signal
-import socket
-import subprocess
-import sys
-import time
-from contextlib import contextmanager
-
 import httpx
-from conftest import REPO, STS_TRIALS
+from helpers.data import STS_TRIALS
+from helpers.devserver import serve
 
 from app.services.accounts import read_credentials
-
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-@contextmanager
-def serve(data_dir, *extra: str, env: dict[str, str] | None = None, process: list | None = None,
-          log=None):
-    """``pibench serve`` on a free port with ``env`` added; yields its URL (``process``, when
-    given, receives the server's ``Popen``; ``log``, a path, receives its output).
-    """
-    port = free_port()
-    env = dict(os.environ, PIBENCH_DATA_DIR=str(data_dir), PIBENCH_WORKERS="0", **(env or {}))
-    env.pop("PIBENCH_DATABASE_URL", None)
-    output = open(log, "w") if log is not None else subprocess.PIPE
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pi_algorithms.cli", "serve", "--port", str(port), *extra],
-        env=env,
-        cwd=REPO,
-        stdout=output,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    if process is not None:
-        process.append(proc)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 180  # generous: CI machines may be loaded
-        while True:
-            assert proc.poll() is None, proc.stdout.read() if proc.stdout else open(log).read()
-            assert time.monotonic() < deadline, "pibench serve did not come up"
-            try:
-                if httpx.get(f"{url}/api/v1/health", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
-        yield url
-    finally:
-        proc.send_signal(signal.SIGINT)
-        code = proc.wait(timeout=30)
-        if log is not None:
-            output.close()
-        assert code == 0
 
 
 def test_serve_loads_the_samples_once(tmp_path):

@@ -9,9 +9,9 @@ import json
 import time
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import create_experiment, make_settings, upload_robot, upload_run
+from helpers.api import create_experiment, make_settings, upload_robot, upload_run
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
 
 from app.jobs.queue import JobOutcome
 from app.services.results import metrics_json

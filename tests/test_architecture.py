@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 import tomllib
-from conftest import REPO
+from helpers.data import REPO
 
 DOC = REPO / "docs" / "architecture.md"
 

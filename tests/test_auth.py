@@ -13,10 +13,10 @@ import json
 import re
 
 import pytest
-from auth_helpers import api_client, lab_client, make_member, make_token, token_client
-from conftest import STS_EXPERIMENT
+from helpers.api import create_experiment, make_settings, upload_robot, upload_run
+from helpers.auth import api_client, lab_client, make_member, make_token, token_client
+from helpers.data import STS_EXPERIMENT
 from sqlalchemy import create_engine, select
-from test_api_fixtures import create_experiment, db_url, make_settings, upload_robot, upload_run  # noqa: F401
 
 from app.db.models import ApiToken, AuditEvent
 from app.web.auth_pages import LOGIN_CSRF_COOKIE
@@ -45,7 +45,7 @@ OWN_LAB_CREATES = {
 
 
 @pytest.fixture(scope="module")
-def platform(db_url, tmp_path_factory):  # noqa: F811
+def platform(db_url, tmp_path_factory):
     """Lab A (write and read-only tokens) with an unpublished robot, experiment, run and job;
     lab B (write token); the admin. No worker: jobs stay queued.
     """

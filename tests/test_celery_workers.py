@@ -17,21 +17,14 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT, STS_TRIALS, service_url
+from helpers.api import create_experiment, make_settings, upload_robot, upload_run, wait_run
+from helpers.auth import api_client
+from helpers.celery_local import LocalWorkers, forget_queue, settings_env
+from helpers.data import STS_EXPERIMENT, STS_TRIALS, service_url
 from sqlalchemy import func, select
-from test_api_fixtures import (  # noqa: F401
-    create_experiment,
-    db_url,
-    make_settings,
-    upload_robot,
-    upload_run,
-    wait_run,
-)
 
 from app.db.models import Job, Result
 from app.jobs.celery_app import CelerySettings
-from app.jobs.celery_local import LocalWorkers, forget_queue, settings_env
 
 pytestmark = [pytest.mark.redis, pytest.mark.slow, pytest.mark.timeout(180)]
 
@@ -48,7 +41,7 @@ SLOW_PI_COMMAND = [
 
 
 @contextmanager
-def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):  # noqa: F811
+def cluster(tmp_path: Path, db_url: str, monkeypatch, **overrides):
     """The API (ASGI client, Celery backend) and two workers (not started) on one database and
     Redis queue; yields ``(workers, client, broker_url, queue)``.
     """
@@ -113,7 +106,7 @@ def wait_for(predicate, timeout: float, what: str):
     return value
 
 
-def test_two_workers_one_killed_mid_job_every_job_completes_once(tmp_path, db_url, monkeypatch):  # noqa: F811
+def test_two_workers_one_killed_mid_job_every_job_completes_once(tmp_path, db_url, monkeypatch):
     with cluster(tmp_path, db_url, monkeypatch, pi_command=SLOW_PI_COMMAND) as (
         c,
         client,

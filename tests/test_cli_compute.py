@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
-from test_ingest import drop_column, edit_cell, rename_column, small_trial
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.trials import drop_column, edit_cell, rename_column, small_trial
 
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError

@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import tomllib
 import yaml
-from conftest import REPO
+from helpers.data import REPO
 from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
 

@@ -22,10 +22,7 @@ import httpx
 import pytest
 import tomllib
 import yaml
-from auth_helpers import api_client
-from conftest import REPO, STS_EXPERIMENT, service_url
-from test_api_e2e import computed  # noqa: F401  (fixture: ``pibench compute`` on the trial)
-from test_api_fixtures import (
+from helpers.api import (
     create_experiment,
     make_settings,
     postgres_schema,
@@ -33,6 +30,9 @@ from test_api_fixtures import (
     upload_run,
     wait_run,
 )
+from helpers.auth import api_client
+from helpers.data import REPO, STS_EXPERIMENT, service_url
+from helpers.devserver import free_port
 
 from app.jobs.outputs import json_safe
 from app.jobs.runners import RunSpec
@@ -180,9 +180,9 @@ def test_per_pi_image_runs_its_pi(engine, tmp_path, local_zmp):
 # ----------------------------------------------------------------------------- docker runner
 
 
-def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:  # noqa: F811
+def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:
     """The run's jobs all succeeded and its balance values are ``pibench compute``'s (the
-    ``computed`` fixture of test_api_e2e); the jobs.
+    ``computed`` fixture of conftest.py); the jobs.
     """
     run = wait_run(client, run_id, timeout=600)
     jobs = [client.get(f"/api/v1/jobs/{j['id']}").json() for j in run["jobs"]]
@@ -193,7 +193,7 @@ def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:  # noq
     return jobs
 
 
-def test_service_with_the_docker_runner(engine, tmp_path, computed):  # noqa: F811
+def test_service_with_the_docker_runner(engine, tmp_path, computed):
     image = engine.images.get(IMAGE)
     settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'pibench.db'}", runner="docker",
                              pi_image=IMAGE, job_work_dir=tmp_path / "jobs")
@@ -288,12 +288,6 @@ def test_limits_bite_and_no_container_is_left(engine, hostile_image, tmp_path, p
 # ----------------------------------------------------------------------------- service image
 
 
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 def test_service_image_serves_health(engine, tmp_path):
     """The image's ``pibench serve``, hardened as in docker-compose.yml, its file store and
     SQLite database in a host folder (compose: the ``filestore`` volume).
@@ -328,7 +322,7 @@ def test_service_image_serves_health(engine, tmp_path):
     assert_no_container_left(engine)
 
 
-def test_worker_container_finishes_jobs_from_postgres(engine, tmp_path, computed):  # noqa: F811
+def test_worker_container_finishes_jobs_from_postgres(engine, tmp_path, computed):
     """``pibench worker --once`` in the image claims the jobs an API queued in PostgreSQL."""
     base_url = service_url("PIBENCH_TEST_POSTGRES_URL")
     with postgres_schema(base_url) as db_url:

@@ -9,7 +9,6 @@ from alembic import command
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 from sqlalchemy import create_engine, text
-from test_api_fixtures import db_url  # noqa: F401
 
 from app.db.base import Base
 from app.db.migrate import alembic_config
@@ -39,7 +38,7 @@ def _rows_before_accounts(engine) -> None:
                           "VALUES (1, 1, '{}', :t)"), {"t": NOW})
 
 
-def test_accounts_migration_keeps_old_rows_readable(db_url):  # noqa: F811
+def test_accounts_migration_keeps_old_rows_readable(db_url):
     config = alembic_config(db_url)
     command.upgrade(config, "0001")
     engine = create_engine(db_url)

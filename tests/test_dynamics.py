@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
-from test_ingest import _trajectory
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.trials import base_trajectory
 
 from pi_algorithms.dynamics import compute_frame_quantities
 from pi_algorithms.ingest import read_run
@@ -52,7 +52,7 @@ def _brick(tmp_path: Path, t: np.ndarray) -> tuple[RobotModel, Path]:
     (tmp_path / "robot.yaml").write_text(yaml.safe_dump(doc))
     run = tmp_path / "run"
     run.mkdir()
-    for name, values in zip(("pos", "vel", "acc"), _trajectory(t), strict=True):
+    for name, values in zip(("pos", "vel", "acc"), base_trajectory(t), strict=True):
         rows = "\n".join(
             ";".join(f"{x:.17g}" for x in (ti, *row)) for ti, row in zip(t, values, strict=True)
         )
@@ -67,7 +67,7 @@ def test_rigid_body_with_known_motion(tmp_path):
     t = np.linspace(0.0, 3.0, 31)
     robot, run_dir = _brick(tmp_path, t)
     fq = compute_frame_quantities(robot, read_run(run_dir, robot), "reference")
-    pos, vel, acc = _trajectory(t)
+    pos, vel, acc = base_trajectory(t)
     rot = base_rotation(pos[:, 3:], "zyx")
     twist, accel = base_velocity_acceleration(pos, vel, acc, "zyx")
     v, w, a, dw = twist[:, :3], twist[:, 3:], accel[:, :3], accel[:, 3:]

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 import pytest
-from conftest import SAMPLE_DATA
+from helpers.data import SAMPLE_DATA
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.ext_wrench import COLUMNS, read_ext_wrench

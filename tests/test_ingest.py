@@ -9,8 +9,13 @@ import numpy as np
 import pandas as pd
 import pinocchio as pin
 import pytest
-import yaml
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.trials import (
+    base_trajectory,
+    edit_cell,
+    small_trial,
+    write_robot,
+)
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import csv_reader, load_robot_config, read_run
@@ -24,49 +29,7 @@ from pi_algorithms.ingest.robot_config import REQUIRED_KEYS
 from pi_algorithms.model import RobotModel
 
 TRIAL = STS_EXPERIMENT / "477_104"
-ROBOT_FILES = ("robot.yaml", "reemc_identified.urdf")
 RUN_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
-
-
-# ------------------------------------------------------------------ helpers shared with
-# test_cli_compute
-
-
-def small_trial(dest: Path, rows: int = 80, start: int = 480) -> Path:
-    """Copy robot files to ``dest`` and rows [start, start+rows) of the trial's CSVs to ``dest/run``
-    (around seat-off, so the chair unloading is inside).
-    """
-    dest.mkdir(parents=True, exist_ok=True)
-    for name in ROBOT_FILES:
-        shutil.copy(STS_EXPERIMENT / name, dest / name)
-    run = dest / "run"
-    run.mkdir(exist_ok=True)
-    for name in RUN_FILES:
-        lines = (TRIAL / name).read_text().splitlines()
-        (run / name).write_text("\n".join([lines[0], *lines[1 + start:1 + start + rows]]) + "\n")
-    return run
-
-
-def edit_cell(path: Path, line: int, column: str, text: str) -> None:
-    """Replace the cell of ``column`` on 1-based ``line`` of a ';' CSV with ``text``."""
-    lines = path.read_text().splitlines()
-    header = lines[0].split(";")
-    cells = lines[line - 1].split(";")
-    cells[header.index(column)] = text
-    lines[line - 1] = ";".join(cells)
-    path.write_text("\n".join(lines) + "\n")
-
-
-def drop_column(path: Path, column: str) -> None:
-    rows = [line.split(";") for line in path.read_text().splitlines()]
-    k = rows[0].index(column)
-    path.write_text("\n".join(";".join(r[:k] + r[k + 1:]) for r in rows) + "\n")
-
-
-def rename_column(path: Path, old: str, new: str) -> None:
-    lines = path.read_text().splitlines()
-    lines[0] = ";".join(new if c == old else c for c in lines[0].split(";"))
-    path.write_text("\n".join(lines) + "\n")
 
 
 @pytest.fixture(scope="module")
@@ -130,19 +93,6 @@ def test_reader_missing_file_and_column(tmp_path):
 # ------------------------------------------------------------------ robot.yaml
 
 
-def _write_robot(tmp_path: Path, **changes) -> Path:
-    doc = yaml.safe_load(REEMC_ROBOT_YAML.read_text())
-    for key, value in changes.items():
-        if value is None:
-            doc.pop(key)
-        else:
-            doc[key] = value
-    shutil.copy(STS_EXPERIMENT / "reemc_identified.urdf", tmp_path / "reemc_identified.urdf")
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return path
-
-
 def test_robot_config_values():
     cfg = load_robot_config(REEMC_ROBOT_YAML)
     assert cfg.base_columns[3:] == ("base_link_rz", "base_link_ry", "base_link_rx")
@@ -155,7 +105,7 @@ def test_robot_config_values():
 @pytest.mark.parametrize("key", REQUIRED_KEYS)
 def test_robot_config_missing_key(tmp_path, key):
     with pytest.raises(InputError) as err:
-        load_robot_config(_write_robot(tmp_path, **{key: None}))
+        load_robot_config(write_robot(tmp_path, **{key: None}))
     assert err.value.key == key and "robot.yaml" in str(err.value)
 
 
@@ -169,7 +119,7 @@ def test_robot_config_missing_key(tmp_path, key):
 ])
 def test_robot_config_bad_values(tmp_path, changes, key):
     with pytest.raises(InputError) as err:
-        load_robot_config(_write_robot(tmp_path, **changes))
+        load_robot_config(write_robot(tmp_path, **changes))
     assert err.value.key == key
 
 
@@ -180,7 +130,7 @@ COMPLIANCE = {"joints": ["leg_left_4_joint", "leg_right_4_joint"], "stiffness": 
 
 def test_robot_config_optional_keys_parsed(tmp_path):
     cfg = load_robot_config(
-        _write_robot(
+        write_robot(
             tmp_path,
             bos_scale=0.75,
             friction=0.5,
@@ -293,20 +243,11 @@ def test_robot_config_optional_keys_parsed(tmp_path):
 )
 def test_robot_config_bad_optional_keys_name_the_key(tmp_path, changes, key):
     with pytest.raises(InputError) as err:
-        load_robot_config(_write_robot(tmp_path, **changes))
+        load_robot_config(write_robot(tmp_path, **changes))
     assert err.value.key == key and err.value.file.name == "robot.yaml"
 
 
 # ------------------------------------------------------------------ Euler rates -> free-flyer
-
-
-def _trajectory(t: np.ndarray):
-    """Smooth base trajectory: (pos, vel, acc) base columns (N, 6), analytic derivatives."""
-    amp = np.array([0.3, -0.2, 0.1, 0.9, 0.6, -0.7])
-    freq = np.array([1.1, 0.7, 1.9, 1.3, 0.9, 1.7])
-    phase = np.array([0.2, 1.0, -0.5, 0.3, -1.2, 0.8])
-    arg = freq * t[:, None] + phase
-    return amp * np.sin(arg), amp * freq * np.cos(arg), -amp * freq**2 * np.sin(arg)
 
 
 @pytest.mark.parametrize("order", ["zyx", "xyz", "yxz"])
@@ -316,17 +257,17 @@ def test_base_velocity_and_acceleration_match_finite_differences(order):
     """
     t = np.linspace(0.0, 2.0, 9)
     h = 1e-5
-    pos, vel, acc = _trajectory(t)
+    pos, vel, acc = base_trajectory(t)
     v, a = base_velocity_acceleration(pos, vel, acc, order)
     rot = base_rotation(pos[:, 3:], order)
-    rot_p = base_rotation(_trajectory(t + h)[0][:, 3:], order)
-    rot_m = base_rotation(_trajectory(t - h)[0][:, 3:], order)
+    rot_p = base_rotation(base_trajectory(t + h)[0][:, 3:], order)
+    rot_m = base_rotation(base_trajectory(t - h)[0][:, 3:], order)
     omega_x = rot.transpose(0, 2, 1) @ (rot_p - rot_m) / (2 * h)
     omega = np.stack([omega_x[:, 2, 1], omega_x[:, 0, 2], omega_x[:, 1, 0]], axis=1)
     np.testing.assert_allclose(v[:, 3:], omega, atol=1e-8)
     np.testing.assert_allclose(v[:, :3], np.einsum("nji,nj->ni", rot, vel[:, :3]), atol=1e-12)
-    v_p = base_velocity_acceleration(*_trajectory(t + h), order)[0]
-    v_m = base_velocity_acceleration(*_trajectory(t - h)[:2], np.zeros((len(t), 6)), order)[0]
+    v_p = base_velocity_acceleration(*base_trajectory(t + h), order)[0]
+    v_m = base_velocity_acceleration(*base_trajectory(t - h)[:2], np.zeros((len(t), 6)), order)[0]
     np.testing.assert_allclose(a, (v_p - v_m) / (2 * h), atol=1e-7)
 
 
@@ -337,7 +278,7 @@ def test_base_configuration_integrates_with_pinocchio():
     model = pin.Model()
     model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
     t = np.array([0.4, 0.4 + 1e-6])
-    pos, vel, acc = _trajectory(t)
+    pos, vel, acc = base_trajectory(t)
     q = base_configuration(pos, "zyx")
     v, _ = base_velocity_acceleration(pos, vel, acc, "zyx")
     stepped = pin.integrate(model, q[0], v[0] * 1e-6)

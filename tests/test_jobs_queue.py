@@ -9,7 +9,6 @@ import time
 
 import pytest
 from sqlalchemy import func, select
-from test_api_fixtures import db_url  # noqa: F401
 
 from app.db.migrate import upgrade
 from app.db.models import Experiment, Job, Protocol, Result, Robot, Run
@@ -18,7 +17,7 @@ from app.jobs.queue import JobOutcome, JobQueue
 
 
 @pytest.fixture(scope="module")
-def sessions(db_url):  # noqa: F811
+def sessions(db_url):
     upgrade(db_url)
     engine = make_engine(db_url)
     yield make_sessionmaker(engine)
@@ -157,7 +156,7 @@ def test_cancel_and_retry(sessions):
     assert queue.retry(running)
 
 
-def test_postgres_claim_skips_locked_rows(sessions, db_url):  # noqa: F811
+def test_postgres_claim_skips_locked_rows(sessions, db_url):
     if not db_url.startswith("postgresql"):
         pytest.skip("row locks: PostgreSQL only (SQLite serialises writers instead)")
     queue = JobQueue(sessions, lease_seconds=30)

@@ -16,17 +16,10 @@ import time
 from pathlib import Path
 
 import yaml
-from auth_helpers import api_client
-from conftest import REPO, STS_EXPERIMENT
+from helpers.api import create_experiment, make_settings, upload_robot, upload_run, wait_run
+from helpers.auth import api_client
+from helpers.data import REPO, STS_EXPERIMENT
 from sqlalchemy import func, select
-from test_api_fixtures import (  # noqa: F401
-    create_experiment,
-    db_url,
-    make_settings,
-    upload_robot,
-    upload_run,
-    wait_run,
-)
 
 from app.db.models import Job, Result
 
@@ -72,7 +65,7 @@ def start_worker(settings, **env_vars: str) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: F811
+def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):
     settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"),
                              job_work_dir=tmp_path / "work")
@@ -135,7 +128,7 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):  # noqa: 
         assert results["pis"]["zmp_bos_distance_mean"]["type"] == "scalar"
 
 
-def test_cancel_stops_a_running_job(tmp_path, db_url):  # noqa: F811
+def test_cancel_stops_a_running_job(tmp_path, db_url):
     """Cancel through the API: the worker's heartbeat sees it and kills the program at once."""
     from app.jobs.backend import PollingBackend
     from app.jobs.executor import JobExecutor

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import REEMC_ROBOT_YAML
-from test_ingest import _write_robot
+from helpers.data import REEMC_ROBOT_YAML
+from helpers.trials import write_robot
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import load_robot_config
@@ -59,13 +59,13 @@ def test_foot_joint_means_child_link_and_frames_resolve(robot):
 
 
 def test_foot_given_as_frame_name(tmp_path):
-    robot = RobotModel.from_config(_write_robot(tmp_path, foot_l="left_sole_link"))
+    robot = RobotModel.from_config(write_robot(tmp_path, foot_l="left_sole_link"))
     assert robot.model.frames[robot.foot_frames["l"]].name == "left_sole_link"
 
 
 def test_unknown_foot_name_names_the_key(tmp_path):
     with pytest.raises(InputError) as err:
-        RobotModel.from_config(_write_robot(tmp_path, foot_r="no_such_joint"))
+        RobotModel.from_config(write_robot(tmp_path, foot_r="no_such_joint"))
     assert err.value.key == "foot_r" and "no_such_joint" in err.value.message
 
 
@@ -78,20 +78,20 @@ def test_usable_bos_scaled_or_explicit(tmp_path, robot):
     # full sole: 21 x 14 cm (foot frame y, z span the sole plane x = 0.12)
     assert _area(robot.sole_polygons["l"][:, 1:]) == pytest.approx(0.21 * 0.14)
     full_soles = {"bos_polygon_l": None, "bos_polygon_r": None}  # the sample robot.yaml has both
-    scaled = RobotModel.from_config(_write_robot(tmp_path, bos_scale=0.75, **full_soles))
+    scaled = RobotModel.from_config(write_robot(tmp_path, bos_scale=0.75, **full_soles))
     assert _area(scaled.bos_polygons["l"][:, 1:]) == pytest.approx(0.75**2 * 0.21 * 0.14)
     np.testing.assert_allclose(scaled.bos_polygons["l"].mean(0), robot.sole_polygons["l"].mean(0))
     usable = [[0.12, 0.053, -0.0775], [0.12, 0.053, 0.0775], [0.12, -0.053, 0.0775],
               [0.12, -0.053, -0.0775]]
     explicit = RobotModel.from_config(
-        _write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=usable)
+        write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=usable)
     )
     assert _area(explicit.bos_polygons["r"][:, 1:]) == pytest.approx(0.155 * 0.106)
     np.testing.assert_allclose(explicit.bos_polygons["l"], robot.sole_polygons["l"], atol=1e-15)
 
 
 def test_urdf_override(tmp_path):
-    path = _write_robot(tmp_path, robotmodel="missing.urdf")
+    path = write_robot(tmp_path, robotmodel="missing.urdf")
     cfg = load_robot_config(path, urdf_path=tmp_path / "reemc_identified.urdf")
     assert cfg.urdf_path.name == "reemc_identified.urdf"
 
@@ -125,7 +125,7 @@ def test_urdf_override(tmp_path):
     ],
 )
 def test_names_in_optional_keys_must_exist_in_the_urdf(tmp_path, changes, key):
-    cfg = load_robot_config(_write_robot(tmp_path, **changes))
+    cfg = load_robot_config(write_robot(tmp_path, **changes))
     with pytest.raises(InputError) as err:
         RobotModel.from_config(cfg)
     assert err.value.key == key

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
 from pi_algorithms.outputs import METRICS_COLUMNS, MetricsCsvWriter, read_metrics_csv

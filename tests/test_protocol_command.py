@@ -9,7 +9,7 @@ import json
 import pandas as pd
 import pytest
 import yaml
-from conftest import SAMPLE_DATA, STS_EXPERIMENT
+from helpers.data import SAMPLE_DATA, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError

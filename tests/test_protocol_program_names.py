@@ -14,7 +14,7 @@ from itertools import combinations
 
 import pytest
 import yaml
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.protocol import list_protocols

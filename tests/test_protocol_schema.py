@@ -6,7 +6,7 @@ import copy
 
 import pytest
 import yaml
-from conftest import REPO
+from helpers.data import REPO
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import list_protocols, load_protocol, protocols_dir

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_REFERENCE, STS_TRIALS
-from test_ingest import _write_robot
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_REFERENCE, STS_TRIALS
+from helpers.trials import write_robot
 
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.model import RobotModel
@@ -136,7 +136,7 @@ def test_bos_distances_with_full_soles_are_far_off(tmp_path, name):
     """With the full 21 x 14 cm soles the distances differ by up to 4.6 cm (RMS 2.2-2.4 cm):
     the original measured against the smaller usable base of support.
     """
-    robot = RobotModel.from_config(_write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=None))
+    robot = RobotModel.from_config(write_robot(tmp_path, bos_polygon_l=None, bos_polygon_r=None))
     result = compute_run(robot, STS_EXPERIMENT / name, mode="reference")
     for ours, stem in BOS_REFERENCES:
         theirs = np.loadtxt(STS_REFERENCE / name / f"{stem}.csv", delimiter=",")[:, 1]

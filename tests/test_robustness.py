@@ -9,7 +9,7 @@ pipeline, for the faults that touch their inputs most (resampling, noise, offset
 from __future__ import annotations
 
 import pytest
-from conftest import STS_EXPERIMENT, STS_TRIALS
+from helpers.data import STS_EXPERIMENT, STS_TRIALS
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.metrics.support import signed_distance_to_hull
 from pi_algorithms.outputs.run_plot import plot_run, support_polygon_at

@@ -7,7 +7,7 @@ from __future__ import annotations
 import shutil
 
 import pytest
-from conftest import REEMC_ROBOT_YAML
+from helpers.data import REEMC_ROBOT_YAML
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.robot_config import load_robot_config

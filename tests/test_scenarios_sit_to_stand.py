@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import find_run_files

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import SAMPLE_DATA
+from helpers.data import SAMPLE_DATA
 
 from pi_algorithms.pipeline import compute_run
 

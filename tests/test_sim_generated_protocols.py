@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import SAMPLE_DATA
+from helpers.data import SAMPLE_DATA
 
 from pi_algorithms.cli import main
 from pi_algorithms.ingest import load_robot_config

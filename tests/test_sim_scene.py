@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML
+from helpers.data import REEMC_ROBOT_YAML
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run

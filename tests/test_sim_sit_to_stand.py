@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.csv_reader import read_table

@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 import yaml
-from conftest import SAMPLE_DATA
+from helpers.data import SAMPLE_DATA
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.contacts_config import parse_contacts

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import (
+from helpers.data import (
     REEMC_ROBOT_YAML,
     SAMPLE_DATA,
     STS_EXPERIMENT,

@@ -10,7 +10,7 @@ import pandas as pd
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance

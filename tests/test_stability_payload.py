@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import SAMPLE_DATA, module_experiment_without_ext_wrench
+from helpers.data import SAMPLE_DATA, module_experiment_without_ext_wrench
 
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError

@@ -9,7 +9,7 @@ import shutil
 import numpy as np
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT, STS_TRIALS
+from helpers.data import REEMC_ROBOT_YAML, SAMPLE_DATA, STS_EXPERIMENT, STS_TRIALS
 from scipy.optimize import nnls
 from scipy.spatial.transform import Rotation
 

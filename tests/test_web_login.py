@@ -11,14 +11,16 @@ import re
 
 import httpx
 import pytest
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import CONDITION
-from test_web_pages import RUN_FILES, TRIAL, accessibility_problems, browser, drop_files, new_page  # noqa: F401
+from helpers.api import CONDITION, TRIAL_FILES
+from helpers.browser import accessibility_problems, drop_files, new_page
+from helpers.data import STS_EXPERIMENT
+from helpers.devserver import running_server
 
 from app.services.accounts import read_credentials
-from app.web.devserver import running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(300)]
+
+TRIAL = STS_EXPERIMENT / "477_104"
 
 
 def watch(page, base: str) -> dict[str, list[str]]:
@@ -31,7 +33,7 @@ def watch(page, base: str) -> dict[str, list[str]]:
     return seen
 
 
-def test_login_then_uploads_through_the_pages(browser, tmp_path):  # noqa: F811
+def test_login_then_uploads_through_the_pages(browser, tmp_path):
     data_dir = tmp_path / "data"
     with running_server(data_dir, env={"PIBENCH_AUTH": "tokens", "PIBENCH_WORKERS": "0"}) as base:
         admin = read_credentials(data_dir / "admin-credentials.txt")
@@ -71,7 +73,7 @@ def test_login_then_uploads_through_the_pages(browser, tmp_path):  # noqa: F811
         page.wait_for_url(re.compile(r"/experiments/\d+$"), wait_until="domcontentloaded")
         for key, value in CONDITION.items():
             page.fill(f"#cond-{key}", value)
-        drop_files(page, ".dropzone", {name: (TRIAL / name).read_bytes() for name in RUN_FILES})
+        drop_files(page, ".dropzone", {name: (TRIAL / name).read_bytes() for name in TRIAL_FILES})
         page.wait_for_selector("#run-upload[data-checked='1']")
         page.click("#run-upload button[type=submit]")
         page.wait_for_url(re.compile(r"/runs/\d+$"), wait_until="domcontentloaded")
@@ -80,7 +82,7 @@ def test_login_then_uploads_through_the_pages(browser, tmp_path):  # noqa: F811
         auth = {"Authorization": f"Bearer {admin['token']}"}
         run = httpx.get(f"{base}/api/v1/runs/{run_id}", headers=auth, timeout=30).json()
         assert (
-            sorted(f["name"] for f in run["inputs"]) == sorted(RUN_FILES)
+            sorted(f["name"] for f in run["inputs"]) == sorted(TRIAL_FILES)
             and run["lab_id"] is not None
         )
         # unpublished

@@ -13,9 +13,7 @@ docs/screenshots/, with a frozen clock (``shoot``).
 
 from __future__ import annotations
 
-import base64
 import io
-import os
 import re
 import time
 import zipfile
@@ -23,57 +21,24 @@ from pathlib import Path
 
 import httpx
 import pytest
-from conftest import REPO, STS_EXPERIMENT
-from test_api_fixtures import CONDITION, create_experiment, upload_robot
-
-from app.web.devserver import CHROMIUM_ARGS, chromium_executable, running_server
+from helpers.api import CONDITION, TRIAL_FILES, create_experiment, upload_robot
+from helpers.browser import accessibility_problems, drop_files, new_page
+from helpers.data import REPO, STS_EXPERIMENT
+from helpers.devserver import running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(240)]
 
 SCREENSHOTS = REPO / "docs" / "screenshots"
 TRIAL = STS_EXPERIMENT / "477_104"
 SECOND_TRIAL = STS_EXPERIMENT / "498_125"
-RUN_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")
 TRIAL_FRAMES = sum(1 for _ in open(TRIAL / "pos.csv")) - 1
 SECOND_FRAMES = sum(1 for _ in open(SECOND_TRIAL / "pos.csv")) - 1
-
-
-def chromium_path() -> str:
-    path = chromium_executable()
-    if not Path(path).exists():
-        if os.environ.get("PIBENCH_REQUIRE_SERVICES"):
-            pytest.fail(f"chromium not found at {path}")
-        pytest.skip("Debian's chromium is not installed (.ci/run installs it)")
-    return path
 
 
 @pytest.fixture(scope="module")
 def base_url(tmp_path_factory):
     with running_server(tmp_path_factory.mktemp("web-data")) as url:
         yield url
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
-        yield browser
-        browser.close()
-
-
-def new_page(browser, base_url: str):
-    """A tab of a fresh browser context (own cache and cookies); ``page.js_errors`` collects
-    errors.
-    """
-    context = browser.new_context(base_url=base_url, viewport={"width": 1280, "height": 900})
-    page = context.new_page()
-    page.set_default_timeout(30_000)
-    page.js_errors = []
-    page.on("pageerror", lambda exc: page.js_errors.append(str(exc)))
-    # file choosers are intercepted from the start (else the first one may open before it is)
-    page.on("filechooser", lambda chooser: None)
-    return page
 
 
 @pytest.fixture(scope="module")
@@ -101,76 +66,11 @@ def shoot(page, name: str) -> None:
     )
 
 
-def drop_files(page, selector: str, files: dict[str, str | bytes]) -> None:
-    """Drag-and-drop ``{name: text or bytes}`` files onto the element, as a user dropping them
-    does.
-    """
-    encoded = {name: base64.b64encode(data.encode() if isinstance(data, str) else data).decode()
-               for name, data in files.items()}
-    page.evaluate("""([selector, files]) => {
-        const transfer = new DataTransfer();
-        for (const [name, b64] of Object.entries(files)) {
-            const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-            transfer.items.add(new File([bytes], name));
-        }
-        const zone = document.querySelector(selector);
-        zone.dispatchEvent(new DragEvent('dragover', {dataTransfer: transfer, bubbles: true}));
-        zone.dispatchEvent(new DragEvent('drop', {dataTransfer: transfer, bubbles: true}));
-    }""", [selector, encoded])
-
-
-#: roles of the controls a user operates (Chromium's accessibility tree)
-CONTROL_ROLES = {
-    "button",
-    "textbox",
-    "spinbutton",
-    "combobox",
-    "listbox",
-    "checkbox",
-    "radio",
-    "slider",
-    "searchbox",
-    "link",
-}
-LANDMARKS = {"banner", "navigation", "main", "contentinfo"}
-
-
-#: form fields named by nothing the author wrote (Chromium names a file input "Choose File" by
-#: itself)
-UNLABELLED_JS = """() => Array.from(
-    document.querySelectorAll('input:not([type=hidden]), select, textarea'))
-  .filter((el) => !el.labels.length && !el.getAttribute('aria-label')
-                  && !el.getAttribute('aria-labelledby'))
-  .map((el) => el.id || el.name || el.outerHTML.slice(0, 60))"""
-
-
-def accessibility_problems(page) -> list[str]:
-    """Form fields without a label, controls without an accessible name and missing landmarks,
-    from the DOM and the accessibility tree Chromium computes (what a screen reader announces).
-    """
-    problems = [f"field {name} has no label" for name in page.evaluate(UNLABELLED_JS)]
-    cdp = page.context.new_cdp_session(page)
-    try:
-        nodes = cdp.send("Accessibility.getFullAXTree")["nodes"]
-    finally:
-        cdp.detach()
-    roles = set()
-    for node in nodes:
-        if node.get("ignored"):
-            continue
-        role = node.get("role", {}).get("value")
-        roles.add(role)
-        if role in CONTROL_ROLES and not node.get("name", {}).get("value", "").strip():
-            problems.append(f"{role} without a name (DOM node {node.get('backendDOMNodeId')})")
-    problems += [f"no {landmark} landmark" for landmark in sorted(LANDMARKS - roles)]
-    return problems
-
-
 def run_zip(trial: Path) -> bytes:
     """The trial's run files as one zip of its folder, as a lab would send it."""
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
-        for name in RUN_FILES:
+        for name in TRIAL_FILES:
             archive.write(trial / name, f"{trial.name}/{name}")
     return buffer.getvalue()
 
@@ -291,21 +191,21 @@ def test_run_form_by_keyboard_only(page):
     with page.expect_file_chooser() as chooser:
         page.keyboard.press("Enter")
     assert chooser.value.is_multiple()
-    chooser.value.set_files([str(TRIAL / name) for name in RUN_FILES])
+    chooser.value.set_files([str(TRIAL / name) for name in TRIAL_FILES])
     page.wait_for_selector("#run-upload[data-checked='1']")
-    assert page.locator("ul.files li").count() == len(RUN_FILES)
+    assert page.locator("ul.files li").count() == len(TRIAL_FILES)
     assert page.locator("ul.files li.has-error").count() == 0
     page.keyboard.press("Tab")  # on to the first file's remove button
     assert page.evaluate(FOCUS_JS)["text"] == "remove"
     assert (
         page.evaluate("document.activeElement.getAttribute('aria-label')")
-        == f"remove {RUN_FILES[0]}"
+        == f"remove {TRIAL_FILES[0]}"
     )
     page.reload()
 
 
 def test_run_validation_error_is_shown_next_to_the_file(page):
-    files = {name: (TRIAL / name).read_text() for name in RUN_FILES}
+    files = {name: (TRIAL / name).read_text() for name in TRIAL_FILES}
     lines = files["pos.csv"].splitlines()
     cells = lines[5].split(";")
     cells[8] = "abc"  # row 6 of pos.csv, column leg_left_2_joint
@@ -336,12 +236,12 @@ def test_run_validation_error_is_shown_next_to_the_file(page):
 
 
 def test_real_run_upload_status_results_and_plots(page):
-    files = {name: (TRIAL / name).read_text() for name in RUN_FILES}
+    files = {name: (TRIAL / name).read_text() for name in TRIAL_FILES}
     page.reload()
     page.fill("#cond-chair_height_pct", "100")
     drop_files(page, ".dropzone", files)
     page.wait_for_selector("#run-upload[data-checked='1']")
-    assert page.locator("ul.files li").count() == len(RUN_FILES)
+    assert page.locator("ul.files li").count() == len(TRIAL_FILES)
     assert page.locator("ul.files li.has-error").count() == 0
     page.click("#run-upload button[type=submit]")
     page.wait_for_url(re.compile(r"/runs/\d+$"))
@@ -403,7 +303,7 @@ def test_summary_follows_a_run_dropped_as_one_zip_and_leaderboard(page, base_url
     run_id = upload.url.rsplit("/", 1)[1]
     inputs = httpx.get(f"{base_url}/api/v1/runs/{run_id}", timeout=30).json()["inputs"]
     # the zip's members, folder dropped
-    assert sorted(f["name"] for f in inputs) == sorted(RUN_FILES)
+    assert sorted(f["name"] for f in inputs) == sorted(TRIAL_FILES)
     # the summary page follows the new run's status and refreshes without a reload
     page.reload()
     page.evaluate("window.notReloaded = true")
@@ -475,7 +375,7 @@ def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
         with httpx.Client(base_url=base, timeout=60) as client:
             robot = upload_robot(client).json()
             experiment = create_experiment(client, robot["id"])
-            files = [("files", (name, (TRIAL / name).read_bytes())) for name in RUN_FILES]
+            files = [("files", (name, (TRIAL / name).read_bytes())) for name in TRIAL_FILES]
             response = client.post(
                 f"/api/v1/experiments/{experiment['id']}/runs", files=files, data=CONDITION
             )

@@ -11,9 +11,9 @@ from html.parser import HTMLParser
 from importlib import metadata
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import CONDITION, TRIAL_FILES, create_experiment, make_settings, upload_robot
+from helpers.api import CONDITION, TRIAL_FILES, create_experiment, make_settings, upload_robot
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
 
 from app.web.routes import PLOTLY_FILE
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from app.web import views
 from app.web.kinematic_tree import link_origins, render_kinematic_tree_svg

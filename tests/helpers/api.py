@@ -1,7 +1,5 @@
-"""Fixtures and helpers shared by the service tests (imported by test_api_*/test_jobs_* modules).
-
-``db_url`` is parametrized: a fresh SQLite file, and a fresh schema of the CI PostgreSQL
-(``PIBENCH_TEST_POSTGRES_URL``; skipped locally when unset, failing in CI).
+"""The service tests' settings, uploads and waits (their database: the ``db_url`` fixture of
+conftest.py, on a fresh schema from ``postgres_schema``).
 """
 
 from __future__ import annotations
@@ -11,11 +9,10 @@ import uuid
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
-import pytest
-from conftest import REPO, STS_EXPERIMENT, service_url
 from sqlalchemy import create_engine, text
 
 from app.core.config import Settings
+from helpers.data import REPO, STS_EXPERIMENT
 
 TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")
 URDF = STS_EXPERIMENT / "reemc_identified.urdf"
@@ -36,16 +33,6 @@ def postgres_schema(base_url: str):
         with engine.begin() as conn:
             conn.execute(text(f"DROP SCHEMA {schema} CASCADE"))
         engine.dispose()
-
-
-@pytest.fixture(scope="module", params=["sqlite", "postgres"])
-def db_url(request, tmp_path_factory):
-    """A fresh database per test module and kind."""
-    if request.param == "sqlite":
-        yield f"sqlite:///{tmp_path_factory.mktemp('sqlite') / 'pibench.db'}"
-        return
-    with postgres_schema(service_url("PIBENCH_TEST_POSTGRES_URL")) as url:
-        yield url
 
 
 def make_settings(tmp_path: Path, db_url: str, **overrides) -> Settings:

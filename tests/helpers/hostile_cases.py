@@ -14,7 +14,7 @@ import io
 import zipfile
 from dataclasses import dataclass, field
 
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 TRIAL = STS_EXPERIMENT / "477_104"
 TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")

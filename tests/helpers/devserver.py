@@ -8,13 +8,17 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
 import time
 import urllib.request
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+
+import httpx
 
 REPO = Path(__file__).resolve().parents[2]
 #: headless Chromium on a machine without GPU or network access
@@ -85,3 +89,43 @@ def running_server(data_dir: Path, env: dict[str, str] | None = None,
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
+
+
+@contextmanager
+def serve(data_dir, *extra: str, env: dict[str, str] | None = None, process: list | None = None,
+          log=None):
+    """``pibench serve`` on a free port with ``env`` added; yields its URL (``process``, when
+    given, receives the server's ``Popen``; ``log``, a path, receives its output).
+    """
+    port = free_port()
+    env = dict(os.environ, PIBENCH_DATA_DIR=str(data_dir), PIBENCH_WORKERS="0", **(env or {}))
+    env.pop("PIBENCH_DATABASE_URL", None)
+    output = open(log, "w") if log is not None else subprocess.PIPE
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pi_algorithms.cli", "serve", "--port", str(port), *extra],
+        env=env,
+        cwd=Path(__file__).resolve().parents[2],
+        stdout=output,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    if process is not None:
+        process.append(proc)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 180  # generous: CI machines may be loaded
+        while True:
+            assert proc.poll() is None, proc.stdout.read() if proc.stdout else open(log).read()
+            assert time.monotonic() < deadline, "pibench serve did not come up"
+            try:
+                if httpx.get(f"{url}/api/v1/health", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        yield url
+    finally:
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=30)
+        if log is not None:
+            output.close()
+        assert code == 0
