@@ -37,8 +37,9 @@ import numpy as np  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 ROBOT = SAMPLE / "robot.yaml"
-#: main before issue 12 (lazy imports, fast table writers, plot reduction)
-BASELINE = "2cf09e8"
+#: main before this round's work on issue 12 (numpy reading, arrays for the table, Pillow picture,
+#: PI catalog); ``--baseline 2cf09e8`` measures against main before any of issue 12
+BASELINE = "d8244fe"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -114,7 +115,7 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
     from pi_algorithms.outputs import write_metrics_csv, write_metrics_parquet
     from pi_algorithms.pipeline import compute_run
 
-    table = compute_run(ROBOT, run_dir).metrics
+    table = compute_run(ROBOT, run_dir).table
     values = table.size
     lines = []
     for label, write in (("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
@@ -163,7 +164,7 @@ def main() -> None:
               f"{load()})", flush=True)
         cpu, _ = core_only(run_dir)
         print(f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU ({cpu:.2f} s; "
-              f"{load()})", flush=True)
+              f"target of the whole command: 25,000 frames/s wall; {load()})", flush=True)
         if base:
             then = timed(argv, base)
             print(f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "

@@ -6,13 +6,19 @@ its sit-to-stand motion, resampled to 200 Hz, the chair force put on the kinemat
 ``pibench protocol sts_chair_height`` does: every PI program of the protocol on every run
 (sit_to_stand, wrench_cone_margin), the inter-run aggregates, the score and the report files.
 
-    python3 benchmarks/protocol_runtime.py [--jobs N] [--keep DIR]
+Beside it, the same script of the baseline revision (``--baseline``, a ``git archive`` of it) on
+the same experiment, in a fresh process; every line carries the 1-minute load average.
+
+    python3 benchmarks/protocol_runtime.py [--jobs N] [--keep DIR] [--baseline REV | --no-baseline]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -34,6 +40,8 @@ TRIAL, WINDOW, MOTION_START = "498_125", (12.60, 14.62), 12.74
 RATE = 200.0
 LEVELS = (120, 115, 110, 105, 100, 95, 90, 85)
 REPETITIONS = 3
+#: main before this round's protocol speed-ups (cone cache, robot cache, Pillow summary plot)
+BASELINE = "d8244fe"
 
 
 def synthesize(out: Path) -> int:
@@ -64,24 +72,55 @@ def synthesize(out: Path) -> int:
     return len(grid)
 
 
+def run_protocol(experiment: Path, results: Path, jobs: int) -> str:
+    """Time what ``pibench protocol`` does on ``experiment``; the line to print."""
+    protocol = load_protocol("sts_chair_height")
+    start, cpu = time.perf_counter(), time.process_time()
+    runs = compute_runs(protocol, find_runs(experiment, protocol), results, jobs=jobs)
+    summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
+    write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
+    frames = len(np.loadtxt(experiment / runs[0].name / "pos.csv", delimiter=";", skiprows=1, usecols=0))
+    return (f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
+            f"programs {', '.join(a.name for a in protocol.pi_algo)}, {jobs} job(s): {elapsed:.2f} s wall, "
+            f"{cpu:.2f} s CPU of this process ({elapsed / len(runs) * 1000:.0f} ms per run; target < 3 s); "
+            f"score {summary['score']['value']} (load {os.getloadavg()[0]:.1f})")
+
+
+def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, work: Path) -> str:
+    """``run_protocol`` of the baseline revision's code on the same experiment (a fresh process)."""
+    tree = work / "baseline"
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", revision], capture_output=True)
+    if archive.returncode != 0:
+        return f"baseline {revision}: not available ({archive.stderr.decode().strip()})"
+    tree.mkdir()
+    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
+    # this script's timing code, the baseline's pi_algorithms (PYTHONPATH comes before the editable install)
+    code = ("import importlib.util, pathlib, pi_algorithms\n"
+            f"assert pathlib.Path(pi_algorithms.__file__).is_relative_to({str(tree)!r}), pi_algorithms.__file__\n"
+            f"spec = importlib.util.spec_from_file_location('timing', {__file__!r})\n"
+            "timing = importlib.util.module_from_spec(spec); spec.loader.exec_module(timing)\n"
+            f"print(timing.run_protocol(pathlib.Path({str(experiment)!r}), pathlib.Path({str(results)!r}), {jobs}))")
+    done = subprocess.run([sys.executable, "-c", code], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)},
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        return f"baseline {revision}: failed: {done.stderr.strip().splitlines()[-1:]}"
+    return f"baseline {revision}: {done.stdout.strip().splitlines()[-1]}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
     parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)")
+    parser.add_argument("--baseline", default=BASELINE, help="git revision measured in the same run")
+    parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
-    experiment, results = root / "experiment", root / "results"
-    frames = synthesize(experiment)
-    protocol = load_protocol("sts_chair_height")
-    start, cpu = time.perf_counter(), time.process_time()
-    runs = compute_runs(protocol, find_runs(experiment, protocol), results, jobs=args.jobs)
-    summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
-    write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
-    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
-    print(f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
-          f"programs {', '.join(a.name for a in protocol.pi_algo)}, {args.jobs} job(s): {elapsed:.2f} s wall, "
-          f"{cpu:.2f} s CPU of this process "
-          f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 10 s); score {summary['score']['value']}")
+    experiment = root / "experiment"
+    synthesize(experiment)
+    print(f"now:      {run_protocol(experiment, root / 'results', args.jobs)}", flush=True)
+    if not args.no_baseline:
+        print(baseline_line(args.baseline, experiment, root / "results_baseline", args.jobs, root), flush=True)
     if args.keep is None:
         shutil.rmtree(root)
 

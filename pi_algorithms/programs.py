@@ -36,8 +36,17 @@ def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:
 @lru_cache(maxsize=1)
 def _load_result(key: tuple, mode: str) -> RunResult:
     inputs = {role: Path(path) for role, path, _ in key}
-    robot = RobotModel.from_config(load_robot_config(inputs["robot"], urdf_path=inputs.get("urdf")))
+    files = {role: (path, mtime) for role, path, mtime in key if role in ("robot", "urdf")}
+    robot = _load_robot(files["robot"], files.get("urdf"))
     return compute_run(robot, read_run_files({r: p for r, p in inputs.items() if r in RUN_ROLES}, robot), mode=mode)
+
+
+@lru_cache(maxsize=4)
+def _load_robot(robot_yaml: tuple[str, int], urdf: tuple[str, int] | None) -> RobotModel:
+    """The model of robot.yaml (and the URDF given in its place), each ``(path, mtime_ns)``: kept,
+    as the runs of a protocol share one robot (its YAML and URDF parse cost more than a short run)."""
+    config = load_robot_config(robot_yaml[0], urdf_path=urdf[0] if urdf else None)
+    return RobotModel.from_config(config)
 
 
 def write_result_pis(pis_of: Callable[[RunResult], dict[str, dict]], inputs: dict[str, Path], out_dir: Path) -> None:

@@ -1,12 +1,13 @@
 """A small line-plot renderer on Pillow: panels with axes, ticks, labels and legends, saved as PNG.
 
-What ``outputs.run_plot`` needs and no more, drawn in a few milliseconds (matplotlib's import and
+What ``outputs.run_plot`` and ``protocol.report`` need and no more, drawn in a few milliseconds (matplotlib's import and
 draw of the same figure take about 1.5 s, more than the PIs of a trial). Everything is drawn at
 ``SUPERSAMPLE`` times the final size and reduced by box filtering, which anti-aliases lines and
 polygons. Text uses matplotlib's DejaVu Sans (found without importing matplotlib), else Pillow's
 default font.
 
-Coordinates: a ``Panel`` maps data (x right, y up) to pixels of its plot area; NaN splits a line.
+Coordinates: a ``Panel`` maps data (x right, y up; a reversed ``xlim`` inverts the axis) to pixels
+of its plot area; NaN splits a line.
 """
 
 from __future__ import annotations
@@ -164,6 +165,38 @@ class Panel:
     def hline(self, y: float, color: str = "black", width: float = 0.8) -> None:
         self.line(np.array(self.xlim), np.array([y, y]), color, width)
 
+    def vline(self, x: float, color: str = "#808080", width: float = 1.0, dash: float = 0.0) -> None:
+        """A vertical line at ``x``; ``dash`` > 0: dashes of that many final pixels."""
+        y = np.linspace(*self.ylim, 2 if dash <= 0 else max(2, round(self.box[3] / dash) | 1))
+        if dash > 0:  # every other segment left out
+            y = np.insert(y, np.arange(2, len(y), 2), np.nan)
+        self.line(np.full(len(y), x), y, color, width)
+
+    def markers(self, x: np.ndarray, y: np.ndarray, color: str, radius: float = 3.0) -> None:
+        """Filled circles of ``radius`` final pixels at the finite points."""
+        px, py = self.pixels(x, y)
+        r = radius * SUPERSAMPLE
+        for cx, cy in zip(px, py):
+            if np.isfinite(cx) and np.isfinite(cy):
+                self.draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=color)
+
+    def error_bars(self, x: np.ndarray, low: np.ndarray, high: np.ndarray, color: str, cap: float = 3.0) -> None:
+        """Vertical bars from ``low`` to ``high`` at ``x``, with caps of ``cap`` final pixels."""
+        for xk, lk, hk in zip(x, low, high):
+            if np.isfinite(lk) and np.isfinite(hk):
+                self.line(np.array([xk, xk]), np.array([lk, hk]), color)
+                for end in (lk, hk):
+                    px, py = self.pixels(np.array([xk]), np.array([end]))
+                    c = cap * SUPERSAMPLE
+                    self.draw.line([px[0] - c, py[0], px[0] + c, py[0]], fill=color, width=SUPERSAMPLE)
+
+    def grid(self, color: str = "#e6e6e6") -> None:
+        """Light lines at the ticks of both axes (draw first: data go over them)."""
+        for value in nice_ticks(*sorted(self.xlim)):
+            self.line(np.array([value, value]), np.array(self.ylim), color, 0.7)
+        for value in nice_ticks(*sorted(self.ylim)):
+            self.line(np.array(self.xlim), np.array([value, value]), color, 0.7)
+
     def finish(self, xlabel: str = "", ylabel: str = "", title: str = "", xticks: bool = True) -> None:
         """Paste the plot area onto the canvas and draw its frame, ticks and labels."""
         canvas, (left, top, width, height), s = self.canvas, self.box, SUPERSAMPLE
@@ -172,13 +205,13 @@ class Panel:
                               outline="black", width=s)
         bottom = top + height
         label_right = left
-        for value, text in zip(yt := nice_ticks(*self.ylim), tick_labels(yt)):
+        for value, text in zip(yt := nice_ticks(*sorted(self.ylim)), tick_labels(yt)):
             y = top + (self.ylim[1] - value) / (self.ylim[1] - self.ylim[0]) * height
             canvas.draw.line([(left - TICK_LENGTH) * s, y * s, left * s, y * s], fill="black", width=s)
             canvas.text((left - TICK_LENGTH - 3, y), text, 10, anchor="rm")
             label_right = min(label_right, left - TICK_LENGTH - 3 - canvas.text_width(text))
         if xticks:
-            for value, text in zip(xt := nice_ticks(*self.xlim), tick_labels(xt)):
+            for value, text in zip(xt := nice_ticks(*sorted(self.xlim)), tick_labels(xt)):
                 x = left + (value - self.xlim[0]) / (self.xlim[1] - self.xlim[0]) * width
                 canvas.draw.line([x * s, bottom * s, x * s, (bottom + TICK_LENGTH) * s], fill="black", width=s)
                 canvas.text((x, bottom + TICK_LENGTH + 2), text, 10, anchor="mt")

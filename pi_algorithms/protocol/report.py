@@ -67,40 +67,43 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
 
 
 def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
-    """PNG of the protocol's ``plot`` PIs (mean +- std) against the difficulty level, per group."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """PNG of the protocol's ``plot`` PIs (mean +- std, one colour per group) against the
+    difficulty level, the score as a dashed line (``outputs.raster``)."""
+    from pi_algorithms.outputs.raster import COLORS, Canvas, Panel, limits
 
     names = list(protocol.plot) or [protocol.pis[0].name]
-    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.4), squeeze=False)
+    canvas = Canvas(420 * len(names), 340)
     groups: dict[str, list[dict]] = {}
     for c in summary["conditions"]:
         groups.setdefault(_label(c["group"]), []).append(c)
-    variable = summary["difficulty"]["variable"]
-    for ax, name in zip(axes[0], names):
+    difficulty, score = summary["difficulty"], summary["score"]
+    levels = [float(c["level"]) for c in summary["conditions"]]
+    xlim = limits(np.array(levels + ([score["value"]] if isinstance(score["value"], (int, float)) else [])))
+    if difficulty["harder"] == "lower":
+        xlim = xlim[::-1]
+    for k, name in enumerate(names):
         spec = protocol.pi(name)
+        series = []
         for label, conditions in groups.items():
             level = np.array([c["level"] for c in conditions], dtype=float)
             mean = np.array([_float_or_nan(c["pis"].get(name, {}).get("mean")) for c in conditions])
-            std = np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
-            ax.errorbar(level, mean, yerr=np.nan_to_num(std), marker="o", capsize=3, label=label or None)
-        if summary["difficulty"]["harder"] == "lower":
-            ax.invert_xaxis()
-        score = summary["score"]["value"]
-        if score is not None and not isinstance(score, str):
-            ax.axvline(score, color="0.5", linestyle="--", linewidth=1)
-        ax.set_xlabel(f"{variable} [{summary['difficulty']['unit']}]")
-        ax.set_title(f"{name} [{spec.unit}]", fontsize=9)
-        ax.grid(alpha=0.3)
+            std = np.nan_to_num(np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions]))
+            series.append((label, level, mean, std))
+        ylim = limits(*(m - s for _, _, m, s in series), *(m + s for _, _, m, s in series))
+        panel = Panel(canvas, (70 + 420 * k, 58, 330, 222), xlim, ylim)
+        panel.grid()
+        if isinstance(score["value"], (int, float)):
+            panel.vline(float(score["value"]), dash=5.0)
+        for (label, level, mean, std), color in zip(series, COLORS):
+            panel.error_bars(level, mean - std, mean + std, color)
+            panel.line(level, mean, color, 1.5)
+            panel.markers(level, mean, color)
+        panel.finish(f"{difficulty['variable']} [{difficulty['unit']}]", title=f"{name} [{spec.unit}]")
         if any(groups):
-            ax.legend(fontsize=7)
-    fig.suptitle(f"{protocol.name}: score {summary['score']['value']} {summary['score']['unit']}", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+            canvas.legend((70 + 420 * k + 326, 62), [(label, color, "line") for (label, *_), color
+                                                     in zip(series, COLORS)], columns=1, points=7)
+    canvas.text((canvas.width / 2, 4), f"{protocol.name}: score {score['value']} {score['unit']}", 10, anchor="mt")
+    return canvas.save(path)
 
 
 def write_report(summary: dict, protocol: Protocol, out_dir: str | Path, errors: dict[str, list[str]]) -> list[Path]:

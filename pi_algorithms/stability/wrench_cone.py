@@ -99,14 +99,23 @@ def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray
     return rot @ shift
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of (..., 3) arrays, the same arithmetic (bit for bit) without its axis handling,
+    which costs ~10 µs a call: this runs once per frame and contact."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def frames_from_normals(normals: np.ndarray) -> np.ndarray:
     """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent basis."""
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    t1 = np.cross(n, helper)
+    t1 = cross(n, helper)
     t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return np.stack([t1, np.cross(n, t1), n], axis=-1)
+    return np.stack([t1, cross(n, t1), n], axis=-1)
 
 
 def polygon_normals(corners: np.ndarray) -> np.ndarray:
@@ -312,7 +321,7 @@ def contact_frame(contact: Contact) -> np.ndarray:
     x = contact.corners[1] - contact.corners[0]
     x = x - (x @ n) * n
     x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(n, x), n])
+    return np.column_stack([x, cross(n, x), n])
 
 
 def rotation_vector(rotation: np.ndarray) -> np.ndarray:
