@@ -36,7 +36,7 @@ _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
 #: (smaller: the section points are far out and the hull ill-conditioned)
 _SECTION_MIN_HEIGHT = 1e-3
 #: a frame's cone is that of its contact corners, in the frame of its first contact, rounded to this (m)
-#: (``_canonical_key``); frames with the same rounded geometry share one hull
+#: (``canonical_keys``); frames with the same rounded geometry share one hull
 GEOMETRY_RESOLUTION = 1e-3
 #: ... and of its contacts' rotations (friction pyramids, normals) there, rotation vectors rounded to this (rad);
 #: together they change an inside margin by at most ``rounding_bound`` (~0.55 % of the normal force)
@@ -312,43 +312,69 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
     return ConeMargin(margin=margin, potential=potential, inside=inside)
 
 
-def contact_frame(contact: Contact) -> np.ndarray:
-    """A rotation fixed to the contact's corners: z = its normal, x along its first edge (a point
-    contact: its own rotation)."""
-    if len(contact.corners) < 2:
-        return contact.rotation
-    n = contact.rotation[:, 2]
-    x = contact.corners[1] - contact.corners[0]
-    x = x - (x @ n) * n
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, cross(n, x), n])
+def contact_frames(corners: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Rotations (m, 3, 3) fixed to contacts of corners (m, k, 3) and rotations (m, 3, 3): z = the
+    normal, x along the first edge (a point contact, k = 1: its own rotation)."""
+    if corners.shape[1] < 2:
+        return rotation
+    n = rotation[:, :, 2]
+    x = corners[:, 1] - corners[:, 0]
+    x = x - np.sum(x * n, axis=1, keepdims=True) * n
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    return np.stack([x, cross(n, x), n], axis=-1)
 
 
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Rotation vector (3,) rad (axis times angle) of a rotation matrix (3, 3)."""
-    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+def rotation_vectors(rotation: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3) rad (axis times angle) of rotation matrices (..., 3, 3)."""
+    R = np.asarray(rotation, dtype=float)
+    cos = np.clip((R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cos)
-    if angle > np.pi - 1e-3:  # the axis formula below loses precision near a half turn
+    skew_part = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]],
+                         axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(angle < 1e-8, 0.5, angle / (2.0 * np.sin(angle)))
+    vectors = skew_part * scale[..., None]
+    half_turn = angle > np.pi - 1e-3  # the axis formula above loses precision near a half turn
+    if half_turn.any():
         from scipy.spatial.transform import Rotation
 
-        return Rotation.from_matrix(rotation).as_rotvec()
-    skew_part = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                          rotation[1, 0] - rotation[0, 1]])
-    return skew_part * (0.5 if angle < 1e-8 else angle / (2.0 * np.sin(angle)))
+        vectors[half_turn] = Rotation.from_matrix(R[half_turn]).as_rotvec()
+    return vectors
 
 
-def _canonical_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple:
-    """Key of the contacts' geometry in the frame (``centre``, world_R ``frame``): per contact its
-    corners there in units of GEOMETRY_RESOLUTION and its rotation vector in units of
-    ORIENTATION_RESOLUTION (rounded integers), its friction."""
-    return tuple((np.round((c.corners - centre) @ frame / GEOMETRY_RESOLUTION).astype(np.int64).tobytes(),
-                  np.round(rotation_vector(frame.T @ c.rotation) / ORIENTATION_RESOLUTION)
-                  .astype(np.int64).tobytes(), c.friction)
-                 for c in contacts)
+def canonical_keys(contacts_per_frame: list[list[Contact]]) -> tuple[np.ndarray, np.ndarray, list[tuple | None]]:
+    """Per frame: the centroid (3,) of all contact corners (NaN without contact), the rotation
+    ``contact_frames`` of its first contact (identity without), and the key of its contacts'
+    geometry in that frame (None without contact): per contact its corners there in units of
+    GEOMETRY_RESOLUTION and its rotation vector in units of ORIENTATION_RESOLUTION (rounded
+    integers), its friction. Frames with the same contact layout are done at once."""
+    n = len(contacts_per_frame)
+    centres = np.full((n, 3), np.nan)
+    frames = np.tile(np.eye(3), (n, 1, 1))
+    keys: list[tuple | None] = [None] * n
+    layouts: dict[tuple, list[int]] = {}
+    for k, contacts in enumerate(contacts_per_frame):
+        if contacts:
+            layouts.setdefault(tuple((len(c.corners), c.friction) for c in contacts), []).append(k)
+    for layout, members in layouts.items():
+        corners = np.stack([np.vstack([c.corners for c in contacts_per_frame[k]]) for k in members])
+        rotations = np.stack([np.stack([c.rotation for c in contacts_per_frame[k]]) for k in members])
+        centre = corners.mean(axis=1)
+        frame = contact_frames(corners[:, :layout[0][0]], rotations[:, 0])
+        local = np.round(np.einsum("mkj,mji->mki", corners - centre[:, None], frame) / GEOMETRY_RESOLUTION)
+        turn = np.round(rotation_vectors(np.einsum("mji,mcjk->mcik", frame, rotations)) / ORIENTATION_RESOLUTION)
+        local, turn = local.astype(np.int64), turn.astype(np.int64)
+        bounds = np.cumsum([0, *(count for count, _ in layout)])
+        for row, k in enumerate(members):
+            keys[k] = tuple((local[row, bounds[j]:bounds[j + 1]].tobytes(), turn[row, j].tobytes(), friction)
+                            for j, (_, friction) in enumerate(layout))
+        centres[members] = centre
+        frames[members] = frame
+    return centres, frames, keys
 
 
 def canonical_contacts(key: tuple) -> list[Contact]:
-    """The contacts a ``_canonical_key`` stands for: the rounded corners and rotation vectors; a
+    """The contacts a ``canonical_keys`` stands for: the rounded corners and rotation vectors; a
     function of the key alone, so a frame's cone does not depend on which other frames share it."""
     from scipy.spatial.transform import Rotation
 
@@ -401,7 +427,7 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     e.g. a push or a payload at the hands (``point_force_wrench``); None: no external wrench. The
     wrench of frame k is taken at the centroid of
     its contact corners. Cones are computed in the frame of the first contact placed at that
-    centroid, from the canonical geometry of ``_canonical_key`` (corners to GEOMETRY_RESOLUTION,
+    centroid, from the canonical geometry of ``canonical_keys`` (corners to GEOMETRY_RESOLUTION,
     rotations to ORIENTATION_RESOLUTION): frames with the same key share one convex hull, and a
     frame's margin depends on its own geometry only (``rounding_bound`` bounds the change). A frame
     is ``inside`` when its margin exceeds ``-BOUNDARY_TOLERANCE`` F_n (F_n: the contact force along
@@ -411,15 +437,11 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     """
     com = np.asarray(com, dtype=float)
     n = len(com)
-    centres = np.full((n, 3), np.nan)
-    frames = np.tile(np.eye(3), (n, 1, 1))
+    centres, frames, keys = canonical_keys(contacts_per_frame)
     groups: dict[tuple, list[int]] = {}
-    for k, contacts in enumerate(contacts_per_frame):
-        if not contacts:
-            continue
-        centres[k] = np.vstack([c.corners for c in contacts]).mean(axis=0)
-        frames[k] = contact_frame(contacts[0])
-        groups.setdefault(_canonical_key(contacts, centres[k], frames[k]), []).append(k)
+    for k, key in enumerate(keys):
+        if key is not None:
+            groups.setdefault(key, []).append(k)
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
     if external_wrench is not None:
         f = np.asarray(external_wrench, dtype=float)[:, :3]
