@@ -61,7 +61,8 @@ def test_p2_harder_is_higher_and_aggregates_are_exact():
     durations = [1.51, 1.52, 1.53]
     assert first["pis"]["sts_duration"]["mean"] == pytest.approx(np.mean(durations))
     assert first["pis"]["sts_duration"]["std"] == pytest.approx(np.std(durations))
-    assert first["pis"]["sts_success"] == {"n": 3, "sum": 3.0, "mean": 1.0, "unit": "1"}
+    assert first["pis"]["sts_success"] == {"n": 3, "sum": 3.0, "mean": 1.0, "unit": "1", "sd": 0.0,
+                                           "ci": {"mean": [1.0, 1.0], "sum": [3.0, 3.0]}}
     assert first["pis"]["chair_max_load"] == {"n": 0}  # not computed: reported as missing
 
 

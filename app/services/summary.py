@@ -15,6 +15,8 @@ from app.services.results import merged_results
 from app.services.runs import run_status
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import Protocol, summarize_experiment
+from pi_algorithms.protocol.ranking import rank_scores
+from pi_algorithms.protocol.statistics import METHOD as STATISTICS
 
 
 def _finished_runs(session: Session, experiment_id: int, protocol: Protocol
@@ -65,8 +67,10 @@ def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
 
 def leaderboard(session: Session, protocol_id: str,
                 visible: ColumnElement[bool] = true()) -> dict[str, Any]:
-    """Robots ranked by their best experiment's score, with the PI aggregates of that level,
-    over the experiments matching ``visible`` (app.services.access.visible)."""
+    """Robots ranked by their best experiment's score, with its bootstrap statistics and the PI
+    aggregates of that level, over the experiments matching ``visible``
+    (app.services.access.visible). Ranks follow ``pi_algorithms.protocol.ranking``: equal scores
+    or overlapping intervals share a rank (``tie``); a robot without a score has rank None."""
     protocol_row = get_protocol(session, protocol_id)
     protocol = parsed_protocol(protocol_row)
     harder_lower = protocol.scoring.harder == "lower"
@@ -77,19 +81,22 @@ def leaderboard(session: Session, protocol_id: str,
         summary = experiment_summary(session, experiment.id)
         score = summary["score"]["value"]
         entry = {"robot_id": experiment.robot_id, "experiment_id": experiment.id, "score": score,
-                 "unit": summary["score"]["unit"],
+                 "unit": summary["score"]["unit"], "statistics": summary["score"]["statistics"],
                  "explained_by": next((c for c in summary["conditions"] if c["level"] == score), None)}
         current = best.get(experiment.robot_id)
         if current is None or _better(score, current["score"], harder_lower):
             best[experiment.robot_id] = entry
     names = dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(best))).all())
-    ranked = sorted(best.values(), key=lambda e: _rank_key(e["score"], harder_lower))
-    for rank, entry in enumerate(ranked, start=1):
-        entry["rank"] = rank
-        entry["robot_name"] = names[entry["robot_id"]]
+    entries = list(best.values())
+    ranks = rank_scores([e["score"] for e in entries], [e["statistics"]["ci"] for e in entries],
+                        protocol.scoring.harder)
+    for entry, (rank, tie) in zip(entries, ranks):
+        entry.update(rank=rank, tie=tie, robot_name=names[entry["robot_id"]])
+    ranked = sorted(entries, key=lambda e: (e["rank"] is None, e["rank"] or 0,
+                                            _rank_key(e["score"], harder_lower), e["robot_id"]))
     return {"protocol_id": protocol_id, "difficulty": {"variable": protocol.scoring.variable,
                                                        "harder": protocol.scoring.harder},
-            "entries": ranked}
+            "statistics": STATISTICS, "entries": ranked}
 
 
 def _better(score, other, harder_lower: bool) -> bool:

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.protocol import statistics
 from pi_algorithms.protocol.schema import Protocol
 
 #: a run succeeded when its success PI (scalar 0/1) is at least this
@@ -87,8 +88,26 @@ def _aggregate_pis(protocol: Protocol, pis_of_runs: list[dict]) -> dict:
         for axis, op in spec.inter_run:
             entry[op] = _json(aggregate(stacked, axis, op))
         entry["unit"] = spec.unit
+        entry.update(_repetition_statistics(stacked, [op for axis, op in spec.inter_run if axis == 0]))
         out[spec.name] = entry
     return out
+
+
+def _repetition_statistics(stacked: np.ndarray, operators: list[str]) -> dict:
+    """``sd`` (sample SD) and ``ci`` (``{operator: [low, high]}``, bootstrap) across the runs of a
+    condition for the mean and every reducing inter-run operator of the PI (``statistics``); both
+    None with fewer than two runs holding a finite value (rows of NaN only are left out)."""
+    finite = stacked[np.any(np.isfinite(stacked.reshape(len(stacked), -1)), axis=1)]
+    if len(finite) < 2:
+        return {"sd": None, "ci": None}
+    reducing = [op for op in dict.fromkeys(["mean", *operators]) if op in _BOOTSTRAPPED]
+    intervals = {op: statistics.bootstrap_interval(finite, _REDUCERS[op]) for op in reducing}
+    return {"sd": _json(statistics.sample_sd(finite)),
+            "ci": {op: [_json(low), _json(high)] for op, (low, high) in intervals.items()}}
+
+
+#: inter-run operators whose bootstrap interval is given (``mode`` has no vectorised reducer)
+_BOOTSTRAPPED = ("mean", "median", "std", "var", "min", "max", "sum")
 
 
 def _succeeded(pis: dict, success_pi: str) -> bool:
@@ -160,5 +179,23 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
             "rule": f"{scoring.rule}: hardest {scoring.variable} with {quota} successful, "
                     f"levels walked from the easiest until the first failure",
             "groups": group_scores if scoring.group_by else [],
+            "statistics": _score_statistics(protocol, conditions, by_condition, ordered),
         },
+        "statistics": statistics.METHOD,
     }
+
+
+def _score_statistics(protocol: Protocol, conditions: list[dict], by_condition: dict[tuple, list[dict]],
+                      ordered: list[tuple]) -> dict:
+    """Bootstrap mean, SD and interval of the score (``statistics.score_replicates``): the runs
+    of every level resampled, the walk and the quota of ``summarize_experiment`` applied to each
+    resample."""
+    if not conditions:
+        return statistics.score_statistics(np.empty(0), 0)
+    ladders: dict[tuple, list] = {}
+    for key, condition in zip(ordered, conditions):
+        successes = [_succeeded(p, protocol.scoring.success_pi) for p in by_condition[key]]
+        ladders.setdefault(tuple(condition["group"].values()), []).append(
+            (condition["level"], np.array(successes), condition["required"]))
+    replicates = statistics.score_replicates(list(ladders.values()), protocol.scoring.harder)
+    return statistics.score_statistics(replicates, min(c["n_runs"] for c in conditions))

@@ -8,6 +8,17 @@
 (function () {
   function fmt(x) { return x === null || x === undefined ? "—" : (Number.isInteger(x) ? String(x) : Number(x).toPrecision(4)); }
 
+  /** "95 % interval [100, 110] % knee height (percentile bootstrap, 2000 resamples; ≥ 3 runs per level)", or why there is none. */
+  function scoreInterval(summary) {
+    const stats = summary.score && summary.score.statistics;
+    if (!stats || summary.score.value === null || summary.score.value === undefined) return "";
+    if (!stats.ci) return "Interval across repetitions: n=" + stats.n + " (needs at least 2 runs per level).";
+    const method = summary.statistics;
+    const bound = (b) => (b === null ? "no level" : fmt(b));
+    return Math.round(method.confidence * 100) + " % interval [" + bound(stats.ci[0]) + ", " + bound(stats.ci[1]) + "] " +
+      (summary.score.unit || "") + " (" + method.method + ", " + method.resamples + " resamples; ≥ " + stats.n + " runs per level)";
+  }
+
   function levelsTable(conditions) {
     const body = document.querySelector("#levels tbody");
     if (!conditions.length) return;  // keep the server's "no run has succeeded yet" row
@@ -91,6 +102,7 @@
     const value = summary.score ? summary.score.value : null;
     score.textContent = value === null || value === undefined ? "no level achieved yet" : fmt(value) + " " + (summary.score.unit || "");
     document.getElementById("score-rule").textContent = summary.score ? summary.score.rule : "";
+    document.getElementById("score-interval").textContent = scoreInterval(summary);
     levelsTable(summary.conditions || []);
     levelPlot(summary, context.plot_pis);
     performance.mark("pibench:plots");
