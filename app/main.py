@@ -41,11 +41,13 @@ def create_app(settings: Settings | None = None, runtime: Runtime | None = None)
     app.add_middleware(SecurityHeaders)  # outermost: on every response
     app.include_router(api_router)
     from app.web.auth_pages import router as login_router
+    from app.web.compare_pages import router as compare_router
     from app.web.docs import router as docs_router
     from app.web.routes import router as web_router  # the web pages (issue 6), see docs/web.md
 
     app.include_router(web_router)
     app.include_router(login_router)
+    app.include_router(compare_router)
     app.include_router(docs_router)
 
     install_error_handlers(app)

@@ -11,7 +11,7 @@ import pytest
 
 from app.web import views
 from app.web.kinematic_tree import link_origins, render_kinematic_tree_svg
-from app.web.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
+from app.services.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
 from conftest import STS_EXPERIMENT
 from pi_algorithms.errors import InputError
 from pi_algorithms.metrics.support import signed_distance_to_hull

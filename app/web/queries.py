@@ -7,15 +7,12 @@ from __future__ import annotations
 import json
 from functools import lru_cache
 
-import numpy as np
 from sqlalchemy import ColumnElement, select
 from sqlalchemy.orm import Session
 
 from app.db.models import Experiment, Robot
-from app.services.pi_core import invalid_from, materialize
-from app.services.robots import ROBOT_YAML
+from app.services.overlay import base_of_support
 from app.storage.filestore import FileStore
-from pi_algorithms.errors import InputError
 
 #: metrics.csv columns the run plots draw (chair* columns are added when present)
 PLOT_COLUMNS = ("time", "zmp_x", "zmp_y", "cop_x", "cop_y", "cp_x", "cp_y", "fpe_x", "fpe_y",
@@ -36,25 +33,15 @@ def robot_names(session: Session, ids: set[int]) -> dict[int, str]:
 def plot_data(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, str], ...],
               run_files: tuple[tuple[str, str], ...]) -> str:
     """JSON text ``{"columns": {name: [...]}, "bos": [{"label", "polygon"}, ...]}``: the plotted
-    metrics columns (SI units, NaN -> null) and the base of support (``app.web.overlay``).
+    metrics columns (SI units, NaN -> null) and the base of support (``app.services.overlay``).
 
     Cached per content: storage keys are content addresses, so equal keys mean equal files.
     """
-    from app.web.overlay import support_polygons
     from pi_algorithms.outputs.metrics_table import read_metrics_csv
 
     frame = read_metrics_csv(store.path(metrics_key))
     names = [c for c in frame.columns if c in PLOT_COLUMNS or c.startswith("chair")]
     split = json.loads(frame[names].to_json(orient="split", double_precision=6))
     columns = {name: [row[i] for row in split["data"]] for i, name in enumerate(split["columns"])}
-    contact = {side: frame[f"contact_{side}"].to_numpy() > 0.5 if f"contact_{side}" in frame
-               else np.ones(len(frame), dtype=bool) for side in ("l", "r")}
-    with store.scratch() as scratch:  # swept at the next start if this process is killed
-        robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
-        materialize(store, robot_files, robot_dir)
-        materialize(store, run_files, run_dir)
-        try:
-            bos = support_polygons(robot_dir / ROBOT_YAML, run_dir, contact)
-        except InputError as exc:
-            raise invalid_from(exc) from None
+    bos = list(base_of_support(store, metrics_key, robot_files, run_files))
     return json.dumps({"columns": columns, "bos": bos}, separators=(",", ":"))

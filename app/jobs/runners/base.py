@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import stat
 import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -38,8 +39,17 @@ class Runner(ABC):
 
 
 def dir_size(path: Path) -> int:
-    """Total bytes of the regular files below ``path``."""
-    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file() and not p.is_symlink())
+    """Total bytes of the regular files below ``path``; a file the running program renames or
+    removes between the listing and its ``stat`` (an atomic write's temp file) counts 0."""
+    return sum(_file_bytes(p) for p in path.rglob("*"))
+
+
+def _file_bytes(path: Path) -> int:
+    try:
+        info = path.lstat()
+    except FileNotFoundError:
+        return 0
+    return info.st_size if stat.S_ISREG(info.st_mode) else 0
 
 
 def cap_text(data: bytes, limit: int) -> str:

@@ -4,14 +4,21 @@
 (``contact_l``, ``contact_r``) but not the polygon itself, so it is rebuilt here with the PI core
 (reader, model, hull) exactly as the pipeline does: the convex hull of the usable sole polygons
 (robot.yaml's ``bos_*`` reduction of the soles) of the feet in contact, at the first frame and,
-when it differs, at the last frame.
+when it differs, at the last frame. ``base_of_support`` does so for a stored run (cached per
+content), for the run page's plots (app.web.queries) and the comparison (app.services.compare).
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
+from app.services.pi_core import invalid_from, materialize
+from app.services.robots import ROBOT_YAML
+from app.storage.filestore import FileStore
+from pi_algorithms.errors import InputError
 
 #: the last frame's polygon is drawn too when a vertex moved more than this, m
 POLYGON_TOLERANCE = 0.005
@@ -58,3 +65,25 @@ def support_polygons(robot_yaml: Path, run_dir: Path, contact: dict[str, np.ndar
             polygons.append({"label": f"base of support at {when} (t = {run.time[frame]:.2f} s)",
                              "polygon": polygon})
     return polygons
+
+
+@lru_cache(maxsize=32)
+def base_of_support(store: FileStore, metrics_key: str, robot_files: tuple[tuple[str, str], ...],
+                    run_files: tuple[tuple[str, str], ...]) -> tuple[dict, ...]:
+    """``support_polygons`` of a stored run: contact from its ``metrics.csv`` (``metrics_key``;
+    both feet when it has no ``contact_*`` column), robot and run rebuilt from the stored files
+    (``(name, storage key)`` pairs) in a store scratch folder. Cached per content: storage keys
+    are content addresses. An input the PI core rejects is a 422 naming it."""
+    from pi_algorithms.outputs.metrics_table import read_metrics_csv
+
+    frame = read_metrics_csv(store.path(metrics_key))
+    contact = {side: frame[f"contact_{side}"].to_numpy() > 0.5 if f"contact_{side}" in frame
+               else np.ones(len(frame), dtype=bool) for side in ("l", "r")}
+    with store.scratch() as scratch:  # swept at the next start if this process is killed
+        robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
+        materialize(store, robot_files, robot_dir)
+        materialize(store, run_files, run_dir)
+        try:
+            return tuple(support_polygons(robot_dir / ROBOT_YAML, run_dir, contact))
+        except InputError as exc:
+            raise invalid_from(exc) from None
