@@ -8,6 +8,8 @@ and the events and PIs compared (``compare``). The faults, with the amplitudes u
   the unloading and the unloaded tail);
 - ``chair_dropout``: the chair force reads 0 N for 0.1 s while the robot sits;
 - ``ft_spikes``: 3 single-sample spikes of +300 N in each foot's ``force_z``;
+- ``chair_peak_spike``, ``ft_peak_spike``: one single-sample spike of +300 N on the largest sample
+  of the chair force / of each foot's ``force_z`` (where a spike would set the max-load PIs);
 - ``ft_dropout``: the left foot F/T reads 0 (all six channels) for 0.1 s while seated;
 - ``chair_offset``, ``ft_offset``: constant offsets of +20 N (chair), +10 N (each foot ``force_z``);
 - ``chair_drift``, ``ft_drift``: linear load-cell drift from 0 to +20 N over the chair recording /
@@ -112,6 +114,16 @@ def ft_spikes(frames, rng):
         _spikes(frames[name], "force_z", 300.0, rng)
 
 
+def chair_peak_spike(frames, rng):
+    chair = frames[CHAIR]
+    chair.loc[chair["force_z"].idxmax(), "force_z"] += 300.0
+
+
+def ft_peak_spike(frames, rng):
+    for name in FT_FILES:
+        frames[name].loc[frames[name]["force_z"].idxmax(), "force_z"] += 300.0
+
+
 def ft_dropout(frames, rng):
     ft = frames["ftl.csv"]
     t = ft["time"].to_numpy()
@@ -205,6 +217,8 @@ PERTURBATIONS = (
     Perturbation("chair_dropout", "chair force 0 N for 0.1 s while seated", chair_dropout),
     Perturbation("ft_spikes", "3 spikes +300 N in each foot force_z", ft_spikes),
     Perturbation("ft_dropout", "left F/T all 0 for 0.1 s while seated", ft_dropout),
+    Perturbation("chair_peak_spike", "a spike +300 N on the chair force's peak sample", chair_peak_spike),
+    Perturbation("ft_peak_spike", "a spike +300 N on each foot force_z's peak sample", ft_peak_spike),
     Perturbation("chair_offset", "chair +20 N", chair_offset),
     Perturbation("ft_offset", "each foot force_z +10 N", ft_offset),
     Perturbation("chair_drift", "chair drift 0 to +20 N", chair_drift),

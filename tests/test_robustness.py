@@ -2,7 +2,8 @@
 20 ms, PIs within the tolerances of docs/robustness.md, or a clear error.
 
 Events are checked for every fault from the reader alone (fast); the PIs, which need the whole
-pipeline, for the faults that touch their inputs most (resampling, noise, offsets).
+pipeline, for the faults that touch their inputs most (resampling, noise, offsets, a spike on
+the peak of each max-load PI, which the Hampel filter must take out).
 ``benchmarks/robustness_table.py`` prints the full table.
 """
 
@@ -29,7 +30,10 @@ PI_TOLERANCE = {"sts_phase1_duration": 0.03, "sts_phase2_duration": 0.03, "sts_d
                 "com_velocity_norm_max_motion": 1e-3}
 #: what an offset adds to the PI it measures (N): the chair's +20 N, both feet's +10 N each
 ADDED = {"chair_offset": {"chair_max_load": 20.0}, "ft_offset": {"foot_max_impact_force": 20.0}}
-PI_FAULTS = ("resample_200hz", "noise", "chair_offset", "ft_offset")
+#: a spike on the peak sample: despiking replaces the peak itself by the line through its window,
+#: which lies below a peak (docs/robustness.md: measured -6.9 N); without despiking +194 to +252 N
+PEAK_SPIKE_TOLERANCE = {"chair_peak_spike": {"chair_max_load": 10.0}}
+PI_FAULTS = ("resample_200hz", "noise", "chair_offset", "ft_offset", "chair_peak_spike", "ft_peak_spike")
 BY_NAME = {p.name: p for p in PERTURBATIONS}
 
 
@@ -79,6 +83,6 @@ def test_pis_move_within_the_stated_tolerances(tmp_path, robot, trials, clean_ou
     assert not isinstance(moved, str), moved
     assert moved["sts_success"] == 1.0
     delta = compare(clean_outcomes[trial], moved)
-    for name, tolerance in PI_TOLERANCE.items():
+    for name, tolerance in {**PI_TOLERANCE, **PEAK_SPIKE_TOLERANCE.get(fault, {})}.items():
         expected = ADDED.get(fault, {}).get(name, 0.0)
         assert abs(delta[name] - expected) <= tolerance, (name, delta[name])

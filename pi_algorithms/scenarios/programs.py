@@ -14,6 +14,7 @@ import numpy as np
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import RunData
 from pi_algorithms.ingest.run import condition_number
+from pi_algorithms.metrics.despike import HALF_WIDTH, SIGMAS, despike
 from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import scalar, string, vector
 from pi_algorithms.pipeline import RunResult, aggregate_pis
@@ -39,6 +40,19 @@ def feet_normal_force(run: RunData) -> np.ndarray | None:
 
 
 # -- sit-to-stand -------------------------------------------------------------------------------
+
+def despiked_max(time: np.ndarray, force: np.ndarray | None, t0: float, t1: float, name: str) -> tuple[float, str]:
+    """Max (N) of ``force`` (N,) N over [t0, t1] s after despiking (``metrics.despike.despike``:
+    single-sample spikes out), NaN without the signal; and a note: the samples it replaced in the
+    window and the raw maximum when they changed it."""
+    if force is None:
+        return np.nan, f"{name}: no data"
+    clean, replaced = despike(force)
+    value, raw = sts.window_max(time, clean, t0, t1), sts.window_max(time, force, t0, t1)
+    inside = int((replaced & (time >= t0) & (time <= t1)).sum())
+    changed = f" (raw max {raw:.1f} N)" if np.isfinite(raw) and raw != value else ""
+    return value, f"{name} {inside} samples replaced{changed}"
+
 
 def _reference_motion(run: RunData, joints: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
     """Reference joint trajectory ``(time (M,) s, q (M, J) rad)`` of the ``reference`` input (its
@@ -83,6 +97,8 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     feet = feet_normal_force(run)
     weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
     success = sts.sts_success(events, run.time, run.q[:, 2], robot.config.leg_length, feet, weight)
+    chair_max, chair_note = despiked_max(run.time, run.chair_force, run.time[0], events.end, "chair")
+    feet_max, feet_note = despiked_max(run.time, feet, events.seat_off, events.end, "feet")
     pis.update({
         "sts_success": scalar(float(success), unit="1"),
         "sts_motion_start": scalar(events.start, unit="s"),
@@ -90,9 +106,8 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
         "sts_phase1_duration": scalar(events.phase1, unit="s"),
         "sts_phase2_duration": scalar(events.phase2, unit="s"),
         "sts_duration": scalar(events.duration, unit="s"),
-        "chair_max_load": scalar(sts.window_max(run.time, run.chair_force, run.time[0], events.end), unit="N"),
-        "foot_max_impact_force": scalar(
-            sts.window_max(run.time, feet, events.seat_off, events.end) if feet is not None else np.nan, unit="N"),
+        "chair_max_load": scalar(chair_max, unit="N"),
+        "foot_max_impact_force": scalar(feet_max, unit="N"),
         "chair_alignment_residual": scalar(run.chair_fit.residual_rms if run.chair_fit else np.nan, unit="N"),
         "chair_alignment_residual_pct": scalar(
             100.0 * run.chair_fit.relative_residual if run.chair_fit else np.nan, unit="%"),
@@ -100,7 +115,8 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
             f"motion start {'from condition.yaml motion_start_time' if given is not None else 'detected'}; "
             f"seat-off threshold {off.threshold:.1f} N (seated {off.seated:.1f} N, unloaded {off.unloaded:.1f} N); "
             f"{len(names)} motion joints (robot.yaml sts_joints, else all but head/hand/wrist); "
-            f"chair force {run.chair_alignment}"),
+            f"chair force {run.chair_alignment}; max loads despiked (Hampel about a Theil-Sen line, "
+            f"{2 * HALF_WIDTH + 1} frames, {SIGMAS:g} robust sigmas): {chair_note}, {feet_note}"),
     })
     reference = _reference_motion(run, names)
     if reference is None:
