@@ -19,7 +19,6 @@ from pi_algorithms.protocol.schema import parse_protocol
 
 def sync_protocols(session: Session, protocols_dir: Path) -> list[str]:
     """Insert or update every protocol file of ``protocols_dir``; returns the protocol ids."""
-
     ids = []
     for path in sorted(Path(protocols_dir).glob("*.yaml")):
         protocol = load_protocol(path)  # the core's validation: a broken file fails at start
@@ -47,8 +46,10 @@ def parsed_protocol(row: Protocol):
 
 
 def get_protocol(session: Session, protocol_id: str) -> Protocol:
+    """The protocol ``protocol_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Protocol, protocol_id, "protocol")
 
 
 def list_protocols(session: Session, limit: int, offset: int) -> Page:
+    """A page of the protocols, by id."""
     return paginate(session, select(Protocol).order_by(Protocol.id), limit, offset)

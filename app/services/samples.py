@@ -29,6 +29,7 @@ SAMPLE_ROBOT = "reemc"
 
 
 def experiment_name(protocol_id: str) -> str:
+    """Name of the bundled sample experiment of ``protocol_id``."""
     return f"REEM-C {protocol_id} (bundled sample)"
 
 
@@ -46,6 +47,7 @@ def sample_trials(sample_dir: Path = SAMPLE_DIR) -> dict[str, list[Path]]:
 
 
 def sample_owner(runtime: Runtime) -> Principal:
+    """The caller the bundled samples are created as: the local admin."""
     return system_principal(runtime.local_admin.lab_id, runtime.local_admin.user_id)
 
 
@@ -55,14 +57,18 @@ def load_sample_robot(runtime: Runtime) -> Robot:
         robot = session.scalar(select(Robot).where(Robot.name == SAMPLE_ROBOT).order_by(Robot.id))
         if robot is not None:
             return robot
-        with open(SAMPLE_DIR / "robot.yaml", "rb") as y, open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u:
+        with (
+            open(SAMPLE_DIR / "robot.yaml", "rb") as y,
+            open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u,
+        ):
             return create_robot(session, runtime.store, runtime.settings, sample_owner(runtime),
                                 ("robot.yaml", y), ("reemc_identified.urdf", u), [], published=True)
 
 
 def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
     """One experiment per protocol named by the trials' condition.yaml, with those trials as
-    runs (jobs queued on creation); existing sample experiments are returned as they are."""
+    runs (jobs queued on creation); existing sample experiments are returned as they are.
+    """
     robot = load_sample_robot(runtime)
     experiments = []
     with runtime.sessions() as session:
@@ -82,8 +88,15 @@ def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
 def _create(runtime: Runtime, session, protocol_id: str, robot_id: int, name: str,
             trials: list[Path]) -> Experiment:
     owner = sample_owner(runtime)
-    experiment = create_experiment(session, owner, protocol_id, robot_id, name,
-                                   {"sample": True, "source": "sample_data/reemc_sts"}, published=True)
+    experiment = create_experiment(
+        session,
+        owner,
+        protocol_id,
+        robot_id,
+        name,
+        {"sample": True, "source": "sample_data/reemc_sts"},
+        published=True,
+    )
     for trial in trials:
         with ExitStack() as stack:
             uploads = [(p.name, stack.enter_context(open(p, "rb")))

@@ -32,7 +32,13 @@ def _font_file() -> str | None:
     spec = importlib.util.find_spec("matplotlib")
     if spec is None or not spec.submodule_search_locations:
         return None
-    path = Path(list(spec.submodule_search_locations)[0]) / "mpl-data" / "fonts" / "ttf" / "DejaVuSans.ttf"
+    path = (
+        Path(list(spec.submodule_search_locations)[0])
+        / "mpl-data"
+        / "fonts"
+        / "ttf"
+        / "DejaVuSans.ttf"
+    )
     return str(path) if path.is_file() else None
 
 
@@ -49,7 +55,9 @@ def font(points: float) -> ImageFont.FreeTypeFont:
 
 
 def nice_ticks(low: float, high: float, target: int = 6) -> np.ndarray:
-    """Round tick values within [low, high], about ``target`` of them (steps 1, 2, 2.5, 5 × 10^k)."""
+    """Round tick values within [low, high], about ``target`` of them (steps 1, 2, 2.5, 5 ×
+    10^k).
+    """
     if not (math.isfinite(low) and math.isfinite(high)) or high <= low:
         return np.array([low]) if math.isfinite(low) else np.array([])
     raw = (high - low) / target
@@ -62,9 +70,12 @@ def nice_ticks(low: float, high: float, target: int = 6) -> np.ndarray:
 
 def tick_labels(ticks: np.ndarray) -> list[str]:
     """Tick values with the decimals their step needs (``−0.05``, ``0.00``, ``0.05``; minus sign
-    U+2212 as matplotlib writes it)."""
+    U+2212 as matplotlib writes it).
+    """
     step = float(np.min(np.diff(ticks))) if len(ticks) > 1 else 1.0
-    decimals = next((d for d in range(12) if abs(step * 10**d - round(step * 10**d)) < 1e-6 * step * 10**d), 12)
+    decimals = next(
+        (d for d in range(12) if abs(step * 10**d - round(step * 10**d)) < 1e-6 * step * 10**d), 12
+    )
     return [f"{t:.{decimals}f}".replace("-", "\u2212") for t in ticks]
 
 
@@ -79,7 +90,8 @@ class Canvas:
     def text(self, xy: tuple[float, float], text: str, points: float = 10, anchor: str = "mm",
              fill: str = "black", rotate: bool = False) -> None:
         """``text`` at final pixel ``xy`` (``anchor`` as Pillow's, e.g. "mm", "rt"); ``rotate``:
-        reading upwards (a y-axis label), centred at ``xy``."""
+        reading upwards (a y-axis label), centred at ``xy``.
+        """
         x, y = xy[0] * SUPERSAMPLE, xy[1] * SUPERSAMPLE
         if not rotate:
             self.draw.text((x, y), text, fill=fill, font=font(points), anchor=anchor)
@@ -97,7 +109,8 @@ class Canvas:
     def legend(self, xy: tuple[float, float], entries: list[tuple[str, str, str]], columns: int,
                anchor: str = "rt", points: float = 8) -> None:
         """A framed legend of ``(label, colour, kind)`` entries (kind "line" or "patch") in
-        ``columns`` columns, its corner ``anchor`` ("rt": right top, "mt": middle top) at ``xy``."""
+        ``columns`` columns, its corner ``anchor`` ("rt": right top, "mt": middle top) at ``xy``.
+        """
         rows = -(-len(entries) // columns)
         swatch, gap, row_height = 24, 10, points * 110 / 72 + 5
         widths = [max(self.text_width(e[0], points) for e in entries[c::columns]) + swatch + gap
@@ -106,8 +119,12 @@ class Canvas:
         left = xy[0] - width if anchor[0] == "r" else xy[0] - width / 2
         top = xy[1]
         s = SUPERSAMPLE
-        self.draw.rectangle([left * s, top * s, (left + width) * s, (top + height) * s], fill="white",
-                            outline="#cccccc", width=s)
+        self.draw.rectangle(
+            [left * s, top * s, (left + width) * s, (top + height) * s],
+            fill="white",
+            outline="#cccccc",
+            width=s,
+        )
         for k, (label, color, kind) in enumerate(entries):
             column, row = k % columns, k // columns
             x = left + gap / 2 + sum(widths[:column])
@@ -116,7 +133,9 @@ class Canvas:
                 self.draw.rectangle([(x + 2) * s, (y - 4) * s, (x + swatch - 4) * s, (y + 4) * s],
                                     fill=color, outline="#666666", width=s)
             else:
-                self.draw.line([(x + 2) * s, y * s, (x + swatch - 4) * s, y * s], fill=color, width=2 * s)
+                self.draw.line(
+                    [(x + 2) * s, y * s, (x + swatch - 4) * s, y * s], fill=color, width=2 * s
+                )
             self.text((x + swatch, y), label, points, anchor="lm")
 
     def save(self, path: str | Path) -> Path:
@@ -128,7 +147,8 @@ class Canvas:
 
 class Panel:
     """A plot area at final pixels ``box = (left, top, width, height)`` of ``canvas``, showing
-    ``xlim`` x ``ylim`` (data units)."""
+    ``xlim`` x ``ylim`` (data units).
+    """
 
     def __init__(self, canvas: Canvas, box: tuple[float, float, float, float],
                  xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
@@ -142,14 +162,16 @@ class Panel:
         """Data -> supersampled pixels of the plot area."""
         (x0, x1), (y0, y1) = self.xlim, self.ylim
         w, h = self.layer.size
-        return (np.asarray(x, float) - x0) / (x1 - x0) * w, (y1 - np.asarray(y, float)) / (y1 - y0) * h
+        return (np.asarray(x, float) - x0) / (x1 - x0) * w, (y1 - np.asarray(y, float)) / (
+            y1 - y0
+        ) * h
 
     def line(self, x: np.ndarray, y: np.ndarray, color: str, width: float = 1.0) -> None:
         """The polyline through ``(x, y)``, broken where a point is not finite."""
         px, py = self.pixels(x, y)
         finite = np.isfinite(px) & np.isfinite(py)
         breaks = np.flatnonzero(np.diff(np.r_[0, finite.astype(np.int8), 0]))
-        for start, stop in zip(breaks[::2], breaks[1::2]):
+        for start, stop in zip(breaks[::2], breaks[1::2], strict=False):
             points = np.column_stack([px[start:stop], py[start:stop]]).ravel().tolist()
             if len(points) == 2:
                 points *= 2
@@ -162,9 +184,12 @@ class Panel:
                           width=SUPERSAMPLE)
 
     def hline(self, y: float, color: str = "black", width: float = 0.8) -> None:
+        """A horizontal line at data height ``y`` across the x range (width in pixels)."""
         self.line(np.array(self.xlim), np.array([y, y]), color, width)
 
-    def finish(self, xlabel: str = "", ylabel: str = "", title: str = "", xticks: bool = True) -> None:
+    def finish(
+        self, xlabel: str = "", ylabel: str = "", title: str = "", xticks: bool = True
+    ) -> None:
         """Paste the plot area onto the canvas and draw its frame, ticks and labels."""
         canvas, (left, top, width, height), s = self.canvas, self.box, SUPERSAMPLE
         canvas.image.paste(self.layer, (round(left * s), round(top * s)))
@@ -172,15 +197,19 @@ class Panel:
                               outline="black", width=s)
         bottom = top + height
         label_right = left
-        for value, text in zip(yt := nice_ticks(*self.ylim), tick_labels(yt)):
+        for value, text in zip(yt := nice_ticks(*self.ylim), tick_labels(yt), strict=False):
             y = top + (self.ylim[1] - value) / (self.ylim[1] - self.ylim[0]) * height
-            canvas.draw.line([(left - TICK_LENGTH) * s, y * s, left * s, y * s], fill="black", width=s)
+            canvas.draw.line(
+                [(left - TICK_LENGTH) * s, y * s, left * s, y * s], fill="black", width=s
+            )
             canvas.text((left - TICK_LENGTH - 3, y), text, 10, anchor="rm")
             label_right = min(label_right, left - TICK_LENGTH - 3 - canvas.text_width(text))
         if xticks:
-            for value, text in zip(xt := nice_ticks(*self.xlim), tick_labels(xt)):
+            for value, text in zip(xt := nice_ticks(*self.xlim), tick_labels(xt), strict=False):
                 x = left + (value - self.xlim[0]) / (self.xlim[1] - self.xlim[0]) * width
-                canvas.draw.line([x * s, bottom * s, x * s, (bottom + TICK_LENGTH) * s], fill="black", width=s)
+                canvas.draw.line(
+                    [x * s, bottom * s, x * s, (bottom + TICK_LENGTH) * s], fill="black", width=s
+                )
                 canvas.text((x, bottom + TICK_LENGTH + 2), text, 10, anchor="mt")
         if xlabel:
             canvas.text((left + width / 2, bottom + TICK_LENGTH + 22), xlabel, 10, anchor="mt")
@@ -191,8 +220,9 @@ class Panel:
 
 
 def limits(*arrays: np.ndarray, margin: float = 0.05) -> tuple[float, float]:
-    """The finite range of ``arrays`` widened by ``margin`` of it on each side (±0.5 around a constant,
-    (0, 1) when nothing is finite)."""
+    """The finite range of ``arrays`` widened by ``margin`` of it on each side (±0.5 around a
+    constant, (0, 1) when nothing is finite).
+    """
     finite = [a[np.isfinite(a)] for a in map(np.asarray, arrays)]
     finite = [a for a in finite if a.size]
     if not finite:
