@@ -133,11 +133,13 @@ def ft_spikes(frames, rng):
 
 
 def chair_peak_spike(frames, rng):
+    """A chair-force spike of 300 N on its largest sample."""
     chair = frames[CHAIR]
     chair.loc[chair["force_z"].idxmax(), "force_z"] += 300.0
 
 
 def ft_peak_spike(frames, rng):
+    """A normal-force spike of 300 N on each foot F/T's largest sample."""
     for name in FT_FILES:
         frames[name].loc[frames[name]["force_z"].idxmax(), "force_z"] += 300.0
 
@@ -252,8 +254,12 @@ PERTURBATIONS = (
     Perturbation("chair_dropout", "chair force 0 N for 0.1 s while seated", chair_dropout),
     Perturbation("ft_spikes", "3 spikes +300 N in each foot force_z", ft_spikes),
     Perturbation("ft_dropout", "left F/T all 0 for 0.1 s while seated", ft_dropout),
-    Perturbation("chair_peak_spike", "a spike +300 N on the chair force's peak sample", chair_peak_spike),
-    Perturbation("ft_peak_spike", "a spike +300 N on each foot force_z's peak sample", ft_peak_spike),
+    Perturbation(
+        "chair_peak_spike", "a spike +300 N on the chair force's peak sample", chair_peak_spike
+    ),
+    Perturbation(
+        "ft_peak_spike", "a spike +300 N on each foot force_z's peak sample", ft_peak_spike
+    ),
     Perturbation("chair_offset", "chair +20 N", chair_offset),
     Perturbation("ft_offset", "each foot force_z +10 N", ft_offset),
     Perturbation("chair_drift", "chair drift 0 to +20 N", chair_drift),

@@ -33,7 +33,9 @@ ADDED = {"chair_offset": {"chair_max_load": 20.0}, "ft_offset": {"foot_max_impac
 #: a spike on the peak sample: despiking replaces the peak itself by the line through its window,
 #: which lies below a peak (docs/robustness.md: measured -6.9 N); without despiking +194 to +252 N
 PEAK_SPIKE_TOLERANCE = {"chair_peak_spike": {"chair_max_load": 10.0}}
-PI_FAULTS = ("resample_200hz", "noise", "chair_offset", "ft_offset", "chair_peak_spike", "ft_peak_spike")
+PI_FAULTS = (
+    "resample_200hz", "noise", "chair_offset", "ft_offset", "chair_peak_spike", "ft_peak_spike"
+)
 BY_NAME = {p.name: p for p in PERTURBATIONS}
 
 

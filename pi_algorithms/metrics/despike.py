@@ -29,16 +29,20 @@ SIGMAS = 3.0
 MAD_TO_SIGMA = 1.4826
 
 
-def despike(signal: np.ndarray, half_width: int = HALF_WIDTH, sigmas: float = SIGMAS) -> tuple[np.ndarray, np.ndarray]:
+def despike(
+    signal: np.ndarray, half_width: int = HALF_WIDTH, sigmas: float = SIGMAS
+) -> tuple[np.ndarray, np.ndarray]:
     """The ``signal`` (N,) with its outliers (module docstring) replaced by their window's robust
-    line, in the signal's unit, and the (N,) bool mask of the replaced samples."""
+    line, in the signal's unit, and the (N,) bool mask of the replaced samples.
+    """
     x = np.asarray(signal, dtype=float)
     windows = sliding_window_view(np.pad(x, half_width, constant_values=np.nan), 2 * half_width + 1)
     offset = np.arange(-half_width, half_width + 1, dtype=float)
     first, second = np.triu_indices(len(offset), 1)
-    with warnings.catch_warnings():  # an all-NaN window gives NaN (no outlier), without numpy's warning
+    pair_slopes = (windows[:, second] - windows[:, first]) / (offset[second] - offset[first])
+    with warnings.catch_warnings():  # an all-NaN window gives NaN (no outlier), without a warning
         warnings.simplefilter("ignore", RuntimeWarning)
-        slope = np.nanmedian((windows[:, second] - windows[:, first]) / (offset[second] - offset[first]), axis=1)
+        slope = np.nanmedian(pair_slopes, axis=1)
         line = np.nanmedian(windows - slope[:, None] * offset, axis=1)
         residual = windows - (line[:, None] + slope[:, None] * offset)
         mad = np.nanmedian(np.abs(residual - np.nanmedian(residual, axis=1)[:, None]), axis=1)

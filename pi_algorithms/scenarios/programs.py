@@ -54,10 +54,13 @@ def feet_normal_force(run: RunData) -> np.ndarray | None:
 
 # -- sit-to-stand -------------------------------------------------------------------------------
 
-def despiked_max(time: np.ndarray, force: np.ndarray | None, t0: float, t1: float, name: str) -> tuple[float, str]:
+def despiked_max(
+    time: np.ndarray, force: np.ndarray | None, t0: float, t1: float, name: str
+) -> tuple[float, str]:
     """Max (N) of ``force`` (N,) N over [t0, t1] s after despiking (``metrics.despike.despike``:
     single-sample spikes out), NaN without the signal; and a note: the samples it replaced in the
-    window and the raw maximum when they changed it."""
+    window and the raw maximum when they changed it.
+    """
     if force is None:
         return np.nan, f"{name}: no data"
     clean, replaced = despike(force)
@@ -120,7 +123,9 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     feet = feet_normal_force(run)
     weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
     success = sts.sts_success(events, run.time, run.q[:, 2], robot.config.leg_length, feet, weight)
-    chair_max, chair_note = despiked_max(run.time, run.chair_force, run.time[0], events.end, "chair")
+    chair_max, chair_note = despiked_max(
+        run.time, run.chair_force, run.time[0], events.end, "chair"
+    )
     feet_max, feet_note = despiked_max(run.time, feet, events.seat_off, events.end, "feet")
     pis.update(
         {
