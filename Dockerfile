@@ -55,12 +55,14 @@ COPY sample_data ./sample_data
 RUN pip install --no-deps --no-build-isolation -c constraints.txt -e . \
  && python -m compileall -q /opt/pibench
 USER ${PIBENCH_UID}:${PIBENCH_UID}
-# smoke test: one PI on the bundled sample, as the image's user; an image whose PIs cannot start
-# (a missing shared library, a broken install) fails to build here
+# smoke test: one PI on the bundled sample, as the image's user, and the docker runner's batch
+# entry point (app.jobs.runners.docker.IMAGE_ZYGOTE); an image whose PIs cannot start (a missing
+# shared library, a broken install) fails to build here
 RUN trial=sample_data/reemc_sts/477_104 \
  && run_pi zmp $trial/pos.csv $trial/vel.csv $trial/acc.csv $trial/trq.csv $trial/ftl.csv \
       $trial/ftr.csv sample_data/reemc_sts/robot.yaml sample_data/reemc_sts/reemc_identified.urdf /tmp/smoke \
  && test -s /tmp/smoke/zmp_bos_distance_mean.yaml \
+ && python -P /opt/pibench/app/jobs/runners/zygote.py --batch '[]' pi_algorithms.preload \
  && rm -rf /tmp/smoke /tmp/matplotlib
 LABEL org.opencontainers.image.title="pibench" \
       org.opencontainers.image.description="Humanoid benchmarking PIs (EUROBENCH run_pi) and their service" \

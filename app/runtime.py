@@ -14,7 +14,7 @@ from app.db.session import make_engine, make_sessionmaker
 from app.jobs.backend import EmbeddedBackend, JobBackend, PollingBackend
 from app.jobs.executor import JobExecutor
 from app.jobs.queue import JobQueue
-from app.jobs.runners import make_runner
+from app.jobs.runners import Runner, make_runner
 from app.jobs.worker import Worker, worker_name
 from app.services import isolation
 from app.services.accounts import LocalAdmin, ensure_local_admin
@@ -39,9 +39,18 @@ class Runtime:
     #: the per-frame metrics JSON of recently read runs (large bodies: a smaller cache)
     metrics_views: ViewCache = field(default_factory=lambda: ViewCache(size=MAX_METRICS_ENTRIES))
     write_limiter: RateLimiter = field(init=False)
+    #: the PI runner every worker of this process shares (its warm processes, its engine client)
+    _runner: Runner | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
         self.write_limiter = RateLimiter(self.settings.write_rate_per_minute, self.settings.write_burst)
+
+    @property
+    def runner(self) -> Runner:
+        """Made on first use: a process that runs no job starts no warm process."""
+        if self._runner is None:
+            self._runner = make_runner(self.settings)
+        return self._runner
 
     @classmethod
     def create(cls, settings: Settings, workers: int | None = None) -> Runtime:
@@ -64,12 +73,14 @@ class Runtime:
         return runtime
 
     def make_worker(self, backend: JobBackend, suffix: str = "") -> Worker:
-        executor = JobExecutor(self.sessions, self.store, self.settings, make_runner(self.settings))
+        executor = JobExecutor(self.sessions, self.store, self.settings, self.runner)
         return Worker(backend, executor, worker_name(suffix), self.settings.poll_seconds,
                       self.settings.sweep_seconds)
 
     def close(self) -> None:
         self.backend.stop()
+        if self._runner is not None:
+            self._runner.close()
         isolation.shutdown()
         self.engine.dispose()
 

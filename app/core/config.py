@@ -50,10 +50,9 @@ class Settings(BaseSettings):
     #: local runner: the command prefix; the runner appends ``PI_NAME <inputs...> <out_dir>``
     pi_command: list[str] = [sys.executable, "-m", "pi_algorithms.cli", "run_pi"]
     #: local runner: fork each program from one of ``workers`` warm processes that imported
-    #: ``pi_preload`` once (when ``pi_command`` runs this interpreter; app.jobs.runners.local).
-    #: Off by default for now: with SQLite, the faster jobs' overlapping result transactions
-    #: were seen to delay a heartbeat past a 3 s test lease under heavy machine load
-    pi_warm: bool = False
+    #: ``pi_preload`` once (when ``pi_command`` runs this interpreter; app.jobs.runners.local);
+    #: false: a fresh interpreter per program
+    pi_warm: bool = True
     pi_preload: list[str] = ["pi_algorithms.preload"]
     #: docker runner: the image holding ``run_pi``
     pi_image: str = "pibench/pi:latest"

@@ -1,4 +1,5 @@
-"""Engine and session factory (SQLite tuned for several processes: WAL, busy timeout, FKs on)."""
+"""Engine and session factory (SQLite tuned for several processes: WAL, synchronous=NORMAL,
+busy timeout, FKs on)."""
 
 from __future__ import annotations
 
@@ -16,6 +17,9 @@ def make_engine(url: str) -> Engine:
         def _sqlite_pragmas(dbapi_conn, _record) -> None:
             cur = dbapi_conn.cursor()
             cur.execute("PRAGMA journal_mode=WAL")
+            # WAL + NORMAL: a commit does not wait for fsync (the database stays consistent; a
+            # power cut may lose the last commits), so the one writer lock is held for less time
+            cur.execute("PRAGMA synchronous=NORMAL")
             cur.execute("PRAGMA foreign_keys=ON")
             cur.execute("PRAGMA busy_timeout=30000")
             cur.close()

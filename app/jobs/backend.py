@@ -28,6 +28,9 @@ class JobBackend:
     def claim(self, worker_id: str, job_id: int | None = None) -> Claim | None:
         return self.queue.claim(worker_id, job_id)
 
+    def claim_run(self, worker_id: str, job_id: int | None = None) -> list[Claim]:
+        return self.queue.claim_run(worker_id, job_id)
+
     def heartbeat(self, claim: Claim) -> bool:
         return self.queue.heartbeat(claim)
 

@@ -132,14 +132,16 @@ def run_job(app: Celery, job_id: int) -> str:
     lost meanwhile: outcome dropped) or ``"skipped"`` (not queued: done, running elsewhere, cancelled)."""
     runtime = worker_runtime(app)
     worker = runtime.make_worker(runtime.backend, "celery")
-    claim = runtime.backend.claim(worker.worker_id, job_id)
-    if claim is None:
+    claims = worker.executor.claim(runtime.backend, worker.worker_id, job_id)
+    if not claims:
         with runtime.sessions() as session:
             status = session.scalar(select(Job.status).where(Job.id == job_id))
         log.info("job %s skipped: %s", job_id, status or "unknown job")
         return "skipped"
-    log.info("job %s (%s) attempt %s on %s", job_id, claim.pi_program, claim.attempt, worker.worker_id)
-    if worker.executor.execute(claim, runtime.backend):
+    for claim in claims:  # a batching runner takes the run's other queued jobs along
+        log.info("job %s (%s) attempt %s on %s", claim.job_id, claim.pi_program, claim.attempt,
+                 worker.worker_id)
+    if worker.executor.execute(claims, runtime.backend):
         log.info("job %s finished", job_id)
         return "finished"
     log.warning("job %s lost its lease meanwhile: outcome dropped", job_id)

@@ -1,4 +1,5 @@
-"""Execute one claimed job: inputs into a fresh job dir, run with heartbeats, collect, finish."""
+"""Execute claimed jobs (one, or every job of a run for a batching runner): inputs into a fresh
+job dir, run with heartbeats, collect, finish each in a short transaction."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from app.core.config import Settings
 from app.db.models import Experiment, Run
 from app.jobs.outputs import collect_outputs
 from app.jobs.queue import Claim, JobOutcome
-from app.jobs.runners import Runner, RunSpec
+from app.jobs.runners import Runner, RunnerResult, RunSpec
+from app.jobs.runners.base import out_dir
 from app.jobs.workdir import job_dir, remove_orphans
 from app.services.pi_core import materialize
 from app.services.robots import robot_file_keys, get_robot
@@ -23,22 +25,26 @@ from pi_algorithms.errors import InputError
 
 
 class Heartbeat(threading.Thread):
-    """Extends the lease every ``interval`` s; sets ``cancel`` once the lease is gone."""
+    """Extends the leases of ``claims`` every ``interval`` s, in a thread of its own (the
+    programs run in other processes); sets a claim's ``cancels`` event once its lease is gone."""
 
-    def __init__(self, backend, claim: Claim, interval: float, cancel: threading.Event) -> None:
-        super().__init__(daemon=True, name=f"heartbeat-{claim.job_id}")
-        self.backend, self.claim, self.interval, self.cancel = backend, claim, interval, cancel
+    def __init__(self, backend, claims: list[Claim], interval: float,
+                 cancels: list[threading.Event]) -> None:
+        super().__init__(daemon=True, name=f"heartbeat-{claims[0].job_id}")
+        self.backend, self.claims, self.interval, self.cancels = backend, claims, interval, cancels
         self.done = threading.Event()
 
     def run(self) -> None:
-        while not self.done.wait(self.interval):
-            try:
-                alive = self.backend.heartbeat(self.claim)
-            except Exception:  # database briefly unavailable: keep trying until the lease ends
-                continue
-            if not alive:
-                self.cancel.set()
-                return
+        live = list(zip(self.claims, self.cancels))
+        while live and not self.done.wait(self.interval):
+            for claim, cancel in list(live):
+                try:
+                    alive = self.backend.heartbeat(claim)
+                except Exception:  # database briefly unavailable: keep trying until the lease ends
+                    continue
+                if not alive:
+                    cancel.set()
+                    live.remove((claim, cancel))
 
 
 class JobExecutor:
@@ -61,37 +67,52 @@ class JobExecutor:
         (dest / CONDITION_YAML).write_text(yaml.safe_dump(condition))
         return [*paths, dest / CONDITION_YAML]
 
-    def execute(self, claim: Claim, backend) -> bool:
-        """Run the job to an outcome and hand it to ``backend.complete``; True if it was stored."""
-        cancel = threading.Event()
-        beat = Heartbeat(backend, claim, self.settings.heartbeat_seconds, cancel)
+    def claim(self, backend, worker_id: str, job_id: int | None = None) -> list[Claim]:
+        """The next job(s) for this executor's runner: one job, or every queued job of its run
+        for a runner that runs them together (``Runner.batches``); [] when none is queued."""
+        if self.runner.batches:
+            return backend.claim_run(worker_id, job_id)
+        claim = backend.claim(worker_id, job_id)
+        return [] if claim is None else [claim]
+
+    def execute(self, claims: Claim | list[Claim], backend) -> bool:
+        """Run the jobs (of one run) to their outcomes outside any database transaction, heartbeats
+        beside them, and hand each to ``backend.complete`` (one short write each); True if all
+        were stored."""
+        claims = [claims] if isinstance(claims, Claim) else claims
+        cancels = [threading.Event() for _ in claims]
+        beat = Heartbeat(backend, claims, self.settings.heartbeat_seconds, cancels)
         beat.start()
         try:
-            outcome = self._outcome(claim, cancel)
+            outcomes = self._outcomes(claims, cancels)
         finally:
             beat.done.set()
             beat.join()
-        return backend.complete(claim, outcome)
+        return all([backend.complete(claim, outcome) for claim, outcome in zip(claims, outcomes)])
 
-    def _outcome(self, claim: Claim, cancel: threading.Event) -> JobOutcome:
+    def _outcomes(self, claims: list[Claim], cancels: list[threading.Event]) -> list[JobOutcome]:
         try:
             self.remove_orphans()
-            with job_dir(self.settings.work_root, claim.job_id) as tmp:
-                inputs = self.write_inputs(claim.run_id, tmp / "in")
-                out_dir = tmp / "out"
-                out_dir.mkdir()
-                result = self.runner.run(RunSpec(claim.pi_program, inputs, out_dir, cancel))
-                outcome = JobOutcome(self.runner.name, result.program, result.program_version,
-                                     result.exit_code, result.log, result.error)
-                if result.error is None:
-                    try:
-                        outcome.pis, outcome.files = collect_outputs(
-                            out_dir, self.store, self.settings.max_file_bytes)
-                    except InputError as exc:
-                        outcome.error = f"invalid output: {exc}"
-                    if outcome.error is None and not outcome.pis:
-                        outcome.error = "the PI program wrote no PI file"
-                return outcome
-        except Exception:  # the service's own failure: keep the trace with the job
-            return JobOutcome(self.runner.name, claim.pi_program, None, None,
-                              traceback.format_exc(), "internal error while running the job")
+            with job_dir(self.settings.work_root, claims[0].job_id) as tmp:
+                inputs = self.write_inputs(claims[0].run_id, tmp / "in")
+                specs = [RunSpec(claim.pi_program, inputs, out_dir(tmp / "jobs", f"job{claim.job_id}"), cancel)
+                         for claim, cancel in zip(claims, cancels)]
+                results = self.runner.run_batch(specs)
+                return [self._outcome(spec, result) for spec, result in zip(specs, results)]
+        except Exception:  # the service's own failure: keep the trace with the jobs
+            return [JobOutcome(self.runner.name, claim.pi_program, None, None, traceback.format_exc(),
+                               "internal error while running the job") for claim in claims]
+
+    def _outcome(self, spec: RunSpec, result: RunnerResult) -> JobOutcome:
+        """The job's outcome: the runner's result, and on success the PI values and output files."""
+        outcome = JobOutcome(self.runner.name, result.program, result.program_version,
+                             result.exit_code, result.log, result.error)
+        if result.error is None:
+            try:
+                outcome.pis, outcome.files = collect_outputs(spec.out_dir, self.store,
+                                                             self.settings.max_file_bytes)
+            except InputError as exc:
+                outcome.error = f"invalid output: {exc}"
+            if outcome.error is None and not outcome.pis:
+                outcome.error = "the PI program wrote no PI file"
+        return outcome

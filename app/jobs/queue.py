@@ -11,12 +11,12 @@ import uuid
 from dataclasses import dataclass, field
 from datetime import timedelta
 
-from sqlalchemy import select, update
+from sqlalchemy import insert, select, update
 from sqlalchemy.orm import sessionmaker
 
 from app.db.base import utcnow
 from app.db.models import Job, Result, RunFile
-from app.services.files import register_blob
+from app.services.files import register_blobs
 from app.storage.filestore import Blob
 
 ACTIVE = ("queued", "running")
@@ -58,19 +58,31 @@ class JobQueue:
         if job_id is not None:
             pick = pick.where(Job.id == job_id)
         pick = pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
+        claims = self._lease(Job.id == pick, f"{worker_id}/{uuid.uuid4().hex[:12]}")
+        return claims[0] if claims else None
+
+    def claim_run(self, worker_id: str, job_id: int | None = None) -> list[Claim]:
+        """:meth:`claim`, then every other queued job of the same run under the same lease token
+        (for a runner that runs a run's programs together); [] when there is none."""
+        first = self.claim(worker_id, job_id)
+        if first is None:
+            return []
+        siblings = (select(Job.id).where(Job.run_id == first.run_id, Job.status == "queued")
+                    .with_for_update(skip_locked=True))
+        return [first, *self._lease(Job.id.in_(siblings), first.token)]
+
+    def _lease(self, which, token: str) -> list[Claim]:
+        """Lease the queued jobs ``which`` selects, in one guarded ``UPDATE``."""
         now = utcnow()
-        token = f"{worker_id}/{uuid.uuid4().hex[:12]}"
-        stmt = (update(Job).where(Job.id == pick, Job.status == "queued")
+        stmt = (update(Job).where(which, Job.status == "queued")
                 .values(status="running", attempts=Job.attempts + 1, lease_owner=token,
                         lease_expires_at=now + self.lease, heartbeat_at=now, started_at=now,
                         finished_at=None, exit_code=None, error=None)
                 .returning(Job.id, Job.run_id, Job.pi_program, Job.attempts)
                 .execution_options(synchronize_session=False))
         with self.sessions.begin() as session:
-            row = session.execute(stmt).first()
-        if row is None:
-            return None
-        return Claim(row.id, row.run_id, row.pi_program, row.attempts, token)
+            rows = sorted(session.execute(stmt).all(), key=lambda row: row.id)
+        return [Claim(row.id, row.run_id, row.pi_program, row.attempts, token) for row in rows]
 
     def heartbeat(self, claim: Claim) -> bool:
         """Extend the lease; False when the job was cancelled or the lease was lost."""
@@ -88,23 +100,29 @@ class JobQueue:
         return self._finish(claim, outcome, status)
 
     def _finish(self, claim: Claim, outcome: JobOutcome, status: str) -> bool:
+        now = utcnow()
         stmt = (update(Job).where(Job.id == claim.job_id, Job.status == "running",
                                   Job.lease_owner == claim.token)
-                .values(status=status, finished_at=utcnow(), lease_owner=None, lease_expires_at=None,
+                .values(status=status, finished_at=now, lease_owner=None, lease_expires_at=None,
                         exit_code=outcome.exit_code, log=outcome.log, error=outcome.error,
                         runner=outcome.runner, program=outcome.program,
                         program_version=outcome.program_version)
                 .execution_options(synchronize_session=False))
+        # the rows are made before the transaction: it only writes
+        results = [dict(run_id=claim.run_id, job_id=claim.job_id, pi_name=name, pi_program=claim.pi_program,
+                        pi_type=doc["type"], value=doc, created_at=now) for name, doc in outcome.pis.items()]
         with self.sessions.begin() as session:  # the guarded UPDATE first: it takes the lock
             if session.execute(stmt).rowcount != 1:
                 session.execute(self._cancelled_log(claim, outcome))
                 return False
-            for name, doc in outcome.pis.items():
-                session.add(Result(run_id=claim.run_id, job_id=claim.job_id, pi_name=name,
-                                   pi_program=claim.pi_program, pi_type=doc["type"], value=doc))
-            for name, blob in outcome.files:
-                session.add(RunFile(run_id=claim.run_id, job_id=claim.job_id, name=name,
-                                    kind="output", file=register_blob(session, blob, name)))
+            # a few statements whatever the number of PIs and files (SQLite has one writer)
+            if results:
+                session.execute(insert(Result), results)
+            file_ids = register_blobs(session, outcome.files)
+            if outcome.files:
+                session.execute(insert(RunFile), [
+                    dict(run_id=claim.run_id, job_id=claim.job_id, name=name, kind="output",
+                         file_id=file_ids[blob.sha256]) for name, blob in outcome.files])
         return True
 
     @staticmethod

@@ -27,12 +27,14 @@ class Worker:
         self.poll_seconds, self.sweep_seconds = poll_seconds, sweep_seconds
 
     def run_once(self) -> bool:
-        """Claim and execute one job; False when none was queued."""
-        claim = self.backend.claim(self.worker_id)
-        if claim is None:
+        """Claim and execute one job (or one run's jobs, see ``JobExecutor.claim``); False when none
+        was queued."""
+        claims = self.executor.claim(self.backend, self.worker_id)
+        if not claims:
             return False
-        log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
-        self.executor.execute(claim, self.backend)
+        for claim in claims:
+            log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
+        self.executor.execute(claims, self.backend)
         return True
 
     def run(self, stop: threading.Event) -> None:

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from sqlalchemy import select
+from sqlalchemy.dialects.postgresql import insert as postgresql_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from app.db.base import utcnow
 from app.db.models import StoredFile
 from app.storage.filestore import Blob
 from app.storage.names import media_type
@@ -24,3 +27,23 @@ def register_blob(session: Session, blob: Blob, name: str) -> StoredFile:
     except IntegrityError:
         row = session.scalar(select(StoredFile).where(StoredFile.sha256 == blob.sha256))
     return row
+
+
+def register_blobs(session: Session, named: list[tuple[str, Blob]]) -> dict[str, int]:
+    """The ``files`` row id of each blob by sha256, creating the missing rows: three statements
+    whatever the count (a job's result transaction stays short), safe against concurrent inserts."""
+    shas = {blob.sha256 for _, blob in named}
+    if not shas:
+        return {}
+    insert = postgresql_insert if session.get_bind().dialect.name == "postgresql" else sqlite_insert
+    ids = dict(session.execute(select(StoredFile.sha256, StoredFile.id)
+                               .where(StoredFile.sha256.in_(shas))).tuples())
+    new = {blob.sha256: dict(sha256=blob.sha256, size=blob.size, media_type=media_type(name),
+                             storage_key=blob.key, created_at=utcnow())
+           for name, blob in named if blob.sha256 not in ids}
+    if new:
+        session.execute(insert(StoredFile).values(list(new.values()))
+                        .on_conflict_do_nothing(index_elements=["sha256"]))
+        ids.update(session.execute(select(StoredFile.sha256, StoredFile.id)
+                                   .where(StoredFile.sha256.in_(new))).tuples())
+    return ids

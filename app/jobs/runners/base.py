@@ -30,11 +30,29 @@ class RunnerResult:
 
 class Runner(ABC):
     name: str
+    #: True: the worker claims every queued job of a run at once and runs them by ``run_batch``
+    batches = False
 
     @abstractmethod
     def run(self, spec: RunSpec) -> RunnerResult:
         """Run the program to completion, timeout, cancellation or a limit; never raises for
         failures of the program itself."""
+
+    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+        """Run several programs on the same inputs (their out dirs made by :func:`out_dir`);
+        a result per spec, in order."""
+        return [self.run(spec) for spec in specs]
+
+    def close(self) -> None:
+        """Release what the runner keeps between jobs (warm processes, engine connections)."""
+
+
+def out_dir(jobs_dir: Path, name: str) -> Path:
+    """A fresh program output folder ``jobs_dir/<name>/out``; the program's log and temp files
+    go beside it, in ``jobs_dir/<name>``."""
+    path = jobs_dir / name / "out"
+    path.mkdir(parents=True)
+    return path
 
 
 def dir_size(path: Path) -> int:

@@ -1,19 +1,27 @@
-"""Docker runner: ``run_pi`` in the PI image through the Docker Engine API (Docker or podman).
+"""Docker runner: the PI programs of a job in the PI image through the Docker Engine API (Docker
+or podman), all programs of one run in ONE container.
 
-The container sees the inputs read-only at ``/in`` and writes to ``/out``; no network, all
-capabilities dropped, ``no-new-privileges``, read-only root file system (a small ``/tmp``
-tmpfs), memory (= memory + swap), CPU and pids limits, a fixed non-root uid
+The container runs the batch entry point (``runners.zygote --batch``): it imports the libraries
+once, then runs ``run_pi PI /in/... /out/<job>/out`` for each program in a forked child (own
+process group, killed past ``timeout``), its log in ``/out/<job>/program.log``, and reports each
+exit code. The container sees the inputs read-only at ``/in`` and writes to ``/out`` (the job
+folders); no network, all capabilities dropped, ``no-new-privileges``, read-only root file system
+(a small ``/tmp`` tmpfs), memory (= memory + swap), CPU and pids limits, a fixed non-root uid
 (``Settings.pi_container_user``, never the caller's: a service running as root must not run PIs
-as root). On timeout, cancellation or output past the cap it is killed; it is always removed
-(``force=True``). The image digest is recorded with the job. ``DOCKER_HOST`` selects the engine
-(e.g. ``unix:///run/podman/podman.sock`` for ``podman system service``).
+as root); the programs run one after the other, so each has the limits to itself. On a cancel,
+an output past the cap or the batch's own deadline it is killed (the programs already done keep
+their results); it is always removed (``force=True``). The image digest is recorded with every
+job. ``DOCKER_HOST`` selects the engine (e.g. ``unix:///run/podman/podman.sock`` for ``podman
+system service``).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from app.core.config import Settings
@@ -21,6 +29,14 @@ from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_s
 
 #: tmpfs of the container's ``/tmp`` (matplotlib's config dir, Python's temp files)
 TMPFS_BYTES = 64 * 1024 * 1024
+#: the image's copy of the batch entry point (Dockerfile: the project in /opt/pibench)
+IMAGE_ZYGOTE = "/opt/pibench/app/jobs/runners/zygote.py"
+#: modules the entry point imports once for all the programs of a container
+PRELOAD = ("pi_algorithms.preload",)
+#: a program's log, beside its output folder (as the local runner keeps it)
+LOG = "program.log"
+#: the container's own start-up and imports, on top of the programs' timeouts (s)
+START_SECONDS = 60.0
 
 
 def _docker_client():
@@ -31,6 +47,7 @@ def _docker_client():
 
 class DockerRunner(Runner):
     name = "docker"
+    batches = True
 
     def __init__(self, image: str, timeout: float, memory_bytes: int, cpus: float, pids: int,
                  output_bytes: int, log_bytes: int, user: str = "10001:10001",
@@ -60,14 +77,21 @@ class DockerRunner(Runner):
             self._client = self.client_factory()
         return self._client
 
-    def container_args(self, spec: RunSpec) -> dict[str, Any]:
-        """The exact keyword arguments of ``client.containers.run``."""
-        in_dir = spec.inputs[0].parent
+    def close(self) -> None:
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+
+    def container_args(self, specs: list[RunSpec]) -> dict[str, Any]:
+        """The exact keyword arguments of ``client.containers.run`` for the programs ``specs``
+        (one job each, inputs shared) in one container."""
+        in_dir, jobs_dir = specs[0].inputs[0].parent, _jobs_dir(specs)
         return {
             "image": self.image,
-            "command": ["run_pi", spec.pi_program, *[f"/in/{p.name}" for p in spec.inputs], "/out"],
+            "command": ["python", "-P", IMAGE_ZYGOTE, "--batch",
+                        json.dumps(self.batch_requests(specs)), *PRELOAD],
             "volumes": {str(in_dir): {"bind": "/in", "mode": "ro"},
-                        str(spec.out_dir): {"bind": "/out", "mode": "rw"}},
+                        str(jobs_dir): {"bind": "/out", "mode": "rw"}},
             "working_dir": "/out",
             # both: podman's Docker API ignores NetworkDisabled and attaches its default network
             "network_disabled": True,
@@ -82,70 +106,152 @@ class DockerRunner(Runner):
             "nano_cpus": int(self.cpus * 1e9),
             "pids_limit": self.pids,
             "environment": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "HOME": "/tmp"},
-            "labels": {"pibench.pi_program": spec.pi_program},
+            "labels": {"pibench.pi_program": ",".join(spec.pi_program for spec in specs)},
             "detach": True,
         }
 
+    def batch_requests(self, specs: list[RunSpec]) -> list[dict[str, Any]]:
+        """The entry point's requests (``runners.zygote`` batch mode), container paths: each
+        program ``run_pi PI /in/... /out/<job>/out`` in ``/out/<job>``, its log there."""
+        requests = []
+        for key, spec in enumerate(specs):
+            job = f"/out/{spec.out_dir.parent.name}"
+            requests.append({
+                "key": key, "argv": ["run_pi", spec.pi_program, *[f"/in/{p.name}" for p in spec.inputs],
+                                     f"{job}/{spec.out_dir.name}"],
+                "cwd": job, "log": f"{job}/{LOG}", "env": None, "memory_bytes": None,
+                "timeout": self.timeout})
+        return requests
+
     def run(self, spec: RunSpec) -> RunnerResult:
+        return self.run_batch([spec])[0]
+
+    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+        """Every program of ``specs`` in one container, one after the other (libraries imported
+        once); a result per spec, in order."""
         import docker.errors
 
         try:
             image = self.client.images.get(self.image)
         except docker.errors.ImageNotFound:
-            return RunnerResult(None, "", self.image, None, f"image {self.image!r} not found")
+            return [RunnerResult(None, "", self.image, None, f"image {self.image!r} not found")] * len(specs)
         digest = (image.attrs.get("RepoDigests") or [image.id])[0]
-        # the container's user is not the service's: it may write /out, nothing else of the job dir
-        os.chmod(spec.out_dir, 0o777)
-        container = self.client.containers.run(**self.container_args(spec))
+        # the container's user is not the service's: it may write the job folders, nothing else
+        for path in (_jobs_dir(specs), *(d for spec in specs for d in (spec.out_dir.parent, spec.out_dir))):
+            os.chmod(path, 0o777)
+        container = self.client.containers.run(**self.container_args(specs))
         try:
-            exit_code, error = self._wait(container, spec)
-            log = container.logs(stdout=True, stderr=True)
-            if error is None and exit_code != 0:
-                error = self._memory_error(container, exit_code)
+            exit_code, stopped = self._wait(container, specs)
+            replies = _replies(container.logs(stdout=True, stderr=False))
+            container_log = container.logs(stdout=False, stderr=True)
+            memory = self._memory_error(container, exit_code) if exit_code not in (0, None) else None
         finally:
             container.remove(force=True)
-        return RunnerResult(exit_code, cap_text(log, self.log_bytes), self.image, digest,
-                            error or exit_error(exit_code))
+        results = []
+        for key, spec in enumerate(specs):
+            code, error = self._program_outcome(key, spec, replies.get(key), stopped, memory, exit_code)
+            log = _read(spec.out_dir.parent / LOG) + (container_log if error and container_log else b"")
+            results.append(RunnerResult(code, cap_text(log, self.log_bytes), self.image, digest, error))
+        return results
+
+    def _program_outcome(self, key: int, spec: RunSpec, reply: dict | None, stopped: tuple | None,
+                         memory: str | None, container_exit: int | None) -> tuple[int | None, str | None]:
+        """Exit code and error of program ``key``: its reply, or why the container ended first."""
+        if reply is not None:
+            code = reply["exit"]
+            if reply["timed_out"]:
+                return code, f"timed out after {self.timeout:g} s"
+            over = self._over_cap(spec)
+            if over:
+                return code, over
+            if code == -9:  # a SIGKILL the entry point did not send: the container's memory limit
+                return code, memory or self._memory_message(killed=True)
+            return code, exit_error(code)
+        if stopped is not None:
+            culprit, reason = stopped
+            if culprit in (None, key):
+                return None, reason
+            return None, f"not run: the container was stopped because of another job ({reason})"
+        if memory:
+            return container_exit, memory
+        return container_exit, (f"the PI container ended before this program reported "
+                                f"(exit code {container_exit}, see the log)")
 
     def _over_cap(self, spec: RunSpec) -> str | None:
-        if dir_size(spec.out_dir) > self.output_bytes:
+        if dir_size(spec.out_dir.parent) > self.output_bytes:
             return f"output exceeds the cap of {self.output_bytes} bytes"
         return None
+
+    def _memory_message(self, killed: bool) -> str:
+        if killed:
+            return (f"the PI program was killed (SIGKILL, exit code 137), most likely past its "
+                    f"memory limit of {self.memory_bytes} bytes")
+        return f"the PI program exceeded its memory limit of {self.memory_bytes} bytes"
 
     def _memory_error(self, container, exit_code: int) -> str | None:
         """The error of an out-of-memory kill: the engine's ``OOMKilled``, or else a SIGKILL
         (exit code 137) the runner did not send (podman on cgroup v1 does not report OOM kills)."""
         container.reload()
         if container.attrs.get("State", {}).get("OOMKilled"):
-            return f"the PI program exceeded its memory limit of {self.memory_bytes} bytes"
+            return self._memory_message(killed=False)
         if exit_code == 128 + 9:
-            return (f"the PI program was killed (SIGKILL, exit code 137), most likely past its "
-                    f"memory limit of {self.memory_bytes} bytes")
+            return self._memory_message(killed=True)
         return None
 
-    def _wait(self, container, spec: RunSpec) -> tuple[int | None, str | None]:
-        """Exit code and the limit that stopped the container, if any (the output cap is checked
-        while it runs and once more after it exits)."""
+    def _wait(self, container, specs: list[RunSpec]) -> tuple[int | None, tuple | None]:
+        """The container's exit code, or None and ``(index of the job that caused it or None,
+        reason)`` when the runner stopped it: past the whole batch's time, a job cancelled, an
+        output past the cap (checked while it runs)."""
         import docker.errors
         import requests
 
-        deadline = time.monotonic() + self.timeout
+        limit = self.timeout * len(specs) + START_SECONDS
+        deadline = time.monotonic() + limit
         while True:
             try:
-                exit_code = int(container.wait(timeout=self.poll)["StatusCode"])
-                return exit_code, self._over_cap(spec)
+                return int(container.wait(timeout=self.poll)["StatusCode"]), None
             except (requests.exceptions.ReadTimeout, requests.exceptions.ConnectionError):
                 pass
-            reason = None
+            stopped = None
             if time.monotonic() > deadline:
-                reason = f"timed out after {self.timeout:g} s"
-            elif spec.cancel.is_set():
-                reason = "stopped: the job was cancelled or its lease was lost"
-            else:
-                reason = self._over_cap(spec)
-            if reason:
+                stopped = (None, f"timed out after {limit:g} s (the container of {len(specs)} program(s))")
+            for key, spec in enumerate(specs):
+                if stopped is not None:
+                    break
+                if spec.cancel.is_set():
+                    stopped = (key, "stopped: the job was cancelled or its lease was lost")
+                elif reason := self._over_cap(spec):
+                    stopped = (key, reason)
+            if stopped:
                 try:
                     container.kill()
                 except docker.errors.APIError:
                     pass  # exited meanwhile; removal below is forced anyway
-                return None, reason
+                return None, stopped
+
+
+def _jobs_dir(specs: list[RunSpec]) -> Path:
+    """The folder holding every spec's job folder (``<job>/out`` and ``<job>/program.log``)."""
+    parents = {spec.out_dir.parent.parent for spec in specs}
+    if len(parents) != 1 or len({spec.out_dir.parent.name for spec in specs}) != len(specs):
+        raise ValueError("the programs of one container need distinct job folders in one folder")
+    return parents.pop()
+
+
+def _replies(stdout: bytes) -> dict[int, dict]:
+    """The entry point's reply lines by request key (a line that is not one is ignored)."""
+    replies = {}
+    for line in stdout.decode("utf-8", errors="replace").splitlines():
+        try:
+            reply = json.loads(line)
+            replies[int(reply["key"])] = reply
+        except (ValueError, KeyError, TypeError):
+            continue
+    return replies
+
+
+def _read(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        return b""

@@ -6,7 +6,7 @@ It gets SIGKILL when the worker thread that started it dies (Linux ``PR_SET_PDEA
 killed worker leaves no program running. Its environment is minimal (no service secrets), with
 single-threaded BLAS.
 
-Warm mode (``warm``; ``PIBENCH_PI_WARM``): when the command is this interpreter (``python -m MODULE ...`` or
+Warm mode (``warm``; ``PIBENCH_PI_WARM``, on by default): when the command is this interpreter (``python -m MODULE ...`` or
 ``python SCRIPT ...``), the runner keeps ``pool_size`` warm processes (``runners.zygote``), started
 in the background as soon as it exists, each of which imported the ``preload`` modules once; a
 program is a fork of an idle one running the command in-process, with the same isolation
@@ -165,10 +165,10 @@ class LocalRunner(Runner):
         except (OSError, ValueError, KeyError):
             zygote.kill()
             zygote.wait()
-            return "the warm worker process failed; the job will be retried", None
+            return "the warm worker process failed before the program started (it is replaced)", None
         error = self._watch(program.running, program.kill, spec, log_path)
         if program.lost:
-            return "the warm worker process died; the job will be retried", None
+            return "the warm worker process died while the program ran (it is replaced)", None
         return error, program.returncode
 
     def _watch(self, running, kill, spec: RunSpec, log_path: Path) -> str | None:

@@ -14,6 +14,17 @@ runner thread dies), ``RLIMIT_AS``, the job's environment, working directory, st
 ARGS`` as ``runpy.run_module``, ``python SCRIPT ARGS`` as ``runpy.run_path``, with ``sys.argv`` set.
 Replies (JSON lines on stdout): ``{"pid": P}`` once forked, ``{"exit": CODE}`` when it ended
 (negative: killed by that signal). EOF on stdin ends this process. Standard library only.
+
+Batch mode (the docker runner's entry point: every PI program of a job in one container)::
+
+    python -P zygote.py --batch '[REQUEST, ...]' MODULE...
+
+imports the ``MODULE``s once, then runs the requests one after the other, each in a forked child
+as above; a request may add ``"timeout"`` (s: the child's process group is killed past it) and
+``"memory_bytes"`` may be null (no ``RLIMIT_AS``: the container's memory limit applies), ``"env"``
+null (this process's environment). The log file is created. One JSON line per request on stdout, in order: ``{"key": KEY, "exit": CODE,
+"timed_out": BOOL}`` (``key`` echoes the request's). ``argv[0]`` may also be a command on
+``PATH`` (``run_pi``): a Python script runs in-process, anything else is exec'd.
 """
 
 from __future__ import annotations
@@ -25,9 +36,11 @@ import json
 import os
 import resource
 import runpy
+import shutil
 import signal
 import sys
 import tempfile
+import time
 import traceback
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -39,15 +52,31 @@ def _die_with_parent() -> None:
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
+def _is_python_script(path: str) -> bool:
+    """True when ``path`` is a file whose ``#!`` line names a Python interpreter (or a ``.py``)."""
+    if path.endswith(".py"):
+        return True
+    with open(path, "rb") as f:
+        first = f.readline(200)
+    return first.startswith(b"#!") and b"python" in first
+
+
 def _run_program(argv: list[str]) -> int:
-    """Run ``python ARGV...`` in this process; its exit code."""
+    """Run ``python ARGV...`` in this process (``ARGV[0]`` a command on ``PATH``: that command;
+    a Python script in-process, anything else exec'd); its exit code."""
     try:
         if argv[0] == "-m":
             sys.argv = [argv[1], *argv[2:]]
             runpy.run_module(argv[1], run_name="__main__", alter_sys=True)
-        else:
-            sys.argv = list(argv)
-            runpy.run_path(argv[0], run_name="__main__")
+            return 0
+        path = argv[0] if os.sep in argv[0] else shutil.which(argv[0])
+        if path is None:
+            print(f"{argv[0]}: command not found", file=sys.stderr)
+            return 127
+        if not _is_python_script(path):
+            os.execv(path, [path, *argv[1:]])
+        sys.argv = [path, *argv[1:]]
+        runpy.run_path(path, run_name="__main__")
         return 0
     except SystemExit as exc:
         if exc.code is None or isinstance(exc.code, int):
@@ -70,13 +99,15 @@ def _child(request: dict, parent: int, channels: tuple[int, ...]) -> None:
         if os.getppid() != parent:
             os._exit(137)
         limit = request["memory_bytes"]
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        if limit is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         os.chdir(request["cwd"])
-        os.environ.clear()
-        os.environ.update(request["env"])
+        if request["env"] is not None:
+            os.environ.clear()
+            os.environ.update(request["env"])
         tempfile.tempdir = None
         null = os.open(os.devnull, os.O_RDONLY)
-        log = os.open(request["log"], os.O_WRONLY | os.O_APPEND)
+        log = os.open(request["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         os.dup2(null, 0)
         os.dup2(log, 1)
         os.dup2(log, 2)
@@ -108,10 +139,51 @@ def serve(requests, replies) -> None:
         replies.flush()
 
 
+#: how often the batch mode checks whether a program ended (s)
+_POLL = 0.02
+
+
+def _wait(pid: int, timeout: float | None) -> tuple[int, bool]:
+    """Exit code of child ``pid`` (negative: signal) and whether it was killed past ``timeout``."""
+    deadline = None if timeout is None else time.monotonic() + timeout
+    while True:
+        done, status = os.waitpid(pid, 0 if deadline is None else os.WNOHANG)
+        if done:
+            return os.waitstatus_to_exitcode(status), False
+        if time.monotonic() > deadline:
+            for kill in (os.killpg, os.kill):
+                try:
+                    kill(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+            _, status = os.waitpid(pid, 0)
+            return os.waitstatus_to_exitcode(status), True
+        time.sleep(_POLL)
+
+
+def batch(requests: list[dict], replies) -> None:
+    """Run ``requests`` one after the other, each in a forked child; one reply line each."""
+    me = os.getpid()
+    for request in requests:
+        pid = os.fork()
+        if pid == 0:
+            _child(request, me, (replies.fileno(),))
+        code, timed_out = _wait(pid, request.get("timeout"))
+        replies.write(json.dumps({"key": request.get("key"), "exit": code, "timed_out": timed_out}) + "\n")
+        replies.flush()
+
+
 def main() -> None:
     _die_with_parent()
-    for module in sys.argv[1:]:
+    args = sys.argv[1:]
+    requests = json.loads(args[1]) if args[:1] == ["--batch"] else None
+    for module in args[2:] if requests is not None else args:
         importlib.import_module(module)
+    if requests is not None:
+        replies = os.fdopen(os.dup(1), "w")
+        os.dup2(2, 1)  # a program's stray output never mixes with the replies
+        batch(requests, replies)
+        return
     requests = os.fdopen(os.dup(0), "r")
     replies = os.fdopen(os.dup(1), "w")
     # the program's own output goes to the job's log; nothing of it onto the reply channel
