@@ -1,15 +1,14 @@
 """Cost of the docker runner against the local runner, the image already present.
 
-1. Per job: one PI program (default ``balance``, the heaviest) on one real REEM-C trial, run by
-   each runner ``--repeats`` times, alternating; median wall seconds of ``Runner.run`` each, the
-   difference (target: docker at most 1.5 s more per job) and the ratio.
-2. ``--upload``: upload → every result stored, through the API (embedded workers, SQLite, no
-   samples), one trial, with each runner (issue 12's target for the docker runner: < 2.5 s).
+Per job: one PI program (default ``balance``, the heaviest) on one real REEM-C trial, run by
+each runner ``--repeats`` times, alternating; median wall seconds of ``Runner.run`` each, the
+difference (target: docker at most 1.5 s more per job) and the ratio. Upload → every result
+stored, through a running server, with each runner: ``benchmarks/upload_to_results.py``.
 
 The engine is the one of ``DOCKER_HOST`` (podman's Docker API in .ci/run). Every figure is
 printed with the 1-minute load average.
 
-    DOCKER_HOST=unix:///run/pibench-podman.sock python3 benchmarks/docker_runner.py [--upload]
+    DOCKER_HOST=unix:///run/pibench-podman.sock python3 benchmarks/docker_runner.py
 """
 
 from __future__ import annotations
@@ -30,6 +29,7 @@ sys.path.insert(0, str(REPO))
 
 from app.core.config import Settings  # noqa: E402
 from app.jobs.runners import RunSpec, make_runner  # noqa: E402
+from app.jobs.runners.base import out_dir  # noqa: E402
 
 EXPERIMENT = REPO / "sample_data" / "reemc_sts"
 TRIAL = EXPERIMENT / "477_104"
@@ -49,8 +49,7 @@ def job_inputs(folder: Path) -> list[Path]:
 
 
 def time_job(runner, inputs: list[Path], work: Path, program: str) -> float:
-    out = work / f"out-{runner.name}-{time.monotonic_ns()}"
-    out.mkdir()
+    out = out_dir(work / "jobs", f"{runner.name}-{time.monotonic_ns()}")
     start = time.perf_counter()
     result = runner.run(RunSpec(program, inputs, out, threading.Event()))
     seconds = time.perf_counter() - start
@@ -77,44 +76,15 @@ def per_job(image: str, program: str, repeats: int) -> None:
           f"ratio {docker / local:.2f}  {load()}")
 
 
-def upload_to_results(runner: str, image: str) -> float:
-    """Seconds from the upload request to a finished run (every result stored)."""
-    sys.path.insert(0, str(REPO / "tests"))
-    from auth_helpers import api_client  # the local admin's token
-    from test_api_fixtures import create_experiment, upload_robot, upload_run
-
-    with tempfile.TemporaryDirectory() as tmp:
-        settings = Settings(data_dir=Path(tmp) / "data", runner=runner, pi_image=image,
-                            poll_seconds=0.05, protocols_dir=REPO / "protocols")
-        with api_client(settings) as client:
-            experiment = create_experiment(client, upload_robot(client).json()["id"])
-            start = time.perf_counter()
-            run = upload_run(client, experiment["id"], TRIAL).json()
-            while run["status"] in ("queued", "running"):
-                time.sleep(0.02)
-                run = client.get(f"/api/v1/runs/{run['id']}").json()
-            seconds = time.perf_counter() - start
-    if run["status"] != "succeeded":
-        raise SystemExit(f"{runner} runner: run {run['status']}: {run}")
-    return seconds
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--image", default=f"pibench:{VERSION}")
     parser.add_argument("--program", default="balance", help="PI program of the per-job figure")
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--upload", action="store_true", help="also time upload → every result stored")
     args = parser.parse_args()
     print(f"engine DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}, image {args.image}, "
           f"{os.cpu_count()} cores, {load()}")
     per_job(args.image, args.program, args.repeats)
-    if args.upload:
-        for runner in ("local", "docker"):
-            seconds = [upload_to_results(runner, args.image) for _ in range(3)]
-            print(f"upload -> every result stored, one trial, {runner} runner: median "
-                  f"{statistics.median(seconds):.2f} s of {[round(s, 2) for s in seconds]}"
-                  f"{' (target < 2.5 s)' if runner == 'docker' else ''}  {load()}")
 
 
 if __name__ == "__main__":

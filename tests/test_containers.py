@@ -5,6 +5,7 @@ a real engine in tests/test_containers_engine.py."""
 from __future__ import annotations
 
 import fnmatch
+import json
 import os
 import re
 import shlex
@@ -404,29 +405,39 @@ def test_docker_runner_request_is_hardened(tmp_path):
 
     from app.core.config import Settings
     from app.jobs.runners import RunSpec
-    from app.jobs.runners.docker import DockerRunner
+    from app.jobs.runners.base import out_dir
+    from app.jobs.runners.docker import IMAGE_ZYGOTE, DockerRunner
 
-    in_dir, out_dir = tmp_path / "in", tmp_path / "out"
-    in_dir.mkdir(), out_dir.mkdir()
+    in_dir, jobs_dir = tmp_path / "in", tmp_path / "jobs"
+    in_dir.mkdir()
     inputs = [in_dir / n for n in ("pos.csv", "vel.csv", "robot.yaml", "reemc.urdf")]
     for path in inputs:
         path.write_text("x")
     settings = Settings(data_dir=tmp_path, pi_image="pibench:0.1.0", job_memory_bytes=1 << 30,
-                        job_cpus=1.5, job_pids=128)
+                        job_cpus=1.5, job_pids=128, job_timeout=90)
     runner = DockerRunner.from_settings(settings, client_factory=lambda: None)
-    kwargs = runner.container_args(RunSpec("zmp", inputs, out_dir, threading.Event()))
+    specs = [RunSpec(program, inputs, out_dir(jobs_dir, f"job{i}"), threading.Event())
+             for i, program in enumerate(("zmp", "balance"))]
+    kwargs = runner.container_args(specs)
     assert kwargs.pop("detach") is True  # run() pops it before create()
     create = _create_container_args({**kwargs, "version": "1.45"})
     api = APIClient(base_url="unix:///nonexistent.sock", version="1.45")  # no engine contacted
     body = api.create_container_config(**create)
 
     assert body["Image"] == "pibench:0.1.0"
-    assert body["Cmd"] == ["run_pi", "zmp", "/in/pos.csv", "/in/vel.csv", "/in/robot.yaml",
-                           "/in/reemc.urdf", "/out"]
+    # one container for both programs: the batch entry point, the libraries imported once
+    assert body["Cmd"][:4] == ["python", "-P", IMAGE_ZYGOTE, "--batch"]
+    assert body["Cmd"][5:] == ["pi_algorithms.preload"]
+    requests = json.loads(body["Cmd"][4])
+    assert [r["argv"] for r in requests] == [
+        ["run_pi", program, "/in/pos.csv", "/in/vel.csv", "/in/robot.yaml", "/in/reemc.urdf", f"/out/job{i}/out"]
+        for i, program in enumerate(("zmp", "balance"))]
+    assert [(r["cwd"], r["log"], r["timeout"], r["env"]) for r in requests] == [
+        (f"/out/job{i}", f"/out/job{i}/program.log", 90, None) for i in range(2)]
     assert body["NetworkDisabled"] is True and body["WorkingDir"] == "/out"
     assert body["User"] == f"{NON_ROOT_UID}:{NON_ROOT_UID}", "never the service's uid (root in CI)"
     host = body["HostConfig"]
-    assert sorted(host["Binds"]) == sorted([f"{in_dir}:/in:ro", f"{out_dir}:/out:rw"])
+    assert sorted(host["Binds"]) == sorted([f"{in_dir}:/in:ro", f"{jobs_dir}:/out:rw"])
     assert host["CapDrop"] == ["ALL"] and "CapAdd" not in host
     assert host["SecurityOpt"] == ["no-new-privileges"]
     assert host["ReadonlyRootfs"] is True and set(host["Tmpfs"]) == {"/tmp"}

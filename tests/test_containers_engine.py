@@ -31,6 +31,7 @@ from test_api_fixtures import (create_experiment, make_settings, postgres_schema
 
 from app.jobs.outputs import json_safe
 from app.jobs.runners import RunSpec
+from app.jobs.runners.base import out_dir
 from app.jobs.runners.docker import DockerRunner
 
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
@@ -176,9 +177,12 @@ def test_service_with_the_docker_runner(engine, tmp_path, computed):  # noqa: F8
         assert client.get("/api/v1/health").json()["runner"] == "docker"
         robot = upload_robot(client)
         experiment = create_experiment(client, robot.json()["id"])
+        since = time.time()
         response = upload_run(client, experiment["id"], TRIAL)
         assert response.status_code == 201, response.text
         jobs = assert_run_served(client, response.json()["id"], computed)
+    programs = ",".join(job["pi_program"] for job in sorted(jobs, key=lambda job: job["id"]))
+    assert len(jobs) == 3 and containers_created(engine, since, programs) == 1, "one container per run"
     for job in jobs:
         assert job["runner"] == "docker" and job["program"] == IMAGE and job["exit_code"] == 0
         assert job["program_version"] in [*image.attrs.get("RepoDigests", []), image.id]
@@ -224,19 +228,51 @@ def hostile_image(engine, tmp_path_factory):
     engine.images.remove(HOSTILE_IMAGE, force=True)
 
 
-def hostile_run(image: str, tmp_path: Path, program: str, host_port: int, **limits):
+HOSTILE_LIMITS = dict(timeout=60.0, memory_bytes=256 << 20, cpus=1.0, pids=64, output_bytes=32 << 20,
+                      log_bytes=8192)
+
+
+def hostile_inputs(tmp_path: Path, host_port: int) -> list[Path]:
     (tmp_path / "in").mkdir()
-    out = tmp_path / "out"
-    out.mkdir()
     inputs = [tmp_path / "in" / name for name in ("port.txt", "robot.yaml")]
     inputs[0].write_text(str(host_port))
     inputs[1].write_text("mass: 1\n")
-    settings = dict(timeout=60.0, memory_bytes=256 << 20, cpus=1.0, pids=64, output_bytes=32 << 20,
-                    log_bytes=8192)
-    settings.update(limits)
-    result = DockerRunner(image, **settings).run(RunSpec(program, inputs, out, threading.Event()))
+    return inputs
+
+
+def hostile_run(image: str, tmp_path: Path, program: str, host_port: int, **limits):
+    out = out_dir(tmp_path / "jobs", "job1")
+    spec = RunSpec(program, hostile_inputs(tmp_path, host_port), out, threading.Event())
+    result = DockerRunner(image, **{**HOSTILE_LIMITS, **limits}).run(spec)
     assert not (out / "escaped.yaml").exists(), result
     return result
+
+
+def containers_created(engine, since: float, programs: str) -> int:
+    """Containers the engine created since ``since`` (epoch s) for ``programs`` (their label)."""
+    events = engine.events(since=int(since) - 1, until=int(time.time()) + 1, decode=True,
+                           filters={"type": "container", "event": "create"})
+    return sum(e.get("Actor", {}).get("Attributes", {}).get("pibench.pi_program") == programs
+               for e in events)
+
+
+def test_one_container_runs_every_program_each_alone(engine, hostile_image, tmp_path):
+    """Three programs of a job in one container: one past its memory limit and one past its
+    timeout fail alone, each with its error, and the one after them still runs."""
+    programs = ("memory", "timeout", "well_behaved")
+    inputs = hostile_inputs(tmp_path, 9)
+    specs = [RunSpec(name, inputs, out_dir(tmp_path / "jobs", f"job{i}"), threading.Event())
+             for i, name in enumerate(programs)]
+    since = time.time()
+    results = DockerRunner(hostile_image, **{**HOSTILE_LIMITS, "timeout": 3.0}).run_batch(specs)
+    assert results[0].error.endswith("memory limit of 268435456 bytes"), results[0]
+    assert results[1].error == "timed out after 3 s" and results[1].exit_code == -9
+    assert results[2].error is None and results[2].exit_code == 0, results[2]
+    assert [p.name for p in specs[2].out_dir.iterdir()] == ["escaped.yaml"]
+    assert not any(list(spec.out_dir.iterdir()) for spec in specs[:2])
+    assert len({r.program_version for r in results}) == 1 and results[0].program_version
+    assert containers_created(engine, since, ",".join(programs)) == 1
+    assert_no_container_left(engine)
 
 
 @pytest.mark.parametrize("program, limits, error, log", [

@@ -168,3 +168,56 @@ def test_postgres_claim_skips_locked_rows(sessions, db_url):  # noqa: F811
         claim = queue.claim("w")
         assert claim.job_id == free and time.monotonic() - started < 2.0
     assert queue.claim("w").job_id == locked
+
+
+def test_claim_run_leases_the_runs_queued_jobs_under_one_token(sessions):
+    queue = JobQueue(sessions, lease_seconds=30)
+    _, ids = add_jobs(sessions, 3)
+    _, other_run = add_jobs(sessions, 1)
+    elsewhere = queue.claim("other-worker", ids[1])  # one job of the run is running elsewhere
+    claims = queue.claim_run("w", ids[2])
+    assert [c.job_id for c in claims] == [ids[0], ids[2]]
+    assert {c.token for c in claims} == {claims[0].token} and claims[0].token != elsewhere.token
+    assert queue.claim_run("w", ids[0]) == [] and job(sessions, other_run[0]).status == "queued"
+    assert all(queue.heartbeat(c) for c in claims)
+    assert queue.finish(claims[1], outcome(a=1.0)) and queue.heartbeat(claims[0])
+    assert queue.finish(claims[0], outcome(b=2.0, c=3.0)) and queue.finish(elsewhere, outcome(d=4.0))
+    assert [n_results(sessions, i) for i in ids] == [2, 1, 1]
+    assert [c.job_id for c in queue.claim_run("w", other_run[0])] == other_run
+
+
+def test_finish_is_a_few_statements_whatever_the_number_of_pis(sessions, tmp_path):
+    """The result transaction (SQLite: the one writer's lock) does not grow with a job's PIs and
+    files: a balance job writes about 60 of each."""
+    from sqlalchemy import event
+
+    from app.db.models import RunFile, StoredFile
+    from app.storage.filestore import FileStore
+
+    queue = JobQueue(sessions, lease_seconds=30)
+    store = FileStore(tmp_path)
+    run_id, (jid,) = add_jobs(sessions, 1)
+    result = outcome(**{f"pi{i}": float(i) for i in range(60)})
+    result.files = [(f"pi{i}.yaml", store.put_bytes(f"value: {i % 59}\n".encode())) for i in range(60)]
+    claim = queue.claim("w", jid)
+    engine = sessions.kw["bind"]
+    statements: list[str] = []
+
+    def count(conn, cursor, statement, *args) -> None:
+        statements.append(statement.split()[0])
+
+    event.listen(engine, "before_cursor_execute", count)
+    try:
+        assert queue.finish(claim, result)
+    finally:
+        event.remove(engine, "before_cursor_execute", count)
+    assert len(statements) <= 6, statements
+    assert n_results(sessions, jid) == 60
+    with sessions() as s:
+        files = s.scalars(select(RunFile).where(RunFile.job_id == jid)).all()
+        assert sorted(f.name for f in files) == sorted(name for name, _ in result.files)
+        assert len({f.file_id for f in files}) == 59  # pi0 and pi59 hold the same bytes: one blob
+        assert {f.file.sha256 for f in files} == {b.sha256 for _, b in result.files}
+        assert s.scalar(select(func.count()).select_from(StoredFile)
+                        .where(StoredFile.sha256.in_([b.sha256 for _, b in result.files]))) == 59
+        assert all(f.run_id == run_id and f.kind == "output" for f in files)

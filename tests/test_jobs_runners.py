@@ -12,7 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from app.jobs.runners.base import RunSpec, cap_text
+from conftest import STS_EXPERIMENT
+
+from app.core.config import Settings
+from app.jobs.runners.base import RunSpec, cap_text, out_dir
 from app.jobs.runners.local import LocalRunner
 
 PROGRAM = textwrap.dedent('''
@@ -40,6 +43,10 @@ PROGRAM = textwrap.dedent('''
     elif name == "fail":
         print("something broke", file=sys.stderr)
         sys.exit(3)
+    elif name == "parricide":  # kills the process that started it (warm mode: its warm process)
+        import signal
+        os.kill(os.getppid(), signal.SIGKILL)
+        time.sleep(60)
 ''')
 
 
@@ -128,6 +135,15 @@ def test_warm_process_serves_every_job_and_is_replaced_when_it_dies(runner, job_
         assert runner.run(spec(job_dir, "ok")).exit_code == 0
 
 
+def test_program_that_kills_its_warm_process_fails_alone(runner, job_dir):
+    if not runner.warm:
+        pytest.skip("cold: the program's parent is this test process")
+    result = runner.run(spec(job_dir, "parricide"))
+    assert result.error == "the warm worker process died while the program ran (it is replaced)"
+    assert runner.wait_warm(60) and len(runner._zygotes) == 2
+    assert runner.run(spec(job_dir, "ok")).exit_code == 0
+
+
 def test_local_memory_limit(runner, job_dir):
     result = runner.run(spec(job_dir, "memory"))
     assert result.exit_code not in (0, None) and "MemoryError" in result.log
@@ -149,3 +165,35 @@ def test_local_cancel(runner, job_dir):
 def test_cap_text_keeps_head_and_tail():
     text = cap_text(b"A" * 100 + b"B" * 1000 + b"C" * 100, 200)
     assert text.startswith("A" * 100) and text.endswith("C" * 100) and "1000 bytes cut" in text
+
+
+@pytest.fixture(scope="module")
+def real_runners():
+    """The service's own local runner (``run_pi`` of this interpreter), warm and cold."""
+    settings = Settings()
+    made = {warm: LocalRunner(settings.pi_command, timeout=300, memory_bytes=settings.job_memory_bytes,
+                              output_bytes=settings.job_output_bytes, log_bytes=settings.job_log_bytes,
+                              warm=warm, preload=settings.pi_preload)
+            for warm in (True, False)}
+    assert made[True].warm and made[True].wait_warm(300)
+    yield made
+    for runner in made.values():
+        runner.close()
+
+
+def test_warm_and_cold_programs_write_the_same_files(real_runners, tmp_path):
+    """A real PI program on the REEM-C trial: the warm fork writes exactly the cold run's files."""
+    inputs = []
+    (tmp_path / "in").mkdir()
+    for src in [STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "reemc_identified.urdf",
+                *sorted((STS_EXPERIMENT / "477_104").iterdir())]:
+        inputs.append(tmp_path / "in" / src.name)
+        inputs[-1].write_bytes(src.read_bytes())
+    written = {}
+    for warm, runner in real_runners.items():
+        out = out_dir(tmp_path / "jobs", f"warm{warm}")
+        result = runner.run(RunSpec("sit_to_stand", inputs, out, threading.Event()))
+        assert result.error is None, result.log
+        written[warm] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+    assert len(written[False]) > 5 and "sts_success.yaml" in written[False]
+    assert written[True] == written[False]

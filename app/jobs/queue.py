@@ -54,26 +54,27 @@ class JobQueue:
 
     def claim(self, worker_id: str, job_id: int | None = None) -> Claim | None:
         """Lease the oldest queued job (or ``job_id`` if still queued); None when there is none."""
-        pick = select(Job.id).where(Job.status == "queued")
-        if job_id is not None:
-            pick = pick.where(Job.id == job_id)
-        pick = pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
-        claims = self._lease(Job.id == pick, f"{worker_id}/{uuid.uuid4().hex[:12]}")
+        claims = self._lease(Job.id == self._pick(Job.id, job_id), worker_id)
         return claims[0] if claims else None
 
     def claim_run(self, worker_id: str, job_id: int | None = None) -> list[Claim]:
-        """:meth:`claim`, then every other queued job of the same run under the same lease token
-        (for a runner that runs a run's programs together); [] when there is none."""
-        first = self.claim(worker_id, job_id)
-        if first is None:
-            return []
-        siblings = (select(Job.id).where(Job.run_id == first.run_id, Job.status == "queued")
-                    .with_for_update(skip_locked=True))
-        return [first, *self._lease(Job.id.in_(siblings), first.token)]
+        """Lease, in one statement and under one token, every queued job of the run of the oldest
+        queued job (or of ``job_id`` if still queued), for a runner that runs a run's programs
+        together; in job order, [] when there is none."""
+        return self._lease(Job.run_id == self._pick(Job.run_id, job_id), worker_id)
 
-    def _lease(self, which, token: str) -> list[Claim]:
-        """Lease the queued jobs ``which`` selects, in one guarded ``UPDATE``."""
+    @staticmethod
+    def _pick(column, job_id: int | None):
+        """``column`` of the oldest queued job (or of ``job_id`` if queued), locked rows skipped."""
+        pick = select(column).where(Job.status == "queued")
+        if job_id is not None:
+            pick = pick.where(Job.id == job_id)
+        return pick.order_by(Job.id).limit(1).with_for_update(skip_locked=True).scalar_subquery()
+
+    def _lease(self, which, worker_id: str) -> list[Claim]:
+        """Lease the queued jobs ``which`` selects, in one guarded ``UPDATE``, under one token."""
         now = utcnow()
+        token = f"{worker_id}/{uuid.uuid4().hex[:12]}"
         stmt = (update(Job).where(which, Job.status == "queued")
                 .values(status="running", attempts=Job.attempts + 1, lease_owner=token,
                         lease_expires_at=now + self.lease, heartbeat_at=now, started_at=now,

@@ -36,14 +36,13 @@ def register_blobs(session: Session, named: list[tuple[str, Blob]]) -> dict[str,
     if not shas:
         return {}
     insert = postgresql_insert if session.get_bind().dialect.name == "postgresql" else sqlite_insert
-    ids = dict(session.execute(select(StoredFile.sha256, StoredFile.id)
-                               .where(StoredFile.sha256.in_(shas))).tuples())
+    rows = select(StoredFile.sha256, StoredFile.id)
+    ids = {sha: row_id for sha, row_id in session.execute(rows.where(StoredFile.sha256.in_(shas)))}
     new = {blob.sha256: dict(sha256=blob.sha256, size=blob.size, media_type=media_type(name),
                              storage_key=blob.key, created_at=utcnow())
            for name, blob in named if blob.sha256 not in ids}
     if new:
         session.execute(insert(StoredFile).values(list(new.values()))
                         .on_conflict_do_nothing(index_elements=["sha256"]))
-        ids.update(session.execute(select(StoredFile.sha256, StoredFile.id)
-                                   .where(StoredFile.sha256.in_(new))).tuples())
+        ids.update(session.execute(rows.where(StoredFile.sha256.in_(new))).all())
     return ids
