@@ -21,8 +21,9 @@ import sys
 import tempfile
 import threading
 import time
-import tomllib
 from pathlib import Path
+
+import tomllib
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -41,7 +42,9 @@ def load() -> str:
 
 
 def job_inputs(folder: Path) -> list[Path]:
-    """The files a job of the trial gets (robot files, run files, condition), as the executor writes them."""
+    """The files a job of the trial gets (robot files, run files, condition), as the executor writes
+    them.
+    """
     folder.mkdir()
     sources = [EXPERIMENT / "robot.yaml", EXPERIMENT / "reemc_identified.urdf",
                *sorted(TRIAL.glob("*.csv")), TRIAL / "condition.yaml"]

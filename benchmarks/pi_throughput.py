@@ -50,9 +50,9 @@ def run_once(robot, run, mode, clock=time.process_time):
     t0 = clock()
     fq = compute_frame_quantities(robot, run, mode)
     t1 = clock()
-    metrics = per_frame_metrics(robot, run, fq, mode)
+    table = per_frame_metrics(robot, run, fq, mode)
     t2 = clock()
-    aggregate_pis(RunResult(robot=robot, run=run, quantities=fq, mode=mode, metrics=metrics))
+    aggregate_pis(RunResult(robot=robot, run=run, quantities=fq, mode=mode, table=table))
     t3 = clock()
     return t1 - t0, t2 - t1, t3 - t2
 
@@ -78,7 +78,9 @@ def main() -> None:
           f"(wall {wall:.2f} s, load average {os.getloadavg()[0]:.1f})")
     print(f"  Pinocchio pass (dccrba + feet)  {dynamics:7.3f} s  {n / dynamics:10,.0f} frames/s")
     print(f"  per-frame metrics (vectorized)  {metrics:7.3f} s  {n / metrics:10,.0f} frames/s")
-    print(f"  aggregate PIs                   {aggregates:7.3f} s  {n / aggregates:10,.0f} frames/s")
+    print(
+        f"  aggregate PIs                   {aggregates:7.3f} s  {n / aggregates:10,.0f} frames/s"
+    )
     print(f"  total                           {total:7.3f} s  {n / total:10,.0f} frames/s"
           f"  ({1e6 * total / n:.1f} µs/frame)")
     print(f"  peak RSS {peak_rss:.0f} MiB; peak traced heap (tracemalloc) {peak_heap:.0f} MiB")

@@ -30,12 +30,12 @@ import subprocess
 import sys
 import tempfile
 import time
-import tomllib
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
 
 import httpx
 import numpy as np
+import tomllib
 
 REPO = Path(__file__).resolve().parents[1]
 EXPERIMENT = REPO / "sample_data" / "reemc_sts"
@@ -64,15 +64,21 @@ def server(data_dir: Path, env: dict[str, str]):
     env = {**os.environ, "PIBENCH_DATA_DIR": str(data_dir), **env}
     env.pop("PIBENCH_DATABASE_URL", None)
     log = open(data_dir.parent / "server.log", "w")
-    proc = subprocess.Popen([sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples",
-                             "--port", str(port)], env=env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples", "--port", str(port)],
+        env=env,
+        cwd=REPO,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+    )
     url = f"http://127.0.0.1:{port}/api/v1"
     try:
         deadline = time.monotonic() + 300
         while True:
             if proc.poll() is not None or time.monotonic() > deadline:
                 log.flush()
-                raise SystemExit(f"pibench serve did not come up:\n{(data_dir.parent / 'server.log').read_text()}")
+                output = (data_dir.parent / "server.log").read_text()
+                raise SystemExit(f"pibench serve did not come up:\n{output}")
             try:
                 if httpx.get(f"{url}/health", timeout=1).status_code == 200:
                     break
@@ -86,12 +92,18 @@ def server(data_dir: Path, env: dict[str, str]):
 
 
 def make_experiment(client: httpx.Client) -> int:
-    with open(EXPERIMENT / "robot.yaml", "rb") as y, open(EXPERIMENT / "reemc_identified.urdf", "rb") as u:
-        robot = client.post("/robots", files={"robot_yaml": ("robot.yaml", y),
-                                              "urdf": ("reemc_identified.urdf", u)})
+    with (
+        open(EXPERIMENT / "robot.yaml", "rb") as y,
+        open(EXPERIMENT / "reemc_identified.urdf", "rb") as u,
+    ):
+        robot = client.post(
+            "/robots", files={"robot_yaml": ("robot.yaml", y), "urdf": ("reemc_identified.urdf", u)}
+        )
     robot.raise_for_status()
-    experiment = client.post("/experiments", json={"protocol_id": "sts_chair_height",
-                                                   "robot_id": robot.json()["id"], "name": "bench"})
+    experiment = client.post(
+        "/experiments",
+        json={"protocol_id": "sts_chair_height", "robot_id": robot.json()["id"], "name": "bench"},
+    )
     experiment.raise_for_status()
     return experiment.json()["id"]
 
@@ -110,13 +122,17 @@ def upload_to_results(client: httpx.Client, experiment_id: int) -> float:
     seconds = time.perf_counter() - start
     if run["status"] != "succeeded":
         jobs = [client.get(f"/jobs/{j['id']}").json() for j in run["jobs"]]
-        raise SystemExit(f"run {run['status']}: {[(j['pi_program'], j['error'], j['log'][-2000:]) for j in jobs]}")
+        failures = [(j["pi_program"], j["error"], j["log"][-2000:]) for j in jobs]
+        raise SystemExit(f"run {run['status']}: {failures}")
     return seconds
 
 
 def measure(name: str, env: dict[str, str], repeats: int) -> list[float]:
     with tempfile.TemporaryDirectory(prefix="pibench-upload-") as tmp:
-        with server(Path(tmp) / "data", env) as url, httpx.Client(base_url=url, timeout=600) as client:
+        with (
+            server(Path(tmp) / "data", env) as url,
+            httpx.Client(base_url=url, timeout=600) as client,
+        ):
             experiment_id = make_experiment(client)
             warmup = upload_to_results(client, experiment_id)
             print(f"  {name:10} warm-up {warmup:6.2f} s  {load()}", flush=True)
@@ -147,12 +163,17 @@ def main() -> None:
     parser.add_argument("--image", default=f"pibench:{VERSION}", help="the docker runner's image")
     parser.add_argument("--skip", nargs="*", default=[], choices=["cold", "warm", "docker"])
     args = parser.parse_args()
-    configs = {"local cold": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "false"},
-               "local warm": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true"},
-               "docker": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image}}
+    configs = {
+        "local cold": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "false"},
+        "local warm": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true"},
+        "docker": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image},
+    }
     configs = {k: v for k, v in configs.items() if k.split()[-1] not in args.skip}
-    print(f"upload -> every result stored, trial {TRIAL.name} (3 PI programs), {args.repeats} repetitions, "
-          f"{os.cpu_count()} cores, DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}  {load()}")
+    print(
+        f"upload -> every result stored, trial {TRIAL.name} (3 PI programs), "
+        f"{args.repeats} repetitions, {os.cpu_count()} cores, "
+        f"DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}  {load()}"
+    )
     if "docker" in configs and (reason := docker_unavailable(args.image)):
         print(f"  docker: skipped: {reason}")
         del configs["docker"]
@@ -161,7 +182,11 @@ def main() -> None:
     for name, seconds in results.items():
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
-        against = f", {base / p50:.1f}x faster than local cold" if base is not None and name != "local cold" else ""
+        against = (
+            f", {base / p50:.1f}x faster than local cold"
+            if base is not None and name != "local cold"
+            else ""
+        )
         print(f"{name:10}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}  {load()}")
 
 

@@ -1,9 +1,9 @@
 """The local subprocess runner against real limits (timeout, memory, output cap, cancellation,
-minimal environment). The docker runner runs on a real engine in tests/test_containers_engine.py."""
+minimal environment). The docker runner runs on a real engine in tests/test_containers_engine.py.
+"""
 
 from __future__ import annotations
 
-import os
 import sys
 import textwrap
 import threading
@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import STS_EXPERIMENT
 
 from app.core.config import Settings
@@ -171,9 +170,10 @@ def test_cap_text_keeps_head_and_tail():
 def real_runners():
     """The service's own local runner (``run_pi`` of this interpreter), warm and cold."""
     settings = Settings()
-    made = {warm: LocalRunner(settings.pi_command, timeout=300, memory_bytes=settings.job_memory_bytes,
-                              output_bytes=settings.job_output_bytes, log_bytes=settings.job_log_bytes,
-                              warm=warm, preload=settings.pi_preload)
+    limits = dict(memory_bytes=settings.job_memory_bytes, output_bytes=settings.job_output_bytes,
+                  log_bytes=settings.job_log_bytes)
+    made = {warm: LocalRunner(settings.pi_command, timeout=300, warm=warm,
+                              preload=settings.pi_preload, **limits)
             for warm in (True, False)}
     assert made[True].warm and made[True].wait_warm(300)
     yield made

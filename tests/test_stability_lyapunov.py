@@ -10,8 +10,8 @@ import pandas as pd
 import pinocchio as pin
 import pytest
 import yaml
-
 from conftest import STS_EXPERIMENT
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, parse_compliance
 from pi_algorithms.pipeline import compute_run
@@ -33,8 +33,17 @@ def test_energy_is_zero_at_the_equilibrium_and_quadratic_around_it():
     q_d = np.array([0.1, -0.2, 0.3])
     g_d = np.array([20.0, -10.0, 5.0])  # joint torques holding q_d, N m
     theta_d = q_d + g_d / c.stiffness
-    zero = lyapunov.closed_loop_energy(np.zeros(1), np.zeros((1, 3)), q_d[None], theta_d[None], c, q_d, g_d,
-                                       np.array([100.0]), 100.0)
+    zero = lyapunov.closed_loop_energy(
+        np.zeros(1),
+        np.zeros((1, 3)),
+        q_d[None],
+        theta_d[None],
+        c,
+        q_d,
+        g_d,
+        np.array([100.0]),
+        100.0,
+    )
     assert zero[0] == pytest.approx(0.0, abs=1e-12)
     # deflect the ankle link by e (motor at rest at theta_d), moving at speed s, potential unchanged
     e, s = 0.01, 0.2
@@ -53,7 +62,8 @@ def test_trigger_energies_put_the_cop_bound_on_the_bos_edges():
     k = drives.cop_gain(alpha, mass, g)
     P, K = np.diag(c.stiffness), np.diag(c.kp_motor)
     delta = np.linalg.eigvalsh(np.block([[P, -P], [-P, K + P]])).min() - alpha  # eq. 7 with S_m = I
-    assert k == pytest.approx(2.0 * 400.0 / (np.sqrt(delta) * mass * g))  # sqrt(2 (1 + 1)) |G P| / ...
+    # sqrt(2 (1 + 1)) |G P| / ...
+    assert k == pytest.approx(2.0 * 400.0 / (np.sqrt(delta) * mass * g))
     front, rear = 0.12, 0.05
     e_f, e_b = trigger_energy(front, k), trigger_energy(rear, k)
     assert k * np.sqrt(e_f) == pytest.approx(front) and k * np.sqrt(e_b) == pytest.approx(rear)
@@ -61,25 +71,36 @@ def test_trigger_energies_put_the_cop_bound_on_the_bos_edges():
 
 
 def test_the_papers_double_support_model():
-    """Paper's model (Fig. 1): 3 DoFs (ankle, knee, hip), each driven by both legs' drives (n_max = 2),
-    S_m^T P S_m = 2P on each DoF; G selects the ankle DoF: |G S_m^T P| = sqrt(2) P. With equal P and
-    K the eigenvalues of T_D are those of [[2P, -sqrt(2)P], [-sqrt(2)P, K + P]] and K + P (the drives'
-    difference modes): lambda_min = (3P + K)/2 - sqrt(((P - K)/2)^2 + 2P^2) = (2 - sqrt(2)) P for P = K."""
+    """Paper's model (Fig. 1): 3 DoFs (ankle, knee, hip), each driven by both legs' drives (n_max =
+    2), S_m^T P S_m = 2P on each DoF; G selects the ankle DoF: |G S_m^T P| = sqrt(2) P. With equal P
+    and K the eigenvalues of T_D are those of [[2P, -sqrt(2)P], [-sqrt(2)P, K + P]] and K + P (the
+    drives' difference modes): lambda_min = (3P + K)/2 - sqrt(((P - K)/2)^2 + 2P^2) = (2 - sqrt(2))
+    P for P = K.
+    """
     P = K = 8000.0
-    c = compliance(joints=["l5", "r5", "l4", "r4", "l3", "r3"], stiffness=P, motor_inertia=0.3, kp_motor=K,
-                   ankle_joints=["l5", "r5"], dofs=[["l5", "r5"], ["l4", "r4"], ["l3", "r3"]], alpha=876.0)
+    c = compliance(
+        joints=["l5", "r5", "l4", "r4", "l3", "r3"],
+        stiffness=P,
+        motor_inertia=0.3,
+        kp_motor=K,
+        ankle_joints=["l5", "r5"],
+        dofs=[["l5", "r5"], ["l4", "r4"], ["l3", "r3"]],
+        alpha=876.0,
+    )
     drives = lyapunov.sagittal_model(c)
     assert drives.n_max == 2 and drives.ankle.tolist() == [True, False, False]
     assert drives.ankle_gain() == pytest.approx(np.sqrt(2) * P)
-    assert drives.lambda_min == pytest.approx(2 * P - np.sqrt(2) * P)  # (3P + K)/2 - sqrt(0 + 2P^2), P = K
+    # (3P + K)/2 - sqrt(0 + 2P^2), P = K
+    assert drives.lambda_min == pytest.approx(2 * P - np.sqrt(2) * P)
     mass, g = 77.6, 9.81
     expected = np.sqrt(6.0) * np.sqrt(2) * P / (np.sqrt(drives.lambda_min - 876.0) * mass * g)
     assert drives.cop_gain(876.0, mass, g) == pytest.approx(expected)
 
 
 def test_the_generator_uses_the_same_model():
-    """The series-elastic controller's eq. 36 (written into condition.yaml as trigger energies) is the
-    PI's: the same k from the compliance section it writes into robot.yaml."""
+    """The series-elastic controller's eq. 36 (written into condition.yaml as trigger energies) is
+    the PI's: the same k from the compliance section it writes into robot.yaml.
+    """
     from simulation.scenarios.push_recovery import DEFAULT_ROBOT, make_series_elastic
     from simulation.scene import SceneOptions
 
@@ -88,22 +109,61 @@ def test_the_generator_uses_the_same_model():
     c = parse_compliance(section)
     assert c.alpha == pytest.approx(ctrl.sagittal_alpha(), abs=0.05)
     bound = ctrl.cop_bound()
-    assert lyapunov.sagittal_model(c).cop_gain(bound["alpha"], ctrl.mass, 9.81) == pytest.approx(bound["k"], rel=1e-12)
+    assert lyapunov.sagittal_model(c).cop_gain(bound["alpha"], ctrl.mass, 9.81) == pytest.approx(
+        bound["k"], rel=1e-12
+    )
     assert bound["lambda_min_TD"] == pytest.approx(lyapunov.sagittal_model(c).lambda_min)
 
 
 def test_trigger_side_needs_position_and_velocity_of_the_same_sign():
-    """E_F ahead of X_cop_d unless moving back, E_B behind unless moving forward, none when returning."""
+    """E_F ahead of X_cop_d unless moving back, E_B behind unless moving forward, none when
+    returning.
+    """
     x = np.array([0.01, 0.01, 0.01, -0.01, -0.01, -0.01])
     rate = np.array([0.1, 0.0, -0.1, -0.1, 0.0, 0.1])
-    np.testing.assert_array_equal(lyapunov.selected_trigger(x, rate, 1.0, 2.0), [1.0, 1.0, np.nan, 2.0, 2.0, np.nan])
+    np.testing.assert_array_equal(
+        lyapunov.selected_trigger(x, rate, 1.0, 2.0), [1.0, 1.0, np.nan, 2.0, 2.0, np.nan]
+    )
+
+
+def sole(x0: float = 0.0, pitch: float = 0.0, n: int = 5) -> np.ndarray:
+    """(n, 4, 3) corners of a 0.2 x 0.1 m sole, its heel at x0, pitched by ``pitch`` rad about its
+    toe edge (heel up), the same in every frame.
+    """
+    corners = np.array([[0.0, -0.05, 0.0], [0.2, -0.05, 0.0], [0.2, 0.05, 0.0], [0.0, 0.05, 0.0]])
+    x, z = corners[:, 0] - 0.2, corners[:, 2]
+    corners[:, 0] = 0.2 + x0 + x * np.cos(pitch) - z * np.sin(pitch)
+    corners[:, 2] = -x * np.sin(pitch) + z * np.cos(pitch)
+    return np.tile(corners, (n, 1, 1))
+
+
+def test_flat_contact_flags_tipping_sliding_and_unloaded_feet():
+    """Frame 0 is the reference. A foot whose CoP is 1 mm from the toe edge (< 2 mm) or whose sole
+    pitches by 0.02 rad (> 0.01) tips; a sole moved 6 mm (> 5) forward slid, one moved 4 mm did not;
+    a foot without a CoP (unloaded) leaves double support; the other frames keep the premise.
+    """
+    centre = np.tile([0.1, 0.0], (5, 1))
+    left, right = sole(), sole()
+    right[3] = sole(pitch=0.02)[3]
+    left[2], left[4] = sole(x0=0.006)[2], sole(x0=0.004)[4]
+    cops = {"l": centre.copy(), "r": centre.copy()}
+    cops["l"][1] = [0.199, 0.0]
+    cops["r"][1] = [0.1, 0.0]
+    cops["l"][4] = [0.104, 0.0]  # the moved sole's centre
+    cops["r"][4] = np.nan
+    feet = lyapunov.flat_contact({"l": left, "r": right}, cops, reference=0)
+    assert feet.tipping.tolist() == [False, True, False, True, False]
+    assert feet.sliding.tolist() == [False, False, True, False, False]
+    assert feet.unloaded.tolist() == [False, False, False, False, True]
+    assert feet.violated.tolist() == [False, True, True, True, True]
 
 
 def test_settled_state_is_the_last_quiet_window_before_the_disturbance():
     t = np.round(np.arange(0.0, 2.0, 0.01), 6)
     com_speed = np.where(t < 0.3, 0.1, 0.002)  # settling until 0.3 s
     joint_speed = np.full(len(t), 0.01)
-    kinetic = (t - 0.9) ** 2 + (t - 0.42) ** 2 * (t < 0.6)  # least kinetic energy at 0.9 s (and 0.42 s before)
+    # least kinetic energy at 0.9 s (and 0.42 s before)
+    kinetic = (t - 0.9) ** 2 + (t - 0.42) ** 2 * (t < 0.6)
     ref, end = lyapunov.settled_window(t, com_speed, joint_speed, kinetic, before=1.0)
     assert (t[ref], t[end]) == (0.9, 1.0)  # the window [0.8, 1.0] just before the push at 1.0 s
     ref, end = lyapunov.settled_window(t, com_speed, joint_speed, (t - 0.42) ** 2)  # no disturbance
@@ -130,6 +190,8 @@ def test_motor_state_from_spring_torque():
     ({"equilibrium_time": 0.0}, "compliance.equilibrium_time"),
     ({"dofs": [["ank", "knee"]]}, "compliance.dofs"),
     ({"dofs": [["ank", "knee"], ["hip", "toe"]]}, "compliance.dofs[1]"),
+    ({"rigid_kp": -1.0}, "compliance.rigid_kp"),
+    ({"joint_armature": "0.05"}, "compliance.joint_armature"),
 ])
 def test_bad_compliance_sections_name_the_key(changes, key):
     with pytest.raises(InputError) as err:
@@ -140,28 +202,35 @@ def test_bad_compliance_sections_name_the_key(changes, key):
 def test_reemc_without_compliance_says_so():
     result = compute_run(STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "477_104")
     pis = lyapunov_pis(result)
-    assert pis == {"lyapunov_status": {"type": "string",
-                                       "value": "not available: robot.yaml has no 'compliance' section"}}
+    assert pis == {
+        "lyapunov_status": {
+            "type": "string",
+            "value": "not available: robot.yaml has no 'compliance' section",
+        }
+    }
 
 
 @pytest.fixture(scope="module")
 def pushes(tmp_path_factory):
-    """MuJoCo pushes of REEM-C with series-elastic legs (simulation.controllers.series_elastic, which
-    logs its own V_T and writes its compliance section into robot.yaml), 2.5 s, the push at 0.6 s for
-    0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse)`` -> run folder."""
+    """MuJoCo pushes of REEM-C with series-elastic legs (simulation.controllers.series_elastic,
+    which logs its own V_T and writes its compliance section into robot.yaml), 2.5 s, the push at
+    0.6 s for 0.1 s; condition.yaml declares the push as a disturbance window. ``pushes(impulse,
+    friction)`` -> run folder (``friction``: the soles' on the floor).
+    """
     from simulation.scenarios.push_recovery import Push, run_push
 
     root, made = tmp_path_factory.mktemp("series_elastic"), {}
 
-    def make(impulse: float):
-        if impulse not in made:
-            push, run_dir = Push(impulse, "forward", start=0.6), root / f"forward_{impulse:g}Ns"
-            run_push("series-elastic", push, run_dir, duration=2.5)  # at rest >= 1.5 s after 10 N s
-            condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
-            condition.setdefault("disturbance_windows", [[push.start, push.start + push.duration]])
-            (run_dir / "condition.yaml").write_text(yaml.safe_dump(condition))
-            made[impulse] = run_dir
-        return made[impulse]
+    def make(impulse: float, friction: float = 1.0):
+        if (impulse, friction) not in made:
+            push, run_dir = (
+                Push(impulse, "forward", start=0.6),
+                root / f"forward_{impulse:g}Ns_mu{friction:g}",
+            )
+            # at rest >= 1.5 s after 10 N s
+            run_push("series-elastic", push, run_dir, duration=2.5, foot_friction=friction)
+            made[impulse, friction] = run_dir
+        return made[impulse, friction]
     return make
 
 
@@ -177,9 +246,11 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     """V_T from the recorded files alone equals the controller's eq. 10 over the elastic joints (its
     ``lyapunov_energy_elastic`` log, what the compliance section describes) within 1 mJ at every
     frame, settling and push alike (measured 0.44 mJ: the CSV files' 6 significant digits); with
-    the rigid joints' terms the section does not model (PD springs 1/2 K_p q~_R^2, joint armature,
-    gravity -g_d,R^T q~_R with g_d,R their measured torques at the equilibrium) it equals the full
-    ``lyapunov_energy`` log within 1 mJ too."""
+    the rigid joints' terms (PD springs 1/2 K_p q~_R^2, joint armature, gravity -g_d,R^T q~_R with
+    g_d,R their measured torques at the equilibrium; ``lyapunov.rigid_energy`` with the section's
+    ``rigid_kp`` and ``joint_armature``, the controller's values) it equals the full
+    ``lyapunov_energy`` log within 1 mJ too.
+    """
     run_dir, rigid = series_elastic_push
     result = compute_run(run_dir / "robot.yaml", run_dir)
     assert lyapunov_pis(result)["lyapunov_status"]["value"].startswith("ok")
@@ -187,21 +258,43 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
     c = robot.config.compliance
     idx = np.array([robot.joint_names.index(j) for j in c.joints])
     q, tau = run.q[:, robot.joint_q_indices[idx]], run.tau[:, idx]
-    theta, theta_dot = lyapunov.motor_state(q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness)
+    theta, theta_dot = lyapunov.motor_state(
+        q, run.v[:, robot.joint_v_indices[idx]], tau, run.time, c.stiffness
+    )
     data = robot.model.createData()
-    kinetic = np.array([pin.computeKineticEnergy(robot.model, data, qk, vk) for qk, vk in zip(run.q, run.v)])
+    kinetic = np.array(
+        [
+            pin.computeKineticEnergy(robot.model, data, qk, vk)
+            for qk, vk in zip(run.q, run.v, strict=True)
+        ]
+    )
     potential = result.quantities.mass * 9.81 * result.quantities.com[:, 2]
-    v_t = lyapunov.closed_loop_energy(kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0])
+    v_t = lyapunov.closed_loop_energy(
+        kinetic, theta_dot, q, theta, c, q[0], tau[0], potential, potential[0]
+    )
     truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
     elastic, full = truth["lyapunov_energy_elastic"].to_numpy(), truth["lyapunov_energy"].to_numpy()
-    assert np.ptp(elastic) > 0.15 and np.ptp(full) > 0.4  # the push injects energy, settling removes it
+    # the push injects energy, settling removes it
+    assert np.ptp(elastic) > 0.15 and np.ptp(full) > 0.4
     np.testing.assert_allclose(v_t, elastic, atol=1e-3)
     others = np.setdiff1d(np.arange(len(robot.joint_names)), idx)
     q_rigid = run.q[:, robot.joint_q_indices[others]] - run.q[0, robot.joint_q_indices[others]]
-    rigid_terms = (0.5 * rigid["kp"] * np.sum(q_rigid**2, axis=1) + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:]**2, axis=1)
-                   - q_rigid @ run.tau[0, others])
+    rigid_terms = (
+        0.5 * rigid["kp"] * np.sum(q_rigid**2, axis=1)
+        + 0.5 * rigid["armature"] * np.sum(run.v[:, 6:] ** 2, axis=1)
+        - q_rigid @ run.tau[0, others]
+    )
     assert np.ptp(rigid_terms) > 0.1
     np.testing.assert_allclose(v_t + rigid_terms, full, atol=1e-3)
+    assert (c.rigid_kp, c.joint_armature) == (rigid["kp"], rigid["armature"])
+    q_r = run.q[:, robot.joint_q_indices[others]]
+    np.testing.assert_allclose(
+        lyapunov.rigid_energy(
+            q_r, run.v[:, 6:], q_r[0], run.tau[0, others], c.rigid_kp, c.joint_armature
+        ),
+        rigid_terms,
+        atol=1e-9,
+    )
 
 
 def test_alpha_is_required():
@@ -210,34 +303,91 @@ def test_alpha_is_required():
     assert err.value.key == "compliance.alpha"
 
 
-def test_a_recovered_push_keeps_the_cop_within_the_bound_and_a_fall_does_not(pushes):
-    """Eq. 36 from the settled state before the push (detected), outside the push pulse: the robot that
-    recovers from 10 N s keeps its CoP within k sqrt(V_T + E_0) in >= 90 % of the frames (measured
-    97.3 %: the misses are a few frames where V_T, which leaves out the rigid joints' PD energy, dips
-    while the CoP is ahead), more than the robot that falls from 40 N s (89.3 %: once fallen its feet
-    carry no load). A 20 N s push the robot stands through without coming to rest in the recording
-    ('moving', a failure of the scenario's at-rest rule) also keeps its CoP within the bound (100 %):
-    the bound is a guarantee while the robot stands on its feet, not a prediction of the outcome."""
-    scores = {}
-    for impulse in (10.0, 20.0, 40.0):
-        run_dir = pushes(impulse)
-        pis = lyapunov_pis(compute_run(run_dir / "robot.yaml", run_dir))
+def physics_of_the_push(run_dir, evaluated: np.ndarray) -> tuple[str, int]:
+    """MuJoCo's truth (ground_truth.csv, condition.yaml) over the ``evaluated`` frames: ``fell``
+    (the generator's fall criterion), ``feet tipped`` (a sole on an edge or a corner: at most 2
+    contact points with the floor), ``feet slid`` (a sole's contact points travelled more than 10
+    mm), else ``stood`` (flat and fixed throughout); and the number of evaluated frames with a sole
+    on an edge.
+    """
+    truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
+    on_edge = (
+        np.minimum(truth["lfoot_contacts"], truth["rfoot_contacts"]).to_numpy() <= 2
+    ) & evaluated
+    slid = max(truth[f"{s}foot_slip"].sum() for s in "lr") * 0.01  # m: 100 Hz frames
+    if yaml.safe_load((run_dir / "condition.yaml").read_text())["outcome"] == "fell":
+        return "fell", int(on_edge.sum())
+    return ("feet slid" if slid > 0.01 else "feet tipped" if on_edge.any() else "stood"), int(
+        on_edge.sum()
+    )
+
+
+def test_the_cop_bound_holds_while_the_feet_stay_flat_and_not_when_they_tip_slide_or_fall(pushes):
+    """Eq. 36 from the settled state before the push (detected), outside the push pulse, with V_T of
+    the whole controlled robot (rigid joints' PD energy and rotor inertia from robot.yaml: the
+    controller's logged ``lyapunov_energy`` within 5 mJ, measured <= 3.1 mJ) and frames off the
+    model's premise (feet flat and fixed in double support) counted outside. MuJoCo's truth of the
+    series: 10 N s stands on flat feet and recovers; 20 N s tips the feet onto their toes (84 frames
+    with <= 2 contact points each, 'moving' at the end); 40 N s falls; 10 N s on a floor of friction
+    0.05 slides the feet (~20 mm) and comes to rest there (V_T, the controller's too, then drops to
+    -0.27 J: eq. 10 is a Lyapunov function of the fixed-feet model only). The recovered push keeps
+    its CoP within the bound in every frame (measured 100 %); each failure scores far below
+    (measured 51.7 %, 0.8 %, 2.2 %), and the PI counts the frames the feet tip (every MuJoCo frame
+    with a sole on an edge, and <= 6 frames more: the CoP reaching the edge just before the heel
+    lifts) or slide.
+    """
+    scores, physics = {}, {}
+    for impulse, friction in ((10.0, 1.0), (20.0, 1.0), (40.0, 1.0), (10.0, 0.05)):
+        run_dir = pushes(impulse, friction)
+        result = compute_run(run_dir / "robot.yaml", run_dir)
+        pis = lyapunov_pis(result)
         status = pis["lyapunov_status"]["value"]
         # the frame of least kinetic energy in the last settled 0.2 s before the push at 0.6 s
         reference = float(status.removeprefix("ok: reference at ").split(" s ")[0])
         assert 0.4 <= reference < 0.6 and "(settled: the last 0.2 s before" in status, status
-        assert "11 in condition.yaml disturbance_windows left out" in status
-        outcome = yaml.safe_load((run_dir / "condition.yaml").read_text())["outcome"]
+        assert (
+            "11 in condition.yaml disturbance_windows left out" in status
+            and "rigid joints' PD energy" in status
+        )
+        time = result.run.time
+        evaluated = (time >= reference - 1e-9) & ~lyapunov.in_windows(time, np.array([[0.6, 0.7]]))
+        outcome, on_edge = physics_of_the_push(run_dir, evaluated)
+        physics[impulse, friction] = outcome
         scores[outcome] = pis["lyapunov_cop_within_bound_pct"]["value"]
-        assert pis["lyapunov_energy_min"]["value"] > -0.005  # J: V_T >= 0 (eq. 10) to the settled state's E_0
-    assert set(scores) == {"recovered", "moving", "fell"}
-    assert scores["recovered"] >= 90.0 and scores["recovered"] > scores["fell"]
-    assert scores["moving"] >= 90.0
+        tipping, sliding = (
+            pis["lyapunov_feet_tipping_frames"]["value"],
+            pis["lyapunov_feet_sliding_frames"]["value"],
+        )
+        unloaded = pis["lyapunov_feet_unloaded_frames"]["value"]
+        assert on_edge <= tipping + unloaded <= on_edge + 10, (outcome, on_edge, tipping)
+        assert (sliding > 100) == (outcome == "feet slid"), (outcome, sliding)
+        # J: V_T >= 0 (eq. 10) to the settled state's E_0 while the feet are fixed; sliding feet
+        # break it (the controller's own log too: -0.25 J), the model's configuration space has no
+        # such motion
+        assert (pis["lyapunov_energy_min"]["value"] > -0.005) == (outcome != "feet slid")
+        if outcome != "fell":  # after a fall the controller is off: no logged V_T
+            logged = pd.read_csv(run_dir / "ground_truth.csv", sep=";")[
+                "lyapunov_energy"
+            ].to_numpy()
+            about_reference = logged - logged[np.argmin(np.abs(time - reference))]
+            assert pis["lyapunov_energy_max"]["value"] == pytest.approx(
+                about_reference[evaluated].max(), abs=0.005
+            )
+    assert physics == {
+        (10.0, 1.0): "stood",
+        (20.0, 1.0): "feet tipped",
+        (40.0, 1.0): "fell",
+        (10.0, 0.05): "feet slid",
+    }
+    assert yaml.safe_load((pushes(10.0) / "condition.yaml").read_text())["outcome"] == "recovered"
+    recovered = scores.pop("stood")
+    assert recovered >= 90.0 and recovered > max(scores.values()), (recovered, scores)
 
 
 def test_alpha_from_the_model_is_the_generators_at_the_settled_state(pushes, tmp_path):
     """``alpha: model``: the sagittal gravity Hessian at the PI's reference (the settled state, a
-    fraction of a mm below the generator's q_d) is the generator's 876.0 N m/rad within 1 %."""
+    fraction of a mm below the generator's q_d) is the generator's 876.0 N m/rad within 1 %.
+    """
     run_dir = pushes(10.0)
     doc = yaml.safe_load((run_dir / "robot.yaml").read_text())
     doc["compliance"]["alpha"] = "model"

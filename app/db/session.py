@@ -1,5 +1,6 @@
 """Engine and session factory (SQLite tuned for several processes: WAL, synchronous=NORMAL,
-busy timeout, FKs on)."""
+busy timeout, FKs on).
+"""
 
 from __future__ import annotations
 
@@ -29,4 +30,5 @@ def make_engine(url: str) -> Engine:
 
 
 def make_sessionmaker(engine: Engine) -> sessionmaker:
+    """Session factory whose objects stay readable after commit."""
     return sessionmaker(engine, expire_on_commit=False)

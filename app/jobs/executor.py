@@ -1,5 +1,6 @@
 """Execute claimed jobs (one, or every job of a run for a batching runner): inputs into a fresh
-job dir, run with heartbeats, collect, finish each in a short transaction."""
+job dir, run with heartbeats, collect, finish each in a short transaction.
+"""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from app.jobs.runners import Runner, RunnerResult, RunSpec
 from app.jobs.runners.base import out_dir
 from app.jobs.workdir import job_dir, remove_orphans
 from app.services.pi_core import materialize
-from app.services.robots import robot_file_keys, get_robot
+from app.services.robots import get_robot, robot_file_keys
 from app.services.runs import CONDITION_YAML, run_input_keys
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
@@ -26,7 +27,8 @@ from pi_algorithms.errors import InputError
 
 class Heartbeat(threading.Thread):
     """Extends the leases of ``claims`` every ``interval`` s, in a thread of its own (the
-    programs run in other processes); sets a claim's ``cancels`` event once its lease is gone."""
+    programs run in other processes); sets a claim's ``cancels`` event once its lease is gone.
+    """
 
     def __init__(self, backend, claims: list[Claim], interval: float,
                  cancels: list[threading.Event]) -> None:
@@ -35,7 +37,8 @@ class Heartbeat(threading.Thread):
         self.done = threading.Event()
 
     def run(self) -> None:
-        live = list(zip(self.claims, self.cancels))
+        """Heartbeat until ``done`` is set; a lost lease sets its claim's cancel event."""
+        live = list(zip(self.claims, self.cancels, strict=True))
         while live and not self.done.wait(self.interval):
             for claim, cancel in list(live):
                 try:
@@ -48,6 +51,9 @@ class Heartbeat(threading.Thread):
 
 
 class JobExecutor:
+    """Runs one claimed job: inputs from the file store into a work folder, the PI program through
+    the runner, outputs back into the store, outcome to the backend.
+    """
     def __init__(self, sessions: sessionmaker, store: FileStore, settings: Settings,
                  runner: Runner) -> None:
         self.sessions, self.store, self.settings, self.runner = sessions, store, settings, runner
@@ -69,7 +75,8 @@ class JobExecutor:
 
     def claim(self, backend, worker_id: str, job_id: int | None = None) -> list[Claim]:
         """The next job(s) for this executor's runner: one job, or every queued job of its run
-        for a runner that runs them together (``Runner.batches``); [] when none is queued."""
+        for a runner that runs them together (``Runner.batches``); [] when none is queued.
+        """
         if self.runner.batches:
             return backend.claim_run(worker_id, job_id)
         claim = backend.claim(worker_id, job_id)
@@ -78,7 +85,8 @@ class JobExecutor:
     def execute(self, claims: Claim | list[Claim], backend) -> bool:
         """Run the jobs (of one run) to their outcomes outside any database transaction, heartbeats
         beside them, and hand each to ``backend.complete`` (one short write each); True if all
-        were stored."""
+        were stored.
+        """
         claims = [claims] if isinstance(claims, Claim) else claims
         cancels = [threading.Event() for _ in claims]
         beat = Heartbeat(backend, claims, self.settings.heartbeat_seconds, cancels)
@@ -88,19 +96,22 @@ class JobExecutor:
         finally:
             beat.done.set()
             beat.join()
-        return all([backend.complete(claim, outcome) for claim, outcome in zip(claims, outcomes)])
+        stored = [backend.complete(c, o) for c, o in zip(claims, outcomes, strict=True)]
+        return all(stored)
 
     def _outcomes(self, claims: list[Claim], cancels: list[threading.Event]) -> list[JobOutcome]:
         try:
             self.remove_orphans()
             with job_dir(self.settings.work_root, claims[0].job_id) as tmp:
                 inputs = self.write_inputs(claims[0].run_id, tmp / "in")
-                specs = [RunSpec(claim.pi_program, inputs, out_dir(tmp / "jobs", f"job{claim.job_id}"), cancel)
-                         for claim, cancel in zip(claims, cancels)]
+                jobs = tmp / "jobs"
+                specs = [RunSpec(c.pi_program, inputs, out_dir(jobs, f"job{c.job_id}"), cancel)
+                         for c, cancel in zip(claims, cancels, strict=True)]
                 results = self.runner.run_batch(specs)
-                return [self._outcome(spec, result) for spec, result in zip(specs, results)]
+                return [self._outcome(s, r) for s, r in zip(specs, results, strict=True)]
         except Exception:  # the service's own failure: keep the trace with the jobs
-            return [JobOutcome(self.runner.name, claim.pi_program, None, None, traceback.format_exc(),
+            trace = traceback.format_exc()
+            return [JobOutcome(self.runner.name, claim.pi_program, None, None, trace,
                                "internal error while running the job") for claim in claims]
 
     def _outcome(self, spec: RunSpec, result: RunnerResult) -> JobOutcome:

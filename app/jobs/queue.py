@@ -48,6 +48,9 @@ class JobOutcome:
 
 
 class JobQueue:
+    """The job queue in the database: claims with leases (``SELECT ... FOR UPDATE SKIP LOCKED`` on
+    PostgreSQL), heartbeats, outcomes, sweeps of expired leases.
+    """
     def __init__(self, sessions: sessionmaker, lease_seconds: float) -> None:
         self.sessions = sessions
         self.lease = timedelta(seconds=lease_seconds)
@@ -60,7 +63,8 @@ class JobQueue:
     def claim_run(self, worker_id: str, job_id: int | None = None) -> list[Claim]:
         """Lease, in one statement and under one token, every queued job of the run of the oldest
         queued job (or of ``job_id`` if still queued), for a runner that runs a run's programs
-        together; in job order, [] when there is none."""
+        together; in job order, [] when there is none.
+        """
         return self._lease(Job.run_id == self._pick(Job.run_id, job_id), worker_id)
 
     @staticmethod
@@ -110,8 +114,9 @@ class JobQueue:
                         program_version=outcome.program_version)
                 .execution_options(synchronize_session=False))
         # the rows are made before the transaction: it only writes
-        results = [dict(run_id=claim.run_id, job_id=claim.job_id, pi_name=name, pi_program=claim.pi_program,
-                        pi_type=doc["type"], value=doc, created_at=now) for name, doc in outcome.pis.items()]
+        results = [dict(run_id=claim.run_id, job_id=claim.job_id, pi_name=name,
+                        pi_program=claim.pi_program, pi_type=doc["type"], value=doc, created_at=now)
+                   for name, doc in outcome.pis.items()]
         with self.sessions.begin() as session:  # the guarded UPDATE first: it takes the lock
             if session.execute(stmt).rowcount != 1:
                 session.execute(self._cancelled_log(claim, outcome))
@@ -144,10 +149,18 @@ class JobQueue:
         requeue = (update(Job).where(*expired, Job.attempts < Job.max_attempts)
                    .values(status="queued", lease_owner=None, lease_expires_at=None, error=lost)
                    .returning(Job.id).execution_options(synchronize_session=False))
-        give_up = (update(Job).where(*expired, Job.attempts >= Job.max_attempts)
-                   .values(status="failed", lease_owner=None, lease_expires_at=None, finished_at=now,
-                           error=f"{lost}; no attempts left")
-                   .execution_options(synchronize_session=False))
+        give_up = (
+            update(Job)
+            .where(*expired, Job.attempts >= Job.max_attempts)
+            .values(
+                status="failed",
+                lease_owner=None,
+                lease_expires_at=None,
+                finished_at=now,
+                error=f"{lost}; no attempts left",
+            )
+            .execution_options(synchronize_session=False)
+        )
         with self.sessions.begin() as session:
             ids = list(session.scalars(requeue))
             session.execute(give_up)
@@ -155,7 +168,8 @@ class JobQueue:
 
     def cancel(self, job_id: int) -> bool:
         """Cancel a queued or running job (a running one is stopped at its next heartbeat). The
-        lease owner stays recorded until that attempt reports, so its log is kept."""
+        lease owner stays recorded until that attempt reports, so its log is kept.
+        """
         stmt = (update(Job).where(Job.id == job_id, Job.status.in_(ACTIVE))
                 .values(status="cancelled", finished_at=utcnow(), lease_expires_at=None)
                 .execution_options(synchronize_session=False))

@@ -31,7 +31,8 @@ def register_blob(session: Session, blob: Blob, name: str) -> StoredFile:
 
 def register_blobs(session: Session, named: list[tuple[str, Blob]]) -> dict[str, int]:
     """The ``files`` row id of each blob by sha256, creating the missing rows: three statements
-    whatever the count (a job's result transaction stays short), safe against concurrent inserts."""
+    whatever the count (a job's result transaction stays short), safe against concurrent inserts.
+    """
     shas = {blob.sha256 for _, blob in named}
     if not shas:
         return {}

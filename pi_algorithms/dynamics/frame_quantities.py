@@ -22,6 +22,9 @@ from pi_algorithms.model import SIDES, RobotModel
 MODES = ("physical", "reference")
 #: frames per block of the vectorized momentum products (bounds memory at ~2 MB per block)
 BLOCK = 512
+#: runs shorter than this show no progress bar (they take well under a second; tqdm's import alone
+#: is a tenth of one)
+PROGRESS_MIN_FRAMES = 20_000
 
 
 @dataclass
@@ -36,7 +39,8 @@ class FrameQuantities:
     mass, kg. ``base_acc_differentiated``: True when the base acceleration was taken as the time
     derivative of the base velocity (physical mode, acc.csv base columns all zero).
     ``external_wrench``: (N, 6) ``[f; tau_O]`` the total external wrench of ext_wrench.csv (N, N·m,
-    world axes, moment about the world origin; ``dynamics.external_wrench``), None without that file.
+    world axes, moment about the world origin; ``dynamics.external_wrench``), None without that
+    file.
     """
 
     com: np.ndarray
@@ -54,8 +58,12 @@ class FrameQuantities:
     external_wrench: np.ndarray | None = None
 
     def foot_points(self, side: str, local: np.ndarray) -> np.ndarray:
-        """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame of ``side``."""
-        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(0, 2, 1)
+        """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame
+        of ``side``.
+        """
+        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(
+            0, 2, 1
+        )
 
 
 def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
@@ -76,12 +84,18 @@ def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
     return a, True
 
 
+def _progress_bar(frames: int):
+    from tqdm import tqdm
+
+    return tqdm(total=frames, unit="frame", desc="dynamics", file=sys.stderr)
+
+
 def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physical",
                              progress: bool = False) -> FrameQuantities:
     """Run the Pinocchio pass over all frames of ``run`` (see module docstring); ``progress``
-    shows a tqdm bar on stderr."""
+    shows a tqdm bar on stderr (runs of at least ``PROGRESS_MIN_FRAMES`` frames).
+    """
     import pinocchio as pin
-    from tqdm import tqdm
 
     acc, derived = base_acceleration(run, mode)
     model, data = robot.model, robot.model.createData()
@@ -90,7 +104,9 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     frames.update({("wrench", s): robot.wrench_frames[s] for s in SIDES})
     ext = run.ext_wrench
     if ext is not None:
-        frames.update({("ext", name): model.getFrameId(name) for name in ext.frames if name != WORLD})
+        frames.update(
+            {("ext", name): model.getFrameId(name) for name in ext.frames if name != WORLD}
+        )
     # frames are placed after the loop from their parent joints' placements (one copy per joint)
     joints = sorted({model.frames[fid].parentJoint for fid in frames.values()})
     joint_pose = np.empty((len(joints), n, 4, 4))
@@ -102,10 +118,11 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     dag = np.empty((BLOCK, 6, nv))
     q_all, v_all = run.q, run.v
     dccrba, omi, data_com = pin.dccrba, data.oMi, data.com
-    bar = tqdm(total=n, unit="frame", desc="dynamics", file=sys.stderr, disable=not progress)
+    bar = _progress_bar(n) if progress and n >= PROGRESS_MIN_FRAMES else None
     for start in range(0, n, BLOCK):
         stop = min(start + BLOCK, n)
-        bar.update(stop - start)
+        if bar is not None:
+            bar.update(stop - start)
         for i in range(start, stop):
             dccrba(model, data, q_all[i], v_all[i])
             ag[i - start] = data.Ag
@@ -119,7 +136,8 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
         momentum[start:stop] = np.einsum("nij,nj->ni", ag[:k], v_block)
         rate[start:stop] = (np.einsum("nij,nj->ni", ag[:k], a_block)
                             + np.einsum("nij,nj->ni", dag[:k], v_block))
-    bar.close()
+    if bar is not None:
+        bar.close()
     poses = {key: joint_pose[joints.index(model.frames[fid].parentJoint)]
              @ model.frames[fid].placement.homogeneous for key, fid in frames.items()}
     rotations = {key: pose[:, :3, :3] for key, pose in poses.items()}

@@ -11,8 +11,17 @@ from app.api.auth import AdminDep, WriterDep, current_principal, require_scope
 from app.api.deps import PageDep, SessionDep
 from app.core.errors import Forbidden
 from app.db.models import Lab, User
-from app.schemas.accounts import (AuditEventOut, LabIn, LabOut, Me, NewTokenOut, TokenIn, TokenOut,
-                                  UserIn, UserOut)
+from app.schemas.accounts import (
+    AuditEventOut,
+    LabIn,
+    LabOut,
+    Me,
+    NewTokenOut,
+    TokenIn,
+    TokenOut,
+    UserIn,
+    UserOut,
+)
 from app.schemas.common import Page
 from app.services import accounts, audit
 from app.services.access import SCOPES, Principal
@@ -39,7 +48,8 @@ def list_tokens(session: SessionDep, principal: CallerDep):
 @router.post("/tokens", status_code=201, response_model=NewTokenOut)
 def create_token(body: TokenIn, session: SessionDep, principal: WriterDep):
     """A new token of the caller (of any user for an admin), of at most the caller's scope.
-    The answer's ``token`` is shown this once."""
+    The answer's ``token`` is shown this once.
+    """
     if SCOPES.index(body.scope) > SCOPES.index(principal.scope):
         raise Forbidden(f"a {principal.scope!r} caller cannot make a {body.scope!r} token")
     user_id = body.user_id if body.user_id is not None else principal.user_id
@@ -58,16 +68,19 @@ def revoke_token(token_id: int, session: SessionDep, principal: WriterDep):
 
 @router.get("/admin/labs", response_model=list[LabOut])
 def list_labs(session: SessionDep, _: AdminDep):
+    """Every lab (admins only)."""
     return [LabOut.model_validate(lab) for lab in session.scalars(select(Lab).order_by(Lab.id))]
 
 
 @router.post("/admin/labs", status_code=201, response_model=LabOut)
 def create_lab(body: LabIn, session: SessionDep, principal: AdminDep):
+    """Create a lab (admins only); its name must be new."""
     return LabOut.model_validate(accounts.create_lab(session, principal, body.name))
 
 
 @router.get("/admin/users", response_model=list[UserOut])
 def list_users(session: SessionDep, _: AdminDep):
+    """Every user account (admins only)."""
     return [UserOut.model_validate(u) for u in session.scalars(select(User).order_by(User.id))]
 
 

@@ -46,6 +46,9 @@ def _docker_client():
 
 
 class DockerRunner(Runner):
+    """Runs the PI program in a container of the PI image: no network, read-only root, memory, CPU,
+    PID and output limits.
+    """
     name = "docker"
     batches = True
 
@@ -66,6 +69,7 @@ class DockerRunner(Runner):
 
     @classmethod
     def from_settings(cls, settings: Settings, **kwargs: Any) -> DockerRunner:
+        """A runner with the image and limits of ``settings``."""
         return cls(settings.pi_image, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_cpus, settings.job_pids, settings.job_output_bytes,
                    settings.job_log_bytes, settings.pi_container_user, **kwargs)
@@ -78,13 +82,15 @@ class DockerRunner(Runner):
         return self._client
 
     def close(self) -> None:
+        """Close the Engine API client (made again on the next job)."""
         if self._client is not None:
             self._client.close()
             self._client = None
 
     def container_args(self, specs: list[RunSpec]) -> dict[str, Any]:
         """The exact keyword arguments of ``client.containers.run`` for the programs ``specs``
-        (one job each, inputs shared) in one container."""
+        (one job each, inputs shared) in one container.
+        """
         in_dir, jobs_dir = specs[0].inputs[0].parent, _jobs_dir(specs)
         return {
             "image": self.image,
@@ -112,50 +118,60 @@ class DockerRunner(Runner):
 
     def batch_requests(self, specs: list[RunSpec]) -> list[dict[str, Any]]:
         """The entry point's requests (``runners.zygote`` batch mode), container paths: each
-        program ``run_pi PI /in/... /out/<job>/out`` in ``/out/<job>``, its log there."""
+        program ``run_pi PI /in/... /out/<job>/out`` in ``/out/<job>``, its log there.
+        """
         requests = []
         for key, spec in enumerate(specs):
             job = f"/out/{spec.out_dir.parent.name}"
             requests.append({
-                "key": key, "argv": ["run_pi", spec.pi_program, *[f"/in/{p.name}" for p in spec.inputs],
-                                     f"{job}/{spec.out_dir.name}"],
+                "key": key,
+                "argv": ["run_pi", spec.pi_program, *[f"/in/{p.name}" for p in spec.inputs],
+                         f"{job}/{spec.out_dir.name}"],
                 "cwd": job, "log": f"{job}/{LOG}", "env": None, "memory_bytes": None,
                 "timeout": self.timeout})
         return requests
 
     def run(self, spec: RunSpec) -> RunnerResult:
+        """Run one program: a container of its own (see :meth:`run_batch`)."""
         return self.run_batch([spec])[0]
 
     def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
         """Every program of ``specs`` in one container, one after the other (libraries imported
-        once); a result per spec, in order."""
+        once); a result per spec, in order.
+        """
         import docker.errors
 
         try:
             image = self.client.images.get(self.image)
         except docker.errors.ImageNotFound:
-            return [RunnerResult(None, "", self.image, None, f"image {self.image!r} not found")] * len(specs)
+            missing = RunnerResult(None, "", self.image, None, f"image {self.image!r} not found")
+            return [missing] * len(specs)
         digest = (image.attrs.get("RepoDigests") or [image.id])[0]
         # the container's user is not the service's: it may write the job folders, nothing else
-        for path in (_jobs_dir(specs), *(d for spec in specs for d in (spec.out_dir.parent, spec.out_dir))):
-            os.chmod(path, 0o777)
+        for spec in specs:
+            for path in (spec.out_dir.parent.parent, spec.out_dir.parent, spec.out_dir):
+                os.chmod(path, 0o777)
         container = self.client.containers.run(**self.container_args(specs))
         try:
             exit_code, stopped = self._wait(container, specs)
             replies = _replies(container.logs(stdout=True, stderr=False))
             container_log = container.logs(stdout=False, stderr=True)
-            memory = self._memory_error(container, exit_code) if exit_code not in (0, None) else None
+            failed = exit_code not in (0, None)
+            memory = self._memory_error(container, exit_code) if failed else None
         finally:
             container.remove(force=True)
         results = []
         for key, spec in enumerate(specs):
-            code, error = self._program_outcome(key, spec, replies.get(key), stopped, memory, exit_code)
-            log = _read(spec.out_dir.parent / LOG) + (container_log if error and container_log else b"")
-            results.append(RunnerResult(code, cap_text(log, self.log_bytes), self.image, digest, error))
+            code, error = self._program_outcome(key, spec, replies.get(key), stopped, memory,
+                                                exit_code)
+            log = _read(spec.out_dir.parent / LOG) + (container_log if error else b"")
+            results.append(RunnerResult(code, cap_text(log, self.log_bytes), self.image, digest,
+                                        error))
         return results
 
     def _program_outcome(self, key: int, spec: RunSpec, reply: dict | None, stopped: tuple | None,
-                         memory: str | None, container_exit: int | None) -> tuple[int | None, str | None]:
+                         memory: str | None, container_exit: int | None
+                         ) -> tuple[int | None, str | None]:
         """Exit code and error of program ``key``: its reply, or why the container ended first."""
         if reply is not None:
             code = reply["exit"]
@@ -190,7 +206,8 @@ class DockerRunner(Runner):
 
     def _memory_error(self, container, exit_code: int) -> str | None:
         """The error of an out-of-memory kill: the engine's ``OOMKilled``, or else a SIGKILL
-        (exit code 137) the runner did not send (podman on cgroup v1 does not report OOM kills)."""
+        (exit code 137) the runner did not send (podman on cgroup v1 does not report OOM kills).
+        """
         container.reload()
         if container.attrs.get("State", {}).get("OOMKilled"):
             return self._memory_message(killed=False)
@@ -201,7 +218,8 @@ class DockerRunner(Runner):
     def _wait(self, container, specs: list[RunSpec]) -> tuple[int | None, tuple | None]:
         """The container's exit code, or None and ``(index of the job that caused it or None,
         reason)`` when the runner stopped it: past the whole batch's time, a job cancelled, an
-        output past the cap (checked while it runs)."""
+        output past the cap (checked while it runs).
+        """
         import docker.errors
         import requests
 
@@ -214,7 +232,8 @@ class DockerRunner(Runner):
                 pass
             stopped = None
             if time.monotonic() > deadline:
-                stopped = (None, f"timed out after {limit:g} s (the container of {len(specs)} program(s))")
+                stopped = (None, f"timed out after {limit:g} s (the container of {len(specs)} "
+                                 "program(s))")
             for key, spec in enumerate(specs):
                 if stopped is not None:
                     break

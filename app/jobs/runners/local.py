@@ -6,7 +6,8 @@ It gets SIGKILL when the worker thread that started it dies (Linux ``PR_SET_PDEA
 killed worker leaves no program running. Its environment is minimal (no service secrets), with
 single-threaded BLAS.
 
-Warm mode (``warm``; ``PIBENCH_PI_WARM``, on by default): when the command is this interpreter (``python -m MODULE ...`` or
+Warm mode (``warm``; ``PIBENCH_PI_WARM``, on by default): when the command is this interpreter
+(``python -m MODULE ...`` or
 ``python SCRIPT ...``), the runner keeps ``pool_size`` warm processes (``runners.zygote``), started
 in the background as soon as it exists, each of which imported the ``preload`` modules once; a
 program is a fork of an idle one running the command in-process, with the same isolation
@@ -50,6 +51,9 @@ def _version() -> str | None:
 
 
 class LocalRunner(Runner):
+    """Runs the PI program as a child process (or forked from a warm zygote) with address-space,
+    time and output limits.
+    """
     name = "local"
 
     def __init__(self, command: list[str], timeout: float, memory_bytes: int, output_bytes: int,
@@ -74,14 +78,19 @@ class LocalRunner(Runner):
 
     @classmethod
     def from_settings(cls, settings: Settings) -> LocalRunner:
+        """A runner with the command and limits of ``settings``."""
         return cls(settings.pi_command, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_output_bytes, settings.job_log_bytes, warm=settings.pi_warm,
                    preload=settings.pi_preload, pool_size=settings.workers)
 
     def argv(self, spec: RunSpec) -> list[str]:
+        """The command line for ``spec``: the program, the input files, the output folder."""
         return [*self.command, spec.pi_program, *map(str, spec.inputs), str(spec.out_dir)]
 
     def run(self, spec: RunSpec) -> RunnerResult:
+        """Run ``spec`` to completion, timeout, cancellation or a limit; the log goes to
+        ``program.log`` beside the outputs.
+        """
         work = spec.out_dir.parent
         log_path = work / "program.log"
         log_path.write_bytes(b"")
@@ -114,14 +123,25 @@ class LocalRunner(Runner):
 
     def _run_cold(self, spec: RunSpec, env: dict, log_path: Path) -> tuple[str | None, int | None]:
         with open(log_path, "ab") as log:
-            proc = subprocess.Popen(self.argv(spec), cwd=spec.out_dir.parent, stdin=subprocess.DEVNULL,
-                                    stdout=log, stderr=subprocess.STDOUT, env=env,
-                                    start_new_session=True, preexec_fn=_die_with(os.getpid()))
+            proc = subprocess.Popen(
+                self.argv(spec),
+                cwd=spec.out_dir.parent,
+                stdin=subprocess.DEVNULL,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                env=env,
+                start_new_session=True,
+                preexec_fn=_die_with(os.getpid()),
+            )
             try:
-                resource.prlimit(proc.pid, resource.RLIMIT_AS, (self.memory_bytes, self.memory_bytes))
+                resource.prlimit(
+                    proc.pid, resource.RLIMIT_AS, (self.memory_bytes, self.memory_bytes)
+                )
             except (ProcessLookupError, ValueError, OSError):
                 pass  # already exited
-            error = self._watch(lambda: proc.poll() is None, lambda: _kill_group(proc), spec, log_path)
+            error = self._watch(
+                lambda: proc.poll() is None, lambda: _kill_group(proc), spec, log_path
+            )
         return error, proc.returncode
 
     def _spawn_loop(self) -> None:
@@ -165,7 +185,8 @@ class LocalRunner(Runner):
         except (OSError, ValueError, KeyError):
             zygote.kill()
             zygote.wait()
-            return "the warm worker process failed before the program started (it is replaced)", None
+            return ("the warm worker process failed before the program started (it is replaced)",
+                    None)
         error = self._watch(program.running, program.kill, spec, log_path)
         if program.lost:
             return "the warm worker process died while the program ran (it is replaced)", None
@@ -240,7 +261,8 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 def _kill_pid_group(pid: int) -> None:
     """SIGKILL the process group led by ``pid`` (and ``pid`` itself, in case it has not yet
-    made its group)."""
+    made its group).
+    """
     for kill in (os.killpg, os.kill):
         try:
             kill(pid, signal.SIGKILL)

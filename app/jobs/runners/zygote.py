@@ -22,9 +22,10 @@ Batch mode (the docker runner's entry point: every PI program of a job in one co
 imports the ``MODULE``s once, then runs the requests one after the other, each in a forked child
 as above; a request may add ``"timeout"`` (s: the child's process group is killed past it) and
 ``"memory_bytes"`` may be null (no ``RLIMIT_AS``: the container's memory limit applies), ``"env"``
-null (this process's environment). The log file is created. One JSON line per request on stdout, in order: ``{"key": KEY, "exit": CODE,
-"timed_out": BOOL}`` (``key`` echoes the request's). ``argv[0]`` may also be a command on
-``PATH`` (``run_pi``): a Python script runs in-process, anything else is exec'd.
+null (this process's environment). The log file is created. One JSON line per request on
+stdout, in order: ``{"key": KEY, "exit": CODE, "timed_out": BOOL}`` (``key`` echoes the
+request's). ``argv[0]`` may also be a command on ``PATH`` (``run_pi``): a Python script runs
+in-process, anything else is exec'd.
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def _is_python_script(path: str) -> bool:
 
 def _run_program(argv: list[str]) -> int:
     """Run ``python ARGV...`` in this process (``ARGV[0]`` a command on ``PATH``: that command;
-    a Python script in-process, anything else exec'd); its exit code."""
+    a Python script in-process, anything else exec'd); its exit code.
+    """
     try:
         if argv[0] == "-m":
             sys.argv = [argv[1], *argv[2:]]
@@ -169,11 +171,15 @@ def batch(requests: list[dict], replies) -> None:
         if pid == 0:
             _child(request, me, (replies.fileno(),))
         code, timed_out = _wait(pid, request.get("timeout"))
-        replies.write(json.dumps({"key": request.get("key"), "exit": code, "timed_out": timed_out}) + "\n")
+        reply = {"key": request.get("key"), "exit": code, "timed_out": timed_out}
+        replies.write(json.dumps(reply) + "\n")
         replies.flush()
 
 
 def main() -> None:
+    """Zygote process: import the modules named on the command line, then fork one child per request
+    read from stdin and report its pid and exit code on stdout.
+    """
     _die_with_parent()
     args = sys.argv[1:]
     requests = json.loads(args[1]) if args[:1] == ["--batch"] else None
