@@ -29,8 +29,20 @@ PROGRAM_MODULES: list[str] = [
 ]
 
 #: input role -> how a file of that role is recognised (see ``classify_inputs``)
-INPUT_ROLES = ("pos", "vel", "acc", "trq", "ftl", "ftr", "ext_wrench", "chair", "reference", "condition", "robot",
-               "urdf")
+INPUT_ROLES = (
+    "pos",
+    "vel",
+    "acc",
+    "trq",
+    "ftl",
+    "ftr",
+    "ext_wrench",
+    "chair",
+    "reference",
+    "condition",
+    "robot",
+    "urdf",
+)
 
 
 #: the static list of programs (``program_catalog``)
@@ -53,7 +65,8 @@ class ProgramInfo:
 class PIProgram:
     """One PI program: ``run(inputs, out_dir)`` writes ``<pi>.yaml`` files (and maybe metrics.csv)
     into ``out_dir``; ``inputs`` maps roles of ``INPUT_ROLES`` to files. ``outputs`` lists the PI
-    names (or name patterns such as ``zmp_bos_distance_*``) it writes."""
+    names (or name patterns such as ``zmp_bos_distance_*``) it writes.
+    """
 
     name: str
     description: str
@@ -64,7 +77,9 @@ class PIProgram:
 
 
 def list_programs() -> list[PIProgram]:
-    """All programs of all ``PROGRAM_MODULES`` (each imported), sorted by name (names are unique)."""
+    """All programs of all ``PROGRAM_MODULES`` (each imported), sorted by name (names are
+    unique).
+    """
     return [program for program, _ in _defined_programs()]
 
 
@@ -102,22 +117,27 @@ def write_catalog(path: Path = CATALOG_PATH) -> Path:
 
 def get_program(name: str) -> PIProgram:
     """The program called ``name``, importing only its module; ``InputError`` (key ``PI_NAME``)
-    listing the known ones."""
+    listing the known ones.
+    """
     modules = {info.name: info.module for info in program_catalog()}
     if name not in modules:
         raise InputError(f"unknown PI program {name!r}; known: {', '.join(modules)}", key="PI_NAME")
     programs = {p.name: p for p in importlib.import_module(modules[name]).PI_PROGRAMS}
     if name not in programs:
-        raise RuntimeError(f"{CATALOG_PATH.name} places {name!r} in {modules[name]}, which does not define it: "
-                           f"run python -m pi_algorithms.registry")
+        raise RuntimeError(
+            f"{CATALOG_PATH.name} places {name!r} in {modules[name]}, which does not define it: "
+            f"run python -m pi_algorithms.registry"
+        )
     return programs[name]
 
 
 def classify_inputs(paths: list[str | Path]) -> dict[str, Path]:
     """Map input files to roles by name: ``pos/vel/acc/trq/ftl/ftr.csv`` (also EUROBENCH-style
-    names ending in ``_pos.csv`` etc.), ``ext_wrench.csv`` (also ``*_ext_wrench.csv``), ``chair*.csv``, ``reference*.csv`` (a reference joint
-    trajectory, pos.csv-like: ``reference.csv``, ``reference_pos.csv``), ``condition*.yaml``,
-    ``robot*.yaml``, ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file."""
+    names ending in ``_pos.csv`` etc.), ``ext_wrench.csv`` (also ``*_ext_wrench.csv``),
+    ``chair*.csv``, ``reference*.csv`` (a reference joint trajectory, pos.csv-like:
+    ``reference.csv``, ``reference_pos.csv``), ``condition*.yaml``,
+    ``robot*.yaml``, ``*.urdf``. Unknown or duplicated roles are an ``InputError`` naming the file.
+    """
     roles: dict[str, Path] = {}
     for raw in paths:
         path = Path(raw)
@@ -157,7 +177,7 @@ def check_inputs(program: PIProgram, inputs: dict[str, Path]) -> None:
     for role in program.required_inputs:
         if role not in inputs:
             raise InputError(f"{program.name} needs a '{role}' input file", key=role)
-    for role, path in inputs.items():
+    for path in inputs.values():
         if not Path(path).is_file():
             raise InputError("file not found", file=path)
 

@@ -2,15 +2,16 @@
 20 ms, PIs within the tolerances of docs/robustness.md, or a clear error.
 
 Events are checked for every fault from the reader alone (fast); the PIs, which need the whole
-pipeline, for the faults that touch their inputs most (resampling, noise, offsets).
+pipeline, for the faults that touch their inputs most (resampling, noise, offsets, a spike on
+the peak of each max-load PI, which the Hampel filter must take out).
 ``benchmarks/robustness_table.py`` prints the full table.
 """
 
 from __future__ import annotations
 
 import pytest
-
 from conftest import STS_EXPERIMENT, STS_TRIALS
+
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.model import RobotModel
@@ -29,7 +30,12 @@ PI_TOLERANCE = {"sts_phase1_duration": 0.03, "sts_phase2_duration": 0.03, "sts_d
                 "com_velocity_norm_max_motion": 1e-3}
 #: what an offset adds to the PI it measures (N): the chair's +20 N, both feet's +10 N each
 ADDED = {"chair_offset": {"chair_max_load": 20.0}, "ft_offset": {"foot_max_impact_force": 20.0}}
-PI_FAULTS = ("resample_200hz", "noise", "chair_offset", "ft_offset")
+#: a spike on the peak sample: despiking replaces the peak itself by the line through its window,
+#: which lies below a peak (docs/robustness.md: measured -6.9 N); without despiking +194 to +252 N
+PEAK_SPIKE_TOLERANCE = {"chair_peak_spike": {"chair_max_load": 10.0}}
+PI_FAULTS = (
+    "resample_200hz", "noise", "chair_offset", "ft_offset", "chair_peak_spike", "ft_peak_spike"
+)
 BY_NAME = {p.name: p for p in PERTURBATIONS}
 
 
@@ -55,12 +61,17 @@ def clean_events(robot):
 
 @pytest.mark.parametrize("trial", STS_TRIALS)
 @pytest.mark.parametrize("fault", [p.name for p in PERTURBATIONS])
-def test_events_move_less_than_20_ms_or_the_fault_is_refused(tmp_path, robot, trials, clean_events, trial, fault):
+def test_events_move_less_than_20_ms_or_the_fault_is_refused(
+    tmp_path, robot, trials, clean_events, trial, fault
+):
     folder = perturbed_folder(trials[trial], BY_NAME[fault], tmp_path / "run")
     if fault in REFUSED:
         with pytest.raises(InputError) as err:
             _events(robot, folder)
-        assert (err.value.file.name, REFUSED[fault][1] in err.value.message) == (REFUSED[fault][0], True)
+        assert (err.value.file.name, REFUSED[fault][1] in err.value.message) == (
+            REFUSED[fault][0],
+            True,
+        )
         return
     clean, moved = clean_events[trial], _events(robot, folder)
     for event in ("start", "seat_off", "end"):
@@ -74,11 +85,13 @@ def clean_outcomes(robot):
 
 @pytest.mark.parametrize("trial", STS_TRIALS)
 @pytest.mark.parametrize("fault", PI_FAULTS)
-def test_pis_move_within_the_stated_tolerances(tmp_path, robot, trials, clean_outcomes, trial, fault):
+def test_pis_move_within_the_stated_tolerances(
+    tmp_path, robot, trials, clean_outcomes, trial, fault
+):
     moved = run_outcome(robot, perturbed_folder(trials[trial], BY_NAME[fault], tmp_path / "run"))
     assert not isinstance(moved, str), moved
     assert moved["sts_success"] == 1.0
     delta = compare(clean_outcomes[trial], moved)
-    for name, tolerance in PI_TOLERANCE.items():
+    for name, tolerance in {**PI_TOLERANCE, **PEAK_SPIKE_TOLERANCE.get(fault, {})}.items():
         expected = ADDED.get(fault, {}).get(name, 0.0)
         assert abs(delta[name] - expected) <= tolerance, (name, delta[name])

@@ -26,7 +26,8 @@ POLYGON_TOLERANCE = 0.005
 
 def support_polygon(robot, q: np.ndarray, feet: tuple[str, ...]) -> list[list[float]]:
     """Convex hull (x, y), m, world frame, counter-clockwise, of the usable soles of ``feet`` at
-    configuration ``q`` (one forward-kinematics pass)."""
+    configuration ``q`` (one forward-kinematics pass).
+    """
     import pinocchio as pin
 
     from pi_algorithms.metrics.support import convex_hull_vertices
@@ -41,7 +42,9 @@ def support_polygon(robot, q: np.ndarray, feet: tuple[str, ...]) -> list[list[fl
 
 
 def same_polygon(a: list, b: list, tolerance: float = POLYGON_TOLERANCE) -> bool:
-    """True when every vertex of each polygon lies within ``tolerance`` (m) of one of the other's."""
+    """True when every vertex of each polygon lies within ``tolerance`` (m) of one of the
+    other's.
+    """
     gaps = np.linalg.norm(np.asarray(a)[:, None, :] - np.asarray(b)[None, :, :], axis=-1)
     return max(gaps.min(axis=0).max(), gaps.min(axis=1).max()) <= tolerance
 
@@ -73,7 +76,8 @@ def base_of_support(store: FileStore, metrics_key: str, robot_files: tuple[tuple
     """``support_polygons`` of a stored run: contact from its ``metrics.csv`` (``metrics_key``;
     both feet when it has no ``contact_*`` column), robot and run rebuilt from the stored files
     (``(name, storage key)`` pairs) in a store scratch folder. Cached per content: storage keys
-    are content addresses. An input the PI core rejects is a 422 naming it."""
+    are content addresses. An input the PI core rejects is a 422 naming it.
+    """
     from pi_algorithms.outputs.metrics_table import read_metrics_csv
 
     frame = read_metrics_csv(store.path(metrics_key))

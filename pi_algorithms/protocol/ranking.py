@@ -30,13 +30,22 @@ def _clearly_better(a: tuple, b: tuple, harder_lower: bool) -> bool:
     return ci_a[1] < ci_b[0] or ci_b[1] < ci_a[0]
 
 
-def rank_scores(scores: list[float | None], intervals: list[list | None], harder: str
-                ) -> list[tuple[int | None, bool]]:
+def rank_scores(
+    scores: list[float | None], intervals: list[list | None], harder: str
+) -> list[tuple[int | None, bool]]:
     """``(rank, tie)`` per entry, in the order given: ``rank`` None for an entry without a score,
-    ``tie`` True when another entry has the same rank."""
+    ``tie`` True when another entry has the same rank.
+    """
     harder_lower = harder == "lower"
-    entries = [(s, _interval(ci)) for s, ci in zip(scores, intervals)]
-    ranks = [None if s is None else
-             1 + sum(other[0] is not None and _clearly_better(other, (s, ci), harder_lower) for other in entries)
-             for s, ci in entries]
+    entries = [(s, _interval(ci)) for s, ci in zip(scores, intervals, strict=True)]
+    ranks = [
+        None
+        if s is None
+        else 1
+        + sum(
+            other[0] is not None and _clearly_better(other, (s, ci), harder_lower)
+            for other in entries
+        )
+        for s, ci in entries
+    ]
     return [(r, r is not None and ranks.count(r) > 1) for r in ranks]

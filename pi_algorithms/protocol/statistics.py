@@ -24,8 +24,13 @@ RESAMPLES = 2000
 CONFIDENCE = 0.95
 SEED = 20260115
 #: what a summary states about its intervals (``summarize_experiment``'s ``statistics``)
-METHOD = {"method": "percentile bootstrap", "resamples": RESAMPLES, "confidence": CONFIDENCE,
-          "seed": SEED, "sd": "sample standard deviation (n - 1 in the denominator)"}
+METHOD = {
+    "method": "percentile bootstrap",
+    "resamples": RESAMPLES,
+    "confidence": CONFIDENCE,
+    "seed": SEED,
+    "sd": "sample standard deviation (n - 1 in the denominator)",
+}
 
 
 @lru_cache(maxsize=64)
@@ -46,9 +51,13 @@ def sample_sd(values: np.ndarray) -> np.ndarray | float | None:
         return np.nanstd(values, axis=0, ddof=1)
 
 
-def bootstrap_interval(values: np.ndarray, statistic: Callable[..., np.ndarray],
-                       resamples: int = RESAMPLES, confidence: float = CONFIDENCE,
-                       seed: int = SEED) -> tuple[np.ndarray, np.ndarray] | None:
+def bootstrap_interval(
+    values: np.ndarray,
+    statistic: Callable[..., np.ndarray],
+    resamples: int = RESAMPLES,
+    confidence: float = CONFIDENCE,
+    seed: int = SEED,
+) -> tuple[np.ndarray, np.ndarray] | None:
     """Percentile-bootstrap interval ``(low, high)`` of ``statistic`` over the runs axis 0.
 
     Args:
@@ -56,7 +65,9 @@ def bootstrap_interval(values: np.ndarray, statistic: Callable[..., np.ndarray],
             ``(n, k)`` array gives ``k`` intervals at once).
         statistic: a reducer called as ``statistic(array, axis=1)`` on the ``(resamples, n, ...)``
             resampled values, e.g. ``np.nanmean``.
-        resamples, confidence, seed: see the module constants.
+        resamples: resamples drawn (``RESAMPLES``).
+        confidence: coverage of the interval (``CONFIDENCE``).
+        seed: seed of the resampling generator (``SEED``).
 
     Returns:
         ``(low, high)`` of shape ``values.shape[1:]``, None when ``n < 2``.
@@ -73,8 +84,12 @@ def bootstrap_interval(values: np.ndarray, statistic: Callable[..., np.ndarray],
     return low, high
 
 
-def score_replicates(ladders: list[list[tuple[float, np.ndarray, int]]], harder: str,
-                     resamples: int = RESAMPLES, seed: int = SEED) -> np.ndarray:
+def score_replicates(
+    ladders: list[list[tuple[float, np.ndarray, int]]],
+    harder: str,
+    resamples: int = RESAMPLES,
+    seed: int = SEED,
+) -> np.ndarray:
     """The protocol score (hardest level passed) of every bootstrap resample, ``(resamples,)``.
 
     Args:
@@ -82,6 +97,8 @@ def score_replicates(ladders: list[list[tuple[float, np.ndarray, int]]], harder:
             easiest first; ``successes`` ``(n,)`` bool per run of the level, ``required`` the runs
             that must succeed for the level to pass.
         harder: ``lower`` or ``higher`` (the protocol's ``scoring.harder``).
+        resamples: resamples drawn (``RESAMPLES``).
+        seed: seed of the resampling generator (``SEED``).
 
     The runs of each level are resampled (``resample_indices``); a resample's level passes when
     its resampled runs hold at least ``required`` successes, its group's walk stops at the first
@@ -96,7 +113,9 @@ def score_replicates(ladders: list[list[tuple[float, np.ndarray, int]]], harder:
         walking = np.ones(resamples, dtype=bool)
         reached = np.full(resamples, worst)
         for level, successes, required in ladder:
-            counts = np.asarray(successes, dtype=bool)[resample_indices(len(successes), resamples, seed)].sum(axis=1)
+            counts = np.asarray(successes, dtype=bool)[
+                resample_indices(len(successes), resamples, seed)
+            ].sum(axis=1)
             walking &= counts >= required
             reached = np.where(walking, level, reached)
         best = better(best, reached)
@@ -115,7 +134,9 @@ def score_statistics(replicates: np.ndarray, n_min: int, confidence: float = CON
     tail = (1.0 - confidence) / 2.0
     bounds = np.quantile(replicates, [tail, 1.0 - tail], method="inverted_cdf")  # observed levels
     passed = replicates[np.isfinite(replicates)]
-    return {"n": n_min,
-            "mean": float(np.mean(passed)) if len(passed) else None,
-            "sd": float(np.std(passed, ddof=1)) if len(passed) > 1 else None,
-            "ci": [float(b) if np.isfinite(b) else None for b in np.sort(bounds)]}
+    return {
+        "n": n_min,
+        "mean": float(np.mean(passed)) if len(passed) else None,
+        "sd": float(np.std(passed, ddof=1)) if len(passed) > 1 else None,
+        "ci": [float(b) if np.isfinite(b) else None for b in np.sort(bounds)],
+    }

@@ -16,7 +16,8 @@ SUCCESS_THRESHOLD = 0.5
 
 def _mode(a: np.ndarray, axis: int) -> np.ndarray:
     """Most frequent value along ``axis``, NaN ignored (scipy.stats, imported here: importing it
-    costs the service's start-up ~0.3 s and only ``mode`` needs it)."""
+    costs the service's start-up ~0.3 s and only ``mode`` needs it).
+    """
     from scipy import stats
 
     return stats.mode(a, axis=axis, nan_policy="omit", keepdims=False).mode
@@ -71,7 +72,11 @@ def _level_key(protocol: Protocol, condition: dict, index: int) -> tuple:
             key.append(None)
             continue
         value = condition[var.name]
-        key.append(float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else value)
+        key.append(
+            float(value)
+            if isinstance(value, (int, float)) and not isinstance(value, bool)
+            else value
+        )
     return tuple(key)
 
 
@@ -88,7 +93,8 @@ def _aggregate_pis(protocol: Protocol, pis_of_runs: list[dict]) -> dict:
         for axis, op in spec.inter_run:
             entry[op] = _json(aggregate(stacked, axis, op))
         entry["unit"] = spec.unit
-        entry.update(_repetition_statistics(stacked, [op for axis, op in spec.inter_run if axis == 0]))
+        reducing = [op for axis, op in spec.inter_run if axis == 0]
+        entry.update(_repetition_statistics(stacked, reducing))
         out[spec.name] = entry
     return out
 
@@ -96,7 +102,8 @@ def _aggregate_pis(protocol: Protocol, pis_of_runs: list[dict]) -> dict:
 def _repetition_statistics(stacked: np.ndarray, operators: list[str]) -> dict:
     """``sd`` (sample SD) and ``ci`` (``{operator: [low, high]}``, bootstrap) across the runs of a
     condition for the mean and every reducing inter-run operator of the PI (``statistics``); both
-    None with fewer than two runs holding a finite value (rows of NaN only are left out)."""
+    None with fewer than two runs holding a finite value (rows of NaN only are left out).
+    """
     finite = stacked[np.any(np.isfinite(stacked.reshape(len(stacked), -1)), axis=1)]
     if len(finite) < 2:
         return {"sd": None, "ci": None}
@@ -135,7 +142,9 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
 
     reverse = scoring.harder == "lower"  # easiest first
     def order(key: tuple) -> tuple:
-        return tuple(str(key[g]) for g in group_index), -key[level_index] if reverse else key[level_index]
+        return tuple(str(key[g]) for g in group_index), -key[level_index] if reverse else key[
+            level_index
+        ]
 
     ordered = sorted(by_condition, key=order)
     conditions = []
@@ -144,7 +153,7 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
         successes = sum(_succeeded(p, scoring.success_pi) for p in pis_of_runs)
         required = len(pis_of_runs) if scoring.min_successes is None else scoring.min_successes
         conditions.append({
-            "condition": {n: v for n, v in zip(names, key) if v is not None},
+            "condition": {n: v for n, v in zip(names, key, strict=True) if v is not None},
             "level": key[level_index],
             "group": {names[g]: key[g] for g in group_index},
             "n_runs": len(pis_of_runs),
@@ -166,18 +175,25 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
             groups[g] = c["level"]
         else:
             stopped.add(g)
-    group_scores = [{"group": dict(zip(scoring.group_by, g)), "value": v} for g, v in groups.items()]
+    group_scores = [
+        {"group": dict(zip(scoring.group_by, g, strict=True)), "value": v}
+        for g, v in groups.items()
+    ]
     passed = [s["value"] for s in group_scores if s["value"] is not None]
     best = (min(passed) if reverse else max(passed)) if passed else None
     return {
         "protocol": protocol.id,
-        "difficulty": {"variable": scoring.variable, "harder": scoring.harder, "unit": scoring.unit},
+        "difficulty": {
+            "variable": scoring.variable,
+            "harder": scoring.harder,
+            "unit": scoring.unit,
+        },
         "conditions": conditions,
         "score": {
             "value": best,
             "unit": scoring.unit,
             "rule": f"{scoring.rule}: hardest {scoring.variable} with {quota} successful, "
-                    f"levels walked from the easiest until the first failure",
+            f"levels walked from the easiest until the first failure",
             "groups": group_scores if scoring.group_by else [],
             "statistics": _score_statistics(protocol, conditions, by_condition, ordered),
         },
@@ -185,15 +201,17 @@ def summarize_experiment(protocol: Protocol, runs: list[tuple[dict, dict[str, di
     }
 
 
-def _score_statistics(protocol: Protocol, conditions: list[dict], by_condition: dict[tuple, list[dict]],
+def _score_statistics(protocol: Protocol, conditions: list[dict],
+                      by_condition: dict[tuple, list[dict]],
                       ordered: list[tuple]) -> dict:
     """Bootstrap mean, SD and interval of the score (``statistics.score_replicates``): the runs
     of every level resampled, the walk and the quota of ``summarize_experiment`` applied to each
-    resample."""
+    resample.
+    """
     if not conditions:
         return statistics.score_statistics(np.empty(0), 0)
     ladders: dict[tuple, list] = {}
-    for key, condition in zip(ordered, conditions):
+    for key, condition in zip(ordered, conditions, strict=True):
         successes = [_succeeded(p, protocol.scoring.success_pi) for p in by_condition[key]]
         ladders.setdefault(tuple(condition["group"].values()), []).append(
             (condition["level"], np.array(successes), condition["required"]))

@@ -1,3 +1,5 @@
+"""``/api/v1/protocols``: the benchmark protocols the service knows and their leaderboards."""
+
 from __future__ import annotations
 
 from fastapi import APIRouter
@@ -16,6 +18,7 @@ router = APIRouter(prefix="/protocols", tags=["protocols"])
 
 @router.get("", response_model=Page[ProtocolOut])
 def list_protocols(session: SessionDep, page: PageDep, _: ReaderDep):
+    """The protocols the service knows, a page at a time."""
     result = service.list_protocols(session, page.limit, page.offset)
     return Page(items=[ProtocolOut.model_validate(p) for p in result.items], total=result.total,
                 limit=result.limit, offset=result.offset)
@@ -23,11 +26,13 @@ def list_protocols(session: SessionDep, page: PageDep, _: ReaderDep):
 
 @router.get("/{protocol_id}", response_model=ProtocolOut)
 def get_protocol(protocol_id: str, session: SessionDep, _: ReaderDep):
+    """One protocol: its PI programs and scoring."""
     return ProtocolOut.model_validate(service.get_protocol(session, protocol_id))
 
 
 @router.get("/{protocol_id}/leaderboard")
 def get_leaderboard(protocol_id: str, session: SessionDep, principal: ReaderDep) -> dict:
     """Robots ranked by protocol score (best experiment each), with the PIs of the scored level:
-    over published experiments and the caller's lab's; retracted runs left out."""
+    over published experiments and the caller's lab's; retracted runs left out.
+    """
     return leaderboard(session, protocol_id, visible(Experiment, principal))
