@@ -59,11 +59,13 @@ def tiled_run_folder(frames: int, out: Path) -> Path:
         reps = -(-frames // len(time_))
         span = time_[-1] - time_[0] + float(np.median(np.diff(time_)))
         values = np.tile(table.values, (reps, 1))[:frames]
-        values[:, table.index("time")] = (time_[None, :] + span * np.arange(reps)[:, None]).ravel()[:frames]
+        values[:, table.index("time")] = (time_[None, :] + span * np.arange(reps)[:, None]).ravel()[
+            :frames
+        ]
         with open(out / f"{name}.csv", "wb") as handle:
             handle.write((",".join(table.columns) + "\n").encode())
             for start in range(0, frames, 4096):
-                handle.write(format_block(values[start:start + 4096]))
+                handle.write(format_block(values[start : start + 4096]))
     return out
 
 
@@ -83,8 +85,13 @@ def timed(argv: list[str], pythonpath: Path | None = None) -> dict:
     if pythonpath is not None:
         env["PYTHONPATH"] = str(pythonpath)
     start = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "pi_algorithms.cli", *argv], env=env,
-                            cwd=pythonpath or REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pi_algorithms.cli", *argv],
+        env=env,
+        cwd=pythonpath or REPO,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
     stderr = proc.stderr.read().decode()
@@ -118,24 +125,34 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
     table = compute_run(ROBOT, run_dir).table
     values = table.size
     lines = []
-    for label, write in (("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
-                         ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
-                         ("baseline: DataFrame.to_csv", lambda p: pd.DataFrame(table).to_csv(
-                             p, index=False, na_rep="nan"))):
+    for label, write in (
+        ("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
+        ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
+        (
+            "baseline: DataFrame.to_csv",
+            lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan"),
+        ),
+    ):
         path = work / "table.out"
         start, wall = time.process_time(), time.perf_counter()
         write(path)
         cpu, wall = time.process_time() - start, time.perf_counter() - wall
-        lines.append(f"  {label:32s} {values / cpu / 1e6:7.2f} M values/s CPU ({cpu:.2f} s CPU, "
-                     f"{wall:.2f} s wall, {path.stat().st_size / 2**20:.0f} MiB; {load()})")
+        lines.append(
+            f"  {label:32s} {values / cpu / 1e6:7.2f} M values/s CPU ({cpu:.2f} s CPU, "
+            f"{wall:.2f} s wall, {path.stat().st_size / 2**20:.0f} MiB; {load()})"
+        )
     return lines
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=100_000)
-    parser.add_argument("--sizes", default="", help="comma-separated frame counts for the scaling lines")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of the short commands (best kept)")
+    parser.add_argument(
+        "--sizes", default="", help="comma-separated frame counts for the scaling lines"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=3, help="runs of the short commands (best kept)"
+    )
     parser.add_argument("--baseline", default=BASELINE, help="git revision of the baseline")
     parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
@@ -143,11 +160,18 @@ def main() -> None:
     try:
         base = None if args.no_baseline else baseline_tree(args.baseline, work / "baseline")
         trial = SAMPLE / "477_104"
-        print(f"pibench compute, one core, {os.cpu_count()} CPUs on the machine; baseline "
-              f"{args.baseline if base else 'skipped'}")
-        for label, argv in (("pibench --help", ["--help"]), ("pibench list-pis", ["list-pis"]),
-                            ("compute, one trial (774 frames)",
-                             ["compute", "--robot", str(ROBOT), str(trial), str(work / "trial")])):
+        print(
+            f"pibench compute, one core, {os.cpu_count()} CPUs on the machine; baseline "
+            f"{args.baseline if base else 'skipped'}"
+        )
+        for label, argv in (
+            ("pibench --help", ["--help"]),
+            ("pibench list-pis", ["list-pis"]),
+            (
+                "compute, one trial (774 frames)",
+                ["compute", "--robot", str(ROBOT), str(trial), str(work / "trial")],
+            ),
+        ):
             now = best(argv, args.repeat)
             line = f"  {label:32s} {now['wall']:6.2f} s wall, {now['cpu']:5.2f} s CPU"
             if base:
@@ -159,27 +183,44 @@ def main() -> None:
         argv = ["compute", "--robot", str(ROBOT), str(run_dir), str(work / "out")]
         now = timed(argv)
         n = args.frames
-        print(f"  compute, {n} frames, every output {n / now['wall']:9,.0f} frames/s wall "
-              f"({now['wall']:.2f} s; {n / now['cpu']:,.0f} frames/s CPU; peak RSS {now['rss']:.0f} MiB; "
-              f"{load()})", flush=True)
+        print(
+            f"  compute, {n} frames, every output {n / now['wall']:9,.0f} frames/s wall "
+            f"({now['wall']:.2f} s; {n / now['cpu']:,.0f} frames/s CPU; peak RSS {now['rss']:.0f} "
+            "MiB; "
+            f"{load()})",
+            flush=True,
+        )
         cpu, _ = core_only(run_dir)
-        print(f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU ({cpu:.2f} s; "
-              f"target of the whole command: 25,000 frames/s wall; {load()})", flush=True)
+        print(
+            f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU "
+            f"({cpu:.2f} s; target of the whole command: 25,000 frames/s wall; {load()})",
+            flush=True,
+        )
         if base:
             then = timed(argv, base)
-            print(f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "
-                  f"({then['wall']:.2f} s; {n / then['cpu']:,.0f} frames/s CPU; peak RSS "
-                  f"{then['rss']:.0f} MiB; {load()})", flush=True)
+            print(
+                f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "
+                f"({then['wall']:.2f} s; {n / then['cpu']:,.0f} frames/s CPU; peak RSS "
+                f"{then['rss']:.0f} MiB; {load()})",
+                flush=True,
+            )
         for line in table_writers(run_dir, work):
             print(line, flush=True)
         shutil.rmtree(run_dir)
 
         for size in [int(s) for s in args.sizes.split(",") if s]:
             run_dir = tiled_run_folder(size, work / f"run{size}")
-            result = timed(["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")])
-            print(f"  scale: {size:>9,} frames  {result['wall']:7.2f} s wall, {result['cpu']:7.2f} s CPU "
-                  f"({1e6 * result['cpu'] / size:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} MiB "
-                  f"({load()})", flush=True)
+            result = timed(
+                ["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")]
+            )
+            print(
+                f"  scale: {size:>9,} frames  {result['wall']:7.2f} s wall, {result['cpu']:7.2f} "
+                "s CPU "
+                f"({1e6 * result['cpu'] / size:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} "
+                "MiB "
+                f"({load()})",
+                flush=True,
+            )
             shutil.rmtree(run_dir)
             shutil.rmtree(work / f"out{size}")
     finally:

@@ -53,7 +53,9 @@ def synthesize(out: Path) -> int:
     tables = {}
     for name in ("pos", "vel", "acc", "trq", "ftl", "ftr"):
         frame = pd.read_csv(SOURCE / TRIAL / f"{name}.csv", sep=";")
-        values = interpolate_rows(frame["time"].to_numpy(), frame.drop(columns="time").to_numpy(), grid, 0.0)
+        values = interpolate_rows(
+            frame["time"].to_numpy(), frame.drop(columns="time").to_numpy(), grid, 0.0
+        )
         tables[name] = pd.DataFrame(values, columns=frame.columns[1:]).assign(time=grid - grid[0])
     chair = read_run(SOURCE / TRIAL, RobotModel.from_config(SOURCE / "robot.yaml")).chair_force
     pos_time = pd.read_csv(SOURCE / TRIAL / "pos.csv", sep=";", usecols=["time"])["time"].to_numpy()
@@ -66,8 +68,13 @@ def synthesize(out: Path) -> int:
             for name, table in tables.items():
                 cols = ["time", *[c for c in table.columns if c != "time"]]
                 table[cols].to_csv(run / f"{name}.csv", sep=";", index=False)
-            condition = {"protocol": "P1", "chair_height_pct": level, "foot_position_pct": 25,
-                         "repetition": rep, "motion_start_time": round(MOTION_START - WINDOW[0], 4)}
+            condition = {
+                "protocol": "P1",
+                "chair_height_pct": level,
+                "foot_position_pct": 25,
+                "repetition": rep,
+                "motion_start_time": round(MOTION_START - WINDOW[0], 4),
+            }
             (run / "condition.yaml").write_text(yaml.safe_dump(condition, sort_keys=False))
     return len(grid)
 
@@ -80,11 +87,16 @@ def run_protocol(experiment: Path, results: Path, jobs: int) -> str:
     summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
     write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
     elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
-    frames = len(np.loadtxt(experiment / runs[0].name / "pos.csv", delimiter=";", skiprows=1, usecols=0))
-    return (f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
-            f"programs {', '.join(a.name for a in protocol.pi_algo)}, {jobs} job(s): {elapsed:.2f} s wall, "
-            f"{cpu:.2f} s CPU of this process ({elapsed / len(runs) * 1000:.0f} ms per run; target < 3 s); "
-            f"score {summary['score']['value']} (load {os.getloadavg()[0]:.1f})")
+    frames = len(
+        np.loadtxt(experiment / runs[0].name / "pos.csv", delimiter=";", skiprows=1, usecols=0)
+    )
+    return (
+        f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
+        f"programs {', '.join(a.name for a in protocol.pi_algo)}, {jobs} job(s): "
+        f"{elapsed:.2f} s wall, {cpu:.2f} s CPU of this process "
+        f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 3 s); "
+        f"score {summary['score']['value']} (load {os.getloadavg()[0]:.1f})"
+    )
 
 
 def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, work: Path) -> str:
@@ -95,14 +107,23 @@ def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, wor
         return f"baseline {revision}: not available ({archive.stderr.decode().strip()})"
     tree.mkdir()
     subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
-    # this script's timing code, the baseline's pi_algorithms (PYTHONPATH comes before the editable install)
-    code = ("import importlib.util, pathlib, pi_algorithms\n"
-            f"assert pathlib.Path(pi_algorithms.__file__).is_relative_to({str(tree)!r}), pi_algorithms.__file__\n"
-            f"spec = importlib.util.spec_from_file_location('timing', {__file__!r})\n"
-            "timing = importlib.util.module_from_spec(spec); spec.loader.exec_module(timing)\n"
-            f"print(timing.run_protocol(pathlib.Path({str(experiment)!r}), pathlib.Path({str(results)!r}), {jobs}))")
-    done = subprocess.run([sys.executable, "-c", code], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)},
-                          capture_output=True, text=True)
+    # this script's timing code on the baseline's pi_algorithms (PYTHONPATH precedes the editable
+    # install)
+    code = (
+        "import importlib.util, pathlib, pi_algorithms\n"
+        f"assert pathlib.Path(pi_algorithms.__file__).is_relative_to({str(tree)!r})\n"
+        f"spec = importlib.util.spec_from_file_location('timing', {__file__!r})\n"
+        "timing = importlib.util.module_from_spec(spec); spec.loader.exec_module(timing)\n"
+        f"print(timing.run_protocol(pathlib.Path({str(experiment)!r}), "
+        f"pathlib.Path({str(results)!r}), {jobs}))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tree,
+        env={**os.environ, "PYTHONPATH": str(tree)},
+        capture_output=True,
+        text=True,
+    )
     if done.returncode != 0:
         return f"baseline {revision}: failed: {done.stderr.strip().splitlines()[-1:]}"
     return f"baseline {revision}: {done.stdout.strip().splitlines()[-1]}"
@@ -111,8 +132,12 @@ def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, wor
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
-    parser.add_argument("--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)")
-    parser.add_argument("--baseline", default=BASELINE, help="git revision measured in the same run")
+    parser.add_argument(
+        "--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)"
+    )
+    parser.add_argument(
+        "--baseline", default=BASELINE, help="git revision measured in the same run"
+    )
     parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
@@ -120,7 +145,10 @@ def main() -> None:
     synthesize(experiment)
     print(f"now:      {run_protocol(experiment, root / 'results', args.jobs)}", flush=True)
     if not args.no_baseline:
-        print(baseline_line(args.baseline, experiment, root / "results_baseline", args.jobs, root), flush=True)
+        print(
+            baseline_line(args.baseline, experiment, root / "results_baseline", args.jobs, root),
+            flush=True,
+        )
     if args.keep is None:
         shutil.rmtree(root)
 

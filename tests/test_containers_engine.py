@@ -16,21 +16,27 @@ import subprocess
 import sys
 import threading
 import time
-import tomllib
 from pathlib import Path
 
 import httpx
 import pytest
+import tomllib
 import yaml
-
 from auth_helpers import api_client
 from conftest import REPO, STS_EXPERIMENT, service_url
 from test_api_e2e import computed  # noqa: F401  (fixture: ``pibench compute`` on the trial)
-from test_api_fixtures import (create_experiment, make_settings, postgres_schema, upload_robot,
-                               upload_run, wait_run)
+from test_api_fixtures import (
+    create_experiment,
+    make_settings,
+    postgres_schema,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 from app.jobs.outputs import json_safe
 from app.jobs.runners import RunSpec
+from app.jobs.runners.base import out_dir
 from app.jobs.runners.docker import DockerRunner
 
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
@@ -38,8 +44,11 @@ IMAGE = f"pibench:{VERSION}"
 PI_IMAGE = f"pibench-pi-zmp:{VERSION}"
 HOSTILE_IMAGE = "localhost/pibench-hostile-test:latest"
 TRIAL = STS_EXPERIMENT / "477_104"
-ZMP_INPUTS = [*(TRIAL / n for n in ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")),
-              STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "reemc_identified.urdf"]
+ZMP_INPUTS = [
+    *(TRIAL / n for n in ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")),
+    STS_EXPERIMENT / "robot.yaml",
+    STS_EXPERIMENT / "reemc_identified.urdf",
+]
 
 
 def _unavailable(reason: str):
@@ -88,8 +97,20 @@ def pi_values(out: Path) -> dict[str, dict]:
 def local_zmp(tmp_path_factory) -> dict[str, dict]:
     """``run_pi zmp`` on the README's trial outside any container."""
     out = tmp_path_factory.mktemp("local") / "out"
-    subprocess.run([sys.executable, "-m", "pi_algorithms.cli", "run_pi", "zmp", *map(str, ZMP_INPUTS),
-                    str(out)], check=True, capture_output=True, timeout=300)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pi_algorithms.cli",
+            "run_pi",
+            "zmp",
+            *map(str, ZMP_INPUTS),
+            str(out),
+        ],
+        check=True,
+        capture_output=True,
+        timeout=300,
+    )
     values = pi_values(out)
     assert "zmp_bos_distance_mean" in values and len(values) > 5
     return values
@@ -107,13 +128,17 @@ def assert_same_values(got: dict[str, dict], expected: dict[str, dict]) -> None:
 def readme_single_pi_command() -> str:
     """The README's single-PI block without its build line (the images are built already)."""
     readme = (REPO / "README.md").read_text()
-    block = next(b for b in re.findall(r"```bash\n(.*?)```", readme, re.S) if "docker run --rm" in b)
+    block = next(
+        b for b in re.findall(r"```bash\n(.*?)```", readme, re.S) if "docker run --rm" in b
+    )
     lines = block.splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith("mkdir"))
     return "\n".join(lines[start:]) + "\n"
 
 
-def run_readme_command(cli: str, tmp_path: Path, image: str = IMAGE, pi_arg: str = "run_pi zmp") -> Path:
+def run_readme_command(
+    cli: str, tmp_path: Path, image: str = IMAGE, pi_arg: str = "run_pi zmp"
+) -> Path:
     """Run the README block with ``cli`` for ``docker`` in a folder holding ``sample_data``."""
     command = readme_single_pi_command()
     hardening = ("--network none", "--user 10001:10001", "--read-only", "--cap-drop ALL",
@@ -156,9 +181,10 @@ def test_per_pi_image_runs_its_pi(engine, tmp_path, local_zmp):
 # ----------------------------------------------------------------------------- docker runner
 
 
-def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:
+def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:  # noqa: F811
     """The run's jobs all succeeded and its balance values are ``pibench compute``'s (the
-    ``computed`` fixture of test_api_e2e); the jobs."""
+    ``computed`` fixture of test_api_e2e); the jobs.
+    """
     run = wait_run(client, run_id, timeout=600)
     jobs = [client.get(f"/api/v1/jobs/{j['id']}").json() for j in run["jobs"]]
     assert all(job["status"] == "succeeded" for job in jobs), jobs
@@ -176,9 +202,13 @@ def test_service_with_the_docker_runner(engine, tmp_path, computed):  # noqa: F8
         assert client.get("/api/v1/health").json()["runner"] == "docker"
         robot = upload_robot(client)
         experiment = create_experiment(client, robot.json()["id"])
+        since = time.time()
         response = upload_run(client, experiment["id"], TRIAL)
         assert response.status_code == 201, response.text
         jobs = assert_run_served(client, response.json()["id"], computed)
+    programs = ",".join(job["pi_program"] for job in sorted(jobs, key=lambda job: job["id"]))
+    assert len(jobs) == 3
+    assert containers_created(engine, since, programs) == 1, "one container per run"
     for job in jobs:
         assert job["runner"] == "docker" and job["program"] == IMAGE and job["exit_code"] == 0
         assert job["program_version"] in [*image.attrs.get("RepoDigests", []), image.id]
@@ -217,26 +247,60 @@ def hostile_image(engine, tmp_path_factory):
     """The PI image with a misbehaving ``run_pi`` (one small layer on top of it)."""
     context = tmp_path_factory.mktemp("hostile")
     (context / "run_pi").write_text(HOSTILE_RUN_PI)
-    (context / "Dockerfile").write_text(f"FROM {IMAGE}\nCOPY --chmod=0755 run_pi /opt/pi/bin/run_pi\n"
-                                        "ENV PATH=/opt/pi/bin:$PATH\n")
+    (context / "Dockerfile").write_text(
+        f"FROM {IMAGE}\nCOPY --chmod=0755 run_pi /opt/pi/bin/run_pi\nENV PATH=/opt/pi/bin:$PATH\n"
+    )
     engine.images.build(path=str(context), tag=HOSTILE_IMAGE, rm=True, network_mode="none")
     yield HOSTILE_IMAGE
     engine.images.remove(HOSTILE_IMAGE, force=True)
 
 
-def hostile_run(image: str, tmp_path: Path, program: str, host_port: int, **limits):
+HOSTILE_LIMITS = dict(timeout=60.0, memory_bytes=256 << 20, cpus=1.0, pids=64,
+                      output_bytes=32 << 20, log_bytes=8192)
+
+
+def hostile_inputs(tmp_path: Path, host_port: int) -> list[Path]:
     (tmp_path / "in").mkdir()
-    out = tmp_path / "out"
-    out.mkdir()
     inputs = [tmp_path / "in" / name for name in ("port.txt", "robot.yaml")]
     inputs[0].write_text(str(host_port))
     inputs[1].write_text("mass: 1\n")
-    settings = dict(timeout=60.0, memory_bytes=256 << 20, cpus=1.0, pids=64, output_bytes=32 << 20,
-                    log_bytes=8192)
-    settings.update(limits)
-    result = DockerRunner(image, **settings).run(RunSpec(program, inputs, out, threading.Event()))
+    return inputs
+
+
+def hostile_run(image: str, tmp_path: Path, program: str, host_port: int, **limits):
+    out = out_dir(tmp_path / "jobs", "job1")
+    spec = RunSpec(program, hostile_inputs(tmp_path, host_port), out, threading.Event())
+    result = DockerRunner(image, **{**HOSTILE_LIMITS, **limits}).run(spec)
     assert not (out / "escaped.yaml").exists(), result
     return result
+
+
+def containers_created(engine, since: float, programs: str) -> int:
+    """Containers the engine created since ``since`` (epoch s) for ``programs`` (their label)."""
+    events = engine.events(since=int(since) - 1, until=int(time.time()) + 1, decode=True,
+                           filters={"type": "container", "event": "create"})
+    return sum(e.get("Actor", {}).get("Attributes", {}).get("pibench.pi_program") == programs
+               for e in events)
+
+
+def test_one_container_runs_every_program_each_alone(engine, hostile_image, tmp_path):
+    """Three programs of a job in one container: one past its memory limit and one past its
+    timeout fail alone, each with its error, and the one after them still runs.
+    """
+    programs = ("memory", "timeout", "well_behaved")
+    inputs = hostile_inputs(tmp_path, 9)
+    specs = [RunSpec(name, inputs, out_dir(tmp_path / "jobs", f"job{i}"), threading.Event())
+             for i, name in enumerate(programs)]
+    since = time.time()
+    results = DockerRunner(hostile_image, **{**HOSTILE_LIMITS, "timeout": 3.0}).run_batch(specs)
+    assert results[0].error.endswith("memory limit of 268435456 bytes"), results[0]
+    assert results[1].error == "timed out after 3 s" and results[1].exit_code == -9
+    assert results[2].error is None and results[2].exit_code == 0, results[2]
+    assert [p.name for p in specs[2].out_dir.iterdir()] == ["escaped.yaml"]
+    assert not any(list(spec.out_dir.iterdir()) for spec in specs[:2])
+    assert len({r.program_version for r in results}) == 1 and results[0].program_version
+    assert containers_created(engine, since, ",".join(programs)) == 1
+    assert_no_container_left(engine)
 
 
 @pytest.mark.parametrize("program, limits, error, log", [
@@ -270,7 +334,8 @@ def free_port() -> int:
 
 def test_service_image_serves_health(engine, tmp_path):
     """The image's ``pibench serve``, hardened as in docker-compose.yml, its file store and
-    SQLite database in a host folder (compose: the ``filestore`` volume)."""
+    SQLite database in a host folder (compose: the ``filestore`` volume).
+    """
     port = free_port()
     data = tmp_path / "data"
     data.mkdir(mode=0o777)

@@ -1,5 +1,6 @@
 """The worker loop: sweep expired leases (and orphaned job dirs) now and then, claim a job,
-execute it, repeat."""
+execute it, repeat.
+"""
 
 from __future__ import annotations
 
@@ -21,21 +22,30 @@ def worker_name(suffix: str = "") -> str:
 
 
 class Worker:
+    """Claims jobs from the backend and executes them, sweeping expired leases and orphaned work
+    folders now and then.
+    """
     def __init__(self, backend: JobBackend, executor: JobExecutor, worker_id: str,
                  poll_seconds: float, sweep_seconds: float) -> None:
         self.backend, self.executor, self.worker_id = backend, executor, worker_id
         self.poll_seconds, self.sweep_seconds = poll_seconds, sweep_seconds
 
     def run_once(self) -> bool:
-        """Claim and execute one job; False when none was queued."""
-        claim = self.backend.claim(self.worker_id)
-        if claim is None:
+        """Claim and execute one job (or one run's jobs, see ``JobExecutor.claim``); False when none
+        was queued.
+        """
+        claims = self.executor.claim(self.backend, self.worker_id)
+        if not claims:
             return False
-        log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
-        self.executor.execute(claim, self.backend)
+        for claim in claims:
+            log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
+        self.executor.execute(claims, self.backend)
         return True
 
     def run(self, stop: threading.Event) -> None:
+        """Work until ``stop`` is set: claim and execute jobs, wait for new ones when none is
+        queued.
+        """
         last_sweep = float("-inf")
         while not stop.is_set():
             try:

@@ -38,25 +38,35 @@ LAST_USED_RESOLUTION = timedelta(minutes=1)
 
 
 def sha256_hex(secret: str) -> str:
+    """Hex SHA-256 of a secret: how tokens and session cookies are stored."""
     return hashlib.sha256(secret.encode()).hexdigest()
 
 
 def hash_password(password: str) -> str:
+    """``scrypt$N$r$p$salt$digest`` of ``password`` with a new random salt."""
     salt = os.urandom(16)
     digest = hashlib.scrypt(password.encode(), salt=salt, n=SCRYPT_N, r=SCRYPT_R, p=SCRYPT_P)
     return f"scrypt${SCRYPT_N}${SCRYPT_R}${SCRYPT_P}${salt.hex()}${digest.hex()}"
 
 
 def check_password(password: str, stored: str | None) -> bool:
+    """True if ``password`` matches the stored scrypt hash (constant-time compare); False without
+    one.
+    """
     if not stored:
         return False
     _, n, r, p, salt, digest = stored.split("$")
-    actual = hashlib.scrypt(password.encode(), salt=bytes.fromhex(salt), n=int(n), r=int(r), p=int(p))
+    actual = hashlib.scrypt(
+        password.encode(), salt=bytes.fromhex(salt), n=int(n), r=int(r), p=int(p)
+    )
     return hmac.compare_digest(actual.hex(), digest)
 
 
 def _check_name(name: str, what: str) -> str:
-    if not (1 <= len(name) <= 100) or not name.replace("-", "").replace("_", "").replace(".", "").isalnum():
+    if (
+        not (1 <= len(name) <= 100)
+        or not name.replace("-", "").replace("_", "").replace(".", "").isalnum()
+    ):
         raise Invalid(f"{what} name must be 1-100 letters, digits, '-', '_' or '.', got {name!r}",
                       field="name")
     return name
@@ -75,6 +85,7 @@ def _by_name(session: Session, model: type[Lab] | type[User], name: str, what: s
 
 
 def create_lab(session: Session, actor: Principal, name: str) -> Lab:
+    """Create the lab ``name`` (admins); ``Conflict`` if it exists. Audited."""
     if _named(session, Lab, name) is not None:
         raise Conflict(f"lab {name!r} exists", field="name")
     lab = Lab(name=_check_name(name, "lab"))
@@ -86,11 +97,15 @@ def create_lab(session: Session, actor: Principal, name: str) -> Lab:
 
 
 def lab_by_name(session: Session, name: str) -> Lab:
+    """The lab called ``name``; ``NotFound`` otherwise."""
     return _by_name(session, Lab, name, "lab")
 
 
 def create_user(session: Session, actor: Principal, lab_id: int, name: str, role: str = "member",
                 password: str | None = None) -> User:
+    """Create a user of lab ``lab_id`` with ``role`` and an optional password (admins); ``Conflict``
+    if the name exists. Audited.
+    """
     get_or_not_found(session, Lab, lab_id, "lab")
     if role not in ROLES:
         raise Invalid(f"role must be one of {', '.join(ROLES)}, got {role!r}", field="role")
@@ -100,21 +115,26 @@ def create_user(session: Session, actor: Principal, lab_id: int, name: str, role
                 password_hash=hash_password(password) if password else None)
     session.add(user)
     session.flush()
-    audit.record(session, actor, "user.create", "user", user.id, name=name, lab_id=lab_id, role=role)
+    audit.record(
+        session, actor, "user.create", "user", user.id, name=name, lab_id=lab_id, role=role
+    )
     session.commit()
     return user
 
 
 def user_by_name(session: Session, name: str) -> User:
+    """The user called ``name``; ``NotFound`` otherwise."""
     return _by_name(session, User, name, "user")
 
 
 def max_scope(user: User) -> str:
+    """The widest scope ``user``'s role grants: admin for admins, write for members."""
     return "admin" if user.role == "admin" else "write"
 
 
 @dataclass(frozen=True)
 class NewToken:
+    """A token just made: its database row and the secret (shown once, never stored)."""
     row: ApiToken
     #: the token itself: shown once, never stored
     secret: str
@@ -150,6 +170,7 @@ def revoke_token(session: Session, actor: Principal, token_id: int) -> ApiToken:
 
 
 def list_tokens(session: Session, actor: Principal) -> list[ApiToken]:
+    """The caller's API tokens (an admin's: everyone's), oldest first."""
     stmt = select(ApiToken).order_by(ApiToken.id)
     if not actor.is_admin:
         stmt = stmt.where(ApiToken.user_id == actor.user_id)
@@ -157,7 +178,9 @@ def list_tokens(session: Session, actor: Principal) -> list[ApiToken]:
 
 
 def _principal(user: User, via: str, scope: str, **extra) -> Principal:
-    return Principal(via=via, scope=scope, user_id=user.id, lab_id=user.lab_id, name=user.name, **extra)
+    return Principal(
+        via=via, scope=scope, user_id=user.id, lab_id=user.lab_id, name=user.name, **extra
+    )
 
 
 def principal_for_token(session: Session, secret: str) -> Principal | None:
@@ -175,22 +198,32 @@ def principal_for_token(session: Session, secret: str) -> Principal | None:
 
 
 def user_principal(user: User, via: str) -> Principal:
+    """The caller ``user`` authenticated ``via`` (token, session, ...), with their role's scope."""
     return _principal(user, via, max_scope(user))
 
 
 def principal_for_session(session: Session, cookie: str) -> Principal | None:
+    """The user of a web session cookie; None for an unknown, expired or revoked session."""
     row = session.scalar(select(WebSession).where(WebSession.cookie_sha256 == sha256_hex(cookie)))
     if row is None or as_utc(row.expires_at) <= utcnow() or row.user.disabled:
         return None
     return _principal(row.user, "session", max_scope(row.user), csrf=row.csrf_token)
 
 
-def login(session: Session, settings: Settings, name: str, password: str) -> tuple[str, User] | None:
+def login(
+    session: Session, settings: Settings, name: str, password: str
+) -> tuple[str, User] | None:
     """``(session cookie, user)`` when the password is right, else None (audited either way)."""
     user = session.scalar(select(User).where(User.name == name))
     if user is None or user.disabled or not check_password(password, user.password_hash):
-        audit.record(session, Principal(name=name), "login.failed", "user", user.id if user else None,
-                     name=name[:100])
+        audit.record(
+            session,
+            Principal(name=name),
+            "login.failed",
+            "user",
+            user.id if user else None,
+            name=name[:100],
+        )
         session.commit()
         return None
     cookie = start_session(session, settings, user)
@@ -209,6 +242,7 @@ def start_session(session: Session, settings: Settings, user: User) -> str:
 
 
 def logout(session: Session, cookie: str) -> None:
+    """End the web session of ``cookie`` (audited); nothing for an unknown cookie."""
     row = session.scalar(select(WebSession).where(WebSession.cookie_sha256 == sha256_hex(cookie)))
     if row is not None:
         audit.record(session, user_principal(row.user, "session"), "logout", "user", row.user_id)
@@ -228,6 +262,7 @@ class LocalAdmin:
 
     @property
     def principal(self) -> Principal:
+        """The local admin as a caller (local mode's principal, admin scope)."""
         return Principal(via="local", scope="admin", user_id=self.user_id, lab_id=self.lab_id,
                          name=self.name)
 
@@ -235,7 +270,8 @@ class LocalAdmin:
 def ensure_local_admin(sessions: sessionmaker, settings: Settings) -> LocalAdmin:
     """On a database without users: lab ``local``, its admin ``admin`` with a token and a
     password written to ``settings.admin_credentials_file`` (mode 0600). Safe against a
-    concurrent first start of another process (the unique names decide)."""
+    concurrent first start of another process (the unique names decide).
+    """
     with sessions() as session:
         admin = session.scalar(select(User).where(User.role == "admin").order_by(User.id))
         if admin is not None:
@@ -252,7 +288,9 @@ def _create_local_admin(session: Session, settings: Settings) -> LocalAdmin:
     session.add(lab)
     session.flush()
     password = secrets.token_urlsafe(16)
-    user = User(lab_id=lab.id, name=LOCAL_ADMIN, role="admin", password_hash=hash_password(password))
+    user = User(
+        lab_id=lab.id, name=LOCAL_ADMIN, role="admin", password_hash=hash_password(password)
+    )
     session.add(user)
     session.flush()
     actor = system_principal(lab.id)

@@ -9,10 +9,10 @@ from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
 
 from app.core.errors import Invalid
+from app.db.models import Experiment, Protocol, Robot
 from app.services import audit
 from app.services.access import Principal
 from app.services.lookup import get_or_not_found, in_db_range
-from app.db.models import Experiment, Protocol, Robot
 from app.services.pagination import Page, paginate
 
 
@@ -35,6 +35,7 @@ def create_experiment(session: Session, owner: Principal, protocol_id: str, robo
 
 
 def get_experiment(session: Session, experiment_id: int) -> Experiment:
+    """The experiment ``experiment_id``; ``NotFound`` otherwise."""
     return get_or_not_found(session, Experiment, experiment_id, "experiment")
 
 

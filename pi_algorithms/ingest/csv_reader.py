@@ -12,7 +12,6 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -25,19 +24,23 @@ if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do
 
 @dataclass(frozen=True)
 class Table:
-    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column ``columns[j]``."""
+    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column
+    ``columns[j]``.
+    """
 
     path: Path
     columns: list[str]
     values: np.ndarray
 
     def index(self, name: str) -> int:
+        """Column index of ``name``; ``InputError`` naming the file and column if it is missing."""
         try:
             return self.columns.index(name)
         except ValueError:
             raise InputError("missing column", file=self.path, column=name) from None
 
     def column(self, name: str) -> np.ndarray:
+        """Values of the column ``name``, (N,)."""
         return self.values[:, self.index(name)]
 
     def select(self, names: list[str]) -> np.ndarray:
@@ -46,6 +49,7 @@ class Table:
 
     @property
     def time(self) -> np.ndarray:
+        """The ``time`` column, s."""
         return self.column("time")
 
     def rows(self, keep: np.ndarray) -> "Table":
@@ -111,8 +115,9 @@ def _read_table(path: Path, required) -> Table:
 
 
 def file_separator(path: Path) -> str:
-    """The separator of the CSV file ``path`` (``detect_separator`` of its header line); ``InputError``
-    for a missing file or an empty header."""
+    """The separator of the CSV file ``path`` (``detect_separator`` of its header line);
+    ``InputError`` for a missing file or an empty header.
+    """
     if not path.is_file():
         raise InputError("file not found", file=path)
     with path.open(encoding="utf-8-sig") as handle:
@@ -128,7 +133,8 @@ _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-
 def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
     """Columns and values when every cell is a finite number (numpy's C parser, correctly rounded,
     no pandas import); None otherwise (an empty, non-numeric or non-finite cell, a row of another
-    length, no data rows)."""
+    length, no data rows).
+    """
     with path.open(encoding="utf-8-sig") as handle:
         columns = [c.strip() for c in handle.readline().rstrip("\r\n").split(sep)]
         try:
@@ -156,7 +162,8 @@ def parse_text(path: Path, sep: str) -> pd.DataFrame:
 
 def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
     """Parse all cells of the text table ``frame`` (columns named ``columns``) as floats; report the
-    first non-numeric or non-finite cell (its line: row index + 2)."""
+    first non-numeric or non-finite cell (its line: row index + 2).
+    """
     import pandas as pd
 
     values = frame.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)

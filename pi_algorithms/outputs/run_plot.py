@@ -32,10 +32,13 @@ WIDTH, HEIGHT = 1320, 715
 RIGHT_LEFT, RIGHT_WIDTH, PANEL_HEIGHT, PANEL_STEP = 650, 655, 180, 228
 
 
-def envelope(time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS) -> tuple[np.ndarray, np.ndarray]:
+def envelope(
+    time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS
+) -> tuple[np.ndarray, np.ndarray]:
     """``(time, values)`` reduced to 2 points per bin of equal sample count: the bin's minimum at
     its first time and its maximum at its last time (NaN where the bin is all NaN). Series of at
-    most ``2 * bins`` samples are returned as they are."""
+    most ``2 * bins`` samples are returned as they are.
+    """
     n = len(time)
     if n <= 2 * bins:
         return time, values
@@ -46,9 +49,12 @@ def envelope(time: np.ndarray, values: np.ndarray, bins: int = TIME_BINS) -> tup
             np.column_stack([low, high]).ravel())
 
 
-def thin_trajectory(x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID) -> tuple[np.ndarray, np.ndarray]:
+def thin_trajectory(
+    x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID
+) -> tuple[np.ndarray, np.ndarray]:
     """The points of the path ``(x, y)`` that lie in another grid cell than the point before
-    (cells: ``grid`` per axis over the finite range); NaN points are kept (they break the line)."""
+    (cells: ``grid`` per axis over the finite range); NaN points are kept (they break the line).
+    """
     finite = np.isfinite(x) & np.isfinite(y)
     if finite.sum() <= 2 * grid:
         return x, y
@@ -64,7 +70,8 @@ def thin_trajectory(x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID) -
 
 def support_polygon_at(result, frame: int) -> np.ndarray:
     """Convex hull (M, 2), m, world x-y, of the usable soles in contact at ``frame`` (both feet
-    when the contact columns say neither), from the feet placements of the Pinocchio pass."""
+    when the contact columns say neither), from the feet placements of the Pinocchio pass.
+    """
     fq, robot, table = result.quantities, result.robot, result.table
     sides = [s for s in SIDES if bool(table[f"contact_{s}"][frame])] or list(SIDES)
     corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
@@ -72,7 +79,9 @@ def support_polygon_at(result, frame: int) -> np.ndarray:
 
 
 def plot_run(result, path: str | Path) -> Path:
-    """Write the PNG (``WIDTH`` x ``HEIGHT`` pixels, ``outputs.raster``) at ``path``; return its path."""
+    """Write the PNG (``WIDTH`` x ``HEIGHT`` pixels, ``outputs.raster``) at ``path``; return its
+    path.
+    """
     from pi_algorithms.outputs.raster import COLORS, Canvas, Panel, equal_aspect, limits
 
     table, time = result.table, result.table["time"]
@@ -84,13 +93,18 @@ def plot_run(result, path: str | Path) -> Path:
                               limits(hull[:, 1], *(y for _, y in paths)), box[2], box[3])
     over_bos = Panel(canvas, box, xlim, ylim)
     over_bos.fill(hull[:, 0], hull[:, 1], "#e0e0e0", "#666666")
-    for (x, y), color in zip(paths, COLORS):
+    for (x, y), color in zip(paths, COLORS, strict=False):
         over_bos.line(x, y, color)
     over_bos.finish("x [m]", "y [m]", "Trajectories over the BoS")
-    canvas.legend((box[0] + box[2] / 2, box[1] + box[3] + 45),
-                  [(f"base of support at t = {time[0]:.2f} s", "#e0e0e0", "patch"),
-                   *((label, color, "line") for (_, label), color in zip(POINTS, COLORS))],
-                  columns=3, anchor="mt")
+    canvas.legend(
+        (box[0] + box[2] / 2, box[1] + box[3] + 45),
+        [
+            (f"base of support at t = {time[0]:.2f} s", "#e0e0e0", "patch"),
+            *((label, color, "line") for (_, label), color in zip(POINTS, COLORS, strict=False)),
+        ],
+        columns=3,
+        anchor="mt",
+    )
 
     series = [
         ("distance to BoS [m]", "> 0 inside the base of support",
@@ -101,15 +115,22 @@ def plot_run(result, path: str | Path) -> Path:
     time_range = limits(time, margin=0.04)
     for k, (ylabel, title, lines, columns) in enumerate(series):
         reduced = [(label, *envelope(time, values)) for label, values in lines]
-        panel = Panel(canvas, (RIGHT_LEFT, 30 + k * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT), time_range,
-                      limits(*(v for _, _, v in reduced)))
+        panel = Panel(
+            canvas,
+            (RIGHT_LEFT, 30 + k * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT),
+            time_range,
+            limits(*(v for _, _, v in reduced)),
+        )
         if k == 0:
             panel.hline(0.0)
-        for (_, t, v), color in zip(reduced, COLORS):
+        for (_, t, v), color in zip(reduced, COLORS, strict=False):
             panel.line(t, v, color)
         panel.finish(ylabel=ylabel, title=title)
-        canvas.legend((RIGHT_LEFT + RIGHT_WIDTH - 4, 34 + k * PANEL_STEP),
-                      [(label, color, "line") for (label, _, _), color in zip(reduced, COLORS)], columns)
+        canvas.legend(
+            (RIGHT_LEFT + RIGHT_WIDTH - 4, 34 + k * PANEL_STEP),
+            [(label, color, "line") for (label, _, _), color in zip(reduced, COLORS, strict=False)],
+            columns,
+        )
     box = (RIGHT_LEFT, 30 + 2 * PANEL_STEP, RIGHT_WIDTH, PANEL_HEIGHT)
     recorded = np.isfinite(chair).any()
     t, force = envelope(time, chair)

@@ -25,18 +25,27 @@ from pi_algorithms.protocol.schema import Protocol
 
 
 def _label(condition: dict) -> str:
-    return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in condition.items())
+    return ", ".join(
+        f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in condition.items()
+    )
 
 
 def _float_or_nan(value) -> float:
-    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else np.nan
+    return (
+        float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else np.nan
+    )
 
 
 def summary_table(summary: dict) -> pd.DataFrame:
     """One row per condition of a ``summarize_experiment`` result (scalar aggregates only)."""
     rows = []
     for c in summary["conditions"]:
-        row = {**c["condition"], "n_runs": c["n_runs"], "successes": c["successes"], "achieved": c["achieved"]}
+        row = {
+            **c["condition"],
+            "n_runs": c["n_runs"],
+            "successes": c["successes"],
+            "achieved": c["achieved"],
+        }
         for pi, entry in c["pis"].items():
             for op, value in entry.items():
                 if op not in ("n", "unit") and not isinstance(value, list):
@@ -52,13 +61,20 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
     paths = []
     for spec in protocol.pis:
         for _, op in spec.inter_run:
-            values = [_float_or_nan(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]]
+            values = [
+                _float_or_nan(c["pis"].get(spec.name, {}).get(op)) for c in summary["conditions"]
+            ]
             unit = f"({spec.unit})^2" if op == "var" else spec.unit
-            paths.append(write_pi(folder, f"{spec.name}_{op}", vector(values, label=labels, unit=unit)))
+            paths.append(
+                write_pi(folder, f"{spec.name}_{op}", vector(values, label=labels, unit=unit))
+            )
     score = summary["score"]
     if score["groups"]:
-        doc = vector([_float_or_nan(g["value"]) for g in score["groups"]],
-                     label=[_label(g["group"]) for g in score["groups"]], unit=score["unit"])
+        doc = vector(
+            [_float_or_nan(g["value"]) for g in score["groups"]],
+            label=[_label(g["group"]) for g in score["groups"]],
+            unit=score["unit"],
+        )
     else:
         doc = scalar(_float_or_nan(score["value"]), unit=score["unit"])
     paths.append(write_pi(folder, "protocol_score", doc))
@@ -68,7 +84,8 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
 
 def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
     """PNG of the protocol's ``plot`` PIs (mean +- std, one colour per group) against the
-    difficulty level, the score as a dashed line (``outputs.raster``)."""
+    difficulty level, the score as a dashed line (``outputs.raster``).
+    """
     from pi_algorithms.outputs.raster import COLORS, Canvas, Panel, limits
 
     names = list(protocol.plot) or [protocol.pis[0].name]
@@ -78,7 +95,9 @@ def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
         groups.setdefault(_label(c["group"]), []).append(c)
     difficulty, score = summary["difficulty"], summary["score"]
     levels = [float(c["level"]) for c in summary["conditions"]]
-    xlim = limits(np.array(levels + ([score["value"]] if isinstance(score["value"], (int, float)) else [])))
+    xlim = limits(
+        np.array(levels + ([score["value"]] if isinstance(score["value"], (int, float)) else []))
+    )
     if difficulty["harder"] == "lower":
         xlim = xlim[::-1]
     for k, name in enumerate(names):
@@ -87,26 +106,44 @@ def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
         for label, conditions in groups.items():
             level = np.array([c["level"] for c in conditions], dtype=float)
             mean = np.array([_float_or_nan(c["pis"].get(name, {}).get("mean")) for c in conditions])
-            std = np.nan_to_num(np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions]))
+            std = np.nan_to_num(
+                np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
+            )
             series.append((label, level, mean, std))
         ylim = limits(*(m - s for _, _, m, s in series), *(m + s for _, _, m, s in series))
         panel = Panel(canvas, (70 + 420 * k, 58, 330, 222), xlim, ylim)
         panel.grid()
         if isinstance(score["value"], (int, float)):
             panel.vline(float(score["value"]), dash=5.0)
-        for (label, level, mean, std), color in zip(series, COLORS):
+        for (_, level, mean, std), color in zip(series, COLORS, strict=False):
             panel.error_bars(level, mean - std, mean + std, color)
             panel.line(level, mean, color, 1.5)
             panel.markers(level, mean, color)
-        panel.finish(f"{difficulty['variable']} [{difficulty['unit']}]", title=f"{name} [{spec.unit}]")
+        panel.finish(
+            f"{difficulty['variable']} [{difficulty['unit']}]", title=f"{name} [{spec.unit}]"
+        )
         if any(groups):
-            canvas.legend((70 + 420 * k + 326, 62), [(label, color, "line") for (label, *_), color
-                                                     in zip(series, COLORS)], columns=1, points=7)
-    canvas.text((canvas.width / 2, 4), f"{protocol.name}: score {score['value']} {score['unit']}", 10, anchor="mt")
+            canvas.legend(
+                (70 + 420 * k + 326, 62),
+                [
+                    (label, color, "line")
+                    for (label, *_), color in zip(series, COLORS, strict=False)
+                ],
+                columns=1,
+                points=7,
+            )
+    canvas.text(
+        (canvas.width / 2, 4),
+        f"{protocol.name}: score {score['value']} {score['unit']}",
+        10,
+        anchor="mt",
+    )
     return canvas.save(path)
 
 
-def write_report(summary: dict, protocol: Protocol, out_dir: str | Path, errors: dict[str, list[str]]) -> list[Path]:
+def write_report(
+    summary: dict, protocol: Protocol, out_dir: str | Path, errors: dict[str, list[str]]
+) -> list[Path]:
     """All result files of a protocol (module docstring); returns their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

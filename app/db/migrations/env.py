@@ -1,5 +1,6 @@
 """Alembic environment: online migrations only; PostgreSQL serialises concurrent upgrades; SQLite
-migrates with foreign keys off (batch mode rebuilds tables that others reference)."""
+migrates with foreign keys off (batch mode rebuilds tables that others reference).
+"""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ _LOCK_KEY = 774_211_505
 
 
 def run_migrations_online() -> None:
+    """Apply the migrations on a connection to the configured database (Alembic's online mode)."""
     url = context.config.get_main_option("sqlalchemy.url")
     engine = make_engine(url)
     with engine.connect() as conn:
@@ -23,11 +25,14 @@ def run_migrations_online() -> None:
             conn.execute(text("SELECT pg_advisory_lock(:k)"), {"k": _LOCK_KEY})
             conn.commit()
         sqlite = conn.dialect.name == "sqlite"
-        if sqlite:  # batch migrations copy tables: other tables' foreign keys must not fire meanwhile
+        # batch migrations copy tables: other tables' foreign keys must not fire meanwhile
+        if sqlite:
             conn.exec_driver_sql("PRAGMA foreign_keys=OFF")
             conn.commit()
         try:
-            context.configure(connection=conn, target_metadata=Base.metadata, render_as_batch=sqlite)
+            context.configure(
+                connection=conn, target_metadata=Base.metadata, render_as_batch=sqlite
+            )
             with context.begin_transaction():
                 context.run_migrations()
         finally:
