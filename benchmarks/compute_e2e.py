@@ -4,7 +4,7 @@
   continuous clock, written as CSV): wall and CPU time of the whole command with every output
   (PI files, metrics.csv, balance.png), one core, peak RSS; beside it the core alone (dynamics +
   metrics + aggregates in this process) and the same command of the baseline revision
-  (``--baseline``, default: the commit before issue 12's work) run from a ``git archive`` of it.
+  (``--baseline``, default ``BASELINE``) run from a ``git archive`` of it.
 - one real trial (477_104, 774 frames) through ``pibench compute``, and ``pibench --help`` and
   ``pibench list-pis``: wall and CPU, best of ``--repeat``, now and baseline.
 - the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside
@@ -123,7 +123,7 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
     from pi_algorithms.pipeline import compute_run
 
     table = compute_run(ROBOT, run_dir).table
-    values = table.size
+    values = len(table) * len(table["time"])
     lines = []
     for label, write in (
         ("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),

@@ -15,22 +15,12 @@ from pi_algorithms.ingest import load_robot_config, read_run_files
 from pi_algorithms.model import RobotModel
 from pi_algorithms.outputs import write_pi
 from pi_algorithms.pipeline import RunResult, compute_run, write_run_outputs
-from pi_algorithms.registry import PIProgram
+from pi_algorithms.registry import INPUT_ROLES, PIProgram
 
 REQUIRED = ("robot", "pos", "vel", "acc")
 OPTIONAL = ("urdf", "trq", "ftl", "ftr", "ext_wrench", "chair", "condition")
-RUN_ROLES = (
-    "pos",
-    "vel",
-    "acc",
-    "trq",
-    "ftl",
-    "ftr",
-    "ext_wrench",
-    "chair",
-    "reference",
-    "condition",
-)
+#: the input roles of a run (``registry.INPUT_ROLES`` but the robot files)
+RUN_ROLES = tuple(role for role in INPUT_ROLES if role not in ("robot", "urdf"))
 
 
 def load_result(inputs: dict[str, Path], mode: str = "physical") -> RunResult:

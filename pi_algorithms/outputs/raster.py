@@ -25,6 +25,8 @@ SUPERSAMPLE = 2
 #: matplotlib's default colour cycle ("tab10"), the colours of the earlier matplotlib figure
 COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 TICK_LENGTH = 4  # final pixels
+#: zlib level of the PNG: 3 encodes a figure ~30 % faster than Pillow's default 6, 5 % larger
+PNG_COMPRESSION = 3
 #: tick steps tried, times a power of ten
 NICE_STEPS = (1.0, 2.0, 2.5, 5.0, 10.0)
 
@@ -162,7 +164,7 @@ class Canvas:
     def save(self, path: str | Path) -> Path:
         """Reduce to the final size (box filter) and write the PNG."""
         path = Path(path)
-        self.image.reduce(SUPERSAMPLE).save(path, format="PNG")
+        self.image.reduce(SUPERSAMPLE).save(path, format="PNG", compress_level=PNG_COMPRESSION)
         return path
 
 
