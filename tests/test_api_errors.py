@@ -79,9 +79,10 @@ def test_robot_form_errors(client):
     robots = client.get("/api/v1/robots").json()["total"]
     missing = client.post("/api/v1/robots", files={"robot_yaml": ("robot.yaml", ROBOT_YAML)})
     assert missing.status_code == 422 and "urdf" in missing.text
-    path_like = post_robot(client, ROBOT_YAML, URDF_BYTES, yaml_name="../../etc/robot.yaml")
+    changed = URDF_BYTES + b"<!-- another version -->\n"  # the fixture's files would be a 409
+    path_like = post_robot(client, ROBOT_YAML, changed, yaml_name="../../etc/robot.yaml")
     # the robot.yaml name is fixed by the service; a path-like URDF name is refused
-    assert path_like.status_code == 201
+    assert path_like.status_code == 201, path_like.text
     bad_mesh = client.post("/api/v1/robots", files=[
         ("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", ("r.urdf", URDF_BYTES)),
         ("meshes", ("../foot.stl", b"solid"))])

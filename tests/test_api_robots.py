@@ -70,7 +70,7 @@ def test_meshes_in_a_zip_match_by_base_name(client):
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w") as archive:
         archive.writestr("reemc/meshes/base_link.stl", STL)
-        archive.writestr("collision/leg_1.dae", DAE)
+        archive.writestr("collision/leg_1.dae", DAE + b"<!-- zip -->")  # not the robot above
     response = post(client, MESHED, [("meshes.zip", buf.getvalue())])
     assert response.status_code == 201, response.text
     assert {"base_link.stl", "leg_1.dae"} <= set(stored_names(client, response.json()["id"]))

@@ -86,6 +86,7 @@ def test_the_write_endpoints_are_the_known_ones(platform):
         ("post", "/api/v1/experiments"), ("patch", "/api/v1/experiments/{experiment_id}"),
         ("post", "/api/v1/experiments/{experiment_id}/runs"),
         ("post", "/api/v1/runs/{run_id}/retract"), ("post", "/api/v1/runs/{run_id}/restore"),
+        ("delete", "/api/v1/runs/{run_id}"),
         ("post", "/api/v1/jobs/{job_id}/retry"), ("post", "/api/v1/jobs/{job_id}/cancel"),
         ("post", "/api/v1/tokens"), ("delete", "/api/v1/tokens/{token_id}"),
         ("post", "/api/v1/admin/labs"), ("post", "/api/v1/admin/users")])

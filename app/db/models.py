@@ -36,6 +36,12 @@ class Robot(Base):
     lab_id: Mapped[int | None] = mapped_column(ForeignKey("labs.id"), index=True)
     #: readable by everyone (without login when ``public_read``); else by its lab and admins
     published: Mapped[bool] = mapped_column(default=False)
+    #: the id of version 1 of this robot: uploads of changed files under one name in one lab
+    lineage_id: Mapped[int | None] = mapped_column(index=True)
+    #: 1, 2, ... within the lineage (app.services.robots: same files -> 409, changed -> next version)
+    version: Mapped[int] = mapped_column(default=1)
+    #: free text its lab gives it ("hardware rev B", "identified inertias"), None when unset
+    label: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     files: Mapped[list[RobotFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
 
@@ -75,6 +81,8 @@ class Experiment(Base):
     lab_id: Mapped[int | None] = mapped_column(ForeignKey("labs.id"), index=True)
     #: readable by everyone (without login when ``public_read``); else by its lab and admins
     published: Mapped[bool] = mapped_column(default=False)
+    #: free text its lab gives it, None when unset
+    label: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
 
 

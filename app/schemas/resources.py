@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, field_validator
 
 from app.schemas.common import ORMModel, UTCDateTime
 
@@ -23,6 +23,9 @@ class RobotOut(ORMModel):
     files: list[FileInfo]
     lab_id: int | None = Field(description="owning lab (None: data from before accounts)")
     published: bool = Field(description="readable by everyone; else by its lab and admins")
+    lineage_id: int = Field(description="id of version 1 of this robot (its versions share it)")
+    version: int = Field(description="1, 2, ...: uploads of changed files under the same name")
+    label: str | None = Field(description="free text its lab gives it")
     created_at: UTCDateTime
 
 
@@ -49,14 +52,36 @@ class ExperimentOut(ORMModel):
     metadata: dict[str, Any]
     lab_id: int | None = Field(description="owning lab (None: data from before accounts)")
     published: bool = Field(description="readable by everyone; else by its lab and admins")
+    label: str | None = Field(description="free text its lab gives it")
     created_at: UTCDateTime
 
 
-class OwnedUpdate(BaseModel):
-    """A rename and/or a change of publication of a robot or an experiment."""
+def _printable(value: str | None, field: str) -> str | None:
+    """Names and labels are shown on pages and in CSV files: one line of printable text."""
+    if value is not None and any(not ch.isprintable() for ch in value):
+        raise ValueError(f"{field} must be one line of printable text (no control characters)")
+    return value
 
-    name: str | None = Field(None, min_length=1, max_length=200)
+
+class OwnedUpdate(BaseModel):
+    """A rename, a new label and/or a change of publication of a robot or an experiment."""
+
+    name: str | None = Field(None, min_length=1, max_length=200,
+                             description="new name: printable text, not only spaces")
+    label: str | None = Field(None, max_length=200, description="new label; '' removes it")
     published: bool | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, value: str | None) -> str | None:
+        if value is not None and not value.strip():
+            raise ValueError("name must not be blank")
+        return _printable(value if value is None else value.strip(), "name")
+
+    @field_validator("label")
+    @classmethod
+    def _label(cls, value: str | None) -> str | None:
+        return _printable(value if value is None else value.strip(), "label")
 
 
 class RetractIn(BaseModel):
@@ -127,13 +152,14 @@ def file_info(link) -> FileInfo:
 def robot_out(robot) -> RobotOut:
     return RobotOut(id=robot.id, name=robot.name, facts=robot.facts, created_at=robot.created_at,
                     files=[file_info(f) for f in robot.files], lab_id=robot.lab_id,
-                    published=robot.published)
+                    published=robot.published, lineage_id=robot.lineage_id or robot.id,
+                    version=robot.version, label=robot.label)
 
 
 def experiment_out(exp) -> ExperimentOut:
     return ExperimentOut(id=exp.id, name=exp.name, protocol_id=exp.protocol_id,
                          robot_id=exp.robot_id, metadata=exp.meta, created_at=exp.created_at,
-                         lab_id=exp.lab_id, published=exp.published)
+                         lab_id=exp.lab_id, published=exp.published, label=exp.label)
 
 
 def _run_fields(run, status: str) -> dict[str, Any]:

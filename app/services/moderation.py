@@ -13,16 +13,20 @@ from app.services.access import Principal, check_owner, readable_run, writable
 
 
 def update(session: Session, principal: Principal, model: type[Robot] | type[Experiment], key: int,
-           what: str, name: str | None, published: bool | None) -> Robot | Experiment:
-    """Rename and/or (un)publish a robot or experiment the principal may change."""
+           what: str, name: str | None, published: bool | None,
+           label: str | None = None) -> Robot | Experiment:
+    """Rename, label ('' removes the label) and/or (un)publish a robot or experiment the
+    principal may change; None leaves a field as it is. Each change is audited as [old, new]."""
     row = writable(session, principal, model, key, what)
+    requested = {field: value for field, value in (("name", name), ("published", published))
+                 if value is not None}
+    if label is not None:
+        requested["label"] = label or None
     changes = {}
-    if name is not None and name != row.name:
-        changes["name"] = [row.name, name]
-        row.name = name
-    if published is not None and published != row.published:
-        changes["published"] = [row.published, published]
-        row.published = published
+    for field, value in requested.items():
+        if value != getattr(row, field):
+            changes[field] = [getattr(row, field), value]
+            setattr(row, field, value)
     if changes:
         audit.record(session, principal, f"{what}.update", what, key, **changes)
         session.commit()
@@ -30,7 +34,7 @@ def update(session: Session, principal: Principal, model: type[Robot] | type[Exp
 
 
 def update_experiment(session: Session, principal: Principal, experiment_id: int,
-                      name: str | None, published: bool | None) -> Experiment:
+                      name: str | None, published: bool | None, label: str | None = None) -> Experiment:
     """``update`` of an experiment; publishing it needs its robot published (409 otherwise:
     a published experiment shows its robot)."""
     if published:
@@ -39,7 +43,7 @@ def update_experiment(session: Session, principal: Principal, experiment_id: int
         if not robot.published:
             raise Conflict(f"publish robot {robot.id} first: a published experiment shows its robot",
                            robot_id=robot.id)
-    return update(session, principal, Experiment, experiment_id, "experiment", name, published)
+    return update(session, principal, Experiment, experiment_id, "experiment", name, published, label)
 
 
 def retract_run(session: Session, principal: Principal, run_id: int, reason: str) -> Run:

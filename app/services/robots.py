@@ -8,11 +8,11 @@ from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
 
 from app.core.config import Settings
-from app.core.errors import Invalid
+from app.core.errors import Conflict, Invalid
 from app.services.lookup import get_or_not_found
-from app.db.models import Robot, RobotFile
+from app.db.models import Robot, RobotFile, StoredFile
 from app.services import audit, pi_core
-from app.services.access import Principal
+from app.services.access import Principal, visible
 from app.services.files import register_blob
 from app.services.pagination import Page, paginate
 from app.services.isolation import run_isolated
@@ -60,22 +60,62 @@ def create_robot(session: Session, store: FileStore, settings: Settings, owner: 
         names = [f.name for f in files]
         if len(set(names)) != len(names):
             raise Invalid("file names of robot.yaml, the URDF and the meshes must differ", field="meshes")
+        _refuse_same_files(session, owner, files)
         folder = scratch.folder("robot")
         pi_core.materialize(store, [(f.name, f.blob.key) for f in files[:2]], folder)
         facts = run_isolated(settings, "the robot", pi_core.check_robot, folder / ROBOT_YAML,
                              folder / urdf_name, names[2:], settings.max_urdf_links)
         files = [NamedBlob(f.name, scratch.promote(f.blob)) for f in files]
-    robot = Robot(name=facts["robotname"], facts=facts, config=config, lab_id=owner.lab_id,
-                  published=published)
+    previous = latest_version(session, owner.lab_id, facts["robotname"])
+    robot = Robot(name=previous.name if previous else facts["robotname"], facts=facts, config=config,
+                  lab_id=owner.lab_id, published=published,
+                  version=previous.version + 1 if previous else 1,
+                  lineage_id=previous.lineage_id if previous else None)
     roles = {ROBOT_YAML: "robot_yaml", urdf_name: "urdf"}
     for item in files:
         robot.files.append(RobotFile(name=item.name, role=roles.get(item.name, "mesh"),
                                      file=register_blob(session, item.blob, item.name)))
     session.add(robot)
     session.flush()
-    audit.record(session, owner, "robot.create", "robot", robot.id, name=robot.name)
+    robot.lineage_id = robot.lineage_id or robot.id
+    audit.record(session, owner, "robot.create", "robot", robot.id, name=robot.name,
+                 version=robot.version, lineage_id=robot.lineage_id)
     session.commit()
     return robot
+
+
+def file_signature(robot: Robot) -> frozenset[tuple[str, str]]:
+    """What makes two uploads the same robot: its files' names and contents (sha256)."""
+    return frozenset((f.name, f.file.sha256) for f in robot.files)
+
+
+def _refuse_same_files(session: Session, owner: Principal, files: list[NamedBlob]) -> None:
+    """409 naming the robot (its id and page) when one the owner may read has exactly these files:
+    uploading a robot again never makes a second, indistinguishable copy of it."""
+    wanted = frozenset((f.name, f.blob.sha256) for f in files)
+    same_yaml = (select(Robot).join(RobotFile).join(StoredFile)
+                 .where(RobotFile.role == "robot_yaml", StoredFile.sha256 == files[0].blob.sha256,
+                        visible(Robot, owner)).order_by(Robot.id))
+    for robot in session.scalars(same_yaml):
+        if file_signature(robot) == wanted:
+            raise Conflict(f"robot {robot.id} ({robot.name}, version {robot.version}) has exactly "
+                           f"these files: use it, or change a file to upload a new version",
+                           robot_id=robot.id, link=f"/robots/{robot.id}",
+                           api=f"/api/v1/robots/{robot.id}")
+
+
+def latest_version(session: Session, lab_id: int | None, robotname: str) -> Robot | None:
+    """The newest version among the lab's robots whose robot.yaml names ``robotname`` (the
+    lineage a changed upload under that name continues), None for a new name."""
+    same_lab = Robot.lab_id == lab_id if lab_id is not None else Robot.lab_id.is_(None)
+    candidates = session.scalars(select(Robot).where(same_lab).order_by(Robot.id.desc()))
+    return next((r for r in candidates if r.facts.get("robotname") == robotname), None)
+
+
+def versions(session: Session, robot: Robot, visible_to: ColumnElement[bool] = true()) -> list[Robot]:
+    """Every version of the robot's lineage matching ``visible_to``, oldest first."""
+    return list(session.scalars(select(Robot).where(Robot.lineage_id == robot.lineage_id, visible_to)
+                                .order_by(Robot.version)))
 
 
 def get_robot(session: Session, robot_id: int) -> Robot:

@@ -66,7 +66,8 @@ def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
 def leaderboard(session: Session, protocol_id: str,
                 visible: ColumnElement[bool] = true()) -> dict[str, Any]:
     """Robots ranked by their best experiment's score, with the PI aggregates of that level,
-    over the experiments matching ``visible`` (app.services.access.visible)."""
+    over the experiments matching ``visible`` (app.services.access.visible). Robots without a
+    score (no level passed yet) follow the ranked ones with ``rank`` None."""
     protocol_row = get_protocol(session, protocol_id)
     protocol = parsed_protocol(protocol_row)
     harder_lower = protocol.scoring.harder == "lower"
@@ -85,7 +86,8 @@ def leaderboard(session: Session, protocol_id: str,
     names = dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(best))).all())
     ranked = sorted(best.values(), key=lambda e: _rank_key(e["score"], harder_lower))
     for rank, entry in enumerate(ranked, start=1):
-        entry["rank"] = rank
+        # robots without a score passed no level: listed after the ranked ones, without a rank
+        entry["rank"] = rank if entry["score"] is not None else None
         entry["robot_name"] = names[entry["robot_id"]]
     return {"protocol_id": protocol_id, "difficulty": {"variable": protocol.scoring.variable,
                                                        "harder": protocol.scoring.harder},

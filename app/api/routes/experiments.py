@@ -54,10 +54,10 @@ def get_experiment(experiment_id: int, session: SessionDep, principal: ReaderDep
 @router.patch("/{experiment_id}", response_model=ExperimentOut)
 def update_experiment(experiment_id: int, body: OwnedUpdate, session: SessionDep,
                       runtime: RuntimeDep, principal: WriterDep):
-    """Rename or (un)publish an experiment of the caller's lab (any for an admin); a published
-    experiment needs a published robot."""
+    """Rename, label or (un)publish an experiment of the caller's lab (any for an admin); a
+    published experiment needs a published robot."""
     experiment = moderation.update_experiment(session, principal, experiment_id, body.name,
-                                              body.published)
+                                              body.published, body.label)
     for run_id in runs_service.run_ids(session, experiment_id):  # their cached views' audience
         runtime.views.expire_run(run_id)
         runtime.metrics_views.expire_run(run_id)

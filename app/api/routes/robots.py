@@ -22,7 +22,9 @@ def create_robot(request: Request, session: SessionDep, runtime: RuntimeDep, pri
                  urdf: Annotated[UploadFile, File(description="the URDF robot.yaml names")],
                  meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):
     """Upload a robot of the caller's lab (unpublished); answers with its facts (mass, DoF,
-    joints, foot frames) as the PI core sees it."""
+    joints, foot frames) as the PI core sees it. Files identical to a robot the caller may read:
+    409 with that robot's id and link; changed files under a name the lab already uploaded: the
+    next ``version`` of that robot (same ``lineage_id``)."""
     quotas.check_upload(session, runtime.settings, principal.lab_id, upload_bytes(request, runtime),
                         is_run=False)
     robot = service.create_robot(session, runtime.store, runtime.settings, principal,
@@ -47,6 +49,14 @@ def get_robot(robot_id: int, session: SessionDep, principal: ReaderDep):
 
 @router.patch("/{robot_id}", response_model=RobotOut)
 def update_robot(robot_id: int, body: OwnedUpdate, session: SessionDep, principal: WriterDep):
-    """Rename or (un)publish a robot of the caller's lab (any robot for an admin)."""
+    """Rename, label or (un)publish a robot of the caller's lab (any robot for an admin)."""
     return robot_out(moderation.update(session, principal, Robot, robot_id, "robot", body.name,
-                                       body.published))
+                                       body.published, body.label))
+
+
+@router.get("/{robot_id}/versions", response_model=list[RobotOut])
+def list_versions(robot_id: int, session: SessionDep, principal: ReaderDep):
+    """Every version of the robot the caller may read (uploads of changed files under its name
+    in its lab), version 1 first."""
+    robot = readable(session, principal, Robot, robot_id, "robot")
+    return [robot_out(r) for r in service.versions(session, robot, visible(Robot, principal))]

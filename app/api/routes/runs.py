@@ -1,8 +1,8 @@
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Query
 from fastapi.responses import FileResponse, Response
 from starlette.concurrency import run_in_threadpool
 
@@ -16,6 +16,8 @@ from app.services.access import Principal, readable_run, run_is_public
 from app.services.runs import run_status
 
 router = APIRouter(prefix="/runs", tags=["runs"])
+#: the audit log's reason of a DELETE sent without one
+NO_REASON = "deleted by its owner (no reason given)"
 
 
 async def _view(runtime: Runtime, principal: Principal, name: str, run_id: int, media_type: str,
@@ -93,6 +95,16 @@ def retract(run_id: int, body: RetractIn, session: SessionDep, runtime: RuntimeD
     """Retract a run of the caller's lab (any run for an admin): it stays stored and readable,
     marked, and leaves its experiment's summary and the leaderboards."""
     run = moderation.retract_run(session, principal, run_id, body.reason)
+    return _changed(runtime, run)
+
+
+@router.delete("/{run_id}", response_model=RunOut)
+def delete_run(run_id: int, session: SessionDep, runtime: RuntimeDep, principal: WriterDep,
+               reason: Annotated[str | None, Query(min_length=1, max_length=1000,
+                                                   description="why (kept in the audit log)")] = None):
+    """Retract the run (as ``POST /runs/{id}/retract``): nothing stored is deleted; the run stays
+    readable, marked retracted, and leaves summaries and leaderboards. Undo: ``/restore``."""
+    run = moderation.retract_run(session, principal, run_id, reason or NO_REASON)
     return _changed(runtime, run)
 
 
