@@ -238,12 +238,20 @@ def test_csv_export_escapes_formulas(client, experiment):
     assert queue.finish(claim, outcome)
     text = client.get(f"/api/v1/runs/{run['id']}/results?format=csv").text
     lines = text.splitlines()
-    assert lines[0] == "run_id,condition,program,pi,type,unit,value"
-    assert lines[1].startswith(f'{run["id"]},') and lines[1].endswith(",balance,neg,scalar,m,-1.5")
+    # the condition as columns with the protocol's units, not JSON in a cell
+    assert lines[0] == ("run_id,chair_height_pct [% knee height],foot_position_pct [% knee height],"
+                        "repetition,program,pi,type,unit,value")
+    assert lines[1] == f'{run["id"]},100,25,1,balance,neg,scalar,m,-1.5'
+
     assert lines[2].endswith(",note,string,,\"'=HYPERLINK(\"\"http://x\"\")\"")
     assert lines[3].endswith("vec,vector,,\"[1.0,2.0]\"")
     exported = client.get(f"/api/v1/experiments/{experiment['id']}/results?format=csv").text
     assert exported == text
+    table = client.get(f"/api/v1/experiments/{experiment['id']}/results?format=table").text.splitlines()
+    assert table[0] == ("run_id,chair_height_pct [% knee height],foot_position_pct [% knee height],"
+                        "repetition,neg [m],vec[+a],vec[b]")
+    assert table[-1] == f'{run["id"]},100,25,1,-1.5,1.0,2.0'
+
     assert client.get(f"/api/v1/runs/{run['id']}/results").json()["pis"]["neg"]["value"] == -1.5
 
 

@@ -96,6 +96,9 @@ def test_serve_loads_the_samples_once(tmp_path):
 
 
 def test_serve_without_samples(tmp_path):
-    with serve(tmp_path / "data", "--no-samples") as url:
+    log = tmp_path / "serve.log"
+    with serve(tmp_path / "data", "--no-samples", log=log) as url:
         assert httpx.get(f"{url}/api/v1/robots").json()["total"] == 0
         assert httpx.get(f"{url}/api/v1/protocols").json()["total"] >= 2
+    # the banner sends people to the home page, as the README does, not to /docs
+    assert f"pibench: open {url}/  (API documentation at /docs" in log.read_text()

@@ -2,13 +2,14 @@
 
 The CSP allows scripts from this service only (no inline script: page data travels in
 ``<script type="application/json">`` blocks, which are not executed), inline styles (Plotly
-and Swagger UI set them), images from here and ``data:`` URLs, and no framing by any site.
+and Swagger UI set them), images from here, ``data:`` and ``blob:`` URLs (Plotly renders a
+PNG download from a blob of the figure's SVG), and no framing by any site.
 """
 
 from __future__ import annotations
 
 CSP = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
-       "img-src 'self' data:; font-src 'self'; connect-src 'self'; object-src 'none'; "
+       "img-src 'self' data: blob:; font-src 'self'; connect-src 'self'; object-src 'none'; "
        "base-uri 'none'; form-action 'self'; frame-ancestors 'none'")
 HEADERS = [
     (b"content-security-policy", CSP.encode()),

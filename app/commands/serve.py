@@ -69,8 +69,9 @@ def main(args: argparse.Namespace) -> int:
         print(f"pibench: cannot use the data dir {settings.data_dir}: {reason} (make it writable or choose "
               "another with --data-dir)", file=sys.stderr)
         return 1
-    print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
-          f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
+    print(f"pibench: open http://{args.host}:{args.port}/  (API documentation at /docs; data in "
+          f"{runtime.settings.data_dir}, database {runtime.engine.url.render_as_string(hide_password=True)})",
+          flush=True)
     print(access_summary(runtime), flush=True)
     app = create_app(runtime=runtime)
     # Everything loaded so far (Pinocchio, pandas, the app: ~200k objects) lives as long as the

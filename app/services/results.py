@@ -74,6 +74,12 @@ def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
              "pi": r.pi_name, "value": r.value} for r in session.scalars(stmt)]
 
 
+def condition_units(session: Session, experiment_id: int) -> dict[str, str]:
+    """The units of the controlled variables of the experiment's protocol, by name."""
+    protocol = session.get(Protocol, get_experiment(session, experiment_id).protocol_id)
+    return {v["name"]: v.get("unit", "") for v in protocol.definition.get("controlled_variables", [])}
+
+
 def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
     return _rows(session, [get_run(session, run_id)])
 

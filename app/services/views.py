@@ -135,7 +135,8 @@ def _results(session: Session, store: FileStore, run_id: int) -> bytes:
 
 
 def _results_csv(session: Session, store: FileStore, run_id: int) -> bytes:
-    return results_csv(results.run_rows(session, run_id)).encode()
+    units = results.condition_units(session, get_run(session, run_id).experiment_id)
+    return results_csv(results.run_rows(session, run_id), units).encode()
 
 
 def _metrics(session: Session, store: FileStore, run_id: int) -> bytes:

@@ -26,7 +26,7 @@ from app.db.models import Experiment, Robot
 from app.schemas.resources import experiment_out, robot_out, run_out
 from app.services import protocols, results, robots, runs, summary
 from app.services.access import Principal, readable, readable_run, visible
-from app.web import queries, views
+from app.web import queries, report, views
 from app.web.sessions import PAGE_HINTS, page_principal, set_new_session_cookie
 
 HERE = Path(__file__).resolve().parent
@@ -125,9 +125,12 @@ def robot_list(request: Request, session: SessionDep, principal: PrincipalDep):
 
 @router.get("/robots/{robot_id}", name="web_robot", response_class=HTMLResponse)
 def robot_page(request: Request, robot_id: int, session: SessionDep, principal: PrincipalDep):
-    robot = robot_out(readable(session, principal, Robot, robot_id, "robot")).model_dump()
+    row = readable(session, principal, Robot, robot_id, "robot")
+    robot = robot_out(row).model_dump()
     scalars, lists = views.split_facts(robot["facts"])
-    return page(request, "robot.html", nav="robots", robot=robot, facts_scalar=scalars, facts_lists=lists)
+    versions = [robot_out(r).model_dump() for r in robots.versions(session, row, visible(Robot, principal))]
+    return page(request, "robot.html", nav="robots", robot=robot, facts_scalar=scalars, facts_lists=lists,
+                versions=versions, can_change=principal.owns(row))
 
 
 @lru_cache(maxsize=32)
@@ -168,11 +171,30 @@ def experiment_page(request: Request, experiment_id: int, session: SessionDep, r
                 for r in runs.list_runs(session, experiment_id, LIST_LIMIT, 0).items]
     robot = robot_out(robots.get_robot(session, experiment.robot_id)).model_dump()
     context = {"summary_url": f"/api/v1/experiments/{experiment_id}/summary",
-               "plot_pis": views.plotted_pis(protocol), "poll_ms": 2 * POLL_MS}
+               "plot_pis": views.plotted_pis(protocol), "poll_ms": 2 * POLL_MS,
+               "units": views.pi_units(protocol)}
     return page(request, "experiment.html", experiment=experiment_out(experiment).model_dump(),
+                can_change=principal.owns(experiment),
                 protocol=protocol, robot=robot, runs=run_rows, difficulty=views.difficulty(protocol),
                 context_json=context, max_file_bytes=runtime.settings.max_file_bytes,
                 required_files=views.run_files(protocol.get("input_files", {}).get("required", [])))
+
+
+@router.get("/experiments/{experiment_id}/report", name="web_experiment_report", response_class=HTMLResponse)
+def experiment_report(request: Request, experiment_id: int, session: SessionDep, principal: PrincipalDep):
+    """One printable page: the score, the levels, every PI aggregate per level, the main PIs
+    against the level and, per run in the summary, its plots and PI table (app.web.report)."""
+    experiment = readable(session, principal, Experiment, experiment_id, "experiment")
+    protocol = protocol_view(protocols.get_protocol(session, experiment.protocol_id))
+    robot = robot_out(robots.get_robot(session, experiment.robot_id)).model_dump()
+    summary_doc = summary.experiment_summary(session, experiment_id)
+    sections = report.run_sections(session, experiment_id, protocol)
+    context = {"summary": summary_doc, "plot_pis": views.plotted_pis(protocol), "units": views.pi_units(protocol),
+               "runs": [{"run_id": r["run"]["id"], "seat_off": r["seat_off"], "data_url": r["data_url"]}
+                        for r in sections if r["data_url"]]}
+    return page(request, "report.html", experiment=experiment_out(experiment).model_dump(), protocol=protocol,
+                robot=robot, summary=summary_doc, aggregates=report.aggregate_rows(summary_doc, protocol),
+                sections=sections, context_json=context)
 
 
 @router.get("/runs/{run_id}", name="web_run", response_class=HTMLResponse)
@@ -184,7 +206,7 @@ def run_page(request: Request, run_id: int, session: SessionDep, principal: Prin
     values = results.run_results(session, run_id)[0] if status not in runs.ACTIVE else {}
     main_pis, other_pis = views.pi_rows(values, protocol.get("pis", [])) if values else ([], [])
     seat_off = views.scalar_value(values, views.SEAT_OFF_PI)
-    metrics = metrics_file(run)
+    metrics = views.metrics_file(run)
     data_url = request.app.url_path_for("web_run_plot_data", run_id=run_id)
     context = {"run_id": run_id, "status": status, "poll_ms": POLL_MS, "seat_off": seat_off,
                # the content address in the URL makes the cached data immutable
@@ -192,19 +214,15 @@ def run_page(request: Request, run_id: int, session: SessionDep, principal: Prin
     return page(request, "run.html", run=run_out(run, status).model_dump(),
                 experiment=experiment_out(experiment).model_dump(), jobs=views.job_rows(run.jobs),
                 pis=main_pis, other_pis=other_pis, seat_off=seat_off, has_metrics=metrics is not None,
+                can_change=principal.owns(run),
                 context_json=context)
-
-
-def metrics_file(run):
-    """The run's ``metrics.csv`` output link, None before a PI program wrote it."""
-    return next((f for f in run.files if f.kind == "output" and f.name == results.METRICS_CSV), None)
 
 
 @router.get("/runs/{run_id}/plot-data.json", name="web_run_plot_data")
 def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, principal: PrincipalDep):
     """What the run plots draw: metrics columns incl. chair force, base of support (app.web.queries)."""
     run = readable_run(session, principal, run_id)
-    metrics = metrics_file(run)
+    metrics = views.metrics_file(run)
     if metrics is None:
         raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id)
     robot = robots.get_robot(session, session.get(Experiment, run.experiment_id).robot_id)
@@ -217,8 +235,7 @@ def run_plot_data(run_id: int, session: SessionDep, runtime: RuntimeDep, princip
 def leaderboard_page(request: Request, protocol_id: str, session: SessionDep, principal: PrincipalDep):
     protocol = protocol_view(protocols.get_protocol(session, protocol_id))
     board = summary.leaderboard(session, protocol_id, visible(Experiment, principal))
-    return page(request, "leaderboard.html", protocol=protocol, board=board,
-                units={p["name"]: p.get("unit", "") for p in protocol.get("pis", [])})
+    return page(request, "leaderboard.html", protocol=protocol, board=board, units=views.pi_units(protocol))
 
 
 @lru_cache(maxsize=1)

@@ -9,6 +9,9 @@ from typing import Any
 
 from markupsafe import Markup
 
+from app.services.results import METRICS_CSV
+from app.services.units import pretty_unit
+
 #: EUROBENCH vector/matrix values longer than this are summarised, not listed
 MAX_LISTED = 6
 #: the scalar PI (s, kinematic clock) whose instant the run plots mark
@@ -135,6 +138,11 @@ def run_files(required: list[str]) -> list[str]:
     return [name for name in required if name not in NOT_UPLOADED_WITH_RUN]
 
 
+def metrics_file(run):
+    """The run's ``metrics.csv`` output link, None before a PI program wrote it."""
+    return next((f for f in run.files if f.kind == "output" and f.name == METRICS_CSV), None)
+
+
 def job_rows(jobs) -> list[dict]:
     """The run page's job table: id, program, status, attempts, duration (s, None while
     unknown), exit code, program version, log and error."""
@@ -159,6 +167,11 @@ def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
     return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
 
 
+def pi_units(protocol: dict) -> dict[str, str]:
+    """The protocol's PIs' units as people read them (app.services.units), by PI name."""
+    return {p["name"]: pretty_unit(p.get("unit")) for p in protocol.get("pis", [])}
+
+
 def validation_message(errors: list[dict]) -> str:
     """FastAPI's request validation errors as one sentence: "run_id 'abc': Input should be ..."."""
     parts = []
@@ -168,4 +181,4 @@ def validation_message(errors: list[dict]) -> str:
     return "; ".join(parts) or "invalid request"
 
 
-FILTERS = {"num": num, "when": when, "label": label}
+FILTERS = {"num": num, "when": when, "label": label, "unit": pretty_unit}

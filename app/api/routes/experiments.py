@@ -19,7 +19,7 @@ from app.services import moderation, quotas
 from app.services import results as results_service
 from app.services import runs as runs_service
 from app.services.access import readable, visible, writable
-from app.services.export import results_csv
+from app.services.export import results_csv, results_table_csv
 from app.services.lookup import MAX_DB_INT
 from app.services.summary import experiment_summary
 
@@ -109,11 +109,17 @@ def get_summary(experiment_id: int, session: SessionDep, principal: ReaderDep) -
 
 @router.get("/{experiment_id}/results", responses={200: {"content": {"text/csv": {}}}})
 def export_results(experiment_id: int, session: SessionDep, principal: ReaderDep,
-                   format: Literal["json", "csv"] = "json"):
-    """Every PI value of every run of the experiment; CSV cells are escaped against formulas."""
+                   format: Literal["json", "csv", "table"] = "json"):
+    """Every PI value of every run of the experiment. ``csv``: one row per value (run, condition
+    columns, program, PI, type, unit, value); ``table``: one row per run, one column per scalar
+    PI or vector entry headed ``name [unit]``. Condition keys are columns; cells are escaped
+    against formulas."""
     readable(session, principal, Experiment, experiment_id, "experiment")
     rows = results_service.experiment_rows(session, experiment_id)
-    if format == "csv":
-        return Response(results_csv(rows), media_type="text/csv", headers={
-            "Content-Disposition": f'attachment; filename="experiment_{experiment_id}_results.csv"'})
-    return {"experiment_id": experiment_id, "results": rows}
+    if format == "json":
+        return {"experiment_id": experiment_id, "results": rows}
+    units = results_service.condition_units(session, experiment_id)
+    text = results_csv(rows, units) if format == "csv" else results_table_csv(rows, units)
+    suffix = "results" if format == "csv" else "table"
+    return Response(text, media_type="text/csv", headers={
+        "Content-Disposition": f'attachment; filename="experiment_{experiment_id}_{suffix}.csv"'})

@@ -90,3 +90,46 @@ pibench.plotly = function () {
   }
   return pibench.plotlyLoading;
 };
+
+/**
+ * Plotly's config for every figure of the pages: the modebar keeps zoom, pan, reset and the two
+ * downloads, "Download as PNG" (Plotly's camera button, 2x scale) and "Download as SVG" (a
+ * button of ours calling Plotly.downloadImage), both named after ``filename``.
+ */
+pibench.plotConfig = function (filename) {
+  const svg = {
+    name: "downloadSvg", title: "Download plot as an SVG",
+    icon: { width: 1000, height: 1000, path: "M100 900h800v-100h-800zM450 100h100v450l150-150 70 70-270 270-270-270 70-70 150 150z" },
+    click: (gd) => Plotly.downloadImage(gd, { format: "svg", filename: filename }),
+  };
+  return {
+    responsive: true, displaylogo: false, displayModeBar: true,
+    toImageButtonOptions: { format: "png", filename: filename, scale: 2 },
+    modeBarButtonsToRemove: ["select2d", "lasso2d", "autoScale2d", "toggleSpikelines",
+      "hoverClosestCartesian", "hoverCompareCartesian", "zoomIn2d", "zoomOut2d"],
+    modeBarButtonsToAdd: [svg],
+  };
+};
+
+/**
+ * A title left-aligned above the plot area, below the modebar's strip at the top right: the
+ * toolbar never covers it (the layout needs ``margin.t`` >= TITLE_MARGIN).
+ */
+pibench.TITLE_MARGIN = 64;
+pibench.title = function (text) {
+  return { text: text, x: 0, xref: "paper", xanchor: "left", y: 1, yref: "container", yanchor: "top",
+    pad: { t: 30 }, font: { size: 15 } };
+};
+
+/**
+ * An explicit axis range for values Plotly would autorange badly: with one distinct value (one
+ * level, a constant series) Plotly draws value ± 1, a useless axis for a few millimetres. Padding:
+ * 8 % of the span, or 10 % of the magnitude when there is no span. Null when there is no value.
+ */
+pibench.paddedRange = function (values) {
+  const finite = values.filter((v) => typeof v === "number" && Number.isFinite(v));
+  if (!finite.length) return null;
+  const low = Math.min(...finite), high = Math.max(...finite);
+  const pad = high > low ? 0.08 * (high - low) : (Math.abs(low) * 0.1 || 1e-3);
+  return [low - pad, high + pad];
+};

@@ -8,9 +8,8 @@
 (function () {
   const COLOURS = { zmp: pibench.COLOURS[0], cop: pibench.COLOURS[1], cp: pibench.COLOURS[2], fpe: pibench.COLOURS[3] };
   const LABELS = { zmp: "ZMP", cop: "CoP", cp: "capture point", fpe: "FPE" };
-  const LAYOUT = { margin: { l: 60, r: 20, t: 40, b: 40 }, height: 440, font: { size: 13 },
+  const LAYOUT = { margin: { l: 60, r: 20, t: pibench.TITLE_MARGIN, b: 40 }, height: 440, font: { size: 13 },
     legend: { orientation: "h", x: 0, y: -0.26, yanchor: "top" } };
-  const CONFIG = { responsive: true, displaylogo: false };
 
   function seatOffShapes(seatOff) {
     if (seatOff === null || seatOff === undefined) return [];
@@ -36,7 +35,13 @@
       return;
     }
     // a deep copy: Plotly writes into the layout it draws, and the pieces are shared between plots
-    Plotly.newPlot(element, traces, JSON.parse(JSON.stringify(Object.assign({}, LAYOUT, layout))), CONFIG);
+    const full = JSON.parse(JSON.stringify(Object.assign({}, LAYOUT, layout)));
+    full.title = pibench.title(layout.title);
+    const ys = [].concat(...traces.map((t) => t.y || [])).filter(Number.isFinite);
+    if (ys.length && Math.min(...ys) === Math.max(...ys)) {
+      full.yaxis.range = pibench.paddedRange(ys);  // a constant series: not Plotly's value ± 1
+    }
+    Plotly.newPlot(element, traces, full, pibench.plotConfig(element.dataset.filename || id));
     record(id, traces);
   }
 
@@ -57,8 +62,9 @@
     return traces;
   }
 
-  /** The four figures: [div id, traces, layout, text shown when there is no data]. */
-  function figures(cols, bos, seatOff) {
+  /** The four figures: [div id (after ``prefix``), traces, layout, text shown when there is no data]. */
+  function figures(cols, bos, seatOff, prefix) {
+    prefix = prefix || "";
     const timeAxes = {
       xaxis: { title: { text: "time [s]" } }, shapes: seatOffShapes(seatOff), annotations: seatOffNote(seatOff),
     };
@@ -68,19 +74,19 @@
       .map((k, i) => line(cols, "time", k, "L" + k.slice(3), [COLOURS.zmp, COLOURS.cop, COLOURS.cp][i]));
     const chairKey = Object.keys(cols).find((k) => /^chair/.test(k));
     return [
-      ["plot-bos", trajectories(cols, bos), {
-        title: { text: "Trajectories over the base of support" },
+      [prefix + "plot-bos", trajectories(cols, bos), {
+        title: "Trajectories over the base of support",
         xaxis: { title: { text: "x [m]" } }, yaxis: { title: { text: "y [m]" }, scaleanchor: "x", scaleratio: 1 },
       }, "No ZMP/CoP/CP/FPE columns in the per-frame table."],
-      ["plot-dist", dist, Object.assign({
-        title: { text: "Distance to the BoS (> 0 inside)" },
+      [prefix + "plot-dist", dist, Object.assign({
+        title: "Distance to the BoS (> 0 inside)",
         yaxis: { title: { text: "distance [m]" }, zeroline: true, zerolinewidth: 2 },
       }, timeAxes), "No BoS distance columns in the per-frame table."],
-      ["plot-am", am, Object.assign({
-        title: { text: "Centroidal angular momentum / (m l²)" }, yaxis: { title: { text: "[1/s]" } },
+      [prefix + "plot-am", am, Object.assign({
+        title: "Centroidal angular momentum / (m l²)", yaxis: { title: { text: "[1/s]" } },
       }, timeAxes), "No angular momentum columns in the per-frame table."],
-      ["plot-chair", chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [], Object.assign({
-        title: { text: "Vertical chair force" }, yaxis: { title: { text: "force [N]" } }, showlegend: true,
+      [prefix + "plot-chair", chairKey ? [line(cols, "time", chairKey, "chair force", "#333")] : [], Object.assign({
+        title: "Vertical chair force", yaxis: { title: { text: "force [N]" } }, showlegend: true,
       }, timeAxes), "This run has no chair force (not a sit-to-stand run, or no chair file uploaded)."],
     ];
   }
@@ -127,5 +133,7 @@
     document.body.dataset.plotsReady = "1";
   }
 
-  document.addEventListener("DOMContentLoaded", main);
+  pibench.runFigures = figures;  // also drawn by the experiment report (report.js)
+  pibench.drawFigure = draw;
+  document.addEventListener("DOMContentLoaded", () => { if (document.getElementById("run-context")) main(); });
 })();

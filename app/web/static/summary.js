@@ -24,15 +24,15 @@
     }
   }
 
-  function levelPlot(summary, names) {
-    const element = document.getElementById("plot-levels");
+  /** The main PIs (mean ± std per level) against the level, in ``element``; units by PI name. */
+  function levelPlot(element, summary, names, units) {
     const conditions = summary.conditions || [];
     const shown = names.filter((n) => conditions.some((c) => c.pis && c.pis[n] && typeof c.pis[n].mean === "number"));
     pibench.plots = pibench.plots || {};
     if (!shown.length) {
       element.classList.add("empty");
       element.textContent = "No PI value yet: the plot appears when the runs' PIs are computed.";
-      pibench.plots["plot-levels"] = [];
+      pibench.plots[element.id] = [];
       return;
     }
     const traces = shown.map((name, i) => {
@@ -44,19 +44,28 @@
         error_y: { type: "data", array: rows.map((c) => c.pis[name].std || 0), visible: true },
       };
     });
+    const variable = summary.difficulty.variable, reversed = summary.difficulty.harder === "lower";
     const layout = {
-      title: { text: "Main PIs against " + summary.difficulty.variable }, showlegend: false, height: 170 * shown.length + 80,
-      grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 84, r: 20, t: 40, b: 64 },
+      title: pibench.title("Main PIs against " + variable), showlegend: false, height: 170 * shown.length + 96,
+      grid: { rows: shown.length, columns: 1, pattern: "coupled" },
+      margin: { l: 84, r: 20, t: pibench.TITLE_MARGIN, b: 64 },
     };
-    shown.forEach((name, i) => {
-      const unit = (conditions.find((c) => c.pis[name] && c.pis[name].unit) || { pis: { [name]: {} } }).pis[name].unit;
-      layout["yaxis" + (i ? i + 1 : "")] = { title: { text: name + (unit ? " [" + unit + "]" : ""), font: { size: 11 } } };
+    traces.forEach((trace, i) => {
+      const unit = units[trace.name] || "";
+      // explicit ranges with the error bars inside: one level or equal means would get Plotly's ± 1
+      const spread = trace.y.map((y, k) => [y - trace.error_y.array[k], y + trace.error_y.array[k]]);
+      layout["yaxis" + (i ? i + 1 : "")] = { title: { text: trace.name + (unit ? " [" + unit + "]" : ""), font: { size: 11 } },
+        range: pibench.paddedRange([].concat(...spread)) };
     });
-    layout["xaxis"] = { title: { text: summary.difficulty.variable + " [" + (summary.difficulty.unit || "") + "]" },
-      autorange: summary.difficulty.harder === "lower" ? "reversed" : true };
+    const range = pibench.paddedRange([].concat(...traces.map((t) => t.x)));
+    layout.xaxis = {
+      title: { text: variable + " [" + (summary.difficulty.unit || "") + "]" +
+        (reversed ? ", reversed axis: lower is harder, harder to the right →" : ", harder to the right →") },
+      range: reversed ? [range[1], range[0]] : range,
+    };
     element.style.height = layout.height + "px";  // sized before drawing: no reflow
-    Plotly.newPlot(element, traces, layout, { responsive: true, displaylogo: false });
-    pibench.plots["plot-levels"] = traces.map((t) => ({ name: t.name, points: t.x.length }));
+    Plotly.newPlot(element, traces, layout, pibench.plotConfig(element.dataset.filename || "experiment-levels"));
+    pibench.plots[element.id] = traces.map((t) => ({ name: t.name, points: t.x.length }));
   }
 
   /** Follow the runs still queued/running (their status badges), then refresh the summary. */
@@ -92,12 +101,14 @@
     score.textContent = value === null || value === undefined ? "no level achieved yet" : fmt(value) + " " + (summary.score.unit || "");
     document.getElementById("score-rule").textContent = summary.score ? summary.score.rule : "";
     levelsTable(summary.conditions || []);
-    levelPlot(summary, context.plot_pis);
+    levelPlot(document.getElementById("plot-levels"), summary, context.plot_pis, context.units);
     performance.mark("pibench:plots");
     document.body.dataset.plotsReady = "1";
   }
 
+  pibench.levelPlot = levelPlot;  // also drawn by the experiment report (report.js)
   document.addEventListener("DOMContentLoaded", () => {
+    if (!document.getElementById("experiment-context")) return;
     const context = JSON.parse(document.getElementById("experiment-context").textContent);
     main().then(() => window.setTimeout(() => watchRuns(context), context.poll_ms));
   });
