@@ -15,6 +15,7 @@ import yaml
 from sqlalchemy import select
 
 from app.core.config import REPO_ROOT
+from app.core.errors import Conflict
 from app.db.models import Experiment, Protocol, Robot
 from app.runtime import Runtime
 from app.services.access import Principal, system_principal
@@ -50,14 +51,18 @@ def sample_owner(runtime: Runtime) -> Principal:
 
 
 def load_sample_robot(runtime: Runtime) -> Robot:
-    """The sample REEM-C robot (uploaded once; found again on later starts)."""
+    """The sample REEM-C robot (uploaded once; found again on later starts by its name, or by its
+    files when it was renamed: the upload's 409 names it)."""
     with runtime.sessions() as session:
         robot = session.scalar(select(Robot).where(Robot.name == SAMPLE_ROBOT).order_by(Robot.id))
         if robot is not None:
             return robot
         with open(SAMPLE_DIR / "robot.yaml", "rb") as y, open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u:
-            return create_robot(session, runtime.store, runtime.settings, sample_owner(runtime),
-                                ("robot.yaml", y), ("reemc_identified.urdf", u), [], published=True)
+            try:
+                return create_robot(session, runtime.store, runtime.settings, sample_owner(runtime),
+                                    ("robot.yaml", y), ("reemc_identified.urdf", u), [], published=True)
+            except Conflict as same_files:
+                return session.get(Robot, same_files.detail["robot_id"])
 
 
 def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
