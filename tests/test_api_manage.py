@@ -10,10 +10,16 @@ One module-wide service (SQLite, embedded worker): lab A uploads REEM-C and runs
 from __future__ import annotations
 
 import pytest
-
 from auth_helpers import api_client, lab_client, make_member, make_token, token_client
 from conftest import STS_EXPERIMENT
-from test_api_fixtures import URDF, create_experiment, make_settings, upload_robot, upload_run, wait_run
+from test_api_fixtures import (
+    URDF,
+    create_experiment,
+    make_settings,
+    upload_robot,
+    upload_run,
+    wait_run,
+)
 
 TRIAL = STS_EXPERIMENT / "477_104"
 BOARD = "/api/v1/protocols/sts_chair_height/leaderboard"
@@ -22,8 +28,10 @@ CHANGED_URDF = URDF.read_bytes() + b"<!-- re-identified inertias -->\n"
 
 
 def post_robot(client, urdf: bytes = URDF.read_bytes()):
-    files = {"robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
-             "urdf": (URDF.name, urdf)}
+    files = {
+        "robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
+        "urdf": (URDF.name, urdf),
+    }
     return client.post("/api/v1/robots", files=files)
 
 
@@ -41,8 +49,9 @@ def two_levels(client, experiment_id: int) -> list[dict]:
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("manage")
-    settings = make_settings(tmp, f"sqlite:///{tmp / 'pibench.db'}", auth="tokens", workers=2,
-                             write_burst=10_000)
+    settings = make_settings(
+        tmp, f"sqlite:///{tmp / 'pibench.db'}", auth="tokens", workers=2, write_burst=10_000
+    )
     with api_client(settings) as admin:
         member = make_member(admin, "lab-a")
         a = token_client(admin, make_token(admin, member["user_id"], "write"))
@@ -51,10 +60,16 @@ def lab(tmp_path_factory):
         experiment = create_experiment(a, robot.json()["id"])
         runs = two_levels(a, experiment["id"])
         assert [r["status"] for r in runs] == ["succeeded", "succeeded"]
-        yield {"admin": admin, "a": a, "b": lab_client(admin, "lab-b"),
-               "a_read": token_client(admin, make_token(admin, member["user_id"], "read")),
-               "anon": token_client(admin, None), "robot": robot.json(), "experiment": experiment,
-               "runs": runs}
+        yield {
+            "admin": admin,
+            "a": a,
+            "b": lab_client(admin, "lab-b"),
+            "a_read": token_client(admin, make_token(admin, member["user_id"], "read")),
+            "anon": token_client(admin, None),
+            "robot": robot.json(),
+            "experiment": experiment,
+            "runs": runs,
+        }
 
 
 def test_the_same_files_again_are_409_with_the_existing_robots_link(lab):
@@ -64,7 +79,10 @@ def test_the_same_files_again_are_409_with_the_existing_robots_link(lab):
     assert again.status_code == 409, again.text
     error = again.json()["error"]
     assert (error["robot_id"], error["link"], error["api"]) == (
-        robot["id"], f"/robots/{robot['id']}", f"/api/v1/robots/{robot['id']}")
+        robot["id"],
+        f"/robots/{robot['id']}",
+        f"/api/v1/robots/{robot['id']}",
+    )
     assert f"robot {robot['id']}" in again.json()["detail"]
     names = [r["id"] for r in lab["a"].get("/api/v1/robots").json()["items"]]
     assert names.count(robot["id"]) == 1 and len(names) == 1  # nothing was stored
@@ -76,7 +94,9 @@ def test_the_same_files_again_are_409_with_the_existing_robots_link(lab):
 
 def test_changed_files_under_the_same_name_are_the_next_version(lab):
     a, robot = lab["a"], lab["robot"]
-    assert a.patch(f"/api/v1/robots/{robot['id']}", json={"name": "REEM-C lab A"}).status_code == 200
+    assert (
+        a.patch(f"/api/v1/robots/{robot['id']}", json={"name": "REEM-C lab A"}).status_code == 200
+    )
     second = post_robot(a, CHANGED_URDF)
     assert second.status_code == 201, second.text
     body = second.json()
@@ -93,20 +113,45 @@ def test_rename_and_label_are_audited_and_a_label_can_be_removed(lab):
     a, exp = lab["a"], f"/api/v1/experiments/{lab['experiment']['id']}"
     response = a.patch(exp, json={"name": "  P1 in the basement ", "label": "identified model"})
     assert response.status_code == 200, response.text
-    assert (response.json()["name"], response.json()["label"]) == ("P1 in the basement", "identified model")
+    assert (response.json()["name"], response.json()["label"]) == (
+        "P1 in the basement",
+        "identified model",
+    )
     assert a.patch(exp, json={"label": ""}).json()["label"] is None
     assert a.get(exp).json()["name"] == "P1 in the basement"
-    events = lab["admin"].get("/api/v1/admin/audit", params={"action": "experiment.update"}).json()["items"]
+    events = (
+        lab["admin"]
+        .get("/api/v1/admin/audit", params={"action": "experiment.update"})
+        .json()["items"]
+    )
     assert [e["detail"] for e in events][::-1] == [
-        {"via": "token", "name": ["test", "P1 in the basement"], "label": [None, "identified model"]},
-        {"via": "token", "label": ["identified model", None]}]
+        {
+            "via": "token",
+            "name": ["test", "P1 in the basement"],
+            "label": [None, "identified model"],
+        },
+        {"via": "token", "label": ["identified model", None]},
+    ]
 
 
-@pytest.mark.parametrize("body", [{"name": ""}, {"name": "   "}, {"name": "x" * 201},
-                                  {"name": "two\nlines"}, {"name": "bell\x07"}, {"label": "tab\there"},
-                                  {"label": "y" * 201}, {"name": 5}])
+@pytest.mark.parametrize(
+    "body",
+    [
+        {"name": ""},
+        {"name": "   "},
+        {"name": "x" * 201},
+        {"name": "two\nlines"},
+        {"name": "bell\x07"},
+        {"label": "tab\there"},
+        {"label": "y" * 201},
+        {"name": 5},
+    ],
+)
 def test_bad_names_and_labels_are_422(lab, body):
-    for path in (f"/api/v1/robots/{lab['robot']['id']}", f"/api/v1/experiments/{lab['experiment']['id']}"):
+    for path in (
+        f"/api/v1/robots/{lab['robot']['id']}",
+        f"/api/v1/experiments/{lab['experiment']['id']}",
+    ):
         response = lab["a"].patch(path, json=body)
         assert response.status_code == 422, (path, body, response.text)
         assert response.json()["detail"][0]["loc"] == ["body", next(iter(body))], response.text
@@ -114,15 +159,22 @@ def test_bad_names_and_labels_are_422(lab, body):
 
 def test_other_labs_and_read_only_tokens_cannot_manage(lab):
     robot, experiment, run = lab["robot"]["id"], lab["experiment"]["id"], lab["runs"][0]["id"]
-    writes = [("PATCH", f"/api/v1/robots/{robot}", {"json": {"name": "mine"}}),
-              ("PATCH", f"/api/v1/experiments/{experiment}", {"json": {"label": "mine"}}),
-              ("DELETE", f"/api/v1/runs/{run}", {})]
+    writes = [
+        ("PATCH", f"/api/v1/robots/{robot}", {"json": {"name": "mine"}}),
+        ("PATCH", f"/api/v1/experiments/{experiment}", {"json": {"label": "mine"}}),
+        ("DELETE", f"/api/v1/runs/{run}", {}),
+    ]
     for method, path, body in writes:
-        assert lab["b"].request(method, path, **body).status_code == 404  # unpublished: not even seen
+        assert (
+            lab["b"].request(method, path, **body).status_code == 404
+        )  # unpublished: not even seen
         assert lab["a_read"].request(method, path, **body).status_code == 403
         assert lab["anon"].request(method, path, **body).status_code == 401
     assert lab["a"].patch(f"/api/v1/robots/{robot}", json={"published": True}).status_code == 200
-    assert lab["a"].patch(f"/api/v1/experiments/{experiment}", json={"published": True}).status_code == 200
+    assert (
+        lab["a"].patch(f"/api/v1/experiments/{experiment}", json={"published": True}).status_code
+        == 200
+    )
     for method, path, body in writes:  # published: readable by lab B, still not changeable
         assert lab["b"].request(method, path, **body).status_code == 403
     assert lab["a"].get(f"/api/v1/runs/{run}").json()["retracted_at"] is None
@@ -151,7 +203,11 @@ def test_delete_retracts_the_run_out_of_summary_and_leaderboard(lab):
     assert [(c["level"], c["n_runs"]) for c in summary["conditions"]] == [(100, 1)]
     assert (board_entry()["rank"], board_entry()["score"]) == (1, 100)
 
-    assert a.delete(f"/api/v1/runs/{at_100}").json()["retract_reason"].startswith("deleted by its owner")
+    assert (
+        a.delete(f"/api/v1/runs/{at_100}")
+        .json()["retract_reason"]
+        .startswith("deleted by its owner")
+    )
     summary = a.get(summary_path).json()
     assert (summary["runs"], summary["conditions"], summary["score"]["value"]) == ({}, [], None)
     assert (board_entry()["rank"], board_entry()["score"]) == (None, None)  # unranked, still listed
@@ -159,7 +215,9 @@ def test_delete_retracts_the_run_out_of_summary_and_leaderboard(lab):
     for client in (a, admin):
         run = client.get(f"/api/v1/runs/{at_95}").json()
         assert run["retracted_at"] and run["status"] == "succeeded"
-        assert client.get(f"/api/v1/runs/{at_95}/results").json()["pis"]["sts_success"]["value"] == 1
+        assert (
+            client.get(f"/api/v1/runs/{at_95}/results").json()["pis"]["sts_success"]["value"] == 1
+        )
     events = admin.get("/api/v1/admin/audit", params={"action": "run.retract"}).json()["items"]
     assert [e["target_id"] for e in events] == [str(at_100), str(at_95)]
     assert events[1]["detail"] == {"via": "token", "reason": "chair slipped"}
@@ -176,5 +234,7 @@ def test_unscored_robots_are_listed_after_the_ranked_ones_without_a_rank(lab):
     entries = a.get(BOARD).json()["entries"]
     ranked = [(e["rank"], e["robot_id"], e["score"]) for e in entries]
     assert ranked == [(1, lab["robot"]["id"], 95), (None, version_2.json()["id"], None)]
-    assert lonely["id"] not in [e["experiment_id"] for e in entries]  # the robot's best one is shown
+    assert lonely["id"] not in [
+        e["experiment_id"] for e in entries
+    ]  # the robot's best one is shown
     assert third["id"] in [e["experiment_id"] for e in entries]

@@ -16,11 +16,11 @@ import time
 
 import httpx
 import pytest
-
-from app.web.devserver import CHROMIUM_ARGS, running_server
 from conftest import STS_EXPERIMENT
 from test_api_fixtures import URDF, create_experiment, upload_robot, upload_run
 from test_web_pages import accessibility_problems, chromium_path, new_page, shoot
+
+from app.web.devserver import CHROMIUM_ARGS, running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(300)]
 
@@ -30,12 +30,15 @@ TRIAL = STS_EXPERIMENT / "477_104"
 @pytest.fixture(scope="module")
 def site(tmp_path_factory):
     """The server, with REEM-C (version 1 and a changed version 2 without runs), an experiment
-    with one succeeded run and one without runs on version 2."""
+    with one succeeded run and one without runs on version 2.
+    """
     with running_server(tmp_path_factory.mktemp("web-manage")) as url:
         client = httpx.Client(base_url=url, timeout=120)
         robot = upload_robot(client).json()
-        files = {"robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
-                 "urdf": (URDF.name, URDF.read_bytes() + b"<!-- version 2 -->\n")}
+        files = {
+            "robot_yaml": ("robot.yaml", (STS_EXPERIMENT / "robot.yaml").read_bytes()),
+            "urdf": (URDF.name, URDF.read_bytes() + b"<!-- version 2 -->\n"),
+        }
         second = client.post("/api/v1/robots", files=files).json()
         experiment = create_experiment(client, robot["id"])
         unscored = create_experiment(client, second["id"])
@@ -45,8 +48,15 @@ def site(tmp_path_factory):
             assert time.monotonic() < deadline, "the run's jobs did not finish"
             time.sleep(0.5)
         assert client.get(f"/api/v1/runs/{run['id']}").json()["status"] == "succeeded"
-        yield {"url": url, "api": client, "robot": robot, "second": second, "experiment": experiment,
-               "unscored": unscored, "run": run}
+        yield {
+            "url": url,
+            "api": client,
+            "robot": robot,
+            "second": second,
+            "experiment": experiment,
+            "unscored": unscored,
+            "run": run,
+        }
         client.close()
 
 
@@ -67,7 +77,10 @@ def test_robot_rename_label_publish_and_versions(page, site):
     assert accessibility_problems(page) == []
     versions = page.locator("#versions tbody tr")
     assert versions.count() == 2
-    assert versions.nth(0).inner_text().startswith("1") and "(this page)" in versions.nth(0).inner_text()
+    assert (
+        versions.nth(0).inner_text().startswith("1")
+        and "(this page)" in versions.nth(0).inner_text()
+    )
     assert versions.nth(1).locator("a").get_attribute("href") == f"/robots/{second['id']}"
     page.fill("#manage-name", "REEM-C lab A")
     page.fill("#manage-label", "identified inertias")
@@ -101,12 +114,18 @@ def test_retract_and_restore_a_run(page, site):
     with page.expect_navigation():
         page.click(f"text=Restore run #{run['id']}")
     assert page.locator("#retracted").count() == 0
-    assert site["api"].get(f"/api/v1/experiments/{experiment['id']}/summary").json()["runs"] == {"succeeded": 1}
+    assert site["api"].get(f"/api/v1/experiments/{experiment['id']}/summary").json()["runs"] == {
+        "succeeded": 1
+    }
 
 
 def boxes_overlap(a: dict, b: dict) -> bool:
-    return not (a["x"] + a["width"] <= b["x"] or b["x"] + b["width"] <= a["x"]
-                or a["y"] + a["height"] <= b["y"] or b["y"] + b["height"] <= a["y"])
+    return not (
+        a["x"] + a["width"] <= b["x"]
+        or b["x"] + b["width"] <= a["x"]
+        or a["y"] + a["height"] <= b["y"]
+        or b["y"] + b["height"] <= a["y"]
+    )
 
 
 def download(page, plot: str, title: str) -> tuple[bytes, str]:
@@ -126,10 +145,16 @@ def test_run_plots_download_as_png_and_svg_and_titles_clear_the_toolbar(page, si
         toolbar = page.locator(f"#{plot} .modebar").bounding_box()
         assert title and toolbar and not boxes_overlap(title, toolbar), (plot, title, toolbar)
     svg, name = download(page, "plot-dist", "Download plot as an SVG")
-    assert svg.startswith(b"<svg") and b"Distance to the BoS" in svg and len(svg) > 20_000, svg[:200]
+    assert svg.startswith(b"<svg") and b"Distance to the BoS" in svg and len(svg) > 20_000, svg[
+        :200
+    ]
     assert name == f"run-{run['id']}-dist.svg"
     png, name = download(page, "plot-bos", "Download plot as a PNG")
-    assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 20_000 and name == f"run-{run['id']}-bos.png"
+    assert (
+        png.startswith(b"\x89PNG\r\n\x1a\n")
+        and len(png) > 20_000
+        and name == f"run-{run['id']}-bos.png"
+    )
     width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
     assert height == 2 * 440 and width > 600  # scale 2 of the drawn figure
 
@@ -139,10 +164,15 @@ def test_level_plot_axes_and_unranked_leaderboard_entries(page, site):
     page.wait_for_selector("body[data-plots-ready='1']")
     layout = page.evaluate("document.getElementById('plot-levels').layout")
     assert "reversed axis: lower is harder" in layout["xaxis"]["title"]["text"]
-    assert layout["xaxis"]["range"] == pytest.approx([110, 90])  # one level, 100 %: ± 10 %, reversed
+    assert layout["xaxis"]["range"] == pytest.approx(
+        [110, 90]
+    )  # one level, 100 %: ± 10 %, reversed
     low, high = layout["yaxis4"]["range"]  # zmp_bos_distance_min_phase2, a few cm: not ± 1 m
-    value = site["api"].get(f"/api/v1/runs/{site['run']['id']}/results").json()["pis"][
-        "zmp_bos_distance_min_phase2"]["value"]
+    value = (
+        site["api"]
+        .get(f"/api/v1/runs/{site['run']['id']}/results")
+        .json()["pis"]["zmp_bos_distance_min_phase2"]["value"]
+    )
     assert low < value < high and high - low == pytest.approx(0.2 * abs(value))
     assert "m]" in layout["yaxis4"]["title"]["text"]
     page.goto("/protocols/sts_chair_height/leaderboard")
@@ -153,8 +183,10 @@ def test_level_plot_axes_and_unranked_leaderboard_entries(page, site):
     assert f"experiment #{site['unscored']['id']}" in rows.nth(1).inner_text()
     items = rows.nth(0).locator("ul.pi-list li")
     assert items.count() >= 10 and ";" not in rows.nth(0).inner_text()
-    assert re.search(r"zmp_bos_distance_mean_phase1 = -?[\d.]+(e-?\d+)? m$",
-                     items.filter(has_text="zmp_bos_distance_mean_phase1").inner_text())
+    assert re.search(
+        r"zmp_bos_distance_mean_phase1 = -?[\d.]+(e-?\d+)? m$",
+        items.filter(has_text="zmp_bos_distance_mean_phase1").inner_text(),
+    )
     shoot(page, "leaderboard-unranked")
 
 
@@ -165,10 +197,16 @@ def test_experiment_report_is_one_printable_page(page, site):
     page.wait_for_url(re.compile(rf"/experiments/{experiment['id']}/report$"))
     page.wait_for_selector("body[data-plots-ready='1']")
     plots = page.evaluate("pibench.plots")
-    assert set(plots) == {"report-plot-levels", *(f"run-{run['id']}-plot-{k}" for k in ("bos", "dist", "am", "chair"))}
+    assert set(plots) == {
+        "report-plot-levels",
+        *(f"run-{run['id']}-plot-{k}" for k in ("bos", "dist", "am", "chair")),
+    }
     assert page.locator("#report-aggregates tbody tr").count() == 14  # every PI of the protocol
     assert page.locator(".report-pis tbody tr").count() == 14
-    assert "score" in page.inner_text("#score-h").lower() and page.inner_text("#report-score") == "100 % knee height"
+    assert (
+        "score" in page.inner_text("#score-h").lower()
+        and page.inner_text("#report-score") == "100 % knee height"
+    )
     shoot(page, "experiment-report")
     pdf = page.pdf(format="A4", print_background=True)
     assert pdf.startswith(b"%PDF-") and len(pdf) > 50_000

@@ -16,7 +16,7 @@ from app.jobs.queue import Claim, JobOutcome
 from app.jobs.runners import Runner, RunSpec
 from app.jobs.workdir import job_dir, remove_orphans
 from app.services.pi_core import materialize
-from app.services.robots import robot_file_keys, get_robot
+from app.services.robots import get_robot, robot_file_keys
 from app.services.runs import CONDITION_YAML, run_input_keys
 from app.storage.filestore import FileStore
 from pi_algorithms.errors import InputError
@@ -31,6 +31,7 @@ class Heartbeat(threading.Thread):
         self.done = threading.Event()
 
     def run(self) -> None:
+        """Heartbeat until ``done`` is set; a lost lease sets ``cancel`` and stops."""
         while not self.done.wait(self.interval):
             try:
                 alive = self.backend.heartbeat(self.claim)
@@ -42,6 +43,9 @@ class Heartbeat(threading.Thread):
 
 
 class JobExecutor:
+    """Runs one claimed job: inputs from the file store into a work folder, the PI program through
+    the runner, outputs back into the store, outcome to the backend.
+    """
     def __init__(self, sessions: sessionmaker, store: FileStore, settings: Settings,
                  runner: Runner) -> None:
         self.sessions, self.store, self.settings, self.runner = sessions, store, settings, runner

@@ -1,5 +1,6 @@
 """The worker loop: sweep expired leases (and orphaned job dirs) now and then, claim a job,
-execute it, repeat."""
+execute it, repeat.
+"""
 
 from __future__ import annotations
 
@@ -21,6 +22,9 @@ def worker_name(suffix: str = "") -> str:
 
 
 class Worker:
+    """Claims jobs from the backend and executes them, sweeping expired leases and orphaned work
+    folders now and then.
+    """
     def __init__(self, backend: JobBackend, executor: JobExecutor, worker_id: str,
                  poll_seconds: float, sweep_seconds: float) -> None:
         self.backend, self.executor, self.worker_id = backend, executor, worker_id
@@ -36,6 +40,9 @@ class Worker:
         return True
 
     def run(self, stop: threading.Event) -> None:
+        """Work until ``stop`` is set: claim and execute jobs, wait for new ones when none is
+        queued.
+        """
         last_sweep = float("-inf")
         while not stop.is_set():
             try:

@@ -60,10 +60,29 @@ def results_csv(rows: Iterable[dict], condition_units: dict[str, str] | None = N
     body = []
     for row in rows:
         doc = row["value"]
-        body.append([row["run_id"], *((row["condition"] or {}).get(k) for k in keys), row["program"],
-                     row["pi"], doc.get("type"), doc.get("unit"), doc.get("value", doc.get("values"))])
-    return _write(["run_id", *(header(k, units.get(k)) for k in keys), "program", "pi", "type", "unit",
-                   "value"], body)
+        body.append(
+            [
+                row["run_id"],
+                *((row["condition"] or {}).get(k) for k in keys),
+                row["program"],
+                row["pi"],
+                doc.get("type"),
+                doc.get("unit"),
+                doc.get("value", doc.get("values")),
+            ]
+        )
+    return _write(
+        [
+            "run_id",
+            *(header(k, units.get(k)) for k in keys),
+            "program",
+            "pi",
+            "type",
+            "unit",
+            "value",
+        ],
+        body,
+    )
 
 
 def _columns(doc: dict, name: str) -> dict[str, object]:
@@ -73,13 +92,16 @@ def _columns(doc: dict, name: str) -> dict[str, object]:
     if doc.get("type") == "vector":
         values = doc.get("value") or []
         labels = doc.get("label") or [str(i) for i in range(len(values))]
-        return {header(f"{name}[{label}]", doc.get("unit")): v for label, v in zip(labels, values)}
+        unit = doc.get("unit")
+        pairs = zip(labels, values, strict=False)
+        return {header(f"{name}[{label}]", unit): v for label, v in pairs}
     return {}
 
 
 def results_table_csv(rows: Iterable[dict], condition_units: dict[str, str] | None = None) -> str:
     """The table layout: ``run_id, <condition keys [unit]>, <PI [unit]>...``, one row per run
-    (PIs of every program, the first program's value where two wrote the same name)."""
+    (PIs of every program, the first program's value where two wrote the same name).
+    """
     rows = list(rows)
     keys, units = _condition_keys(rows), condition_units or {}
     runs: dict[int, dict] = {}
@@ -88,6 +110,12 @@ def results_table_csv(rows: Iterable[dict], condition_units: dict[str, str] | No
         for column, value in _columns(row["value"], row["pi"]).items():
             entry["values"].setdefault(column, value)
     columns = sorted({c for entry in runs.values() for c in entry["values"]})
-    body = [[run_id, *(entry["condition"].get(k) for k in keys), *(entry["values"].get(c) for c in columns)]
-            for run_id, entry in runs.items()]
+    body = [
+        [
+            run_id,
+            *(entry["condition"].get(k) for k in keys),
+            *(entry["values"].get(c) for c in columns),
+        ]
+        for run_id, entry in runs.items()
+    ]
     return _write(["run_id", *(header(k, units.get(k)) for k in keys), *columns], body)

@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 import orjson
-
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
@@ -29,7 +28,9 @@ METRICS_CSV = "metrics.csv"
 
 def precedence(session: Session, run: Run) -> list[str]:
     """The run's programs, most authoritative first."""
-    protocol_id = session.scalar(select(Experiment.protocol_id).where(Experiment.id == run.experiment_id))
+    protocol_id = session.scalar(
+        select(Experiment.protocol_id).where(Experiment.id == run.experiment_id)
+    )
     preferred = session.get(Protocol, protocol_id).pi_programs
     return [*preferred, *(j.pi_program for j in run.jobs if j.pi_program not in preferred)]
 
@@ -51,7 +52,9 @@ def _by_program(session: Session, run_ids: list[int]) -> dict[int, dict[str, dic
     return out
 
 
-def run_results(session: Session, run_id: int) -> tuple[dict[str, dict], dict[str, dict[str, dict]]]:
+def run_results(
+    session: Session, run_id: int
+) -> tuple[dict[str, dict], dict[str, dict[str, dict]]]:
     """``(merged PI values, values by program)`` of a run (EUROBENCH documents, type kept)."""
     run = get_run(session, run_id)
     by_program = _by_program(session, [run_id])[run_id]
@@ -77,16 +80,21 @@ def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
 def condition_units(session: Session, experiment_id: int) -> dict[str, str]:
     """The units of the controlled variables of the experiment's protocol, by name."""
     protocol = session.get(Protocol, get_experiment(session, experiment_id).protocol_id)
-    return {v["name"]: v.get("unit", "") for v in protocol.definition.get("controlled_variables", [])}
+    variables = protocol.definition.get("controlled_variables", [])
+    return {v["name"]: v.get("unit", "") for v in variables}
 
 
 def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
+    """The results table rows (one per PI value) of run ``run_id``."""
     return _rows(session, [get_run(session, run_id)])
 
 
 def experiment_rows(session: Session, experiment_id: int) -> list[dict[str, Any]]:
+    """The results table rows of every run of experiment ``experiment_id``."""
     get_experiment(session, experiment_id)
-    return _rows(session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id))))
+    return _rows(
+        session, list(session.scalars(select(Run).where(Run.experiment_id == experiment_id)))
+    )
 
 
 def run_file(session: Session, run_id: int, name: str) -> RunFile:
@@ -108,12 +116,15 @@ def metrics_file(session: Session, run_id: int) -> StoredFile:
         return run_file(session, run_id, METRICS_CSV).file
     except NotFound:
         get_run(session, run_id)
-        raise NotFound(f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id) from None
+        raise NotFound(
+            f"run {run_id} has no per-frame metrics table (yet)", run_id=run_id
+        ) from None
 
 
 def metrics_json(path: Path, run_id: int) -> bytes:
     """``metrics.csv`` as columnar JSON ``{"run_id", "frames", "columns": {name: [...]}}``; NaN and
-    infinities become null. Values are the CSV's floats."""
+    infinities become null. Values are the CSV's floats.
+    """
     frame = read_metrics_csv(path)  # an InputError names a bad row and column
     columns = {name: np.ascontiguousarray(frame[name].to_numpy(dtype=float)) for name in frame}
     return orjson.dumps({"run_id": run_id, "frames": len(frame), "columns": columns},

@@ -47,7 +47,8 @@ def _power(symbol: str, power: Fraction) -> str:
 @lru_cache(maxsize=256)
 def pretty_unit(unit: str | None) -> str:
     """``"m*s^-1/2"`` -> ``"m/√s"``, ``"1/s*s"`` -> ``"1"``, ``"N*m"`` -> ``"N·m"``,
-    ``"rad*s^-1/2"`` -> ``"rad/√s"``, ``"s^-1/2"`` -> ``"1/√s"``; others unchanged ('' for None)."""
+    ``"rad*s^-1/2"`` -> ``"rad/√s"``, ``"s^-1/2"`` -> ``"1/√s"``; others unchanged ('' for None).
+    """
     if not unit:
         return ""
     powers = exponents(unit.strip())

@@ -25,7 +25,8 @@ def on_loopback(request: Request) -> bool:
 
 def page_principal(request: Request) -> Principal:
     """The page's viewer. In local mode a browser on a loopback address without a session gets
-    one of the local admin (the single user); ``public_read`` off: anonymous viewers get 401."""
+    one of the local admin (the single user); ``public_read`` off: anonymous viewers get 401.
+    """
     principal = current_principal(request)
     runtime = request.app.state.runtime
     if (principal.via == "anonymous" and runtime.settings.auth_mode == "local"
@@ -41,6 +42,9 @@ def page_principal(request: Request) -> Principal:
 
 
 def set_session_cookie(request: Request, response: Response, cookie: str) -> None:
+    """Set the session cookie on ``response``: HttpOnly, SameSite=Lax, Secure over HTTPS, for
+    ``session_hours``.
+    """
     hours = request.app.state.runtime.settings.session_hours
     response.set_cookie(SESSION_COOKIE, cookie, max_age=int(hours * 3600), httponly=True,
                         samesite="lax", secure=request.url.scheme == "https", path="/")

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import codecs
 import re
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -24,19 +24,23 @@ if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do
 
 @dataclass(frozen=True)
 class Table:
-    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column ``columns[j]``."""
+    """A numeric CSV table: ``values[i, j]`` is row ``i`` (line ``i + 2``) of column
+    ``columns[j]``.
+    """
 
     path: Path
     columns: list[str]
     values: np.ndarray
 
     def index(self, name: str) -> int:
+        """Column index of ``name``; ``InputError`` naming the file and column if it is missing."""
         try:
             return self.columns.index(name)
         except ValueError:
             raise InputError("missing column", file=self.path, column=name) from None
 
     def column(self, name: str) -> np.ndarray:
+        """Values of the column ``name``, (N,)."""
         return self.values[:, self.index(name)]
 
     def select(self, names: list[str]) -> np.ndarray:
@@ -45,6 +49,7 @@ class Table:
 
     @property
     def time(self) -> np.ndarray:
+        """The ``time`` column, s."""
         return self.column("time")
 
     def rows(self, keep: np.ndarray) -> "Table":
@@ -110,8 +115,9 @@ def _read_table(path: Path, required) -> Table:
 
 
 def file_separator(path: Path) -> str:
-    """The separator of the CSV file ``path`` (``detect_separator`` of its header line); ``InputError``
-    for a missing file or an empty header."""
+    """The separator of the CSV file ``path`` (``detect_separator`` of its header line);
+    ``InputError`` for a missing file or an empty header.
+    """
     if not path.is_file():
         raise InputError("file not found", file=path)
     with path.open(encoding="utf-8-sig") as handle:
@@ -125,16 +131,21 @@ _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-
 
 
 def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
-    """Columns and values when every cell is a finite number (pandas' C parser, ~8x faster than
-    the text path); None otherwise."""
-    import pandas as pd
-
-    try:
-        frame = pd.read_csv(path, sep=sep, dtype=float, **_CSV_OPTIONS)
-    except ValueError:  # a non-numeric cell or a malformed row (ParserError is a ValueError)
+    """Columns and values when every cell is a finite number (numpy's C parser, correctly rounded,
+    no pandas import); None otherwise (an empty, non-numeric or non-finite cell, a row of another
+    length, no data rows).
+    """
+    with path.open(encoding="utf-8-sig") as handle:
+        columns = [c.strip() for c in handle.readline().rstrip("\r\n").split(sep)]
+        try:
+            with warnings.catch_warnings():  # "input contained no data": reported below
+                warnings.simplefilter("ignore", UserWarning)
+                values = np.loadtxt(handle, delimiter=sep, dtype=np.float64, comments=None, ndmin=2)
+        except ValueError:  # a non-numeric cell or a malformed row
+            return None
+    if values.shape[0] == 0 or values.shape[1] != len(columns) or not np.isfinite(values).all():
         return None
-    values = frame.to_numpy()
-    return ([c.strip() for c in frame.columns], values) if np.isfinite(values).all() else None
+    return columns, values
 
 
 def parse_text(path: Path, sep: str) -> pd.DataFrame:
@@ -151,7 +162,8 @@ def parse_text(path: Path, sep: str) -> pd.DataFrame:
 
 def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
     """Parse all cells of the text table ``frame`` (columns named ``columns``) as floats; report the
-    first non-numeric or non-finite cell (its line: row index + 2)."""
+    first non-numeric or non-finite cell (its line: row index + 2).
+    """
     import pandas as pd
 
     values = frame.apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)

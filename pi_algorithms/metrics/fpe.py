@@ -37,7 +37,8 @@ def foot_placement_estimator(com: np.ndarray, com_vel: np.ndarray, ang_mom_com: 
         ang_mom_com: (N, 3) angular momentum about the CoM H_C, world axes, kg·m²/s.
         inertia_com: (N, 3, 3) composite inertia about the CoM J_C, world axes, kg·m²
             (Pinocchio ``ccrba``: ``data.Ig`` angular block). May be singular (e.g. 0).
-        mass: m, kg.  gravity_norm: g, m/s².
+        mass: m, kg.
+        gravity_norm: g, m/s².
         ground_height: z of the ground, scalar or (N,), m.
         tol: bracket width on φ at which the bisection stops, rad (|φ − φ*| ≤ tol/2).
 
@@ -76,7 +77,9 @@ def step_direction(com_vel: np.ndarray, ang_mom_com: np.ndarray, mass: float,
     H_G = H_C + (0, 0, h) × m ċ is the angular momentum about the CoM ground projection.
 
     Args:
-        com_vel: (N, 3) CoM velocity, m/s.  ang_mom_com: (N, 3) H_C, kg·m²/s.  mass: kg.
+        com_vel: (N, 3) CoM velocity, world, m/s.
+        ang_mom_com: (N, 3) angular momentum about the CoM H_C, world axes, kg·m²/s.
+        mass: total mass m, kg.
         com_height: (N,) CoM height above the ground h, m.
 
     Returns:
@@ -96,14 +99,18 @@ def fpe_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
     """Millard's constraint f(φ) (eq. 45), an energy (J); the arguments broadcast."""
     c, s = np.cos(phi), np.sin(phi)
     momentum = c * c * j_n * omega_n + c * h * mass * (s * v_k + c * v_u)
-    return momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * c * gravity_norm * h * mass
+    return (
+        momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * c * gravity_norm * h * mass
+    )
 
 
 def _reduced_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
     """f(φ)/cos φ, finite and strictly negative at φ = π/2."""
     c, s = np.cos(phi), np.sin(phi)
     momentum = c * j_n * omega_n + h * mass * (s * v_k + c * v_u)
-    return c * momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * gravity_norm * h * mass
+    return (
+        c * momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * gravity_norm * h * mass
+    )
 
 
 def _bisect(j_n, omega_n, v_u, v_k, h, mass, gravity_norm, tol):

@@ -1,3 +1,5 @@
+"""``/api/v1/runs``: one run, its PI results and its per-frame metrics table."""
+
 from __future__ import annotations
 
 from typing import Annotated, Literal
@@ -65,13 +67,18 @@ async def read_metrics(run_id: int, runtime: RuntimeDep, principal: ReaderDep,
                        format: Literal["json", "csv", "parquet"] = "json"):
     """The per-frame metrics table (SI units, see pi_algorithms.outputs.metrics_table): the stored
     CSV, columnar JSON ``{run_id, frames, columns: {name: [values]}}`` (NaN as null) or Parquet
-    (float64 columns, the CSV's values); JSON and Parquet are cached."""
+    (float64 columns, the CSV's values); JSON and Parquet are cached.
+    """
     if format == "csv":
         stored = await run_in_threadpool(_metrics_file, runtime, principal, run_id)
         return FileResponse(runtime.store.path(stored.storage_key), media_type="text/csv")
     if format == "parquet":
-        return await _view(runtime, principal, "metrics.parquet", run_id, PARQUET, runtime.metrics_views)
-    return await _view(runtime, principal, "metrics", run_id, "application/json", runtime.metrics_views)
+        return await _view(
+            runtime, principal, "metrics.parquet", run_id, PARQUET, runtime.metrics_views
+        )
+    return await _view(
+        runtime, principal, "metrics", run_id, "application/json", runtime.metrics_views
+    )
 
 
 def _metrics_file(runtime: Runtime, principal: Principal, run_id: int):
@@ -81,7 +88,9 @@ def _metrics_file(runtime: Runtime, principal: Principal, run_id: int):
 
 
 @router.get("/{run_id}/files/{name}")
-def read_file(run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, principal: ReaderDep):
+def read_file(
+    run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, principal: ReaderDep
+):
     """An input file of the run, or a file its PI programs wrote."""
     readable_run(session, principal, run_id)
     link = service.run_file(session, run_id, name)
@@ -93,7 +102,8 @@ def read_file(run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, 
 def retract(run_id: int, body: RetractIn, session: SessionDep, runtime: RuntimeDep,
             principal: WriterDep):
     """Retract a run of the caller's lab (any run for an admin): it stays stored and readable,
-    marked, and leaves its experiment's summary and the leaderboards."""
+    marked, and leaves its experiment's summary and the leaderboards.
+    """
     run = moderation.retract_run(session, principal, run_id, body.reason)
     return _changed(runtime, run)
 
@@ -101,9 +111,10 @@ def retract(run_id: int, body: RetractIn, session: SessionDep, runtime: RuntimeD
 @router.delete("/{run_id}", response_model=RunOut)
 def delete_run(run_id: int, session: SessionDep, runtime: RuntimeDep, principal: WriterDep,
                reason: Annotated[str | None, Query(min_length=1, max_length=1000,
-                                                   description="why (kept in the audit log)")] = None):
+                                                   description="why (in the audit log)")] = None):
     """Retract the run (as ``POST /runs/{id}/retract``): nothing stored is deleted; the run stays
-    readable, marked retracted, and leaves summaries and leaderboards. Undo: ``/restore``."""
+    readable, marked retracted, and leaves summaries and leaderboards. Undo: ``/restore``.
+    """
     run = moderation.retract_run(session, principal, run_id, reason or NO_REASON)
     return _changed(runtime, run)
 
