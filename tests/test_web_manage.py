@@ -73,7 +73,8 @@ def page(site):
 
 def test_robot_rename_label_publish_and_versions(page, site):
     robot, second = site["robot"], site["second"]
-    page.goto(f"/robots/{robot['id']}")
+    # not waiting for the load event: the kinematic tree image takes ~20 s under heavy load
+    page.goto(f"/robots/{robot['id']}", wait_until="domcontentloaded")
     assert accessibility_problems(page) == []
     versions = page.locator("#versions tbody tr")
     assert versions.count() == 2
@@ -84,11 +85,11 @@ def test_robot_rename_label_publish_and_versions(page, site):
     assert versions.nth(1).locator("a").get_attribute("href") == f"/robots/{second['id']}"
     page.fill("#manage-name", "REEM-C lab A")
     page.fill("#manage-label", "identified inertias")
-    with page.expect_navigation():
+    with page.expect_navigation(wait_until="domcontentloaded"):
         page.click("text=Save name and label")
     assert page.inner_text("h1").startswith("Robot REEM-C lab A")
     assert page.inner_text("#robot-label") == "identified inertias"
-    with page.expect_navigation():
+    with page.expect_navigation(wait_until="domcontentloaded"):
         page.click("text=Publish robot")
     assert page.inner_text("#publication") == "published"
     assert site["api"].get(f"/api/v1/robots/{robot['id']}").json()["published"] is True
