@@ -11,6 +11,7 @@ from test_protocol_summary import sts_runs
 
 from pi_algorithms.protocol import load_protocol, summarize_experiment
 from pi_algorithms.protocol.ranking import rank_scores
+from pi_algorithms.protocol.report import summary_table
 from pi_algorithms.protocol.statistics import (
     CONFIDENCE,
     RESAMPLES,
@@ -115,6 +116,10 @@ def test_summary_gives_sd_and_intervals_of_every_aggregate():
     )
     assert summary["score"]["value"] == 115.0
     assert summary["score"]["statistics"] == {"n": 1, "mean": None, "sd": None, "ci": None}  # "n=1"
+    table = summary_table(summary)  # summary.csv of `pibench protocol`: interval bounds as columns
+    assert table.loc[0, "chair_max_load_mean_ci_low"] == load["ci"]["mean"][0]
+    assert table.loc[0, "chair_max_load_sd"] == load["sd"]
+    assert np.isnan(table.loc[1, "sts_duration_mean_ci_high"])  # n=1
 
 
 def test_score_resamples_follow_the_scoring_rule():

@@ -102,37 +102,28 @@ def _scalar(pis: dict[str, dict], name: str) -> float | None:
     return _finite(pi.get("value")) if pi.get("type") == "scalar" else None
 
 
+#: events read from a scalar PI of the run: align name -> (PI name, what it is)
+PI_EVENTS = {"seat_off": ("sts_seat_off_time", "seat-off time"),
+             "motion_start": ("sts_motion_start", "motion start")}
+
+
 def alignment_event(
     align: str, run_id: int, pis: dict[str, dict], condition: dict, first_frame: float
 ) -> dict:
     """``{"name", "time" (s, the run's clock), "source"}`` of the run's event; 422 when the run
     has no such event (naming the run and what is missing).
     """
-    seat_off = _scalar(pis, "sts_seat_off_time")
     push = _finite(condition.get("push_time")) if isinstance(condition, dict) else None
     if align == "auto":
+        seat_off = _scalar(pis, PI_EVENTS["seat_off"][0])
         align = "seat_off" if seat_off is not None else "push" if push is not None else "start"
-    if align == "seat_off":
-        if seat_off is None:
-            raise Invalid(
-                f"run {run_id} has no seat-off time (PI sts_seat_off_time): align it by "
-                f"another event, e.g. align=auto",
-                key="align",
-                field="align",
-                run_id=run_id,
-            )
-        return {"name": align, "time": seat_off, "source": "PI sts_seat_off_time"}
-    if align == "motion_start":
-        start = _scalar(pis, "sts_motion_start")
-        if start is None:
-            raise Invalid(
-                f"run {run_id} has no motion start (PI sts_motion_start): align it by "
-                f"another event, e.g. align=auto",
-                key="align",
-                field="align",
-                run_id=run_id,
-            )
-        return {"name": align, "time": start, "source": "PI sts_motion_start"}
+    if align in PI_EVENTS:
+        name, what = PI_EVENTS[align]
+        time = _scalar(pis, name)
+        if time is None:
+            raise Invalid(f"run {run_id} has no {what} (PI {name}): align it by another event, "
+                          f"e.g. align=auto", key="align", field="align", run_id=run_id)
+        return {"name": align, "time": time, "source": f"PI {name}"}
     if align == "push" and push is not None:
         return {"name": align, "time": push, "source": "condition push_time"}
     return {

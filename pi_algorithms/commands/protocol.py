@@ -71,7 +71,20 @@ def main(args: argparse.Namespace) -> int:
         score = summary["score"]
         groups = "".join(f"\n  {g['group']}: {g['value']}" for g in score["groups"])
         print(f"{protocol.id}: {len(runs)} runs, {len(summary['conditions'])} conditions, "
-              f"score {score['value']} {score['unit']}{groups}\nresults in {Path(args.out_dir)}")
+              f"score {score['value']} {score['unit']} ({score_interval(summary)}){groups}\n"
+              f"results in {Path(args.out_dir)}")
         return 0
 
     return report_input_errors(work)
+
+
+def score_interval(summary: dict) -> str:
+    """The score's bootstrap interval as text: "95 % interval [100, 110], 3 runs per level" or
+    "n=1: no interval" (``summarize_experiment``'s ``score.statistics``).
+    """
+    stats, method = summary["score"]["statistics"], summary["statistics"]
+    if stats["ci"] is None:
+        return f"n={stats['n']}: no interval"
+    low, high = ("no level" if b is None else f"{b:g}" for b in stats["ci"])
+    return (f"{method['confidence']:.0%} interval [{low}, {high}], {method['method']}, "
+            f">= {stats['n']} runs per level")

@@ -37,7 +37,9 @@ def _float_or_nan(value) -> float:
 
 
 def summary_table(summary: dict) -> pd.DataFrame:
-    """One row per condition of a ``summarize_experiment`` result (scalar aggregates only)."""
+    """One row per condition of a ``summarize_experiment`` result (scalar aggregates only; the
+    bootstrap interval of an aggregate as ``<pi>_<operator>_ci_low`` / ``_ci_high``).
+    """
     rows = []
     for c in summary["conditions"]:
         row = {
@@ -48,8 +50,11 @@ def summary_table(summary: dict) -> pd.DataFrame:
         }
         for pi, entry in c["pis"].items():
             for op, value in entry.items():
-                if op not in ("n", "unit") and not isinstance(value, list):
+                if op not in ("n", "unit", "ci") and not isinstance(value, list):
                     row[f"{pi}_{op}"] = _float_or_nan(value)
+            for op, bounds in (entry.get("ci") or {}).items():  # bootstrap intervals (n >= 2)
+                if not isinstance(bounds[0], list):
+                    row[f"{pi}_{op}_ci_low"], row[f"{pi}_{op}_ci_high"] = map(_float_or_nan, bounds)
         rows.append(row)
     return pd.DataFrame(rows)
 

@@ -1,6 +1,7 @@
 /*
  * Experiment summary: the protocol score, the levels walked, and the protocol's main PIs
- * (inter-run mean ± std per level) against the difficulty level, from
+ * (inter-run mean per level, error bars: its 95 % bootstrap interval across the repetitions,
+ * none with one run) against the difficulty level, from
  * GET /api/v1/experiments/{id}/summary (pi_algorithms.protocol.summarize_experiment's document).
  * Runs still queued or running are polled; the summary is refreshed when they are done.
  */
@@ -35,6 +36,14 @@
     }
   }
 
+  /** Asymmetric error bars from each level's interval of the mean (0 where n = 1: no interval). */
+  function intervalBars(aggregates) {
+    const ci = aggregates.map((a) => (a.ci && a.ci.mean && a.ci.mean[0] !== null && a.ci.mean[1] !== null
+      ? a.ci.mean : [a.mean, a.mean]));
+    return { type: "data", symmetric: false, visible: true,
+      array: aggregates.map((a, k) => ci[k][1] - a.mean), arrayminus: aggregates.map((a, k) => a.mean - ci[k][0]) };
+  }
+
   function levelPlot(summary, names) {
     const element = document.getElementById("plot-levels");
     const conditions = summary.conditions || [];
@@ -52,11 +61,11 @@
         type: "scatter", mode: "lines+markers", name: name, xaxis: "x", yaxis: i ? "y" + (i + 1) : "y",
         x: rows.map((c) => c.level), y: rows.map((c) => c.pis[name].mean),
         line: { color: pibench.COLOURS[i % pibench.COLOURS.length] }, marker: { size: 8 },
-        error_y: { type: "data", array: rows.map((c) => c.pis[name].std || 0), visible: true },
+        error_y: intervalBars(rows.map((c) => c.pis[name])),
       };
     });
     const layout = {
-      title: { text: "Main PIs against " + summary.difficulty.variable }, showlegend: false, height: 170 * shown.length + 80,
+      title: { text: "Main PIs against " + summary.difficulty.variable + " (mean; bars: 95 % interval, n ≥ 2)" }, showlegend: false, height: 170 * shown.length + 80,
       grid: { rows: shown.length, columns: 1, pattern: "coupled" }, margin: { l: 84, r: 20, t: 40, b: 64 },
     };
     shown.forEach((name, i) => {
