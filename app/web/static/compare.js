@@ -40,7 +40,8 @@
       swatch.style.background = colour(i);
       const link = document.createElement("a");
       link.href = "/runs/" + run.run_id;
-      link.textContent = "Run #" + run.run_id + (run.run_id === data.reference_run_id ? " (reference)" : "");
+      link.textContent = "Run #" + run.run_id + (run.run_id === data.reference_run_id ? " (reference)" : "") +
+        (run.retracted ? " (retracted)" : "");
       first.append(swatch, link);
       cell(tr, run.robot_name);
       cell(tr, run.experiment_name);
