@@ -37,7 +37,7 @@ _QHULL_OPTIONS = ("Qx Qt", "Qx Qt Q12", "QJ")
 #: (smaller: the section points are far out and the hull ill-conditioned)
 _SECTION_MIN_HEIGHT = 1e-3
 #: a frame's cone is that of its contact corners, in the frame of its first contact, rounded to this
-#: (m) (``_canonical_key``); frames with the same rounded geometry share one hull
+#: (m) (``canonical_keys``); frames with the same rounded geometry share one hull
 GEOMETRY_RESOLUTION = 1e-3
 #: ... and of its contacts' rotations (friction pyramids, normals) there, rotation vectors rounded
 #: to this (rad); together they change an inside margin by at most ``rounding_bound`` (~0.55 % of
@@ -102,6 +102,16 @@ def wrench_transform(rotation: np.ndarray, origin: np.ndarray, point: np.ndarray
     return rot @ shift
 
 
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of (..., 3) arrays, the same arithmetic (bit for bit) without its axis handling,
+    which costs ~10 µs a call: this runs once per frame and contact.
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def frames_from_normals(normals: np.ndarray) -> np.ndarray:
     """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent
     basis.
@@ -109,9 +119,9 @@ def frames_from_normals(normals: np.ndarray) -> np.ndarray:
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    t1 = np.cross(n, helper)
+    t1 = cross(n, helper)
     t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return np.stack([t1, np.cross(n, t1), n], axis=-1)
+    return np.stack([t1, cross(n, t1), n], axis=-1)
 
 
 def polygon_normals(corners: np.ndarray) -> np.ndarray:
@@ -264,7 +274,7 @@ def _faces_through_origin(rays: np.ndarray) -> np.ndarray:
 
 
 def _unique_rows(A: np.ndarray) -> np.ndarray:
-    keys = np.round(A / _FACE_TOL ** 0.5, 0)
+    keys = np.round(A / _FACE_TOL**0.5, 0)
     _, index = np.unique(keys, axis=0, return_index=True)
     return A[np.sort(index)]
 
@@ -337,51 +347,83 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
     return ConeMargin(margin=margin, potential=potential, inside=inside)
 
 
-def contact_frame(contact: Contact) -> np.ndarray:
-    """A rotation fixed to the contact's corners: z = its normal, x along its first edge (a point
-    contact: its own rotation).
+def contact_frames(corners: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Rotations (m, 3, 3) fixed to contacts of corners (m, k, 3) and rotations (m, 3, 3): z = the
+    normal, x along the first edge (a point contact, k = 1: its own rotation).
     """
-    if len(contact.corners) < 2:
-        return contact.rotation
-    n = contact.rotation[:, 2]
-    x = contact.corners[1] - contact.corners[0]
-    x = x - (x @ n) * n
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(n, x), n])
+    if corners.shape[1] < 2:
+        return rotation
+    n = rotation[:, :, 2]
+    x = corners[:, 1] - corners[:, 0]
+    x = x - np.sum(x * n, axis=1, keepdims=True) * n
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    return np.stack([x, cross(n, x), n], axis=-1)
 
 
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Rotation vector (3,) rad (axis times angle) of a rotation matrix (3, 3)."""
-    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+def rotation_vectors(rotation: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3) rad (axis times angle) of rotation matrices (..., 3, 3)."""
+    R = np.asarray(rotation, dtype=float)
+    cos = np.clip((R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1.0) / 2.0, -1.0, 1.0)
     angle = np.arccos(cos)
-    if angle > np.pi - 1e-3:  # the axis formula below loses precision near a half turn
+    skew_part = np.stack(
+        [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]],
+        axis=-1,
+    )
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(angle < 1e-8, 0.5, angle / (2.0 * np.sin(angle)))
+    vectors = skew_part * scale[..., None]
+    half_turn = angle > np.pi - 1e-3  # the axis formula above loses precision near a half turn
+    if half_turn.any():
         from scipy.spatial.transform import Rotation
 
-        return Rotation.from_matrix(rotation).as_rotvec()
-    skew_part = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                          rotation[1, 0] - rotation[0, 1]])
-    return skew_part * (0.5 if angle < 1e-8 else angle / (2.0 * np.sin(angle)))
+        vectors[half_turn] = Rotation.from_matrix(R[half_turn]).as_rotvec()
+    return vectors
 
 
-def _canonical_key(contacts: list[Contact], centre: np.ndarray, frame: np.ndarray) -> tuple:
-    """Key of the contacts' geometry in the frame (``centre``, world_R ``frame``): per contact its
-    corners there in units of GEOMETRY_RESOLUTION and its rotation vector in units of
-    ORIENTATION_RESOLUTION (rounded integers), its friction.
+def canonical_keys(
+    contacts_per_frame: list[list[Contact]],
+) -> tuple[np.ndarray, np.ndarray, list[tuple | None]]:
+    """Per frame: the centroid (3,) of all contact corners (NaN without contact), the rotation
+    ``contact_frames`` of its first contact (identity without), and the key of its contacts'
+    geometry in that frame (None without contact): per contact its corners there in units of
+    GEOMETRY_RESOLUTION and its rotation vector in units of ORIENTATION_RESOLUTION (rounded
+    integers), its friction. Frames with the same contact layout are done at once.
     """
-    return tuple(
-        (
-            np.round((c.corners - centre) @ frame / GEOMETRY_RESOLUTION).astype(np.int64).tobytes(),
-            np.round(rotation_vector(frame.T @ c.rotation) / ORIENTATION_RESOLUTION)
-            .astype(np.int64)
-            .tobytes(),
-            c.friction,
+    n = len(contacts_per_frame)
+    centres = np.full((n, 3), np.nan)
+    frames = np.tile(np.eye(3), (n, 1, 1))
+    keys: list[tuple | None] = [None] * n
+    layouts: dict[tuple, list[int]] = {}
+    for k, contacts in enumerate(contacts_per_frame):
+        if contacts:
+            layouts.setdefault(tuple((len(c.corners), c.friction) for c in contacts), []).append(k)
+    for layout, members in layouts.items():
+        corners = np.stack([np.vstack([c.corners for c in contacts_per_frame[k]]) for k in members])
+        rotations = np.stack(
+            [np.stack([c.rotation for c in contacts_per_frame[k]]) for k in members]
         )
-        for c in contacts
-    )
+        centre = corners.mean(axis=1)
+        frame = contact_frames(corners[:, : layout[0][0]], rotations[:, 0])
+        local = np.round(
+            np.einsum("mkj,mji->mki", corners - centre[:, None], frame) / GEOMETRY_RESOLUTION
+        )
+        turn = np.round(
+            rotation_vectors(np.einsum("mji,mcjk->mcik", frame, rotations)) / ORIENTATION_RESOLUTION
+        )
+        local, turn = local.astype(np.int64), turn.astype(np.int64)
+        bounds = np.cumsum([0, *(count for count, _ in layout)])
+        for row, k in enumerate(members):
+            keys[k] = tuple(
+                (local[row, bounds[j] : bounds[j + 1]].tobytes(), turn[row, j].tobytes(), friction)
+                for j, (_, friction) in enumerate(layout)
+            )
+        centres[members] = centre
+        frames[members] = frame
+    return centres, frames, keys
 
 
 def canonical_contacts(key: tuple) -> list[Contact]:
-    """The contacts a ``_canonical_key`` stands for: the rounded corners and rotation vectors; a
+    """The contacts a ``canonical_keys`` stands for: the rounded corners and rotation vectors; a
     function of the key alone, so a frame's cone does not depend on which other frames share it.
     """
     from scipy.spatial.transform import Rotation
@@ -436,8 +478,9 @@ def point_force_wrench(force, point) -> np.ndarray:
     return np.hstack([f, np.cross(np.asarray(point, dtype=float), f)])
 
 
-def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81),
-                       external_wrench=None) -> ConeMargin:
+def margin_over_frames(
+    mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81), external_wrench=None
+) -> ConeMargin:
     """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be
     empty).
 
@@ -446,7 +489,7 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     e.g. a push or a payload at the hands (``point_force_wrench``); None: no external wrench. The
     wrench of frame k is taken at the centroid of
     its contact corners. Cones are computed in the frame of the first contact placed at that
-    centroid, from the canonical geometry of ``_canonical_key`` (corners to GEOMETRY_RESOLUTION,
+    centroid, from the canonical geometry of ``canonical_keys`` (corners to GEOMETRY_RESOLUTION,
     rotations to ORIENTATION_RESOLUTION): frames with the same key share one convex hull, and a
     frame's margin depends on its own geometry only (``rounding_bound`` bounds the change). A frame
     is ``inside`` when its margin exceeds ``-BOUNDARY_TOLERANCE`` F_n (F_n: the contact force along
@@ -456,15 +499,11 @@ def margin_over_frames(mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0,
     """
     com = np.asarray(com, dtype=float)
     n = len(com)
-    centres = np.full((n, 3), np.nan)
-    frames = np.tile(np.eye(3), (n, 1, 1))
+    centres, frames, keys = canonical_keys(contacts_per_frame)
     groups: dict[tuple, list[int]] = {}
-    for k, contacts in enumerate(contacts_per_frame):
-        if not contacts:
-            continue
-        centres[k] = np.vstack([c.corners for c in contacts]).mean(axis=0)
-        frames[k] = contact_frame(contacts[0])
-        groups.setdefault(_canonical_key(contacts, centres[k], frames[k]), []).append(k)
+    for k, key in enumerate(keys):
+        if key is not None:
+            groups.setdefault(key, []).append(k)
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
     if external_wrench is not None:
         f = np.asarray(external_wrench, dtype=float)[:, :3]
