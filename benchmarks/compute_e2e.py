@@ -37,8 +37,9 @@ import numpy as np  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 ROBOT = SAMPLE / "robot.yaml"
-#: main before issue 12 (lazy imports, fast table writers, plot reduction)
-BASELINE = "2cf09e8"
+#: main before this round's work on issue 12 (numpy reading, arrays for the table, Pillow picture,
+#: PI catalog); ``--baseline 2cf09e8`` measures against main before any of issue 12
+BASELINE = "d8244fe"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -64,7 +65,7 @@ def tiled_run_folder(frames: int, out: Path) -> Path:
         with open(out / f"{name}.csv", "wb") as handle:
             handle.write((",".join(table.columns) + "\n").encode())
             for start in range(0, frames, 4096):
-                handle.write(format_block(values[start:start + 4096]))
+                handle.write(format_block(values[start : start + 4096]))
     return out
 
 
@@ -121,19 +122,25 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
     from pi_algorithms.outputs import write_metrics_csv, write_metrics_parquet
     from pi_algorithms.pipeline import compute_run
 
-    table = compute_run(ROBOT, run_dir).metrics
+    table = compute_run(ROBOT, run_dir).table
     values = table.size
     lines = []
-    for label, write in (("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
-                         ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
-                         ("baseline: DataFrame.to_csv", lambda p: pd.DataFrame(table).to_csv(
-                             p, index=False, na_rep="nan"))):
+    for label, write in (
+        ("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
+        ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
+        (
+            "baseline: DataFrame.to_csv",
+            lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan"),
+        ),
+    ):
         path = work / "table.out"
         start, wall = time.process_time(), time.perf_counter()
         write(path)
         cpu, wall = time.process_time() - start, time.perf_counter() - wall
-        lines.append(f"  {label:32s} {values / cpu / 1e6:7.2f} M values/s CPU ({cpu:.2f} s CPU, "
-                     f"{wall:.2f} s wall, {path.stat().st_size / 2**20:.0f} MiB; {load()})")
+        lines.append(
+            f"  {label:32s} {values / cpu / 1e6:7.2f} M values/s CPU ({cpu:.2f} s CPU, "
+            f"{wall:.2f} s wall, {path.stat().st_size / 2**20:.0f} MiB; {load()})"
+        )
     return lines
 
 
@@ -153,11 +160,18 @@ def main() -> None:
     try:
         base = None if args.no_baseline else baseline_tree(args.baseline, work / "baseline")
         trial = SAMPLE / "477_104"
-        print(f"pibench compute, one core, {os.cpu_count()} CPUs on the machine; baseline "
-              f"{args.baseline if base else 'skipped'}")
-        for label, argv in (("pibench --help", ["--help"]), ("pibench list-pis", ["list-pis"]),
-                            ("compute, one trial (774 frames)",
-                             ["compute", "--robot", str(ROBOT), str(trial), str(work / "trial")])):
+        print(
+            f"pibench compute, one core, {os.cpu_count()} CPUs on the machine; baseline "
+            f"{args.baseline if base else 'skipped'}"
+        )
+        for label, argv in (
+            ("pibench --help", ["--help"]),
+            ("pibench list-pis", ["list-pis"]),
+            (
+                "compute, one trial (774 frames)",
+                ["compute", "--robot", str(ROBOT), str(trial), str(work / "trial")],
+            ),
+        ):
             now = best(argv, args.repeat)
             line = f"  {label:32s} {now['wall']:6.2f} s wall, {now['cpu']:5.2f} s CPU"
             if base:
@@ -179,15 +193,17 @@ def main() -> None:
         cpu, _ = core_only(run_dir)
         print(
             f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU "
-            f"({cpu:.2f} s; "
-            f"{load()})",
+            f"({cpu:.2f} s; target of the whole command: 25,000 frames/s wall; {load()})",
             flush=True,
         )
         if base:
             then = timed(argv, base)
-            print(f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "
-                  f"({then['wall']:.2f} s; {n / then['cpu']:,.0f} frames/s CPU; peak RSS "
-                  f"{then['rss']:.0f} MiB; {load()})", flush=True)
+            print(
+                f"  baseline compute, {n} frames    {n / then['wall']:9,.0f} frames/s wall "
+                f"({then['wall']:.2f} s; {n / then['cpu']:,.0f} frames/s CPU; peak RSS "
+                f"{then['rss']:.0f} MiB; {load()})",
+                flush=True,
+            )
         for line in table_writers(run_dir, work):
             print(line, flush=True)
         shutil.rmtree(run_dir)

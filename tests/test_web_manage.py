@@ -182,12 +182,10 @@ def test_level_plot_axes_and_unranked_leaderboard_entries(page, site):
     assert rows.nth(0).locator("td").nth(0).inner_text() == "1"
     assert rows.nth(1).locator("td").nth(0).inner_text() == "—"  # no level passed: unranked, last
     assert f"experiment #{site['unscored']['id']}" in rows.nth(1).inner_text()
-    items = rows.nth(0).locator("ul.pi-list li")
+    items = rows.nth(0).locator("ul.pi-stats li")
     assert items.count() >= 10 and ";" not in rows.nth(0).inner_text()
-    assert re.search(
-        r"zmp_bos_distance_mean_phase1 = -?[\d.]+(e-?\d+)? m$",
-        items.filter(has_text="zmp_bos_distance_mean_phase1").inner_text(),
-    )
+    item = items.filter(has_text="zmp_bos_distance_mean_phase1").inner_text()
+    assert re.search(r"zmp_bos_distance_mean_phase1 = -?[\d.]+(e-?\d+)?( ± \S+)? m\b", item), item
     shoot(page, "leaderboard-unranked")
 
 

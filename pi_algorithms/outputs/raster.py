@@ -1,12 +1,14 @@
 """A small line-plot renderer on Pillow: panels with axes, ticks, labels and legends, saved as PNG.
 
-What ``outputs.run_plot`` needs and no more, drawn in a few milliseconds (matplotlib's import and
+What ``outputs.run_plot`` and ``protocol.report`` need and no more, drawn in a few milliseconds
+(matplotlib's import and
 draw of the same figure take about 1.5 s, more than the PIs of a trial). Everything is drawn at
 ``SUPERSAMPLE`` times the final size and reduced by box filtering, which anti-aliases lines and
 polygons. Text uses matplotlib's DejaVu Sans (found without importing matplotlib), else Pillow's
 default font.
 
-Coordinates: a ``Panel`` maps data (x right, y up) to pixels of its plot area; NaN splits a line.
+Coordinates: a ``Panel`` maps data (x right, y up; a reversed ``xlim`` inverts the axis) to pixels
+of its plot area; NaN splits a line.
 """
 
 from __future__ import annotations
@@ -87,8 +89,15 @@ class Canvas:
         self.image = Image.new("RGB", (width * SUPERSAMPLE, height * SUPERSAMPLE), "white")
         self.draw = ImageDraw.Draw(self.image)
 
-    def text(self, xy: tuple[float, float], text: str, points: float = 10, anchor: str = "mm",
-             fill: str = "black", rotate: bool = False) -> None:
+    def text(
+        self,
+        xy: tuple[float, float],
+        text: str,
+        points: float = 10,
+        anchor: str = "mm",
+        fill: str = "black",
+        rotate: bool = False,
+    ) -> None:
         """``text`` at final pixel ``xy`` (``anchor`` as Pillow's, e.g. "mm", "rt"); ``rotate``:
         reading upwards (a y-axis label), centred at ``xy``.
         """
@@ -106,15 +115,23 @@ class Canvas:
         """Width of ``text`` in final pixels."""
         return font(points).getlength(text) / SUPERSAMPLE
 
-    def legend(self, xy: tuple[float, float], entries: list[tuple[str, str, str]], columns: int,
-               anchor: str = "rt", points: float = 8) -> None:
+    def legend(
+        self,
+        xy: tuple[float, float],
+        entries: list[tuple[str, str, str]],
+        columns: int,
+        anchor: str = "rt",
+        points: float = 8,
+    ) -> None:
         """A framed legend of ``(label, colour, kind)`` entries (kind "line" or "patch") in
         ``columns`` columns, its corner ``anchor`` ("rt": right top, "mt": middle top) at ``xy``.
         """
         rows = -(-len(entries) // columns)
         swatch, gap, row_height = 24, 10, points * 110 / 72 + 5
-        widths = [max(self.text_width(e[0], points) for e in entries[c::columns]) + swatch + gap
-                  for c in range(min(columns, len(entries)))]
+        widths = [
+            max(self.text_width(e[0], points) for e in entries[c::columns]) + swatch + gap
+            for c in range(min(columns, len(entries)))
+        ]
         width, height = sum(widths) + gap, rows * row_height + 6
         left = xy[0] - width if anchor[0] == "r" else xy[0] - width / 2
         top = xy[1]
@@ -130,8 +147,12 @@ class Canvas:
             x = left + gap / 2 + sum(widths[:column])
             y = top + 3 + (row + 0.5) * row_height
             if kind == "patch":
-                self.draw.rectangle([(x + 2) * s, (y - 4) * s, (x + swatch - 4) * s, (y + 4) * s],
-                                    fill=color, outline="#666666", width=s)
+                self.draw.rectangle(
+                    [(x + 2) * s, (y - 4) * s, (x + swatch - 4) * s, (y + 4) * s],
+                    fill=color,
+                    outline="#666666",
+                    width=s,
+                )
             else:
                 self.draw.line(
                     [(x + 2) * s, y * s, (x + swatch - 4) * s, y * s], fill=color, width=2 * s
@@ -150,8 +171,13 @@ class Panel:
     ``xlim`` x ``ylim`` (data units).
     """
 
-    def __init__(self, canvas: Canvas, box: tuple[float, float, float, float],
-                 xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
+    def __init__(
+        self,
+        canvas: Canvas,
+        box: tuple[float, float, float, float],
+        xlim: tuple[float, float],
+        ylim: tuple[float, float],
+    ) -> None:
         self.canvas, self.box = canvas, box
         self.xlim, self.ylim = xlim, ylim
         s = SUPERSAMPLE
@@ -180,12 +206,51 @@ class Panel:
     def fill(self, x: np.ndarray, y: np.ndarray, color: str, edge: str) -> None:
         """The filled polygon with corners ``(x, y)``."""
         px, py = self.pixels(x, y)
-        self.draw.polygon(np.column_stack([px, py]).ravel().tolist(), fill=color, outline=edge,
-                          width=SUPERSAMPLE)
+        self.draw.polygon(
+            np.column_stack([px, py]).ravel().tolist(), fill=color, outline=edge, width=SUPERSAMPLE
+        )
 
     def hline(self, y: float, color: str = "black", width: float = 0.8) -> None:
         """A horizontal line at data height ``y`` across the x range (width in pixels)."""
         self.line(np.array(self.xlim), np.array([y, y]), color, width)
+
+    def vline(
+        self, x: float, color: str = "#808080", width: float = 1.0, dash: float = 0.0
+    ) -> None:
+        """A vertical line at ``x``; ``dash`` > 0: dashes of that many final pixels."""
+        y = np.linspace(*self.ylim, 2 if dash <= 0 else max(2, round(self.box[3] / dash) | 1))
+        if dash > 0:  # every other segment left out
+            y = np.insert(y, np.arange(2, len(y), 2), np.nan)
+        self.line(np.full(len(y), x), y, color, width)
+
+    def markers(self, x: np.ndarray, y: np.ndarray, color: str, radius: float = 3.0) -> None:
+        """Filled circles of ``radius`` final pixels at the finite points."""
+        px, py = self.pixels(x, y)
+        r = radius * SUPERSAMPLE
+        for cx, cy in zip(px, py, strict=True):
+            if np.isfinite(cx) and np.isfinite(cy):
+                self.draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=color)
+
+    def error_bars(
+        self, x: np.ndarray, low: np.ndarray, high: np.ndarray, color: str, cap: float = 3.0
+    ) -> None:
+        """Vertical bars from ``low`` to ``high`` at ``x``, with caps of ``cap`` final pixels."""
+        for xk, lk, hk in zip(x, low, high, strict=True):
+            if np.isfinite(lk) and np.isfinite(hk):
+                self.line(np.array([xk, xk]), np.array([lk, hk]), color)
+                for end in (lk, hk):
+                    px, py = self.pixels(np.array([xk]), np.array([end]))
+                    c = cap * SUPERSAMPLE
+                    self.draw.line(
+                        [px[0] - c, py[0], px[0] + c, py[0]], fill=color, width=SUPERSAMPLE
+                    )
+
+    def grid(self, color: str = "#e6e6e6") -> None:
+        """Light lines at the ticks of both axes (draw first: data go over them)."""
+        for value in nice_ticks(*sorted(self.xlim)):
+            self.line(np.array([value, value]), np.array(self.ylim), color, 0.7)
+        for value in nice_ticks(*sorted(self.ylim)):
+            self.line(np.array(self.xlim), np.array([value, value]), color, 0.7)
 
     def finish(
         self, xlabel: str = "", ylabel: str = "", title: str = "", xticks: bool = True
@@ -193,11 +258,12 @@ class Panel:
         """Paste the plot area onto the canvas and draw its frame, ticks and labels."""
         canvas, (left, top, width, height), s = self.canvas, self.box, SUPERSAMPLE
         canvas.image.paste(self.layer, (round(left * s), round(top * s)))
-        canvas.draw.rectangle([left * s, top * s, (left + width) * s, (top + height) * s],
-                              outline="black", width=s)
+        canvas.draw.rectangle(
+            [left * s, top * s, (left + width) * s, (top + height) * s], outline="black", width=s
+        )
         bottom = top + height
         label_right = left
-        for value, text in zip(yt := nice_ticks(*self.ylim), tick_labels(yt), strict=False):
+        for value, text in zip(yt := nice_ticks(*sorted(self.ylim)), tick_labels(yt), strict=True):
             y = top + (self.ylim[1] - value) / (self.ylim[1] - self.ylim[0]) * height
             canvas.draw.line(
                 [(left - TICK_LENGTH) * s, y * s, left * s, y * s], fill="black", width=s
@@ -205,7 +271,9 @@ class Panel:
             canvas.text((left - TICK_LENGTH - 3, y), text, 10, anchor="rm")
             label_right = min(label_right, left - TICK_LENGTH - 3 - canvas.text_width(text))
         if xticks:
-            for value, text in zip(xt := nice_ticks(*self.xlim), tick_labels(xt), strict=False):
+            for value, text in zip(
+                xt := nice_ticks(*sorted(self.xlim)), tick_labels(xt), strict=True
+            ):
                 x = left + (value - self.xlim[0]) / (self.xlim[1] - self.xlim[0]) * width
                 canvas.draw.line(
                     [x * s, bottom * s, x * s, (bottom + TICK_LENGTH) * s], fill="black", width=s
@@ -234,10 +302,13 @@ def limits(*arrays: np.ndarray, margin: float = 0.05) -> tuple[float, float]:
     return low - pad, high + pad
 
 
-def equal_aspect(xlim: tuple[float, float], ylim: tuple[float, float], width: float,
-                 height: float) -> tuple[tuple[float, float], tuple[float, float]]:
+def equal_aspect(
+    xlim: tuple[float, float], ylim: tuple[float, float], width: float, height: float
+) -> tuple[tuple[float, float], tuple[float, float]]:
     """Limits widened about their centres so that a metre spans as many pixels on both axes."""
     per_pixel = max((xlim[1] - xlim[0]) / width, (ylim[1] - ylim[0]) / height)
     cx, cy = sum(xlim) / 2, sum(ylim) / 2
-    return ((cx - per_pixel * width / 2, cx + per_pixel * width / 2),
-            (cy - per_pixel * height / 2, cy + per_pixel * height / 2))
+    return (
+        (cx - per_pixel * width / 2, cx + per_pixel * width / 2),
+        (cy - per_pixel * height / 2, cy + per_pixel * height / 2),
+    )
