@@ -9,29 +9,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from helpers.protocol_runs import pi, sts_runs
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import load_protocol, summarize_experiment
 from pi_algorithms.protocol.summary import aggregate
-
-
-def pi(value):
-    return {"type": "scalar", "value": value}
-
-
-def sts_runs(successes: dict[int, list[int]], variable="chair_height_pct"):
-    runs = []
-    for level, outcome in successes.items():
-        for rep, ok in enumerate(outcome, start=1):
-            condition = {
-                "chair_height_pct": 120,
-                "foot_position_pct": 25,
-                variable: level,
-                "repetition": rep,
-            }
-            runs.append((condition, {"sts_success": pi(ok), "sts_duration": pi(1.5 + 0.01 * rep),
-                                     "computation_notes": {"type": "string", "value": "x"}}))
-    return runs
 
 
 def test_p1_score_is_the_last_level_before_the_first_failure():
@@ -80,7 +62,8 @@ def test_p2_harder_is_higher_and_aggregates_are_exact():
     durations = [1.51, 1.52, 1.53]
     assert first["pis"]["sts_duration"]["mean"] == pytest.approx(np.mean(durations))
     assert first["pis"]["sts_duration"]["std"] == pytest.approx(np.std(durations))
-    assert first["pis"]["sts_success"] == {"n": 3, "sum": 3.0, "mean": 1.0, "unit": "1"}
+    assert first["pis"]["sts_success"] == {"n": 3, "sum": 3.0, "mean": 1.0, "unit": "1", "sd": 0.0,
+                                           "ci": {"mean": [1.0, 1.0], "sum": [3.0, 3.0]}}
     assert first["pis"]["chair_max_load"] == {"n": 0}  # not computed: reported as missing
 
 

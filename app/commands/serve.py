@@ -90,8 +90,9 @@ def main(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
-          f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
+    database = runtime.engine.url.render_as_string(hide_password=True)
+    print(f"pibench: open http://{args.host}:{args.port}/  (API documentation at /docs; data in "
+          f"{runtime.settings.data_dir}, database {database})", flush=True)
     print(access_summary(runtime), flush=True)
     app = create_app(runtime=runtime)
     # Everything loaded so far (Pinocchio, pandas, the app: ~200k objects) lives as long as the

@@ -32,6 +32,10 @@ class JobBackend:
         """Lease a queued job for ``worker_id`` (see ``JobQueue.claim``)."""
         return self.queue.claim(worker_id, job_id)
 
+    def claim_run(self, worker_id: str, job_id: int | None = None) -> list[Claim]:
+        """Lease every queued job of one run (``JobQueue.claim_run``)."""
+        return self.queue.claim_run(worker_id, job_id)
+
     def heartbeat(self, claim: Claim) -> bool:
         """Extend the lease of ``claim``; False once the lease was lost."""
         return self.queue.heartbeat(claim)

@@ -36,6 +36,7 @@ from app.db.models import Job, JobStatus
 from app.db.session import make_engine, make_sessionmaker
 from app.jobs.backend import JobBackend
 from app.jobs.queue import JobQueue
+from app.jobs.runners import Runner, make_runner
 from app.jobs.worker import make_worker
 from app.storage.filestore import FileStore
 
@@ -114,6 +115,8 @@ class WorkerProcess:
     sessions: sessionmaker
     store: FileStore
     backend: CeleryBackend
+    #: the PI runner of this process (its warm processes, its engine client)
+    runner: Runner
 
     @classmethod
     def connect(cls, settings: Settings, app: Celery) -> WorkerProcess:
@@ -122,7 +125,7 @@ class WorkerProcess:
         sessions = make_sessionmaker(engine)
         queue = JobQueue(sessions, settings.lease_seconds)
         return cls(settings, engine, sessions, FileStore(settings.store_dir),
-                   CeleryBackend(queue, settings, app))
+                   CeleryBackend(queue, settings, app), make_runner(settings))
 
 
 class ProcessWiring:
@@ -165,17 +168,17 @@ def run_job(app: Celery, job_id: int) -> str:
     """
     process = worker_process(app)
     worker = make_worker(process.backend, process.sessions, process.store, process.settings,
-                         "celery")
-    claim = process.backend.claim(worker.worker_id, job_id)
-    if claim is None:
+                         process.runner, "celery")
+    claims = worker.executor.claim(process.backend, worker.worker_id, job_id)
+    if not claims:
         with process.sessions() as session:
             status = session.scalar(select(Job.status).where(Job.id == job_id))
         log.info("job %s skipped: %s", job_id, status or "unknown job")
         return "skipped"
-    log.info(
-        "job %s (%s) attempt %s on %s", job_id, claim.pi_program, claim.attempt, worker.worker_id
-    )
-    if worker.executor.execute(claim, process.backend):
+    for claim in claims:  # a batching runner takes the run's other queued jobs along
+        log.info("job %s (%s) attempt %s on %s", claim.job_id, claim.pi_program, claim.attempt,
+                 worker.worker_id)
+    if worker.executor.execute(claims, process.backend):
         log.info("job %s finished", job_id)
         return "finished"
     log.warning("job %s lost its lease meanwhile: outcome dropped", job_id)

@@ -15,7 +15,7 @@ from sqlalchemy.orm import sessionmaker
 from app.core.config import Settings
 from app.jobs.backend import JobBackend
 from app.jobs.executor import JobExecutor
-from app.jobs.runners import make_runner
+from app.jobs.runners import Runner
 from app.storage.filestore import FileStore
 
 log = logging.getLogger("pibench.worker")
@@ -36,12 +36,15 @@ class Worker:
         self.poll_seconds, self.sweep_seconds = poll_seconds, sweep_seconds
 
     def run_once(self) -> bool:
-        """Claim and execute one job; False when none was queued."""
-        claim = self.backend.claim(self.worker_id)
-        if claim is None:
+        """Claim and execute one job (or one run's jobs, see ``JobExecutor.claim``); False when none
+        was queued.
+        """
+        claims = self.executor.claim(self.backend, self.worker_id)
+        if not claims:
             return False
-        log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
-        self.executor.execute(claim, self.backend)
+        for claim in claims:
+            log.info("job %s (%s) attempt %s", claim.job_id, claim.pi_program, claim.attempt)
+        self.executor.execute(claims, self.backend)
         return True
 
     def run(self, stop: threading.Event) -> None:
@@ -63,10 +66,10 @@ class Worker:
 
 
 def make_worker(backend: JobBackend, sessions: sessionmaker, store: FileStore, settings: Settings,
-                suffix: str = "") -> Worker:
-    """A job worker of this process on ``backend``: the runner of ``settings`` behind a
-    ``JobExecutor`` (worker name: host, pid and ``suffix``).
+                runner: Runner, suffix: str = "") -> Worker:
+    """A job worker of this process on ``backend``: ``runner`` (the process's, shared by its
+    workers) behind a ``JobExecutor`` (worker name: host, pid and ``suffix``).
     """
-    executor = JobExecutor(sessions, store, settings, make_runner(settings))
+    executor = JobExecutor(sessions, store, settings, runner)
     return Worker(backend, executor, worker_name(suffix), settings.poll_seconds,
                   settings.sweep_seconds)

@@ -77,6 +77,13 @@ def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
              "pi": r.pi_name, "value": r.value} for r in session.scalars(stmt)]
 
 
+def condition_units(session: Session, experiment_id: int) -> dict[str, str]:
+    """The units of the controlled variables of the experiment's protocol, by name."""
+    protocol = session.get_one(Protocol, get_experiment(session, experiment_id).protocol_id)
+    variables = protocol.definition.get("controlled_variables", [])
+    return {v["name"]: v.get("unit", "") for v in variables}
+
+
 def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
     """The results table rows (one per PI value) of run ``run_id``."""
     return _rows(session, [get_run(session, run_id)])

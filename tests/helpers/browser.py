@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from helpers.data import REPO
 from helpers.devserver import chromium_executable
 
 
@@ -100,3 +101,59 @@ def accessibility_problems(page) -> list[str]:
             problems.append(f"{role} without a name (DOM node {node.get('backendDOMNodeId')})")
     problems += [f"no {landmark} landmark" for landmark in sorted(LANDMARKS - roles)]
     return problems
+
+
+SCREENSHOTS = REPO / "docs" / "screenshots"
+#: what screenshots show instead of the wall clock: every <time> reads this, job durations are blank
+FROZEN_CLOCK = "2026-01-01 12:00"
+
+
+def shoot(page, name: str) -> None:
+    """Full-page screenshot, reproducible: timestamps frozen, volatile cells hidden, no hover."""
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.mouse.move(0, 0)
+    page.evaluate("""(clock) => {
+        document.querySelectorAll('time').forEach((t) => { t.textContent = clock; });
+        document.querySelectorAll('[data-volatile]')
+          .forEach((e) => { e.style.visibility = 'hidden'; });
+    }""", FROZEN_CLOCK)
+    page.screenshot(
+        path=str(SCREENSHOTS / f"{name}.png"), full_page=True, animations="disabled", caret="hide"
+    )
+
+
+#: WCAG contrast ratio of each visible element's text against the first opaque background behind it
+CONTRAST_JS = """(selector) => {
+  const rgb = (c) => (c.match(/[\\d.]+/g) || []).map(Number);
+  const channel = (v) => {
+    v /= 255;
+    return v <= 0.03928 ? v / 12.92 : ((v + 0.055) / 1.055) ** 2.4;
+  };
+  const lum = ([r, g, b]) => 0.2126 * channel(r) + 0.7152 * channel(g) + 0.0722 * channel(b);
+  const behind = (el) => {
+    for (; el; el = el.parentElement) {
+      const c = rgb(getComputedStyle(el).backgroundColor);
+      if (c.length === 3 || c[3] > 0) return c;
+    }
+    return [255, 255, 255];
+  };
+  return Array.from(document.querySelectorAll(selector))
+    .filter((el) => el.offsetParent !== null && el.textContent.trim())
+    .map((el) => {
+      const [a, b] = [lum(rgb(getComputedStyle(el).color)), lum(behind(el))];
+      const ratio = (Math.max(a, b) + 0.05) / (Math.min(a, b) + 0.05);
+      return [el.textContent.trim().slice(0, 40), ratio];
+    });
+}"""
+TEXT_SELECTOR = (
+    ".badge, .muted, .hint, .file-error, .alert, a, button, label, th, td, caption, summary"
+)
+
+
+def low_contrast(page, minimum: float = 4.5) -> list:
+    """Texts of the page whose contrast ratio is under ``minimum`` (WCAG AA for normal text)."""
+    return [
+        (text, round(ratio, 2))
+        for text, ratio in page.evaluate(CONTRAST_JS, TEXT_SELECTOR)
+        if ratio < minimum
+    ]

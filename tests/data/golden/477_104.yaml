@@ -823,7 +823,8 @@ sit_to_stand:
       chair force aligned by its own signal: least-squares fit (truncated at 40% of
       the weight) of chair + feet = constant over the chair recording, offset 8.8924
       s, level 659.0 N (87% of the weight), residual 50.7 N RMS (6.7% of the weight),
-      0 of 105 samples outliers'
+      0 of 105 samples outliers; max loads despiked (Hampel about a Theil-Sen line,
+      7 frames, 3 robust sigmas): chair 3 samples replaced, feet 10 samples replaced'
   sts_phase1_duration:
     type: scalar
     unit: s

@@ -823,7 +823,8 @@ sit_to_stand:
       chair force aligned by its own signal: least-squares fit (truncated at 40% of
       the weight) of chair + feet = constant over the chair recording, offset 11.2775
       s, level 607.1 N (80% of the weight), residual 110.8 N RMS (14.6% of the weight),
-      3 of 161 samples outliers'
+      3 of 161 samples outliers; max loads despiked (Hampel about a Theil-Sen line,
+      7 frames, 3 robust sigmas): chair 7 samples replaced, feet 8 samples replaced'
   sts_phase1_duration:
     type: scalar
     unit: s
