@@ -3,7 +3,7 @@
 Every run is a pure function of its arguments (fixed seed per run, one MuJoCo/Pinocchio model per
 process, single-threaded), and the summaries are assembled in the submitting process in task
 order, so the files written are the same whatever the number of workers
-(``tests/test_sim_parallel.py`` checks 1 against 2 byte for byte).
+(``tests/simulator/test_sim_parallel.py`` checks 1 against 2 byte for byte).
 
 ``jobs == 1`` runs each task in this process when its result is asked for (no pool, nothing
 computed ahead); ``jobs > 1`` submits every task at once to a pool of ``jobs`` processes, so that

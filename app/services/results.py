@@ -1,8 +1,8 @@
 """Stored PI values and output files of runs, as JSON or escaped CSV.
 
 Every value is kept per program. The bundled PI programs write disjoint PI names
-(tests/test_protocol_program_names.py); should two programs still write the same name (a lab's
-own program, say), the merged view takes it from the protocol's programs in ``pi_algo`` order
+(tests/pi_core/test_protocol_program_names.py); should two programs still write the same name (a
+lab's own program, say), the merged view takes it from the protocol's programs in ``pi_algo`` order
 first, then from the service's base programs.
 """
 

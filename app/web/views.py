@@ -37,7 +37,7 @@ def when(value: datetime | str | None) -> Markup | str:
     """A timestamp (UTC as stored) as ``<time datetime="ISO">YYYY-MM-DD HH:MM</time>``; '—' for
     None.
 
-    The ``<time>`` element is what screenshots freeze (tests/test_web_pages.py: ``shoot``).
+    The ``<time>`` element is what screenshots freeze (tests/service/test_web_pages.py: ``shoot``).
     """
     if value is None:
         return "—"

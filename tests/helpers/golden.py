@@ -1,6 +1,7 @@
 """Golden PI outputs of the shipped real trials: what the PI programs write for each REEM-C
 sit-to-stand trial of ``sample_data/reemc_sts``, kept in ``tests/data/golden/<trial>.yaml``
-(``{program: {pi_name: EUROBENCH document}}``) and compared by ``tests/test_golden_outputs.py``.
+(``{program: {pi_name: EUROBENCH document}}``) and compared by
+``tests/pi_core/test_golden_outputs.py``.
 
 Regenerate (``python tests/helpers/golden.py``) only when a change of the PI values is intended
 (a fixed bug, a new PI, a changed definition), and say in the commit which PIs moved and why; a

@@ -1,4 +1,5 @@
-"""Hostile requests for the adversarial suite (tests/test_api_hostile.py), one ``Case`` each.
+"""Hostile requests for the adversarial suite (tests/service/test_api_hostile.py), one ``Case``
+each.
 
 The classes of issue 13's table plus the ones that already passed: YAML expansion bombs, deep
 nesting, non-JSON scalars and tags in robot.yaml and condition.yaml; server paths in
@@ -23,8 +24,9 @@ URDF_NAME = "reemc_identified.urdf"
 URDF = (STS_EXPERIMENT / URDF_NAME).read_text()
 CONDITION = {"chair_height_pct": "100", "foot_position_pct": "25", "repetition": "1"}
 MiB = 1024 * 1024
-#: limits of the server under test (tests/test_api_hostile.py passes them as PIBENCH_* variables)
-#: (the suite writes hundreds of times in a row: no write rate limit, tests/test_auth.py tests it)
+#: limits of the server under test (tests/service/test_api_hostile.py passes them as PIBENCH_*
+#: variables) (the suite writes hundreds of times in a row: no write rate limit,
+#: tests/service/test_auth.py tests it)
 SERVER_LIMITS = {
     "MAX_FILE_BYTES": 8 * MiB,
     "MAX_REQUEST_BYTES": 32 * MiB,

@@ -1,5 +1,6 @@
 """The PI core's own defences, as the CLI meets them: the YAML budget loader and the rule that a
-robot.yaml's ``robotmodel`` stays inside its folder (tests/test_api_hostile.py covers the API).
+robot.yaml's ``robotmodel`` stays inside its folder (tests/service/test_api_hostile.py covers the
+API).
 """
 
 from __future__ import annotations

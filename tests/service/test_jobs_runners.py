@@ -1,5 +1,6 @@
 """The local subprocess runner against real limits (timeout, memory, output cap, cancellation,
-minimal environment). The docker runner runs on a real engine in tests/test_containers_engine.py.
+minimal environment). The docker runner runs on a real engine in
+tests/service/test_containers_engine.py.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The cached run views: fresh entries cost no query, a stale one is re-checked by one request
 while the others keep being served, and a finished job shows within the TTL; only entries of
-public runs are served from memory (others after an access check: tests/test_auth.py).
+public runs are served from memory (others after an access check: tests/service/test_auth.py).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Static checks of the container set-up: Dockerfile, .dockerignore, constraints.txt,
 docker-compose.yml, and the exact arguments the docker runner hands the engine. The images run on
-a real engine in tests/test_containers_engine.py.
+a real engine in tests/service/test_containers_engine.py.
 """
 
 from __future__ import annotations
