@@ -86,7 +86,12 @@ CASES = {"standing (joint PD)": standing, "sit-to-stand P1 120 %": sit_to_stand_
 
 
 def measure(case: str, dt: float) -> dict:
-    """Run one case in this process: simulated, wall and CPU seconds."""
+    """Run one case in this process: simulated, wall and CPU seconds. The modules are imported
+    before the clocks start (a generator's worker process imports them once for all its runs);
+    building the scene, simulating and writing the run folder are timed."""
+    import simulation.scenarios.heavy_interaction  # noqa: F401  (imports MuJoCo, Pinocchio, numpy)
+    import simulation.scenarios.sit_to_stand  # noqa: F401
+
     wall, cpu = time.perf_counter(), time.process_time()
     simulated = CASES[case](dt)
     return {"simulated": simulated, "wall": time.perf_counter() - wall,

@@ -131,9 +131,13 @@ class Frame:
 
 
 def _urdf_for_mujoco(urdf_path: Path) -> str:
-    """URDF text with package:// paths made relative and MuJoCo's compiler flags added."""
+    """URDF text with package:// paths made relative and MuJoCo's compiler flags added.
+
+    ``fusestatic``: links on fixed joints become part of their parent body (REEM-C: 106 -> 32
+    bodies, ``mj_step`` about 30 % cheaper, same masses and inertias); the scene refers to moving
+    links only, and to the hand links through their spheres' positions."""
     text = re.sub(r"package://[^/\"]+/", "", urdf_path.read_text())
-    flags = ('<mujoco><compiler strippath="false" fusestatic="false" discardvisual="true"/>'
+    flags = ('<mujoco><compiler strippath="false" fusestatic="true" discardvisual="true"/>'
              "</mujoco>")
     return re.sub(r"(<robot\b[^>]*>)", r"\1" + flags, text, count=1)
 
@@ -151,6 +155,12 @@ def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.
     u, w = quat_xyzw[..., :3] * (-1.0 if inverse else 1.0), quat_xyzw[..., 3:4]
     uv = np.cross(u, vec)
     return vec + 2.0 * w * uv + 2.0 * np.cross(u, uv)
+
+
+def clip_symmetric(x: np.ndarray, limit: np.ndarray) -> np.ndarray:
+    """``x`` clipped to [-limit, limit] (two ufuncs: np.clip's wrapper costs ~2x more on the
+    30 joint torques of a control update)."""
+    return np.minimum(np.maximum(x, -limit), limit)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -316,7 +326,8 @@ class Scene:
         self.geom_group = np.full(m.ngeom, -1)
         self.geom_group[list(groups)] = list(groups.values())
         self.object_geom = {obj.name: m.geom(obj.name).id for obj in self.objects}
-        self._hand_body = [m.body(link).id for link in self.options.hand_links] if self.objects else []
+        #: hand spheres, centred on the hand link origins (links MuJoCo may fuse into their parent)
+        self._hand_geom = [m.geom(f"{s}_hand").id for s in SIDES] if self.objects else []
         self._body_ids: dict[str, int] = {}
         #: bodies that :meth:`push` has acted on (name -> id): sources of external wrenches
         self._pushed: dict[str, int] = {}
@@ -394,7 +405,7 @@ class Scene:
     def apply_torques(self, tau: np.ndarray) -> np.ndarray:
         """Set joint torques (N m, Pinocchio joint order), clipped to the URDF effort limits;
         returns the clipped torques."""
-        tau = np.clip(tau, -self.effort_limit, self.effort_limit)
+        tau = clip_symmetric(tau, self.effort_limit)
         self.data.ctrl[:] = tau
         return tau
 
@@ -413,14 +424,15 @@ class Scene:
         self.data.xfrc_applied[:] = 0
         self.data.xfrc_applied[body_id, :3] = force
 
-    def settle(self, control: Callable[[], object], duration: float) -> None:
+    def settle(self, control: Callable[[], object], duration: float, every: int = 1) -> None:
         """Let the robot settle into its contacts before anything is recorded: ``duration`` s of
-        physics with ``control()`` setting the torques before each step; then the free objects go
-        back to their initial poses and the clock restarts at 0 (the data clock), so that the
-        first recorded frame is in contact equilibrium (no sinking into the soft contacts)."""
-        for _ in range(int(round(duration / self.model.opt.timestep))):
+        physics with ``control()`` setting the torques every ``every`` steps (the controller's
+        period, torques held in between); then the free objects go back to their initial poses
+        and the clock restarts at 0 (the data clock), so that the first recorded frame is in
+        contact equilibrium (no sinking into the soft contacts)."""
+        for _ in range(int(round(duration / self.model.opt.timestep / every))):
             control()
-            mujoco.mj_step(self.model, self.data)
+            mujoco.mj_step(self.model, self.data, nstep=every)
         self.reset_objects()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -459,7 +471,7 @@ class Scene:
             for k, side in enumerate(SIDES):
                 wrench = contacts.hand_object[k].copy()
                 if np.isnan(wrench[6:]).any():
-                    wrench[6:] = d.xpos[self._hand_body[k]]
+                    wrench[6:] = d.geom_xpos[self._hand_geom[k]]
                 out[f"hand_{side}"] = wrench
         return out
 

@@ -110,6 +110,7 @@ class AbiFarrajController:
         self._posture_ref = self.q_ref[7 + self.posture]
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
         self._no_hands = (np.zeros((0, 3)), np.zeros((0, 3, kinematics.n_joints)), np.zeros((0, 3)))
+        pin.updateFramePlacements(model, kinematics.data)  # update() places the feet only
         hands = [kinematics.data.oMf[i].translation for i in self.hand_ids]
         self.hand_targets = np.array(hands).reshape(-1, 3)
         self.point = s0.centres.mean(axis=0)
@@ -210,7 +211,7 @@ class AbiFarrajController:
             return self._no_hands
         model, data = self.kin.model, self.kin.data
         J = np.array([pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-                      for fid in self.hand_ids])  # (h, 3, nv)
+                      for fid in self.hand_ids])  # (h, 3, nv); also places the hand frames (oMf)
         pos = np.array([data.oMf[fid].translation for fid in self.hand_ids])
         # data.Jcom: filled by SupportKinematics.update of this step
         return pos, J[:, :, 6:] - data.Jcom[:, 6:], J @ v

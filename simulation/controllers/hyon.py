@@ -110,13 +110,13 @@ class SupportKinematics:
         """One kinematic pass at Pinocchio ``q`` (nq,) and ``v`` (nv,)."""
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         J_com_full = pin.jacobianCenterOfMass(model, data, False)
         com = data.com[0].copy()
-        placements = [data.oMf[fid] for fid in self.frame_ids]
-        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
+        # getFrameJacobian also sets data.oMf of its frame (no pass over all the model's frames)
         J = np.array([pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
                       for fid in self.frame_ids])[:, :, 6:]  # (2, 6, n)
+        placements = [data.oMf[fid] for fid in self.frame_ids]
+        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
         # per foot, the corners then the centre, as arms r from the foot origin (world axes)
         arms = self._local_points @ R.transpose(0, 2, 1)  # (2, k+1, 3)
         points = np.array([p.translation for p in placements])[:, None] + arms

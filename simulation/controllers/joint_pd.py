@@ -21,8 +21,9 @@ from functools import lru_cache
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
-from simulation.scene import Scene
+from simulation.scene import Scene, clip_symmetric
 
 #: length (m) that weighs contact moments against forces in the support distribution
 MOMENT_ARM = 0.05
@@ -74,7 +75,9 @@ class JointPD:
         weight = support_weights(self.supports)[:, None]
         jb = jac[:, :6]
         weighted = weight * jb
-        f = weighted @ np.linalg.solve(jb.T @ weighted, g[:6])
+        # Jbᵀ W Jb is symmetric positive definite: LAPACK's Cholesky solver, called directly
+        # (np.linalg.solve's wrapper costs ~6x more on a 6 x 6 system)
+        f = weighted @ lapack.dposv(jb.T @ weighted, g[:6])[1]
         return g[6:] - jac[:, 6:].T @ f
 
     def torque(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
@@ -83,7 +86,7 @@ class JointPD:
         q, v = self.scene.robot_state()
         qd_ref = np.zeros_like(q_ref) if qd_ref is None else qd_ref
         tau = self.gravity_torque(q) + self.kp * (q_ref - q[7:]) + self.kd * (qd_ref - v[6:])
-        return np.clip(tau, -self.scene.effort_limit, self.scene.effort_limit)
+        return clip_symmetric(tau, self.scene.effort_limit)
 
     def control(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
         """Compute and apply the torques (already within the limits); returns them (N m)."""
@@ -106,13 +109,15 @@ def support_jacobian(scene: Scene, q: np.ndarray, supports: tuple[Support, ...],
     model, data = scene.pin_model, scene.pin_data
     if not kinematics_done:
         pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    rows = []
-    for sup in supports:
+    out = np.empty((len(support_weights(supports)), model.nv))
+    row = 0
+    for sup in supports:  # getFrameJacobian also sets data.oMf of its frame (no pass over all frames)
         jac = pin.getFrameJacobian(model, data, sup.frame, pin.LOCAL_WORLD_ALIGNED)
         if sup.wrench:
-            rows.append(jac)
+            out[row:row + 6] = jac
+            row += 6
         else:  # velocity of the point: v_o + ω × r, r = R offset
             arm = data.oMf[sup.frame].rotation @ np.asarray(sup.offset)
-            rows.append(jac[:3] - pin.skew(arm) @ jac[3:])
-    return np.vstack(rows)
+            out[row:row + 3] = jac[:3] - pin.skew(arm) @ jac[3:]
+            row += 3
+    return out

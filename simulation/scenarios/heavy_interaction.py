@@ -182,6 +182,9 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     settle_standing(scene, ctrl)
     start = ctrl.hand_targets.copy()
     gravity = -scene.model.opt.gravity[2]
+    #: hooks before each physics step / each control update (simulate's on_step, on_control)
+    step_hook: Callable[[float], None] | None = None
+    control_hook: Callable[[float], None] | None = None
     if lift:
         # the payload is held still until load_start, then grasped and released
         adr = scene.model.joint("payload_free").qposadr[0]
@@ -203,18 +206,20 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
             support = weight * max(0.0, 1.0 - (t - load_start) / LOAD_RAMP)
             if support != state["support"]:
                 scene.data.xfrc_applied[box, 2] = state["support"] = support
+        step_hook = on_step
     else:
         scene.robot_yaml_extra = hand_contacts_section(scene)
         push = np.array([TABLE_GAP + load / ctrl.gains.hand_stiffness, 0.0, 0.0])
         ramped = {"share": None}
 
-        def on_step(t: float) -> None:
+        def on_control(t: float) -> None:  # the set-points are read at the control updates
             share = min(max((t - load_start) / LOAD_RAMP, 0.0), 1.0)
             if share != ramped["share"]:  # set-points move only during the ramp
                 ctrl.set_hand_targets(start + share * push)
                 ramped["share"] = share
+        control_hook = on_control
     recorder = RunRecorder(scene)
-    outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step,
+    outcome = simulate(scene, ctrl, duration, recorder, on_step=step_hook, on_control=control_hook,
                        probe=scene.grasp_forces if lift else None)
     success = outcome.success
     if lift and success:

@@ -153,20 +153,24 @@ def control_steps(scene: Scene, controller) -> int:
 def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
              record_every: int | None = None, force: Callable[[float], np.ndarray] | None = None,
              push_body: str = "base_link", on_step: Callable[[float], None] | None = None,
-             probe: Callable[[], dict[str, float]] | None = None) -> Outcome:
+             probe: Callable[[], dict[str, float]] | None = None,
+             on_control: Callable[[float], None] | None = None) -> Outcome:
     """Run the closed loop from the scene's current state for ``duration`` [s] or until a fall.
 
     Every :func:`control_steps` physics steps, ``controller.torques(q, v)`` gives joint torques
-    from the Pinocchio state, held until the next update, and the fall criterion is checked. A
-    controller with a ``logged()`` method (name -> float, e.g. its energy, evaluated at every
-    ``record_every``-th physics step, a multiple of the control period) has those values written as ground-truth columns (NaN once the controller is
-    off after a fall) and their maximum and last finite values in the outcome. ``force(t)``:
-    external force [N] on ``push_body``; ``on_step(t)``: scenario hook called before each physics
-    step (e.g. to move hand targets); ``probe()``: scenario values (name -> float) recorded as
-    further ground-truth columns. Every ``record_every``-th physics step is recorded (default:
-    :data:`RECORD_PERIOD`). After a
-    fall the joints are braked and the run goes on for ``FALL_TAIL`` s (or to ``duration``), so
-    that the recorded data show it.
+    from the Pinocchio state, held until the next update (one ``mj_step`` call with ``nstep``
+    for the held steps unless ``on_step`` is given), and the fall criterion is checked after the
+    update's first step. A controller with a ``logged()`` method (name -> float, e.g. its
+    energy, evaluated at every ``record_every``-th physics step, a multiple of the control
+    period) has those values written as ground-truth columns (NaN once the controller is off
+    after a fall) and their maximum and last finite values in the outcome. ``force(t)``:
+    external force [N] on ``push_body``, sampled at the control updates (a pulse must start and
+    end on one: :func:`check_push_timing`); ``on_control(t)``: scenario hook called before each
+    control update (e.g. to move the hand set-points the controller reads); ``on_step(t)``: hook
+    called before each physics step (e.g. to hold a payload still); ``probe()``: scenario values
+    (name -> float) recorded as further ground-truth columns. Every ``record_every``-th physics
+    step is recorded (default: :data:`RECORD_PERIOD`). After a fall the joints are braked and
+    the run goes on for ``FALL_TAIL`` s (or to ``duration``), so that the recorded data show it.
     """
     com_z0 = scene.mujoco_com()[2]
     logged = getattr(controller, "logged", None)
@@ -179,19 +183,19 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
                          f"{every} steps of a control period")
     start = time.perf_counter()
     fallen, end, braked, applied = False, steps, None, None
-    for k in range(steps):
+    for k in range(0, steps, every):  # k: index of the physics step of a control update
         if k >= end:
             break
         t = scene.data.time
         if on_step is not None:
             on_step(t)
-        control = k % every == 0
-        if control:
-            q, v = scene.robot_state()
-            if fallen:
-                scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
-            else:
-                scene.apply_torques(controller.torques(q, v))
+        if on_control is not None:
+            on_control(t)
+        q, v = scene.robot_state()
+        if fallen:
+            scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
+        else:
+            scene.apply_torques(controller.torques(q, v))
         if force is not None and (pushed := force(t)) is not applied:
             scene.push(pushed, push_body)
             applied = pushed
@@ -205,9 +209,17 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
                 history.setdefault(key, []).append(value)
             if recorder is not None:
                 recorder.record(scene.frame(), **values, **(probe() if probe is not None else {}))
-        if control and not fallen and has_fallen(scene, com_z0):
+        if not fallen and has_fallen(scene, com_z0):
             fallen, braked = True, scene.robot_state()[0][7:]
             end = min(steps, k + 1 + int(round(FALL_TAIL / dt)))
+        held = min(every, end - k) - 1  # the period's other steps, torques held
+        if on_step is None:
+            if held > 0:
+                scene.step(held, remember=False)
+        else:
+            for _ in range(held):
+                on_step(scene.data.time)
+                scene.step(remember=False)
     wall = time.perf_counter() - start
     summary = {}
     for key, series in history.items():
@@ -218,11 +230,21 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
                    energy=summary)
 
 
+def check_push_timing(push: "Push", period: float) -> None:
+    """Raise ValueError unless the pulse starts and ends on a control update (``period`` [s]),
+    where :func:`simulate` samples the force."""
+    for name, value in (("start", push.start), ("start + duration", push.start + push.duration)):
+        if abs(value / period - round(value / period)) > 1e-6:
+            raise ValueError(f"push {name} = {value} s is not a multiple of the control period "
+                             f"{period} s")
+
+
 def settle_standing(scene: Scene, controller) -> None:
     """Let the standing robot settle under ``controller`` for STANDING_SETTLE s; the data clock
     starts after it. A controller logging an energy about its equilibrium
     (``reference_energy_to_current_state``) takes the settled state as that equilibrium."""
-    scene.settle(lambda: scene.apply_torques(controller.torques(*scene.robot_state())), STANDING_SETTLE)
+    scene.settle(lambda: scene.apply_torques(controller.torques(*scene.robot_state())), STANDING_SETTLE,
+                 control_steps(scene, controller))
     rebase = getattr(controller, "reference_energy_to_current_state", None)
     if rebase is not None:
         rebase()
@@ -348,6 +370,7 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
     if mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
         raise InputError(f"no link '{push.body}' to push in the robot model", file=scene.urdf,
                          key="--body")
+    check_push_timing(push, control_steps(scene, ctrl) * timestep)
     settle_standing(scene, ctrl)
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
