@@ -135,6 +135,9 @@ class AbiFarrajController:
         self.k_b = g.stiffness / np.mean(np.diag(hessian))
         self.last: AbiFarrajStep | None = None
         self.control_period = CONTROL_PERIOD
+        #: control updates (settling included) whose QP was infeasible with eq. 5 as an equality
+        #: (solved relaxed)
+        self.relaxed_updates = 0
 
     @staticmethod
     def _local_sole(kin: SupportKinematics) -> np.ndarray:
@@ -191,6 +194,7 @@ class AbiFarrajController:
         R = kin.data.oMi[1].rotation
         F_c[3:] = -g.k_rot * pin.log3(R @ self.R_ref.T) - g.d_rot * (R @ v[3:6])
         F_bal, exact = self._distribute(s, F_c, hand_pos, hand_forces)
+        self.relaxed_updates += not exact
         tau = -F_bal @ s.J_centres.reshape(12, -1)  # eq. 7
         if len(hand_forces):
             tau += hand_forces.ravel() @ hand_J.reshape(-1, hand_J.shape[-1])
@@ -200,6 +204,10 @@ class AbiFarrajController:
         self.last = AbiFarrajStep(F_c=F_c, F_bal=F_bal.reshape(2, 6), hand_forces=hand_forces,
                                   potential=H, margin=float(np.min(d)), exact=exact)
         return tau
+
+    def diagnostics(self) -> dict[str, int]:
+        """condition.yaml keys of the run: ``qp_relaxed_updates`` (see :attr:`relaxed_updates`)."""
+        return {"qp_relaxed_updates": self.relaxed_updates}
 
     def logged(self) -> dict[str, float]:
         """Per-step values for the ground truth: GIWC potential H (eq. 13) and margin min d_i."""

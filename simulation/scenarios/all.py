@@ -8,7 +8,7 @@ Writes ``OUT/sit_to_stand_P1``, ``OUT/sit_to_stand_P2`` (the two ladders),
 - ``--full``: every level of both ladders (8 each, not stopping at the first failed one) × 3
   repetitions at 200 Hz, every controller's push series (5–60 N s, 3 s runs), both load ladders;
 - default: the same, the ladders stopping at their first failed level (as ``sit-to-stand``);
-- ``--quick``: the sizes of ``sample_data/generated`` (1 repetition, 50 Hz, short series).
+- ``--quick``: the sizes of ``sample_data/generated`` (3 repetitions at 50 Hz, short series).
 
 All runs are submitted at once to ``--jobs`` workers, so the cores stay busy across scenarios;
 the runs' count, the wall time and the CPU time (workers included) are printed at the end.
@@ -33,6 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="folder receiving every experiment")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml (URDF beside it)")
     parser.add_argument("--seed", type=int, default=0, help="sit-to-stand perturbations")
+    parser.add_argument("--no-plot", action="store_true",
+                        help="no ladder figures (default: OUT/sit_to_stand_P1.png, ..._P2.png)")
     size = parser.add_mutually_exclusive_group()
     size.add_argument("--full", action="store_true",
                       help="every level x 3 repetitions, every controller's full push series")
@@ -45,7 +47,8 @@ def scenario_arguments(args: argparse.Namespace) -> dict[str, list[list[str]]]:
     common = ["--robot", str(args.robot), "--timestep", str(args.timestep)]
     size = ["--quick"] if args.quick else []
     ladders = [["--protocol", protocol, "--out", str(args.out / f"sit_to_stand_{protocol}"),
-                "--seed", str(args.seed), *common, *size, *(["--all-levels"] if args.full else [])]
+                "--seed", str(args.seed), *common, *size, *(["--all-levels"] if args.full else []),
+                *(["--no-plot"] if args.no_plot else [])]
                for protocol in ("P1", "P2")]
     return {"sit_to_stand": ladders,
             "push_recovery": [["--out", str(args.out / "push_recovery"), *common, *size]],

@@ -40,9 +40,10 @@ import pinocchio as pin
 from tqdm import tqdm
 
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import run_failure
 from simulation.parallel import Runner, add_run_arguments
-from simulation.scenarios.push_recovery import (DEFAULT_ROBOT, make_abi_farraj, settle_standing, simulate,
-                                               write_summary)
+from simulation.scenarios.push_recovery import (DEFAULT_ROBOT, controller_diagnostics, make_abi_farraj,
+                                               settle_standing, simulate, write_summary)
 from simulation.scene import SIDES, BoxObject, Scene, SceneOptions
 
 HELP = "lifting a payload / pushing a table of increasing load, Abi-Farraj controller"
@@ -229,7 +230,11 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
                  "hand_force": hand_force(task, load, gravity),
                  **({"payload_mass": float(load)} if lift else {}),
                  "load_start": load_start, "load_time": load_start + LOAD_RAMP,
-                 **({} if lift else contact_window(recorder)), "controller": "abi-farraj", "success": success, **outcome.energy}
+                 **({} if lift else contact_window(recorder)), "controller": "abi-farraj",
+                 "success": success,
+                 "outcome": "standing" if success else "fell" if outcome.fell else "dropped the payload",
+                 "fall_time": None if outcome.fall_time is None else round(outcome.fall_time, 4),
+                 **outcome.energy, **controller_diagnostics(ctrl)}
     recorder.write(run_dir, condition, copy_robot=experiment is None)
     if experiment is not None:
         copy_robot_files(scene, experiment)
@@ -286,6 +291,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
             runs[task].append({"run": arguments[2].name,
                                **{k: condition[k] for k in ("hand_force", "payload_mass")
                                   if k in condition}, "success": condition["success"]})
+            if not condition["success"]:
+                tqdm.write(f"heavy-interaction {task}: {run_failure(arguments[2])}")
         for task, entries in runs.items():
             keys = ("hand_force", "payload_mass") if task == "lift" else ("hand_force",)
             write_summary(args.out / task, {"task": TASK_NAMES[task], "controller": "abi-farraj"},

@@ -29,6 +29,7 @@ from tqdm import tqdm
 
 from pi_algorithms.errors import InputError
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import run_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import BoxObject, Scene, SceneOptions
 
@@ -107,13 +108,15 @@ class Push:
 @dataclass
 class Outcome:
     """Result of one simulated run: success flag, fall flag, simulated time [s], wall time [s],
-    energy summary."""
+    energy summary, fall time [s]."""
 
     success: bool
     fell: bool
     sim_time: float
     wall_time: float
     energy: dict = field(default_factory=dict)
+    #: data-clock time [s] of the control update that detected the fall (None: no fall)
+    fall_time: float | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -182,7 +185,7 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         raise ValueError(f"record_every = {record_every} steps is not a multiple of the "
                          f"{every} steps of a control period")
     start = time.perf_counter()
-    fallen, end, braked, applied = False, steps, None, None
+    fallen, end, braked, applied, fall_time = False, steps, None, None, None
     for k in range(0, steps, every):  # k: index of the physics step of a control update
         if k >= end:
             break
@@ -210,7 +213,7 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
             if recorder is not None:
                 recorder.record(scene.frame(), **values, **(probe() if probe is not None else {}))
         if not fallen and has_fallen(scene, com_z0):
-            fallen, braked = True, scene.robot_state()[0][7:]
+            fallen, braked, fall_time = True, scene.robot_state()[0][7:], t
             end = min(steps, k + 1 + int(round(FALL_TAIL / dt)))
         held = min(every, end - k) - 1  # the period's other steps, torques held
         if on_step is None:
@@ -227,7 +230,13 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         summary[f"{key}_max"] = float(finite.max()) if finite.size else float("inf")
         summary[f"{key}_final"] = float(finite[-1]) if finite.size else float("nan")
     return Outcome(success=not fallen, fell=fallen, sim_time=scene.data.time, wall_time=wall,
-                   energy=summary)
+                   energy=summary, fall_time=fall_time)
+
+
+def controller_diagnostics(controller) -> dict:
+    """condition.yaml keys of a controller's ``diagnostics()`` (none without the method)."""
+    diagnostics = getattr(controller, "diagnostics", None)
+    return diagnostics() if diagnostics is not None else {}
 
 
 def check_push_timing(push: "Push", period: float) -> None:
@@ -339,6 +348,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
                                                    total=len(tasks), desc="push-recovery", unit="run"):
             runs[name].append({"run": task[2].name, "push_impulse": impulse,
                                "success": outcome.success})
+            if not outcome.success:
+                tqdm.write(f"push-recovery {name}: {run_failure(task[2])}")
         for name in controllers:
             write_summary(args.out / name, {"controller": name, "push_direction": args.direction,
                                             "push_body": args.body}, runs[name], "push_impulse")
@@ -386,7 +397,9 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
         "disturbance_windows": [[push.start, push.start + push.duration]],
         "success": outcome.success,
         "outcome": "recovered" if outcome.success else "fell" if outcome.fell else "moving",
+        "fall_time": None if outcome.fall_time is None else round(outcome.fall_time, 4),
         **outcome.energy,
+        **controller_diagnostics(ctrl),
         **(ctrl.support_trigger_energies() if hasattr(ctrl, "support_trigger_energies") else {}),
     }
     recorder.write(run_dir, condition, copy_robot=experiment is None)

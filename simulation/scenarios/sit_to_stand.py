@@ -45,6 +45,7 @@ from tqdm import tqdm
 
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import run_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import Chair, Scene, SceneOptions
 
@@ -286,24 +287,25 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
     gains = pert["gain_scale"] * np.minimum(1.0, scene.effort_limit / GAIN_EFFORT)
     controller = JointPD(scene, kp=KP * gains, kd=KD * gains, supports=feet + thighs)
     scene.robot_yaml_extra = chair_contact_section(scene)
-    monitor = _Monitor(scene, plan)
     recorder = RunRecorder(scene)
     every = max(1, round(1.0 / (rate_hz * timestep)))
     n_steps = round((SETTLE + plan.duration + HOLD) / timestep)
+    monitor = _Monitor(scene, plan, n_steps, first_motion_step=round(SETTLE / timestep))
     q_ref, qd_ref = plan.reference(np.arange(n_steps) * timestep - SETTLE)
     scene.settle(lambda: controller.control(q_ref[0], qd_ref[0]), CONTACT_SETTLE)
     for step in range(n_steps):
         t = step * timestep - SETTLE
         if t >= plan.t1:
             controller.supports = feet
-        monitor.torques(t, controller.control(q_ref[step], qd_ref[step]))
+        monitor.taus[step] = controller.control(q_ref[step], qd_ref[step])
+        monitor.steps_done = step + 1
         record = step % every == 0
         scene.step(remember=record)
         if not record:
             continue
         frame = scene.frame()
         monitor.update(t, frame)
-        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_now)
+        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_at(step))
         if monitor.fallen and t > monitor.fall_time + 0.3:
             break
     condition = {"protocol": level.protocol, "chair_height_pct": level.chair_height_pct,
@@ -340,16 +342,17 @@ def _phase(t: float, plan: SitToStandPlan) -> int:
 class _Monitor:
     """Seat-off, falls, torque saturation and CoP margin during one trial."""
 
-    def __init__(self, scene: Scene, plan: SitToStandPlan):
+    def __init__(self, scene: Scene, plan: SitToStandPlan, n_steps: int, first_motion_step: int):
         self.scene, self.plan = scene, plan
+        #: (n_steps, n) joint torques applied at each physics step (N m), filled by the loop up
+        #: to ``steps_done``; the motion starts at ``first_motion_step``
+        self.taus = np.zeros((n_steps, len(scene.joint_names)))
+        self.steps_done = 0
+        self.first_motion_step = first_motion_step
         self.weight = scene.robot_mass * float(np.linalg.norm(scene.config.gravity))
         self.seat_off_time = None
         self.fall_time = None
         self.fallen = False
-        self.saturated_now = 0
-        self.ratio_max = np.zeros(len(scene.joint_names))
-        self.saturation_steps = np.zeros(len(scene.joint_names))
-        self.rise_steps = 0
         self.min_cop_margin = np.inf
         self.last = None
         self._edges = None
@@ -357,15 +360,15 @@ class _Monitor:
         self.stand_z = plan.q_stand[2]
         self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
 
-    def torques(self, t: float, tau: np.ndarray) -> None:
-        """Every step: torque ratios |τ|/τ_max and saturation counts (from the motion start)."""
-        ratio = np.abs(tau) / self.scene.effort_limit
-        saturated = ratio >= 1.0 - 1e-9
-        self.saturated_now = int(saturated.sum())
-        if t >= 0:
-            self.ratio_max = np.maximum(self.ratio_max, ratio)
-            self.saturation_steps += saturated
-            self.rise_steps += 1
+    def saturated_at(self, step: int) -> int:
+        """Number of joints at their torque limit at physics step ``step``."""
+        return int((np.abs(self.taus[step]) >= (1.0 - 1e-9) * self.scene.effort_limit).sum())
+
+    def torque_usage(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """From the motion start to the last step simulated: per joint max |τ|/τ_max, number of
+        steps at the limit, and the number of steps (vectorised over the stored torques)."""
+        ratio = np.abs(self.taus[self.first_motion_step:self.steps_done]) / self.scene.effort_limit
+        return ratio.max(axis=0, initial=0.0), (ratio >= 1.0 - 1e-9).sum(axis=0), len(ratio)
 
     def update(self, t: float, frame) -> None:
         """At each output frame: seat-off (chair force < 1 % of the weight), CoP margin, falls."""
@@ -436,15 +439,16 @@ class _Monitor:
         group = {"hip": HIP, "knee": KNEE, "ankle": ANKLE}
         idx = {g: [names.index(p.format(s=side)) for side in ("left", "right")]
                for g, p in group.items()}
-        steps = max(self.rise_steps, 1)
+        ratio_max, saturation_steps, steps = self.torque_usage()
+        steps = max(steps, 1)
         return {
             "success": success,
             "outcome": reason,
             "seat_off_time": (None if self.seat_off_time is None
                               else round(self.seat_off_time + clock_offset, 4)),
             "fall_time": None if self.fall_time is None else round(self.fall_time + clock_offset, 4),
-            "max_torque_ratio": {g: round(float(self.ratio_max[i].max()), 4) for g, i in idx.items()},
-            "saturation_fraction": {g: round(float(self.saturation_steps[i].max() / steps), 4)
+            "max_torque_ratio": {g: round(float(ratio_max[i].max()), 4) for g, i in idx.items()},
+            "saturation_fraction": {g: round(float(saturation_steps[i].max() / steps), 4)
                                     for g, i in idx.items()},
             "min_cop_margin": (None if not np.isfinite(self.min_cop_margin)
                                else round(self.min_cop_margin, 4)),
@@ -512,11 +516,16 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
                 runs = [next(results) for _ in row]
                 bar.update(len(runs))
                 ok = all(r["success"] for r in runs)
+                for entry in runs:
+                    if not entry["success"]:
+                        bar.write(f"sit-to-stand {protocol} level {level.pct} %: "
+                                  f"{run_failure(out_dir / entry['run'])}")
                 summary["levels"].append({"level_pct": level.pct,
                                           "chair_height_pct": level.chair_height_pct,
                                           "foot_position_pct": level.foot_position_pct,
                                           "success": ok, "runs": runs})
                 if stop_at_failure and not ok:
+                    bar.set_postfix_str(f"stopped at the first failed level ({level.pct} %)")
                     break
         results.close()
         for row in names[len(summary["levels"]):]:  # trials run ahead of the stop
@@ -605,9 +614,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="experiment folder to write")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repetitions", type=int, default=None,
-                        help="repetitions per level (default 3, --quick: 1)")
+                        help="repetitions per level (default 3)")
     parser.add_argument("--quick", action="store_true",
-                        help="1 repetition per level, 50 Hz output (small sample data)")
+                        help="50 Hz output (the small sample data)")
     parser.add_argument("--max-levels", type=int, default=8)
     parser.add_argument("--all-levels", action="store_true",
                         help="continue after the first failed level")
@@ -615,8 +624,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output rate in Hz (default 200, --quick: 50)")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml")
     add_run_arguments(parser)
-    parser.add_argument("--plot", type=Path, default=None,
-                        help="also save the ladder figure (hip torque usage, CoP) to this PNG")
+    plot = parser.add_mutually_exclusive_group()
+    plot.add_argument("--plot", type=Path, default=None,
+                      help="the ladder figure (hip torque usage, CoP), a PNG (default: OUT.png, "
+                           "beside the experiment folder)")
+    plot.add_argument("--no-plot", action="store_true", help="draw no figure")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -628,8 +640,8 @@ def run(args: argparse.Namespace) -> int:
 def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     """Submit the ladder of ``args`` (the options of :func:`add_arguments`) to ``runner``;
     returns the function that collects it, writes ``summary.yaml``, prints the score and draws
-    the figure (``--plot``)."""
-    repetitions = args.repetitions or (1 if args.quick else 3)
+    the figure (``--plot``, by default ``OUT.png``; not with ``--no-plot``)."""
+    repetitions = args.repetitions or 3  # every repetition must succeed: a score needs them all
     rate = args.rate or (50.0 if args.quick else 200.0)
     finish = start_protocol(runner, args.protocol, args.out, args.seed, repetitions,
                             args.max_levels, rate, args.robot, stop_at_failure=not args.all_levels,
@@ -638,7 +650,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     def report() -> None:
         summary = finish()
         print(f"{args.protocol} score: {summary['score']} (levels passed: {summary['levels_passed']})")
-        if args.plot is not None:
-            print(f"figure: {plot_ladder(args.out, args.plot)}")
+        if not args.no_plot:
+            png = args.plot or args.out.with_name(args.out.name + ".png")
+            print(f"figure: {plot_ladder(args.out, png)}")
 
     return report
