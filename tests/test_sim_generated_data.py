@@ -156,3 +156,21 @@ def test_sit_to_stand_times_are_on_the_data_clock_and_rises_are_real_paced():
         assert speed.max() < 0.35, run.name
         feet = truth["lfoot_fz"] + truth["rfoot_fz"]
         assert feet[truth["time"] >= condition["seat_off_time"]].max() < 1100.0, run.name
+
+
+def test_failed_runs_say_why():
+    """`pibench generate` names every failed run with the reason its condition.yaml gives: the
+    outcome with the fall time (data clock), the joint groups at their torque limit and a CoP at
+    the sole edge; P1's first failed level falls forward with the hips saturated."""
+    from simulation.failures import run_failure
+
+    failed = {run: yaml.safe_load((run / "condition.yaml").read_text()) for run in RUNS}
+    failed = {run: c for run, c in failed.items() if not c["success"]}
+    assert failed
+    for run, condition in failed.items():
+        reason = run_failure(run)
+        assert reason.startswith(f"{run.name}: {condition['outcome']}")
+        if condition.get("fall_time") is not None:
+            assert f" at t = {condition['fall_time']:.2f} s" in reason
+    p1 = sorted(r for r in failed if r.parent.name == "sit_to_stand_P1")[0]
+    assert "fell forward at t = " in run_failure(p1) and "at the torque limit: hip" in run_failure(p1)

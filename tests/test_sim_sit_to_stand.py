@@ -142,8 +142,9 @@ def test_generate_command_writes_an_experiment(tmp_path):
     assert SCENARIOS["sit-to-stand"] == "simulation.scenarios.sit_to_stand"
     out = tmp_path / "exp"
     code = main(["generate", "sit-to-stand", "--protocol", "P2", "--quick", "--max-levels", "1",
-                 "--out", str(out)])
+                 "--repetitions", "1", "--out", str(out)])
     assert code == 0
+    assert (tmp_path / "exp.png").stat().st_size > 10_000  # the ladder figure, drawn by default
     summary = yaml.safe_load((out / "summary.yaml").read_text())
     assert summary["score"] == 25 and summary["levels_passed"] == [25]
     run_dir = out / "P2_025_rep1"
