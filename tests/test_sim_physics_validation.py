@@ -76,8 +76,8 @@ def test_ladders_end_with_a_real_failure():
         summary = yaml.safe_load((EXPERIMENTS[protocol] / "summary.yaml").read_text())
         assert summary["score"] == expected
         last = summary["levels"][-1]
-        assert last["success"] is False
-        run = last["runs"][0]
-        assert run["outcome"].startswith("fell") and run["max_torque_ratio"]["hip"] == 1.0
+        assert last["success"] is False and len(last["runs"]) == summary["repetitions"] == 3
+        for run in last["runs"]:  # every repetition of the first failed level falls, hips saturated
+            assert run["outcome"].startswith("fell") and run["max_torque_ratio"]["hip"] == 1.0
         failed = runs(protocol, success=False)
-        assert [p.name for p in failed] == [run["run"]]
+        assert [p.name for p in failed] == [run["run"] for run in last["runs"]]

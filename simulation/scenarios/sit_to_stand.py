@@ -564,13 +564,15 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(summary["levels"])))
     data = robot.model.createData()
     for level, color in zip(summary["levels"], colors):
-        for entry in level["runs"]:
+        for repetition, entry in enumerate(level["runs"]):
+            first = repetition == 0  # one legend entry per level
             run_dir = experiment / entry["run"]
             run = read_run(run_dir, robot)
             truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
             t = run.time - run.condition["motion_start_time"]
             style = "-" if entry["success"] else "--"
-            label = f"{level['level_pct']} %" + ("" if entry["success"] else f" ({entry['outcome']})")
+            label = (f"{level['level_pct']} %" + ("" if entry["success"] else f" ({entry['outcome']})")
+                     if first else None)
             usage = np.abs(run.tau[:, hips]).max(axis=1) / robot.effort_limit[hips[0]]
             ax_tau.plot(t, usage, style, color=color, label=label)
             ax_cop.plot(t, truth.cop_x, style, color=color)
@@ -580,7 +582,7 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
                 zmp = compute_run(robot, run).metrics.zmp_x.to_numpy()
                 off = t >= seat_off  # before, the chair carries part of the load
                 ax_cop.plot(t[off], zmp[off], ":", color=color,
-                            label=f"{level['level_pct']} %: model ZMP after seat-off")
+                            label=f"{level['level_pct']} %: model ZMP after seat-off" if first else None)
             if seat_off is not None:
                 k = int(np.searchsorted(t, seat_off))
                 ax_tau.plot(t[k], usage[k], "o", color=color)

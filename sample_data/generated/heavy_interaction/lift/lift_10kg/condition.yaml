@@ -6,7 +6,10 @@ load_start: 0.5
 load_time: 1.5
 controller: abi-farraj
 success: true
-giwc_potential_max: 0.1440632405990359
-giwc_potential_final: 0.12878026567387735
-giwc_margin_max: 71.83709195836022
-giwc_margin_final: 69.88217421338808
+outcome: standing
+fall_time: null
+giwc_potential_max: 0.14406324059903594
+giwc_potential_final: 0.12878026567387724
+giwc_margin_max: 71.83709195835996
+giwc_margin_final: 69.88217421338834
+qp_relaxed_updates: 0

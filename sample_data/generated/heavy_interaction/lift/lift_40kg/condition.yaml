@@ -6,7 +6,10 @@ load_start: 0.5
 load_time: 1.5
 controller: abi-farraj
 success: false
-giwc_potential_max: 0.9608323791307392
-giwc_potential_final: 0.9608323791307392
-giwc_margin_max: 72.98959005749109
-giwc_margin_final: -44.58453556523676
+outcome: fell
+fall_time: 1.178
+giwc_potential_max: 0.9608323790915855
+giwc_potential_final: 0.9608323790915855
+giwc_margin_max: 72.98959005749107
+giwc_margin_final: -44.58453556517233
+qp_relaxed_updates: 64

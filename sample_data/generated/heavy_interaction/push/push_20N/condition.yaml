@@ -7,7 +7,10 @@ hand_contact_start: 1.09
 hand_contact_end: 2.99
 controller: abi-farraj
 success: true
-giwc_potential_max: 0.14710731576766944
-giwc_potential_final: 0.14297738868347382
-giwc_margin_max: 71.64623544462536
-giwc_margin_final: 71.61596397821043
+outcome: standing
+fall_time: null
+giwc_potential_max: 0.14685871112489485
+giwc_potential_final: 0.1429034697432774
+giwc_margin_max: 71.5723270812242
+giwc_margin_final: 71.53480698592016
+qp_relaxed_updates: 0

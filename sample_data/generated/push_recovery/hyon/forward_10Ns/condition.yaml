@@ -10,3 +10,4 @@ disturbance_windows:
   - 1.1
 success: true
 outcome: recovered
+fall_time: null

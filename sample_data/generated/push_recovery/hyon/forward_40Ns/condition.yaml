@@ -10,3 +10,4 @@ disturbance_windows:
   - 1.1
 success: false
 outcome: fell
+fall_time: 1.92

@@ -10,10 +10,11 @@ disturbance_windows:
   - 1.1
 success: true
 outcome: recovered
-lyapunov_energy_max: 0.5146016488750144
-lyapunov_energy_final: 0.1155590390493187
-lyapunov_energy_elastic_max: 0.5847162138960482
-lyapunov_energy_elastic_final: 0.17637742653218447
+fall_time: null
+lyapunov_energy_max: 0.5146016488750418
+lyapunov_energy_final: 0.11555903904933122
+lyapunov_energy_elastic_max: 0.5847162138960752
+lyapunov_energy_elastic_final: 0.17637742653220048
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

@@ -10,10 +10,11 @@ disturbance_windows:
   - 1.1
 success: false
 outcome: moving
-lyapunov_energy_max: 2.085792604059537
-lyapunov_energy_final: 0.6716722385173498
-lyapunov_energy_elastic_max: 2.1062332584242873
-lyapunov_energy_elastic_final: 0.6361765950378303
+fall_time: null
+lyapunov_energy_max: 2.0857926040595514
+lyapunov_energy_final: 0.671672238517737
+lyapunov_energy_elastic_max: 2.10623325842431
+lyapunov_energy_elastic_final: 0.6361765950382468
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

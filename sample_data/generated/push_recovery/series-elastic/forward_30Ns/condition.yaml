@@ -10,10 +10,11 @@ disturbance_windows:
   - 1.1
 success: false
 outcome: moving
-lyapunov_energy_max: 5.054369208425268
-lyapunov_energy_final: 3.817253369212123
-lyapunov_energy_elastic_max: 4.971356882134618
-lyapunov_energy_elastic_final: 3.928849288925754
+fall_time: null
+lyapunov_energy_max: 5.054369208425297
+lyapunov_energy_final: 3.817253369211784
+lyapunov_energy_elastic_max: 4.9713568821346374
+lyapunov_energy_elastic_final: 3.9288492889254023
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

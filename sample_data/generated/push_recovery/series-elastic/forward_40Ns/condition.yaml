@@ -10,10 +10,11 @@ disturbance_windows:
   - 1.1
 success: false
 outcome: fell
-lyapunov_energy_max: 9.549336375983806
-lyapunov_energy_final: 7.290164349873707
-lyapunov_energy_elastic_max: 9.141741246308717
-lyapunov_energy_elastic_final: 7.504628012966819
+fall_time: 2.002
+lyapunov_energy_max: 9.549336375983794
+lyapunov_energy_final: 7.290164349873725
+lyapunov_energy_elastic_max: 9.141741246308737
+lyapunov_energy_elastic_final: 7.5046280129668475
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

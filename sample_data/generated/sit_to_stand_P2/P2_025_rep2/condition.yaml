@@ -1,0 +1,27 @@
+protocol: P2
+chair_height_pct: 120
+foot_position_pct: 25
+repetition: 2
+chair_height: 0.4989
+ankle_distance: 0.10351
+knee_height: 0.415
+seed: 0
+t1_planned: 0.3419
+t2_planned: 1.1623
+motion_start_time: 0.5
+chair_start_time: 0.0
+success: true
+outcome: standing
+seat_off_time: 0.74
+fall_time: null
+max_torque_ratio:
+  hip: 0.7756
+  knee: 0.442
+  ankle: 0.2408
+saturation_fraction:
+  hip: 0.0
+  knee: 0.0
+  ankle: 0.0
+min_cop_margin: 0.0444
+final_base_height: 0.8309
+final_tilt: 0.0097

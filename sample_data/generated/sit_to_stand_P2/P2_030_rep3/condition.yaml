@@ -1,0 +1,27 @@
+protocol: P2
+chair_height_pct: 120
+foot_position_pct: 30
+repetition: 3
+chair_height: 0.49608
+ankle_distance: 0.12398
+knee_height: 0.415
+seed: 0
+t1_planned: 0.4221
+t2_planned: 1.2868
+motion_start_time: 0.5
+chair_start_time: 0.0
+success: true
+outcome: standing
+seat_off_time: 0.8
+fall_time: null
+max_torque_ratio:
+  hip: 1.0
+  knee: 0.3927
+  ankle: 0.4623
+saturation_fraction:
+  hip: 0.1883
+  knee: 0.0
+  ankle: 0.0
+min_cop_margin: 0.0001
+final_base_height: 0.8309
+final_tilt: 0.0095
