@@ -1,7 +1,7 @@
 """Wall time of whole generated series, serial against a process pool, in the same run.
 
-    python3 benchmarks/ladder_parallel.py            # P1 ladder 8 levels x 3 reps; Hyon push series 5..60 N s
-    python3 benchmarks/ladder_parallel.py --quick    # 3 levels x 1 repetition; 4 pushes (a loaded machine)
+    python3 benchmarks/ladder_parallel.py          # P1 ladder 8 levels x 3; Hyon pushes 5..60 N s
+    python3 benchmarks/ladder_parallel.py --quick  # 3 levels x 1; 4 pushes (a loaded machine)
     python3 benchmarks/ladder_parallel.py --jobs 2 --timestep 0.001
 
 Each scenario is a ``pibench generate`` command (the sit-to-stand ladder with ``--all-levels``,
@@ -46,7 +46,9 @@ def generate(command: list[str], out: Path, jobs: int) -> float:
 
 
 def files(root: Path) -> dict[str, bytes]:
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()
+    }
 
 
 def main() -> None:
@@ -68,10 +70,12 @@ def main() -> None:
             pooled = generate(command, Path(tmp) / "pool", args.jobs)
             same = files(Path(tmp) / "serial") == files(Path(tmp) / "pool")
             runs = sum(1 for _ in (Path(tmp) / "serial").rglob("condition.yaml"))
-        lines.append(f"{label}, {runs} runs, {args.timestep * 1e3:g} ms step: serial {serial:.1f} s "
-                     f"wall (load {load_serial:.1f}), {args.jobs} workers {pooled:.1f} s wall (load "
-                     f"{load_pool:.1f}): {serial / pooled:.2f}x on {os.cpu_count()} cores; "
-                     f"identical files: {same}")
+        lines.append(
+            f"{label}, {runs} runs, {args.timestep * 1e3:g} ms step: serial {serial:.1f} s wall "
+            f"(load {load_serial:.1f}), {args.jobs} workers {pooled:.1f} s wall (load "
+            f"{load_pool:.1f}): {serial / pooled:.2f}x on {os.cpu_count()} cores; "
+            f"identical files: {same}"
+        )
     print("\n".join(lines))
 
 

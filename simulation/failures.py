@@ -29,8 +29,11 @@ def failure_reason(condition: dict) -> str:
         parts[0] += f" at t = {condition['fall_time']:.2f} s"
     ratios = condition.get("max_torque_ratio") or {}
     saturated = condition.get("saturation_fraction") or {}
-    limits = [f"{group} {saturated[group]:.0%} of the motion" if group in saturated else group
-              for group, ratio in ratios.items() if ratio is not None and ratio >= AT_LIMIT]
+    limits = [
+        f"{group} {saturated[group]:.0%} of the motion" if group in saturated else group
+        for group, ratio in ratios.items()
+        if ratio is not None and ratio >= AT_LIMIT
+    ]
     if limits:
         parts.append("at the torque limit: " + ", ".join(limits))
     margin = condition.get("min_cop_margin")
@@ -43,4 +46,5 @@ def failure_reason(condition: dict) -> str:
 
 def run_failure(run_dir: Path) -> str:
     """``<run folder name>: <failure_reason>`` from the run's condition.yaml."""
-    return f"{run_dir.name}: {failure_reason(yaml.safe_load((run_dir / 'condition.yaml').read_text()))}"
+    condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
+    return f"{run_dir.name}: {failure_reason(condition)}"

@@ -36,21 +36,27 @@ class Principal:
     csrf: str | None = None
 
     def allows(self, scope: str) -> bool:
+        """True if this caller's scope covers ``scope`` (read < write < admin)."""
         return self.scope is not None and SCOPES.index(self.scope) >= SCOPES.index(scope)
 
     @property
     def is_admin(self) -> bool:
+        """True for an admin caller."""
         return self.allows("admin")
 
     @property
     def rate_key(self) -> str:
         """What the write rate limit counts by: the token, else the user."""
-        return f"token:{self.token_id}" if self.token_id is not None else f"{self.via}:{self.user_id}"
+        return (
+            f"token:{self.token_id}" if self.token_id is not None else f"{self.via}:{self.user_id}"
+        )
 
     def can_read(self, row: Robot | Experiment) -> bool:
+        """True if the row is published or of the caller's lab (or the caller is an admin)."""
         return row.published or self.owns(row)
 
     def owns(self, row: Robot | Experiment | Run) -> bool:
+        """True if the row is of the caller's lab, or the caller is an admin."""
         return self.is_admin or (self.lab_id is not None and row.lab_id == self.lab_id)
 
 
@@ -70,7 +76,9 @@ def visible(model: type[Robot] | type[Experiment], principal: Principal) -> Colu
     return or_(model.published.is_(True), own)
 
 
-def readable(session: Session, principal: Principal, model: type[Owned], key: int, what: str) -> Owned:
+def readable(
+    session: Session, principal: Principal, model: type[Owned], key: int, what: str
+) -> Owned:
     """The row, or 404 ("<what> <key> does not exist") when it is missing or not readable."""
     row = get_or_not_found(session, model, key, what)
     if not principal.can_read(row):
@@ -79,12 +87,15 @@ def readable(session: Session, principal: Principal, model: type[Owned], key: in
 
 
 def check_owner(principal: Principal, row: Robot | Experiment | Run, what: str) -> None:
+    """``Forbidden`` unless the caller owns ``row`` (``what`` names it in the message)."""
     if not principal.owns(row):
         raise Forbidden(f"{what} {row.id} belongs to another lab: only its lab or an admin may "
                         f"change it", **{f"{what}_id": row.id})
 
 
-def writable(session: Session, principal: Principal, model: type[Owned], key: int, what: str) -> Owned:
+def writable(
+    session: Session, principal: Principal, model: type[Owned], key: int, what: str
+) -> Owned:
     """The row if the principal may change it: 404 when not readable, 403 when readable only."""
     row = readable(session, principal, model, key, what)
     check_owner(principal, row, what)
@@ -102,8 +113,13 @@ def readable_run(session: Session, principal: Principal, run_id: int) -> Run:
 
 def run_is_public(session: Session, run_id: int) -> bool:
     """Whether the run's experiment is published (its views may then be served to anyone)."""
-    return bool(session.scalar(select(Experiment.published).join(Run, Run.experiment_id == Experiment.id)
-                               .where(Run.id == run_id)))
+    return bool(
+        session.scalar(
+            select(Experiment.published)
+            .join(Run, Run.experiment_id == Experiment.id)
+            .where(Run.id == run_id)
+        )
+    )
 
 
 def writable_job(session: Session, principal: Principal, job_id: int) -> Job:
@@ -118,6 +134,7 @@ def writable_job(session: Session, principal: Principal, job_id: int) -> Job:
 
 
 def readable_job(session: Session, principal: Principal, job_id: int) -> Job:
+    """The job ``job_id`` if the caller may read its run; 404 otherwise."""
     job = get_or_not_found(session, Job, job_id, "job")
     try:
         readable_run(session, principal, job.run_id)

@@ -41,9 +41,17 @@ def zero_tangential_moment_point(force: np.ndarray, moment_about_origin: np.ndar
     return np.where(supported, zmp, np.nan)
 
 
-def zmp_on_plane(com: np.ndarray, com_acc: np.ndarray, ang_mom_rate: np.ndarray, mass: float,
-                 gravity: np.ndarray, plane_point: np.ndarray, plane_normal: np.ndarray,
-                 min_normal_force: float = 1e-9, external_wrench: np.ndarray | None = None) -> np.ndarray:
+def zmp_on_plane(
+    com: np.ndarray,
+    com_acc: np.ndarray,
+    ang_mom_rate: np.ndarray,
+    mass: float,
+    gravity: np.ndarray,
+    plane_point: np.ndarray,
+    plane_normal: np.ndarray,
+    min_normal_force: float = 1e-9,
+    external_wrench: np.ndarray | None = None,
+) -> np.ndarray:
     """ZMP from whole-body dynamics (gravito-inertial wrench) on the plane (P, n).
 
     The total contact force is f = m (c̈ − g) and its moment about the world origin
@@ -60,7 +68,10 @@ def zmp_on_plane(com: np.ndarray, com_acc: np.ndarray, ang_mom_rate: np.ndarray,
         ang_mom_rate: (N, 3) rate of the angular momentum about the CoM L̇ (world axes), N·m.
         mass: total mass m, kg.
         gravity: (3,) gravity vector g, m/s² (e.g. [0, 0, -9.81]).
-        plane_point, plane_normal, min_normal_force: as in :func:`zero_tangential_moment_point`.
+        plane_point: (3,) or (N, 3) a point P of the plane, m (as in
+            :func:`zero_tangential_moment_point`).
+        plane_normal: (3,) or (N, 3) plane normal n, pointing to the side the robot stands on.
+        min_normal_force: rows with n·f ≤ this are NaN, N.
         external_wrench: (N, 6) [f_e; τ_e,O] the total external wrench on the robot (world axes,
             moment about the world origin; N, N·m), or None.
 

@@ -1,3 +1,5 @@
+"""``/api/v1/robots``: upload a robot (robot.yaml, URDF, meshes), list and read robots."""
+
 from __future__ import annotations
 
 from typing import Annotated
@@ -20,9 +22,10 @@ router = APIRouter(prefix="/robots", tags=["robots"])
 def create_robot(request: Request, session: SessionDep, runtime: RuntimeDep, principal: WriterDep,
                  robot_yaml: Annotated[UploadFile, File(description="robot.yaml")],
                  urdf: Annotated[UploadFile, File(description="the URDF robot.yaml names")],
-                 meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):
+                 meshes: Annotated[list[UploadFile], File(description="mesh files or a zip")] = []):  # noqa: B006 (FastAPI copies defaults per request)
     """Upload a robot of the caller's lab (unpublished); answers with its facts (mass, DoF,
-    joints, foot frames) as the PI core sees it."""
+    joints, foot frames) as the PI core sees it.
+    """
     quotas.check_upload(session, runtime.settings, principal.lab_id, upload_bytes(request, runtime),
                         is_run=False)
     robot = service.create_robot(session, runtime.store, runtime.settings, principal,
@@ -42,6 +45,7 @@ def list_robots(session: SessionDep, page: PageDep, principal: ReaderDep,
 
 @router.get("/{robot_id}", response_model=RobotOut)
 def get_robot(robot_id: int, session: SessionDep, principal: ReaderDep):
+    """One robot the caller may read: its facts and files."""
     return robot_out(readable(session, principal, Robot, robot_id, "robot"))
 
 

@@ -21,6 +21,9 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class RunnerResult:
+    """What running a PI program gave: exit code (None: killed), log tail, program and version,
+    error (None: exit 0 within the limits).
+    """
     exit_code: int | None
     log: str
     program: str  # exact command (local) or image (docker)
@@ -29,12 +32,14 @@ class RunnerResult:
 
 
 class Runner(ABC):
+    """Runs a PI program on a job's inputs with time, memory and output limits."""
     name: str
 
     @abstractmethod
     def run(self, spec: RunSpec) -> RunnerResult:
         """Run the program to completion, timeout, cancellation or a limit; never raises for
-        failures of the program itself."""
+        failures of the program itself.
+        """
 
 
 def dir_size(path: Path) -> int:
