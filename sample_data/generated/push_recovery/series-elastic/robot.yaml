@@ -46,6 +46,8 @@ compliance:
   ankle_joints: ["leg_left_5_joint", "leg_right_5_joint"]  # G: the ankle DoF's drives (eq. 36)
   dofs: [["leg_left_5_joint", "leg_right_5_joint"], ["leg_left_4_joint", "leg_right_4_joint"], ["leg_left_3_joint", "leg_right_3_joint"]]  # S_m: the sagittal DoFs (ankle, knee, hip) and their drives
   alpha: 876.0  # N m/rad: gravity Hessian norm of the sagittal model at q_d, feet fixed (eq. 4)
+  rigid_kp: 600.0  # K_p, PD position gain of the other (rigid) joints [N m/rad]
+  joint_armature: 0.05  # rotor inertia on every joint's link side [kg m^2]
 
 # Contacts simulated by MuJoCo (simulation/dataset_writer.py, contacts_section): sole
 # polygons in the foot link frame (m), friction of each pair (MuJoCo: the larger geom value).
