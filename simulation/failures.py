@@ -11,9 +11,11 @@ infeasible and solved relaxed).
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import yaml
+from tqdm import tqdm
 
 #: outcomes whose word alone does not say what went wrong
 EXPLAINED = {"moving": "moving at the end (the CoM not at rest)"}
@@ -48,3 +50,10 @@ def run_failure(run_dir: Path) -> str:
     """``<run folder name>: <failure_reason>`` from the run's condition.yaml."""
     condition = yaml.safe_load((run_dir / "condition.yaml").read_text())
     return f"{run_dir.name}: {failure_reason(condition)}"
+
+
+def report_failure(label: str, run_dir: Path) -> None:
+    """Print ``<label>: <run_failure>`` to stderr above the progress bars (stdout keeps the
+    results: scores, figure paths).
+    """
+    tqdm.write(f"{label}: {run_failure(run_dir)}", file=sys.stderr)

@@ -11,8 +11,8 @@ from pi_algorithms.cli import main
 #: a ladder that fails at its third level (P2 35 %), so two workers run the fourth ahead of the
 #: stop, and two short pushes of one controller
 COMMANDS = {
-    "sts": ["sit-to-stand", "--protocol", "P2", "--quick", "--max-levels", "4", "--repetitions", "1",
-            "--no-plot"],
+    "sts": ["sit-to-stand", "--protocol", "P2", "--quick", "--max-levels", "4",
+            "--repetitions", "1", "--no-plot"],
     "push": ["push-recovery", "--controller", "hyon", "--impulse", "10", "--impulse", "40",
              "--duration", "1.2", "--push-time", "0.3"],
 }

@@ -41,7 +41,7 @@ import pinocchio as pin
 from tqdm import tqdm
 
 from simulation.dataset_writer import RunRecorder, copy_robot_files
-from simulation.failures import run_failure
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scenarios.push_recovery import (
     DEFAULT_ROBOT,
@@ -329,7 +329,7 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
                                **{k: condition[k] for k in ("hand_force", "payload_mass")
                                   if k in condition}, "success": condition["success"]})
             if not condition["success"]:
-                tqdm.write(f"heavy-interaction {task}: {run_failure(arguments[2])}")
+                report_failure(f"heavy-interaction {task}", arguments[2])
         for task, entries in runs.items():
             keys = ("hand_force", "payload_mass") if task == "lift" else ("hand_force",)
             write_summary(args.out / task, {"task": TASK_NAMES[task], "controller": "abi-farraj"},

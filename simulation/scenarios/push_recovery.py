@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from pi_algorithms.errors import InputError
 from simulation.dataset_writer import RunRecorder, copy_robot_files
-from simulation.failures import run_failure
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import BoxObject, Scene, SceneOptions
 
@@ -385,7 +385,7 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
             runs[name].append({"run": task[2].name, "push_impulse": impulse,
                                "success": outcome.success})
             if not outcome.success:
-                tqdm.write(f"push-recovery {name}: {run_failure(task[2])}")
+                report_failure(f"push-recovery {name}", task[2])
         for name in controllers:
             write_summary(args.out / name, {"controller": name, "push_direction": args.direction,
                                             "push_body": args.body}, runs[name], "push_impulse")

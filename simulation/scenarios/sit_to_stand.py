@@ -45,7 +45,7 @@ from tqdm import tqdm
 
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
-from simulation.failures import run_failure
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import Chair, Scene, SceneOptions
 
@@ -541,8 +541,8 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
                 ok = all(r["success"] for r in runs)
                 for entry in runs:
                     if not entry["success"]:
-                        bar.write(f"sit-to-stand {protocol} level {level.pct} %: "
-                                  f"{run_failure(out_dir / entry['run'])}")
+                        report_failure(f"sit-to-stand {protocol} level {level.pct} %",
+                                       out_dir / entry["run"])
                 summary["levels"].append({"level_pct": level.pct,
                                           "chair_height_pct": level.chair_height_pct,
                                           "foot_position_pct": level.foot_position_pct,
