@@ -8,19 +8,18 @@ import io
 import zipfile
 
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
-from sqlalchemy import func, select
-from test_api_fixtures import (  # noqa: F401
+from helpers.api import (
     CONDITION,
     TRIAL_FILES,
     URDF,
     create_experiment,
-    db_url,
     make_settings,
     upload_robot,
     upload_run,
 )
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
+from sqlalchemy import func, select
 
 from app.db.models import Job, Robot, Run, RunFile, StoredFile
 from app.jobs.queue import JobOutcome
@@ -29,7 +28,7 @@ TRIAL = STS_EXPERIMENT / "477_104"
 
 
 @pytest.fixture(scope="module")
-def client(tmp_path_factory, db_url):  # noqa: F811
+def client(tmp_path_factory, db_url):
     settings = make_settings(
         tmp_path_factory.mktemp("errors"),
         db_url,
@@ -130,9 +129,10 @@ def test_robot_form_errors(client):
     robots = client.get("/api/v1/robots").json()["total"]
     missing = client.post("/api/v1/robots", files={"robot_yaml": ("robot.yaml", ROBOT_YAML)})
     assert missing.status_code == 422 and "urdf" in missing.text
-    path_like = post_robot(client, ROBOT_YAML, URDF_BYTES, yaml_name="../../etc/robot.yaml")
+    changed = URDF_BYTES + b"<!-- another version -->\n"  # the fixture's files would be a 409
+    path_like = post_robot(client, ROBOT_YAML, changed, yaml_name="../../etc/robot.yaml")
     # the robot.yaml name is fixed by the service; a path-like URDF name is refused
-    assert path_like.status_code == 201
+    assert path_like.status_code == 201, path_like.text
     bad_mesh = client.post("/api/v1/robots", files=[
         ("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", ("r.urdf", URDF_BYTES)),
         ("meshes", ("../foot.stl", b"solid"))])
@@ -295,12 +295,21 @@ def test_csv_export_escapes_formulas(client, experiment):
     assert queue.finish(claim, outcome)
     text = client.get(f"/api/v1/runs/{run['id']}/results?format=csv").text
     lines = text.splitlines()
-    assert lines[0] == "run_id,condition,program,pi,type,unit,value"
-    assert lines[1].startswith(f'{run["id"]},') and lines[1].endswith(",balance,neg,scalar,m,-1.5")
+    # the condition as columns with the protocol's units, not JSON in a cell
+    assert lines[0] == ("run_id,chair_height_pct [% knee height],foot_position_pct [% knee height],"
+                        "repetition,program,pi,type,unit,value")
+    assert lines[1] == f'{run["id"]},100,25,1,balance,neg,scalar,m,-1.5'
+
     assert lines[2].endswith(",note,string,,\"'=HYPERLINK(\"\"http://x\"\")\"")
     assert lines[3].endswith("vec,vector,,\"[1.0,2.0]\"")
     exported = client.get(f"/api/v1/experiments/{experiment['id']}/results?format=csv").text
     assert exported == text
+    table_url = f"/api/v1/experiments/{experiment['id']}/results?format=table"
+    table = client.get(table_url).text.splitlines()
+    assert table[0] == ("run_id,chair_height_pct [% knee height],foot_position_pct [% knee height],"
+                        "repetition,neg [m],vec[+a],vec[b]")
+    assert table[-1] == f'{run["id"]},100,25,1,-1.5,1.0,2.0'
+
     assert client.get(f"/api/v1/runs/{run['id']}/results").json()["pis"]["neg"]["value"] == -1.5
 
 

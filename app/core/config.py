@@ -50,10 +50,9 @@ class Settings(BaseSettings):
     #: local runner: the command prefix; the runner appends ``PI_NAME <inputs...> <out_dir>``
     pi_command: list[str] = [sys.executable, "-m", "pi_algorithms.cli", "run_pi"]
     #: local runner: fork each program from one of ``workers`` warm processes that imported
-    #: ``pi_preload`` once (when ``pi_command`` runs this interpreter; app.jobs.runners.local).
-    #: Off by default for now: with SQLite, the faster jobs' overlapping result transactions
-    #: were seen to delay a heartbeat past a 3 s test lease under heavy machine load
-    pi_warm: bool = False
+    #: ``pi_preload`` once (when ``pi_command`` runs this interpreter; app.jobs.runners.local);
+    #: false: a fresh interpreter per program
+    pi_warm: bool = True
     pi_preload: list[str] = ["pi_algorithms.preload"]
     #: docker runner: the image holding ``run_pi``
     pi_image: str = "pibench/pi:latest"
@@ -93,10 +92,6 @@ class Settings(BaseSettings):
     lab_quota_bytes: int = Field(50 * GiB, ge=0)
     lab_runs_per_day: int = Field(5000, ge=0)
 
-    # pagination
-    page_limit_default: int = 50
-    page_limit_max: int = 500
-
     @property
     def db_url(self) -> str:
         """The database URL actually used."""
@@ -118,7 +113,7 @@ class Settings(BaseSettings):
 
     @property
     def work_root(self) -> Path:
-        """Root of the per-job temp dirs (see app.jobs.workdir)."""
+        """Root of the per-job temp dirs (see app.storage.workdir)."""
         return self.job_work_dir or Path(tempfile.gettempdir()) / "pibench-jobs"
 
     @property

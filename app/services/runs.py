@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import fnmatch
 import math
-from typing import Any, BinaryIO
+from collections.abc import Sequence
+from typing import IO, Any
 
 import yaml
 from sqlalchemy import select
@@ -12,22 +13,20 @@ from sqlalchemy.orm import Session
 
 from app.core.config import Settings
 from app.core.errors import Invalid
-from app.db.models import Experiment, Job, Protocol, Run, RunFile
+from app.db.models import ACTIVE_STATUSES, Experiment, Job, JobStatus, Protocol, Run, RunFile
 from app.services import audit, pi_core
 from app.services.access import Principal, writable
-from app.services.files import register_blob
 from app.services.isolation import run_isolated
 from app.services.lookup import get_or_not_found
 from app.services.pagination import Page, paginate
 from app.services.protocols import parsed_protocol
-from app.services.robots import ROBOT_YAML, get_robot, robot_file_keys, robot_urdf_name
+from app.services.robots import ROBOT_YAML, get_robot, robot_urdf_name
+from app.storage.files import register_blob
 from app.storage.filestore import FileStore
+from app.storage.names import CONDITION_YAML
 from app.storage.uploads import NamedBlob, store_uploads
 from pi_algorithms.errors import InputError
 from pi_algorithms.safe_yaml import load_yaml_mapping
-
-CONDITION_YAML = "condition.yaml"
-ACTIVE = ("queued", "running")
 
 
 def parse_condition_value(text: str) -> Any:
@@ -77,7 +76,7 @@ def _check_required_files(protocol, names: list[str]) -> None:
 
 
 def create_run(session: Session, store: FileStore, settings: Settings, owner: Principal,
-               experiment_id: int, uploads: list[tuple[str | None, BinaryIO]],
+               experiment_id: int, uploads: Sequence[tuple[str | None, IO[bytes]]],
                condition: dict[str, Any]) -> Run:
     """Store, validate (in a parse worker) and record a run with its queued jobs, in an experiment
     ``owner`` may change: all or nothing, no blob kept for a rejected run. The run belongs to the
@@ -88,7 +87,7 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
         raise Invalid(
             "no files: send the run's files in the repeatable field 'files'", field="files"
         )
-    protocol = session.get(Protocol, experiment.protocol_id)
+    protocol = session.get_one(Protocol, experiment.protocol_id)
     spec = parsed_protocol(protocol)
     robot = get_robot(session, experiment.robot_id)
     with store.scratch() as scratch:
@@ -108,8 +107,8 @@ def create_run(session: Session, store: FileStore, settings: Settings, owner: Pr
         _check_condition(spec, condition)
         _check_required_files(spec, [*given, CONDITION_YAML, *(f.name for f in robot.files)])
         robot_dir, run_dir = scratch.folder("robot"), scratch.folder("run")
-        pi_core.materialize(store, robot_file_keys(robot), robot_dir)
-        pi_core.materialize(store, [(f.name, f.blob.key) for f in given.values()], run_dir)
+        store.materialize(robot.file_keys(), robot_dir)
+        store.materialize([(f.name, f.blob.key) for f in given.values()], run_dir)
         (run_dir / CONDITION_YAML).write_text(yaml.safe_dump(condition))
         run_isolated(settings, "the run", pi_core.validate_run, robot_dir / ROBOT_YAML,
                      robot_dir / robot_urdf_name(robot), run_dir)
@@ -145,18 +144,15 @@ def run_ids(session: Session, experiment_id: int) -> list[int]:
     return list(session.scalars(select(Run.id).where(Run.experiment_id == experiment_id)))
 
 
-def run_status(jobs: list[Job]) -> str:
+def run_status(jobs: list[Job]) -> JobStatus:
     """``succeeded`` when every job did; ``queued``/``running`` while any is active; else
     ``failed``.
     """
     statuses = {job.status for job in jobs}
-    if not jobs or statuses == {"succeeded"}:
-        return "succeeded"
-    if statuses & set(ACTIVE):
-        return "running" if statuses - {"queued"} else "queued"
-    return "failed"
+    if not jobs or statuses == {JobStatus.SUCCEEDED}:
+        return JobStatus.SUCCEEDED
+    if statuses & set(ACTIVE_STATUSES):
+        return JobStatus.RUNNING if statuses - {JobStatus.QUEUED} else JobStatus.QUEUED
+    return JobStatus.FAILED
 
 
-def run_input_keys(run: Run) -> list[tuple[str, str]]:
-    """``(file name, storage key)`` of each input file of ``run``."""
-    return [(f.name, f.file.storage_key) for f in run.files if f.kind == "input"]

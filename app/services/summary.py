@@ -8,13 +8,15 @@ from typing import Any
 from sqlalchemy import ColumnElement, select, true
 from sqlalchemy.orm import Session
 
-from app.db.models import Experiment, Robot, Run
+from app.db.models import Experiment, JobStatus, Robot, Run
 from app.services.experiments import get_experiment
 from app.services.protocols import get_protocol, parsed_protocol
 from app.services.results import merged_results
 from app.services.runs import run_status
 from pi_algorithms.errors import InputError
 from pi_algorithms.protocol import Protocol, summarize_experiment
+from pi_algorithms.protocol.ranking import rank_scores
+from pi_algorithms.protocol.statistics import METHOD as STATISTICS
 
 
 def _finished_runs(session: Session, experiment_id: int, protocol: Protocol
@@ -33,7 +35,7 @@ def _finished_runs(session: Session, experiment_id: int, protocol: Protocol
         problem = _condition_problem(protocol, run.condition)
         if problem:
             skipped.append({"run_id": run.id, "reason": problem})
-        elif status == "succeeded":
+        elif status == JobStatus.SUCCEEDED:
             finished.append(run)
     pis = merged_results(session, finished)
     return [(run.condition, pis[run.id]) for run in finished], counts, skipped
@@ -63,14 +65,22 @@ def experiment_summary(session: Session, experiment_id: int) -> dict[str, Any]:
     protocol = parsed_protocol(get_protocol(session, experiment.protocol_id))
     runs, counts, skipped = _finished_runs(session, experiment_id, protocol)
     summary = summarize_experiment(protocol, runs)
-    return {"experiment_id": experiment.id, "robot_id": experiment.robot_id, "runs": counts,
-            "complete": set(counts) <= {"succeeded"} and not skipped, "skipped": skipped, **summary}
+    return {
+        "experiment_id": experiment.id,
+        "robot_id": experiment.robot_id,
+        "runs": counts,
+        "complete": set(counts) <= {JobStatus.SUCCEEDED} and not skipped,
+        "skipped": skipped,
+        **summary,
+    }
 
 
 def leaderboard(session: Session, protocol_id: str,
                 visible: ColumnElement[bool] = true()) -> dict[str, Any]:
-    """Robots ranked by their best experiment's score, with the PI aggregates of that level,
-    over the experiments matching ``visible`` (app.services.access.visible).
+    """Robots ranked by their best experiment's score, with its bootstrap statistics and the PI
+    aggregates of that level, over the experiments matching ``visible``
+    (app.services.access.visible). Ranks follow ``pi_algorithms.protocol.ranking``: equal scores
+    or overlapping intervals share a rank (``tie``); a robot without a score has rank None.
     """
     protocol_row = get_protocol(session, protocol_id)
     protocol = parsed_protocol(protocol_row)
@@ -89,19 +99,23 @@ def leaderboard(session: Session, protocol_id: str,
             "experiment_id": experiment.id,
             "score": score,
             "unit": summary["score"]["unit"],
+            "statistics": summary["score"]["statistics"],
             "explained_by": next((c for c in summary["conditions"] if c["level"] == score), None),
         }
         current = best.get(experiment.robot_id)
         if current is None or _better(score, current["score"], harder_lower):
             best[experiment.robot_id] = entry
     names = dict(session.execute(select(Robot.id, Robot.name).where(Robot.id.in_(best))).all())
-    ranked = sorted(best.values(), key=lambda e: _rank_key(e["score"], harder_lower))
-    for rank, entry in enumerate(ranked, start=1):
-        entry["rank"] = rank
-        entry["robot_name"] = names[entry["robot_id"]]
+    entries = list(best.values())
+    ranks = rank_scores([e["score"] for e in entries], [e["statistics"]["ci"] for e in entries],
+                        protocol.scoring.harder)
+    for entry, (rank, tie) in zip(entries, ranks, strict=True):
+        entry.update(rank=rank, tie=tie, robot_name=names[entry["robot_id"]])
+    ranked = sorted(entries, key=lambda e: (e["rank"] is None, e["rank"] or 0,
+                                            _rank_key(e["score"], harder_lower), e["robot_id"]))
     return {"protocol_id": protocol_id, "difficulty": {"variable": protocol.scoring.variable,
                                                        "harder": protocol.scoring.harder},
-            "entries": ranked}
+            "statistics": STATISTICS, "entries": ranked}
 
 
 def _better(score, other, harder_lower: bool) -> bool:

@@ -37,7 +37,9 @@ def _float_or_nan(value) -> float:
 
 
 def summary_table(summary: dict) -> pd.DataFrame:
-    """One row per condition of a ``summarize_experiment`` result (scalar aggregates only)."""
+    """One row per condition of a ``summarize_experiment`` result (scalar aggregates only; the
+    bootstrap interval of an aggregate as ``<pi>_<operator>_ci_low`` / ``_ci_high``).
+    """
     rows = []
     for c in summary["conditions"]:
         row = {
@@ -48,8 +50,11 @@ def summary_table(summary: dict) -> pd.DataFrame:
         }
         for pi, entry in c["pis"].items():
             for op, value in entry.items():
-                if op not in ("n", "unit") and not isinstance(value, list):
+                if op not in ("n", "unit", "ci") and not isinstance(value, list):
                     row[f"{pi}_{op}"] = _float_or_nan(value)
+            for op, bounds in (entry.get("ci") or {}).items():  # bootstrap intervals (n >= 2)
+                if not isinstance(bounds[0], list):
+                    row[f"{pi}_{op}_ci_low"], row[f"{pi}_{op}_ci_high"] = map(_float_or_nan, bounds)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -70,8 +75,11 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
             )
     score = summary["score"]
     if score["groups"]:
-        doc = vector([_float_or_nan(g["value"]) for g in score["groups"]],
-                     label=[_label(g["group"]) for g in score["groups"]], unit=score["unit"])
+        doc = vector(
+            [_float_or_nan(g["value"]) for g in score["groups"]],
+            label=[_label(g["group"]) for g in score["groups"]],
+            unit=score["unit"],
+        )
     else:
         doc = scalar(_float_or_nan(score["value"]), unit=score["unit"])
     paths.append(write_pi(folder, "protocol_score", doc))
@@ -80,45 +88,62 @@ def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[P
 
 
 def plot_summary(summary: dict, protocol: Protocol, path: Path) -> Path:
-    """PNG of the protocol's ``plot`` PIs (mean +- std) against the difficulty level, per group."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """PNG of the protocol's ``plot`` PIs (mean +- std, one colour per group) against the
+    difficulty level, the score as a dashed line (``outputs.raster``).
+    """
+    from pi_algorithms.outputs.raster import COLORS, Canvas, Panel, limits
 
     names = list(protocol.plot) or [protocol.pis[0].name]
-    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.4), squeeze=False)
+    canvas = Canvas(420 * len(names), 340)
     groups: dict[str, list[dict]] = {}
     for c in summary["conditions"]:
         groups.setdefault(_label(c["group"]), []).append(c)
-    variable = summary["difficulty"]["variable"]
-    for ax, name in zip(axes[0], names, strict=True):
+    difficulty, score = summary["difficulty"], summary["score"]
+    levels = [float(c["level"]) for c in summary["conditions"]]
+    xlim = limits(
+        np.array(levels + ([score["value"]] if isinstance(score["value"], (int, float)) else []))
+    )
+    if difficulty["harder"] == "lower":
+        xlim = xlim[::-1]
+    for k, name in enumerate(names):
         spec = protocol.pi(name)
+        series = []
         for label, conditions in groups.items():
             level = np.array([c["level"] for c in conditions], dtype=float)
             mean = np.array([_float_or_nan(c["pis"].get(name, {}).get("mean")) for c in conditions])
-            std = np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
-            ax.errorbar(
-                level, mean, yerr=np.nan_to_num(std), marker="o", capsize=3, label=label or None
+            std = np.nan_to_num(
+                np.array([_float_or_nan(c["pis"].get(name, {}).get("std")) for c in conditions])
             )
-        if summary["difficulty"]["harder"] == "lower":
-            ax.invert_xaxis()
-        score = summary["score"]["value"]
-        if score is not None and not isinstance(score, str):
-            ax.axvline(score, color="0.5", linestyle="--", linewidth=1)
-        ax.set_xlabel(f"{variable} [{summary['difficulty']['unit']}]")
-        ax.set_title(f"{name} [{spec.unit}]", fontsize=9)
-        ax.grid(alpha=0.3)
+            series.append((label, level, mean, std))
+        ylim = limits(*(m - s for _, _, m, s in series), *(m + s for _, _, m, s in series))
+        panel = Panel(canvas, (70 + 420 * k, 58, 330, 222), xlim, ylim)
+        panel.grid()
+        if isinstance(score["value"], (int, float)):
+            panel.vline(float(score["value"]), dash=5.0)
+        for (_, level, mean, std), color in zip(series, COLORS, strict=False):
+            panel.error_bars(level, mean - std, mean + std, color)
+            panel.line(level, mean, color, 1.5)
+            panel.markers(level, mean, color)
+        panel.finish(
+            f"{difficulty['variable']} [{difficulty['unit']}]", title=f"{name} [{spec.unit}]"
+        )
         if any(groups):
-            ax.legend(fontsize=7)
-    fig.suptitle(
-        f"{protocol.name}: score {summary['score']['value']} {summary['score']['unit']}",
-        fontsize=10,
+            canvas.legend(
+                (70 + 420 * k + 326, 62),
+                [
+                    (label, color, "line")
+                    for (label, *_), color in zip(series, COLORS, strict=False)
+                ],
+                columns=1,
+                points=7,
+            )
+    canvas.text(
+        (canvas.width / 2, 4),
+        f"{protocol.name}: score {score['value']} {score['unit']}",
+        10,
+        anchor="mt",
     )
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return canvas.save(path)
 
 
 def write_report(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import stat
 import threading
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -34,6 +35,8 @@ class RunnerResult:
 class Runner(ABC):
     """Runs a PI program on a job's inputs with time, memory and output limits."""
     name: str
+    #: True: the worker claims every queued job of a run at once and runs them by ``run_batch``
+    batches = False
 
     @abstractmethod
     def run(self, spec: RunSpec) -> RunnerResult:
@@ -41,10 +44,38 @@ class Runner(ABC):
         failures of the program itself.
         """
 
+    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+        """Run several programs on the same inputs (their out dirs made by :func:`out_dir`);
+        a result per spec, in order.
+        """
+        return [self.run(spec) for spec in specs]
+
+    def close(self) -> None:  # noqa: B027 - optional: a runner that keeps nothing has nothing to do
+        """Release what the runner keeps between jobs (warm processes, engine connections)."""
+
+
+def out_dir(jobs_dir: Path, name: str) -> Path:
+    """A fresh program output folder ``jobs_dir/<name>/out``; the program's log and temp files
+    go beside it, in ``jobs_dir/<name>``.
+    """
+    path = jobs_dir / name / "out"
+    path.mkdir(parents=True)
+    return path
+
 
 def dir_size(path: Path) -> int:
-    """Total bytes of the regular files below ``path``."""
-    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file() and not p.is_symlink())
+    """Total bytes of the regular files below ``path``; a file the running program renames or
+    removes between the listing and its ``stat`` (an atomic write's temp file) counts 0.
+    """
+    return sum(_file_bytes(p) for p in path.rglob("*"))
+
+
+def _file_bytes(path: Path) -> int:
+    try:
+        info = path.lstat()
+    except FileNotFoundError:
+        return 0
+    return info.st_size if stat.S_ISREG(info.st_mode) else 0
 
 
 def cap_text(data: bytes, limit: int) -> str:

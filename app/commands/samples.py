@@ -15,13 +15,15 @@ import yaml
 from sqlalchemy import select
 
 from app.core.config import REPO_ROOT
+from app.core.errors import Conflict
 from app.db.models import Experiment, Protocol, Robot
 from app.runtime import Runtime
 from app.services.access import Principal, system_principal
 from app.services.experiments import create_experiment
 from app.services.protocols import parsed_protocol
 from app.services.robots import create_robot
-from app.services.runs import CONDITION_YAML, create_run
+from app.services.runs import create_run
+from app.storage.names import CONDITION_YAML
 from pi_algorithms.errors import InputError
 
 SAMPLE_DIR = REPO_ROOT / "sample_data" / "reemc_sts"
@@ -48,11 +50,16 @@ def sample_trials(sample_dir: Path = SAMPLE_DIR) -> dict[str, list[Path]]:
 
 def sample_owner(runtime: Runtime) -> Principal:
     """The caller the bundled samples are created as: the local admin."""
-    return system_principal(runtime.local_admin.lab_id, runtime.local_admin.user_id)
+    admin = runtime.local_admin
+    if admin is None:
+        raise RuntimeError("the bundled samples need the local admin (made by Runtime.create)")
+    return system_principal(admin.lab_id, admin.user_id)
 
 
 def load_sample_robot(runtime: Runtime) -> Robot:
-    """The sample REEM-C robot (uploaded once; found again on later starts)."""
+    """The sample REEM-C robot (uploaded once; found again on later starts by its name, or by its
+    files when it was renamed: the upload's 409 names it).
+    """
     with runtime.sessions() as session:
         robot = session.scalar(select(Robot).where(Robot.name == SAMPLE_ROBOT).order_by(Robot.id))
         if robot is not None:
@@ -61,8 +68,12 @@ def load_sample_robot(runtime: Runtime) -> Robot:
             open(SAMPLE_DIR / "robot.yaml", "rb") as y,
             open(SAMPLE_DIR / "reemc_identified.urdf", "rb") as u,
         ):
-            return create_robot(session, runtime.store, runtime.settings, sample_owner(runtime),
-                                ("robot.yaml", y), ("reemc_identified.urdf", u), [], published=True)
+            try:
+                return create_robot(session, runtime.store, runtime.settings,
+                                    sample_owner(runtime), ("robot.yaml", y),
+                                    ("reemc_identified.urdf", u), [], published=True)
+            except Conflict as same_files:
+                return session.get(Robot, same_files.detail["robot_id"])
 
 
 def load_sample_experiments(runtime: Runtime) -> list[Experiment]:
