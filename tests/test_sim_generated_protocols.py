@@ -141,3 +141,27 @@ def test_lyapunov_margin_energy_matches_the_controller_log(series_elastic):
         exceeded += margin < 0
         checked += 1
     assert checked == 3 and exceeded >= 2
+
+
+def test_lyapunov_cop_bound_separates_the_recovered_push_on_the_shipped_series(series_elastic):
+    """The shipped series-elastic pushes (1.0 s, 2.5 s runs), MuJoCo's truth (ground_truth.csv):
+    10 N s stands on flat feet (4 contact points per sole in every frame) and recovers; 20 and
+    30 N s tip the feet onto their toes (<= 2 contact points per sole from 1.07-1.10 s on, 'moving'
+    at the end); 40 N s falls. ``lyapunov_cop_within_bound_pct``: 10 N s >= 90 % (measured 100 %)
+    and above every failed push (40.0, 0.7, 0.8 %); the tipping frames the PI counts match the
+    MuJoCo frames after the push with a sole on an edge (measured 84 / 139 / 120 for 81 / 140 /
+    120).
+    """
+    experiment, out = series_elastic
+    scores = {}
+    for run in yaml.safe_load((experiment / "summary.yaml").read_text())["runs"]:
+        pis = {p.stem: read_pi(p)["value"] for p in (out / run["run"]).glob("lyapunov_*.yaml")}
+        truth = pd.read_csv(experiment / run["run"] / "ground_truth.csv", sep=";")
+        contacts = np.minimum(truth["lfoot_contacts"], truth["rfoot_contacts"]).to_numpy()
+        on_edge = int((contacts[truth["time"].to_numpy() > 1.1] <= 2).sum())  # after the push
+        tipping = pis["lyapunov_feet_tipping_frames"]
+        assert on_edge - 5 <= tipping <= on_edge + 10, (run["run"], on_edge, tipping)
+        scores[run["run"]] = (contacts.min() == 4, pis["lyapunov_cop_within_bound_pct"])
+    (recovered,) = [pct for flat, pct in scores.values() if flat]
+    failed = [pct for flat, pct in scores.values() if not flat]
+    assert len(failed) == 3 and recovered >= 90.0 and recovered > max(failed), scores
