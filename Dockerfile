@@ -16,6 +16,24 @@
 
 ARG PYTHON_IMAGE=python:3.11.7-slim-bookworm
 
+# ---------------------------------------------------------------- wheel: the project, built
+# The image installs the wheel like any user would (no source tree, no editable install): the
+# protocols and samples are package data (pi_algorithms/data, pi_algorithms.bundled). Built with
+# the pinned setuptools and wheel, offline (no build isolation).
+FROM ${PYTHON_IMAGE} AS wheel
+ENV PIP_NO_CACHE_DIR=1 PIP_DISABLE_PIP_VERSION_CHECK=1
+WORKDIR /src
+COPY constraints.txt ./
+RUN python -m venv /opt/build \
+ && /opt/build/bin/pip install --only-binary=:all: -c constraints.txt setuptools wheel
+COPY pyproject.toml README.md ./
+COPY pi_algorithms ./pi_algorithms
+COPY simulation ./simulation
+COPY app ./app
+COPY protocols ./protocols
+COPY sample_data ./sample_data
+RUN /opt/build/bin/pip wheel --no-deps --no-build-isolation --no-index -w /dist .
+
 # ---------------------------------------------------------------- runtime: the virtualenv with pins
 # One stage: every dependency is a binary wheel (nothing is compiled, so there are no build tools
 # to leave behind), and each layer is cached on small inputs: the pins, then the sources. A
@@ -45,21 +63,18 @@ WORKDIR /opt/pibench
 COPY constraints.txt ./
 RUN python -m venv /opt/venv \
  && pip install --only-binary=:all: -r constraints.txt
-# the project itself (repo-relative data: protocols/, sample_data/)
-COPY pyproject.toml README.md ./
-COPY pi_algorithms ./pi_algorithms
-COPY simulation ./simulation
-COPY app ./app
-COPY protocols ./protocols
-COPY sample_data ./sample_data
-RUN pip install --no-deps --no-build-isolation -c constraints.txt -e . \
- && python -m compileall -q /opt/pibench
+# the project itself: its wheel (the sources stay in the wheel stage)
+COPY --from=wheel /dist/ /tmp/dist/
+RUN pip install --no-deps --no-index -c constraints.txt /tmp/dist/pibench-*.whl \
+ && rm -rf /tmp/dist
 USER ${PIBENCH_UID}:${PIBENCH_UID}
-# smoke test: one PI on the bundled sample, as the image's user; an image whose PIs cannot start
-# (a missing shared library, a broken install) fails to build here
-RUN trial=sample_data/reemc_sts/477_104 \
- && run_pi zmp $trial/pos.csv $trial/vel.csv $trial/acc.csv $trial/trq.csv $trial/ftl.csv \
-      $trial/ftr.csv sample_data/reemc_sts/robot.yaml sample_data/reemc_sts/reemc_identified.urdf /tmp/smoke \
+# smoke test: one PI on the bundled sample (the installed package's data), as the image's user,
+# from a folder without sources; an image whose PIs cannot start (a missing shared library, a
+# broken install) fails to build here
+RUN s="$(python -c 'from pi_algorithms.bundled import SAMPLES, bundled_path; print(bundled_path(SAMPLES))')/reemc_sts" \
+ && t="$s/477_104" \
+ && run_pi zmp "$t/pos.csv" "$t/vel.csv" "$t/acc.csv" "$t/trq.csv" "$t/ftl.csv" "$t/ftr.csv" \
+      "$s/robot.yaml" "$s/reemc_identified.urdf" /tmp/smoke \
  && test -s /tmp/smoke/zmp_bos_distance_mean.yaml \
  && rm -rf /tmp/smoke /tmp/matplotlib
 LABEL org.opencontainers.image.title="pibench" \

@@ -21,6 +21,7 @@ from app.services.accounts import LocalAdmin, ensure_local_admin
 from app.services.protocols import sync_protocols
 from app.services.views import MAX_METRICS_ENTRIES, ViewCache
 from app.storage.filestore import FileStore
+from pi_algorithms.extras import require_extra
 
 
 @dataclass
@@ -78,6 +79,7 @@ def make_backend(runtime: Runtime, workers: int) -> JobBackend:
     """The backend chosen by ``settings.job_backend``."""
     kind = runtime.settings.job_backend
     if kind == "celery":
+        require_extra("celery", "PIBENCH_JOB_BACKEND=celery")
         from app.jobs.celery_backend import CeleryBackend
 
         return CeleryBackend(runtime.queue, runtime.settings)

@@ -33,7 +33,6 @@ import yaml
 from fastapi.testclient import TestClient
 from sqlalchemy import select
 
-from app.core.config import REPO_ROOT as REPO
 from app.core.config import Settings
 from app.db.base import as_utc
 from app.db.models import Job, Run
@@ -41,6 +40,7 @@ from app.jobs.celery_app import CelerySettings
 from app.jobs.celery_local import LocalWorkers, forget_queue, settings_env
 from app.main import create_app
 
+REPO = Path(__file__).resolve().parents[1]
 SAMPLE = REPO / "sample_data" / "reemc_sts"
 TRIALS = ("477_104", "498_125")
 PROTOCOL = "sts_chair_height"

@@ -6,6 +6,10 @@ MuJoCo or FastAPI. Each module listed in ``COMMANDS`` exposes
 - ``HELP``: a one-line description,
 - ``add_arguments(parser: argparse.ArgumentParser) -> None``,
 - ``main(args: argparse.Namespace) -> int``: the exit code.
+
+A sub-command of an optional part (``COMMAND_EXTRAS``) whose extra is not installed, or a
+setting that selects one (the Celery backend, the docker runner), ends with exit code 2 and the
+``pip install 'pibench[<extra>]'`` line to run (``pi_algorithms.extras``).
 """
 
 from __future__ import annotations
@@ -13,6 +17,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+
+from pi_algorithms.extras import MissingExtra, require_extra
 
 #: sub-command name -> module implementing it
 COMMANDS: dict[str, str] = {
@@ -26,8 +32,15 @@ COMMANDS: dict[str, str] = {
     "admin": "app.commands.admin",
 }
 
+#: sub-command -> the extra its module needs
+COMMAND_EXTRAS: dict[str, str] = {"generate": "sim", "serve": "service", "worker": "service",
+                                  "admin": "service"}
+MISSING_EXTRA_EXIT = 2
+
 
 def _load(name: str):
+    if name in COMMAND_EXTRAS:
+        require_extra(COMMAND_EXTRAS[name], f"pibench {name}")
     return importlib.import_module(COMMANDS[name])
 
 
@@ -46,7 +59,15 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    """Run ``pibench ARGV``; returns the exit code."""
+    try:
+        return _run(list(sys.argv[1:] if argv is None else argv))
+    except MissingExtra as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return MISSING_EXTRA_EXIT
+
+
+def _run(argv: list[str]) -> int:
     # Import only the chosen sub-command's module; with none chosen, list them all cheaply.
     selected = argv[0] if argv and argv[0] in COMMANDS else ""
     parser = build_parser(selected)

@@ -112,7 +112,7 @@ def test_base_images_are_pinned_versions(stages):
 
 def test_stages_with_service_default_and_pi_target(stages):
     names = [s["name"] for s in stages[1:]]
-    assert names == ["runtime", "pi", "service"]
+    assert names == ["wheel", "runtime", "pi", "service"]
     assert names[-1] == "service", "the default (last) target must be the service image"
     assert _stage(stages, "pi")["base"] == _stage(stages, "service")["base"] == "runtime"
     # from apt only the OpenMP runtime the Pinocchio wheel links (libgomp.so.1), no package lists;
@@ -125,14 +125,18 @@ def test_stages_with_service_default_and_pi_target(stages):
 
 
 def test_layers_cached_on_small_inputs(stages):
-    """The pins are installed before any source is copied, the sources before the smoke test."""
+    """The pins are installed before the project's wheel is copied in, the wheel before the smoke
+    test; the wheel stage copies the sources after its build tools."""
     instructions = _stage(stages, "runtime")["instructions"]
     order = [f"{kw} {args}" for kw, args in instructions]
     pins = order.index("COPY constraints.txt ./")
     deps = next(i for i, line in enumerate(order) if "-r constraints.txt" in line)
-    first_source = next(i for i, line in enumerate(order) if line.startswith("COPY pi_algorithms"))
-    assert pins < deps < first_source
-    assert not any("--from=" in args for kw, args in instructions if kw == "COPY")
+    project = order.index("COPY --from=wheel /dist/ /tmp/dist/")
+    assert pins < deps < project
+    assert not any(line.startswith("COPY pi_algorithms") for line in order), "sources in the runtime"
+    build = [f"{kw} {args}" for kw, args in _stage(stages, "wheel")["instructions"]]
+    tools = next(i for i, line in enumerate(build) if "setuptools wheel" in line)
+    assert tools < next(i for i, line in enumerate(build) if line.startswith("COPY pi_algorithms"))
 
 
 def test_build_fails_unless_a_pi_runs_in_the_image(stages):
@@ -142,7 +146,8 @@ def test_build_fails_unless_a_pi_runs_in_the_image(stages):
     keywords = [kw for kw, _ in runtime["instructions"]]
     smoke = _args(runtime, "RUN")[-1]
     assert keywords.index("USER") < len(keywords) - 1 - keywords[::-1].index("RUN")
-    assert smoke.count("run_pi zmp ") == 1 and "sample_data/reemc_sts/robot.yaml" in smoke
+    assert smoke.count("run_pi zmp ") == 1 and "$s/robot.yaml" in smoke
+    assert "bundled_path(SAMPLES)" in smoke  # the installed package's data, not a source tree
     assert "test -s /tmp/smoke/zmp_bos_distance_mean.yaml" in smoke
 
 
@@ -168,7 +173,10 @@ def test_dependencies_come_from_constraints(stages):
     runs = _args(_stage(stages, "runtime"), "RUN")
     assert any("pip install" in r and "-r constraints.txt" in r and "--only-binary" in r for r in runs)
     project_install = next(r for r in runs if "--no-deps" in r)
-    assert "-c constraints.txt" in project_install and "--no-build-isolation" in project_install
+    assert "-c constraints.txt" in project_install and "/tmp/dist/pibench-*.whl" in project_install
+    assert " -e " not in project_install, "the image installs the wheel, not the sources"
+    build = " ".join(_args(_stage(stages, "wheel"), "RUN"))
+    assert "-c constraints.txt setuptools wheel" in build and "--no-build-isolation" in build
 
 
 def test_service_healthcheck_and_cmd(stages):
@@ -271,6 +279,9 @@ def test_constraints_pin_every_dependency_within_its_range():
     project = tomllib.loads((REPO / "pyproject.toml").read_text())
     requirements = [Requirement(r) for r in project["project"]["dependencies"]]
     requirements += [Requirement(r) for r in project["build-system"]["requires"]]
+    # the extras of the image (docker/freeze_constraints.py IMAGE_EXTRAS: all but the test tools)
+    requirements += [Requirement(r) for extra, listed in project["project"]["optional-dependencies"].items()
+                     if extra != "test" for r in listed if not r.startswith("pibench")]
     for req in requirements:
         name = canonicalize_name(req.name)
         assert name in pins, f"{req.name} missing from constraints.txt: python3 docker/freeze_constraints.py > constraints.txt"

@@ -205,7 +205,8 @@ elif program == "output":
         for _ in range(512):  # 512 MiB at most
             f.write(b"0" * (1 << 20))
 elif program == "code":
-    pathlib.Path("/opt/pibench/pi_algorithms/injected.py").write_text("x = 1\\n")
+    import pi_algorithms  # the installed package (site-packages of the image's venv)
+    pathlib.Path(pi_algorithms.__file__).with_name("injected.py").write_text("x = 1\\n")
 elif program == "inputs":
     pathlib.Path(sys.argv[2]).write_text("0\\n")
 (out / "escaped.yaml").write_text("type: scalar\\nvalue: 1\\n")

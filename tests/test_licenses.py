@@ -1,7 +1,8 @@
 """No strong-copyleft (GPL, AGPL) runtime dependency in a BSD-2-Clause project.
 
-The closure of pyproject.toml's runtime requirements (the base list and every extra but the
-development ones) is walked through the installed distributions' metadata; each licence is read
+For the base install and each extra but the development ones, the closure of pyproject.toml's
+requirements is walked through the installed distributions' metadata (with the extras each is
+asked for; CI installs them all through ``[test]``, and a missing one fails the walk); each licence is read
 from ``License-Expression`` (SPDX), else the trove classifiers, else the ``License`` field. Weak
 copyleft (LGPL, MPL: used unmodified, as libraries) is allowed; an expression with ``OR`` passes
 when one alternative is not strong copyleft.
@@ -9,6 +10,7 @@ when one alternative is not strong copyleft.
 
 from __future__ import annotations
 
+import functools
 import re
 import tomllib
 from importlib import metadata
@@ -40,22 +42,44 @@ def strong_copyleft(expression: str = "", classifiers: tuple[str, ...] = (), tex
     return bool(_STRONG_TEXT.search(first_line)) and "LGPL" not in first_line.upper()
 
 
-def runtime_closure() -> dict[str, metadata.Distribution]:
-    """Installed distributions required at run time (see module docstring), by name."""
+def extra_requirements(project: dict, extra: str) -> list[str]:
+    """The requirements of ``pibench[extra]`` beyond the base, a self-reference
+    (``pibench[sim,service]``) replaced by those extras' requirements."""
+    out = []
+    for text in project["optional-dependencies"][extra]:
+        requirement = Requirement(text)
+        if canonicalize_name(requirement.name) == canonicalize_name(project["name"]):
+            out += [r for e in sorted(requirement.extras) for r in extra_requirements(project, e)]
+        else:
+            out.append(text)
+    return out
+
+
+@functools.cache
+def _distribution(name: str) -> metadata.Distribution:
+    return metadata.distribution(name)
+
+
+@functools.cache
+def runtime_closure(extra: str | None = None) -> dict[str, metadata.Distribution]:
+    """Installed distributions that the base install (``extra`` None) or ``pibench[extra]``
+    requires at run time, by name: requirements walked through the installed metadata, with the
+    extras each one is asked for (``uvicorn[standard]`` brings uvloop)."""
     project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
-    roots = list(project["dependencies"])
-    for extra, requirements in project.get("optional-dependencies", {}).items():
-        if extra not in DEVELOPMENT_EXTRAS:
-            roots += [r for r in requirements if not r.startswith(project["name"])]
+    roots = list(project["dependencies"]) + (extra_requirements(project, extra) if extra else [])
     found: dict[str, metadata.Distribution] = {}
-    todo = [Requirement(r) for r in roots]
+    asked: dict[str, set[str]] = {}
+    todo = [r for r in map(Requirement, roots) if r.marker is None or r.marker.evaluate({"extra": ""})]
     while todo:
         req = todo.pop()
         name = canonicalize_name(req.name)
-        if name in found or (req.marker is not None and not req.marker.evaluate({"extra": ""})):
+        if name in found and set(req.extras) <= asked[name]:
             continue
-        found[name] = metadata.distribution(req.name)
-        todo += [Requirement(r) for r in found[name].requires or []]
+        found.setdefault(name, _distribution(name))
+        asked.setdefault(name, set()).update(req.extras)
+        for child in map(Requirement, found[name].requires or []):
+            if child.marker is None or any(child.marker.evaluate({"extra": e}) for e in {"", *asked[name]}):
+                todo.append(child)
     return found
 
 
@@ -77,14 +101,25 @@ def test_licence_classification(licence, strong):
     assert strong_copyleft(**licence) is strong
 
 
-def test_no_strong_copyleft_runtime_dependency():
-    closure = runtime_closure()
-    assert {"numpy", "mujoco", "daqp", "pin"} <= closure.keys()  # the walk reached the closure
+def runtime_extras() -> list[str]:
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
+    return [e for e in project["optional-dependencies"] if e not in DEVELOPMENT_EXTRAS]
+
+
+def test_the_walk_follows_nested_extras():
+    base, service = runtime_closure(), runtime_closure("service")
+    assert {"numpy", "pin", "pydantic"} <= base.keys() and "mujoco" not in base
+    assert {"fastapi", "starlette", "uvloop", "httptools"} <= service.keys()  # uvicorn[standard]
+    assert runtime_closure("all").keys() >= {"mujoco", "daqp", "celery", "docker", "uvloop"}
+
+
+@pytest.mark.parametrize("extra", [None, *runtime_extras()])
+def test_no_strong_copyleft_runtime_dependency(extra):
     offending = {}
-    for name, dist in closure.items():
+    for name, dist in runtime_closure(extra).items():
         meta = dist.metadata
         expression = meta.get("License-Expression") or ""
         classifiers = tuple(meta.get_all("Classifier") or ())
         if strong_copyleft(expression, classifiers, meta.get("License") or ""):
             offending[name] = expression or meta.get("License") or classifiers
-    assert not offending, f"strong-copyleft runtime dependencies: {offending}"
+    assert not offending, f"strong-copyleft runtime dependencies of {extra or 'the base'}: {offending}"

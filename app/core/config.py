@@ -13,7 +13,8 @@ from typing import Literal
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+from pi_algorithms.protocol.schema import protocols_dir
+
 MiB = 1024 * 1024
 GiB = 1024 * MiB
 
@@ -25,7 +26,9 @@ class Settings(BaseSettings):
 
     data_dir: Path = Field(Path("pibench-data"), description="file store + default SQLite database")
     database_url: str | None = Field(None, description="SQLAlchemy URL; default sqlite:///<data_dir>/pibench.db")
-    protocols_dir: Path = REPO_ROOT / "protocols"
+    #: the protocol files; the same variable (``PIBENCH_PROTOCOLS_DIR``) as the command line's,
+    #: default the package's bundled protocols (pi_algorithms.protocol.protocols_dir)
+    protocols_dir: Path = Field(default_factory=protocols_dir)
 
     # uploads
     max_file_bytes: int = 64 * MiB

@@ -14,7 +14,6 @@ from pathlib import Path
 import yaml
 from sqlalchemy import select
 
-from app.core.config import REPO_ROOT
 from app.db.models import Experiment, Protocol, Robot
 from app.runtime import Runtime
 from app.services.access import Principal, system_principal
@@ -22,9 +21,10 @@ from app.services.experiments import create_experiment
 from app.services.protocols import parsed_protocol
 from app.services.robots import create_robot
 from app.services.runs import CONDITION_YAML, create_run
+from pi_algorithms.bundled import SAMPLES, bundled_path
 from pi_algorithms.errors import InputError
 
-SAMPLE_DIR = REPO_ROOT / "sample_data" / "reemc_sts"
+SAMPLE_DIR = bundled_path(SAMPLES, "reemc_sts")
 SAMPLE_ROBOT = "reemc"
 
 

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.extras import require_extra
 from pi_algorithms.outputs.float_text import format_block
 
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
@@ -98,6 +99,7 @@ def write_metrics_csv(path: str | Path, table: Mapping[str, np.ndarray] | pd.Dat
 
 def write_metrics_parquet(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame) -> Path:
     """Write ``table`` as Parquet (float64 columns, ``METRICS_COLUMNS`` first) to ``path``."""
+    require_extra("parquet", "metrics.parquet (--format parquet)")
     import pyarrow as pa
     import pyarrow.parquet as pq
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import yaml
 
+from pi_algorithms.bundled import PROTOCOLS, bundled_path
 from pi_algorithms.errors import InputError
 from pi_algorithms.safe_yaml import load_yaml
 
@@ -20,9 +21,11 @@ PROTOCOLS_ENV = "PIBENCH_PROTOCOLS_DIR"
 
 
 def protocols_dir() -> Path:
-    """Folder of the protocol YAML files: ``$PIBENCH_PROTOCOLS_DIR`` or the repository's ``protocols/``."""
+    """Folder of the protocol YAML files: ``$PIBENCH_PROTOCOLS_DIR`` or the package's bundled
+    protocols (:mod:`pi_algorithms.bundled`). The service's ``protocols_dir`` setting is the same
+    variable (``app.core.config``)."""
     env = os.environ.get(PROTOCOLS_ENV)
-    return Path(env) if env else Path(__file__).resolve().parents[2] / "protocols"
+    return Path(env) if env else bundled_path(PROTOCOLS)
 
 
 @dataclass(frozen=True)

@@ -27,13 +27,14 @@ import pinocchio as pin
 import yaml
 from tqdm import tqdm
 
+from pi_algorithms.bundled import SAMPLES, bundled_path
 from pi_algorithms.errors import InputError
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import BoxObject, Scene, SceneOptions
 
 HELP = "pushes of increasing impulse on a standing robot, per balancing controller"
-DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
+DEFAULT_ROBOT = bundled_path(SAMPLES, "reemc_sts", "robot.yaml")
 #: fall: CoM below this share of its initial height, or pelvis tilt above FALL_TILT (rad)
 FALL_HEIGHT_RATIO = 0.8
 FALL_TILT = 0.6

@@ -43,12 +43,13 @@ from scipy.optimize import brentq, least_squares
 from scipy.spatial import ConvexHull
 from tqdm import tqdm
 
+from pi_algorithms.bundled import SAMPLES, bundled_path
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import Chair, Scene, SceneOptions
 
-DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
+DEFAULT_ROBOT = bundled_path(SAMPLES, "reemc_sts", "robot.yaml")
 
 #: Table 1 of the paper: (protocol, level %) -> (T1, T2) s; levels beyond use the last row. The
 #: rows P1 115, 110 and 105 % are printed with T1 and T2 swapped (T1 > T2 only there; the real 115 %
