@@ -123,7 +123,7 @@ def robot_yaml_cases() -> list[Case]:
         robot_case("nul-bytes", ROBOT_YAML.encode() + b"\x00\x00\x00", expect="invalid YAML"),
         robot_case("syntax", ROBOT_YAML + "\n  bad: [\n", expect="invalid YAML"),
         robot_case("gravity-strings", ROBOT_YAML.replace("gravity: [0.0, 0.0, -9.81]", "gravity: [a, b, c]"),
-                   key="gravity"),
+                   key="gravity[0]"),
         robot_case("sole-nan", ROBOT_YAML.replace("sole_pos: [0.12, 0.0, 0.0]", "sole_pos: [.nan, 0, 0]"),
                    key="sole_pos[0]"),
     ]

@@ -63,7 +63,12 @@ URDF_BYTES = URDF.read_bytes()
     (ROBOT_YAML, URDF_BYTES, "reemc.txt", 422, {"field": "urdf"}),
     (ROBOT_YAML.replace(b"'leg_left_6_joint'", b"'no_such_joint'"), URDF_BYTES,
      "reemc_identified.urdf", 422, {"key": "foot_l"}),
-], ids=["yaml-syntax", "negative-leg", "missing-mass", "broken-urdf", "urdf-extension", "bad-joint"])
+    # the CLI's model: the misspelt key, its closest known one
+    (ROBOT_YAML.replace(b"\nfoot_l: ", b"\nfoot_left: "), URDF_BYTES, "reemc_identified.urdf", 422,
+     {"key": "foot_left", "file": "robot.yaml",
+      "detail": "robot.yaml, key 'foot_left': unknown key (did you mean 'foot_l'?)"}),
+], ids=["yaml-syntax", "negative-leg", "missing-mass", "broken-urdf", "urdf-extension", "bad-joint",
+        "misspelt-key"])
 def test_bad_robot_is_422_and_leaves_nothing(client, yaml_bytes, urdf_bytes, urdf_name, status, where):
     before = counts(client)
     response = post_robot(client, yaml_bytes, urdf_bytes, urdf_name)

@@ -122,7 +122,7 @@ def test_motor_state_from_spring_torque():
 @pytest.mark.parametrize("changes,key", [
     ({"joints": ["ank", "ank"]}, "compliance.joints[1]"),
     ({"stiffness": [1.0, 2.0]}, "compliance.stiffness"),
-    ({"kp_motor": [1.0, -2.0, 3.0]}, "compliance.kp_motor"),
+    ({"kp_motor": [1.0, -2.0, 3.0]}, "compliance.kp_motor[1]"),
     ({"ankle_joints": ["other"]}, "compliance.ankle_joints"),
     ({"alpha": -1}, "compliance.alpha"),
     ({"alpha": "hessian"}, "compliance.alpha"),
@@ -205,7 +205,7 @@ def test_energy_matches_the_simulated_controller(series_elastic_push):
 
 
 def test_alpha_is_required():
-    with pytest.raises(InputError, match="missing required key") as err:
+    with pytest.raises(InputError, match="required key missing") as err:
         parse_compliance({k: v for k, v in RAW.items() if k != "alpha"})
     assert err.value.key == "compliance.alpha"
 

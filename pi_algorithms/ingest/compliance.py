@@ -19,24 +19,51 @@ compliant joints (each exactly once) into the DoFs of the paper's sagittal model
 on one DoF (both legs' ankle, knee, hip in double support); default: one DoF per joint. That the
 joints exist in the URDF is checked when the model is built (``model.RobotModel.from_config``).
 The reference (equilibrium) state is a run's: condition.yaml ``equilibrium_time`` or the detected
-settled state (``stability.lyapunov``), not a robot.yaml key.
+settled state (``stability.lyapunov``), not a robot.yaml key. The section is validated by the
+pydantic model ``ComplianceYaml`` (``pi_algorithms.yaml_model``; unknown keys are errors naming the
+closest known one), then the joint lists are checked against each other.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
 
-from pi_algorithms.errors import InputError
-from pi_algorithms.ingest.yaml_keys import KeyReader
+from pydantic import Field, field_validator
 
-GAIN_KEYS = ("stiffness", "motor_inertia", "kp_motor")
-OPTIONAL_GAIN_KEYS = ("kd_motor", "kd_link", "voltage_to_torque")
-KEYS = ("joints", "ankle_joints", "dofs", "alpha", *GAIN_KEYS, *OPTIONAL_GAIN_KEYS)
+from pi_algorithms.errors import InputError
+from pi_algorithms.yaml_model import Names, Positive, YamlModel, check_distinct, parse
+
 #: ``alpha`` value asking for the gravity Hessian of the model instead of a number
 ALPHA_FROM_MODEL = "model"
+#: a list of values > 0 following ``joints``, or one value for every joint
+PerJoint = Positive | list[Positive]
+
+
+class ComplianceYaml(YamlModel):
+    """robot.yaml ``compliance:`` as written (see the module docstring)."""
+
+    joints: Names
+    stiffness: PerJoint
+    motor_inertia: PerJoint
+    kp_motor: PerJoint
+    ankle_joints: Names
+    alpha: Annotated[float, Field(ge=0, allow_inf_nan=False)] | Literal["model"]
+    kd_motor: PerJoint | None = None  # validated only: damping does not enter V_T
+    kd_link: PerJoint | None = None
+    voltage_to_torque: PerJoint = 1.0
+    dofs: Annotated[list[Names], Field(min_length=1)] | None = None
+    #: not a robot.yaml key any more: refused with where it went
+    equilibrium_time: None = Field(None, exclude=True)
+
+    @field_validator("equilibrium_time", mode="before")
+    @classmethod
+    def _moved(cls, value):
+        raise ValueError("moved to condition.yaml (equilibrium_time: a time of the run, s); without it the "
+                         "settled state is detected")
 
 
 @dataclass(frozen=True)
@@ -62,75 +89,48 @@ class Compliance:
 def parse_compliance(raw, file: str | Path | None = None) -> Compliance:
     """Validate a robot.yaml ``compliance`` mapping; ``InputError`` names the key
     (``compliance.<key>`` or ``compliance.joints[i]``)."""
-    if not isinstance(raw, dict):
-        raise InputError("expected a mapping", file=file, key="compliance")
-    get = KeyReader(file, raw, prefix="compliance.")
-    if "equilibrium_time" in raw:
-        raise get.fail("equilibrium_time", "moved to condition.yaml (equilibrium_time: a time of the run, s); "
-                                           "without it the settled state is detected")
-    unknown = sorted(set(raw) - set(KEYS))
-    if unknown:
-        raise get.fail(unknown[0], f"unknown key (known: {', '.join(KEYS)})")
-    for key in ("joints", *GAIN_KEYS, "ankle_joints"):
-        if key not in raw:
-            raise get.fail(key, "missing required key")
-    if "alpha" not in raw:
-        raise get.fail("alpha", "missing required key: a bound of the gravity Hessian |dg/dq| of the model "
-                                f"(N m/rad, eq. 4), or '{ALPHA_FROM_MODEL}' to compute it from the URDF")
-    joints = get.names("joints")
-    ankles = get.names("ankle_joints")
-    if any(a not in joints for a in ankles):
-        raise get.fail("ankle_joints", "expected a list of compliant joints")
+    return compliance_config(parse(ComplianceYaml, raw, file, prefix="compliance"), file)
+
+
+def compliance_config(section: ComplianceYaml, file: str | Path | None) -> Compliance:
+    """The validated section as arrays, its joint lists checked against each other."""
+    joints = check_distinct(section.joints, "compliance.joints", file)
+    if any(a not in joints for a in section.ankle_joints):
+        raise InputError("expected a list of compliant joints", file=file, key="compliance.ankle_joints")
     n = len(joints)
 
-    def per_joint(key: str, default: float | None = None) -> np.ndarray | None:
-        """(n,) values > 0 of a list following ``joints`` or one number for all; ``default`` if absent."""
-        value = raw.get(key)
-        if value is None:
-            return None if default is None else np.full(n, float(default))
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise get.fail(key, "expected numbers") from None
-        arr = np.full(n, float(arr)) if arr.ndim == 0 else arr
+    def per_joint(key: str) -> np.ndarray:
+        """(n,) values of a list following ``joints`` or of one number for all."""
+        value = getattr(section, key)
+        arr = np.full(n, float(value)) if isinstance(value, float) else np.array(value, dtype=float)
         if arr.shape != (n,):
-            raise get.fail(key, f"expected {n} numbers (one per joint)")
-        if not np.all(np.isfinite(arr) & (arr > 0)):
-            raise get.fail(key, "values must be finite and > 0")
+            raise InputError(f"expected {n} numbers (one per joint)", file=file, key=f"compliance.{key}")
         return arr
 
     for key in ("kd_motor", "kd_link"):
-        per_joint(key)  # validated only: damping does not enter V_T
-    alpha = None if raw["alpha"] == ALPHA_FROM_MODEL else get.number("alpha")
-    if alpha is not None and alpha < 0:
-        raise get.fail("alpha", f"expected a number >= 0 or '{ALPHA_FROM_MODEL}'")
+        if getattr(section, key) is not None:
+            per_joint(key)
     return Compliance(
         joints=joints,
         stiffness=per_joint("stiffness"),
         motor_inertia=per_joint("motor_inertia"),
         kp_motor=per_joint("kp_motor"),
-        voltage_to_torque=per_joint("voltage_to_torque", default=1.0),
-        ankle=np.isin(np.asarray(joints), ankles),
-        dofs=_dofs(get, raw, joints),
-        alpha=alpha,
+        voltage_to_torque=per_joint("voltage_to_torque"),
+        ankle=np.isin(np.asarray(joints), section.ankle_joints),
+        dofs=_dofs(section.dofs, joints, file),
+        alpha=None if section.alpha == ALPHA_FROM_MODEL else section.alpha,
     )
 
 
-def _dofs(get: KeyReader, raw: dict, joints: tuple[str, ...]) -> tuple[tuple[int, ...], ...]:
+def _dofs(groups: list[list[str]] | None, joints: tuple[str, ...], file) -> tuple[tuple[int, ...], ...]:
     """``dofs`` as drive indices per DoF (default: one DoF per joint); each joint listed exactly once."""
-    if "dofs" not in raw:
+    if groups is None:
         return tuple((i,) for i in range(len(joints)))
-    groups = raw["dofs"]
-    if not isinstance(groups, list) or not groups:
-        raise get.fail("dofs", "expected a list of lists of compliant joints")
-    dofs = tuple(_group(get, group, f"dofs[{j}]", joints) for j, group in enumerate(groups))
-    listed = [i for dof in dofs for i in dof]
-    if sorted(listed) != list(range(len(joints))):
-        raise get.fail("dofs", "every compliant joint must be in exactly one DoF")
+    for j, group in enumerate(groups):
+        if any(name not in joints for name in group):
+            raise InputError(f"expected a non-empty list of compliant joints, got {group!r}", file=file,
+                             key=f"compliance.dofs[{j}]")
+    dofs = tuple(tuple(joints.index(name) for name in group) for group in groups)
+    if sorted(i for dof in dofs for i in dof) != list(range(len(joints))):
+        raise InputError("every compliant joint must be in exactly one DoF", file=file, key="compliance.dofs")
     return dofs
-
-
-def _group(get: KeyReader, group, key: str, joints: tuple[str, ...]) -> tuple[int, ...]:
-    if not isinstance(group, list) or not group or any(name not in joints for name in group):
-        raise get.fail(key, f"expected a non-empty list of compliant joints, got {group!r}")
-    return tuple(joints.index(name) for name in group)

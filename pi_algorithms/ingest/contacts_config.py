@@ -10,8 +10,9 @@ Every entry is optional and needs ``friction`` (friction-pyramid coefficient mu 
 ``polygon`` (>= 3 corners in order around it, like ``sole_shape_*``) is optional too. What an entry
 leaves out keeps the behaviour without ``contacts`` (``stability.contacts``: the usable base of
 support ``bos_polygon_*``/``bos_scale``, robot.yaml ``friction`` or its default), and the cone's
-notes say which geometry and friction each contact used. Unknown keys are an ``InputError`` naming
-them (``contacts.<entry>.<key>``).
+notes say which geometry and friction each contact used. The section is validated by the pydantic
+model ``ContactsYaml`` (``pi_algorithms.yaml_model``): unknown keys are an ``InputError`` naming them
+(``contacts.<entry>.<key>``) and the closest known one.
 """
 
 from __future__ import annotations
@@ -21,12 +22,28 @@ from pathlib import Path
 
 import numpy as np
 
-from pi_algorithms.errors import InputError
-from pi_algorithms.ingest.yaml_keys import KeyReader
+from pi_algorithms.yaml_model import Polygon, Positive, YamlModel, parse
 
-#: entry -> the keys it may have (``friction`` is required in each)
-ENTRY_KEYS = {"foot_l": ("polygon", "friction"), "foot_r": ("polygon", "friction"),
-              "chair": ("friction",), "hands": ("friction",)}
+
+class FrictionYaml(YamlModel):
+    """A ``contacts`` entry without geometry (``chair``, ``hands``)."""
+
+    friction: Positive
+
+
+class FootContactYaml(FrictionYaml):
+    """A foot's ``contacts`` entry: ``polygon`` in the foot frame, m (optional)."""
+
+    polygon: Polygon | None = None
+
+
+class ContactsYaml(YamlModel):
+    """robot.yaml ``contacts:`` as written."""
+
+    foot_l: FootContactYaml | None = None
+    foot_r: FootContactYaml | None = None
+    chair: FrictionYaml | None = None
+    hands: FrictionYaml | None = None
 
 
 @dataclass(frozen=True)
@@ -54,22 +71,15 @@ class ContactsConfig:
 
 def parse_contacts(raw, file: str | Path | None = None) -> ContactsConfig:
     """Validate a robot.yaml ``contacts`` mapping; ``InputError`` names the key (``contacts.foot_l.friction``)."""
-    if not isinstance(raw, dict) or not raw:
-        raise InputError(f"expected a mapping of contacts ({', '.join(ENTRY_KEYS)}), got {raw!r}", file=file,
-                         key="contacts")
-    top = KeyReader(file, raw, prefix="contacts.")
-    entries = {}
-    for name, spec in raw.items():
-        if name not in ENTRY_KEYS:
-            raise top.fail(str(name), f"unknown contact (known: {', '.join(ENTRY_KEYS)})")
-        if not isinstance(spec, dict):
-            raise top.fail(name, f"expected a mapping with {' and '.join(ENTRY_KEYS[name])}, got {spec!r}")
-        get = KeyReader(file, spec, prefix=f"contacts.{name}.")
-        unknown = sorted(set(spec) - set(ENTRY_KEYS[name]), key=str)
-        if unknown:
-            raise get.fail(str(unknown[0]), f"unknown key (known: {', '.join(ENTRY_KEYS[name])})")
-        if "friction" not in spec:
-            raise get.fail("friction", "missing required key")
-        polygon = get.points("polygon", shape=(-1, 3)) if "polygon" in spec else None
-        entries[name] = DeclaredContact(friction=get.positive("friction"), polygon=polygon)
-    return ContactsConfig(**entries)
+    return contacts_config(parse(ContactsYaml, raw, file, prefix="contacts"))
+
+
+def contacts_config(section: ContactsYaml) -> ContactsConfig:
+    """The validated section as arrays."""
+    def declared(entry: FrictionYaml | None) -> DeclaredContact | None:
+        if entry is None:
+            return None
+        polygon = getattr(entry, "polygon", None)
+        return DeclaredContact(entry.friction, None if polygon is None else np.array(polygon))
+
+    return ContactsConfig(**{name: declared(getattr(section, name)) for name in ContactsYaml.model_fields})

@@ -20,20 +20,25 @@ a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyram
 thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to URDF frames, see
 ``HandContact``), ``contacts`` (per-contact geometry and friction of the wrench cone, see
 ``ingest.contacts_config``) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
-Other keys are ignored. That joint and frame names exist is checked by ``model.RobotModel``.
+The file is validated by the pydantic model ``RobotYaml`` (``pi_algorithms.yaml_model``): an unknown key
+(a misspelt ``foot_left``) is an error naming it and the closest known key. That joint and frame
+names exist is checked by ``model.RobotModel``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest.compliance import Compliance, parse_compliance
-from pi_algorithms.ingest.contacts_config import ContactsConfig, parse_contacts
-from pi_algorithms.ingest.yaml_keys import KeyReader
+from pi_algorithms.ingest.compliance import Compliance, ComplianceYaml, compliance_config
+from pi_algorithms.ingest.contacts_config import ContactsConfig, ContactsYaml, contacts_config
+from pi_algorithms.yaml_model import (Finite, Name, Names, Point3, Polygon, Positive, YamlModel,
+                                             check_distinct, parse)
 from pi_algorithms.safe_yaml import load_yaml_mapping
 
 
@@ -65,10 +70,57 @@ class HandContact:
     friction: float | None
 
 
-HAND_CONTACT_KEYS = {"frame", "type", "point", "normal", "half_size", "friction"}
+class ChairContactYaml(YamlModel):
+    """robot.yaml ``chair_contact``."""
 
-REQUIRED_KEYS = ("robotmodel", "base_link", "leg_length", "mass", "gravity", "foot_l", "foot_r",
-                 "sole_shape_l", "sole_shape_r", "sole_pos")
+    frames: Names
+    point: Point3
+
+
+class HandContactYaml(YamlModel):
+    """robot.yaml ``hand_contacts[i]`` (see ``HandContact``)."""
+
+    frame: Name
+    type: Literal["point", "rectangle"] = "point"
+    point: Point3 | None = None
+    normal: Point3 | None = None
+    half_size: Annotated[list[Positive], Field(min_length=2, max_length=2)] | None = None
+    friction: Positive | None = None
+
+
+class RobotYaml(YamlModel):
+    """robot.yaml as written (see the module docstring for the keys and their units)."""
+
+    robotmodel: Name
+    base_link: Annotated[list[Name], Field(min_length=6, max_length=6)]
+    leg_length: Positive
+    mass: Positive
+    gravity: Point3
+    foot_l: Name
+    foot_r: Name
+    sole_shape_l: Polygon
+    sole_shape_r: Polygon
+    sole_pos: Point3
+    robotname: Name | None = None
+    modelformat: str = "urdf"
+    base_rotation_order: str = "zyx"
+    knee_height: Positive | None = None
+    torso_link: Name | None = None
+    sole_frame_l: Name | None = None
+    sole_frame_r: Name | None = None
+    ft_sensor_height: Finite = 0.0
+    bos_scale: Annotated[float, Field(gt=0, le=1)] | None = None
+    bos_polygon_l: Polygon | None = None
+    bos_polygon_r: Polygon | None = None
+    friction: Positive | None = None
+    sts_joints: Names | None = None
+    chair_contact: ChairContactYaml | None = None
+    hand_contacts: Annotated[list[HandContactYaml], Field(min_length=1)] | None = None
+    contacts: ContactsYaml | None = None
+    compliance: ComplianceYaml | None = None
+
+
+REQUIRED_KEYS = tuple(name for name, field in RobotYaml.model_fields.items() if field.is_required())
 
 
 @dataclass(frozen=True)
@@ -112,59 +164,54 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
     path = Path(path)
     if not path.is_file():
         raise InputError("file not found", file=path)
-    doc = load_yaml_mapping(path.read_text(encoding="utf-8"), path)
-    for key in REQUIRED_KEYS:
-        if key not in doc:
-            raise InputError("required key missing", file=path, key=key)
-    get = KeyReader(path, doc)
+    doc = parse(RobotYaml, load_yaml_mapping(path.read_text(encoding="utf-8"), path), path)
     if urdf_path is None:
-        reference = model_reference(get.string("robotmodel"), path)
+        reference = model_reference(doc.robotmodel, path)
         urdf_path = path.parent.joinpath(*reference.parts)
         if not urdf_path.is_file():
             raise InputError(f"robot model {str(reference)!r} not found in robot.yaml's folder", file=path,
                              key="robotmodel")
     urdf_path = Path(urdf_path).resolve()
-    order = str(doc.get("base_rotation_order", "zyx")).lower()
+    order = doc.base_rotation_order.lower()
     if sorted(order) != ["x", "y", "z"]:
         raise InputError(f"must be a permutation of 'xyz', got {order!r}", file=path,
                          key="base_rotation_order")
-    base = doc["base_link"]
-    if not (isinstance(base, list) and len(base) == 6 and all(isinstance(b, str) for b in base)):
-        raise InputError("must list the 6 base column names", file=path, key="base_link")
-    bos_scale = get.number("bos_scale") if "bos_scale" in doc else None
-    if bos_scale is not None and not 0.0 < bos_scale <= 1.0:
-        raise InputError("must be in (0, 1]", file=path, key="bos_scale")
-    if str(doc.get("modelformat", "urdf")).lower() != "urdf":
-        raise InputError(f"only 'urdf' models are read, got {doc['modelformat']!r}", file=path, key="modelformat")
+    if doc.modelformat.lower() != "urdf":
+        raise InputError(f"only 'urdf' models are read, got {doc.modelformat!r}", file=path, key="modelformat")
     return RobotConfig(
         path=path,
         urdf_path=urdf_path,
-        robotname=get.string("robotname") if "robotname" in doc else urdf_path.stem,
-        base_columns=tuple(base),
+        robotname=doc.robotname or urdf_path.stem,
+        base_columns=tuple(doc.base_link),
         base_rotation_order=order,
-        leg_length=get.positive("leg_length"),
-        mass=get.positive("mass"),
-        gravity=get.points("gravity", shape=(3,)),
-        foot_l=get.string("foot_l"),
-        foot_r=get.string("foot_r"),
-        sole_shape_l=get.points("sole_shape_l", shape=(-1, 3)),
-        sole_shape_r=get.points("sole_shape_r", shape=(-1, 3)),
-        sole_pos=get.points("sole_pos", shape=(3,)),
-        knee_height=get.positive("knee_height") if "knee_height" in doc else None,
-        torso_link=get.string("torso_link") if "torso_link" in doc else None,
-        sole_frame_l=get.string("sole_frame_l") if "sole_frame_l" in doc else None,
-        sole_frame_r=get.string("sole_frame_r") if "sole_frame_r" in doc else None,
-        ft_sensor_height=get.number("ft_sensor_height") if "ft_sensor_height" in doc else 0.0,
-        bos_scale=bos_scale,
-        bos_polygon_l=get.points("bos_polygon_l", shape=(-1, 3)) if "bos_polygon_l" in doc else None,
-        bos_polygon_r=get.points("bos_polygon_r", shape=(-1, 3)) if "bos_polygon_r" in doc else None,
-        friction=get.positive("friction") if "friction" in doc else None,
-        sts_joints=get.names("sts_joints") if "sts_joints" in doc else None,
-        chair_contact=_chair_contact(get) if "chair_contact" in doc else None,
-        hand_contacts=_hand_contacts(get) if "hand_contacts" in doc else (),
-        contacts=parse_contacts(doc["contacts"], path) if "contacts" in doc else None,
-        compliance=parse_compliance(doc["compliance"], path) if "compliance" in doc else None,
+        leg_length=doc.leg_length,
+        mass=doc.mass,
+        gravity=np.array(doc.gravity),
+        foot_l=doc.foot_l,
+        foot_r=doc.foot_r,
+        sole_shape_l=np.array(doc.sole_shape_l),
+        sole_shape_r=np.array(doc.sole_shape_r),
+        sole_pos=np.array(doc.sole_pos),
+        knee_height=doc.knee_height,
+        torso_link=doc.torso_link,
+        sole_frame_l=doc.sole_frame_l,
+        sole_frame_r=doc.sole_frame_r,
+        ft_sensor_height=doc.ft_sensor_height,
+        bos_scale=doc.bos_scale,
+        bos_polygon_l=_array(doc.bos_polygon_l),
+        bos_polygon_r=_array(doc.bos_polygon_r),
+        friction=doc.friction,
+        sts_joints=check_distinct(doc.sts_joints, "sts_joints", path) if doc.sts_joints else None,
+        chair_contact=_chair_contact(doc.chair_contact, path) if doc.chair_contact else None,
+        hand_contacts=tuple(_hand_contact(spec, f"hand_contacts[{i}]", path)
+                            for i, spec in enumerate(doc.hand_contacts or ())),
+        contacts=contacts_config(doc.contacts) if doc.contacts else None,
+        compliance=compliance_config(doc.compliance, path) if doc.compliance else None,
     )
+
+
+def _array(points: list | None) -> np.ndarray | None:
+    return None if points is None else np.array(points)
 
 
 def model_reference(robotmodel: str, file: str | Path | None) -> PurePosixPath:
@@ -182,41 +229,20 @@ def model_reference(robotmodel: str, file: str | Path | None) -> PurePosixPath:
     return reference
 
 
-def _chair_contact(get: KeyReader) -> ChairContact:
-    spec = get.doc["chair_contact"]
-    if not isinstance(spec, dict) or set(spec) != {"frames", "point"}:
-        raise get.fail("chair_contact", f"expected {{frames: [frame, ...], point: [x, y, z]}}, got {spec!r}")
-    sub = KeyReader(get.path, spec, prefix="chair_contact.")
-    return ChairContact(frames=sub.names("frames"), point=sub.points("point", shape=(3,)))
+def _chair_contact(spec: ChairContactYaml, file: Path) -> ChairContact:
+    return ChairContact(frames=check_distinct(spec.frames, "chair_contact.frames", file), point=np.array(spec.point))
 
 
-def _hand_contacts(get: KeyReader) -> tuple[HandContact, ...]:
-    specs = get.doc["hand_contacts"]
-    if not isinstance(specs, list) or not specs:
-        raise get.fail("hand_contacts", f"must be a non-empty list of contacts, got {specs!r}")
-    return tuple(_hand_contact(get, spec, f"hand_contacts[{i}]") for i, spec in enumerate(specs))
-
-
-def _hand_contact(get: KeyReader, spec, key: str) -> HandContact:
-    if not isinstance(spec, dict) or "frame" not in spec or not set(spec) <= HAND_CONTACT_KEYS:
-        raise get.fail(key, f"expected a mapping with 'frame' and optional {sorted(HAND_CONTACT_KEYS - {'frame'})}, "
-                             f"got {spec!r}")
-    sub = KeyReader(get.path, spec, prefix=f"{key}.")
-    kind = spec.get("type", "point")
-    if kind not in ("point", "rectangle"):
-        raise sub.fail("type", f"must be 'point' or 'rectangle', got {kind!r}")
-    if (kind == "rectangle") != ("half_size" in spec):
-        raise sub.fail("half_size", "required for a rectangle, not allowed for a point contact")
-    half_size = sub.points("half_size", shape=(2,)) if "half_size" in spec else None
-    if half_size is not None and not np.all(half_size > 0):
-        raise sub.fail("half_size", f"must be positive, got {spec['half_size']!r}")
-    normal = sub.points("normal", shape=(3,)) if "normal" in spec else np.array([0.0, 0.0, 1.0])
+def _hand_contact(spec: HandContactYaml, key: str, file: Path) -> HandContact:
+    if (spec.type == "rectangle") != (spec.half_size is not None):
+        raise InputError("required for a rectangle, not allowed for a point contact", file=file,
+                         key=f"{key}.half_size")
+    normal = np.array(spec.normal if spec.normal is not None else [0.0, 0.0, 1.0])
     if np.linalg.norm(normal) == 0:
-        raise sub.fail("normal", "must not be zero")
-    return HandContact(frame=sub.string("frame"),
-                       point=sub.points("point", shape=(3,)) if "point" in spec else np.zeros(3),
-                       rotation=_contact_rotation(normal / np.linalg.norm(normal)), half_size=half_size,
-                       friction=sub.positive("friction") if "friction" in spec else None)
+        raise InputError("must not be zero", file=file, key=f"{key}.normal")
+    return HandContact(frame=spec.frame, point=np.array(spec.point if spec.point is not None else [0.0] * 3),
+                       rotation=_contact_rotation(normal / np.linalg.norm(normal)),
+                       half_size=_array(spec.half_size), friction=spec.friction)
 
 
 def _contact_rotation(normal: np.ndarray) -> np.ndarray:

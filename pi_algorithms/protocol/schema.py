@@ -6,11 +6,14 @@ import math
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Annotated, Any, Literal
 
 import yaml
+from pydantic import Field
 
 from pi_algorithms.bundled import PROTOCOLS, bundled_path
 from pi_algorithms.errors import InputError
+from pi_algorithms.yaml_model import Finite, Name, YamlModel, parse
 from pi_algorithms.safe_yaml import load_yaml
 
 #: inter-run aggregation operators of the EUROBENCH platform
@@ -135,112 +138,62 @@ class Protocol:
         return yaml.safe_load(yaml.safe_dump(asdict(self), sort_keys=False))
 
 
-class _Reader:
-    """Typed access to a YAML mapping that raises InputError naming the file and key path."""
-
-    def __init__(self, file: Path, data, prefix: str = ""):
-        self.file, self.data, self.prefix = file, data, prefix
-
-    def error(self, key: str, message: str) -> InputError:
-        return InputError(message, file=self.file, key=f"{self.prefix}{key}")
-
-    def get(self, key: str, kind, default=...):
-        if key not in self.data:
-            if default is ...:
-                raise self.error(key, "missing required key")
-            return default
-        value = self.data[key]
-        if kind is float and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
-            name = kind.__name__ if isinstance(kind, type) else "/".join(k.__name__ for k in kind)
-            raise self.error(key, f"expected {name}, got {type(value).__name__}")
-        return value
-
-    def sub(self, key: str, value) -> "_Reader":
-        if not isinstance(value, dict):
-            raise self.error(key, f"expected a mapping, got {type(value).__name__}")
-        return _Reader(self.file, value, f"{self.prefix}{key}.")
-
-    def items(self, key: str) -> list["_Reader"]:
-        values = self.get(key, list)
-        return [self.sub(f"{key}[{i}]", v) for i, v in enumerate(values)]
+Unit = str | int | float  # written as text or a bare number (``unit: 1``)
 
 
-def _strings(r: _Reader, key: str, default=...) -> tuple[str, ...]:
-    values = r.get(key, list, default)
-    for i, v in enumerate(values):
-        if not isinstance(v, str):
-            raise r.error(f"{key}[{i}]", "expected a string")
-    return tuple(values)
+class VariableYaml(YamlModel):
+    name: Name
+    unit: Unit
+    description: str = ""
+    range: Annotated[list[Finite], Field(min_length=2, max_length=2)] | None = None
+    start: Finite | None = None
+    step: Finite | None = None
 
 
-def _variable(r: _Reader) -> ControlledVariable:
-    rng = r.get("range", list, None)
-    if rng is not None and (len(rng) != 2 or not all(isinstance(x, (int, float)) for x in rng)):
-        raise r.error("range", "expected [min, max] numbers")
-    return ControlledVariable(
-        name=r.get("name", str),
-        unit=str(r.get("unit", (str, int, float))),
-        description=r.get("description", str, ""),
-        range=tuple(float(x) for x in rng) if rng is not None else None,
-        start=r.get("start", float, None),
-        step=r.get("step", float, None),
-    )
+class PIYaml(YamlModel):
+    name: Name
+    unit: Unit
+    type: Literal[PI_TYPES]
+    intra_run: str = "none"
+    inter_run: list[list[int | str]] = [[0, "mean"]]
 
 
-def _inter_run(r: _Reader) -> tuple[tuple[int, str], ...]:
-    ops = r.get("inter_run", list, [[0, "mean"]])
-    out = []
-    for i, op in enumerate(ops):
-        if not (isinstance(op, list) and len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS):
-            raise r.error(f"inter_run[{i}]", f"expected [axis, operator] with operator in {OPERATORS}")
-        out.append((op[0], op[1]))
-    return tuple(out)
+class PIAlgoYaml(YamlModel):
+    name: Name
+    description: str = ""
 
 
-def _pi(r: _Reader) -> PISpec:
-    kind = r.get("type", str)
-    if kind not in PI_TYPES:
-        raise r.error("type", f"unknown PI type '{kind}' (one of {PI_TYPES})")
-    intra = r.get("intra_run", str, "none")
-    return PISpec(
-        name=r.get("name", str),
-        unit=str(r.get("unit", (str, int, float))),
-        type=kind,
-        intra_run=intra,
-        inter_run=_inter_run(r),
-    )
+class InputFilesYaml(YamlModel):
+    required: list[str]
+    optional: list[str] = []
 
 
-def _scoring(r: _Reader, variables: set[str], pis: set[str]) -> Scoring:
-    rule = r.get("rule", str, "hardest_level")
-    if rule not in SCORING_RULES:
-        raise r.error("rule", f"unknown scoring rule '{rule}' (one of {SCORING_RULES})")
-    variable = r.get("variable", str)
-    if variable not in variables:
-        raise r.error("variable", f"'{variable}' is not a controlled variable")
-    harder = r.get("harder", str)
-    if harder not in ("lower", "higher"):
-        raise r.error("harder", "expected 'lower' or 'higher'")
-    success = r.get("success_pi", str)
-    if success not in pis:
-        raise r.error("success_pi", f"'{success}' is not one of the protocol's pis")
-    group_by = _strings(r, "group_by", [])
-    for i, g in enumerate(group_by):
-        if g not in variables:
-            raise r.error(f"group_by[{i}]", f"'{g}' is not a controlled variable")
-    min_successes = parse_min_successes(r.get("min_successes", (int, str), "all"),
-                                        lambda message: r.error("min_successes", message))
-    return Scoring(
-        variable=variable,
-        harder=harder,
-        success_pi=success,
-        min_successes=min_successes,
-        unit=str(r.get("unit", (str, int, float))),
-        rule=rule,
-        group_by=group_by,
-    )
+class ScoringYaml(YamlModel):
+    variable: Name
+    harder: Literal["lower", "higher"]
+    success_pi: Name
+    unit: Unit
+    rule: Literal[SCORING_RULES] = "hardest_level"
+    min_successes: int | str = "all"
+    group_by: list[str] = []
+
+
+class ProtocolYaml(YamlModel):
+    """A protocol file as written (schema in docs/protocols.md)."""
+
+    id: Name
+    name: Name
+    description: str
+    controlled_variables: list[VariableYaml]
+    repetitions: Annotated[int, Field(ge=1)]
+    testbed: dict[str, Any]
+    input_files: InputFilesYaml
+    pi_algo: list[PIAlgoYaml]
+    pis: list[PIYaml]
+    scoring: ScoringYaml
+    plot: list[str] = []
+    reference: str = ""
+    aliases: list[str] = []
 
 
 def parse_min_successes(value, error) -> int | None:
@@ -257,40 +210,69 @@ def parse_protocol(data, file: Path) -> Protocol:
     """Validate a parsed protocol document; InputError names ``file`` and the offending key."""
     if not isinstance(data, dict):
         raise InputError("a protocol file must hold a mapping", file=file)
-    r = _Reader(file, data)
-    variables = tuple(_variable(v) for v in r.items("controlled_variables"))
-    pis = tuple(_pi(p) for p in r.items("pis"))
-    names = [p.name for p in pis]
+    doc = parse(ProtocolYaml, data, file)
+
+    def fail(key: str, message: str) -> InputError:
+        return InputError(message, file=file, key=key)
+
+    names = [p.name for p in doc.pis]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise r.error("pis", f"duplicate PI names {duplicates}")
-    files = r.sub("input_files", r.get("input_files", dict))
-    repetitions = r.get("repetitions", int)
-    scoring = _scoring(r.sub("scoring", r.get("scoring", dict)), {v.name for v in variables}, set(names))
-    if scoring.min_successes is not None and scoring.min_successes > repetitions:
-        raise r.error("scoring.min_successes", f"exceeds repetitions ({repetitions})")
-    plot = _strings(r, "plot", [])
-    for i, name in enumerate(plot):
+        raise fail("pis", f"duplicate PI names {duplicates}")
+    variables = {v.name for v in doc.controlled_variables}
+    scoring = _scoring(doc.scoring, variables, set(names), fail)
+    if scoring.min_successes is not None and scoring.min_successes > doc.repetitions:
+        raise fail("scoring.min_successes", f"exceeds repetitions ({doc.repetitions})")
+    for i, name in enumerate(doc.plot):
         if name not in names:
-            raise r.error(f"plot[{i}]", f"'{name}' is not one of the protocol's pis")
-    algos = tuple(PIAlgo(name=a.get("name", str), description=a.get("description", str, ""))
-                  for a in r.items("pi_algo"))
+            raise fail(f"plot[{i}]", f"'{name}' is not one of the protocol's pis")
     return Protocol(
-        id=r.get("id", str),
-        name=r.get("name", str),
-        description=r.get("description", str),
-        controlled_variables=variables,
-        repetitions=repetitions,
-        testbed=r.get("testbed", dict),
-        required_files=_strings(files, "required"),
-        optional_files=_strings(files, "optional", []),
-        pi_algo=algos,
-        pis=pis,
+        id=doc.id,
+        name=doc.name,
+        description=doc.description,
+        controlled_variables=tuple(
+            ControlledVariable(name=v.name, unit=str(v.unit), description=v.description,
+                               range=tuple(v.range) if v.range is not None else None, start=v.start, step=v.step)
+            for v in doc.controlled_variables),
+        repetitions=doc.repetitions,
+        testbed=dict(doc.testbed),
+        required_files=tuple(doc.input_files.required),
+        optional_files=tuple(doc.input_files.optional),
+        pi_algo=tuple(PIAlgo(name=a.name, description=a.description) for a in doc.pi_algo),
+        pis=tuple(PISpec(name=p.name, unit=str(p.unit), type=p.type, intra_run=p.intra_run,
+                         inter_run=_inter_run(p.inter_run, f"pis[{i}].inter_run", fail))
+                  for i, p in enumerate(doc.pis)),
         scoring=scoring,
-        plot=plot,
-        reference=r.get("reference", str, ""),
-        aliases=_strings(r, "aliases", []),
+        plot=tuple(doc.plot),
+        reference=doc.reference,
+        aliases=tuple(doc.aliases),
         source=str(file),
+    )
+
+
+def _inter_run(ops: list[list[int | str]], key: str, fail) -> tuple[tuple[int, str], ...]:
+    for i, op in enumerate(ops):
+        if not (len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS):
+            raise fail(f"{key}[{i}]", f"expected [axis, operator] with operator in {OPERATORS}, got {op!r}")
+    return tuple((op[0], op[1]) for op in ops)
+
+
+def _scoring(spec: ScoringYaml, variables: set[str], pis: set[str], fail) -> Scoring:
+    if spec.variable not in variables:
+        raise fail("scoring.variable", f"'{spec.variable}' is not a controlled variable")
+    if spec.success_pi not in pis:
+        raise fail("scoring.success_pi", f"'{spec.success_pi}' is not one of the protocol's pis")
+    for i, g in enumerate(spec.group_by):
+        if g not in variables:
+            raise fail(f"scoring.group_by[{i}]", f"'{g}' is not a controlled variable")
+    return Scoring(
+        variable=spec.variable,
+        harder=spec.harder,
+        success_pi=spec.success_pi,
+        min_successes=parse_min_successes(spec.min_successes, lambda message: fail("scoring.min_successes", message)),
+        unit=str(spec.unit),
+        rule=spec.rule,
+        group_by=tuple(spec.group_by),
     )
 
 
