@@ -65,17 +65,23 @@ RUN python -m venv /opt/venv \
  && pip install --only-binary=:all: -r constraints.txt
 # the project itself: its wheel (the sources stay in the wheel stage)
 COPY --from=wheel /dist/ /tmp/dist/
+# the docker runner starts the batch entry point as a script (none of the service imported):
+# /opt/pibench/zygote.py links to the installed copy
 RUN pip install --no-deps --no-index -c constraints.txt /tmp/dist/pibench-*.whl \
- && rm -rf /tmp/dist
+ && rm -rf /tmp/dist \
+ && ln -s "$(python -c 'import importlib.util; print(importlib.util.find_spec("app").submodule_search_locations[0])')/jobs/runners/zygote.py" \
+      /opt/pibench/zygote.py
 USER ${PIBENCH_UID}:${PIBENCH_UID}
 # smoke test: one PI on the bundled sample (the installed package's data), as the image's user,
-# from a folder without sources; an image whose PIs cannot start (a missing shared library, a
-# broken install) fails to build here
+# from a folder without sources, and the docker runner's batch entry point
+# (app.jobs.runners.docker.IMAGE_ZYGOTE); an image whose PIs cannot start (a missing shared
+# library, a broken install) fails to build here
 RUN s="$(python -c 'from pi_algorithms.bundled import SAMPLES, bundled_path; print(bundled_path(SAMPLES))')/reemc_sts" \
  && t="$s/477_104" \
  && run_pi zmp "$t/pos.csv" "$t/vel.csv" "$t/acc.csv" "$t/trq.csv" "$t/ftl.csv" "$t/ftr.csv" \
       "$s/robot.yaml" "$s/reemc_identified.urdf" /tmp/smoke \
  && test -s /tmp/smoke/zmp_bos_distance_mean.yaml \
+ && python -P /opt/pibench/zygote.py --batch '[]' pi_algorithms.preload \
  && rm -rf /tmp/smoke /tmp/matplotlib
 LABEL org.opencontainers.image.title="pibench" \
       org.opencontainers.image.description="Humanoid benchmarking PIs (EUROBENCH run_pi) and their service" \

@@ -21,7 +21,8 @@ SAMPLES = "sample_data"
 def bundled_path(*parts: str) -> Path:
     """File-system path of ``data/<parts...>`` inside the installed package (e.g.
     ``bundled_path(SAMPLES, "reemc_sts", "robot.yaml")``). The package is installed as files
-    (wheel or editable install), so the resource is a real path that subprocesses can open."""
+    (wheel or editable install), so the resource is a real path that subprocesses can open.
+    """
     resource = resources.files("pi_algorithms").joinpath("data", *parts)
     if not isinstance(resource, Path):
         raise RuntimeError(f"pibench's data must be installed as files, found {resource!r}")

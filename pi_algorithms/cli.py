@@ -59,7 +59,7 @@ def build_parser(selected: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``pibench ARGV``; returns the exit code."""
+    """``pibench``: run the sub-command (its module imported only when chosen); the exit code."""
     try:
         return _run(list(sys.argv[1:] if argv is None else argv))
     except MissingExtra as exc:

@@ -46,7 +46,8 @@ class YamlModel(BaseModel):
 
 def parse(model: type[M], data: Any, file: str | Path | None, prefix: str = "") -> M:
     """``data`` validated as ``model``; an ``InputError`` naming ``file`` and the key path
-    (below ``prefix``, e.g. ``compliance``) otherwise."""
+    (below ``prefix``, e.g. ``compliance``) otherwise.
+    """
     try:
         return model.model_validate(data)
     except ValidationError as exc:
@@ -55,10 +56,11 @@ def parse(model: type[M], data: Any, file: str | Path | None, prefix: str = "") 
 
 def _input_error(exc: ValidationError, model: type[YamlModel], file, prefix: str) -> InputError:
     """The first problem of ``exc``, an unknown key before any other (a misspelt required key is
-    missing too); of the alternatives of a union, the one validated deepest."""
+    missing too); of the alternatives of a union, the one validated deepest.
+    """
     errors = sorted(exc.errors(include_url=False), key=lambda e: e["type"] != "extra_forbidden")
     first = _fields(model, errors[0]["loc"])
-    candidates = [e for e in errors if _fields(model, e["loc"])[:len(first)] == first]
+    candidates = [e for e in errors if _fields(model, e["loc"])[: len(first)] == first]
     error = max(candidates, key=lambda e: len(_fields(model, e["loc"])))
     loc = _fields(model, error["loc"])
     key = _key_path(prefix, loc)
@@ -79,7 +81,8 @@ def _input_error(exc: ValidationError, model: type[YamlModel], file, prefix: str
 
 def _fields(model: type[YamlModel], loc: tuple) -> tuple:
     """``loc`` without the union members' tags pydantic inserts (``'float'``, ``'list[...]'``):
-    the keys and list indices of the document only."""
+    the keys and list indices of the document only.
+    """
     out: list = []
     current: Any = model
     for part in loc:
@@ -99,7 +102,11 @@ def _known_keys(model: type[YamlModel], loc: tuple) -> list[str]:
     """The keys the mapping at ``loc`` may have."""
     current: Any = model
     for part in loc:
-        current = _item(current) if isinstance(part, int) else _unwrap(current.model_fields[part].annotation)
+        current = (
+            _item(current)
+            if isinstance(part, int)
+            else _unwrap(current.model_fields[part].annotation)
+        )
     return [name for name, field in current.model_fields.items() if not field.exclude]
 
 
@@ -120,7 +127,9 @@ def _unwrap(annotation: Any) -> Any:
         annotation = typing.get_args(annotation)[0]
     if typing.get_origin(annotation) in (Union, types.UnionType):
         members = [_unwrap(a) for a in typing.get_args(annotation) if a is not type(None)]
-        return next((m for m in members if _is_model(m) or typing.get_origin(m) is list), members[0])
+        return next(
+            (m for m in members if _is_model(m) or typing.get_origin(m) is list), members[0]
+        )
     return annotation
 
 
@@ -136,5 +145,7 @@ def check_distinct(names: list[str], key: str, file: str | Path | None) -> tuple
     """``names`` as a tuple; ``InputError`` at ``key[i]`` for the first name listed twice."""
     for i, name in enumerate(names):
         if name in names[:i]:
-            raise InputError(f"must be a name listed once, got {name!r} again", file=file, key=f"{key}[{i}]")
+            raise InputError(
+                f"must be a name listed once, got {name!r} again", file=file, key=f"{key}[{i}]"
+            )
     return tuple(names)

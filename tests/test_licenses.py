@@ -2,8 +2,9 @@
 
 For the base install and each extra but the development ones, the closure of pyproject.toml's
 requirements is walked through the installed distributions' metadata (with the extras each is
-asked for; CI installs them all through ``[test]``, and a missing one fails the walk); each licence is read
-from ``License-Expression`` (SPDX), else the trove classifiers, else the ``License`` field. Weak
+asked for; CI installs them all through ``[test]``, and a missing one fails the walk); each
+licence is read from ``License-Expression`` (SPDX), else the trove classifiers, else the
+``License`` field. Weak
 copyleft (LGPL, MPL: used unmodified, as libraries) is allowed; an expression with ``OR`` passes
 when one alternative is not strong copyleft.
 """
@@ -12,11 +13,11 @@ from __future__ import annotations
 
 import functools
 import re
-import tomllib
 from importlib import metadata
 from pathlib import Path
 
 import pytest
+import tomllib
 from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
 
@@ -27,14 +28,21 @@ _STRONG_SPDX = re.compile(r"^(A?GPL)-|^GPL[v-]?\d|^AGPL", re.IGNORECASE)
 _STRONG_TEXT = re.compile(r"(?<![L\w])A?GPL|GNU (Affero )?General Public", re.IGNORECASE)
 
 
-def strong_copyleft(expression: str = "", classifiers: tuple[str, ...] = (), text: str = "") -> bool:
+def strong_copyleft(
+    expression: str = "", classifiers: tuple[str, ...] = (), text: str = ""
+) -> bool:
     """Whether a distribution's licence (SPDX ``expression``, trove ``classifiers``, or free
-    ``text`` when neither is given) is strong copyleft."""
+    ``text`` when neither is given) is strong copyleft.
+    """
     if expression.strip():
         alternatives = re.split(r"\s+OR\s+", expression.strip("() "))
-        return all(any(_STRONG_SPDX.match(term.strip("() "))
-                       for term in re.split(r"\s+(?:AND|WITH)\s+", alternative))
-                   for alternative in alternatives)
+        return all(
+            any(
+                _STRONG_SPDX.match(term.strip("() "))
+                for term in re.split(r"\s+(?:AND|WITH)\s+", alternative)
+            )
+            for alternative in alternatives
+        )
     licences = [c for c in classifiers if c.startswith("License ::")]
     if licences:
         return all(_STRONG_TEXT.search(c) and "Lesser" not in c for c in licences)
@@ -44,7 +52,8 @@ def strong_copyleft(expression: str = "", classifiers: tuple[str, ...] = (), tex
 
 def extra_requirements(project: dict, extra: str) -> list[str]:
     """The requirements of ``pibench[extra]`` beyond the base, a self-reference
-    (``pibench[sim,service]``) replaced by those extras' requirements."""
+    (``pibench[sim,service]``) replaced by those extras' requirements.
+    """
     out = []
     for text in project["optional-dependencies"][extra]:
         requirement = Requirement(text)
@@ -64,12 +73,15 @@ def _distribution(name: str) -> metadata.Distribution:
 def runtime_closure(extra: str | None = None) -> dict[str, metadata.Distribution]:
     """Installed distributions that the base install (``extra`` None) or ``pibench[extra]``
     requires at run time, by name: requirements walked through the installed metadata, with the
-    extras each one is asked for (``uvicorn[standard]`` brings uvloop)."""
+    extras each one is asked for (``uvicorn[standard]`` brings uvloop).
+    """
     project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
     roots = list(project["dependencies"]) + (extra_requirements(project, extra) if extra else [])
     found: dict[str, metadata.Distribution] = {}
     asked: dict[str, set[str]] = {}
-    todo = [r for r in map(Requirement, roots) if r.marker is None or r.marker.evaluate({"extra": ""})]
+    todo = [
+        r for r in map(Requirement, roots) if r.marker is None or r.marker.evaluate({"extra": ""})
+    ]
     while todo:
         req = todo.pop()
         name = canonicalize_name(req.name)
@@ -78,25 +90,44 @@ def runtime_closure(extra: str | None = None) -> dict[str, metadata.Distribution
         found.setdefault(name, _distribution(name))
         asked.setdefault(name, set()).update(req.extras)
         for child in map(Requirement, found[name].requires or []):
-            if child.marker is None or any(child.marker.evaluate({"extra": e}) for e in {"", *asked[name]}):
+            if child.marker is None or any(
+                child.marker.evaluate({"extra": e}) for e in {"", *asked[name]}
+            ):
                 todo.append(child)
     return found
 
 
-@pytest.mark.parametrize("licence, strong", [
-    ({"expression": "GPL-2.0-or-later"}, True),
-    ({"expression": "AGPL-3.0-only"}, True),
-    ({"expression": "LGPL-3.0-only"}, False),
-    ({"expression": "MIT OR GPL-2.0-only"}, False),
-    ({"expression": "BSD-3-Clause AND GPL-3.0-only"}, True),
-    ({"expression": "MPL-2.0 AND MIT"}, False),
-    ({"classifiers": ("License :: OSI Approved :: GNU General Public License v2 or later (GPLv2+)",)}, True),
-    ({"classifiers": ("License :: OSI Approved :: GNU Lesser General Public License v3 (LGPLv3)",)}, False),
-    ({"classifiers": ("License :: OSI Approved :: BSD License",)}, False),
-    ({"text": "GPLv2+"}, True),
-    ({"text": "LGPLv3"}, False),
-    ({"text": "Copyright (c) 2015, matplotlib project\nAll rights reserved."}, False),
-])
+@pytest.mark.parametrize(
+    "licence, strong",
+    [
+        ({"expression": "GPL-2.0-or-later"}, True),
+        ({"expression": "AGPL-3.0-only"}, True),
+        ({"expression": "LGPL-3.0-only"}, False),
+        ({"expression": "MIT OR GPL-2.0-only"}, False),
+        ({"expression": "BSD-3-Clause AND GPL-3.0-only"}, True),
+        ({"expression": "MPL-2.0 AND MIT"}, False),
+        (
+            {
+                "classifiers": (
+                    "License :: OSI Approved :: GNU General Public License v2 or later (GPLv2+)",
+                )
+            },
+            True,
+        ),
+        (
+            {
+                "classifiers": (
+                    "License :: OSI Approved :: GNU Lesser General Public License v3 (LGPLv3)",
+                )
+            },
+            False,
+        ),
+        ({"classifiers": ("License :: OSI Approved :: BSD License",)}, False),
+        ({"text": "GPLv2+"}, True),
+        ({"text": "LGPLv3"}, False),
+        ({"text": "Copyright (c) 2015, matplotlib project\nAll rights reserved."}, False),
+    ],
+)
 def test_licence_classification(licence, strong):
     assert strong_copyleft(**licence) is strong
 
@@ -122,4 +153,6 @@ def test_no_strong_copyleft_runtime_dependency(extra):
         classifiers = tuple(meta.get_all("Classifier") or ())
         if strong_copyleft(expression, classifiers, meta.get("License") or ""):
             offending[name] = expression or meta.get("License") or classifiers
-    assert not offending, f"strong-copyleft runtime dependencies of {extra or 'the base'}: {offending}"
+    assert not offending, (
+        f"strong-copyleft runtime dependencies of {extra or 'the base'}: {offending}"
+    )

@@ -1,18 +1,22 @@
-"""robot.yaml ``contacts:``: the contact geometry and friction the wrench-cone margin uses, per contact::
+"""robot.yaml ``contacts:``: the contact geometry and friction the wrench-cone margin uses, per
+contact.
+
+For example::
 
     contacts:
-      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}   # polygon in the foot frame (like sole_shape_l), m
+      # polygon in the foot frame (like sole_shape_l), m
+      foot_l: {polygon: [[x, y, z], ...], friction: 1.0}
       foot_r: {polygon: [[x, y, z], ...], friction: 1.0}
-      chair:  {friction: 0.5}                              # optional: the seat contacts (chair_contact)
-      hands:  {friction: 1.0}                              # optional: the declared hand_contacts
+      chair:  {friction: 0.5}   # optional: the seat contacts (chair_contact)
+      hands:  {friction: 1.0}   # optional: the declared hand_contacts
 
 Every entry is optional and needs ``friction`` (friction-pyramid coefficient mu > 0); a foot's
 ``polygon`` (>= 3 corners in order around it, like ``sole_shape_*``) is optional too. What an entry
 leaves out keeps the behaviour without ``contacts`` (``stability.contacts``: the usable base of
 support ``bos_polygon_*``/``bos_scale``, robot.yaml ``friction`` or its default), and the cone's
 notes say which geometry and friction each contact used. The section is validated by the pydantic
-model ``ContactsYaml`` (``pi_algorithms.yaml_model``): unknown keys are an ``InputError`` naming them
-(``contacts.<entry>.<key>``) and the closest known one.
+model ``ContactsYaml`` (``pi_algorithms.yaml_model``): unknown keys are an ``InputError`` naming
+them (``contacts.<entry>.<key>``) and the closest known one.
 """
 
 from __future__ import annotations
@@ -48,8 +52,9 @@ class ContactsYaml(YamlModel):
 
 @dataclass(frozen=True)
 class DeclaredContact:
-    """One ``contacts`` entry: ``friction`` mu, ``polygon`` (k, 3) m in the foot frame (feet only; None
-    when not given)."""
+    """One ``contacts`` entry: ``friction`` mu, ``polygon`` (k, 3) m in the foot frame (feet only;
+    None when not given).
+    """
 
     friction: float
     polygon: np.ndarray | None = None
@@ -70,16 +75,21 @@ class ContactsConfig:
 
 
 def parse_contacts(raw, file: str | Path | None = None) -> ContactsConfig:
-    """Validate a robot.yaml ``contacts`` mapping; ``InputError`` names the key (``contacts.foot_l.friction``)."""
+    """Validate a robot.yaml ``contacts`` mapping; ``InputError`` names the key
+    (``contacts.foot_l.friction``).
+    """
     return contacts_config(parse(ContactsYaml, raw, file, prefix="contacts"))
 
 
 def contacts_config(section: ContactsYaml) -> ContactsConfig:
     """The validated section as arrays."""
+
     def declared(entry: FrictionYaml | None) -> DeclaredContact | None:
         if entry is None:
             return None
         polygon = getattr(entry, "polygon", None)
         return DeclaredContact(entry.friction, None if polygon is None else np.array(polygon))
 
-    return ContactsConfig(**{name: declared(getattr(section, name)) for name in ContactsYaml.model_fields})
+    return ContactsConfig(
+        **{name: declared(getattr(section, name)) for name in ContactsYaml.model_fields}
+    )

@@ -1,8 +1,8 @@
 """``robot.yaml``: the robot description of the original EUROBENCH tool, validated.
 
 Required keys: ``robotmodel`` (the URDF: a relative path inside robot.yaml's folder, usually a bare
-file name beside it; absolute paths and ``..`` are refused, see ``model_reference``), ``base_link`` (the 6
-base column names: translation x, y, z in m, then 3 Euler angles in rad in the order of
+file name beside it; absolute paths and ``..`` are refused, see ``model_reference``), ``base_link``
+(the 6 base column names: translation x, y, z in m, then 3 Euler angles in rad in the order of
 ``base_rotation_order``), ``leg_length`` (m), ``mass`` (kg, used for normalisation), ``gravity``
 (3 floats, m/s², world frame), ``foot_l``/``foot_r`` (a URDF joint name, meaning its child link,
 or a frame name), ``sole_shape_l``/``sole_shape_r`` (>= 3 sole corners in the foot frame, m, in
@@ -11,18 +11,18 @@ order around the sole) and ``sole_pos`` (sole centre in the foot frame, m).
 Optional: ``robotname`` (str), ``modelformat`` (``urdf``, the only format read),
 ``base_rotation_order`` (default ``zyx``: R = Rz(rz) Ry(ry) Rx(rx)), ``knee_height`` (m),
 ``torso_link`` (joint or frame name), ``sole_frame_l``/``sole_frame_r`` (frames whose axes express
-the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default 0),
-``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its centre),
-``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like ``sole_shape``;
-a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid coefficient μ > 0 of the contact wrench cone),
-``sts_joints`` (joint names defining the sit-to-stand events), ``chair_contact``
-(``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m, in each frame, e.g. the
-thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to URDF frames, see
-``HandContact``), ``contacts`` (per-contact geometry and friction of the wrench cone, see
-``ingest.contacts_config``) and ``compliance`` (series-elastic joints and gains, see ``ingest.compliance``).
-The file is validated by the pydantic model ``RobotYaml`` (``pi_algorithms.yaml_model``): an unknown key
-(a misspelt ``foot_left``) is an error naming it and the closest known key. That joint and frame
-names exist is checked by ``model.RobotModel``.
+the F/T wrenches, z up; default: the foot frame), ``ft_sensor_height`` (m above the sole, default
+0), ``bos_scale`` (0 < s <= 1: the usable base of support is each sole polygon scaled about its
+centre), ``bos_polygon_l``/``bos_polygon_r`` (explicit usable polygons, foot frame, like
+``sole_shape``; a foot without one uses ``bos_scale`` or its sole), ``friction`` (friction-pyramid
+coefficient μ > 0 of the contact wrench cone), ``sts_joints`` (joint names defining the sit-to-stand
+events), ``chair_contact`` (``{frames: [frame, ...], point: [x, y, z]}``: the seat contact point, m,
+in each frame, e.g. the thighs), ``hand_contacts`` (a list of point or rectangle contacts fixed to
+URDF frames, see ``HandContact``), ``contacts`` (per-contact geometry and friction of the wrench
+cone, see ``ingest.contacts_config``) and ``compliance`` (series-elastic joints and gains, see
+``ingest.compliance``). The file is validated by the pydantic model ``RobotYaml``
+(``pi_algorithms.yaml_model``): an unknown key (a misspelt ``foot_left``) is an error naming it and
+the closest known key. That joint and frame names exist is checked by ``model.RobotModel``.
 """
 
 from __future__ import annotations
@@ -37,14 +37,25 @@ from pydantic import Field
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.compliance import Compliance, ComplianceYaml, compliance_config
 from pi_algorithms.ingest.contacts_config import ContactsConfig, ContactsYaml, contacts_config
-from pi_algorithms.yaml_model import (Finite, Name, Names, Point3, Polygon, Positive, YamlModel,
-                                             check_distinct, parse)
 from pi_algorithms.safe_yaml import load_yaml_mapping
+from pi_algorithms.yaml_model import (
+    Finite,
+    Name,
+    Names,
+    Point3,
+    Polygon,
+    Positive,
+    YamlModel,
+    check_distinct,
+    parse,
+)
 
 
 @dataclass(frozen=True)
 class ChairContact:
-    """robot.yaml ``chair_contact``: the seat contact ``point`` (3,) m, the same in each of ``frames``."""
+    """robot.yaml ``chair_contact``: the seat contact ``point`` (3,) m, the same in each of
+    ``frames``.
+    """
 
     frames: tuple[str, ...]
     point: np.ndarray
@@ -52,15 +63,16 @@ class ChairContact:
 
 @dataclass(frozen=True)
 class HandContact:
-    """robot.yaml ``hand_contacts[i]``: a contact the environment may apply to a hand (a wall, a table).
+    """robot.yaml ``hand_contacts[i]``: a contact the environment may apply to a hand (a wall, a
+    table).
 
     ``frame``: the URDF frame it is fixed to. ``rotation`` (3, 3): frame_R_contact, the contact
-    frame's axes in ``frame``'s: z is the unit ``normal`` (the direction of the force the environment
-    applies to the robot; default the frame's z), x the frame's x axis projected onto the contact
-    plane (its y axis when x is along the normal). ``point`` (3,) m: the contact point or rectangle
-    centre in ``frame``. ``half_size`` (2,) m: a rectangle's half length along the contact x and half
-    width along y, None for a point contact. ``friction``: friction-pyramid coefficient, None for
-    robot.yaml ``friction``.
+    frame's axes in ``frame``'s: z is the unit ``normal`` (the direction of the force the
+    environment applies to the robot; default the frame's z), x the frame's x axis projected onto
+    the contact plane (its y axis when x is along the normal). ``point`` (3,) m: the contact point
+    or rectangle centre in ``frame``. ``half_size`` (2,) m: a rectangle's half length along the
+    contact x and half width along y, None for a point contact. ``friction``: friction-pyramid
+    coefficient, None for robot.yaml ``friction``.
     """
 
     frame: str
@@ -169,15 +181,21 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         reference = model_reference(doc.robotmodel, path)
         urdf_path = path.parent.joinpath(*reference.parts)
         if not urdf_path.is_file():
-            raise InputError(f"robot model {str(reference)!r} not found in robot.yaml's folder", file=path,
-                             key="robotmodel")
+            raise InputError(
+                f"robot model {str(reference)!r} not found in robot.yaml's folder",
+                file=path,
+                key="robotmodel",
+            )
     urdf_path = Path(urdf_path).resolve()
     order = doc.base_rotation_order.lower()
     if sorted(order) != ["x", "y", "z"]:
-        raise InputError(f"must be a permutation of 'xyz', got {order!r}", file=path,
-                         key="base_rotation_order")
+        raise InputError(
+            f"must be a permutation of 'xyz', got {order!r}", file=path, key="base_rotation_order"
+        )
     if doc.modelformat.lower() != "urdf":
-        raise InputError(f"only 'urdf' models are read, got {doc.modelformat!r}", file=path, key="modelformat")
+        raise InputError(
+            f"only 'urdf' models are read, got {doc.modelformat!r}", file=path, key="modelformat"
+        )
     return RobotConfig(
         path=path,
         urdf_path=urdf_path,
@@ -203,8 +221,10 @@ def load_robot_config(path: str | Path, urdf_path: str | Path | None = None) -> 
         friction=doc.friction,
         sts_joints=check_distinct(doc.sts_joints, "sts_joints", path) if doc.sts_joints else None,
         chair_contact=_chair_contact(doc.chair_contact, path) if doc.chair_contact else None,
-        hand_contacts=tuple(_hand_contact(spec, f"hand_contacts[{i}]", path)
-                            for i, spec in enumerate(doc.hand_contacts or ())),
+        hand_contacts=tuple(
+            _hand_contact(spec, f"hand_contacts[{i}]", path)
+            for i, spec in enumerate(doc.hand_contacts or ())
+        ),
         contacts=contacts_config(doc.contacts) if doc.contacts else None,
         compliance=compliance_config(doc.compliance, path) if doc.compliance else None,
     )
@@ -222,31 +242,51 @@ def model_reference(robotmodel: str, file: str | Path | None) -> PurePosixPath:
     file exists). A local robot.yaml may name a URDF beside it or in a subfolder.
     """
     reference = PurePosixPath(robotmodel)
-    if ("\\" in robotmodel or ":" in robotmodel or reference.is_absolute() or ".." in reference.parts
-            or not reference.name):
-        raise InputError(f"must be a relative path inside robot.yaml's folder (no absolute path, drive, "
-                         f"backslash or '..'), got {robotmodel!r}", file=file, key="robotmodel")
+    if (
+        "\\" in robotmodel
+        or ":" in robotmodel
+        or reference.is_absolute()
+        or ".." in reference.parts
+        or not reference.name
+    ):
+        raise InputError(
+            f"must be a relative path inside robot.yaml's folder (no absolute path, drive, "
+            f"backslash or '..'), got {robotmodel!r}",
+            file=file,
+            key="robotmodel",
+        )
     return reference
 
 
 def _chair_contact(spec: ChairContactYaml, file: Path) -> ChairContact:
-    return ChairContact(frames=check_distinct(spec.frames, "chair_contact.frames", file), point=np.array(spec.point))
+    return ChairContact(
+        frames=check_distinct(spec.frames, "chair_contact.frames", file), point=np.array(spec.point)
+    )
 
 
 def _hand_contact(spec: HandContactYaml, key: str, file: Path) -> HandContact:
     if (spec.type == "rectangle") != (spec.half_size is not None):
-        raise InputError("required for a rectangle, not allowed for a point contact", file=file,
-                         key=f"{key}.half_size")
+        raise InputError(
+            "required for a rectangle, not allowed for a point contact",
+            file=file,
+            key=f"{key}.half_size",
+        )
     normal = np.array(spec.normal if spec.normal is not None else [0.0, 0.0, 1.0])
     if np.linalg.norm(normal) == 0:
         raise InputError("must not be zero", file=file, key=f"{key}.normal")
-    return HandContact(frame=spec.frame, point=np.array(spec.point if spec.point is not None else [0.0] * 3),
-                       rotation=_contact_rotation(normal / np.linalg.norm(normal)),
-                       half_size=_array(spec.half_size), friction=spec.friction)
+    return HandContact(
+        frame=spec.frame,
+        point=np.array(spec.point if spec.point is not None else [0.0] * 3),
+        rotation=_contact_rotation(normal / np.linalg.norm(normal)),
+        half_size=_array(spec.half_size),
+        friction=spec.friction,
+    )
 
 
 def _contact_rotation(normal: np.ndarray) -> np.ndarray:
-    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto the plane."""
+    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto
+    the plane.
+    """
     axis = np.eye(3)[0] if abs(normal[0]) < 0.9 else np.eye(3)[1]
     x = axis - (axis @ normal) * normal
     x /= np.linalg.norm(x)

@@ -13,8 +13,8 @@ from pydantic import Field
 
 from pi_algorithms.bundled import PROTOCOLS, bundled_path
 from pi_algorithms.errors import InputError
-from pi_algorithms.yaml_model import Finite, Name, YamlModel, parse
 from pi_algorithms.safe_yaml import load_yaml
+from pi_algorithms.yaml_model import Finite, Name, YamlModel, parse
 
 #: inter-run aggregation operators of the EUROBENCH platform
 OPERATORS = ("mean", "median", "mode", "std", "min", "max", "var", "sum", "abs", "none")
@@ -26,7 +26,8 @@ PROTOCOLS_ENV = "PIBENCH_PROTOCOLS_DIR"
 def protocols_dir() -> Path:
     """Folder of the protocol YAML files: ``$PIBENCH_PROTOCOLS_DIR`` or the package's bundled
     protocols (:mod:`pi_algorithms.bundled`). The service's ``protocols_dir`` setting is the same
-    variable (``app.core.config``)."""
+    variable (``app.core.config``).
+    """
     env = os.environ.get(PROTOCOLS_ENV)
     return Path(env) if env else bundled_path(PROTOCOLS)
 
@@ -44,20 +45,28 @@ class ControlledVariable:
 
     def check(self, value, file: str | Path | None = None) -> None:
         """``InputError`` naming this variable unless ``value`` is a number in ``range`` (numeric
-        variables) or a string or number (the others)."""
+        variables) or a string or number (the others).
+        """
         number = isinstance(value, (int, float)) and not isinstance(value, bool)
         if self.range is not None:
             low, high = self.range
             if not (number and math.isfinite(value) and low <= value <= high):
-                raise InputError(f"must be a number in [{low:g}, {high:g}] ({self.unit}), got {value!r}",
-                                 file=file, key=self.name)
-        elif not (number and math.isfinite(value) or isinstance(value, str) and 0 < len(value) <= 200):
+                raise InputError(
+                    f"must be a number in [{low:g}, {high:g}] ({self.unit}), got {value!r}",
+                    file=file,
+                    key=self.name,
+                )
+        elif not (
+            number and math.isfinite(value) or isinstance(value, str) and 0 < len(value) <= 200
+        ):
             raise InputError(f"must be a name or a number, got {value!r}", file=file, key=self.name)
 
 
 @dataclass(frozen=True)
 class PISpec:
-    """One PI of the protocol; ``inter_run`` is a list of ``(axis, operator)`` applied across runs."""
+    """One PI of the protocol; ``inter_run`` is a list of ``(axis, operator)`` applied across
+    runs.
+    """
 
     name: str
     unit: str
@@ -95,6 +104,8 @@ class Scoring:
 
 @dataclass(frozen=True)
 class Protocol:
+    """A benchmark protocol (protocols/<id>.yaml): its conditions, PI programs, PIs and scoring."""
+
     id: str
     name: str
     description: str
@@ -118,23 +129,32 @@ class Protocol:
     def check_condition(self, condition: dict, file: str | Path | None = None) -> None:
         """Raise an ``InputError`` naming the key unless every controlled variable in ``condition``
         has the protocol's type: a finite number within ``range`` for a numeric one, a string or a
-        number for the others; ``repetition``, when given, is a whole number >= 1."""
+        number for the others; ``repetition``, when given, is a whole number >= 1.
+        """
         for variable in self.controlled_variables:
             if variable.name in condition:
                 variable.check(condition[variable.name], file)
         repetition = condition.get("repetition", 1)
-        if isinstance(repetition, bool) or not isinstance(repetition, int) or not 1 <= repetition <= 10**6:
-            raise InputError(f"must be a whole number in [1, 1000000], got {repetition!r}", file=file,
-                             key="repetition")
+        if (
+            isinstance(repetition, bool)
+            or not isinstance(repetition, int)
+            or not 1 <= repetition <= 10**6
+        ):
+            raise InputError(
+                f"must be a whole number in [1, 1000000], got {repetition!r}",
+                file=file,
+                key="repetition",
+            )
 
     def pi(self, name: str) -> PISpec:
+        """The PI called ``name``; ``KeyError`` if the protocol has none."""
         for spec in self.pis:
             if spec.name == name:
                 return spec
         raise KeyError(name)
 
     def to_dict(self) -> dict:
-        """JSON-ready form (lists instead of tuples)."""
+        """The PI called ``name``; ``KeyError`` if the protocol has none."""
         return yaml.safe_load(yaml.safe_dump(asdict(self), sort_keys=False))
 
 
@@ -142,6 +162,8 @@ Unit = str | int | float  # written as text or a bare number (``unit: 1``)
 
 
 class VariableYaml(YamlModel):
+    """A ``controlled_variables`` entry as written (``range``: [min, max])."""
+
     name: Name
     unit: Unit
     description: str = ""
@@ -151,6 +173,8 @@ class VariableYaml(YamlModel):
 
 
 class PIYaml(YamlModel):
+    """A ``pis`` entry as written (``inter_run``: [[axis, operator], ...])."""
+
     name: Name
     unit: Unit
     type: Literal[PI_TYPES]
@@ -159,16 +183,22 @@ class PIYaml(YamlModel):
 
 
 class PIAlgoYaml(YamlModel):
+    """A ``pi_algo`` entry as written."""
+
     name: Name
     description: str = ""
 
 
 class InputFilesYaml(YamlModel):
+    """``input_files`` as written: file names of a run."""
+
     required: list[str]
     optional: list[str] = []
 
 
 class ScoringYaml(YamlModel):
+    """``scoring`` as written (``min_successes``: ``all`` or an integer)."""
+
     variable: Name
     harder: Literal["lower", "higher"]
     success_pi: Name
@@ -198,7 +228,8 @@ class ProtocolYaml(YamlModel):
 
 def parse_min_successes(value, error) -> int | None:
     """``all`` -> None (every run of a level must succeed), an int >= 1 -> itself; otherwise the
-    ``InputError`` made by ``error(message)``."""
+    ``InputError`` made by ``error(message)``.
+    """
     if value == "all":
         return None
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -231,17 +262,31 @@ def parse_protocol(data, file: Path) -> Protocol:
         name=doc.name,
         description=doc.description,
         controlled_variables=tuple(
-            ControlledVariable(name=v.name, unit=str(v.unit), description=v.description,
-                               range=tuple(v.range) if v.range is not None else None, start=v.start, step=v.step)
-            for v in doc.controlled_variables),
+            ControlledVariable(
+                name=v.name,
+                unit=str(v.unit),
+                description=v.description,
+                range=tuple(v.range) if v.range is not None else None,
+                start=v.start,
+                step=v.step,
+            )
+            for v in doc.controlled_variables
+        ),
         repetitions=doc.repetitions,
         testbed=dict(doc.testbed),
         required_files=tuple(doc.input_files.required),
         optional_files=tuple(doc.input_files.optional),
         pi_algo=tuple(PIAlgo(name=a.name, description=a.description) for a in doc.pi_algo),
-        pis=tuple(PISpec(name=p.name, unit=str(p.unit), type=p.type, intra_run=p.intra_run,
-                         inter_run=_inter_run(p.inter_run, f"pis[{i}].inter_run", fail))
-                  for i, p in enumerate(doc.pis)),
+        pis=tuple(
+            PISpec(
+                name=p.name,
+                unit=str(p.unit),
+                type=p.type,
+                intra_run=p.intra_run,
+                inter_run=_inter_run(p.inter_run, f"pis[{i}].inter_run", fail),
+            )
+            for i, p in enumerate(doc.pis)
+        ),
         scoring=scoring,
         plot=tuple(doc.plot),
         reference=doc.reference,
@@ -253,7 +298,9 @@ def parse_protocol(data, file: Path) -> Protocol:
 def _inter_run(ops: list[list[int | str]], key: str, fail) -> tuple[tuple[int, str], ...]:
     for i, op in enumerate(ops):
         if not (len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS):
-            raise fail(f"{key}[{i}]", f"expected [axis, operator] with operator in {OPERATORS}, got {op!r}")
+            raise fail(
+                f"{key}[{i}]", f"expected [axis, operator] with operator in {OPERATORS}, got {op!r}"
+            )
     return tuple((op[0], op[1]) for op in ops)
 
 
@@ -269,7 +316,9 @@ def _scoring(spec: ScoringYaml, variables: set[str], pis: set[str], fail) -> Sco
         variable=spec.variable,
         harder=spec.harder,
         success_pi=spec.success_pi,
-        min_successes=parse_min_successes(spec.min_successes, lambda message: fail("scoring.min_successes", message)),
+        min_successes=parse_min_successes(
+            spec.min_successes, lambda message: fail("scoring.min_successes", message)
+        ),
         unit=str(spec.unit),
         rule=spec.rule,
         group_by=tuple(spec.group_by),
@@ -291,7 +340,9 @@ def load_protocol(id_or_path: str | Path) -> Protocol:
     data = load_yaml(text, path)
     protocol = parse_protocol(data, path)
     if path.parent == protocols_dir() and protocol.id != path.stem:
-        raise InputError(f"id '{protocol.id}' differs from the file name '{path.stem}'", file=path, key="id")
+        raise InputError(
+            f"id '{protocol.id}' differs from the file name '{path.stem}'", file=path, key="id"
+        )
     return protocol
 
 
