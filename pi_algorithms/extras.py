@@ -9,6 +9,7 @@ lazily, so the core never loads them (tests/test_packaging.py).
 
 from __future__ import annotations
 
+import sys
 from importlib import util
 
 #: extra -> the top-level modules it installs that pibench imports
@@ -58,8 +59,12 @@ def require_extra(extra: str, feature: str) -> None:
 
 
 def _importable(module: str) -> bool:
-    """Whether an import finder finds ``module`` (a finder refusing it counts as absent)."""
+    """Whether ``module`` is imported already or an import finder finds it (a finder refusing
+    it counts as absent).
+    """
+    if module in sys.modules:  # e.g. kombu, whose lazy module object has no __spec__
+        return True
     try:
         return util.find_spec(module) is not None
-    except ImportError:
+    except (ImportError, ValueError):
         return False
