@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from app.core.config import Settings
 from app.jobs.runners.base import RunSpec, cap_text, out_dir

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from conftest import REEMC_ROBOT_YAML
+from helpers.data import REEMC_ROBOT_YAML
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
@@ -21,6 +21,11 @@ from simulation.scene import Chair, Scene, SceneOptions, sole_box
 @pytest.fixture(scope="module")
 def scene():
     return Scene(REEMC_ROBOT_YAML)
+
+
+def pin_com(scene: Scene, q: np.ndarray) -> np.ndarray:
+    """CoM (m, world) from Pinocchio for a Pinocchio configuration of the scene's robot."""
+    return pin.centerOfMass(scene.pin_model, scene.pin_data, np.asarray(q, dtype=float))
 
 
 def random_state(scene, rng):
@@ -38,7 +43,7 @@ def test_mass_and_com_agree_for_random_configurations(scene):
     for _ in range(20):
         q, _ = random_state(scene, rng)
         scene.set_state(q)
-        np.testing.assert_allclose(scene.mujoco_com(), scene.pin_com(q), atol=1e-9)
+        np.testing.assert_allclose(scene.mujoco_com(), pin_com(scene, q), atol=1e-9)
 
 
 def test_joint_maps_and_actuators_follow_names(scene):

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import STS_EXPERIMENT
+from helpers.data import STS_EXPERIMENT
 
 from app.services.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
 from app.web import views

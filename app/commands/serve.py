@@ -7,6 +7,7 @@ import gc
 import ipaddress
 import sys
 from pathlib import Path
+from typing import Any
 
 HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner by default)"
 
@@ -59,12 +60,12 @@ def main(args: argparse.Namespace) -> int:
     import uvicorn
     from sqlalchemy.exc import OperationalError
 
+    from app.commands.samples import load_sample_experiments
     from app.core.config import Settings
     from app.main import create_app
     from app.runtime import Runtime
-    from app.services.samples import load_sample_experiments
 
-    overrides = {}
+    overrides: dict[str, Any] = {}
     if Settings().auth == "auto":
         overrides["auth"] = "local" if is_loopback(args.host) else "tokens"
     if args.data_dir is not None:
@@ -89,8 +90,9 @@ def main(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 1
-    print(f"pibench: http://{args.host}:{args.port}/docs  (data in {runtime.settings.data_dir}, "
-          f"database {runtime.engine.url.render_as_string(hide_password=True)})", flush=True)
+    database = runtime.engine.url.render_as_string(hide_password=True)
+    print(f"pibench: open http://{args.host}:{args.port}/  (API documentation at /docs; data in "
+          f"{runtime.settings.data_dir}, database {database})", flush=True)
     print(access_summary(runtime), flush=True)
     app = create_app(runtime=runtime)
     # Everything loaded so far (Pinocchio, pandas, the app: ~200k objects) lives as long as the

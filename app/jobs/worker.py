@@ -10,8 +10,13 @@ import socket
 import threading
 import time
 
+from sqlalchemy.orm import sessionmaker
+
+from app.core.config import Settings
 from app.jobs.backend import JobBackend
 from app.jobs.executor import JobExecutor
+from app.jobs.runners import Runner
+from app.storage.filestore import FileStore
 
 log = logging.getLogger("pibench.worker")
 
@@ -58,3 +63,13 @@ class Worker:
             except Exception:  # database down or similar: log, back off, keep serving
                 log.exception("worker loop error")
                 stop.wait(self.poll_seconds)
+
+
+def make_worker(backend: JobBackend, sessions: sessionmaker, store: FileStore, settings: Settings,
+                runner: Runner, suffix: str = "") -> Worker:
+    """A job worker of this process on ``backend``: ``runner`` (the process's, shared by its
+    workers) behind a ``JobExecutor`` (worker name: host, pid and ``suffix``).
+    """
+    executor = JobExecutor(sessions, store, settings, runner)
+    return Worker(backend, executor, worker_name(suffix), settings.poll_seconds,
+                  settings.sweep_seconds)

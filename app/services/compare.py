@@ -25,7 +25,7 @@ from sqlalchemy.orm import Session
 
 from app.core.errors import Invalid, NotFound
 from app.db.models import Experiment, Robot
-from app.services import protocols, results, robots, runs
+from app.services import protocols, results, runs
 from app.services.access import Principal, readable_run
 from app.services.overlay import base_of_support
 from app.storage.filestore import FileStore
@@ -209,8 +209,8 @@ def pi_table(items: list[dict], names: list[tuple[str, str]], reference: int) ->
 def _run_item(session: Session, principal: Principal, run_id: int) -> dict:
     """What the comparison needs of one run, after the access check (404 when not readable)."""
     run = readable_run(session, principal, run_id)
-    experiment = session.get(Experiment, run.experiment_id)
-    robot = session.get(Robot, experiment.robot_id)
+    experiment = session.get_one(Experiment, run.experiment_id)
+    robot = session.get_one(Robot, experiment.robot_id)
     protocol = protocols.get_protocol(session, experiment.protocol_id)
     try:
         metrics_key = results.metrics_file(session, run.id).storage_key
@@ -229,8 +229,8 @@ def _run_item(session: Session, principal: Principal, run_id: int) -> dict:
         "pis": results.run_results(session, run.id)[0],
         "protocol": protocol.definition,
         "metrics_key": metrics_key,
-        "robot_files": tuple(robots.robot_file_keys(robot)),
-        "run_files": tuple(runs.run_input_keys(run)),
+        "robot_files": tuple(robot.file_keys()),
+        "run_files": tuple(run.input_keys()),
     }
 
 

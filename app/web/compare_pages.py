@@ -5,7 +5,7 @@ the API show the same aligned data and the access checks are the API's.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import HTMLResponse
@@ -34,7 +34,7 @@ def compare_page(
     request: Request,
     principal: PrincipalDep,
     runs: Annotated[str, Query(max_length=300)] = "",
-    run: Annotated[list[str], Query(max_length=MAX_RUNS * 2)] = (),
+    run: Annotated[list[str], Query(max_length=MAX_RUNS * 2)] = [],  # noqa: B006 (FastAPI copies it)
     align: str = "auto",
     reference: str = "",
     pis: str = "protocol",
@@ -43,7 +43,7 @@ def compare_page(
     draws into; ``principal``: the page's viewer (its session authorises the script's API call).
     """
     ids = _ids(runs, list(run))
-    context = {
+    context: dict[str, Any] = {
         "runs": ids,
         "align": align if align in ALIGN_EVENTS else "auto",
         "reference": reference if reference in ids else (ids[0] if ids else ""),
