@@ -25,26 +25,9 @@ from helpers.devserver import running_server
 from app.services.compare import resample, time_grid
 
 PUSH = SAMPLE_DATA / "generated" / "push_recovery" / "hyon"
-STS_FILES = (
-    "pos.csv",
-    "vel.csv",
-    "acc.csv",
-    "trq.csv",
-    "ftl.csv",
-    "ftr.csv",
-    "chair_z_pre.csv",
-    "condition.yaml",
-)
-PUSH_FILES = (
-    "pos.csv",
-    "vel.csv",
-    "acc.csv",
-    "trq.csv",
-    "ftl.csv",
-    "ftr.csv",
-    "ext_wrench.csv",
-    "condition.yaml",
-)
+KINEMATICS = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv")
+STS_FILES = (*KINEMATICS, "chair_z_pre.csv", "condition.yaml")
+PUSH_FILES = (*KINEMATICS, "ext_wrench.csv", "condition.yaml")
 
 
 def test_time_grid_holds_zero_and_resample_interpolates_frames():
