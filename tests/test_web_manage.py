@@ -93,6 +93,9 @@ def test_robot_rename_label_publish_and_versions(page, site):
         page.click("text=Publish robot")
     assert page.inner_text("#publication") == "published"
     assert site["api"].get(f"/api/v1/robots/{robot['id']}").json()["published"] is True
+    tree = page.locator("img[alt^='Kinematic tree']")
+    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=tree.element_handle(),
+                           timeout=120_000)
     shoot(page, "robot-manage")
     page.fill("#manage-name", "   ")  # the server's 422, shown in the form
     page.click("text=Save name and label")

@@ -239,13 +239,15 @@ def test_robot_upload_shows_rejection_then_robot_page(page, tmp_path):
 
     page.set_input_files("#robot_yaml", str(STS_EXPERIMENT / "robot.yaml"))
     page.click("button[type=submit]")
-    page.wait_for_url(re.compile(r"/robots/\d+$"))
+    # not the load event: the kinematic tree image takes ~20 s to render at load 16 (2 cores)
+    page.wait_for_url(re.compile(r"/robots/\d+$"), wait_until="domcontentloaded")
     facts = page.locator("dl.facts").inner_text()
     # reemc_identified.urdf sums to 77.59998 kg
     assert re.search(r"Mass, URDF \[kg\]\s+77\.6", facts), facts
     tree = page.locator("img[alt^='Kinematic tree']")
     tree.scroll_into_view_if_needed()
-    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=tree.element_handle())
+    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=tree.element_handle(),
+                           timeout=120_000)
     files = page.locator("dl.facts dd").last
     assert files.evaluate("dd => dd.scrollWidth <= dd.clientWidth"), "file names overflow the card"
     shoot(page, "robot")
