@@ -10,16 +10,9 @@ One module-wide service (SQLite, embedded worker): lab A uploads REEM-C and runs
 from __future__ import annotations
 
 import pytest
-from auth_helpers import api_client, lab_client, make_member, make_token, token_client
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import (
-    URDF,
-    create_experiment,
-    make_settings,
-    upload_robot,
-    upload_run,
-    wait_run,
-)
+from helpers.api import URDF, create_experiment, make_settings, upload_robot, upload_run, wait_run
+from helpers.auth import api_client, lab_client, make_member, make_token, token_client
+from helpers.data import STS_EXPERIMENT
 
 TRIAL = STS_EXPERIMENT / "477_104"
 BOARD = "/api/v1/protocols/sts_chair_height/leaderboard"

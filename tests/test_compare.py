@@ -16,13 +16,13 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
-from auth_helpers import bearer, make_member, make_token
-from conftest import SAMPLE_DATA, STS_EXPERIMENT
-from test_api_fixtures import upload_robot
-from test_web_pages import accessibility_problems, browser, low_contrast, new_page, shoot  # noqa: F401 (fixture)
+from helpers.api import upload_robot
+from helpers.auth import bearer, make_member, make_token
+from helpers.browser import accessibility_problems, low_contrast, new_page, shoot
+from helpers.data import SAMPLE_DATA, STS_EXPERIMENT
+from helpers.devserver import running_server
 
 from app.services.compare import resample, time_grid
-from app.web.devserver import running_server
 
 PUSH = SAMPLE_DATA / "generated" / "push_recovery" / "hyon"
 STS_FILES = (
@@ -267,7 +267,7 @@ def test_a_run_the_caller_may_not_read_is_a_404(platform):
     )
 
 
-def test_compare_page_picks_runs_on_two_experiments_and_draws_them(platform, browser):  # noqa: F811
+def test_compare_page_picks_runs_on_two_experiments_and_draws_them(platform, browser):
     base, client, ids = platform
     page = new_page(browser, base)
     for key in ("p1", "p2"):
@@ -315,7 +315,7 @@ def test_compare_page_picks_runs_on_two_experiments_and_draws_them(platform, bro
     page.context.close()
 
 
-def test_compare_page_says_why_a_comparison_fails(platform, browser):  # noqa: F811
+def test_compare_page_says_why_a_comparison_fails(platform, browser):
     base, _, ids = platform
     page = new_page(browser, base)
     page.goto(f"/compare?runs={ids['p1']},999999")

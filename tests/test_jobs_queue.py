@@ -4,12 +4,12 @@ heartbeats, the sweeper, cancellation, retries, and results stored exactly once.
 
 from __future__ import annotations
 
+import io
 import threading
 import time
 
 import pytest
 from sqlalchemy import func, select
-from test_api_fixtures import db_url  # noqa: F401
 
 from app.db.migrate import upgrade
 from app.db.models import Experiment, Job, Protocol, Result, Robot, Run
@@ -18,7 +18,7 @@ from app.jobs.queue import JobOutcome, JobQueue
 
 
 @pytest.fixture(scope="module")
-def sessions(db_url):  # noqa: F811
+def sessions(db_url):
     upgrade(db_url)
     engine = make_engine(db_url)
     yield make_sessionmaker(engine)
@@ -157,7 +157,7 @@ def test_cancel_and_retry(sessions):
     assert queue.retry(running)
 
 
-def test_postgres_claim_skips_locked_rows(sessions, db_url):  # noqa: F811
+def test_postgres_claim_skips_locked_rows(sessions, db_url):
     if not db_url.startswith("postgresql"):
         pytest.skip("row locks: PostgreSQL only (SQLite serialises writers instead)")
     queue = JobQueue(sessions, lease_seconds=30)
@@ -202,7 +202,7 @@ def test_finish_is_a_few_statements_whatever_the_number_of_pis(sessions, tmp_pat
     store = FileStore(tmp_path)
     run_id, (jid,) = add_jobs(sessions, 1)
     result = outcome(**{f"pi{i}": float(i) for i in range(60)})
-    result.files = [(f"pi{i}.yaml", store.put_bytes(f"value: {i % 59}\n".encode()))
+    result.files = [(f"pi{i}.yaml", store.put(io.BytesIO(f"value: {i % 59}\n".encode()), 1 << 10))
                     for i in range(60)]
     claim = queue.claim("w", jid)
     engine = sessions.kw["bind"]

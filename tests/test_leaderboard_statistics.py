@@ -9,9 +9,9 @@ import re
 
 import numpy as np
 import pytest
-from auth_helpers import api_client
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import create_experiment, db_url, make_settings, upload_robot  # noqa: F401 (fixture)
+from helpers.api import create_experiment, make_settings, upload_robot
+from helpers.auth import api_client
+from helpers.data import STS_EXPERIMENT
 
 from app.db.models import Job, Result, Run
 from pi_algorithms.protocol.statistics import bootstrap_interval
@@ -63,7 +63,7 @@ def store_runs(session, experiment_id: int, lab_id: int, ladder: dict) -> None:
 
 
 @pytest.fixture(scope="module")
-def board(db_url, tmp_path_factory):  # noqa: F811
+def board(db_url, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("board")
     settings = make_settings(tmp, db_url, job_backend="none")
     robot_yaml = (STS_EXPERIMENT / "robot.yaml").read_text()

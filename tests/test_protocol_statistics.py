@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_protocol_summary import sts_runs
+from helpers.protocol_runs import sts_runs
 
 from pi_algorithms.protocol import load_protocol, summarize_experiment
 from pi_algorithms.protocol.ranking import rank_scores

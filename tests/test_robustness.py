@@ -10,7 +10,7 @@ the peak of each max-load PI, which the Hampel filter must take out).
 from __future__ import annotations
 
 import pytest
-from conftest import STS_EXPERIMENT, STS_TRIALS
+from helpers.data import STS_EXPERIMENT, STS_TRIALS
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run

@@ -16,11 +16,10 @@ import time
 
 import httpx
 import pytest
-from conftest import STS_EXPERIMENT
-from test_api_fixtures import URDF, create_experiment, upload_robot, upload_run
-from test_web_pages import accessibility_problems, chromium_path, new_page, shoot
-
-from app.web.devserver import CHROMIUM_ARGS, running_server
+from helpers.api import URDF, create_experiment, upload_robot, upload_run
+from helpers.browser import accessibility_problems, chromium_path, new_page, shoot
+from helpers.data import STS_EXPERIMENT
+from helpers.devserver import CHROMIUM_ARGS, running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(300)]
 

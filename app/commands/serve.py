@@ -7,6 +7,7 @@ import gc
 import ipaddress
 import sys
 from pathlib import Path
+from typing import Any
 
 HELP = "start the HTTP API (+ in-process PI worker; SQLite and the local runner by default)"
 
@@ -59,12 +60,12 @@ def main(args: argparse.Namespace) -> int:
     import uvicorn
     from sqlalchemy.exc import OperationalError
 
+    from app.commands.samples import load_sample_experiments
     from app.core.config import Settings
     from app.main import create_app
     from app.runtime import Runtime
-    from app.services.samples import load_sample_experiments
 
-    overrides = {}
+    overrides: dict[str, Any] = {}
     if Settings().auth == "auto":
         overrides["auth"] = "local" if is_loopback(args.host) else "tokens"
     if args.data_dir is not None:

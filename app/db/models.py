@@ -5,12 +5,36 @@ accounts: labs, users, api_tokens, web_sessions, audit_events.
 from __future__ import annotations
 
 from datetime import datetime
+from enum import Enum
 from typing import Any
 
 from sqlalchemy import BigInteger, ForeignKey, Index, String, Text, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from app.db.base import Base, utcnow
+
+
+class JobStatus(str, Enum):
+    """State of a job (and, summarised over its jobs, of a run): the strings stored in
+    ``jobs.status``. Members are those strings (``JobStatus.QUEUED == "queued"``, same hash), so
+    rows read back as plain ``str`` compare, hash and render alike.
+    """
+
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+#: a job (run) that is still to finish: a worker may hold or claim it
+ACTIVE_STATUSES = (JobStatus.QUEUED, JobStatus.RUNNING)
 
 
 class StoredFile(Base):
@@ -48,6 +72,10 @@ class Robot(Base):
     label: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     files: Mapped[list[RobotFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+    def file_keys(self) -> list[tuple[str, str]]:
+        """``(name, storage_key)`` of the robot's files, for materialising its folder."""
+        return [(f.name, f.file.storage_key) for f in self.files]
 
 
 class RobotFile(Base):
@@ -105,6 +133,10 @@ class Run(Base):
     retract_reason: Mapped[str | None] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
     files: Mapped[list[RunFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+    def input_keys(self) -> list[tuple[str, str]]:
+        """``(file name, storage key)`` of each input file of the run."""
+        return [(f.name, f.file.storage_key) for f in self.files if f.kind == "input"]
     jobs: Mapped[list[Job]] = relationship(lazy="selectin", order_by="Job.id")
 
 
@@ -130,7 +162,7 @@ class Job(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     run_id: Mapped[int] = mapped_column(ForeignKey("runs.id"), index=True)
     pi_program: Mapped[str] = mapped_column(String(100))
-    status: Mapped[str] = mapped_column(String(12), default="queued")
+    status: Mapped[str] = mapped_column(String(12), default=JobStatus.QUEUED)
     attempts: Mapped[int] = mapped_column(default=0)
     max_attempts: Mapped[int] = mapped_column(default=3)
     lease_owner: Mapped[str | None] = mapped_column(String(200))

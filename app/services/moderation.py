@@ -10,21 +10,22 @@ from app.core.errors import Conflict
 from app.db.base import utcnow
 from app.db.models import Experiment, Robot, Run
 from app.services import audit
-from app.services.access import Principal, check_owner, readable_run, writable
+from app.services.access import Owned, Principal, check_owner, readable_run, writable
 
 
-def update(session: Session, principal: Principal, model: type[Robot] | type[Experiment], key: int,
+def update(session: Session, principal: Principal, model: type[Owned], key: int,
            what: str, name: str | None, published: bool | None,
-           label: str | None = None) -> Robot | Experiment:
+           label: str | None = None) -> Owned:
     """Rename, label ('' removes the label) and/or (un)publish a robot or experiment the
     principal may change; None leaves a field as it is. Each change is audited as [old, new].
     """
     row = writable(session, principal, model, key, what)
-    requested = {field: value for field, value in (("name", name), ("published", published))
-                 if value is not None}
+    requested: dict[str, str | bool | None] = {
+        field: value for field, value in (("name", name), ("published", published))
+        if value is not None}
     if label is not None:
         requested["label"] = label or None
-    changes = {}
+    changes: dict[str, list] = {}
     for field, value in requested.items():
         if value != getattr(row, field):
             changes[field] = [getattr(row, field), value]
@@ -43,7 +44,7 @@ def update_experiment(session: Session, principal: Principal, experiment_id: int
     """
     if published:
         experiment = writable(session, principal, Experiment, experiment_id, "experiment")
-        robot = session.get(Robot, experiment.robot_id)
+        robot = session.get_one(Robot, experiment.robot_id)
         if not robot.published:
             raise Conflict(
                 f"publish robot {robot.id} first: a published experiment shows its robot",

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from sqlalchemy.orm import Session
 
+from app.db.models import ACTIVE_STATUSES
 from app.services import results, runs
 from app.web import views
 
@@ -39,7 +40,7 @@ def run_sections(session: Session, experiment_id: int, protocol: dict) -> list[d
     out = []
     for run in runs.list_runs(session, experiment_id, 10_000, 0).items:
         status = runs.run_status(run.jobs)
-        values = results.run_results(session, run.id)[0] if status not in runs.ACTIVE else {}
+        values = results.run_results(session, run.id)[0] if status not in ACTIVE_STATUSES else {}
         main, _ = views.pi_rows(values, protocol.get("pis", []))
         metrics = views.metrics_file(run)
         out.append(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from datetime import datetime
 from numbers import Real
 from typing import Any
@@ -26,9 +27,10 @@ def num(value: Any, digits: int = 3) -> Any:
         return value
     if isinstance(value, int):
         return str(value)
-    if not math.isfinite(value):
+    number = float(value)
+    if not math.isfinite(number):
         return "—"
-    return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.{digits}e}"
+    return f"{number:.{digits}g}" if abs(number) < 1e5 else f"{number:.{digits}e}"
 
 
 def when(value: datetime | str | None) -> Markup | str:
@@ -180,7 +182,7 @@ def pi_units(protocol: dict) -> dict[str, str]:
     return {p["name"]: pretty_unit(p.get("unit")) for p in protocol.get("pis", [])}
 
 
-def validation_message(errors: list[dict]) -> str:
+def validation_message(errors: Sequence[Any]) -> str:
     """FastAPI's request validation errors as one sentence: "run_id 'abc': Input should be ..."."""
     parts = []
     for error in errors:

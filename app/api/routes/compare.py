@@ -23,7 +23,7 @@ def compare_runs(
     runs: Annotated[
         str, Query(description="2 to 12 run ids separated by commas, e.g. 1,5,9", max_length=300)
     ],
-    align: Literal[tuple(service.ALIGN_EVENTS)] = "auto",
+    align: Literal[tuple(service.ALIGN_EVENTS)] = "auto",  # type: ignore[valid-type]  # built from the events
     reference: Annotated[
         int | None,
         Query(
@@ -31,7 +31,7 @@ def compare_runs(
         ),
     ] = None,
     points: Annotated[int, Query(ge=10, le=service.MAX_POINTS)] = service.DEFAULT_POINTS,
-    pis: Literal[service.PI_SETS] = "protocol",
+    pis: Literal[service.PI_SETS] = "protocol",  # type: ignore[valid-type]  # built from the sets
 ):
     """Runs side by side (any robots, experiments, protocols the caller may read; another run is
     a 404): per-frame CoM, ZMP, CoP, BoS distances and centroidal momentum on one time grid
