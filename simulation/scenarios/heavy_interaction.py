@@ -42,9 +42,11 @@ from tqdm import tqdm
 
 from pi_algorithms.model import SIDE_NAMES
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scenarios.push_recovery import (
     DEFAULT_ROBOT,
+    controller_diagnostics,
     make_abi_farraj,
     settle_standing,
     simulate,
@@ -210,6 +212,9 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     settle_standing(scene, ctrl)
     start = ctrl.hand_targets.copy()
     gravity = -scene.model.opt.gravity[2]
+    #: hooks before each physics step / each control update (simulate's on_step, on_control)
+    step_hook: Callable[[float], None] | None = None
+    control_hook: Callable[[float], None] | None = None
     if lift:
         # the payload is held still until load_start, then grasped and released
         adr = scene.model.joint("payload_free").qposadr[0]
@@ -231,35 +236,35 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
             support = weight * max(0.0, 1.0 - (t - load_start) / LOAD_RAMP)
             if support != state["support"]:
                 scene.data.xfrc_applied[box, 2] = state["support"] = support
+        step_hook = on_step
     else:
         scene.robot_yaml_extra = hand_contacts_section(scene)
         push = np.array([TABLE_GAP + load / ctrl.gains.hand_stiffness, 0.0, 0.0])
         ramped = {"share": None}
 
-        def on_step(t: float) -> None:
+        def on_control(t: float) -> None:  # the set-points are read at the control updates
             share = min(max((t - load_start) / LOAD_RAMP, 0.0), 1.0)
             if share != ramped["share"]:  # set-points move only during the ramp
                 ctrl.set_hand_targets(start + share * push)
                 ramped["share"] = share
+        control_hook = on_control
     recorder = RunRecorder(scene)
-    outcome = simulate(scene, ctrl, duration, recorder, on_step=on_step,
+    outcome = simulate(scene, ctrl, duration, recorder, on_step=step_hook, on_control=control_hook,
                        probe=scene.grasp_forces if lift else None)
     success = outcome.success
     if lift and success:
         box_z = scene.data.xpos[scene.model.body("payload").id][2]
         success = bool(box_z > HANDS_Z - 0.2)
-    condition = {
-        "protocol": "heavy_interaction",
-        "task": TASK_NAMES[task],
-        "hand_force": hand_force(task, load, gravity),
-        **({"payload_mass": float(load)} if lift else {}),
-        "load_start": load_start,
-        "load_time": load_start + LOAD_RAMP,
-        **({} if lift else contact_window(recorder)),
-        "controller": "abi-farraj",
-        "success": success,
-        **outcome.energy,
-    }
+    condition = {"protocol": "heavy_interaction", "task": TASK_NAMES[task],
+                 "hand_force": hand_force(task, load, gravity),
+                 **({"payload_mass": float(load)} if lift else {}),
+                 "load_start": load_start, "load_time": load_start + LOAD_RAMP,
+                 **({} if lift else contact_window(recorder)), "controller": "abi-farraj",
+                 "success": success,
+                 "outcome": ("standing" if success else "fell" if outcome.fell
+                             else "dropped the payload"),
+                 "fall_time": None if outcome.fall_time is None else round(outcome.fall_time, 4),
+                 **outcome.energy, **controller_diagnostics(ctrl)}
     recorder.write(run_dir, condition, copy_robot=experiment is None)
     if experiment is not None:
         copy_robot_files(scene, experiment)
@@ -324,6 +329,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
             runs[task].append({"run": arguments[2].name,
                                **{k: condition[k] for k in ("hand_force", "payload_mass")
                                   if k in condition}, "success": condition["success"]})
+            if not condition["success"]:
+                report_failure(f"heavy-interaction {task}", arguments[2])
         for task, entries in runs.items():
             keys = ("hand_force", "payload_mass") if task == "lift" else ("hand_force",)
             write_summary(args.out / task, {"task": TASK_NAMES[task], "controller": "abi-farraj"},
