@@ -5,12 +5,36 @@ accounts: labs, users, api_tokens, web_sessions, audit_events.
 from __future__ import annotations
 
 from datetime import datetime
+from enum import Enum
 from typing import Any
 
 from sqlalchemy import BigInteger, ForeignKey, Index, String, Text, UniqueConstraint
 from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from app.db.base import Base, utcnow
+
+
+class JobStatus(str, Enum):
+    """State of a job (and, summarised over its jobs, of a run): the strings stored in
+    ``jobs.status``. Members are those strings (``JobStatus.QUEUED == "queued"``, same hash), so
+    rows read back as plain ``str`` compare, hash and render alike.
+    """
+
+    QUEUED = "queued"
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELLED = "cancelled"
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+#: a job (run) that is still to finish: a worker may hold or claim it
+ACTIVE_STATUSES = (JobStatus.QUEUED, JobStatus.RUNNING)
 
 
 class StoredFile(Base):
@@ -40,8 +64,18 @@ class Robot(Base):
     lab_id: Mapped[int | None] = mapped_column(ForeignKey("labs.id"), index=True)
     #: readable by everyone (without login when ``public_read``); else by its lab and admins
     published: Mapped[bool] = mapped_column(default=False)
+    #: the id of version 1 of this robot: uploads of changed files under one name in one lab
+    lineage_id: Mapped[int | None] = mapped_column(index=True)
+    #: 1, 2, ... in the lineage (app.services.robots: same files -> 409, changed -> next version)
+    version: Mapped[int] = mapped_column(default=1)
+    #: free text its lab gives it ("hardware rev B", "identified inertias"), None when unset
+    label: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[datetime] = mapped_column(default=utcnow)
     files: Mapped[list[RobotFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+    def file_keys(self) -> list[tuple[str, str]]:
+        """``(name, storage_key)`` of the robot's files, for materialising its folder."""
+        return [(f.name, f.file.storage_key) for f in self.files]
 
 
 class RobotFile(Base):
@@ -81,6 +115,8 @@ class Experiment(Base):
     lab_id: Mapped[int | None] = mapped_column(ForeignKey("labs.id"), index=True)
     #: readable by everyone (without login when ``public_read``); else by its lab and admins
     published: Mapped[bool] = mapped_column(default=False)
+    #: free text its lab gives it, None when unset
+    label: Mapped[str | None] = mapped_column(String(200))
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
 
 
@@ -97,6 +133,10 @@ class Run(Base):
     retract_reason: Mapped[str | None] = mapped_column(Text)
     created_at: Mapped[datetime] = mapped_column(default=utcnow, index=True)
     files: Mapped[list[RunFile]] = relationship(cascade="all, delete-orphan", lazy="selectin")
+
+    def input_keys(self) -> list[tuple[str, str]]:
+        """``(file name, storage key)`` of each input file of the run."""
+        return [(f.name, f.file.storage_key) for f in self.files if f.kind == "input"]
     jobs: Mapped[list[Job]] = relationship(lazy="selectin", order_by="Job.id")
 
 
@@ -122,7 +162,7 @@ class Job(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     run_id: Mapped[int] = mapped_column(ForeignKey("runs.id"), index=True)
     pi_program: Mapped[str] = mapped_column(String(100))
-    status: Mapped[str] = mapped_column(String(12), default="queued")
+    status: Mapped[str] = mapped_column(String(12), default=JobStatus.QUEUED)
     attempts: Mapped[int] = mapped_column(default=0)
     max_attempts: Mapped[int] = mapped_column(default=3)
     lease_owner: Mapped[str | None] = mapped_column(String(200))

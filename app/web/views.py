@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from datetime import datetime
 from numbers import Real
 from typing import Any
 
 from markupsafe import Markup
+
+from app.services.results import METRICS_CSV
+from app.services.units import pretty_unit
 
 #: EUROBENCH vector/matrix values longer than this are summarised, not listed
 MAX_LISTED = 6
@@ -23,9 +27,10 @@ def num(value: Any, digits: int = 3) -> Any:
         return value
     if isinstance(value, int):
         return str(value)
-    if not math.isfinite(value):
+    number = float(value)
+    if not math.isfinite(number):
         return "—"
-    return f"{value:.{digits}g}" if abs(value) < 1e5 else f"{value:.{digits}e}"
+    return f"{number:.{digits}g}" if abs(number) < 1e5 else f"{number:.{digits}e}"
 
 
 def when(value: datetime | str | None) -> Markup | str:
@@ -141,6 +146,11 @@ def run_files(required: list[str]) -> list[str]:
     return [name for name in required if name not in NOT_UPLOADED_WITH_RUN]
 
 
+def metrics_file(run):
+    """The run's ``metrics.csv`` output link, None before a PI program wrote it."""
+    return next((f for f in run.files if f.kind == "output" and f.name == METRICS_CSV), None)
+
+
 def job_rows(jobs) -> list[dict]:
     """The run page's job table: id, program, status, attempts, duration (s, None while
     unknown), exit code, program version, log and error.
@@ -167,7 +177,12 @@ def plotted_pis(protocol: dict, default_count: int = 4) -> list[str]:
     return protocol.get("plot") or [p["name"] for p in protocol.get("pis", [])][:default_count]
 
 
-def validation_message(errors: list[dict]) -> str:
+def pi_units(protocol: dict) -> dict[str, str]:
+    """The protocol's PIs' units as people read them (app.services.units), by PI name."""
+    return {p["name"]: pretty_unit(p.get("unit")) for p in protocol.get("pis", [])}
+
+
+def validation_message(errors: Sequence[Any]) -> str:
     """FastAPI's request validation errors as one sentence: "run_id 'abc': Input should be ..."."""
     parts = []
     for error in errors:
@@ -176,4 +191,4 @@ def validation_message(errors: list[dict]) -> str:
     return "; ".join(parts) or "invalid request"
 
 
-FILTERS = {"num": num, "when": when, "label": label}
+FILTERS = {"num": num, "when": when, "label": label, "unit": pretty_unit}

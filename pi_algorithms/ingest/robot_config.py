@@ -35,6 +35,7 @@ import numpy as np
 from pydantic import Field
 
 from pi_algorithms.errors import InputError
+from pi_algorithms.geometry import rotation_from_normal, tangent_hint
 from pi_algorithms.ingest.compliance import Compliance, ComplianceYaml, compliance_config
 from pi_algorithms.ingest.contacts_config import ContactsConfig, ContactsYaml, contacts_config
 from pi_algorithms.safe_yaml import load_yaml_mapping
@@ -277,17 +278,10 @@ def _hand_contact(spec: HandContactYaml, key: str, file: Path) -> HandContact:
     return HandContact(
         frame=spec.frame,
         point=np.array(spec.point if spec.point is not None else [0.0] * 3),
-        rotation=_contact_rotation(normal / np.linalg.norm(normal)),
+        # frame_R_contact: z = the normal, x = the frame's x (else y) axis projected onto the plane
+        rotation=rotation_from_normal(normal, tangent_hint(normal / np.linalg.norm(normal))),
         half_size=_array(spec.half_size),
         friction=spec.friction,
     )
 
 
-def _contact_rotation(normal: np.ndarray) -> np.ndarray:
-    """frame_R_contact (3, 3): z = ``normal`` (unit), x = the frame's x (else y) axis projected onto
-    the plane.
-    """
-    axis = np.eye(3)[0] if abs(normal[0]) < 0.9 else np.eye(3)[1]
-    x = axis - (axis @ normal) * normal
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(normal, x), normal])

@@ -44,11 +44,14 @@ from scipy.spatial import ConvexHull
 from tqdm import tqdm
 
 from pi_algorithms.bundled import SAMPLES, bundled_path
+from pi_algorithms.model import SIDE_NAMES, SIDES
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import Chair, Scene, SceneOptions
 
+HELP = "sit-to-stand from a chair of decreasing height (P1) or increasing foot distance (P2)"
 DEFAULT_ROBOT = bundled_path(SAMPLES, "reemc_sts", "robot.yaml")
 
 #: Table 1 of the paper: (protocol, level %) -> (T1, T2) s; levels beyond use the last row. The
@@ -156,7 +159,7 @@ class SitToStandPlan:
     def _set(self, q: np.ndarray, values: dict) -> np.ndarray:
         q = q.copy()
         for pattern, value in values.items():
-            for side in ("left", "right"):
+            for side in SIDE_NAMES.values():
                 q[self.index[pattern.format(s=side)]] = value
         return q
 
@@ -285,30 +288,31 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
     q0[7:] += rng.normal(0.0, pert["posture_noise"], len(q0) - 7) * _upper_body_mask(scene)
     scene.set_state(q0)
     model = scene.pin_model
-    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr")
+    feet = tuple(Support(scene.robot.wrench_frames[s]) for s in SIDES)
     thighs = tuple(Support(model.getFrameId(THIGH_LINK.format(s=side)), False,
-                           tuple(THIGH_CONTACT)) for side in ("left", "right"))
+                           tuple(THIGH_CONTACT)) for side in SIDE_NAMES.values())
     gains = pert["gain_scale"] * np.minimum(1.0, scene.effort_limit / GAIN_EFFORT)
     controller = JointPD(scene, kp=KP * gains, kd=KD * gains, supports=feet + thighs)
     scene.robot_yaml_extra = chair_contact_section(scene)
-    monitor = _Monitor(scene, plan)
     recorder = RunRecorder(scene)
     every = max(1, round(1.0 / (rate_hz * timestep)))
     n_steps = round((SETTLE + plan.duration + HOLD) / timestep)
+    monitor = _Monitor(scene, plan, n_steps, first_motion_step=round(SETTLE / timestep))
     q_ref, qd_ref = plan.reference(np.arange(n_steps) * timestep - SETTLE)
     scene.settle(lambda: controller.control(q_ref[0], qd_ref[0]), CONTACT_SETTLE)
     for step in range(n_steps):
         t = step * timestep - SETTLE
         if t >= plan.t1:
             controller.supports = feet
-        monitor.torques(t, controller.control(q_ref[step], qd_ref[step]))
+        monitor.taus[step] = controller.control(q_ref[step], qd_ref[step])
+        monitor.steps_done = step + 1
         record = step % every == 0
         scene.step(remember=record)
         if not record:
             continue
         frame = scene.frame()
         monitor.update(t, frame)
-        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_now)
+        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_at(step))
         if monitor.fallen and t > monitor.fall_time + 0.3:
             break
     condition = {"protocol": level.protocol, "chair_height_pct": level.chair_height_pct,
@@ -327,7 +331,7 @@ def chair_contact_section(scene: Scene) -> str:
     the cylinder axis onto the capsule surface (thigh link frame, m).
     """
     point = THIGH_CONTACT * [1.0, scene.options.thigh_radius / THIGH_CONTACT[1], 1.0]
-    frames = ", ".join(THIGH_LINK.format(s=side) for side in ("left", "right"))
+    frames = ", ".join(THIGH_LINK.format(s=side) for side in SIDE_NAMES.values())
     return (
         "\n# Seat contact of the simulated chair (simulation/scenarios/sit_to_stand.py): the "
         "thigh\n"
@@ -349,16 +353,17 @@ def _phase(t: float, plan: SitToStandPlan) -> int:
 class _Monitor:
     """Seat-off, falls, torque saturation and CoP margin during one trial."""
 
-    def __init__(self, scene: Scene, plan: SitToStandPlan):
+    def __init__(self, scene: Scene, plan: SitToStandPlan, n_steps: int, first_motion_step: int):
         self.scene, self.plan = scene, plan
+        #: (n_steps, n) joint torques applied at each physics step (N m), filled by the loop up
+        #: to ``steps_done``; the motion starts at ``first_motion_step``
+        self.taus = np.zeros((n_steps, len(scene.joint_names)))
+        self.steps_done = 0
+        self.first_motion_step = first_motion_step
         self.weight = scene.robot_mass * float(np.linalg.norm(scene.config.gravity))
         self.seat_off_time = None
         self.fall_time = None
         self.fallen = False
-        self.saturated_now = 0
-        self.ratio_max = np.zeros(len(scene.joint_names))
-        self.saturation_steps = np.zeros(len(scene.joint_names))
-        self.rise_steps = 0
         self.min_cop_margin = np.inf
         self.last = None
         self._edges = None
@@ -366,15 +371,16 @@ class _Monitor:
         self.stand_z = plan.q_stand[2]
         self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
 
-    def torques(self, t: float, tau: np.ndarray) -> None:
-        """Every step: torque ratios |τ|/τ_max and saturation counts (from the motion start)."""
-        ratio = np.abs(tau) / self.scene.effort_limit
-        saturated = ratio >= 1.0 - 1e-9
-        self.saturated_now = int(saturated.sum())
-        if t >= 0:
-            self.ratio_max = np.maximum(self.ratio_max, ratio)
-            self.saturation_steps += saturated
-            self.rise_steps += 1
+    def saturated_at(self, step: int) -> int:
+        """Number of joints at their torque limit at physics step ``step``."""
+        return int((np.abs(self.taus[step]) >= (1.0 - 1e-9) * self.scene.effort_limit).sum())
+
+    def torque_usage(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """From the motion start to the last step simulated: per joint max |τ|/τ_max, number of
+        steps at the limit, and the number of steps (vectorised over the stored torques).
+        """
+        ratio = np.abs(self.taus[self.first_motion_step:self.steps_done]) / self.scene.effort_limit
+        return ratio.max(axis=0, initial=0.0), (ratio >= 1.0 - 1e-9).sum(axis=0), len(ratio)
 
     def update(self, t: float, frame) -> None:
         """At each output frame: seat-off (chair force < 1 % of the weight), CoP margin, falls."""
@@ -448,27 +454,22 @@ class _Monitor:
             reason = "not standing upright"
         names = s.joint_names
         group = {"hip": HIP, "knee": KNEE, "ankle": ANKLE}
-        idx = {g: [names.index(p.format(s=side)) for side in ("left", "right")]
+        idx = {g: [names.index(p.format(s=side)) for side in SIDE_NAMES.values()]
                for g, p in group.items()}
-        steps = max(self.rise_steps, 1)
+        ratio_max, saturation_steps, steps = self.torque_usage()
+        steps = max(steps, 1)
         return {
             "success": success,
             "outcome": reason,
-            "seat_off_time": (
-                None if self.seat_off_time is None else round(self.seat_off_time + clock_offset, 4)
-            ),
-            "fall_time": None
-            if self.fall_time is None
-            else round(self.fall_time + clock_offset, 4),
-            "max_torque_ratio": {
-                g: round(float(self.ratio_max[i].max()), 4) for g, i in idx.items()
-            },
-            "saturation_fraction": {
-                g: round(float(self.saturation_steps[i].max() / steps), 4) for g, i in idx.items()
-            },
-            "min_cop_margin": (
-                None if not np.isfinite(self.min_cop_margin) else round(self.min_cop_margin, 4)
-            ),
+            "seat_off_time": (None if self.seat_off_time is None
+                              else round(self.seat_off_time + clock_offset, 4)),
+            "fall_time": (None if self.fall_time is None
+                          else round(self.fall_time + clock_offset, 4)),
+            "max_torque_ratio": {g: round(float(ratio_max[i].max()), 4) for g, i in idx.items()},
+            "saturation_fraction": {g: round(float(saturation_steps[i].max() / steps), 4)
+                                    for g, i in idx.items()},
+            "min_cop_margin": (None if not np.isfinite(self.min_cop_margin)
+                               else round(self.min_cop_margin, 4)),
             "final_base_height": round(float(frame.qpos[2]), 4),
             "final_tilt": round(tilt, 4),
         }
@@ -541,11 +542,16 @@ def start_protocol(runner: Runner, protocol: str, out_dir: Path, seed: int = 0,
                 runs = [next(results) for _ in row]
                 bar.update(len(runs))
                 ok = all(r["success"] for r in runs)
+                for entry in runs:
+                    if not entry["success"]:
+                        report_failure(f"sit-to-stand {protocol} level {level.pct} %",
+                                       out_dir / entry["run"])
                 summary["levels"].append({"level_pct": level.pct,
                                           "chair_height_pct": level.chair_height_pct,
                                           "foot_position_pct": level.foot_position_pct,
                                           "success": ok, "runs": runs})
                 if stop_at_failure and not ok:
+                    bar.set_postfix_str(f"stopped at the first failed level ({level.pct} %)")
                     break
         results.close()
         for row in names[len(summary["levels"]):]:  # trials run ahead of the stop
@@ -580,20 +586,20 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
     experiment = Path(experiment)
     summary = yaml.safe_load((experiment / "summary.yaml").read_text())
     robot = RobotModel.from_config(experiment / "robot.yaml")
-    hips = [robot.joint_names.index(HIP.format(s=side)) for side in ("left", "right")]
+    hips = [robot.joint_names.index(HIP.format(s=side)) for side in SIDE_NAMES.values()]
     fig, (ax_tau, ax_cop) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
     colors = plt.cm.viridis(np.linspace(0, 0.9, len(summary["levels"])))
     data = robot.model.createData()
     for level, color in zip(summary["levels"], colors, strict=True):
-        for entry in level["runs"]:
+        for repetition, entry in enumerate(level["runs"]):
+            first = repetition == 0  # one legend entry per level
             run_dir = experiment / entry["run"]
             run = read_run(run_dir, robot)
             truth = pd.read_csv(run_dir / "ground_truth.csv", sep=";")
             t = run.time - run.condition["motion_start_time"]
             style = "-" if entry["success"] else "--"
-            label = f"{level['level_pct']} %" + (
-                "" if entry["success"] else f" ({entry['outcome']})"
-            )
+            outcome = "" if entry["success"] else f" ({entry['outcome']})"
+            label = f"{level['level_pct']} %{outcome}" if first else None
             usage = np.abs(run.tau[:, hips]).max(axis=1) / robot.effort_limit[hips[0]]
             ax_tau.plot(t, usage, style, color=color, label=label)
             ax_cop.plot(t, truth.cop_x, style, color=color)
@@ -602,8 +608,8 @@ def plot_ladder(experiment: Path, png: Path) -> Path:
             if not entry["success"] and seat_off is not None:
                 zmp = compute_run(robot, run).metrics.zmp_x.to_numpy()
                 off = t >= seat_off  # before, the chair carries part of the load
-                ax_cop.plot(t[off], zmp[off], ":", color=color,
-                            label=f"{level['level_pct']} %: model ZMP after seat-off")
+                zmp_label = f"{level['level_pct']} %: model ZMP after seat-off"
+                ax_cop.plot(t[off], zmp[off], ":", color=color, label=zmp_label if first else None)
             if seat_off is not None:
                 k = int(np.searchsorted(t, seat_off))
                 ax_tau.plot(t[k], usage[k], "o", color=color)
@@ -640,9 +646,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, required=True, help="experiment folder to write")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repetitions", type=int, default=None,
-                        help="repetitions per level (default 3, --quick: 1)")
+                        help="repetitions per level (default 3)")
     parser.add_argument("--quick", action="store_true",
-                        help="1 repetition per level, 50 Hz output (small sample data)")
+                        help="50 Hz output (the small sample data)")
     parser.add_argument("--max-levels", type=int, default=8)
     parser.add_argument("--all-levels", action="store_true",
                         help="continue after the first failed level")
@@ -650,8 +656,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output rate in Hz (default 200, --quick: 50)")
     parser.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot.yaml")
     add_run_arguments(parser)
-    parser.add_argument("--plot", type=Path, default=None,
-                        help="also save the ladder figure (hip torque usage, CoP) to this PNG")
+    plot = parser.add_mutually_exclusive_group()
+    plot.add_argument("--plot", type=Path, default=None,
+                      help="the ladder figure (hip torque usage, CoP), a PNG (default: OUT.png, "
+                           "beside the experiment folder)")
+    plot.add_argument("--no-plot", action="store_true", help="draw no figure")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -664,9 +673,9 @@ def run(args: argparse.Namespace) -> int:
 def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
     """Submit the ladder of ``args`` (the options of :func:`add_arguments`) to ``runner``;
     returns the function that collects it, writes ``summary.yaml``, prints the score and draws
-    the figure (``--plot``).
+    the figure (``--plot``, by default ``OUT.png``; not with ``--no-plot``).
     """
-    repetitions = args.repetitions or (1 if args.quick else 3)
+    repetitions = args.repetitions or 3  # every repetition must succeed: a score needs them all
     rate = args.rate or (50.0 if args.quick else 200.0)
     finish = start_protocol(runner, args.protocol, args.out, args.seed, repetitions,
                             args.max_levels, rate, args.robot, stop_at_failure=not args.all_levels,
@@ -677,7 +686,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
         print(
             f"{args.protocol} score: {summary['score']} (levels passed: {summary['levels_passed']})"
         )
-        if args.plot is not None:
-            print(f"figure: {plot_ladder(args.out, args.plot)}")
+        if not args.no_plot:
+            png = args.plot or args.out.with_name(args.out.name + ".png")
+            print(f"figure: {plot_ladder(args.out, png)}")
 
     return report

@@ -157,7 +157,7 @@ class DockerRunner(Runner):
             replies = _replies(container.logs(stdout=True, stderr=False))
             container_log = container.logs(stdout=False, stderr=True)
             failed = exit_code not in (0, None)
-            memory = self._memory_error(container, exit_code) if failed else None
+            memory = self._memory_error(container, exit_code) if failed and exit_code else None
         finally:
             container.remove(force=True)
         results = []
@@ -230,7 +230,7 @@ class DockerRunner(Runner):
                 return int(container.wait(timeout=self.poll)["StatusCode"]), None
             except (requests.exceptions.ReadTimeout, requests.exceptions.ConnectionError):
                 pass
-            stopped = None
+            stopped: tuple[int | None, str] | None = None
             if time.monotonic() > deadline:
                 stopped = (None, f"timed out after {limit:g} s (the container of {len(specs)} "
                                  "program(s))")
