@@ -29,8 +29,8 @@ from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_s
 
 #: tmpfs of the container's ``/tmp`` (matplotlib's config dir, Python's temp files)
 TMPFS_BYTES = 64 * 1024 * 1024
-#: the image's copy of the batch entry point (Dockerfile: the project in /opt/pibench)
-IMAGE_ZYGOTE = "/opt/pibench/app/jobs/runners/zygote.py"
+#: the image's batch entry point (Dockerfile: a link to the installed app/jobs/runners/zygote.py)
+IMAGE_ZYGOTE = "/opt/pibench/zygote.py"
 #: modules the entry point imports once for all the programs of a container
 PRELOAD = ("pi_algorithms.preload",)
 #: a program's log, beside its output folder (as the local runner keeps it)
