@@ -171,7 +171,7 @@ def robot_yaml_cases() -> list[Case]:
         robot_case(
             "gravity-strings",
             ROBOT_YAML.replace("gravity: [0.0, 0.0, -9.81]", "gravity: [a, b, c]"),
-            key="gravity",
+            key="gravity[0]",
         ),
         robot_case(
             "sole-nan",

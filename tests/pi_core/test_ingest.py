@@ -183,7 +183,7 @@ def test_robot_config_optional_keys_parsed(tmp_path):
         ({"sts_joints": ["leg_left_4_joint", 3]}, "sts_joints[1]"),
         ({"sts_joints": ["a", "a"]}, "sts_joints[1]"),
         ({"chair_contact": ["leg_left_3_link"]}, "chair_contact"),
-        ({"chair_contact": {"frames": ["leg_left_3_link"]}}, "chair_contact"),
+        ({"chair_contact": {"frames": ["leg_left_3_link"]}}, "chair_contact.point"),
         ({"chair_contact": {"frames": [], "point": [0, 0, 0]}}, "chair_contact.frames"),
         (
             {"chair_contact": {"frames": ["leg_left_3_link"], "point": [0, 0]}},
@@ -200,9 +200,12 @@ def test_robot_config_optional_keys_parsed(tmp_path):
         ({"hand_contacts": {"frame": "hand_left_mrl_link"}}, "hand_contacts"),
         (
             {"hand_contacts": [{"frame": "hand_left_mrl_link"}, {"point": [0, 0, 0]}]},
-            "hand_contacts[1]",
+            "hand_contacts[1].frame",
         ),
-        ({"hand_contacts": [{"frame": "hand_left_mrl_link", "radius": 0.04}]}, "hand_contacts[0]"),
+        (
+            {"hand_contacts": [{"frame": "hand_left_mrl_link", "radius": 0.04}]},
+            "hand_contacts[0].radius",
+        ),
         (
             {"hand_contacts": [{"frame": "hand_left_mrl_link", "type": "sphere"}]},
             "hand_contacts[0].type",
@@ -221,7 +224,7 @@ def test_robot_config_optional_keys_parsed(tmp_path):
                     {"frame": "hand_left_mrl_link", "type": "rectangle", "half_size": [0.1, -0.1]}
                 ]
             },
-            "hand_contacts[0].half_size",
+            "hand_contacts[0].half_size[1]",
         ),
         (
             {"hand_contacts": [{"frame": "hand_left_mrl_link", "normal": [0, 0, 0]}]},

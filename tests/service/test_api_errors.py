@@ -102,6 +102,17 @@ URDF_BYTES = URDF.read_bytes()
             422,
             {"key": "foot_l"},
         ),
+        (  # the CLI's model: the misspelt key, its closest known one
+            ROBOT_YAML.replace(b"\nfoot_l: ", b"\nfoot_left: "),
+            URDF_BYTES,
+            "reemc_identified.urdf",
+            422,
+            {
+                "key": "foot_left",
+                "file": "robot.yaml",
+                "detail": "robot.yaml, key 'foot_left': unknown key (did you mean 'foot_l'?)",
+            },
+        ),
     ],
     ids=[
         "yaml-syntax",
@@ -110,6 +121,7 @@ URDF_BYTES = URDF.read_bytes()
         "broken-urdf",
         "urdf-extension",
         "bad-joint",
+        "misspelt-key",
     ],
 )
 def test_bad_robot_is_422_and_leaves_nothing(
