@@ -192,11 +192,12 @@ def test_health_answers_while_uploads_are_checked(platform):
     results: list[int] = []
 
     def upload():
-        for _ in range(3):
+        for i in range(3):  # three different files: the same files again would be a 409
+            urdf = big + f"<!-- upload {i} -->"
             results.append(
                 platform.http.post(
                     "/api/v1/robots",
-                    files=[("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, big))],
+                    files=[("robot_yaml", ("robot.yaml", ROBOT_YAML)), ("urdf", (URDF_NAME, urdf))],
                 ).status_code
             )
 

@@ -141,9 +141,9 @@ def test_cancel_stops_a_running_job(tmp_path, db_url):
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
     with api_client(settings) as client:
         runtime = client.app.state.runtime
-        experiment = create_experiment(
-            client, upload_robot(client).json()["id"], "sts_balance_only"
-        )
+        robot = upload_robot(client).json()  # the module's database may hold it already (409)
+        robot_id = robot.get("id") or robot["error"]["robot_id"]
+        experiment = create_experiment(client, robot_id, "sts_balance_only")
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
         backend = PollingBackend(runtime.queue)
         claim = backend.claim("test-worker", run["jobs"][0]["id"])
