@@ -345,7 +345,9 @@ class Scene:
         self.geom_group[list(groups)] = list(groups.values())
         self.object_geom = {obj.name: m.geom(obj.name).id for obj in self.objects}
         #: hand spheres, centred on the hand link origins (links MuJoCo may fuse into their parent)
-        self._hand_geom = [m.geom(f"{s}_hand").id for s in SIDES] if self.objects else []
+        self._hand_geom = (
+            [m.geom(f"{s}_hand").id for s in SIDE_NAMES.values()] if self.objects else []
+        )
         self._body_ids: dict[str, int] = {}
         #: bodies that :meth:`push` has acted on (name -> id): sources of external wrenches
         self._pushed: dict[str, int] = {}
