@@ -4,6 +4,7 @@ heartbeats, the sweeper, cancellation, retries, and results stored exactly once.
 
 from __future__ import annotations
 
+import io
 import threading
 import time
 
@@ -202,7 +203,7 @@ def test_finish_is_a_few_statements_whatever_the_number_of_pis(sessions, tmp_pat
     store = FileStore(tmp_path)
     run_id, (jid,) = add_jobs(sessions, 1)
     result = outcome(**{f"pi{i}": float(i) for i in range(60)})
-    result.files = [(f"pi{i}.yaml", store.put_bytes(f"value: {i % 59}\n".encode()))
+    result.files = [(f"pi{i}.yaml", store.put(io.BytesIO(f"value: {i % 59}\n".encode()), 100))
                     for i in range(60)]
     claim = queue.claim("w", jid)
     engine = sessions.kw["bind"]

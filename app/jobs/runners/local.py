@@ -140,7 +140,7 @@ class LocalRunner(Runner):
             except (ProcessLookupError, ValueError, OSError):
                 pass  # already exited
             error = self._watch(
-                lambda: proc.poll() is None, lambda: _kill_group(proc), spec, log_path
+                lambda wait: _running(proc, wait), lambda: _kill_group(proc), spec, log_path
             )
         return error, proc.returncode
 
@@ -149,10 +149,12 @@ class LocalRunner(Runner):
         while self._wanted.get():
             zygote = subprocess.Popen([sys.executable, "-P", str(_ZYGOTE), *self.preload],
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                      stderr=subprocess.DEVNULL, env=_base_env(), text=True,
-                                      start_new_session=True, preexec_fn=_die_with(os.getpid()))
+                                      stderr=subprocess.DEVNULL, env=_base_env(),
+                                      # unbuffered: select() on stdout then sees every reply line
+                                      bufsize=0, start_new_session=True,
+                                      preexec_fn=_die_with(os.getpid()))
             self._zygotes.append(zygote)
-            if zygote.stdout.readline() == "":  # it could not import the preload modules
+            if zygote.stdout.readline() == b"":  # it could not import the preload modules
                 zygote.wait()
                 return
             self._idle.put(zygote)
@@ -179,8 +181,7 @@ class LocalRunner(Runner):
         request = {"argv": self.argv(spec)[1:], "cwd": str(spec.out_dir.parent), "env": env,
                    "log": str(log_path), "memory_bytes": self.memory_bytes}
         try:
-            zygote.stdin.write(json.dumps(request) + "\n")
-            zygote.stdin.flush()
+            zygote.stdin.write(json.dumps(request).encode() + b"\n")
             program = _ForkedProgram(zygote, json.loads(zygote.stdout.readline())["pid"])
         except (OSError, ValueError, KeyError):
             zygote.kill()
@@ -188,14 +189,18 @@ class LocalRunner(Runner):
             return ("the warm worker process failed before the program started (it is replaced)",
                     None)
         error = self._watch(program.running, program.kill, spec, log_path)
-        if program.lost:
+        if program.lost:  # reaped here, so that it is replaced at once
+            zygote.kill()
+            zygote.wait()
             return "the warm worker process died while the program ran (it is replaced)", None
         return error, program.returncode
 
     def _watch(self, running, kill, spec: RunSpec, log_path: Path) -> str | None:
-        """Wait while ``running()``; ``kill()`` and return why on timeout, cancel or output cap."""
+        """Wait while ``running(wait)`` (which returns as soon as the program ends, else after
+        ``wait`` s); ``kill()`` and return why on timeout, cancel or output cap.
+        """
         deadline = time.monotonic() + self.timeout
-        while running():
+        while running(self.poll):
             reason = None
             if time.monotonic() > deadline:
                 reason = f"timed out after {self.timeout:g} s"
@@ -206,7 +211,6 @@ class LocalRunner(Runner):
             if reason:
                 kill()
                 return reason
-            time.sleep(self.poll)
         return None
 
 
@@ -233,6 +237,15 @@ class _ForkedProgram:
         _kill_pid_group(self.pid)
         while self.running(wait=1.0):
             pass
+
+
+def _running(proc: subprocess.Popen, wait: float) -> bool:
+    """True while ``proc`` runs, waiting up to ``wait`` s for it to end."""
+    try:
+        proc.wait(timeout=wait)
+        return False
+    except subprocess.TimeoutExpired:
+        return True
 
 
 def _base_env() -> dict[str, str]:
