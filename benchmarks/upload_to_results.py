@@ -11,10 +11,13 @@ configuration, with a fresh data dir:
 
 For each: upload the REEM-C robot, make a sit-to-stand experiment, upload the held-out trial
 once (warm-up: page cache, image layers; not counted), then ``--repeats`` times: POST the run's
-files, poll ``GET /runs/{id}`` every 20 ms until no job is queued or running, and take the wall
-time from the request to the finished run (all jobs succeeded: balance, sit_to_stand,
-wrench_cone_margin). Prints p50/p95 per configuration, each against the cold baseline, with the
-1-minute load average beside every figure.
+files, poll ``GET /runs/{id}`` every 0.25 s until no job is queued or running, and take the wall
+time from the request to the last job's ``finished_at`` (stamped in the transaction that stores
+its results; all jobs succeeded: balance, sit_to_stand, wrench_cone_margin). It is split into
+the upload request (files stored and validated, jobs queued) and the jobs after it; beside it,
+the CPU seconds the server's process tree used meanwhile (the fair figure on a loaded machine;
+the docker runner's container is outside that tree). Prints p50/p95 per configuration, each
+against the cold baseline, with the 1-minute load average beside every figure.
 
     python3 benchmarks/upload_to_results.py                     # 5 repetitions each
     DOCKER_HOST=unix:///run/pibench-podman.sock python3 benchmarks/upload_to_results.py --repeats 10
@@ -31,6 +34,7 @@ import sys
 import tempfile
 import time
 from contextlib import ExitStack, contextmanager
+from datetime import datetime
 from pathlib import Path
 
 import httpx
@@ -45,6 +49,9 @@ TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv",
 CONDITION = {"chair_height_pct": "100", "foot_position_pct": "25"}
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
 TARGETS = {"local warm": 1.0, "docker": 2.5}  # s, issue 12 item 3
+#: how often the run is polled: seldom, so that polling adds little CPU (the time measured is
+#: the jobs' own ``finished_at``, not the poll that saw it)
+POLL_SECONDS = 0.25
 
 
 def load() -> str:
@@ -84,11 +91,34 @@ def server(data_dir: Path, env: dict[str, str]):
                     break
             except httpx.HTTPError:
                 time.sleep(0.1)
-        yield url
+        yield url, proc.pid
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
         log.close()
+
+
+def tree_cpu_seconds(root: int) -> float:
+    """CPU seconds (user + system) used so far by process ``root``, its live descendants and
+    every descendant they reaped (Linux ``/proc``); a container's processes are not among them.
+    """
+    tree: dict[int, list[int]] = {}
+    ticks: dict[int, int] = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        tree.setdefault(int(fields[1]), []).append(int(entry))
+        ticks[int(entry)] = sum(map(int, fields[11:15]))  # utime, stime, cutime, cstime
+    total, todo = 0, [root]
+    while todo:
+        pid = todo.pop()
+        total += ticks.get(pid, 0)
+        todo += tree.get(pid, [])
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 def make_experiment(client: httpx.Client) -> int:
@@ -108,39 +138,48 @@ def make_experiment(client: httpx.Client) -> int:
     return experiment.json()["id"]
 
 
-def upload_to_results(client: httpx.Client, experiment_id: int) -> float:
-    """Seconds from the upload request to the run with every job succeeded."""
-    start = time.perf_counter()
+def upload_to_results(client: httpx.Client, experiment_id: int) -> tuple[float, float]:
+    """Seconds from the upload request to the last job's outcome stored (its ``finished_at``,
+    set in the transaction that stores its results), every job succeeded; and of that, the
+    upload request itself (files stored and validated, jobs queued).
+    """
+    started_at, start = time.time(), time.perf_counter()
     with ExitStack() as stack:
         files = [("files", (n, stack.enter_context(open(TRIAL / n, "rb")))) for n in TRIAL_FILES]
         response = client.post(f"/experiments/{experiment_id}/runs", files=files, data=CONDITION)
     response.raise_for_status()
+    accepted = time.perf_counter() - start
     run = response.json()
     while run["status"] in ("queued", "running"):
-        time.sleep(0.02)
+        time.sleep(POLL_SECONDS)
         run = client.get(f"/runs/{run['id']}").json()
-    seconds = time.perf_counter() - start
+    jobs = [client.get(f"/jobs/{j['id']}").json() for j in run["jobs"]]
     if run["status"] != "succeeded":
-        jobs = [client.get(f"/jobs/{j['id']}").json() for j in run["jobs"]]
         failures = [(j["pi_program"], j["error"], j["log"][-2000:]) for j in jobs]
         raise SystemExit(f"run {run['status']}: {failures}")
-    return seconds
+    finished = max(datetime.fromisoformat(j["finished_at"]).timestamp() for j in jobs)
+    return finished - started_at, accepted
 
 
-def measure(name: str, env: dict[str, str], repeats: int) -> list[float]:
+def measure(name: str, env: dict[str, str], repeats: int) -> tuple[list[float], list[float]]:
     with tempfile.TemporaryDirectory(prefix="pibench-upload-") as tmp:
         with (
-            server(Path(tmp) / "data", env) as url,
+            server(Path(tmp) / "data", env) as (url, pid),
             httpx.Client(base_url=url, timeout=600) as client,
         ):
             experiment_id = make_experiment(client)
-            warmup = upload_to_results(client, experiment_id)
+            warmup, _ = upload_to_results(client, experiment_id)
             print(f"  {name:10} warm-up {warmup:6.2f} s  {load()}", flush=True)
-            seconds = []
+            seconds, cpu = [], []
             for _ in range(repeats):
-                seconds.append(upload_to_results(client, experiment_id))
-                print(f"  {name:10} {seconds[-1]:6.2f} s  {load()}", flush=True)
-    return seconds
+                cpu_before = tree_cpu_seconds(pid)
+                total, accepted = upload_to_results(client, experiment_id)
+                seconds.append(total)
+                cpu.append(tree_cpu_seconds(pid) - cpu_before)
+                print(f"  {name:10} {total:6.2f} s (upload request {accepted:.2f} s, jobs "
+                      f"{total - accepted:.2f} s), server CPU {cpu[-1]:.2f} s  {load()}",
+                      flush=True)
+    return seconds, cpu
 
 
 def docker_unavailable(image: str) -> str | None:
@@ -177,17 +216,19 @@ def main() -> None:
     if "docker" in configs and (reason := docker_unavailable(args.image)):
         print(f"  docker: skipped: {reason}")
         del configs["docker"]
-    results = {name: np.array(measure(name, env, args.repeats)) for name, env in configs.items()}
-    base = np.median(results["local cold"]) if "local cold" in results else None
-    for name, seconds in results.items():
+    results = {name: measure(name, env, args.repeats) for name, env in configs.items()}
+    base = np.median(results["local cold"][0]) if "local cold" in results else None
+    for name, (seconds, cpu) in results.items():
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
         against = (
-            f", {base / p50:.1f}x faster than local cold"
+            f", {p50 / base:.2f} x local cold's p50"
             if base is not None and name != "local cold"
             else ""
         )
-        print(f"{name:10}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}  {load()}")
+        print(f"{name:10}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
+              f"median {np.median(cpu):.2f} s{' (+ the container)' if name == 'docker' else ''}"
+              f"  {load()}")
 
 
 if __name__ == "__main__":
