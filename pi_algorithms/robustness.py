@@ -9,6 +9,8 @@ with the amplitudes used:
   the unloading and the unloaded tail);
 - ``chair_dropout``: the chair force reads 0 N for 0.1 s while the robot sits;
 - ``ft_spikes``: 3 single-sample spikes of +300 N in each foot's ``force_z``;
+- ``chair_peak_spike``, ``ft_peak_spike``: one single-sample spike of +300 N on the largest sample
+  of the chair force / of each foot's ``force_z`` (where a spike would set the max-load PIs);
 - ``ft_dropout``: the left foot F/T reads 0 (all six channels) for 0.1 s while seated;
 - ``chair_offset``, ``ft_offset``: constant offsets of +20 N (chair), +10 N (each foot ``force_z``);
 - ``chair_drift``, ``ft_drift``: linear load-cell drift from 0 to +20 N over the chair recording /
@@ -130,6 +132,18 @@ def ft_spikes(frames, rng):
         _spikes(frames[name], "force_z", 300.0, rng)
 
 
+def chair_peak_spike(frames, rng):
+    """A chair-force spike of 300 N on its largest sample."""
+    chair = frames[CHAIR]
+    chair.loc[chair["force_z"].idxmax(), "force_z"] += 300.0
+
+
+def ft_peak_spike(frames, rng):
+    """A normal-force spike of 300 N on each foot F/T's largest sample."""
+    for name in FT_FILES:
+        frames[name].loc[frames[name]["force_z"].idxmax(), "force_z"] += 300.0
+
+
 def ft_dropout(frames, rng):
     """The left foot F/T reads all-zero for 0.1 s at 30 % of the run."""
     ft = frames["ftl.csv"]
@@ -240,6 +254,12 @@ PERTURBATIONS = (
     Perturbation("chair_dropout", "chair force 0 N for 0.1 s while seated", chair_dropout),
     Perturbation("ft_spikes", "3 spikes +300 N in each foot force_z", ft_spikes),
     Perturbation("ft_dropout", "left F/T all 0 for 0.1 s while seated", ft_dropout),
+    Perturbation(
+        "chair_peak_spike", "a spike +300 N on the chair force's peak sample", chair_peak_spike
+    ),
+    Perturbation(
+        "ft_peak_spike", "a spike +300 N on each foot force_z's peak sample", ft_peak_spike
+    ),
     Perturbation("chair_offset", "chair +20 N", chair_offset),
     Perturbation("ft_offset", "each foot force_z +10 N", ft_offset),
     Perturbation("chair_drift", "chair drift 0 to +20 N", chair_drift),

@@ -11,9 +11,9 @@ import pinocchio as pin
 import pytest
 from conftest import STS_EXPERIMENT
 
+from app.services.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
 from app.web import views
 from app.web.kinematic_tree import link_origins, render_kinematic_tree_svg
-from app.web.overlay import POLYGON_TOLERANCE, same_polygon, support_polygons
 from pi_algorithms.errors import InputError
 from pi_algorithms.metrics.support import signed_distance_to_hull
 
