@@ -13,7 +13,8 @@ from typing import Literal
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
+from pi_algorithms.protocol.schema import protocols_dir
+
 MiB = 1024 * 1024
 GiB = 1024 * MiB
 
@@ -25,7 +26,9 @@ class Settings(BaseSettings):
 
     data_dir: Path = Field(Path("pibench-data"), description="file store + default SQLite database")
     database_url: str | None = Field(None, description="SQLAlchemy URL; default sqlite:///<data_dir>/pibench.db")
-    protocols_dir: Path = REPO_ROOT / "protocols"
+    #: the protocol files; the same variable (``PIBENCH_PROTOCOLS_DIR``) as the command line's,
+    #: default the package's bundled protocols (pi_algorithms.protocol.protocols_dir)
+    protocols_dir: Path = Field(default_factory=protocols_dir)
 
     # uploads
     max_file_bytes: int = 64 * MiB
@@ -92,10 +95,6 @@ class Settings(BaseSettings):
     lab_quota_bytes: int = Field(50 * GiB, ge=0)
     lab_runs_per_day: int = Field(5000, ge=0)
 
-    # pagination
-    page_limit_default: int = 50
-    page_limit_max: int = 500
-
     @property
     def db_url(self) -> str:
         """The database URL actually used."""
@@ -117,7 +116,7 @@ class Settings(BaseSettings):
 
     @property
     def work_root(self) -> Path:
-        """Root of the per-job temp dirs (see app.jobs.workdir)."""
+        """Root of the per-job temp dirs (see app.storage.workdir)."""
         return self.job_work_dir or Path(tempfile.gettempdir()) / "pibench-jobs"
 
     @property

@@ -1,8 +1,8 @@
 """Stored PI values and output files of runs, as JSON or escaped CSV.
 
 Every value is kept per program. The bundled PI programs write disjoint PI names
-(tests/test_protocol_program_names.py); should two programs still write the same name (a lab's
-own program, say), the merged view takes it from the protocol's programs in ``pi_algo`` order
+(tests/pi_core/test_protocol_program_names.py); should two programs still write the same name (a
+lab's own program, say), the merged view takes it from the protocol's programs in ``pi_algo`` order
 first, then from the service's base programs.
 """
 
@@ -31,7 +31,7 @@ def precedence(session: Session, run: Run) -> list[str]:
     protocol_id = session.scalar(
         select(Experiment.protocol_id).where(Experiment.id == run.experiment_id)
     )
-    preferred = session.get(Protocol, protocol_id).pi_programs
+    preferred = session.get_one(Protocol, protocol_id).pi_programs
     return [*preferred, *(j.pi_program for j in run.jobs if j.pi_program not in preferred)]
 
 
@@ -77,6 +77,13 @@ def _rows(session: Session, runs: list[Run]) -> list[dict[str, Any]]:
              "pi": r.pi_name, "value": r.value} for r in session.scalars(stmt)]
 
 
+def condition_units(session: Session, experiment_id: int) -> dict[str, str]:
+    """The units of the controlled variables of the experiment's protocol, by name."""
+    protocol = session.get_one(Protocol, get_experiment(session, experiment_id).protocol_id)
+    variables = protocol.definition.get("controlled_variables", [])
+    return {v["name"]: v.get("unit", "") for v in variables}
+
+
 def run_rows(session: Session, run_id: int) -> list[dict[str, Any]]:
     """The results table rows (one per PI value) of run ``run_id``."""
     return _rows(session, [get_run(session, run_id)])
@@ -97,7 +104,8 @@ def run_file(session: Session, run_id: int, name: str) -> RunFile:
     rank = {program: i for i, program in enumerate(precedence(session, run))}
     programs = {job.id: job.pi_program for job in run.jobs}
     matches = sorted((f for f in run.files if f.name == name),
-                     key=lambda f: -1 if f.kind == "input" else rank[programs[f.job_id]])
+                     key=lambda f: -1 if f.kind == "input" or f.job_id is None
+                     else rank[programs[f.job_id]])
     if not matches:
         raise NotFound(f"run {run_id} has no file {name!r}", run_id=run_id, file=name)
     return matches[0]

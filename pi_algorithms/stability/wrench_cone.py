@@ -26,6 +26,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from pi_algorithms.geometry import (
+    polygon_normal,
+    skew,
+)
+
 #: two face normals closer than this (after normalisation) are the same face
 _FACE_TOL = 1e-9
 #: a hull facet is a cone face when its plane passes this close to the origin
@@ -47,12 +52,6 @@ ORIENTATION_RESOLUTION = 3e-3
 #: corners' rounding, which the canonical geometry cannot resolve (a CoP on a sole edge, the foot
 #: tipping)
 BOUNDARY_TOLERANCE = 0.5 * GEOMETRY_RESOLUTION
-
-
-def skew(r: np.ndarray) -> np.ndarray:
-    """Cross-product matrix ``[r]x`` (3, 3) with ``[r]x @ f == r x f``."""
-    x, y, z = r
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
 def rectangle_face_matrix(half_length: float, half_width: float, friction: float) -> np.ndarray:
@@ -113,8 +112,8 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def frames_from_normals(normals: np.ndarray) -> np.ndarray:
-    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x, y: any tangent
-    basis.
+    """Rotations (..., 3, 3) whose z column is the unit ``normals`` (..., 3); x = z x (world x,
+    or world y near x): a tangent basis fixed by the normal alone.
     """
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
@@ -125,16 +124,9 @@ def frames_from_normals(normals: np.ndarray) -> np.ndarray:
 
 
 def polygon_normals(corners: np.ndarray) -> np.ndarray:
-    """Upward unit normals (..., 3) of flat polygons (..., k, 3) from the cross product of
-    diagonals.
-    """
-    k = corners.shape[-2]
-    n = np.cross(
-        corners[..., k // 2, :] - corners[..., 0, :],
-        corners[..., (3 * k) // 4, :] - corners[..., k // 4, :],
-    )
-    n = np.where(n[..., 2:] < 0, -n, n)
-    return n / np.linalg.norm(n, axis=-1, keepdims=True)
+    """Upward unit normals (..., 3) of flat polygons (..., k, 3) (``geometry.polygon_normal``)."""
+    n = polygon_normal(corners)
+    return np.where(n[..., 2:] < 0, -n, n)
 
 
 def normalize_rows(A: np.ndarray) -> np.ndarray:
@@ -198,14 +190,6 @@ class Contact:
         forces = np.tile(rays, (len(self.corners), 1))
         arms = np.repeat(self.corners - np.asarray(point, dtype=float), len(rays), axis=0)
         return np.hstack([forces, np.cross(arms, forces)])
-
-
-def rectangle_cone_at(
-    contact_centre, rotation, half_length, half_width, friction, point
-) -> np.ndarray:
-    """Unit-row face matrix (16, 6) of one rectangle for world wrenches taken at ``point``."""
-    local = rectangle_face_matrix(half_length, half_width, friction)
-    return normalize_rows(local @ wrench_transform(rotation, contact_centre, point))
 
 
 def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:

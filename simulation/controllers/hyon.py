@@ -27,6 +27,8 @@ import numpy as np
 import pinocchio as pin
 from scipy.spatial import ConvexHull
 
+from pi_algorithms.geometry import polygon_frame
+from pi_algorithms.model import SIDES
 from simulation.controllers.qp import INF, InfeasibleQP, solve_qp
 
 
@@ -104,9 +106,9 @@ class SupportKinematics:
         """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole
         polygons).
         """
-        names = [robot.model.frames[robot.foot_frames[s]].name for s in "lr"]
+        names = [robot.model.frames[robot.foot_frames[s]].name for s in SIDES]
         return cls(
-            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in "lr"])
+            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in SIDES])
         )
 
     @property
@@ -118,13 +120,13 @@ class SupportKinematics:
         """One kinematic pass at Pinocchio ``q`` (nq,) and ``v`` (nv,)."""
         model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
         J_com_full = pin.jacobianCenterOfMass(model, data, False)
         com = data.com[0].copy()
-        placements = [data.oMf[fid] for fid in self.frame_ids]
-        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
+        # getFrameJacobian also sets data.oMf of its frame (no pass over all the model's frames)
         J = np.array([pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
                       for fid in self.frame_ids])[:, :, 6:]  # (2, 6, n)
+        placements = [data.oMf[fid] for fid in self.frame_ids]
+        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
         # per foot, the corners then the centre, as arms r from the foot origin (world axes)
         arms = self._local_points @ R.transpose(0, 2, 1)  # (2, k+1, 3)
         points = np.array([p.translation for p in placements])[:, None] + arms
@@ -150,15 +152,7 @@ def _sole_rotation(corners: np.ndarray) -> np.ndarray:
     The corners of robot.yaml run around the sole; the normal is oriented towards the foot frame
     origin (the ankle), i.e. out of the ground into the robot.
     """
-    centre = corners.mean(axis=0)
-    x = corners[1] - corners[0]
-    x /= np.linalg.norm(x)
-    n = np.cross(corners[1] - corners[0], corners[2] - corners[1])
-    n /= np.linalg.norm(n)
-    if np.dot(n, -centre) < 0:
-        n = -n
-    y = np.cross(n, x)
-    return np.column_stack([x, y, n])
+    return polygon_frame(corners, towards=np.zeros(3))
 
 
 def hull_order(points_xy: np.ndarray) -> np.ndarray:

@@ -27,13 +27,16 @@ import pinocchio as pin
 import yaml
 from tqdm import tqdm
 
+from pi_algorithms.bundled import SAMPLES, bundled_path
 from pi_algorithms.errors import InputError
+from pi_algorithms.model import SIDES
 from simulation.dataset_writer import RunRecorder, copy_robot_files
+from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scene import BoxObject, Scene, SceneOptions
 
 HELP = "pushes of increasing impulse on a standing robot, per balancing controller"
-DEFAULT_ROBOT = Path(__file__).resolve().parents[2] / "sample_data" / "reemc_sts" / "robot.yaml"
+DEFAULT_ROBOT = bundled_path(SAMPLES, "reemc_sts", "robot.yaml")
 #: fall: CoM below this share of its initial height, or pelvis tilt above FALL_TILT (rad)
 FALL_HEIGHT_RATIO = 0.8
 FALL_TILT = 0.6
@@ -79,10 +82,10 @@ def standing_configuration(robot, joints: dict[str, float] = STANDING_JOINTS) ->
             q[model.joints[model.getJointId(name)].idx_q] = value
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
-    soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in "lr"])
-    feet = [data.oMf[robot.foot_frames[s]] for s in "lr"]
+    soles = np.array([data.oMf[robot.wrench_frames[s]].translation for s in SIDES])
+    feet = [data.oMf[robot.foot_frames[s]] for s in SIDES]
     corners = np.vstack([f.translation + robot.sole_polygons[s] @ f.rotation.T
-                         for f, s in zip(feet, "lr", strict=True)])
+                         for f, s in zip(feet, SIDES, strict=True)])
     q[0] -= soles[:, 0].mean()
     q[1] -= soles[:, 1].mean()
     q[2] -= corners[:, 2].min()
@@ -115,7 +118,7 @@ class Push:
 @dataclass
 class Outcome:
     """Result of one simulated run: success flag, fall flag, simulated time [s], wall time [s],
-    energy summary.
+    energy summary, fall time [s].
     """
 
     success: bool
@@ -123,6 +126,8 @@ class Outcome:
     sim_time: float
     wall_time: float
     energy: dict = field(default_factory=dict)
+    #: data-clock time [s] of the control update that detected the fall (None: no fall)
+    fall_time: float | None = None
 
     @property
     def real_time_factor(self) -> float:
@@ -166,21 +171,24 @@ def control_steps(scene: Scene, controller) -> int:
 def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
              record_every: int | None = None, force: Callable[[float], np.ndarray] | None = None,
              push_body: str = "base_link", on_step: Callable[[float], None] | None = None,
-             probe: Callable[[], dict[str, float]] | None = None) -> Outcome:
+             probe: Callable[[], dict[str, float]] | None = None,
+             on_control: Callable[[float], None] | None = None) -> Outcome:
     """Run the closed loop from the scene's current state for ``duration`` [s] or until a fall.
 
     Every :func:`control_steps` physics steps, ``controller.torques(q, v)`` gives joint torques
-    from the Pinocchio state, held until the next update, and the fall criterion is checked. A
-    controller with a ``logged()`` method (name -> float, e.g. its energy, evaluated at every
-    ``record_every``-th physics step, a multiple of the control period) has those values written as
-    ground-truth columns (NaN once the controller is off after a fall) and their maximum and last
-    finite values in the outcome. ``force(t)``: external force [N] on ``push_body``; ``on_step(t)``:
-    scenario hook called before each physics
-    step (e.g. to move hand targets); ``probe()``: scenario values (name -> float) recorded as
-    further ground-truth columns. Every ``record_every``-th physics step is recorded (default:
-    :data:`RECORD_PERIOD`). After a
-    fall the joints are braked and the run goes on for ``FALL_TAIL`` s (or to ``duration``), so
-    that the recorded data show it.
+    from the Pinocchio state, held until the next update (one ``mj_step`` call with ``nstep``
+    for the held steps unless ``on_step`` is given), and the fall criterion is checked after the
+    update's first step. A controller with a ``logged()`` method (name -> float, e.g. its
+    energy, evaluated at every ``record_every``-th physics step, a multiple of the control
+    period) has those values written as ground-truth columns (NaN once the controller is off
+    after a fall) and their maximum and last finite values in the outcome. ``force(t)``:
+    external force [N] on ``push_body``, sampled at the control updates (a pulse must start and
+    end on one: :func:`check_push_timing`); ``on_control(t)``: scenario hook called before each
+    control update (e.g. to move the hand set-points the controller reads); ``on_step(t)``: hook
+    called before each physics step (e.g. to hold a payload still); ``probe()``: scenario values
+    (name -> float) recorded as further ground-truth columns. Every ``record_every``-th physics
+    step is recorded (default: :data:`RECORD_PERIOD`). After a fall the joints are braked and
+    the run goes on for ``FALL_TAIL`` s (or to ``duration``), so that the recorded data show it.
     """
     com_z0 = scene.mujoco_com()[2]
     logged = getattr(controller, "logged", None)
@@ -192,20 +200,20 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         raise ValueError(f"record_every = {record_every} steps is not a multiple of the "
                          f"{every} steps of a control period")
     start = time.perf_counter()
-    fallen, end, braked, applied = False, steps, None, None
-    for k in range(steps):
+    fallen, end, braked, applied, fall_time = False, steps, None, None, None
+    for k in range(0, steps, every):  # k: index of the physics step of a control update
         if k >= end:
             break
         t = scene.data.time
         if on_step is not None:
             on_step(t)
-        control = k % every == 0
-        if control:
-            q, v = scene.robot_state()
-            if fallen:
-                scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
-            else:
-                scene.apply_torques(controller.torques(q, v))
+        if on_control is not None:
+            on_control(t)
+        q, v = scene.robot_state()
+        if fallen:
+            scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
+        else:
+            scene.apply_torques(controller.torques(q, v))
         if force is not None and (pushed := force(t)) is not applied:
             scene.push(pushed, push_body)
             applied = pushed
@@ -219,9 +227,17 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
                 history.setdefault(key, []).append(value)
             if recorder is not None:
                 recorder.record(scene.frame(), **values, **(probe() if probe is not None else {}))
-        if control and not fallen and has_fallen(scene, com_z0):
-            fallen, braked = True, scene.robot_state()[0][7:]
+        if not fallen and has_fallen(scene, com_z0):
+            fallen, braked, fall_time = True, scene.robot_state()[0][7:], t
             end = min(steps, k + 1 + int(round(FALL_TAIL / dt)))
+        held = min(every, end - k) - 1  # the period's other steps, torques held
+        if on_step is None:
+            if held > 0:
+                scene.step(held, remember=False)
+        else:
+            for _ in range(held):
+                on_step(scene.data.time)
+                scene.step(remember=False)
     wall = time.perf_counter() - start
     summary = {}
     for key, series in history.items():
@@ -229,7 +245,23 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         summary[f"{key}_max"] = float(finite.max()) if finite.size else float("inf")
         summary[f"{key}_final"] = float(finite[-1]) if finite.size else float("nan")
     return Outcome(success=not fallen, fell=fallen, sim_time=scene.data.time, wall_time=wall,
-                   energy=summary)
+                   energy=summary, fall_time=fall_time)
+
+
+def controller_diagnostics(controller) -> dict:
+    """condition.yaml keys of a controller's ``diagnostics()`` (none without the method)."""
+    diagnostics = getattr(controller, "diagnostics", None)
+    return diagnostics() if diagnostics is not None else {}
+
+
+def check_push_timing(push: "Push", period: float) -> None:
+    """Raise ValueError unless the pulse starts and ends on a control update (``period`` [s]),
+    where :func:`simulate` samples the force.
+    """
+    for name, value in (("start", push.start), ("start + duration", push.start + push.duration)):
+        if abs(value / period - round(value / period)) > 1e-6:
+            raise ValueError(f"push {name} = {value} s is not a multiple of the control period "
+                             f"{period} s")
 
 
 def settle_standing(scene: Scene, controller) -> None:
@@ -238,7 +270,9 @@ def settle_standing(scene: Scene, controller) -> None:
     (``reference_energy_to_current_state``) takes the settled state as that equilibrium.
     """
     scene.settle(
-        lambda: scene.apply_torques(controller.torques(*scene.robot_state())), STANDING_SETTLE
+        lambda: scene.apply_torques(controller.torques(*scene.robot_state())),
+        STANDING_SETTLE,
+        control_steps(scene, controller),
     )
     rebase = getattr(controller, "reference_energy_to_current_state", None)
     if rebase is not None:
@@ -352,6 +386,8 @@ def start(runner: Runner, args: argparse.Namespace) -> Callable[[], None]:
         ):
             runs[name].append({"run": task[2].name, "push_impulse": impulse,
                                "success": outcome.success})
+            if not outcome.success:
+                report_failure(f"push-recovery {name}", task[2])
         for name in controllers:
             write_summary(args.out / name, {"controller": name, "push_direction": args.direction,
                                             "push_body": args.body}, runs[name], "push_impulse")
@@ -388,6 +424,7 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
     if mujoco.mj_name2id(scene.model, mujoco.mjtObj.mjOBJ_BODY, push.body) < 0:
         raise InputError(f"no link '{push.body}' to push in the robot model", file=scene.urdf,
                          key="--body")
+    check_push_timing(push, control_steps(scene, ctrl) * timestep)
     settle_standing(scene, ctrl)
     recorder = RunRecorder(scene)
     outcome = simulate(scene, ctrl, duration, recorder, force=push.force, push_body=push.body)
@@ -403,7 +440,9 @@ def run_push(controller: str, push: Push, run_dir: Path, robot_yaml: Path = DEFA
         "disturbance_windows": [[push.start, push.start + push.duration]],
         "success": outcome.success,
         "outcome": "recovered" if outcome.success else "fell" if outcome.fell else "moving",
+        "fall_time": None if outcome.fall_time is None else round(outcome.fall_time, 4),
         **outcome.energy,
+        **controller_diagnostics(ctrl),
         **(ctrl.support_trigger_energies() if hasattr(ctrl, "support_trigger_energies") else {}),
     }
     recorder.write(run_dir, condition, copy_robot=experiment is None)

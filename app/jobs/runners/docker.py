@@ -29,8 +29,8 @@ from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_s
 
 #: tmpfs of the container's ``/tmp`` (matplotlib's config dir, Python's temp files)
 TMPFS_BYTES = 64 * 1024 * 1024
-#: the image's copy of the batch entry point (Dockerfile: the project in /opt/pibench)
-IMAGE_ZYGOTE = "/opt/pibench/app/jobs/runners/zygote.py"
+#: the image's batch entry point (Dockerfile: a link to the installed app/jobs/runners/zygote.py)
+IMAGE_ZYGOTE = "/opt/pibench/zygote.py"
 #: modules the entry point imports once for all the programs of a container
 PRELOAD = ("pi_algorithms.preload",)
 #: a program's log, beside its output folder (as the local runner keeps it)
@@ -157,7 +157,7 @@ class DockerRunner(Runner):
             replies = _replies(container.logs(stdout=True, stderr=False))
             container_log = container.logs(stdout=False, stderr=True)
             failed = exit_code not in (0, None)
-            memory = self._memory_error(container, exit_code) if failed else None
+            memory = self._memory_error(container, exit_code) if failed and exit_code else None
         finally:
             container.remove(force=True)
         results = []
@@ -230,7 +230,7 @@ class DockerRunner(Runner):
                 return int(container.wait(timeout=self.poll)["StatusCode"]), None
             except (requests.exceptions.ReadTimeout, requests.exceptions.ConnectionError):
                 pass
-            stopped = None
+            stopped: tuple[int | None, str] | None = None
             if time.monotonic() > deadline:
                 stopped = (None, f"timed out after {limit:g} s (the container of {len(specs)} "
                                  "program(s))")

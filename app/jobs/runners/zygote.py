@@ -152,7 +152,7 @@ def _wait(pid: int, timeout: float | None) -> tuple[int, bool]:
         done, status = os.waitpid(pid, 0 if deadline is None else os.WNOHANG)
         if done:
             return os.waitstatus_to_exitcode(status), False
-        if time.monotonic() > deadline:
+        if deadline is not None and time.monotonic() > deadline:
             for kill in (os.killpg, os.kill):
                 try:
                     kill(pid, signal.SIGKILL)
