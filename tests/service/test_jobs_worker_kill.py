@@ -15,6 +15,7 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
 import yaml
 from helpers.api import create_experiment, make_settings, upload_robot, upload_run, wait_run
 from helpers.auth import api_client
@@ -65,15 +66,26 @@ def start_worker(settings, **env_vars: str) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
-def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):
-    settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
+def module_robot_id(client) -> int:
+    """The robot of the module's database: uploaded by the first test, 409 with its id after."""
+    robot = upload_robot(client).json()
+    return robot.get("id") or robot["error"]["robot_id"]
+
+
+@pytest.fixture(scope="module")
+def data_dir(db_url, tmp_path_factory) -> Path:
+    """The file store of the module's database: the tests share the robot the first uploads."""
+    return tmp_path_factory.mktemp("data")
+
+
+def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url, data_dir):
+    settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
+                             base_programs=[],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"),
                              job_work_dir=tmp_path / "work")
     with api_client(settings) as client:
         sessions = client.app.state.runtime.sessions
-        experiment = create_experiment(
-            client, upload_robot(client).json()["id"], "sts_balance_only"
-        )
+        experiment = create_experiment(client, module_robot_id(client), "sts_balance_only")
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "498_125").json()
         assert [j["pi_program"] for j in run["jobs"]] == ["balance"]
         slow = tmp_path / "slow_run_pi.py"  # the real run_pi after 30 s: still running when killed
@@ -128,7 +140,7 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url):
         assert results["pis"]["zmp_bos_distance_mean"]["type"] == "scalar"
 
 
-def test_cancel_stops_a_running_job(tmp_path, db_url):
+def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
     """Cancel through the API: the worker's heartbeat sees it and kills the program at once."""
     from app.jobs.backend import PollingBackend
     from app.jobs.executor import JobExecutor
@@ -136,14 +148,12 @@ def test_cancel_stops_a_running_job(tmp_path, db_url):
 
     slow = tmp_path / "slow_run_pi.py"
     slow.write_text("import time\nprint('computing', flush=True)\ntime.sleep(60)\n")
-    settings = make_settings(tmp_path, db_url, job_backend="none", base_programs=[],
-                             pi_command=[sys.executable, str(slow)],
+    settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
+                             base_programs=[], pi_command=[sys.executable, str(slow)],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
     with api_client(settings) as client:
         runtime = client.app.state.runtime
-        robot = upload_robot(client).json()  # the module's database may hold it already (409)
-        robot_id = robot.get("id") or robot["error"]["robot_id"]
-        experiment = create_experiment(client, robot_id, "sts_balance_only")
+        experiment = create_experiment(client, module_robot_id(client), "sts_balance_only")
         run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
         backend = PollingBackend(runtime.queue)
         claim = backend.claim("test-worker", run["jobs"][0]["id"])
