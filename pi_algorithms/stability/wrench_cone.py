@@ -28,6 +28,7 @@ import numpy as np
 
 from pi_algorithms.geometry import (
     polygon_normal,
+    rotation_from_normal,
     skew,
 )
 
@@ -337,11 +338,7 @@ def contact_frames(corners: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """
     if corners.shape[1] < 2:
         return rotation
-    n = rotation[:, :, 2]
-    x = corners[:, 1] - corners[:, 0]
-    x = x - np.sum(x * n, axis=1, keepdims=True) * n
-    x /= np.linalg.norm(x, axis=1, keepdims=True)
-    return np.stack([x, cross(n, x), n], axis=-1)
+    return rotation_from_normal(rotation[:, :, 2], corners[:, 1] - corners[:, 0])
 
 
 def rotation_vectors(rotation: np.ndarray) -> np.ndarray:
