@@ -30,6 +30,7 @@ from pi_algorithms.geometry import (
     polygon_normal,
     rotation_from_normal,
     skew,
+    tangent_hint,
 )
 
 #: two face normals closer than this (after normalisation) are the same face
@@ -118,8 +119,7 @@ def frames_from_normals(normals: np.ndarray) -> np.ndarray:
     """
     n = np.asarray(normals, dtype=float)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
-    helper = np.where(np.abs(n[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    t1 = cross(n, helper)
+    t1 = cross(n, tangent_hint(n))
     t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
     return np.stack([t1, cross(n, t1), n], axis=-1)
 
