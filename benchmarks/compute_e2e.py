@@ -10,7 +10,11 @@
 - the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside
   pandas' ``DataFrame.to_csv`` (the baseline writer), on the same table.
 - ``--sizes``: ``pibench compute`` at several sizes (e.g. 100000,300000,1000000), time and peak
-  RSS per size, to show how the cost grows.
+  RSS per size, to show how the cost grows (linear: µs per frame constant; RSS bounded by the
+  chunks of ``pipeline.compute_run_streamed``), each beside the baseline's up to
+  ``--baseline-max-frames`` (the baseline holds the whole run in memory).
+
+One core: the BLAS and polars thread pools are set to one thread.
 
 Every line carries the 1-minute load average (the machine may be shared).
 
@@ -21,7 +25,7 @@ from __future__ import annotations
 
 import os
 
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "POLARS_MAX_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
@@ -144,6 +148,12 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
     return lines
 
 
+def scale_figures(result: dict, frames: int) -> str:
+    """Wall and CPU time, CPU per frame and peak RSS of one ``timed`` run of ``frames`` frames."""
+    return (f"{result['wall']:7.2f} s wall, {result['cpu']:7.2f} s CPU "
+            f"({1e6 * result['cpu'] / frames:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} MiB")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=100_000)
@@ -155,6 +165,8 @@ def main() -> None:
     )
     parser.add_argument("--baseline", default=BASELINE, help="git revision of the baseline")
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--baseline-max-frames", type=int, default=300_000,
+                        help="largest --sizes run also measured for the baseline")
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp(prefix="pibench_e2e_"))
     try:
@@ -213,14 +225,14 @@ def main() -> None:
             result = timed(
                 ["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")]
             )
-            print(
-                f"  scale: {size:>9,} frames  {result['wall']:7.2f} s wall, {result['cpu']:7.2f} "
-                "s CPU "
-                f"({1e6 * result['cpu'] / size:.1f} µs/frame CPU), peak RSS {result['rss']:.0f} "
-                "MiB "
-                f"({load()})",
-                flush=True,
-            )
+            line = f"  scale: {size:>9,} frames  {scale_figures(result, size)}"
+            if base and size <= args.baseline_max_frames:
+                then = timed(
+                    ["compute", "--robot", str(ROBOT), str(run_dir), str(work / f"out{size}")],
+                    base,
+                )
+                line += f"  | baseline {scale_figures(then, size)}"
+            print(f"{line} ({load()})", flush=True)
             shutil.rmtree(run_dir)
             shutil.rmtree(work / f"out{size}")
     finally:

@@ -3,7 +3,8 @@ extra to install when one is missing.
 
 The base install is the PI core; ``pibench generate`` needs ``[sim]``,
 ``pibench serve|worker|admin`` ``[service]``, the Celery job backend ``[celery]``, the docker
-runner ``[docker]`` and ``--format parquet`` ``[parquet]``. Each part imports its packages
+runner ``[docker]`` and ``--format parquet`` ``[parquet]``; ``[fastcsv]`` only makes reading long
+runs faster (``ingest.csv_reader``). Each part imports its packages
 lazily, so the core never loads them (tests/test_packaging.py).
 """
 
@@ -15,6 +16,7 @@ from importlib import util
 #: extra -> the top-level modules it installs that pibench imports
 EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "parquet": ("pyarrow",),
+    "fastcsv": ("polars",),
     "sim": ("mujoco", "daqp"),
     "service": (
         "fastapi",

@@ -15,10 +15,18 @@ In both modes the base of support is the convex hull of the usable sole polygons
 The CoP sums the foot wrenches in world axes before taking the zero tangential
 moment point (correct in double support), the capture point uses the full horizontal CoM
 velocity and the CP/FPE ground height is that of the contact sole centres (as the original tool).
+
+``compute_run_streamed`` computes a run chunk by chunk in bounded memory (``pibench compute``):
+every per-frame quantity depends on its frame only once the run-wide facts are known
+(``ingest.RunSource``: clock, interpolation, derived base acceleration, chair alignment), the
+per-frame table goes to a writer chunk by chunk, and the aggregates are taken over the whole-run
+columns it keeps (``KEPT_COLUMNS``) and the running peak torque usage: the same values as
+``compute_run``, bit for bit.
 """
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -28,7 +36,9 @@ import numpy as np
 
 from pi_algorithms import aggregates
 from pi_algorithms.dynamics import MODES, FrameQuantities, compute_frame_quantities
-from pi_algorithms.ingest import RunData, read_run, read_run_files
+from pi_algorithms.dynamics.frame_quantities import progress_bar
+from pi_algorithms.ingest import RunData, find_run_files, read_run, read_run_files
+from pi_algorithms.ingest.run import open_run
 from pi_algorithms.metrics import (
     capture_point,
     cop_in_sensor_frame,
@@ -71,12 +81,26 @@ AGGREGATED = {
     "torque_usage_max": ("torque_usage_max", "1", False),
 }
 
+#: per-frame columns a streamed result keeps for the whole run: the aggregated ones and what the
+#: run's picture draws (``outputs.run_plot``); the rest of the table only goes to the writer
+KEPT_COLUMNS = (
+    "time", *(column for column, _, _ in AGGREGATED.values()),
+    *(f"{point}_{axis}" for point in ("zmp", "cop", "cp", "fpe") for axis in "xy"),
+    "am_x", "am_y", "am_z", "contact_l", "contact_r", "chair_force",
+)
+#: frames per chunk of ``compute_run_streamed`` (about 10 kB of working arrays per frame)
+CHUNK_FRAMES = 32_768
+
 
 @dataclass
 class RunResult:
     """Result of ``compute_run``: the per-frame table ``table`` (column name -> (N,) float array,
     SI units, one row per frame of the kinematic clock; ``metrics`` is the same as a DataFrame)
-    and the EUROBENCH PI values ``pis`` (name -> dict).
+    and the EUROBENCH PI values ``pis`` (name -> dict). ``torque_peak``: the peak torque usage
+    per joint (``tu_<joint>`` -> its maximum over the run, NaN where never defined).
+
+    A result of ``compute_run_streamed`` holds only the ``KEPT_COLUMNS`` of the table (whole run)
+    and the ``run`` and ``quantities`` of the first chunk (``n_frames`` is the whole run's).
     """
 
     robot: RobotModel
@@ -85,6 +109,12 @@ class RunResult:
     mode: str
     table: dict[str, np.ndarray]
     pis: dict[str, dict] = field(default_factory=dict)
+    torque_peak: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def n_frames(self) -> int:
+        """Frames of the run."""
+        return len(self.table["time"])
 
     @cached_property
     def metrics(self) -> pd.DataFrame:
@@ -125,9 +155,71 @@ def compute_run(robot: RobotModel | str | Path, run: RunData | str | Path | dict
                else read_run(run, robot, crop_to_common))
     quantities = compute_frame_quantities(robot, run, mode, progress=progress)
     table = per_frame_metrics(robot, run, quantities, mode)
-    result = RunResult(robot=robot, run=run, quantities=quantities, mode=mode, table=table)
+    result = RunResult(robot=robot, run=run, quantities=quantities, mode=mode, table=table,
+                       torque_peak=torque_peaks(table))
     result.pis = aggregate_pis(result, phases)
     return result
+
+
+def compute_run_streamed(robot: RobotModel | str | Path, run: str | Path | dict[str, Path],
+                         open_writer, mode: str = "physical",
+                         phases: dict[str, tuple[float, float]] | None = None,
+                         progress: bool = False, crop_to_common: bool | None = None,
+                         chunk_frames: int = CHUNK_FRAMES) -> RunResult:
+    """``compute_run`` of a run folder or role -> file mapping, ``chunk_frames`` frames at a
+    time, in memory bounded by the chunk (module docstring). ``open_writer()`` is called once
+    every input is read and checked (nothing is written for bad input) and must return a writer
+    of the per-frame table (e.g. ``outputs.open_table_writer``): each chunk goes to its
+    ``write``, then it is closed.
+
+    The long input tables are kept as float64 in a temporary folder meanwhile. Returns a
+    ``RunResult`` with the PIs of ``compute_run`` and the ``KEPT_COLUMNS`` of the table.
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    robot = load_robot(robot)
+    _check_phases(phases or {})  # before anything is written
+    files = run if isinstance(run, dict) else find_run_files(run)
+    with tempfile.TemporaryDirectory(prefix="pibench_run_") as store:
+        source = open_run(files, robot, crop_to_common, store_dir=Path(store))
+        bar = progress_bar(source.n_frames) if progress else None
+        kept: dict[str, list[np.ndarray]] = {}
+        peaks: dict[str, float] = {}
+        first = None
+        with open_writer() as writer:
+            for start, stop in source.spans(chunk_frames):
+                chunk = source.frames(start, stop)
+                quantities = compute_frame_quantities(robot, chunk, mode, bar=bar)
+                table = per_frame_metrics(robot, chunk, quantities, mode)
+                writer.write(table)
+                for name in KEPT_COLUMNS:
+                    if name in table:
+                        kept.setdefault(name, []).append(table[name])
+                peaks = {name: float(np.fmax(peaks.get(name, np.nan), peak))
+                         for name, peak in torque_peaks(table).items()}
+                first = first or (chunk, quantities)
+        if bar is not None:
+            bar.close()
+    result = RunResult(robot=robot, run=first[0], quantities=first[1], mode=mode,
+                       table={name: np.concatenate(parts) for name, parts in kept.items()},
+                       torque_peak=peaks)
+    result.pis = aggregate_pis(result, phases)
+    return result
+
+
+def _check_phases(phases: dict[str, tuple[float, float]]) -> None:
+    """The ``InputError`` ``aggregate_pis`` would raise for a bad phase interval or name."""
+    aggregates.phase_masks(np.zeros(0), phases)
+    for name in phases:
+        aggregates.pi_name("metric", "stat", name)
+
+
+def torque_peaks(table: dict[str, np.ndarray]) -> dict[str, float]:
+    """The maximum (NaN-ignoring) of each ``tu_<joint>`` column of ``table``, NaN where the column
+    is all NaN.
+    """
+    return {name: float(np.fmax.reduce(values)) for name, values in table.items()
+            if name.startswith("tu_")}
 
 
 def per_frame_metrics(
@@ -269,13 +361,9 @@ def aggregate_pis(
                                            bos_distance=bos)
         pis.update({name: scalar(value, unit=_stat_unit(unit, stat_of[name]))
                     for name, value in flat.items()})
-    joints = [c for c in table if c.startswith("tu_")]
-    if joints:
-        usage = np.column_stack([table[c] for c in joints])
-        peak = np.full(len(joints), np.nan)
-        finite = np.isfinite(usage).any(axis=0)
-        peak[finite] = np.nanmax(usage[:, finite], axis=0)
-        pis["torque_usage_peak"] = vector(peak, label=[c[3:] for c in joints], unit="1")
+    if result.torque_peak:
+        pis["torque_usage_peak"] = vector(np.array(list(result.torque_peak.values())),
+                                          label=[c[3:] for c in result.torque_peak], unit="1")
     pis["computation_notes"] = string(_notes(result))
     return pis
 

@@ -69,20 +69,22 @@ def main(args: argparse.Namespace) -> int:
     row and column.
     """
     def work() -> int:
-        from pi_algorithms.pipeline import compute_run, write_run_outputs
+        from pi_algorithms.outputs import open_table_writer
+        from pi_algorithms.pipeline import compute_run_streamed, write_run_outputs
 
         start = time.perf_counter()
-        result = compute_run(args.robot, args.run_dir, mode=args.mode,
-                             phases=parse_phases(args.phases), progress=True,
-                             crop_to_common=args.crop_to_common or None)
-        paths = write_run_outputs(result, args.out_dir, table_format=args.table_format)
+        result = compute_run_streamed(
+            args.robot, args.run_dir, lambda: open_table_writer(args.out_dir, args.table_format),
+            mode=args.mode, phases=parse_phases(args.phases), progress=True,
+            crop_to_common=args.crop_to_common or None)
+        paths = write_run_outputs(result, args.out_dir, metrics_csv=False)
         picture = ""
         if not args.no_plot:
             from pi_algorithms.outputs.run_plot import plot_run
 
             picture = f", {plot_run(result, Path(args.out_dir) / 'balance.png').name}"
         print(
-            f"{result.run.n_frames} frames, {len(paths) - 1} PI files + "
+            f"{result.n_frames} frames, {len(paths)} PI files + "
             f"{TABLE_FILES[args.table_format]}"
             f"{picture} in "
             f"{args.out_dir} ({time.perf_counter() - start:.2f} s, mode {args.mode})",

@@ -1,10 +1,15 @@
 """The one Pinocchio pass per frame that feeds every per-frame metric.
 
 Per frame, ``pin.dccrba(model, data, q, v)`` gives the CoM c, the centroidal momentum matrix A_g,
-its time derivative Ȧ_g and the centroidal composite inertia I_g (all about the CoM, world axes),
-and the joint placements; the foot frames are composed from their parent joints' placements.
-Momentum and its rate follow in vectorized form: h_g = A_g v, ḣ_g = A_g a + Ȧ_g v, with
-ḣ_g.linear = m c̈ and ḣ_g.angular = L̇ (gravity not included).
+its time derivative Ȧ_g (about the CoM, world axes) and the joint placements; the foot frames are
+composed from their parent joints' placements. Momentum and its rate follow in vectorized form:
+h_g = A_g v, ḣ_g = A_g a + Ȧ_g v, with ḣ_g.linear = m c̈ and ḣ_g.angular = L̇ (gravity not
+included). The composite rotational inertia about the CoM follows from A_g's free-flyer columns
+(base velocity in the base frame, rotation R = world_R_base): A_g[:3, :3] = m R and
+A_g[3:, 3:6] = I_c R, so I_c = A_g[3:, 3:6] A_g[:3, :3]ᵀ / m.
+
+The loop copies from arrays that view Pinocchio's data (A_g, Ȧ_g, c, the joints' rotations and
+translations are updated in place by each call): no Python object is made per frame.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pi_algorithms.dynamics.external_wrench import external_wrench_world
+from pi_algorithms.ingest.base_motion import velocity_derivative
 from pi_algorithms.ingest.ext_wrench import WORLD
 from pi_algorithms.ingest.run import RunData
 from pi_algorithms.model import SIDES, RobotModel
@@ -72,28 +78,39 @@ def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:
     Reference mode uses acc.csv as given (as the original tool). Physical mode does the same
     unless acc.csv's base columns are all zero while the base moves (EUROBENCH walking data,
     REFERENCE.md §3.3): then the base part is the time derivative of the free-flyer velocity
-    (the body-frame spatial acceleration), by central differences.
+    (the body-frame spatial acceleration), by central differences over the whole run
+    (``run.base_acc_from_velocity``, or ``base_motion.velocity_derivative`` of ``run.v``).
     """
     if mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
-    moving = len(run.time) > 2 and np.ptp(run.v[:, :6], axis=0).max() > 0
-    if mode == "reference" or not run.base_acc_all_zero or not moving:
+    if mode == "reference" or not run.base_acc_all_zero:
+        return run.a, False
+    derived = run.base_acc_from_velocity
+    if derived is None:
+        derived = velocity_derivative(run.time, run.v[:, :6])
+    if derived is None:
         return run.a, False
     a = run.a.copy()
-    a[:, :6] = np.gradient(run.v[:, :6], run.time, axis=0)
+    a[:, :6] = derived
     return a, True
 
 
-def _progress_bar(frames: int):
+def progress_bar(frames: int):
+    """A tqdm bar of the Pinocchio pass over ``frames`` frames on stderr; None for runs shorter
+    than ``PROGRESS_MIN_FRAMES``.
+    """
+    if frames < PROGRESS_MIN_FRAMES:
+        return None
     from tqdm import tqdm
 
     return tqdm(total=frames, unit="frame", desc="dynamics", file=sys.stderr)
 
 
 def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physical",
-                             progress: bool = False) -> FrameQuantities:
+                             progress: bool = False, bar=None) -> FrameQuantities:
     """Run the Pinocchio pass over all frames of ``run`` (see module docstring); ``progress``
-    shows a tqdm bar on stderr (runs of at least ``PROGRESS_MIN_FRAMES`` frames).
+    shows a tqdm bar on stderr (``progress_bar``), or ``bar`` (a tqdm bar the caller closes) is
+    advanced by the frames of ``run``.
     """
     import pinocchio as pin
 
@@ -109,7 +126,8 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
         )
     # frames are placed after the loop from their parent joints' placements (one copy per joint)
     joints = sorted({model.frames[fid].parentJoint for fid in frames.values()})
-    joint_pose = np.empty((len(joints), n, 4, 4))
+    joint_rotation = np.empty((len(joints), n, 3, 3))
+    joint_position = np.empty((len(joints), n, 3))
     com = np.empty((n, 3))
     inertia = np.empty((n, 3, 3))
     momentum = np.empty((n, 6))
@@ -117,34 +135,42 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     ag = np.empty((BLOCK, 6, nv))
     dag = np.empty((BLOCK, 6, nv))
     q_all, v_all = run.q, run.v
-    dccrba, omi, data_com = pin.dccrba, data.oMi, data.com
-    bar = _progress_bar(n) if progress and n >= PROGRESS_MIN_FRAMES else None
+    mass = robot.model_mass
+    dccrba = pin.dccrba
+    dccrba(model, data, q_all[0], v_all[0])  # the views below are of arrays it fills
+    ag_view, dag_view, com_view = data.Ag, data.dAg, data.com[0]
+    joint_views = [(k, data.oMi[jid].rotation, data.oMi[jid].translation)
+                   for k, jid in enumerate(joints)]
+    own_bar = progress_bar(n) if progress and bar is None else None
+    bar = own_bar or bar
     for start in range(0, n, BLOCK):
         stop = min(start + BLOCK, n)
         if bar is not None:
             bar.update(stop - start)
         for i in range(start, stop):
             dccrba(model, data, q_all[i], v_all[i])
-            ag[i - start] = data.Ag
-            dag[i - start] = data.dAg
-            com[i] = data_com[0]
-            inertia[i] = data.Ig.inertia
-            for k, jid in enumerate(joints):
-                joint_pose[k, i] = omi[jid].homogeneous
+            ag[i - start] = ag_view
+            dag[i - start] = dag_view
+            com[i] = com_view
+            for k, rotation, translation in joint_views:
+                joint_rotation[k, i] = rotation
+                joint_position[k, i] = translation
         k = stop - start
         v_block, a_block = v_all[start:stop], acc[start:stop]
         momentum[start:stop] = np.einsum("nij,nj->ni", ag[:k], v_block)
         rate[start:stop] = (np.einsum("nij,nj->ni", ag[:k], a_block)
                             + np.einsum("nij,nj->ni", dag[:k], v_block))
-    if bar is not None:
-        bar.close()
-    poses = {key: joint_pose[joints.index(model.frames[fid].parentJoint)]
-             @ model.frames[fid].placement.homogeneous for key, fid in frames.items()}
-    rotations = {key: pose[:, :3, :3] for key, pose in poses.items()}
-    positions = {key: pose[:, :3, 3] for key, pose in poses.items()}
-    mass = robot.model_mass
+        inertia[start:stop] = ag[:k, 3:, 3:6] @ ag[:k, :3, :3].transpose(0, 2, 1) / mass
+    if own_bar is not None:
+        own_bar.close()
+    rotations, positions = {}, {}
+    for key, fid in frames.items():
+        k = joints.index(model.frames[fid].parentJoint)
+        placement = model.frames[fid].placement
+        rotations[key] = joint_rotation[k] @ placement.rotation
+        positions[key] = joint_position[k] + joint_rotation[k] @ placement.translation
     external = None if ext is None else external_wrench_world(
-        ext, {key[1]: (rotations[key], positions[key]) for key in poses if key[0] == "ext"})
+        ext, {key[1]: (rotations[key], positions[key]) for key in frames if key[0] == "ext"})
     return FrameQuantities(
         com=com, com_vel=momentum[:, :3] / mass, com_acc=rate[:, :3] / mass,
         ang_mom=momentum[:, 3:].copy(), ang_mom_rate=rate[:, 3:].copy(), inertia_com=inertia,

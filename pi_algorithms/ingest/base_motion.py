@@ -96,3 +96,13 @@ def base_velocity_acceleration(base_pos: np.ndarray, base_vel: np.ndarray, base_
     lin_vel = _rotate_t(rot, base_vel[:, :3])
     lin_acc = _rotate_t(rot, base_acc[:, :3]) - np.cross(omega, lin_vel)
     return np.hstack([lin_vel, omega]), np.hstack([lin_acc, domega])
+
+
+def velocity_derivative(time: np.ndarray, base_velocity: np.ndarray) -> np.ndarray | None:
+    """The time derivative (N, 6) of the free-flyer base velocity ``base_velocity`` (N, 6) at
+    ``time`` (N,) s by central differences (``np.gradient``; one-sided at the ends), None when the
+    base does not move (the velocity is constant) or there are at most 2 frames.
+    """
+    if len(time) <= 2 or not np.ptp(base_velocity, axis=0).max() > 0:
+        return None
+    return np.gradient(base_velocity, time, axis=0)

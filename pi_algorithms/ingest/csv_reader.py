@@ -3,13 +3,22 @@
 The separator (``;`` or ``,``) is detected from the header line. Every value must be a finite
 number; the ``time`` column (s), when present, must be strictly increasing. Errors name the file,
 the 1-based line number (header = line 1) and the column.
+
+The text is parsed in blocks of about ``BLOCK_BYTES`` (whole lines): by polars' float parser for
+big blocks when polars is installed (the ``fastcsv`` extra; about twice numpy's speed), by numpy's
+C parser otherwise; both round correctly, so the values are the same bit for bit. A block with a
+bad cell is parsed again as text to name it. With a ``store_dir`` a table of more than one block
+is kept on disk as float64 (``StoredTable``), to read a long run in bounded memory.
 """
 
 from __future__ import annotations
 
 import codecs
+import io
 import re
+import tempfile
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -20,6 +29,13 @@ from pi_algorithms.errors import InputError
 
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
+
+#: text bytes parsed at once (whole lines); bounds the reader's working memory
+BLOCK_BYTES = 1 << 24
+#: blocks of at least this many bytes go to polars when it is installed (below, its import costs
+#: more than it saves)
+POLARS_MIN_BYTES = 1 << 23
+_CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
 
 
 @dataclass(frozen=True)
@@ -56,14 +72,65 @@ class Table:
         """The table of the rows where the boolean mask ``keep`` (N,) is true."""
         return Table(path=self.path, columns=self.columns, values=self.values[keep])
 
+    @property
+    def n_rows(self) -> int:
+        """Number of data rows."""
+        return len(self.values)
+
+    def block(self, start: int, stop: int) -> "Table":
+        """The rows ``start`` to ``stop`` (excluded), a view."""
+        return Table(path=self.path, columns=self.columns, values=self.values[start:stop])
+
+
+@dataclass(frozen=True)
+class StoredTable:
+    """A numeric CSV table kept on disk as float64 rows (``store``), with its ``time`` column in
+    memory (empty without one): ``block`` reads any span of rows back as a ``Table``.
+    """
+
+    path: Path
+    columns: list[str]
+    n_rows: int
+    time: np.ndarray
+    store: Path
+
+    index = Table.index
+
+    @classmethod
+    def write(cls, path: Path, columns: list[str], first: list[np.ndarray],
+              rest: Iterable[np.ndarray], store_dir: Path) -> "StoredTable":
+        """Store the value blocks ``first`` then ``rest`` of the CSV file ``path`` in a new file
+        of ``store_dir``.
+        """
+        handle = tempfile.NamedTemporaryFile(dir=store_dir, suffix=".f64", delete=False)
+        k = columns.index("time") if "time" in columns else None
+        times, n_rows = [], 0
+        with handle:
+            for values in (*first, *rest):
+                handle.write(np.ascontiguousarray(values).data)
+                times.append(values[:, k] if k is not None else values[:, :0])
+                n_rows += len(values)
+        time = np.concatenate(times) if k is not None else np.empty(0)
+        return cls(path=path, columns=columns, n_rows=n_rows, time=time, store=Path(handle.name))
+
+    def block(self, start: int, stop: int) -> Table:
+        """The rows ``start`` to ``stop`` (excluded) read from the store."""
+        start, stop = max(start, 0), min(stop, self.n_rows)
+        width = len(self.columns)
+        values = np.fromfile(self.store, dtype=np.float64, count=max(stop - start, 0) * width,
+                             offset=start * width * 8)
+        return Table(path=self.path, columns=self.columns, values=values.reshape(-1, width))
+
 
 def detect_separator(header: str) -> str:
     """``;`` or ``,``: whichever the header line uses (``;`` wins a tie, as in EUROBENCH data)."""
     return "," if header.count(",") > header.count(";") else ";"
 
 
-def read_table(path: str | Path, required: list[str] | tuple[str, ...] = ()) -> Table:
-    """Read ``path`` (header row, numeric rows) and check ``required`` columns exist.
+def read_table(path: str | Path, required: list[str] | tuple[str, ...] = (),
+               store_dir: Path | None = None) -> Table | StoredTable:
+    """Read ``path`` (header row, numeric rows) and check ``required`` columns exist; with
+    ``store_dir`` a table longer than one block is a ``StoredTable`` there, else a ``Table``.
 
     Raises ``InputError`` for a missing file, an empty file, a missing or duplicated column,
     a non-numeric/empty/NaN/inf cell (with its line and column) and non-increasing ``time``.
@@ -72,7 +139,7 @@ def read_table(path: str | Path, required: list[str] | tuple[str, ...] = ()) -> 
     if not path.is_file():
         raise InputError("file not found", file=path)
     try:
-        return _read_table(path, required)
+        return _read_table(path, required, store_dir)
     except UnicodeDecodeError:
         raise not_utf8(path) from None
 
@@ -94,21 +161,29 @@ def not_utf8(path: Path) -> InputError:
     return InputError("not UTF-8 text: save the file as UTF-8", file=path, row=row)
 
 
-def _read_table(path: Path, required) -> Table:
+def _read_table(path: Path, required, store_dir: Path | None) -> Table | StoredTable:
     sep = file_separator(path)
-    numbers = _parse_numbers(path, sep)
-    text = None if numbers else parse_text(path, sep)  # a bad cell or row: located in the text
-    columns = numbers[0] if numbers else [c.strip() for c in text.columns]
-    duplicated = sorted({c for c in columns if columns.count(c) > 1})
-    if duplicated:
-        raise InputError("duplicated column", file=path, column=duplicated[0])
-    for name in required:
-        if name not in columns:
-            raise InputError("missing column", file=path, column=name)
-    if (len(numbers[1]) if numbers else len(text)) == 0:
-        raise InputError("no data rows", file=path, row=2)
-    values = numbers[1] if numbers else cells_to_float(text, columns, path)
-    table = Table(path=path, columns=columns, values=values)
+    with path.open("rb") as handle:
+        header = handle.readline()
+        columns = [c.strip() for c in header.decode("utf-8-sig").rstrip("\r\n").split(sep)]
+        duplicated = sorted({c for c in columns if columns.count(c) > 1})
+        if duplicated:
+            raise InputError("duplicated column", file=path, column=duplicated[0])
+        for name in required:
+            if name not in columns:
+                raise InputError("missing column", file=path, column=name)
+        blocks = _value_blocks(path, handle, header, sep, columns)
+        first = next(blocks, None)
+        if first is None:
+            raise InputError("no data rows", file=path, row=2)
+        second = next(blocks, None)
+        if second is None:  # one block: in memory
+            table = Table(path=path, columns=columns, values=first)
+        elif store_dir is None:
+            values = np.concatenate([first, second, *blocks])
+            table = Table(path=path, columns=columns, values=values)
+        else:
+            table = StoredTable.write(path, columns, [first, second], blocks, store_dir)
     if "time" in columns:
         check_increasing(table.time, path, "time")
     return table
@@ -127,42 +202,93 @@ def file_separator(path: Path) -> str:
     return detect_separator(header)
 
 
-_CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
-
-
-def _parse_numbers(path: Path, sep: str) -> tuple[list[str], np.ndarray] | None:
-    """Columns and values when every cell is a finite number (numpy's C parser, correctly rounded,
-    no pandas import); None otherwise (an empty, non-numeric or non-finite cell, a row of another
-    length, no data rows).
+def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str]):
+    """The values of the data lines of the open file ``handle`` (after ``header``), blocks of
+    whole lines of about ``BLOCK_BYTES``: arrays (rows, columns); ``InputError`` at the first bad
+    cell or row (its line counted from the file's start).
     """
-    with path.open(encoding="utf-8-sig") as handle:
-        columns = [c.strip() for c in handle.readline().rstrip("\r\n").split(sep)]
+    rows_before, rest = 0, b""
+    while True:
+        chunk = handle.read(BLOCK_BYTES)
+        data = rest + chunk
+        if chunk:
+            end = data.rfind(b"\n") + 1
+            data, rest = (data[:end], data[end:]) if end else (b"", data)
+        else:
+            rest = b""
+        if data.strip():
+            values = _parse_numbers(data, sep, len(columns))
+            if values is None:  # a bad cell or row: located in the text
+                values = cells_to_float(parse_text(header + data, sep, path, rows_before),
+                                        columns, path, rows_before)
+            rows_before += len(values)
+            yield values
+        if not chunk:
+            return
+
+
+def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
+    """Values (rows, ``n_columns``) of the CSV lines ``data`` (no header) when every cell is a
+    finite number (correctly rounded: polars' parser for big blocks when installed, numpy's C
+    parser otherwise, bit-identical); None otherwise (an empty, non-numeric or non-finite cell, a
+    row of another length).
+    """
+    values = _parse_polars(data, sep, n_columns) if len(data) >= POLARS_MIN_BYTES else None
+    if values is None:
         try:
-            with warnings.catch_warnings():  # "input contained no data": reported below
+            with warnings.catch_warnings():  # "input contained no data": reported by the caller
                 warnings.simplefilter("ignore", UserWarning)
-                values = np.loadtxt(handle, delimiter=sep, dtype=np.float64, comments=None, ndmin=2)
+                values = np.loadtxt(io.StringIO(data.decode("utf-8")), delimiter=sep,
+                                    dtype=np.float64, comments=None, ndmin=2)
         except ValueError:  # a non-numeric cell or a malformed row
             return None
-    if values.shape[0] == 0 or values.shape[1] != len(columns) or not np.isfinite(values).all():
+    if values.shape[0] == 0 or values.shape[1] != n_columns or not np.isfinite(values).all():
         return None
-    return columns, values
+    return values
 
 
-def parse_text(path: Path, sep: str) -> pd.DataFrame:
-    """Every cell as text (to report the first bad one); ``InputError`` on a malformed row."""
+def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
+    """``_parse_numbers`` by polars (Rust, correctly rounded), None without polars or when it
+    refuses the text (the numpy path then decides).
+    """
+    try:
+        import polars as pl
+    except ImportError:  # the fastcsv extra is not installed
+        return None
+    schema = {f"c{k}": pl.Float64 for k in range(n_columns)}
+    try:
+        frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema)
+    except (pl.exceptions.PolarsError, ValueError):
+        return None
+    return frame.to_numpy(order="c")
+
+
+def parse_text(source: str | Path | bytes, sep: str, path: Path | None = None,
+               rows_before: int = 0) -> pd.DataFrame:
+    """Every cell of the CSV file ``source`` (a path, or the bytes of a header line and data
+    lines from ``path`` that follow ``rows_before`` other data rows) as text, to report the first
+    bad one; ``InputError`` on a malformed row (its line counted from the file's start).
+    """
     import pandas as pd
 
+    path = Path(source) if path is None else path
     try:
-        return pd.read_csv(path, sep=sep, dtype=str, **_CSV_OPTIONS)
+        return pd.read_csv(io.BytesIO(source) if isinstance(source, bytes) else source, sep=sep,
+                           dtype=str, **_CSV_OPTIONS)
     except pd.errors.ParserError as exc:
         match = re.search(r"line (\d+)", str(exc))
-        raise InputError(f"malformed row: {exc}", file=path,
-                         row=int(match.group(1)) if match else None) from None
+        if match is None:
+            raise InputError(f"malformed row: {exc}", file=path) from None
+        line = int(match.group(1)) + rows_before
+        message = f"{str(exc)[:match.start(1)]}{line}{str(exc)[match.end(1):]}"
+        raise InputError(f"malformed row: {message}", file=path, row=line) from None
 
 
-def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.ndarray:
-    """Parse all cells of the text table ``frame`` (columns named ``columns``) as floats; report the
-    first non-numeric or non-finite cell (its line: row index + 2).
+def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path,
+                   rows_before: int = 0) -> np.ndarray:
+    """Parse all cells of the text table ``frame`` (columns named ``columns``; the rows of the file
+    ``path`` after its first ``rows_before`` data rows) as floats; report the first non-numeric or
+    non-finite cell (its line: row index + 2 + ``rows_before``).
     """
     import pandas as pd
 
@@ -172,7 +298,8 @@ def cells_to_float(frame: pd.DataFrame, columns: list[str], path: Path) -> np.nd
         row, col = np.argwhere(bad)[0]
         cell = frame.iat[row, col].strip()
         what = "empty value" if cell == "" else f"not a finite number: {cell!r}"
-        raise InputError(what, file=path, row=int(row) + 2, column=columns[col])
+        raise InputError(what, file=path, row=int(row) + 2 + rows_before,
+                         column=columns[col])
     return values
 
 

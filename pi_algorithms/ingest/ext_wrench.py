@@ -58,6 +58,13 @@ class ExternalWrenches:
     point: np.ndarray
     active: np.ndarray
 
+    def span(self, start: int, stop: int) -> "ExternalWrenches":
+        """The wrenches of the frames ``start`` to ``stop`` (excluded) of the clock (views)."""
+        span = slice(start, stop)
+        return ExternalWrenches(sources=self.sources, frames=self.frames, force=self.force[:, span],
+                                torque=self.torque[:, span], point=self.point[:, span],
+                                active=self.active[:, span])
+
 
 def read_ext_wrench(path: str | Path, time: np.ndarray, frame_exists=None) -> ExternalWrenches:
     """Read ``ext_wrench.csv`` onto the kinematic clock ``time`` (N,) s (module docstring).

@@ -23,9 +23,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from pi_algorithms.errors import InputError
-from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_acceleration
+from pi_algorithms.ingest.base_motion import (
+    base_configuration,
+    base_velocity_acceleration,
+    velocity_derivative,
+)
 from pi_algorithms.ingest.chair_alignment import ChairFit, fit_chair_offset
-from pi_algorithms.ingest.csv_reader import Table, check_increasing, read_table
+from pi_algorithms.ingest.csv_reader import StoredTable, Table, check_increasing, read_table
 from pi_algorithms.ingest.ext_wrench import ExternalWrenches, read_ext_wrench
 from pi_algorithms.roles import KINEMATIC_ROLES, OPTIONAL_FRAME_ROLES, PREFIX_ROLES
 from pi_algorithms.safe_yaml import load_yaml_mapping
@@ -38,6 +42,8 @@ WRENCH_COLUMNS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torq
 MAX_ANGLE = 2.0 * np.pi
 #: |base translation| above this (m) is taken as a unit error (mm instead of m)
 MAX_TRANSLATION = 100.0
+#: frames per span when run-wide facts are gathered from the (possibly stored) tables
+SCAN_FRAMES = 65536
 
 
 @dataclass
@@ -53,6 +59,9 @@ class RunData:
     optional inputs are ``None``. ``chair_alignment`` and ``clock_note`` say how the chair was
     aligned and whether the clock was cropped to the span all files cover; ``chair_fit`` is the
     own-signal fit (offset, residual), None when the chair was placed otherwise.
+    ``base_acc_from_velocity`` (N, 6): the base acceleration as the time derivative of the base
+    velocity over the whole run (``base_motion.velocity_derivative``), given when acc.csv's base
+    columns are all zero (``base_acc_all_zero``) and the base moves.
     """
 
     files: dict[str, Path]
@@ -71,6 +80,7 @@ class RunData:
     ext_wrench: ExternalWrenches | None = None
     condition: dict = field(default_factory=dict)
     base_acc_all_zero: bool = False
+    base_acc_from_velocity: np.ndarray | None = None
 
     @property
     def n_frames(self) -> int:
@@ -114,68 +124,173 @@ def read_run_files(
     (None: condition.yaml ``crop_to_common``, default false) the clock is cut to the span all of
     them cover instead, and ``RunData.clock_note`` says so.
     """
+    source = open_run(files, robot, crop_to_common)
+    return source.frames(0, source.n_frames)
+
+
+@dataclass
+class RunSource:
+    """A run's validated input tables and its run-wide facts, from which ``frames`` builds the
+    ``RunData`` of any span of frames of the kinematic clock: the values of that span in the
+    ``RunData`` of the whole run, bit for bit, so that a long run can be computed chunk by chunk.
+
+    ``tables``: role -> table of the per-frame files (pos, vel, acc, trq, ftl, ftr); ``time`` (N,)
+    the clock, s: pos.csv's ``time`` from its row ``first_row`` on; ``same_clock[role]``: the
+    file has exactly the clock's stamps (taken row by row, else interpolated with
+    ``tolerance`` s). The other fields are those of ``RunData`` for the whole run.
+    """
+
+    robot: "RobotModel"
+    files: dict[str, Path]
+    tables: dict[str, Table | StoredTable]
+    time: np.ndarray
+    first_row: int
+    same_clock: dict[str, bool]
+    tolerance: float
+    condition: dict
+    clock_note: str = ""
+    base_acc_all_zero: bool = False
+    base_acc_from_velocity: np.ndarray | None = None
+    chair_force: np.ndarray | None = None
+    chair_alignment: str = ""
+    chair_fit: ChairFit | None = None
+    ext_wrench: ExternalWrenches | None = None
+    reference: Table | None = None
+
+    @property
+    def n_frames(self) -> int:
+        """Frames N of the clock."""
+        return len(self.time)
+
+    def on_clock(self, role: str, names, start: int, stop: int) -> np.ndarray:
+        """Columns ``names`` of the ``role`` table at the frames ``start`` to ``stop`` (excluded)
+        of the clock, (stop - start, len(names)): its rows when it has the clock's stamps, else
+        linearly interpolated (``interpolate_rows``).
+        """
+        table, names = self.tables[role], list(names)
+        if role == "pos":
+            return table.block(self.first_row + start, self.first_row + stop).select(names)
+        if self.same_clock[role]:
+            return table.block(start, stop).select(names)
+        t_src, t_dst = table.time, self.time[start:stop]
+        index = interpolation_index(t_src, t_dst)
+        low = int(index.min()) if len(index) else 0
+        high = int(index.max()) + 2 if len(index) else 0
+        values = table.block(low, high).select(names)
+        return interpolate_rows(t_src, values, t_dst, self.tolerance, index - low)
+
+    def frames(self, start: int, stop: int) -> RunData:
+        """The ``RunData`` of the frames ``start`` to ``stop`` (excluded) of the clock."""
+        robot, cfg = self.robot, self.robot.config
+        joints = [*cfg.base_columns, *robot.joint_names]
+        vel, acc = (self.on_clock(role, joints, start, stop) for role in ("vel", "acc"))
+        base = self.on_clock("pos", cfg.base_columns, start, stop)
+        v_base, a_base = base_velocity_acceleration(base, vel[:, :6], acc[:, :6],
+                                                    cfg.base_rotation_order)
+        n = stop - start
+        q = np.zeros((n, robot.nq))
+        q[:, :7] = base_configuration(base, cfg.base_rotation_order)
+        q[:, robot.joint_q_indices] = self.on_clock("pos", robot.joint_names, start, stop)
+        v, a = np.zeros((n, robot.nv)), np.zeros((n, robot.nv))
+        v[:, :6], a[:, :6] = v_base, a_base
+        v[:, robot.joint_v_indices], a[:, robot.joint_v_indices] = vel[:, 6:], acc[:, 6:]
+        span = slice(start, stop)
+        optional = {role: self.on_clock(role, names, start, stop)
+                    for role, names in (("trq", robot.joint_names), ("ftl", WRENCH_COLUMNS),
+                                        ("ftr", WRENCH_COLUMNS))
+                    if role in self.tables}
+        return RunData(
+            files=dict(self.files), time=self.time[span], q=q, v=v, a=a,
+            tau=optional.get("trq"), wrench_l=optional.get("ftl"), wrench_r=optional.get("ftr"),
+            chair_force=None if self.chair_force is None else self.chair_force[span],
+            chair_alignment=self.chair_alignment, chair_fit=self.chair_fit,
+            clock_note=self.clock_note, reference=self.reference,
+            ext_wrench=None if self.ext_wrench is None else self.ext_wrench.span(start, stop),
+            condition=self.condition, base_acc_all_zero=self.base_acc_all_zero,
+            base_acc_from_velocity=(None if self.base_acc_from_velocity is None
+                                    else self.base_acc_from_velocity[span]),
+        )
+
+    def spans(self, frames: int = SCAN_FRAMES):
+        """(start, stop) of consecutive spans of at most ``frames`` frames covering the clock."""
+        return [(i, min(i + frames, self.n_frames)) for i in range(0, self.n_frames, frames)]
+
+    def column_on_clock(self, role: str, names) -> np.ndarray:
+        """``on_clock`` of the whole clock, gathered span by span, (N, len(names))."""
+        return np.concatenate([self.on_clock(role, names, *span) for span in self.spans()])
+
+
+def open_run(
+    files: dict[str, Path], robot: "RobotModel", crop_to_common: bool | None = None,
+    store_dir: Path | None = None,
+) -> RunSource:
+    """Read and check every file of a run (as ``read_run_files``) into a ``RunSource``; with
+    ``store_dir`` the long per-frame tables are kept there on disk (``csv_reader.StoredTable``).
+    """
     for role in KINEMATIC_ROLES:
         if role not in files:
             raise InputError(f"required input {role}.csv not given", file=f"{role}.csv")
     cfg = robot.config
     columns = ["time", *cfg.base_columns, *robot.joint_names]
-    pos = _read_joint_table(files["pos"], columns, robot)
-    _check_units(pos, cfg.base_columns, robot.joint_names)
+    pos = _read_joint_table(files["pos"], columns, robot, store_dir=store_dir)
+    for start in range(0, pos.n_rows, SCAN_FRAMES):
+        _check_units(pos.block(start, start + SCAN_FRAMES), cfg.base_columns, robot.joint_names,
+                     start)
     condition = read_condition(files["condition"]) if "condition" in files else {}
     tables = {
-        role: _read_joint_table(files[role], columns, robot)
+        role: _read_joint_table(files[role], columns, robot, store_dir=store_dir)
         for role in ("vel", "acc", "trq")
         if role in files
     }
     tables.update(
         {
-            role: read_table(files[role], ("time", *WRENCH_COLUMNS))
+            role: read_table(files[role], ("time", *WRENCH_COLUMNS), store_dir)
             for role in ("ftl", "ftr")
             if role in files
         }
     )
     if crop_to_common is None:
         crop_to_common = _condition_flag(condition, "crop_to_common", files.get("condition"))
-    pos, clock_note = common_clock(pos, list(tables.values()), crop_to_common)
-    time = pos.time
-    vel, acc = (_on_clock(tables[r], columns[1:], time) for r in ("vel", "acc"))
-    base = pos.select(list(cfg.base_columns))
-    v_base, a_base = base_velocity_acceleration(
-        base, vel[:, :6], acc[:, :6], cfg.base_rotation_order
+    first, stop, clock_note = common_clock(pos, list(tables.values()), crop_to_common)
+    time = pos.time[first:stop]
+    source = RunSource(
+        robot=robot, files=dict(files), tables={"pos": pos, **tables}, time=time,
+        first_row=first,
+        same_clock={role: len(t.time) == len(time)
+                    and np.allclose(t.time, time, rtol=0.0, atol=1e-9)
+                    for role, t in tables.items()},
+        tolerance=float(np.median(np.diff(time))) if len(time) > 1 else np.nan,
+        condition=condition, clock_note=clock_note,
     )
-    q = np.zeros((len(time), robot.nq))
-    q[:, :7] = base_configuration(base, cfg.base_rotation_order)
-    q[:, robot.joint_q_indices] = pos.select(robot.joint_names)
-    v = np.zeros((len(time), robot.nv))
-    a = np.zeros((len(time), robot.nv))
-    v[:, :6], a[:, :6] = v_base, a_base
-    v[:, robot.joint_v_indices], a[:, robot.joint_v_indices] = vel[:, 6:], acc[:, 6:]
-    run = RunData(
-        files=dict(files),
-        time=time,
-        q=q,
-        v=v,
-        a=a,
-        condition=condition,
-        clock_note=clock_note,
-        base_acc_all_zero=not np.any(acc[:, :6]),
-    )
-    if "trq" in tables:
-        run.tau = _on_clock(tables["trq"], robot.joint_names, time)
-    if "ftl" in tables:
-        run.wrench_l = _on_clock(tables["ftl"], WRENCH_COLUMNS, time)
-    if "ftr" in tables:
-        run.wrench_r = _on_clock(tables["ftr"], WRENCH_COLUMNS, time)
+    source.base_acc_all_zero = not any(
+        np.any(source.on_clock("acc", cfg.base_columns, *span)) for span in source.spans())
+    if source.base_acc_all_zero:
+        source.base_acc_from_velocity = base_acceleration_from_velocity(source)
     if "chair" in files:
         weight = cfg.mass * float(np.linalg.norm(cfg.gravity))
-        run.chair_force, run.chair_alignment, run.chair_fit = _read_chair(
-            files["chair"], run, weight
+        source.chair_force, source.chair_alignment, source.chair_fit = _read_chair(
+            files["chair"], source, weight
         )
     if "ext_wrench" in files:
-        run.ext_wrench = read_ext_wrench(files["ext_wrench"], time, robot.model.existFrame)
+        source.ext_wrench = read_ext_wrench(files["ext_wrench"], time, robot.model.existFrame)
     if "reference" in files:
-        run.reference = _read_joint_table(files["reference"], columns, robot, require_all=False)
-    return run
+        source.reference = _read_joint_table(files["reference"], columns, robot,
+                                             require_all=False)
+    return source
+
+
+def base_acceleration_from_velocity(source: RunSource) -> np.ndarray | None:
+    """``base_motion.velocity_derivative`` of the free-flyer base velocity over the whole clock
+    of ``source``.
+    """
+    cfg = source.robot.config
+    base_velocity = np.concatenate([
+        base_velocity_acceleration(
+            source.on_clock("pos", cfg.base_columns, *span),
+            source.on_clock("vel", cfg.base_columns, *span),
+            source.on_clock("acc", cfg.base_columns, *span), cfg.base_rotation_order)[0]
+        for span in source.spans()])
+    return velocity_derivative(source.time, base_velocity)
 
 
 def _condition_flag(condition: dict, key: str, path: Path | None) -> bool:
@@ -186,15 +301,17 @@ def _condition_flag(condition: dict, key: str, path: Path | None) -> bool:
     return value
 
 
-def _span(table: Table) -> str:
+def _span(table: Table | StoredTable) -> str:
     return f"{table.path.name} {table.time[0]:.3f}-{table.time[-1]:.3f} s ({len(table.time)} rows)"
 
 
-def common_clock(pos: Table, others: list[Table], crop: bool) -> tuple[Table, str]:
-    """``pos`` (the clock) unchanged when every table of ``others`` covers its time span to one
-    median step, else an ``InputError`` naming the first short file and both spans; with ``crop``
-    the rows of ``pos`` inside the span every table covers to the same one median step (so that F/T
-    stamps a millisecond late do not cost a frame), and a note saying so.
+def common_clock(pos: Table | StoredTable, others: list[Table | StoredTable],
+                 crop: bool) -> tuple[int, int, str]:
+    """The rows (first, stop) of ``pos`` that make the clock and a note: all of them when every
+    table of ``others`` covers its time span to one median step, else an ``InputError`` naming the
+    first short file and both spans; with ``crop`` the rows of ``pos`` inside the span every table
+    covers to the same one median step (so that F/T stamps a millisecond late do not cost a
+    frame), and a note saying so.
     """
     time = pos.time
     tolerance = float(np.median(np.diff(time))) if len(time) > 1 else 0.0
@@ -202,7 +319,7 @@ def common_clock(pos: Table, others: list[Table], crop: bool) -> tuple[Table, st
         t for t in others if t.time[0] > time[0] + tolerance or t.time[-1] < time[-1] - tolerance
     ]
     if not short:
-        return pos, ""
+        return 0, len(time), ""
     if not crop:
         raise InputError(
             f"shorter than pos.csv: {_span(short[0])} against {_span(pos)}; give files of "
@@ -217,14 +334,14 @@ def common_clock(pos: Table, others: list[Table], crop: bool) -> tuple[Table, st
     if keep.sum() < 2:
         raise InputError(f"no common time span: {', '.join(_span(t) for t in [pos, *others])}",
                          file=short[0].path, column="time")
-    cropped = pos.rows(keep)
+    rows = np.flatnonzero(keep)  # one span: time increases
     note = (
         "clock cropped to the span every file covers, "
-        f"{cropped.time[0]:.3f}-{cropped.time[-1]:.3f} s "
+        f"{time[rows[0]]:.3f}-{time[rows[-1]]:.3f} s "
         f"({int(keep.sum())} of {len(time)} pos.csv rows; shortest: "
         f"{', '.join(_span(t) for t in short)})"
     )
-    return cropped, note
+    return int(rows[0]), int(rows[-1]) + 1, note
 
 
 def read_condition(path: Path) -> dict:
@@ -236,7 +353,7 @@ def read_condition(path: Path) -> dict:
     return load_yaml_mapping(Path(path).read_bytes(), path, empty_ok=True)
 
 
-def condition_number(run: RunData, key: str, default: float | None = None) -> float:
+def condition_number(run: "RunData | RunSource", key: str, default: float | None = None) -> float:
     """condition.yaml ``key`` of ``run`` as a finite float (its unit is the key's, e.g. s or N);
     ``default`` when the key is absent, an ``InputError`` naming the key when it is absent without
     a default or not a finite number.
@@ -288,12 +405,13 @@ def condition_windows(run: RunData, key: str) -> np.ndarray:
 
 
 def _read_joint_table(
-    path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True
-) -> Table:
-    """Read a pos/vel/acc/trq table; every column must be time, a base column or a model joint,
-    and with ``require_all`` every one of ``columns`` must be there.
+    path: Path, columns: list[str], robot: "RobotModel", require_all: bool = True,
+    store_dir: Path | None = None,
+) -> Table | StoredTable:
+    """Read a pos/vel/acc/trq table (``read_table``, ``store_dir``); every column must be time, a
+    base column or a model joint, and with ``require_all`` every one of ``columns`` must be there.
     """
-    table = read_table(path, required=("time",))
+    table = read_table(path, ("time",), store_dir)
     known = set(columns)
     for name in table.columns:
         if name not in known:
@@ -306,8 +424,11 @@ def _read_joint_table(
     return table
 
 
-def _check_units(pos: Table, base_columns: tuple[str, ...], joint_names: list[str]) -> None:
-    """Reject angles above 2π rad (degrees?) and base translations above 100 m (mm?)."""
+def _check_units(pos: Table, base_columns: tuple[str, ...], joint_names: list[str],
+                 rows_before: int = 0) -> None:
+    """Reject angles above 2π rad (degrees?) and base translations above 100 m (mm?) in the rows
+    of ``pos`` (the rows of pos.csv after its first ``rows_before`` data rows).
+    """
     checks = [(list(base_columns[3:]) + list(joint_names), MAX_ANGLE, "rad expected (degrees?)"),
               (list(base_columns[:3]), MAX_TRANSLATION, "m expected (mm?)")]
     for names, bound, hint in checks:
@@ -318,42 +439,44 @@ def _check_units(pos: Table, base_columns: tuple[str, ...], joint_names: list[st
             raise InputError(
                 f"implausible value {pos.values[row, pos.index(names[col])]!r}: {hint}",
                 file=pos.path,
-                row=int(row) + 2,
+                row=int(row) + 2 + rows_before,
                 column=names[col],
             )
 
 
+def interpolation_index(t_src: np.ndarray, t_dst: np.ndarray) -> np.ndarray:
+    """Index (N,) of the source interval [t_src[i], t_src[i + 1]] each of ``t_dst`` (N,) is
+    interpolated in (the first or last interval beyond the ends; 0 for a single source row).
+    """
+    if len(t_src) < 2:
+        return np.zeros(len(t_dst), dtype=np.intp)
+    return np.clip(np.searchsorted(t_src, t_dst) - 1, 0, len(t_src) - 2)
+
+
 def interpolate_rows(t_src: np.ndarray, values: np.ndarray, t_dst: np.ndarray,
-                     tolerance: float) -> np.ndarray:
-    """Linear interpolation of the rows of ``values`` (M, C) from ``t_src`` onto ``t_dst`` (N,).
+                     tolerance: float, rows: np.ndarray | None = None) -> np.ndarray:
+    """Linear interpolation of the rows of ``values`` (M, C) from ``t_src`` (M,) onto ``t_dst``
+    (N,).
 
     Destination times outside [t_src[0] − tolerance, t_src[-1] + tolerance] give NaN; inside the
-    tolerance band the edge value is held.
+    tolerance band the edge value is held. ``rows``: when ``values`` holds only some rows of the
+    source, the row of ``values`` at each ``interpolation_index`` (N,).
     """
-    idx = np.clip(np.searchsorted(t_src, t_dst) - 1, 0, len(t_src) - 2) if len(t_src) > 1 else None
-    if idx is None:
+    idx = interpolation_index(t_src, t_dst)
+    rows = idx if rows is None else rows
+    if len(t_src) < 2:
         out = np.repeat(values[:1], len(t_dst), axis=0).astype(float)
     else:
         t0, t1 = t_src[idx], t_src[idx + 1]
         w = np.clip((t_dst - t0) / (t1 - t0), 0.0, 1.0)[:, None]
-        out = values[idx] * (1.0 - w) + values[idx + 1] * w
+        out = values[rows] * (1.0 - w) + values[rows + 1] * w
     outside = (t_dst < t_src[0] - tolerance) | (t_dst > t_src[-1] + tolerance)
     out[outside] = np.nan
     return out
 
 
-def _on_clock(table: Table, names, time: np.ndarray) -> np.ndarray:
-    """Columns ``names`` of ``table`` on the kinematic clock ``time`` (identity when stamps
-    match).
-    """
-    values = table.select(list(names))
-    t_src = table.time
-    if len(t_src) == len(time) and np.allclose(t_src, time, rtol=0.0, atol=1e-9):
-        return values
-    return interpolate_rows(t_src, values, time, tolerance=float(np.median(np.diff(time))))
-
-
-def _read_chair(path: Path, run: RunData, weight: float) -> tuple[np.ndarray, str, ChairFit | None]:
+def _read_chair(path: Path, run: RunSource,
+                weight: float) -> tuple[np.ndarray, str, ChairFit | None]:
     """Chair force (N) on the kinematic clock, a sentence saying how it was aligned and the fit
     when it was aligned by its own signal; ``weight`` m·g (N) scales the fit (``chair_alignment``).
     """
@@ -375,14 +498,15 @@ def _read_chair(path: Path, run: RunData, weight: float) -> tuple[np.ndarray, st
     elif not own_clock:
         t_kin, how = stamps, "chair 'time' column taken as the kinematic clock"
     else:
-        if run.wrench_l is None or run.wrench_r is None:
+        if "ftl" not in run.tables or "ftr" not in run.tables:
             raise InputError(
                 "chair stamps are on another clock: give chair_start_time in condition.yaml "
                 "or the foot F/T files to align by the chair's own signal",
                 file=path,
                 column="secs",
             )
-        feet = run.wrench_l[:, 2] + run.wrench_r[:, 2]
+        feet = (run.column_on_clock("ftl", ["force_z"])[:, 0]
+                + run.column_on_clock("ftr", ["force_z"])[:, 0])
         ok = np.isfinite(feet)
         fit = fit_chair_offset(stamps, force, run.time[ok], feet[ok], weight, path)
         t_kin, how = stamps + fit.offset, fit.note()
