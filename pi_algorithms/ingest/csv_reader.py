@@ -16,6 +16,7 @@ from __future__ import annotations
 import codecs
 import io
 import re
+import sys
 import tempfile
 import warnings
 from collections.abc import Iterable
@@ -33,8 +34,9 @@ if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do
 #: text bytes parsed at once (whole lines); bounds the reader's working memory
 BLOCK_BYTES = 1 << 24
 #: blocks of at least this many bytes go to polars when it is installed (below, its import costs
-#: more than it saves)
+#: more than it saves), of at least ``POLARS_LOADED_MIN_BYTES`` once it is imported
 POLARS_MIN_BYTES = 1 << 23
+POLARS_LOADED_MIN_BYTES = 1 << 16
 _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
 
 
@@ -230,10 +232,12 @@ def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str
 def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
     """Values (rows, ``n_columns``) of the CSV lines ``data`` (no header) when every cell is a
     finite number (correctly rounded: polars' parser for big blocks when installed, numpy's C
-    parser otherwise, bit-identical); None otherwise (an empty, non-numeric or non-finite cell, a
+    parser otherwise, the same bits); None otherwise (an empty, non-numeric or non-finite cell, a
     row of another length).
     """
-    values = _parse_polars(data, sep, n_columns) if len(data) >= POLARS_MIN_BYTES else None
+    loaded = "polars" in sys.modules
+    big = len(data) >= (POLARS_LOADED_MIN_BYTES if loaded else POLARS_MIN_BYTES)
+    values = _parse_polars(data, sep, n_columns) if big else None
     if values is None:
         try:
             with warnings.catch_warnings():  # "input contained no data": reported by the caller

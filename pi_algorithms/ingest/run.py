@@ -183,14 +183,13 @@ class RunSource:
         """The ``RunData`` of the frames ``start`` to ``stop`` (excluded) of the clock."""
         robot, cfg = self.robot, self.robot.config
         joints = [*cfg.base_columns, *robot.joint_names]
-        vel, acc = (self.on_clock(role, joints, start, stop) for role in ("vel", "acc"))
-        base = self.on_clock("pos", cfg.base_columns, start, stop)
-        v_base, a_base = base_velocity_acceleration(base, vel[:, :6], acc[:, :6],
+        pos, vel, acc = (self.on_clock(role, joints, start, stop) for role in KINEMATIC_ROLES)
+        v_base, a_base = base_velocity_acceleration(pos[:, :6], vel[:, :6], acc[:, :6],
                                                     cfg.base_rotation_order)
         n = stop - start
         q = np.zeros((n, robot.nq))
-        q[:, :7] = base_configuration(base, cfg.base_rotation_order)
-        q[:, robot.joint_q_indices] = self.on_clock("pos", robot.joint_names, start, stop)
+        q[:, :7] = base_configuration(pos[:, :6], cfg.base_rotation_order)
+        q[:, robot.joint_q_indices] = pos[:, 6:]
         v, a = np.zeros((n, robot.nv)), np.zeros((n, robot.nv))
         v[:, :6], a[:, :6] = v_base, a_base
         v[:, robot.joint_v_indices], a[:, robot.joint_v_indices] = vel[:, 6:], acc[:, 6:]

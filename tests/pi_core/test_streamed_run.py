@@ -120,7 +120,10 @@ def test_a_bad_cell_in_a_later_block_is_named_at_its_line(tmp_path, monkeypatch)
 @pytest.mark.skipif(util.find_spec("polars") is None, reason="polars (the fastcsv extra) absent")
 def test_polars_values_equal_numpy_values(monkeypatch):
     """Both parsers round correctly: the same float64 bits on real trial files."""
+    for limit in ("POLARS_MIN_BYTES", "POLARS_LOADED_MIN_BYTES"):
+        monkeypatch.setattr(csv_reader, limit, 1 << 40)
     numpy_tables = {name: read_table(TRIAL / f"{name}.csv") for name in ("pos", "ftl", "trq")}
-    monkeypatch.setattr(csv_reader, "POLARS_MIN_BYTES", 0)
+    for limit in ("POLARS_MIN_BYTES", "POLARS_LOADED_MIN_BYTES"):
+        monkeypatch.setattr(csv_reader, limit, 0)
     for name, expected in numpy_tables.items():
         np.testing.assert_array_equal(read_table(TRIAL / f"{name}.csv").values, expected.values)
