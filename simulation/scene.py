@@ -9,7 +9,14 @@ Frames and conventions (REFERENCE.md §5):
   ``v = [R^T dp/dt, omega in base axes, joints]``; spatial acceleration
   ``a = [R^T d2p/dt2 - omega x (R^T dp/dt), domega/dt, joints]``.
 - ``Scene.joint_names`` is the Pinocchio (= URDF, = pos.csv) order; actuator ``k`` drives
-  ``joint_names[k]``, so ``data.ctrl`` is a torque vector in that order (N m).
+  ``joint_names[k]``, so ``data.ctrl`` is a vector in that order (N m).
+
+Actuators: actuator ``k`` applies ``clip(ctrl[k] − kp[k] x − kd[k] ẋ, ±effort_limit[k])`` (N m)
+to its joint, x (rad) and ẋ (rad/s) that joint's position and velocity. By default kp = kd = 0:
+``ctrl`` is the joint torque. :meth:`Scene.set_servo` gives the actuators PD gains, so that a
+joint servo runs inside ``mj_step`` at the physics rate (its velocity term integrated implicitly
+by ``implicitfast``) while the controller sets ``ctrl = τ_ff + kp q_ref + kd q̇_ref`` (feed-forward
+and set-points) at its own, slower rate. The effort limit bounds the actuator's total force.
 
 Contact bookkeeping: every robot collision geom belongs to a group (``left_foot``, ``right_foot``,
 ``thigh``, ``left_hand``, ``right_hand``) and every environment geom to an object (``floor``,
@@ -41,6 +48,10 @@ ROBOT_GROUPS = ("left_foot", "right_foot", "thigh", "left_hand", "right_hand")
 SOLE_THICKNESS = 0.02
 #: multiplies a wxyz quaternion into its conjugate (the inverse rotation)
 _CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
+#: ε_ijk: ``einsum("ijk,nj,nk->ni", _LEVI_CIVITA, a, b)`` is the row-wise cross product a × b
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
+_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
 
 
 @dataclass(frozen=True)
@@ -174,17 +185,6 @@ def clip_symmetric(x: np.ndarray, limit: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(x, -limit), limit)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (np.cross costs ~10x more on small arrays)."""
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )
-
-
 def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
     """Box (centre, half sizes, quat wxyz) in the foot frame whose bottom face is the sole polygon.
 
@@ -263,7 +263,9 @@ class Scene:
                 joint.damping = [opt.damping, 0, 0]
         for name, limit in zip(self.joint_names, self.effort_limit, strict=True):
             spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                              ctrllimited=True, ctrlrange=[-limit, limit])
+                              gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+                              biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+                              forcelimited=True, forcerange=[-limit, limit])
 
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10, 10, 0.1],
                                 friction=[opt.foot_friction, 0.005, 0.0001])
@@ -424,18 +426,30 @@ class Scene:
         return q, v
 
     # -- stepping ---------------------------------------------------------------------------
-    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
-        """Set joint torques (N m, Pinocchio joint order), clipped to the URDF effort limits;
-        returns the clipped torques.
+    def set_servo(self, kp: float | np.ndarray, kd: float | np.ndarray) -> None:
+        """PD gains of the actuators (N m/rad, N m s/rad; scalars or per actuator, Pinocchio
+        joint order): from now on ``ctrl`` is the servo command ``τ_ff + kp q_ref + kd q̇_ref``
+        (module docstring); zero gains make the actuators torque motors again.
         """
-        tau = clip_symmetric(tau, self.effort_limit)
+        bias = self.model.actuator_biasprm[: len(self.joint_names)]
+        bias[:, 1] = -np.asarray(kp, dtype=float)
+        bias[:, 2] = -np.asarray(kd, dtype=float)
+
+    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
+        """Set the actuator commands ``ctrl`` (N m, Pinocchio joint order): the joint torques of
+        torque motors, or a servo's command (:meth:`set_servo`); the actuators bound their force
+        by the URDF effort limits. Returns ``tau`` clipped to those limits (the torques that act,
+        for torque motors).
+        """
         self.data.ctrl[:] = tau
-        return tau
+        return clip_symmetric(tau, self.effort_limit)
 
     def brake(self, tau: np.ndarray) -> np.ndarray:
-        """Safety stop after a fall: joint torques ``tau`` (N m, Pinocchio order) clipped to the
-        effort limits, as :meth:`apply_torques` (drives with dynamics of their own override it).
+        """Safety stop after a fall: the servo gains off (:meth:`set_servo`) and joint torques
+        ``tau`` (N m, Pinocchio order) within the effort limits, as :meth:`apply_torques` (drives
+        with dynamics of their own override it).
         """
+        self.set_servo(0.0, 0.0)
         return self.apply_torques(tau)
 
     def push(self, force: np.ndarray, body: str = "base_link") -> None:
@@ -457,8 +471,9 @@ class Scene:
         contact equilibrium (no sinking into the soft contacts).
         """
         for _ in range(int(round(duration / self.model.opt.timestep / every))):
-            control()
-            mujoco.mj_step(self.model, self.data, nstep=every)
+            self.control_step(control, remember=False)
+            if every > 1:
+                mujoco.mj_step(self.model, self.data, nstep=every - 1)
         self.reset_objects()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -473,6 +488,18 @@ class Scene:
         if remember:
             self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
         mujoco.mj_step(self.model, self.data)
+
+    def control_step(self, update: Callable[[], object], remember: bool = True) -> None:
+        """One physics step whose controls ``update()`` sets at the step's own state: MuJoCo's
+        ``mj_step1`` (kinematics, contacts, bias forces of the current state), ``update``, then
+        ``mj_step2`` (actuation, constraint forces, integration): a controller reading MuJoCo's
+        kinematics sees the current state without recomputing it. ``remember``: as :meth:`step`.
+        """
+        if remember:
+            self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
+        mujoco.mj_step1(self.model, self.data)
+        update()
+        mujoco.mj_step2(self.model, self.data)
 
     def frame(self) -> Frame:
         """Consistent snapshot of the state before the last step and the physics computed at it."""
@@ -507,8 +534,11 @@ class Scene:
     def contacts(self) -> Contacts:
         """Sum the simulator's contact forces (mj_contactForce) per robot group and object.
 
-        One membership table (:meth:`_contact_sums`) maps each contact's (robot group, other geom)
-        pair to the sums it enters, so all sums are one matrix product.
+        A table over geom pairs (:meth:`_contact_sums`) gives each contact the sign that makes
+        its force the one on the robot and the sums it enters; one matrix product then sums
+        [force, moment about the world origin, point, 1] of every contact into every sum, which
+        also gives the contact counts and mean points (few numpy calls: this runs at the output
+        rate of every run).
         """
         m, d = self.model, self.data
         n = d.ncon
@@ -516,24 +546,34 @@ class Scene:
         local = np.zeros((n, 6))
         for i in range(n):
             mujoco.mj_contactForce(m, d, i, local[i])
-        forces = (local[:, None, :3] @ con.frame[:n].reshape(n, 3, 3))[:, 0]  # world force on geom2
-        geoms = con.geom[:n]
-        group = self.geom_group[geoms]
-        # force on the robot side of each contact (robot geom as geom2: as computed; else negated)
-        robot_is_2 = group[:, 1] >= 0
-        on_robot = forces * np.where(robot_is_2, 1.0, -1.0)[:, None]
-        robot_group = np.where(robot_is_2, group[:, 1], group[:, 0])
-        other = np.where(robot_is_2, geoms[:, 0], geoms[:, 1])
-        membership = self._membership[robot_group + 1, self._geom_sum_class[other]]  # (n, K)
-        sums = membership.T @ np.hstack([on_robot, _cross(con.pos[:n], on_robot)])  # (K, 6)
-        foot_force = sums[:2, :3]  # moments about the world origin -> about the sensor sites
-        foot_wrench = np.hstack([foot_force,
-                                 sums[:2, 3:] - _cross(d.site_xpos[self.sensor_site], foot_force)])
-        floor_force, floor_moment = sums[2, :3], sums[2, 3:]
+        pair = con.geom[:n] @ self._pair_stride
+        pos = con.pos[:n]
+        # world force on geom2 (rows of the contact frame: normal, tangents), then on the robot
+        force = np.einsum("ni,nij->nj", local[:, :3], con.frame[:n].reshape(n, 3, 3))
+        force *= self._pair_sign[pair, None]
+        terms = np.empty((n, 10))
+        terms[:, :3] = force
+        terms[:, 3:6] = np.einsum("ijk,nj,nk->ni", _LEVI_CIVITA, pos, force)
+        terms[:, 6:9] = pos
+        terms[:, 9] = 1.0
+        membership = self._pair_sums[pair]  # (n, K)
+        sums = membership.T @ terms  # (K, 10): force, moment about the origin, Σ points, count
+        # moments about the sensor sites (feet) and the mean contact points (hands on objects)
+        hands = sums[self._hand_object_rows]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            points = np.vstack([d.site_xpos[self.sensor_site], hands[:, 6:9] / hands[:, 9:]])
+        about = np.vstack([sums[:2], hands])
+        moments = about[:, 3:6] - np.einsum("ijk,nj,nk->ni", _LEVI_CIVITA, points, about[:, :3])
+        foot_wrench = np.hstack([sums[:2, :3], moments[:2]])
+        floor_force, floor_moment = sums[2, :3], sums[2, 3:6]
         cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2]
                if floor_force[2] > 1e-6 else np.full(2, np.nan))
-        object_force = {name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)}
-        on_sole = membership[:, :2] > 0  # (n, 2): contact of the left/right sole with the floor
+        if self.objects:
+            hand_object = np.hstack([hands[:, :3], moments[2:], points[2:]])
+            hand_object[hands[:, 9] == 0, 3:6] = 0.0  # untouched: no force, no point
+        else:
+            hand_object = np.zeros((2, 9))
+            hand_object[:, 6:] = np.nan
         return Contacts(
             foot_wrench=foot_wrench,
             floor_force=floor_force,
@@ -542,10 +582,10 @@ class Scene:
             sensor_wrench=self.sensor_wrench(foot_wrench),
             chair_force=sums[3, :3],
             hand_force=sums[4:6, :3],
-            object_force=object_force,
-            hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot),
-            foot_points=on_sole.sum(axis=0),
-            foot_slip=self._sole_slip(con.pos[:n], on_sole),
+            object_force={name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)},
+            hand_object=hand_object,
+            foot_points=sums[:2, 9].astype(int),
+            foot_slip=self._sole_slip(pos, membership[:, :2] > 0),
         )
 
     def _sole_slip(self, pos: np.ndarray, on_sole: np.ndarray) -> np.ndarray:
@@ -560,60 +600,46 @@ class Scene:
             mujoco.mj_objectVelocity(
                 self.model, self.data, mujoco.mjtObj.mjOBJ_GEOM, geom, twist, 0
             )
-            points = pos[on_sole[:, k]]
-            velocity = twist[3:] + _cross(
-                np.broadcast_to(twist[:3], points.shape), points - self.data.geom_xpos[geom]
-            )
-            slip[k] = np.hypot(velocity[:, 0], velocity[:, 1]).max()
+            arm = pos[on_sole[:, k]] - self.data.geom_xpos[geom]
+            vx = twist[3] + twist[1] * arm[:, 2] - twist[2] * arm[:, 1]
+            vy = twist[4] + twist[2] * arm[:, 0] - twist[0] * arm[:, 2]
+            slip[k] = np.sqrt(vx * vx + vy * vy).max()
         return slip
 
-    def _hand_object_wrenches(self, robot_group, other, pos, on_robot) -> np.ndarray:
-        """(2, 9) per hand: the objects' contact force on it, its moment about the mean contact
-        point, and that point (NaN without contact): the ``hand_*`` external wrenches.
-        """
-        out = np.zeros((2, 9))
-        out[:, 6:] = np.nan
-        cls = self._geom_sum_class[other]
-        on_object = (cls >= 2) & (cls < 2 + len(self.object_geom))
-        for k in range(2 if self.objects else 0):
-            touch = on_object & (robot_group == 3 + k)
-            if touch.any():
-                point = pos[touch].mean(axis=0)
-                out[k] = np.concatenate(
-                    [
-                        on_robot[touch].sum(axis=0),
-                        _cross(pos[touch] - point, on_robot[touch]).sum(axis=0),
-                        point,
-                    ]
-                )
-        return out
-
     def _contact_sums(self) -> None:
-        """Membership table of :meth:`contacts`: ``_membership[robot group + 1, class]`` (K,) is 1
-        for each sum a contact enters, with the class of the other geom from
-        ``_geom_sum_class`` (0 floor, 1 chair, 2 + j object j, 2 + len(objects) anything else).
-        Sums (rows of K): 0/1 left/right sole on the floor, 2 any robot geom on the floor, 3 on
-        the chair, 4/5 left/right hand on anything, 6 + j on object j.
+        """Tables of :meth:`contacts`, indexed by the geom pair ``geom1 * ngeom + geom2``:
+        ``_pair_sign`` (+1: the robot geom is geom2, −1: geom1, 0: no robot geom) and
+        ``_pair_sums`` (K,): 1 for each sum the contact enters. Sums (rows of K): 0/1 left/right
+        sole on the floor, 2 any robot geom on the floor, 3 on the chair, 4/5 left/right hand on
+        anything, 6 + j on object j, 6 + J + k hand k on any object (J objects).
         """
-        n_obj = len(self.object_geom)
-        classes = 3 + n_obj
-        self._geom_sum_class = np.full(self.model.ngeom, classes - 1)
-        self._geom_sum_class[self.floor_geom] = 0
-        if self.chair_geom >= 0:
-            self._geom_sum_class[self.chair_geom] = 1
-        for j, geom in enumerate(self.object_geom.values()):
-            self._geom_sum_class[geom] = 2 + j
-        table = np.zeros((1 + len(ROBOT_GROUPS), classes, 6 + n_obj))  # row 0: no robot geom
-        for g in range(len(ROBOT_GROUPS)):
-            row = table[g + 1]
-            if g < 2:
-                row[0, g] = 1.0
-            row[0, 2] = row[1, 3] = 1.0
-            if g >= 3:
-                row[:, 4 + g - 3] = 1.0
-            for j in range(n_obj):
-                row[2 + j, 6 + j] = 1.0
-        self._membership = table
+        ngeom, n_obj = self.model.ngeom, len(self.object_geom)
+        objects = list(self.object_geom.values())
+        self._pair_stride = np.array([ngeom, 1])
+        self._pair_sign = np.zeros(ngeom * ngeom)
+        self._pair_sums = np.zeros((ngeom * ngeom, 6 + n_obj + (2 if n_obj else 0)))
+        self._hand_object_rows = [6 + n_obj, 7 + n_obj] if n_obj else []
+        for g1 in range(ngeom):
+            for g2 in range(ngeom):
+                group1, group2 = self.geom_group[g1], self.geom_group[g2]
+                if (group1 >= 0) == (group2 >= 0):  # robot-robot, or no robot geom
+                    continue
+                robot, other = (g2, g1) if group2 >= 0 else (g1, g2)
+                row = self._pair_sums[g1 * ngeom + g2]
+                self._pair_sign[g1 * ngeom + g2] = 1.0 if group2 >= 0 else -1.0
+                group = self.geom_group[robot]
+                if other == self.floor_geom:
+                    row[2] = 1.0
+                    if group < 2:
+                        row[group] = 1.0
+                if other == self.chair_geom:
+                    row[3] = 1.0
+                if group >= 3:
+                    row[4 + group - 3] = 1.0
+                if other in objects:
+                    row[6 + objects.index(other)] = 1.0
+                    if group >= 3:
+                        row[6 + n_obj + group - 3] = 1.0
 
     def sensor_wrench(self, foot_wrench: np.ndarray) -> np.ndarray:
         """(2, 6) foot F/T readings [force, torque] (N, N m) in the sensor site frames (= the PI

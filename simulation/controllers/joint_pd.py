@@ -2,16 +2,22 @@
 
     τ = clip( τ_g(q) + K_p (q_ref − q) + K_d (q̇_ref − q̇),  −τ_max, τ_max )
 
+Rates: the PD is a joint servo inside the MuJoCo actuators (``Scene.set_servo``), evaluated at
+every physics step in C; every ``control_period`` (:data:`CONTROL_PERIOD`, 500 Hz) the controller
+sets the servo commands ``τ_g + K_p q_ref + K_d q̇_ref`` (feed-forward and set-points, held in
+between), i.e. a position-controlled robot's servo loop under a 500 Hz set-point stream.
+
 τ_g, the gravity compensation, is contact-consistent when support frames are given: with the
-static equation g(q) = Sᵀ τ + Σ_k J_kᵀ f_k (g: generalized gravity, −m J_comᵀ g_world, equal to
-Pinocchio's ``computeGeneralizedGravity`` and one kinematic pass cheaper together with the
-Jacobians; J_k: frame Jacobians, LOCAL_WORLD_ALIGNED), the contact wrenches
-f are the weighted minimum-norm solution of the 6 base rows g_b = J_bᵀ f (moments weighted by
-``MOMENT_ARM``² against forces), and τ_g = g_j − J_jᵀ f. Without supports τ_g = g_j (the
-free-floating joint rows: right for limbs in the air, wrong for stance legs). With
-``gravity="mujoco"`` g comes from MuJoCo's ``qfrc_bias`` (gravity + Coriolis, at the state before
-the last step). τ_max: the URDF effort limits (``Scene.effort_limit``). Units: rad, rad/s, N m;
-gains in N m/rad and N m s/rad; joint order ``Scene.joint_names``.
+static equation g(q) = Sᵀ τ + Σ_k J_kᵀ f_k (g: generalized gravity, −m J_comᵀ g_world; J_k: the
+supports' Jacobians in world axes, 6 rows per flat foot at its frame origin, 3 per point
+contact), the contact wrenches f are the weighted minimum-norm solution of the 6 base rows
+g_b = J_bᵀ f (moments weighted by ``MOMENT_ARM``² against forces), and τ_g = g_j − J_jᵀ f.
+Without supports τ_g = g_j (the free-floating joint rows: right for limbs in the air, wrong for
+stance legs). Everything is evaluated on MuJoCo's data at the scene's current state (its CoM
+and point Jacobians in MuJoCo's velocity coordinates: the base rows differ from Pinocchio's by an
+invertible map, which leaves f and τ_g unchanged; tests compare with Pinocchio). τ_max: the URDF
+effort limits (``Scene.effort_limit``), enforced by the actuators. Units: rad, rad/s, N m; gains
+in N m/rad and N m s/rad; joint order ``Scene.joint_names``.
 """
 
 from __future__ import annotations
@@ -19,14 +25,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+import mujoco
 import numpy as np
-import pinocchio as pin
 from scipy.linalg import lapack
 
-from simulation.scene import Scene, clip_symmetric
+from simulation.scene import Scene
 
 #: length (m) that weighs contact moments against forces in the support distribution
 MOMENT_ARM = 0.05
+#: period of the set-point and feed-forward updates [s] (500 Hz; the servo runs every step)
+CONTROL_PERIOD = 0.002
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
 
 @dataclass(frozen=True)
@@ -43,60 +52,116 @@ class Support:
 
 @dataclass
 class JointPD:
-    """PD + gravity compensation. ``kp``/``kd``: scalars or per-joint arrays;
-    ``gravity``: ``"pinocchio"`` (exact at the current state) or ``"mujoco"`` (qfrc_bias).
+    """PD + gravity compensation. ``kp``/``kd``: scalars or per-joint arrays (the servo gains
+    of the scene's actuators, set here); ``supports``: the contacts of the gravity distribution
+    (may be changed between updates); ``control_period`` [s].
+
+    An update (:meth:`control`, or :meth:`apply` with precomputed :meth:`servo_targets`) reads
+    MuJoCo's kinematics of the current state: call it inside ``Scene.control_step`` (between
+    ``mj_step1`` and ``mj_step2``) or after ``Scene.set_state``; after a plain ``mj_step`` they
+    are one step old.
     """
 
     scene: Scene
     kp: float | np.ndarray = 1000.0
     kd: float | np.ndarray = 20.0
-    gravity: str = "pinocchio"
     supports: tuple[Support, ...] = ()
-    mass: float = field(init=False)
+    control_period: float = CONTROL_PERIOD
+    _weight: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if self.gravity not in ("pinocchio", "mujoco"):
-            raise ValueError(f"gravity must be 'pinocchio' or 'mujoco', not {self.gravity!r}")
-        self.mass = pin.computeTotalMass(self.scene.pin_model)
+        s = self.scene
+        n = len(s.joint_names)
+        self.kp = np.broadcast_to(np.asarray(self.kp, dtype=float), n).copy()
+        self.kd = np.broadcast_to(np.asarray(self.kd, dtype=float), n).copy()
+        s.set_servo(self.kp, self.kd)
+        #: the robot's weight [N, world]
+        self._weight = -s.robot_mass * s.model.opt.gravity
+        #: MuJoCo velocity columns of the robot's joints, Pinocchio order (a slice when in order)
+        contiguous = np.array_equal(s.dof_adr, np.arange(6, 6 + n))
+        self._joints = slice(6, 6 + n) if contiguous else s.dof_adr
+        #: per supports tuple: stacked Jacobians [CoM (3 rows); supports] (rows, MuJoCo nv) and
+        #: the right-hand side [weight; -f] of the joint torques
+        self._buffers: dict[tuple[Support, ...], tuple[np.ndarray, np.ndarray]] = {}
+        self._points: dict[Support, tuple[int, np.ndarray]] = {}
+        self._point = np.empty(3), np.empty(9)  # mj_local2Global's outputs
 
-    def gravity_torque(self, q: np.ndarray) -> np.ndarray:
-        """Joint torques (N m) that balance gravity at Pinocchio configuration ``q`` on the
-        ``supports`` (see module docstring).
+    def gravity_torque(self) -> np.ndarray:
+        """Joint torques (N m) that balance gravity at MuJoCo's current kinematics on the
+        ``supports`` (module docstring): τ_g = [J_com; J_k]_jᵀ [−m g; −f].
         """
         s = self.scene
-        if self.gravity == "mujoco":
-            g = np.empty(s.pin_model.nv)
-            g[:6] = s.data.qfrc_bias[:6]
-            g[:3] = pin.Quaternion(q[3:7]).matrix().T @ g[:3]  # world -> base axes (Pinocchio)
-            g[6:] = s.data.qfrc_bias[s.dof_adr]
-        else:  # this pass also fills the joint Jacobians support_jacobian needs
-            jcom = pin.jacobianCenterOfMass(s.pin_model, s.pin_data, q)
-            g = -self.mass * jcom.T @ s.pin_model.gravity.linear
-        if not self.supports:
-            return g[6:]
-        jac = support_jacobian(s, q, self.supports, kinematics_done=self.gravity == "pinocchio")
-        weight = support_weights(self.supports)[:, None]
-        jb = jac[:, :6]
-        weighted = weight * jb
-        # Jbᵀ W Jb is symmetric positive definite: LAPACK's Cholesky solver, called directly
-        # (np.linalg.solve's wrapper costs ~6x more on a 6 x 6 system)
-        f = weighted @ lapack.dposv(jb.T @ weighted, g[:6])[1]
-        return g[6:] - jac[:, 6:].T @ f
+        m, d = s.model, s.data
+        jac, rhs = self._stacked(self.supports)
+        mujoco.mj_jacSubtreeCom(m, d, jac[:3], s.root_body)
+        if self.supports:
+            self._support_jacobian(jac[3:])
+            jb = jac[3:, :6]
+            weighted = support_weights(self.supports)[:, None] * jb
+            # Jbᵀ W Jb is symmetric positive definite: LAPACK's Cholesky solver, called directly
+            # (np.linalg.solve's wrapper costs ~6x more on a 6 x 6 system)
+            g_base = jac[:3, :6].T @ self._weight
+            np.negative(weighted @ lapack.dposv(jb.T @ weighted, g_base)[1], out=rhs[3:])
+        return jac[:, self._joints].T @ rhs
 
-    def torque(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
-        """Torques (N m) for joint targets ``q_ref`` (rad) and ``qd_ref`` (rad/s) at the scene's
-        current state, clipped to the effort limits (not yet applied).
+    def _stacked(self, supports: tuple[Support, ...]) -> tuple[np.ndarray, np.ndarray]:
+        if supports not in self._buffers:
+            rows = 3 + len(support_weights(supports)) if supports else 3
+            rhs = np.zeros(rows)
+            rhs[:3] = self._weight
+            self._buffers[supports] = np.zeros((rows, self.scene.model.nv)), rhs
+        return self._buffers[supports]
+
+    def support_jacobian(self) -> np.ndarray:
+        """Stacked Jacobians (rows, MuJoCo nv) of the ``supports`` at MuJoCo's current
+        kinematics, world axes: 3 linear and 3 angular rows at a wrench support's frame origin,
+        3 linear rows at a point support.
         """
-        q, v = self.scene.robot_state()
-        qd_ref = np.zeros_like(q_ref) if qd_ref is None else qd_ref
-        tau = self.gravity_torque(q) + self.kp * (q_ref - q[7:]) + self.kd * (qd_ref - v[6:])
-        return clip_symmetric(tau, self.scene.effort_limit)
+        out = np.empty((len(support_weights(self.supports)), self.scene.model.nv))
+        self._support_jacobian(out)
+        return out
 
-    def control(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
-        """Compute and apply the torques (already within the limits); returns them (N m)."""
-        tau = self.torque(q_ref, qd_ref)
-        self.scene.data.ctrl[:] = tau
-        return tau
+    def _support_jacobian(self, out: np.ndarray) -> None:
+        m, d = self.scene.model, self.scene.data
+        point, rot = self._point
+        row = 0
+        for sup in self.supports:
+            body, local = self._support_point(sup)
+            mujoco.mj_local2Global(d, point, rot, local, _IDENTITY, body, 0)
+            mujoco.mj_jac(m, d, out[row:row + 3], out[row + 3:row + 6] if sup.wrench else None,
+                          point, body)
+            row += 6 if sup.wrench else 3
+
+    def _support_point(self, support: Support) -> tuple[int, np.ndarray]:
+        """MuJoCo body of a support's frame and the contact point in that body's frame (m): the
+        frame origin (wrench) or its ``offset`` (point). The bodies' frames are the URDF link
+        frames, Pinocchio's joint frames.
+        """
+        if support not in self._points:
+            s = self.scene
+            frame = s.pin_model.frames[support.frame]
+            body = (s.root_body if frame.parentJoint == 1
+                    else s.model.joint(s.pin_model.names[frame.parentJoint]).bodyid[0])
+            local = frame.placement.act(np.asarray(support.offset, dtype=float))
+            self._points[support] = int(body), local
+        return self._points[support]
+
+    def servo_targets(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> np.ndarray:
+        """``K_p q_ref + K_d q̇_ref`` (N m) for joint targets ``q_ref`` (rad) and ``qd_ref``
+        (rad/s, default 0), one (n,) or a whole (N, n) reference at once.
+        """
+        targets = self.kp * q_ref
+        return targets if qd_ref is None else targets + self.kd * qd_ref
+
+    def apply(self, targets: np.ndarray) -> None:
+        """Set the servo commands ``τ_g + targets`` (:meth:`servo_targets`); the actuators apply
+        the PD at every physics step until the next update.
+        """
+        np.add(self.gravity_torque(), targets, out=self.scene.data.ctrl)
+
+    def control(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
+        """:meth:`apply` the servo targets of ``q_ref`` (rad), ``qd_ref`` (rad/s, default 0)."""
+        self.apply(self.servo_targets(q_ref, qd_ref))
 
 
 @lru_cache(maxsize=64)
@@ -104,25 +169,3 @@ def support_weights(supports: tuple[Support, ...]) -> np.ndarray:
     """Inverse weights of the minimum-norm distribution: 1 for forces, MOMENT_ARM² for moments."""
     return np.concatenate([[1.0] * 3 + [MOMENT_ARM**2] * 3 if sup.wrench else [1.0] * 3
                            for sup in supports])
-
-
-def support_jacobian(scene: Scene, q: np.ndarray, supports: tuple[Support, ...],
-                     kinematics_done: bool = False) -> np.ndarray:
-    """Stacked frame Jacobians (LOCAL_WORLD_ALIGNED; 6 rows per wrench support, 3 per point).
-    ``kinematics_done``: the joint Jacobians of ``scene.pin_data`` are already those at ``q``.
-    """
-    model, data = scene.pin_model, scene.pin_data
-    if not kinematics_done:
-        pin.computeJointJacobians(model, data, q)
-    out = np.empty((len(support_weights(supports)), model.nv))
-    row = 0
-    for sup in supports:  # getFrameJacobian also sets data.oMf of its frame (not all frames)
-        jac = pin.getFrameJacobian(model, data, sup.frame, pin.LOCAL_WORLD_ALIGNED)
-        if sup.wrench:
-            out[row:row + 6] = jac
-            row += 6
-        else:  # velocity of the point: v_o + ω × r, r = R offset
-            arm = data.oMf[sup.frame].rotation @ np.asarray(sup.offset)
-            out[row:row + 3] = jac[:3] - pin.skew(arm) @ jac[3:]
-            row += 3
-    return out

@@ -116,6 +116,7 @@ class SeriesElasticScene(Scene):
         clipped torque. The motors no longer obey eq. 2 then (the controller is off): without it
         the braked rotors' inertia and damping put up to 6x the limits on the springs in a fall.
         """
+        self.set_servo(0.0, 0.0)
         tau = np.clip(tau, -self.effort_limit, self.effort_limit)
         d, E = self.data, self.elastic_index
         link_q, link_v = d.qpos[self.qpos_adr[E]], d.qvel[self.dof_adr[E]]
@@ -179,8 +180,17 @@ class SeriesElasticController:
         #: holding torques (elastic: spring, rigid: link; N m) and U_g at the equilibrium
         self._reference = (self.q_d[7:].copy(), self.theta_d.copy(), self.g_d.copy(), self.U_d)
         self._state: tuple[np.ndarray, ...] | None = None
-        #: [s]: a joint-level motor controller, run at 1 kHz (every step at the 1 ms physics step)
-        self.control_period = 0.001
+        # eq. 5's motor PD (K_m1, K_m2) and the rigid joints' PD run in the actuators at every
+        # physics step (Scene.set_servo); the commands add u_gc, g_d and the set-points, and
+        # the link-velocity term −K_j2 q̇, updated every control period
+        elastic = np.zeros(model.nv - 6, dtype=bool)
+        elastic[self.E] = True
+        scene.set_servo(np.where(elastic, g.k_m1, g.kp), np.where(elastic, g.k_m2, g.kd))
+        self._command = np.where(elastic, g.k_m1, g.kp) * self.q_d[7:]
+        self._command[self.E] += self.u_gc
+        self._command[self.R] += self.g_d[self.R]
+        #: [s]: update period of the link-velocity feedback −K_j2 q̇ (500 Hz)
+        self.control_period = 0.002
 
     def initialize(self) -> None:
         """Put the scene at q_d with the motors at θ_d (the closed loop's equilibrium)."""
@@ -219,18 +229,15 @@ class SeriesElasticController:
 
     # -- control ----------------------------------------------------------------------------
     def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Actuator commands (n,) [N m], Pinocchio joint order: motor torques u (eq. 5) on the
-        elastic joints, link torques on the rigid ones. Keeps the state for :meth:`logged`.
+        """Servo commands (n,) [N m], Pinocchio joint order (``Scene.set_servo``): on the
+        elastic joints ``K_m1 q_d − K_j2 q̇ + u_gc``, which the motor servo turns into eq. 5's
+        ``u = K_m1 (q_d − θ) − K_m2 θ̇ − K_j2 q̇ + u_gc``; on the rigid ones ``K_p q_d + g_d``
+        (link PD ``K_p (q_d − q) − K_d q̇ + g_d``). Keeps the state for :meth:`logged`.
         """
-        g, E, R = self.gains, self.E, self.R
-        theta, dtheta = self.scene.motor_state()
-        q_j, dq = q[7:], v[6:]
-        q_dj = self.q_d[7:]
-        tau = np.empty(len(q_j))
-        tau[E] = g.k_m1 * (q_dj[E] - theta) - g.k_m2 * dtheta - g.k_j2 * dq[E] + self.u_gc  # eq. 5
-        tau[R] = g.kp * (q_dj[R] - q_j[R]) - g.kd * dq[R] + self.g_d[R]
-        self._state = (q, v, theta, dtheta)
-        return tau
+        command = self._command.copy()
+        command[self.E] -= self.gains.k_j2 * v[6:][self.E]
+        self._state = (q, v, *self.scene.motor_state())
+        return command
 
     def lyapunov_energy(self, q, v, theta, dtheta) -> tuple[float, float]:
         """V_T of eq. 10 [J] (see module docstring) at link state (q, v) and motor state (θ, θ̇),

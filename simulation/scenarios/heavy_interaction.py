@@ -6,9 +6,11 @@ does not know the payload or the table, it sees only the compliance forces its h
 Loading starts at ``load_start`` and reaches its full value ``LOAD_RAMP`` s later:
 
 - ``lift``: a free box of ``payload_mass`` [kg] between both hands is held still until
-  ``load_start``, when each hand grasps it (a MuJoCo ``connect`` equality between the hand link
-  origin and the box, :class:`GraspScene`) and handed over: an upward support force on the box
-  fades from its weight to zero over ``LOAD_RAMP`` s (as a person passing a box, paper Exp. 1).
+  ``load_start`` (an upward support force equal to its weight at its CoM, MuJoCo's gravity
+  compensation of the body, and nothing else acting on it), when each hand grasps it (a MuJoCo
+  ``connect`` equality between the hand link origin and the box, :class:`GraspScene`) and handed
+  over: the support fades from the weight to zero over ``LOAD_RAMP`` s, set at the control
+  updates (as a person passing a box, paper Exp. 1).
   The hands hold their set-points compliantly and the CoM shifts back (eq. 15).
 - ``push``: a table (a box welded to the world) stands just in front of the hands; from
   ``load_start`` the hand set-points move into it over ``LOAD_RAMP`` s so that each hand presses
@@ -78,13 +80,15 @@ class GraspScene(Scene):
     the ``payload`` box; :meth:`grasp` anchors them where the hands are and activates them.
 
     The box's CoM lies on the line through both grasp points (no gravity moment about it) and the
-    box does not collide (it is carried by the two grasps only).
+    box does not collide (it is carried by the two grasps only). :meth:`support` sets the share
+    of its weight a helper carries (1 at first: the box floats at rest).
     """
 
     def _build_spec(self) -> mujoco.MjSpec:
         spec = super()._build_spec()
         box = spec.geom("payload")
         box.contype, box.conaffinity = 2, 2  # no common bit with the robot and the floor (1)
+        spec.body("payload").gravcomp = 1.0
         for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
             spec.add_equality(name=f"grasp_{side}", type=mujoco.mjtEq.mjEQ_CONNECT, name1=link,
                               name2="payload", objtype=mujoco.mjtObj.mjOBJ_BODY, active=False)
@@ -101,6 +105,14 @@ class GraspScene(Scene):
             # ... stays where it is on the box
             m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)
             d.eq_active[eq] = 1
+
+    def support(self, share: float) -> None:
+        """An upward force of ``share`` times the payload's weight at its CoM (MuJoCo's
+        ``gravcomp`` of the box body), until changed.
+        """
+        if not hasattr(self, "_payload_body"):  # name lookups cost ~20 us: once
+            self._payload_body = self.model.body("payload").id
+        self.model.body_gravcomp[self._payload_body] = share
 
     def grasp_forces(self) -> dict[str, float]:
         """Force (N, world) the payload applies to each hand through the grasp, as ground-truth
@@ -212,31 +224,17 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
     settle_standing(scene, ctrl)
     start = ctrl.hand_targets.copy()
     gravity = -scene.model.opt.gravity[2]
-    #: hooks before each physics step / each control update (simulate's on_step, on_control)
-    step_hook: Callable[[float], None] | None = None
-    control_hook: Callable[[float], None] | None = None
     if lift:
-        # the payload is held still until load_start, then grasped and released
-        adr = scene.model.joint("payload_free").qposadr[0]
-        dof = scene.model.joint("payload_free").dofadr[0]
-        rest = scene.data.qpos[adr:adr + 7].copy()
-        box = scene.model.body("payload").id
-        weight = load * gravity
-        state = {"grasped": False, "support": None}
+        grasped = {"done": False}
 
-        def on_step(t: float) -> None:
+        def on_control(t: float) -> None:
             if t < load_start:
-                scene.data.qpos[adr:adr + 7] = rest
-                scene.data.qvel[dof:dof + 6] = 0.0
                 return
-            if not state["grasped"]:
+            if not grasped["done"]:
                 scene.grasp()
-                state["grasped"] = True
+                grasped["done"] = True
             # handed over: a helper's upward support fades out over LOAD_RAMP s
-            support = weight * max(0.0, 1.0 - (t - load_start) / LOAD_RAMP)
-            if support != state["support"]:
-                scene.data.xfrc_applied[box, 2] = state["support"] = support
-        step_hook = on_step
+            scene.support(max(0.0, 1.0 - (t - load_start) / LOAD_RAMP))
     else:
         scene.robot_yaml_extra = hand_contacts_section(scene)
         push = np.array([TABLE_GAP + load / ctrl.gains.hand_stiffness, 0.0, 0.0])
@@ -247,9 +245,8 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
             if share != ramped["share"]:  # set-points move only during the ramp
                 ctrl.set_hand_targets(start + share * push)
                 ramped["share"] = share
-        control_hook = on_control
     recorder = RunRecorder(scene)
-    outcome = simulate(scene, ctrl, duration, recorder, on_step=step_hook, on_control=control_hook,
+    outcome = simulate(scene, ctrl, duration, recorder, on_control=on_control,
                        probe=scene.grasp_forces if lift else None)
     success = outcome.success
     if lift and success:

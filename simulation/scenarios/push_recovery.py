@@ -170,25 +170,25 @@ def control_steps(scene: Scene, controller) -> int:
 
 def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | None = None,
              record_every: int | None = None, force: Callable[[float], np.ndarray] | None = None,
-             push_body: str = "base_link", on_step: Callable[[float], None] | None = None,
-             probe: Callable[[], dict[str, float]] | None = None,
+             push_body: str = "base_link", probe: Callable[[], dict[str, float]] | None = None,
              on_control: Callable[[float], None] | None = None) -> Outcome:
     """Run the closed loop from the scene's current state for ``duration`` [s] or until a fall.
 
-    Every :func:`control_steps` physics steps, ``controller.torques(q, v)`` gives joint torques
-    from the Pinocchio state, held until the next update (one ``mj_step`` call with ``nstep``
-    for the held steps unless ``on_step`` is given), and the fall criterion is checked after the
-    update's first step. A controller with a ``logged()`` method (name -> float, e.g. its
-    energy, evaluated at every ``record_every``-th physics step, a multiple of the control
-    period) has those values written as ground-truth columns (NaN once the controller is off
-    after a fall) and their maximum and last finite values in the outcome. ``force(t)``:
-    external force [N] on ``push_body``, sampled at the control updates (a pulse must start and
-    end on one: :func:`check_push_timing`); ``on_control(t)``: scenario hook called before each
-    control update (e.g. to move the hand set-points the controller reads); ``on_step(t)``: hook
-    called before each physics step (e.g. to hold a payload still); ``probe()``: scenario values
-    (name -> float) recorded as further ground-truth columns. Every ``record_every``-th physics
-    step is recorded (default: :data:`RECORD_PERIOD`). After a fall the joints are braked and
-    the run goes on for ``FALL_TAIL`` s (or to ``duration``), so that the recorded data show it.
+    Every :func:`control_steps` physics steps, ``controller.torques(q, v)`` gives the actuator
+    commands (joint torques, or servo commands for a controller that set servo gains) from the
+    Pinocchio state at that step (``Scene.control_step``), held until the next update (one
+    ``mj_step`` call with ``nstep`` for the held steps), and the fall criterion is checked after
+    the update's step. A controller with a ``logged()`` method (name -> float, e.g. its energy,
+    evaluated at every ``record_every``-th physics step, a multiple of the control period) has
+    those values written as ground-truth columns (NaN once the controller is off after a fall)
+    and their maximum and last finite values in the outcome. ``force(t)``: external force [N] on
+    ``push_body``, sampled at the control updates (a pulse must start and end on one:
+    :func:`check_push_timing`); ``on_control(t)``: scenario hook called before each control
+    update (e.g. to move the hand set-points the controller reads, or to ramp a load);
+    ``probe()``: scenario values (name -> float) recorded as further ground-truth columns. Every
+    ``record_every``-th physics step is recorded (default: :data:`RECORD_PERIOD`). After a fall
+    the joints are braked and the run goes on for ``FALL_TAIL`` s (or to ``duration``), so that
+    the recorded data show it.
     """
     com_z0 = scene.mujoco_com()[2]
     logged = getattr(controller, "logged", None)
@@ -201,24 +201,26 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
                          f"{every} steps of a control period")
     start = time.perf_counter()
     fallen, end, braked, applied, fall_time = False, steps, None, None, None
+
+    def update() -> None:
+        scene.apply_torques(controller.torques(*scene.robot_state()))
+
     for k in range(0, steps, every):  # k: index of the physics step of a control update
         if k >= end:
             break
         t = scene.data.time
-        if on_step is not None:
-            on_step(t)
         if on_control is not None:
             on_control(t)
-        q, v = scene.robot_state()
-        if fallen:
-            scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
-        else:
-            scene.apply_torques(controller.torques(q, v))
         if force is not None and (pushed := force(t)) is not applied:
             scene.push(pushed, push_body)
             applied = pushed
         record = k % record_every == 0
-        scene.step(remember=record)
+        if fallen:  # before the step: a drive's brake may set its state (SeriesElasticScene)
+            q, v = scene.robot_state()
+            scene.brake(BRAKE_GAINS[0] * (braked - q[7:]) - BRAKE_GAINS[1] * v[6:])
+            scene.step(remember=record)
+        else:
+            scene.control_step(update, remember=record)
         if record:  # a control update too: logged() belongs to its state
             values = logged() if logged is not None else {}
             if fallen:  # the controller is off: its values are undefined
@@ -230,14 +232,9 @@ def simulate(scene: Scene, controller, duration: float, recorder: RunRecorder | 
         if not fallen and has_fallen(scene, com_z0):
             fallen, braked, fall_time = True, scene.robot_state()[0][7:], t
             end = min(steps, k + 1 + int(round(FALL_TAIL / dt)))
-        held = min(every, end - k) - 1  # the period's other steps, torques held
-        if on_step is None:
-            if held > 0:
-                scene.step(held, remember=False)
-        else:
-            for _ in range(held):
-                on_step(scene.data.time)
-                scene.step(remember=False)
+        held = min(every, end - k) - 1  # the period's other steps, commands held
+        if held > 0:
+            scene.step(held, remember=False)
     wall = time.perf_counter() - start
     summary = {}
     for key, series in history.items():

@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import shutil
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Callable
 
@@ -49,6 +50,7 @@ from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, copy_robot_files
 from simulation.failures import report_failure
 from simulation.parallel import Runner, add_run_arguments
+from simulation.scenarios.push_recovery import control_steps
 from simulation.scene import Chair, Scene, SceneOptions
 
 HELP = "sit-to-stand from a chair of decreasing height (P1) or increasing foot distance (P2)"
@@ -295,26 +297,37 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
     controller = JointPD(scene, kp=KP * gains, kd=KD * gains, supports=feet + thighs)
     scene.robot_yaml_extra = chair_contact_section(scene)
     recorder = RunRecorder(scene)
-    every = max(1, round(1.0 / (rate_hz * timestep)))
+    every = max(1, round(1.0 / (rate_hz * timestep)))  # physics steps per recorded frame
+    period = control_steps(scene, controller)  # physics steps per control update
     n_steps = round((SETTLE + plan.duration + HOLD) / timestep)
-    monitor = _Monitor(scene, plan, n_steps, first_motion_step=round(SETTLE / timestep))
-    q_ref, qd_ref = plan.reference(np.arange(n_steps) * timestep - SETTLE)
-    scene.settle(lambda: controller.control(q_ref[0], qd_ref[0]), CONTACT_SETTLE)
-    for step in range(n_steps):
+    updates = np.arange(0, n_steps, period)  # physics step of each control update
+    targets = controller.servo_targets(*plan.reference(updates * timestep - SETTLE))
+    monitor = _Monitor(scene, plan, len(updates),
+                       first_motion_update=int(np.searchsorted(updates * timestep, SETTLE - 1e-9)))
+    scene.settle(partial(controller.apply, targets[0]), CONTACT_SETTLE, period)
+    step = 0
+    while step < n_steps:  # one iteration per control update or recorded frame
         t = step * timestep - SETTLE
-        if t >= plan.t1:
-            controller.supports = feet
-        monitor.taus[step] = controller.control(q_ref[step], qd_ref[step])
-        monitor.steps_done = step + 1
         record = step % every == 0
-        scene.step(remember=record)
-        if not record:
-            continue
-        frame = scene.frame()
-        monitor.update(t, frame)
-        recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated_at(step))
-        if monitor.fallen and t > monitor.fall_time + 0.3:
-            break
+        if step % period == 0:
+            if t >= plan.t1:
+                controller.supports = feet
+            update = step // period
+            scene.control_step(partial(controller.apply, targets[update]), remember=record)
+            monitor.taus[update] = scene.data.actuator_force[:len(scene.joint_names)]
+            monitor.updates_done = update + 1
+        else:
+            scene.step(remember=record)
+        if record:
+            frame = scene.frame()
+            monitor.update(t, frame)
+            recorder.record(frame, phase=_phase(t, plan), saturated=monitor.saturated(frame.tau))
+            if monitor.fallen and t > monitor.fall_time + 0.3:
+                break
+        following = min((step // period + 1) * period, (step // every + 1) * every, n_steps)
+        if following - step > 1:
+            scene.step(following - step - 1, remember=False)
+        step = following
     condition = {"protocol": level.protocol, "chair_height_pct": level.chair_height_pct,
                  "foot_position_pct": level.foot_position_pct, "repetition": repetition,
                  "chair_height": round(chair_height, 5), "ankle_distance": round(ankle_distance, 5),
@@ -353,13 +366,15 @@ def _phase(t: float, plan: SitToStandPlan) -> int:
 class _Monitor:
     """Seat-off, falls, torque saturation and CoP margin during one trial."""
 
-    def __init__(self, scene: Scene, plan: SitToStandPlan, n_steps: int, first_motion_step: int):
+    def __init__(self, scene: Scene, plan: SitToStandPlan, n_updates: int,
+                 first_motion_update: int):
         self.scene, self.plan = scene, plan
-        #: (n_steps, n) joint torques applied at each physics step (N m), filled by the loop up
-        #: to ``steps_done``; the motion starts at ``first_motion_step``
-        self.taus = np.zeros((n_steps, len(scene.joint_names)))
-        self.steps_done = 0
-        self.first_motion_step = first_motion_step
+        #: (n_updates, n) joint torques the actuators applied at the step of each control update
+        #: (N m), filled by the loop up to ``updates_done``; the motion starts at update
+        #: ``first_motion_update``
+        self.taus = np.zeros((n_updates, len(scene.joint_names)))
+        self.updates_done = 0
+        self.first_motion_update = first_motion_update
         self.weight = scene.robot_mass * float(np.linalg.norm(scene.config.gravity))
         self.seat_off_time = None
         self.fall_time = None
@@ -371,15 +386,16 @@ class _Monitor:
         self.stand_z = plan.q_stand[2]
         self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
 
-    def saturated_at(self, step: int) -> int:
-        """Number of joints at their torque limit at physics step ``step``."""
-        return int((np.abs(self.taus[step]) >= (1.0 - 1e-9) * self.scene.effort_limit).sum())
+    def saturated(self, tau: np.ndarray) -> int:
+        """Number of joints whose torque ``tau`` (N m) is at their limit."""
+        return int((np.abs(tau) >= (1.0 - 1e-9) * self.scene.effort_limit).sum())
 
     def torque_usage(self) -> tuple[np.ndarray, np.ndarray, int]:
-        """From the motion start to the last step simulated: per joint max |τ|/τ_max, number of
-        steps at the limit, and the number of steps (vectorised over the stored torques).
+        """From the motion start to the last control update: per joint max |τ|/τ_max, number of
+        updates at the limit, and the number of updates (vectorised over the stored torques).
         """
-        ratio = np.abs(self.taus[self.first_motion_step:self.steps_done]) / self.scene.effort_limit
+        ratio = (np.abs(self.taus[self.first_motion_update:self.updates_done])
+                 / self.scene.effort_limit)
         return ratio.max(axis=0, initial=0.0), (ratio >= 1.0 - 1e-9).sum(axis=0), len(ratio)
 
     def update(self, t: float, frame) -> None:

@@ -51,7 +51,7 @@ def test_joint_maps_and_actuators_follow_names(scene):
     assert scene.joint_names[0] == "leg_left_1_joint" and len(scene.joint_names) == 30
     for k, name in enumerate(scene.joint_names):
         assert m.joint(m.actuator_trnid[k, 0]).name == name
-        assert m.actuator_ctrlrange[k, 1] == pytest.approx(scene.effort_limit[k])
+        assert m.actuator_forcerange[k, 1] == pytest.approx(scene.effort_limit[k])
     knee = scene.joint_names.index("leg_left_4_joint")
     assert scene.effort_limit[knee] == pytest.approx(138.3)
 
@@ -92,6 +92,28 @@ def test_acceleration_map_against_pinocchio_forward_dynamics():
     _, _, a = scene.state_to_pinocchio(scene.data.qpos, scene.data.qvel, scene.data.qacc)
     expected = pin.aba(scene.pin_model, scene.pin_data, q, v, np.concatenate([np.zeros(6), tau]))
     np.testing.assert_allclose(a, expected, atol=1e-6 * np.abs(expected).max())
+
+
+def test_servo_actuators_apply_the_clipped_pd_law():
+    """With servo gains the actuator force is clip(ctrl − kp q − kd q̇, ±effort limit) on each
+    joint (some saturated), and zero gains give plain torque motors again.
+    """
+    scene = Scene(REEMC_ROBOT_YAML)
+    rng = np.random.default_rng(5)
+    q, v = random_state(scene, rng)
+    scene.set_state(q, v)
+    n = len(scene.joint_names)
+    kp, kd, ctrl = rng.uniform(0, 800, n), rng.uniform(0, 20, n), rng.uniform(-60, 60, n)
+    scene.set_servo(kp, kd)
+    scene.apply_torques(ctrl)
+    mujoco.mj_forward(scene.model, scene.data)
+    expected = np.clip(ctrl - kp * q[7:] - kd * v[6:], -scene.effort_limit, scene.effort_limit)
+    assert (np.abs(expected) == scene.effort_limit).any()
+    np.testing.assert_allclose(scene.data.actuator_force, expected, atol=1e-9)
+    scene.set_servo(0.0, 0.0)
+    mujoco.mj_forward(scene.model, scene.data)
+    np.testing.assert_allclose(scene.data.actuator_force,
+                               np.clip(ctrl, -scene.effort_limit, scene.effort_limit))
 
 
 def test_sole_boxes_bottom_face_is_the_robot_yaml_polygon(scene):
@@ -140,8 +162,7 @@ def stand(scene: Scene, seconds: float, recorder: RunRecorder | None = None, eve
     scene.set_state(q0)
     pd = JointPD(scene, supports=tuple(Support(scene.robot.wrench_frames[s]) for s in "lr"))
     for step in range(round(seconds / scene.model.opt.timestep)):
-        pd.control(q0[7:])
-        scene.step()
+        scene.control_step(lambda: pd.control(q0[7:]))
         if recorder is not None and step % every == 0:
             recorder.record(scene.frame(), step=step)
     return scene.frame()

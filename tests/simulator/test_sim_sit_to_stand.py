@@ -13,7 +13,7 @@ from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.csv_reader import read_table
 from simulation.command import SCENARIOS
-from simulation.controllers.joint_pd import JointPD, Support, support_jacobian
+from simulation.controllers.joint_pd import JointPD, Support, support_weights
 from simulation.scenarios import sit_to_stand as sts
 from simulation.scenarios.push_recovery import standing_configuration
 from simulation.scene import Chair, Scene
@@ -50,20 +50,56 @@ def test_gravity_compensation_alone_holds_a_standing_robot(supported, max_speed)
     feet = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr") if supported else ()
     controller = JointPD(scene, kp=0.0, kd=0.0, supports=feet)
     if supported:  # static equilibrium of the base rows: g_b = J_bᵀ f, τ = g_j − J_jᵀ f
-        g = np.concatenate([np.zeros(6), controller.gravity_torque(q0)])
-        jac = support_jacobian(scene, q0, feet)
+        g = np.concatenate([np.zeros(6), controller.gravity_torque()])
+        jac = pinocchio_support_jacobian(scene, q0, feet)
         residual = pin.computeGeneralizedGravity(scene.pin_model, scene.pin_data, q0) - g
         f = np.linalg.lstsq(jac.T, residual, rcond=None)[0]
         np.testing.assert_allclose(jac.T @ f, residual, atol=1e-8)
         assert f[2] + f[8] == pytest.approx(scene.robot_mass * 9.81, rel=1e-9)
     for _ in range(100):
-        controller.control(q0[7:])
-        scene.step()
+        scene.control_step(lambda: controller.control(q0[7:]))
     speed = np.abs(scene.robot_state()[1][6:]).max()
     if supported:
         assert speed < max_speed
     else:
         assert speed > 1.0
+
+
+def pinocchio_support_jacobian(scene, q, supports):
+    """The supports' Jacobians from Pinocchio (LOCAL_WORLD_ALIGNED; a point support's linear
+    rows at its offset): an independent computation of JointPD's MuJoCo ones.
+    """
+    model, data = scene.pin_model, scene.pin_data
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    rows = []
+    for sup in supports:
+        jac = pin.getFrameJacobian(model, data, sup.frame, pin.LOCAL_WORLD_ALIGNED)
+        arm = data.oMf[sup.frame].rotation @ np.asarray(sup.offset)
+        rows.append(jac if sup.wrench else jac[:3] - pin.skew(arm) @ jac[3:])
+    return np.vstack(rows)
+
+
+def test_gravity_torque_from_mujoco_equals_pinocchio_at_a_random_posture():
+    """Feet and a thigh point (the seated supports), tilted base, random joints: the MuJoCo
+    CoM/point Jacobians (MuJoCo's velocity coordinates) give Pinocchio's torques.
+    """
+    scene = Scene(REEMC_ROBOT_YAML, chair=Chair(0.5, -0.1))
+    rng = np.random.default_rng(3)
+    q = standing_configuration(scene.robot)
+    q[7:] += rng.normal(0.0, 0.2, len(q) - 7)
+    q[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0.1, 0.2, 0.3)).coeffs()
+    scene.set_state(q)
+    supports = tuple(Support(scene.robot.wrench_frames[s]) for s in "lr") + (
+        Support(scene.pin_model.getFrameId("leg_left_3_link"), False, tuple(sts.THIGH_CONTACT)),)
+    controller = JointPD(scene, supports=supports)
+    g = pin.computeGeneralizedGravity(scene.pin_model, scene.pin_data, q)
+    jac = pinocchio_support_jacobian(scene, q, supports)
+    weights = support_weights(supports)[:, None]
+    base = jac[:, :6]
+    f = weights * base @ np.linalg.solve(base.T @ (weights * base), g[:6])
+    np.testing.assert_allclose(controller.gravity_torque(), g[6:] - jac[:, 6:].T @ f,
+                               atol=1e-9)
 
 
 @pytest.mark.parametrize("trial, chair_height, ankle_distance",
