@@ -27,8 +27,8 @@ A run folder holds (all CSV ``;``-separated, header row, ``time`` in s from the 
   torque_y;torque_z;point_x;point_y;point_z``, one row per source per frame, every source at every
   frame (zeros outside its window), ``frame`` = ``world``: the force (N) the environment applies ON
   the robot, its torque (N m) about the point of application (m), from the simulator
-  (``Frame.external``: ``xfrc_applied``, contact and constraint forces). Sources that are zero
-  throughout are left out.
+  (``Scene.external_arrays``: ``xfrc_applied``, contact and constraint forces). Sources that are
+  zero throughout are left out.
 - ``condition.yaml``: the controlled variables and outcome given by the scenario; every time in
   it (s) is on the data clock of the CSV files (0 = the first recorded frame, after the robot
   has settled into its contacts, ``Scene.settle``);
@@ -116,6 +116,7 @@ class RunRecorder:
         self.scene = scene
         self.frames: list[Frame] = []
         self.extras: dict[str, list[float]] = {}
+        self._arrays: dict[str, np.ndarray] | None = None
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -123,22 +124,27 @@ class RunRecorder:
     def record(self, frame: Frame, **extra: float) -> None:
         """Append one frame and its scenario ``extra`` columns (floats)."""
         self.frames.append(frame)
+        self._arrays = None
         for key, value in extra.items():
             self.extras.setdefault(key, []).append(float(value))
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Stacked records: time (N,), q/v/a (Pinocchio), tau (N, nj), com (N, 3), and the
-        contact fields of :class:`~simulation.scene.Contacts` stacked along axis 0.
+        """Stacked records: time (N,), q/v/a (Pinocchio), tau (N, nj), com (N, 3), the contact
+        sums of every frame (``Scene.contact_arrays``: the fields of
+        :class:`~simulation.scene.Contacts` stacked along axis 0, all frames at once) and the
+        external wrenches ``external`` (source -> (N, 9), ``Scene.external_arrays``).
         """
-        frames = self.frames
-        q, v, a = self.scene.state_to_pinocchio(np.array([f.qpos for f in frames]),
-                                                np.array([f.qvel for f in frames]),
-                                                np.array([f.qacc for f in frames]))
+        if self._arrays is not None:
+            return self._arrays
+        frames, scene = self.frames, self.scene
+        q, v, a = scene.state_to_pinocchio(np.array([f.qpos for f in frames]),
+                                           np.array([f.qvel for f in frames]),
+                                           np.array([f.qacc for f in frames]))
         out = {"time": np.array([f.time for f in frames]), "q": q, "v": v, "a": a,
                "tau": np.array([f.tau for f in frames]), "com": np.array([f.com for f in frames])}
-        for name in ("foot_wrench", "sensor_wrench", "floor_force", "cop", "chair_force",
-                     "hand_force", "foot_points", "foot_slip"):
-            out[name] = np.array([getattr(f.contacts, name) for f in frames])
+        out.update(scene.contact_arrays([f.raw for f in frames]))
+        out["external"] = scene.external_arrays(frames, out)
+        self._arrays = out
         return out
 
     def write(self, run_dir: str | Path, condition: dict, copy_robot: bool = True) -> Path:
@@ -166,7 +172,7 @@ class RunRecorder:
         if scene.chair is not None:
             _write_csv(run_dir / "chair.csv", ["time", "force_z"], time,
                        rec["chair_force"][:, 2:3])
-        _write_ext_wrench(run_dir / "ext_wrench.csv", time, self.frames)
+        _write_ext_wrench(run_dir / "ext_wrench.csv", time, rec["external"])
         truth_cols, truth = _ground_truth(rec, hands=bool(scene.objects))
         for key, values in self.extras.items():
             truth_cols.append(key)
@@ -178,15 +184,14 @@ class RunRecorder:
         return run_dir
 
 
-def _write_ext_wrench(path: Path, time: np.ndarray, frames: list[Frame]) -> None:
-    """ext_wrench.csv (module docstring) from the frames' external wrenches; nothing when no
-    source is ever non-zero.
+def _write_ext_wrench(path: Path, time: np.ndarray, external: dict[str, np.ndarray]) -> None:
+    """ext_wrench.csv (module docstring) from the external wrenches (source -> (N, 9)); nothing
+    when no source is ever non-zero.
     """
-    sources = [s for s in frames[0].external
-               if any(np.any(f.external[s][:6] != 0) for f in frames)]
+    sources = [s for s, wrench in external.items() if np.any(wrench[:, :6] != 0)]
     if not sources:
         return
-    values = np.array([[f.external[s] for s in sources] for f in frames])  # (N, S, 9)
+    values = np.stack([external[s] for s in sources], axis=1)  # (N, S, 9)
     n, k = values.shape[:2]
     table = pd.DataFrame(values.reshape(n * k, 9), columns=EXT_WRENCH_COLUMNS[3:])
     table.insert(0, "frame", "world")

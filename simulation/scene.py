@@ -21,7 +21,8 @@ and set-points) at its own, slower rate. The effort limit bounds the actuator's 
 Contact bookkeeping: every robot collision geom belongs to a group (``left_foot``, ``right_foot``,
 ``thigh``, ``left_hand``, ``right_hand``) and every environment geom to an object (``floor``,
 ``chair``, the names of :class:`BoxObject`). :meth:`Scene.contacts` sums the simulator's contact
-forces per group and object.
+forces per group and object (``simulation.contact_sums``); a recorded :class:`Frame` keeps the
+step's raw contacts, which a recorder sums for all its frames at once.
 
 Time consistency: :meth:`Scene.step` remembers the state *before* ``mj_step``; after the step,
 ``data.qacc``, the contact forces, ``data.actuator_force`` and ``data.subtree_com`` all belong to
@@ -42,17 +43,13 @@ import pinocchio as pin
 from pi_algorithms.errors import InputError
 from pi_algorithms.geometry import rotation_from_normal
 from pi_algorithms.model import SIDE_NAMES, SIDES, RobotModel
+from simulation import contact_sums
 
 ROBOT_GROUPS = ("left_foot", "right_foot", "thigh", "left_hand", "right_hand")
 #: geom thickness of the sole boxes (m), above the sole plane
 SOLE_THICKNESS = 0.02
 #: multiplies a wxyz quaternion into its conjugate (the inverse rotation)
 _CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
-#: ε_ijk: ``einsum("ijk,nj,nk->ni", _LEVI_CIVITA, a, b)`` is the row-wise cross product a × b
-_LEVI_CIVITA = np.zeros((3, 3, 3))
-_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
-_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
-
 
 @dataclass(frozen=True)
 class Chair:
@@ -132,11 +129,23 @@ class Contacts:
     foot_slip: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], k: int, objects: list[str]) -> "Contacts":
+        """Frame ``k`` of :func:`simulation.contact_sums.contact_arrays` (``objects``: the
+        object names, in the order of its ``object_force``).
+        """
+        fields = {name: arrays[name][k] for name in contact_sums.FIELDS}
+        return cls(**fields, object_force={name: arrays["object_force"][k, j]
+                                           for j, name in enumerate(objects)})
+
+
 @dataclass
 class Frame:
     """A consistent snapshot (see module docstring): time (s), MuJoCo qpos/qvel/qacc, joint torques
-    applied (N m, Pinocchio joint order), CoM (m, world), the contacts and the external wrenches
-    (:meth:`Scene.external_wrenches`).
+    applied (N m, Pinocchio joint order), CoM (m, world), the raw contacts of the step and the
+    external wrenches known at it (``sources``: pushes, grasps; :meth:`Scene.frame`).
+    :attr:`contacts` and :attr:`external` are summed from them on first use (a recorder sums all
+    its frames at once instead, ``RunRecorder.arrays``).
     """
 
     time: float
@@ -145,8 +154,25 @@ class Frame:
     qacc: np.ndarray
     tau: np.ndarray
     com: np.ndarray
-    contacts: Contacts
-    external: dict[str, np.ndarray] = field(default_factory=dict)
+    raw: contact_sums.RawContacts
+    scene: "Scene" = field(repr=False)
+    sources: dict[str, np.ndarray] = field(default_factory=dict)
+    _contacts: Contacts | None = field(default=None, repr=False)
+
+    @property
+    def contacts(self) -> Contacts:
+        """The contact sums of this frame (:meth:`Scene.contacts`)."""
+        if self._contacts is None:
+            arrays = self.scene.contact_arrays([self.raw])
+            self._contacts = Contacts.from_arrays(arrays, 0, list(self.scene.object_geom))
+        return self._contacts
+
+    @property
+    def external(self) -> dict[str, np.ndarray]:
+        """What the environment applies to the robot besides the floor and the chair, per
+        source (:meth:`Scene.external_arrays`), (9,) each.
+        """
+        return {name: wrench[0] for name, wrench in self.scene.external_arrays([self]).items()}
 
 
 def _urdf_for_mujoco(urdf_path: Path) -> str:
@@ -356,7 +382,8 @@ class Scene:
         #: MuJoCo qpos / qvel indices of Pinocchio's q / v (quaternion wxyz -> xyzw)
         self._q_gather = np.concatenate([[0, 1, 2, 4, 5, 6, 3], self.qpos_adr])
         self._v_gather = np.concatenate([np.arange(6), self.dof_adr])
-        self._contact_sums()
+        self.pair_tables = contact_sums.PairTables.build(
+            self.geom_group, self.floor_geom, self.chair_geom, list(self.object_geom.values()))
 
     # -- state maps -------------------------------------------------------------------------
     def pinocchio_to_mujoco(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -504,150 +531,57 @@ class Scene:
     def frame(self) -> Frame:
         """Consistent snapshot of the state before the last step and the physics computed at it."""
         time, qpos, qvel = self._prev
-        contacts = self.contacts()
-        return Frame(time=time, qpos=qpos, qvel=qvel, qacc=self.data.qacc.copy(),
-                     tau=self.data.actuator_force.copy(),
-                     com=self.data.subtree_com[self.root_body].copy(), contacts=contacts,
-                     external=self.external_wrenches(contacts))
+        d = self.data
+        return Frame(time=time, qpos=qpos, qvel=qvel, qacc=d.qacc.copy(),
+                     tau=d.actuator_force.copy(), com=d.subtree_com[self.root_body].copy(),
+                     raw=self.raw_contacts(), scene=self, sources=self.external_sources())
 
-    def external_wrenches(self, contacts: Contacts) -> dict[str, np.ndarray]:
-        """What the environment applies to the robot besides the floor and the chair, per source:
-        (9,) [force (N), torque about the point (N m), point of application (m)], world axes.
-
-        ``push_<body>``: the :meth:`push` force at the body's CoM (where MuJoCo's
-        ``xfrc_applied`` acts; zero outside the pulse); ``hand_left``/``hand_right`` (scenes with
-        objects): the objects' contact forces on each hand about the mean contact point (the hand
-        link origin while it touches nothing).
+    def external_sources(self) -> dict[str, np.ndarray]:
+        """The external wrenches (:meth:`external_arrays`) known at the current step, not from
+        the contacts: ``push_<body>``, the :meth:`push` force at the body's CoM (where MuJoCo's
+        ``xfrc_applied`` acts; zero outside the pulse). Scenes with other sources add theirs.
         """
         d = self.data
-        out = {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
-               for body, bid in self._pushed.items()}
+        return {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
+                for body, bid in self._pushed.items()}
+
+    def external_arrays(self, frames: list[Frame],
+                        arrays: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """What the environment applies to the robot besides the floor and the chair, per
+        source, over ``frames``: (N, 9) [force (N), torque about the point (N m), point of
+        application (m)], world axes. The frames' ``sources`` (:meth:`external_sources`) and, in
+        scenes with objects, ``hand_left``/``hand_right``: the objects' contact forces on each
+        hand about the mean contact point (the hand sphere's centre, the hand link origin, while
+        it touches nothing). ``arrays``: the frames' :meth:`contact_arrays`, if already summed.
+        """
+        out = {name: np.array([f.sources[name] for f in frames]) for name in frames[0].sources}
         if self.objects:
+            if arrays is None:
+                arrays = self.contact_arrays([f.raw for f in frames])
+            wrench = arrays["hand_object"].copy()
+            untouched = np.isnan(wrench[..., 6:])
+            wrench[..., 6:][untouched] = arrays["hand_pos"][untouched]
             for k, side in enumerate(SIDE_NAMES.values()):
-                wrench = contacts.hand_object[k].copy()
-                if np.isnan(wrench[6:]).any():
-                    wrench[6:] = d.geom_xpos[self._hand_geom[k]]
-                out[f"hand_{side}"] = wrench
+                out[f"hand_{side}"] = wrench[:, k]
         return out
 
     # -- contacts ---------------------------------------------------------------------------
+    def raw_contacts(self) -> contact_sums.RawContacts:
+        """The current step's contacts as MuJoCo computed them (``contact_sums.RawContacts``)."""
+        return contact_sums.RawContacts.capture(self.model, self.data, self.pair_tables,
+                                                self.sensor_site, self._sole_geom,
+                                                self._hand_geom)
+
+    def contact_arrays(self, raws: list[contact_sums.RawContacts]) -> dict[str, np.ndarray]:
+        """:func:`simulation.contact_sums.contact_arrays` of this scene's raw contacts."""
+        return contact_sums.contact_arrays(raws, self.pair_tables)
+
     def contacts(self) -> Contacts:
-        """Sum the simulator's contact forces (mj_contactForce) per robot group and object.
-
-        A table over geom pairs (:meth:`_contact_sums`) gives each contact the sign that makes
-        its force the one on the robot and the sums it enters; one matrix product then sums
-        [force, moment about the world origin, point, 1] of every contact into every sum, which
-        also gives the contact counts and mean points (few numpy calls: this runs at the output
-        rate of every run).
+        """The simulator's contact forces (mj_contactForce) summed per robot group and object,
+        at the current step (``simulation.contact_sums``).
         """
-        m, d = self.model, self.data
-        n = d.ncon
-        con = d.contact
-        local = np.zeros((n, 6))
-        for i in range(n):
-            mujoco.mj_contactForce(m, d, i, local[i])
-        pair = con.geom[:n] @ self._pair_stride
-        pos = con.pos[:n]
-        # world force on geom2 (rows of the contact frame: normal, tangents), then on the robot
-        force = np.einsum("ni,nij->nj", local[:, :3], con.frame[:n].reshape(n, 3, 3))
-        force *= self._pair_sign[pair, None]
-        terms = np.empty((n, 10))
-        terms[:, :3] = force
-        terms[:, 3:6] = np.einsum("ijk,nj,nk->ni", _LEVI_CIVITA, pos, force)
-        terms[:, 6:9] = pos
-        terms[:, 9] = 1.0
-        membership = self._pair_sums[pair]  # (n, K)
-        sums = membership.T @ terms  # (K, 10): force, moment about the origin, Σ points, count
-        # moments about the sensor sites (feet) and the mean contact points (hands on objects)
-        hands = sums[self._hand_object_rows]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            points = np.vstack([d.site_xpos[self.sensor_site], hands[:, 6:9] / hands[:, 9:]])
-        about = np.vstack([sums[:2], hands])
-        moments = about[:, 3:6] - np.einsum("ijk,nj,nk->ni", _LEVI_CIVITA, points, about[:, :3])
-        foot_wrench = np.hstack([sums[:2, :3], moments[:2]])
-        floor_force, floor_moment = sums[2, :3], sums[2, 3:6]
-        cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2]
-               if floor_force[2] > 1e-6 else np.full(2, np.nan))
-        if self.objects:
-            hand_object = np.hstack([hands[:, :3], moments[2:], points[2:]])
-            hand_object[hands[:, 9] == 0, 3:6] = 0.0  # untouched: no force, no point
-        else:
-            hand_object = np.zeros((2, 9))
-            hand_object[:, 6:] = np.nan
-        return Contacts(
-            foot_wrench=foot_wrench,
-            floor_force=floor_force,
-            floor_moment=floor_moment,
-            cop=cop,
-            sensor_wrench=self.sensor_wrench(foot_wrench),
-            chair_force=sums[3, :3],
-            hand_force=sums[4:6, :3],
-            object_force={name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)},
-            hand_object=hand_object,
-            foot_points=sums[:2, 9].astype(int),
-            foot_slip=self._sole_slip(pos, membership[:, :2] > 0),
-        )
-
-    def _sole_slip(self, pos: np.ndarray, on_sole: np.ndarray) -> np.ndarray:
-        """(2,) largest horizontal speed (m/s, world) of each sole's floor contact points ``pos``
-        (n, 3) m, ``on_sole`` (n, 2) bool; 0 without contact. The point velocity of the sole box:
-        v_c + omega x (p - c), from ``mj_objectVelocity`` at its centre c.
-        """
-        slip = np.zeros(2)
-        for k in np.flatnonzero(on_sole.any(axis=0)):
-            geom = self._sole_geom[k]
-            twist = np.empty(6)  # [omega, v_c], world axes
-            mujoco.mj_objectVelocity(
-                self.model, self.data, mujoco.mjtObj.mjOBJ_GEOM, geom, twist, 0
-            )
-            arm = pos[on_sole[:, k]] - self.data.geom_xpos[geom]
-            vx = twist[3] + twist[1] * arm[:, 2] - twist[2] * arm[:, 1]
-            vy = twist[4] + twist[2] * arm[:, 0] - twist[0] * arm[:, 2]
-            slip[k] = np.sqrt(vx * vx + vy * vy).max()
-        return slip
-
-    def _contact_sums(self) -> None:
-        """Tables of :meth:`contacts`, indexed by the geom pair ``geom1 * ngeom + geom2``:
-        ``_pair_sign`` (+1: the robot geom is geom2, −1: geom1, 0: no robot geom) and
-        ``_pair_sums`` (K,): 1 for each sum the contact enters. Sums (rows of K): 0/1 left/right
-        sole on the floor, 2 any robot geom on the floor, 3 on the chair, 4/5 left/right hand on
-        anything, 6 + j on object j, 6 + J + k hand k on any object (J objects).
-        """
-        ngeom, n_obj = self.model.ngeom, len(self.object_geom)
-        objects = list(self.object_geom.values())
-        self._pair_stride = np.array([ngeom, 1])
-        self._pair_sign = np.zeros(ngeom * ngeom)
-        self._pair_sums = np.zeros((ngeom * ngeom, 6 + n_obj + (2 if n_obj else 0)))
-        self._hand_object_rows = [6 + n_obj, 7 + n_obj] if n_obj else []
-        for g1 in range(ngeom):
-            for g2 in range(ngeom):
-                group1, group2 = self.geom_group[g1], self.geom_group[g2]
-                if (group1 >= 0) == (group2 >= 0):  # robot-robot, or no robot geom
-                    continue
-                robot, other = (g2, g1) if group2 >= 0 else (g1, g2)
-                row = self._pair_sums[g1 * ngeom + g2]
-                self._pair_sign[g1 * ngeom + g2] = 1.0 if group2 >= 0 else -1.0
-                group = self.geom_group[robot]
-                if other == self.floor_geom:
-                    row[2] = 1.0
-                    if group < 2:
-                        row[group] = 1.0
-                if other == self.chair_geom:
-                    row[3] = 1.0
-                if group >= 3:
-                    row[4 + group - 3] = 1.0
-                if other in objects:
-                    row[6 + objects.index(other)] = 1.0
-                    if group >= 3:
-                        row[6 + n_obj + group - 3] = 1.0
-
-    def sensor_wrench(self, foot_wrench: np.ndarray) -> np.ndarray:
-        """(2, 6) foot F/T readings [force, torque] (N, N m) in the sensor site frames (= the PI
-        core's ``RobotModel.wrench_frames``): the wrench the floor applies to each foot, about the
-        site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``).
-        """
-        rot = self.data.site_xmat[self.sensor_site].reshape(2, 3, 3)
-        return (foot_wrench.reshape(2, 2, 3) @ rot).reshape(2, 6)  # rows: R^T f, R^T tau
+        arrays = self.contact_arrays([self.raw_contacts()])
+        return Contacts.from_arrays(arrays, 0, list(self.object_geom))
 
     # -- Pinocchio helpers ------------------------------------------------------------------
     def mujoco_com(self) -> np.ndarray:

@@ -130,12 +130,12 @@ class GraspScene(Scene):
             )
         return out
 
-    def external_wrenches(self, contacts) -> dict[str, np.ndarray]:
-        """:meth:`Scene.external_wrenches` plus ``payload_left``/``payload_right``: the grasp force
+    def external_sources(self) -> dict[str, np.ndarray]:
+        """:meth:`Scene.external_sources` plus ``payload_left``/``payload_right``: the grasp force
         (:meth:`grasp_forces`) at the hand link origin, where the ``connect`` anchor holds the
         box (a point: no torque).
         """
-        out = super().external_wrenches(contacts)
+        out = super().external_sources()
         forces = self.grasp_forces()
         for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
             force = [forces[f"{side[0]}grasp_f{a}"] for a in "xyz"]
@@ -201,8 +201,9 @@ def contact_window(recorder: RunRecorder) -> dict[str, float]:
     last recorded frame where the objects' force on both hands together exceeds ``TOUCH_FORCE``
     (the simulator's contact forces); empty when they never touch.
     """
-    time = np.array([f.time for f in recorder.frames])
-    force = np.array([np.linalg.norm(f.contacts.hand_force, axis=1).sum() for f in recorder.frames])
+    arrays = recorder.arrays()
+    time = arrays["time"]
+    force = np.linalg.norm(arrays["hand_force"], axis=2).sum(axis=1)
     touching = np.flatnonzero(force > TOUCH_FORCE)
     if not len(touching):
         return {}

@@ -334,7 +334,7 @@ def simulate_trial(level: Level, repetition: int, seed: int, robot_yaml: Path = 
                  "knee_height": scene.config.knee_height, "seed": seed,
                  "t1_planned": round(plan.t1, 4), "t2_planned": round(plan.t2, 4),
                  "motion_start_time": SETTLE, "chair_start_time": 0.0,
-                 **monitor.outcome(clock_offset=SETTLE)}
+                 **monitor.outcome(SETTLE, recorder.arrays())}
     return TrialResult(condition=condition, recorder=recorder)
 
 
@@ -381,7 +381,8 @@ class _Monitor:
         self.fallen = False
         self.min_cop_margin = np.inf
         self.last = None
-        self._edges = None
+        tables = scene.pair_tables  # robot geoms other than the soles on the floor
+        self._off_sole = (tables.sums[:, 2] > 0) & (tables.sums[:, :2].sum(axis=1) == 0)
         self._soles = [scene.config.sole_shape_l, scene.config.sole_shape_r]
         self.stand_z = plan.q_stand[2]
         self.stand_rot = pin.Quaternion(plan.q_stand[3:7]).matrix()
@@ -399,65 +400,66 @@ class _Monitor:
         return ratio.max(axis=0, initial=0.0), (ratio >= 1.0 - 1e-9).sum(axis=0), len(ratio)
 
     def update(self, t: float, frame) -> None:
-        """At each output frame: seat-off (chair force < 1 % of the weight), CoP margin, falls."""
-        contacts = frame.contacts
-        if t >= 0:
-            if self.seat_off_time is None and contacts.chair_force[2] < 0.01 * self.weight:
-                self.seat_off_time = t
-            if (self.seat_off_time is not None and not self.fallen
-                    and np.isfinite(contacts.cop).all()):
-                self.min_cop_margin = min(self.min_cop_margin, self._cop_margin(contacts.cop))
+        """At each output frame (``t``: s from the motion start): falls."""
         if not self.fallen and self._is_fallen(frame):
             self.fallen, self.fall_time = True, t
         self.last = frame
 
-    def _support_polygon(self) -> tuple[np.ndarray, np.ndarray]:
-        """Outward unit edge normals (k, 2) and offsets (k,) of the convex hull (world xy) of both
-        soles, taken at seat-off (the feet stay put while they carry the robot): a point p is
-        inside where ``offsets - normals @ p`` >= 0.
+    def contact_events(self, t: np.ndarray, arrays: dict[str, np.ndarray]) -> None:
+        """From the recorded frames (``t`` (N,): s from the motion start; ``arrays``:
+        ``RunRecorder.arrays``): seat-off, the first frame after the motion start with the chair
+        force below 1 % of the weight, and the smallest CoP margin from seat-off to the fall (or
+        the end), vectorised over the frames.
         """
-        if self._edges is not None:
-            return self._edges
-        d = self.scene.data
+        off = np.flatnonzero((t >= 0) & (arrays["chair_force"][:, 2] < 0.01 * self.weight))
+        if not len(off):
+            return
+        self.seat_off_time = float(t[off[0]])
+        cop = arrays["cop"]
+        margin = (t >= t[off[0]]) & np.isfinite(cop).all(axis=1)
+        if self.fallen:
+            margin &= t <= self.fall_time
+        if margin.any():
+            normals, offsets = self._support_polygon(arrays["q"][np.argmax(margin)])
+            self.min_cop_margin = float(np.min(offsets - cop[margin] @ normals.T))
+
+    def _support_polygon(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Outward unit edge normals (k, 2) and offsets (k,) of the convex hull (world xy) of both
+        soles at configuration ``q`` (Pinocchio; the first frame of the CoP margin, at seat-off:
+        the feet stay put while they carry the robot): a point p is inside where
+        ``offsets - normals @ p`` >= 0.
+        """
+        robot, data = self.scene.robot, self.plan.data
+        pin.framesForwardKinematics(robot.model, data, q)
         points = []
-        for body, sole in zip(self.scene.foot_body, self._soles, strict=True):
-            points.append(d.xpos[body] + np.asarray(sole) @ d.xmat[body].reshape(3, 3).T)
+        for side, sole in zip(SIDES, self._soles, strict=True):
+            foot = data.oMf[robot.foot_frames[side]]
+            points.append(foot.translation + np.asarray(sole) @ foot.rotation.T)
         xy = np.vstack(points)[:, :2]
         # counter-clockwise: outward normal of (dx, dy) is (dy, -dx)
         hull = xy[ConvexHull(xy).vertices]
         edges = np.roll(hull, -1, axis=0) - hull
         normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-        self._edges = normals, np.einsum("ij,ij->i", hull, normals)
-        return self._edges
-
-    def _cop_margin(self, cop: np.ndarray) -> float:
-        """Signed distance (m) of the CoP to the support polygon edges, positive inside."""
-        normals, offsets = self._support_polygon()
-        return float(np.min(offsets - normals @ cop))
+        return normals, np.einsum("ij,ij->i", hull, normals)
 
     def _is_fallen(self, frame) -> bool:
         """Base below 45 % of its standing height, or a robot geom other than a sole on the
-        floor.
+        floor (its raw contacts' geom pairs).
         """
-        s = self.scene
-        geoms = s.data.contact.geom[:s.data.ncon]
-        on_floor = (geoms == s.floor_geom).any(axis=1)
-        other = np.where(geoms[:, 0] == s.floor_geom, geoms[:, 1], geoms[:, 0])
-        not_sole = s.geom_group[other] >= 2
-        return frame.qpos[2] < 0.45 * self.stand_z or bool((on_floor & not_sole).any())
+        return frame.qpos[2] < 0.45 * self.stand_z or bool(self._off_sole[frame.raw.pair].any())
 
-    def outcome(self, clock_offset: float) -> dict:
-        """The outcome keys of condition.yaml; times on the data clock (motion start at
-        ``clock_offset`` s).
+    def outcome(self, clock_offset: float, arrays: dict[str, np.ndarray]) -> dict:
+        """The outcome keys of condition.yaml from the recorded frames (``arrays``:
+        ``RunRecorder.arrays``); times on the data clock (motion start at ``clock_offset`` s).
         """
+        self.contact_events(arrays["time"] - clock_offset, arrays)
         s, frame = self.scene, self.last
-        c = frame.contacts
         rot = pin.Quaternion(np.asarray(frame.qpos[[4, 5, 6, 3]])).matrix()
         tilt = float(np.arccos(np.clip((np.trace(self.stand_rot.T @ rot) - 1) / 2, -1, 1)))
-        feet_loaded = bool((c.foot_wrench[:, 2] > 0.1 * self.weight).all())
+        feet_loaded = bool((arrays["foot_wrench"][-1, :, 2] > 0.1 * self.weight).all())
         height_ok = abs(frame.qpos[2] - self.stand_z) < 0.05
-        seated = c.chair_force[2] > 0.01 * self.weight
+        seated = arrays["chair_force"][-1, 2] > 0.01 * self.weight
         success = bool(not self.fallen and height_ok and tilt < 0.25 and feet_loaded
                        and not seated)
         if success:
