@@ -13,7 +13,8 @@ Conventions (world frame, z up, SI units; the paper's signs are restated physica
 - CoM wrench balance (eq. 5): ``Σ Ad_k F_k = F_c − [m g; 0] + Σ Ad_h [p_h; 0]`` about the CoM, where
   ``Ad_k`` moves a wrench from sole centre k to the CoM and ``F_c`` is the compliance wrench.
 - Joint torques (eq. 7): ``τ = −J̄_balᵀ F_bal + J̄_intᵀ p − D q̇`` with J̄ the CoM-relative Jacobians
-  (:class:`simulation.controllers.hyon.SupportKinematics`).
+  (:class:`simulation.controllers.support.SupportKinematics`, sole-centred Jacobians), applied as
+  one product (:meth:`~simulation.controllers.support.SupportState.joint_torques`).
 - GIWC (eqs. 8-14): the cone ξ of the total floor wrench at a fixed world point P is the face
   matrix of :mod:`pi_algorithms.stability.wrench_cone` (``A w ≤ 0``, unit rows, so ``b = 0`` and
   ``|A_i| = 1``); the quasi-static balancing wrench (eq. 12) is
@@ -31,8 +32,9 @@ import pinocchio as pin
 
 from pi_algorithms.geometry import skew
 from pi_algorithms.stability.wrench_cone import Contact, contact_wrench_cone, rectangle_face_matrix
-from simulation.controllers.hyon import CONTROL_PERIOD, SupportKinematics, SupportState
+from simulation.controllers.hyon import CONTROL_PERIOD
 from simulation.controllers.qp import INF, DenseQP, InfeasibleQP
+from simulation.controllers.support import SupportKinematics, SupportState, skew_matrices
 
 #: weight of the CoM wrench balance (eq. 5) once relaxed to a penalty (infeasible QP)
 RELAXED_WEIGHT = 1e4
@@ -89,16 +91,20 @@ class AbiFarrajStep:
 class AbiFarrajController:
     """Balancing controller of eqs. 4-7 with the CoM driven by the GIWC potential (eqs. 13-15).
 
-    ``kinematics``: support geometry; ``q_ref`` (nq,): start configuration (CoM height and pelvis
-    attitude targets; feet assumed static as in the paper, so the GIWC is computed once);
-    ``hand_frames``: frame names of hands under Cartesian compliance, whose targets are their
-    positions at ``q_ref`` unless set with :meth:`set_hand_targets`. ``control_period`` [s]:
-    torques are computed every 2 ms (500 Hz, :data:`simulation.controllers.hyon.CONTROL_PERIOD`)
-    and held in between (the paper does not state TORO's rate).
+    ``kinematics``: support geometry (Jacobians at the sole centres, ``pin.LOCAL_WORLD_ALIGNED``);
+    ``q_ref`` (nq,): start configuration (CoM height and pelvis attitude targets; feet assumed
+    static as in the paper, so the GIWC is computed once); ``hand_frames``: frame names of hands
+    under Cartesian compliance, whose targets are their positions at ``q_ref`` unless set with
+    :meth:`set_hand_targets`. ``control_period`` [s]: torques are computed every 2 ms (500 Hz,
+    :data:`simulation.controllers.hyon.CONTROL_PERIOD`) and held in between (the paper does not
+    state TORO's rate).
     """
 
     def __init__(self, kinematics: SupportKinematics, q_ref: np.ndarray,
                  gains: AbiFarrajGains | None = None, hand_frames: tuple[str, ...] = ()):
+        if kinematics.reference != pin.LOCAL_WORLD_ALIGNED:
+            raise ValueError("AbiFarrajController needs sole-centred Jacobians "
+                             "(SupportKinematics(reference=pin.LOCAL_WORLD_ALIGNED))")
         self.kin = kinematics
         self.gains = g = gains or AbiFarrajGains()
         model = kinematics.model
@@ -106,19 +112,15 @@ class AbiFarrajController:
         s0 = kinematics.update(self.q_ref, np.zeros(model.nv))
         self.com_z = s0.com[2]
         self.R_ref = kinematics.data.oMi[1].rotation.copy()
-        names = [model.names[j] for j in range(2, model.njoints)]
-        self.posture = np.array(
-            [i for i, n in enumerate(names) if n.startswith(g.posture_prefixes)], dtype=int
-        )
-        self._posture_ref = self.q_ref[7 + self.posture]
+        self._joint_stiffness, self._joint_damping = self._joint_gains(model)
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
         self._no_hands = (np.zeros((0, 3)), np.zeros((0, 3, kinematics.n_joints)), np.zeros((0, 3)))
-        pin.updateFramePlacements(model, kinematics.data)  # update() places the feet only
+        pin.updateFramePlacements(model, kinematics.data)  # update() places the soles only
         hands = [kinematics.data.oMf[i].translation for i in self.hand_ids]
         self.hand_targets = np.array(hands).reshape(-1, 3)
         self.point = s0.centres.mean(axis=0)
         # (2, 2): X, Y per foot
-        half = 0.5 * np.ptp(self._local_sole(kinematics), axis=1) * g.cop_scale
+        half = 0.5 * np.ptp(kinematics.corners_local[:, :2], axis=2) * g.cop_scale
         contacts = [Contact.rectangle(c, R, hx, hy, g.friction)
                     for c, R, (hx, hy) in zip(s0.centres, s0.rotations, half, strict=True)]
         self.faces = contact_wrench_cone(contacts, self.point)  # eq. 8, constant for static feet
@@ -129,7 +131,6 @@ class AbiFarrajController:
         self._dw_dc[3:] = skew(mg)
         self._w_point = -np.concatenate([mg, np.zeros(3)])
         self._faces_dw_dc = self.faces @ self._dw_dc[:, :2]  # eq. 14: ∂d_i/∂c_xy = -A_i ∂w/∂c_xy
-        self._neg_foot_faces = -np.array(self._foot_faces)  # (2, 16, 6), eq. 6: -A w >= 0
         self._Q = np.diag([1.0] * 3 + [g.moment_weight] * 3 + [1.0] * 3 + [g.moment_weight] * 3)
         half_weight = -0.5 * kinematics.mass * kinematics.gravity[2]
         self._F_def = np.tile([0.0, 0.0, half_weight, 0.0, 0.0, 0.0], 2)
@@ -143,11 +144,16 @@ class AbiFarrajController:
         #: (solved relaxed)
         self.relaxed_updates = 0
 
-    @staticmethod
-    def _local_sole(kin: SupportKinematics) -> np.ndarray:
-        """Sole corners (2, k, 2) in each sole frame (x, y)."""
-        rel = kin.local_corners - kin.local_centres[:, None]
-        return np.einsum("fkj,fji->fki", rel, kin.local_rotations)[..., :2]
+    def _joint_gains(self, model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+        """Per-joint stiffness (n,) [N m/rad] and damping (n,) [N m s/rad] of the joint terms:
+        the joint damping everywhere, plus the posture compliance on the trunk and head
+        (joints named ``posture_prefixes``).
+        """
+        g = self.gains
+        names = [model.names[j] for j in range(2, model.njoints)]
+        posture = np.array([n.startswith(g.posture_prefixes) for n in names])
+        return (np.where(posture, g.posture_kp, 0.0),
+                g.joint_damping + np.where(posture, g.posture_kd, 0.0))
 
     def set_hand_targets(self, targets: np.ndarray) -> None:
         """Hand compliance set-points (h, 3) [m, world]."""
@@ -194,21 +200,20 @@ class AbiFarrajController:
         hand_forces = (g.hand_stiffness * (self.hand_targets - hand_pos) - g.hand_damping * hand_vel
                        if self.hand_ids else hand_pos)
         H, grad, d = self.potential(self.balancing_wrench(s.com, hand_pos, hand_forces))
-        F_c = np.zeros(6)
-        F_c[:2] = -self.k_b * grad - g.damping_xy * s.vcom[:2]  # eq. 15
-        F_c[2] = g.kz * (self.com_z - s.com[2]) - g.dz * s.vcom[2]
+        (gx, gy), (_, _, cz), (vx, vy, vz) = grad.tolist(), s.com.tolist(), s.vcom.tolist()
+        F_c = np.empty(6)
+        F_c[:3] = (-self.k_b * gx - g.damping_xy * vx, -self.k_b * gy - g.damping_xy * vy,  # eq. 15
+                   g.kz * (self.com_z - cz) - g.dz * vz)
         R = kin.data.oMi[1].rotation
         F_c[3:] = -g.k_rot * pin.log3(R @ self.R_ref.T) - g.d_rot * (R @ v[3:6])
         F_bal, exact = self._distribute(s, F_c, hand_pos, hand_forces)
         self.relaxed_updates += not exact
-        tau = -F_bal @ s.J_centres.reshape(12, -1)  # eq. 7
+        tau = s.joint_torques(-F_bal, F_bal[0:3] + F_bal[6:9])  # eq. 7
         if len(hand_forces):
             tau += hand_forces.ravel() @ hand_J.reshape(-1, hand_J.shape[-1])
-        tau -= g.joint_damping * v[6:]
-        j = self.posture
-        tau[j] += g.posture_kp * (self._posture_ref - q[7 + j]) - g.posture_kd * v[6 + j]
+        tau += self._joint_stiffness * (self.q_ref[7:] - q[7:]) - self._joint_damping * v[6:]
         self.last = AbiFarrajStep(F_c=F_c, F_bal=F_bal.reshape(2, 6), hand_forces=hand_forces,
-                                  potential=H, margin=float(np.min(d)), exact=exact)
+                                  potential=H, margin=float(d.min()), exact=exact)
         return tau
 
     def diagnostics(self) -> dict[str, int]:
@@ -235,38 +240,47 @@ class AbiFarrajController:
     def _init_qp(self) -> None:
         """Constraint rows of eqs. 5-6 with their constant entries, bounds, and the two solvers
         (exact: eq. 5 as equality; relaxed: eq. 5 as a penalty), which keep their workspaces.
+        Per foot the 17 inequality rows are the local ones (16 cone rows, f_z >= f_min) turned
+        into world axes each update (:meth:`_distribute`).
         """
-        self._A = np.zeros((6 + 34, 12))  # eq. 5 (6 rows), per foot 16 cone rows + f_z >= f_min
-        self._A[:3, 0:3] = self._A[:3, 6:9] = np.eye(3)  # Σ forces
-        self._A[3:6, 3:6] = self._A[3:6, 9:12] = np.eye(3)  # Σ moments + arms x forces
-        self._upper = np.full(40, INF)
-        self._lower = np.zeros(40)
-        self._lower[[6 + 16, 6 + 33]] = self.gains.min_normal
+        A = np.zeros((6 + 34, 12))  # eq. 5 (6 rows), per foot 16 cone rows + f_z >= f_min
+        A[:3, 0:3] = A[:3, 6:9] = np.eye(3)  # Σ forces
+        A[3:6, 3:6] = A[3:6, 9:12] = np.eye(3)  # Σ moments + arms x forces
+        lower = np.zeros(40)
+        lower[[6 + 16, 6 + 33]] = self.gains.min_normal
+        normal = np.array([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]])
+        #: (2, 17, 2, 3) per foot the rows -A w >= 0 (eq. 6) and n.f >= f_min in the sole frame,
+        #: split into force and moment columns
+        self._rows_local = np.stack([np.vstack([-faces, normal]) for faces in self._foot_faces]
+                                    ).reshape(2, 17, 2, 3)
         cost = -self._Q @ self._F_def  # ½ (F − F_def)ᵀ Q (F − F_def) up to a constant (eq. 4)
-        self._qp = DenseQP(self._Q, cost, n_eq=6)
-        self._relaxed = DenseQP(self._Q, cost)
+        self._qp = DenseQP(self._Q, cost, A, np.full(40, INF), lower, n_eq=6)
+        self._relaxed = DenseQP(self._Q, cost, A[6:], np.full(34, INF), lower[6:])
+        #: views into the exact QP's matrix: the moment rows' force columns (3, 2, 3) and the
+        #: inequality rows (2, 17, 2, 6) whose diagonal blocks are each foot's
+        self._A_moment_arms = self._qp.A[3:6].reshape(3, 2, 6)[:, :, :3]
+        self._A_feet = self._qp.A[6:].reshape(2, 17, 2, 6)
 
     def _distribute(self, s: SupportState, F_c: np.ndarray, hand_pos: np.ndarray,
                     hand_forces: np.ndarray) -> tuple[np.ndarray, bool]:
-        """Wrench distribution QP (eqs. 4-6); relaxes eq. 5 to a heavy penalty when infeasible."""
-        target = F_c - self._gravity_wrench
+        """Wrench distribution QP (eqs. 4-6): only the configuration-dependent blocks of the
+        constraint matrix are written; relaxes eq. 5 to a heavy penalty when infeasible.
+        """
+        qp = self._qp
+        target = qp.upper[:6]
+        np.subtract(F_c, self._gravity_wrench, out=target)
         if len(hand_forces):
             target[:3] += hand_forces.sum(axis=0)
             target[3:] += np.cross(hand_pos - s.com, hand_forces).sum(axis=0)
-        A, R_T = self._A, s.rotations.transpose(0, 2, 1)
-        force_rows = self._neg_foot_faces[:, :, :3] @ R_T  # eq. 6 in world axes: friction, CoP,
-        moment_rows = self._neg_foot_faces[:, :, 3:] @ R_T  # yaw: -A w >= 0, (2, 16, 3) each
-        for k in range(2):
-            A[3:6, 6 * k:6 * k + 3] = skew(s.centres[k] - s.com)  # moment of the foot force
-            A[6 + 17 * k:6 + 17 * k + 16, 6 * k:6 * k + 3] = force_rows[k]
-            A[6 + 17 * k:6 + 17 * k + 16, 6 * k + 3:6 * k + 6] = moment_rows[k]
-            A[6 + 17 * k + 16, 6 * k:6 * k + 3] = R_T[k, 2]  # normal force >= f_min
-        self._upper[:6] = target
+        self._A_moment_arms[...] = skew_matrices(s.centres - s.com).transpose(1, 0, 2)
+        # eq. 6 in world axes: the sole-frame rows times blockdiag(R_kᵀ, R_kᵀ)
+        world = self._rows_local @ s.rotations.transpose(0, 2, 1)[:, None]
+        self._A_feet[[0, 1], :, [0, 1], :] = world.reshape(2, 17, 6)
         try:
-            return self._qp.solve(A, self._upper, self._lower), True
+            return qp.solve(), True
         except InfeasibleQP:
-            A_eq, w = A[:6], RELAXED_WEIGHT
-            x = self._relaxed.solve(A[6:], self._upper[6:], self._lower[6:],
-                                    H=self._Q + w * A_eq.T @ A_eq,
-                                    f=-self._Q @ self._F_def - w * A_eq.T @ target)
+            relaxed, A_eq, w = self._relaxed, qp.A[:6], RELAXED_WEIGHT
+            relaxed.A[...] = qp.A[6:]
+            x = relaxed.solve(H=self._Q + w * A_eq.T @ A_eq,
+                              f=-self._Q @ self._F_def - w * A_eq.T @ target)
             return x, False

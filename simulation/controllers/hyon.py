@@ -12,147 +12,28 @@ Conventions (world frame, z up, SI units):
   joint angles, the base attitude held fixed (Pinocchio free-flyer model, world-aligned axes):
   ``J_S = J_point - J_com`` restricted to the joint columns. Gravity enters only through
   ``f_P``: ``J_S^T f_S`` with ``sum f_S = m g`` contains the generalized gravity of the joints.
-
-This module also holds the kinematic pass shared by the whole-body controllers of this package
-(:class:`SupportKinematics`): the CoM, the sole corners and sole centres and their CoM-relative
-Jacobians, from one forward-kinematics pass per control step.
+  ``J_S^T f_S`` is applied per sole (:meth:`simulation.controllers.support.SupportState.
+  joint_torques`): the corner forces of a sole summed into its force and its moment about the
+  world origin, mapped by the sole's WORLD Jacobian.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from math import sqrt
 
 import numpy as np
 import pinocchio as pin
 from scipy.spatial import ConvexHull
 
-from pi_algorithms.geometry import polygon_frame
-from pi_algorithms.model import SIDES
 from simulation.controllers.qp import INF, InfeasibleQP, solve_qp
+from simulation.controllers.support import SupportKinematics, SupportState
 
-
-@dataclass(frozen=True)
-class SupportState:
-    """Kinematic quantities of one control step (world frame, m, m/s).
-
-    ``corners`` (α, 3): sole corner points; ``centres`` (2, 3) and ``rotations`` (2, 3, 3): sole
-    centre points and world_R_sole (z up) of the left and right foot; ``com``/``vcom`` (3,): CoM
-    position and velocity. ``J_feet`` (2, 6, n): the foot frames' Jacobians over the n joint
-    velocities (LOCAL_WORLD_ALIGNED, rows linear then angular), ``J_com`` (3, n) the CoM's,
-    ``arms`` (2, k+1, 3): corners then centre of each sole from its foot origin (world axes).
-    The CoM-relative Jacobians are computed on first use: :attr:`J_corners`, :attr:`J_centres`.
-    """
-
-    com: np.ndarray
-    vcom: np.ndarray
-    corners: np.ndarray
-    centres: np.ndarray
-    rotations: np.ndarray
-    J_feet: np.ndarray
-    J_com: np.ndarray
-    arms: np.ndarray
-
-    def _relative_point_jacobians(self, arms: np.ndarray) -> np.ndarray:
-        """(2, p, 3, n) for arms (2, p, 3): J_point = J_lin + J_ang x r = J_lin - [r]x J_ang,
-        minus the CoM Jacobian (eq. 28).
-        """
-        arm_skew = (arms @ _LEVI_CIVITA).reshape(*arms.shape, 3)  # (2, p, 3, 3)
-        J = self.J_feet
-        return J[:, None, :3] - arm_skew @ J[:, None, 3:] - self.J_com
-
-    @cached_property
-    def J_corners(self) -> np.ndarray:
-        """(α, 3, n): CoM-relative translational Jacobians of the corners."""
-        J = self._relative_point_jacobians(self.arms[:, :-1])
-        return J.reshape(-1, 3, J.shape[-1])
-
-    @cached_property
-    def J_centres(self) -> np.ndarray:
-        """(2, 6, n): CoM-relative wrench Jacobians (rows: linear, angular) of the sole centres."""
-        linear = self._relative_point_jacobians(self.arms[:, -1:])[:, 0]
-        return np.concatenate([linear, self.J_feet[:, 3:]], axis=1)
-
-
-class SupportKinematics:
-    """Forward kinematics of the two soles of a free-flyer Pinocchio model.
-
-    ``foot_frames``: names of the left and right foot link frames; ``sole_corners`` (2, k, 3): the
-    sole polygon corners in those frames (robot.yaml ``sole_shape_l/_r``) [m]. The sole frame of a
-    foot has its origin at the corners' mean, z along the outward normal of the sole (pointing
-    from the ground into the robot) and x along the first polygon edge.
-    """
-
-    def __init__(self, model: pin.Model, foot_frames: tuple[str, str], sole_corners: np.ndarray):
-        self.model = model
-        self.data = model.createData()
-        self.mass = float(pin.computeTotalMass(model))
-        #: gravity (3,) [m/s^2] of the model (robot.yaml ``gravity``, set by the scene)
-        self.gravity = model.gravity.linear.copy()
-        self.frame_ids = [model.getFrameId(name) for name in foot_frames]
-        for name, fid in zip(foot_frames, self.frame_ids, strict=True):
-            if fid >= model.nframes:
-                raise ValueError(f"frame '{name}' is not in the model")
-        self.local_corners = np.asarray(sole_corners, dtype=float)
-        self.local_centres = self.local_corners.mean(axis=1)
-        self.local_rotations = np.stack([_sole_rotation(c) for c in self.local_corners])
-        #: (2, k+1, 3) the corners then the centre of each sole, in the foot frame
-        self._local_points = np.concatenate(
-            [self.local_corners, self.local_centres[:, None]], axis=1
-        )
-
-    @classmethod
-    def from_robot(cls, robot) -> "SupportKinematics":
-        """From a :class:`pi_algorithms.model.RobotModel` (its model, foot frames, sole
-        polygons).
-        """
-        names = [robot.model.frames[robot.foot_frames[s]].name for s in SIDES]
-        return cls(
-            robot.model, (names[0], names[1]), np.stack([robot.sole_polygons[s] for s in SIDES])
-        )
-
-    @property
-    def n_joints(self) -> int:
-        """Number of actuated joints (nv - 6)."""
-        return self.model.nv - 6
-
-    def update(self, q: np.ndarray, v: np.ndarray) -> SupportState:
-        """One kinematic pass at Pinocchio ``q`` (nq,) and ``v`` (nv,)."""
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)
-        J_com_full = pin.jacobianCenterOfMass(model, data, False)
-        com = data.com[0].copy()
-        # getFrameJacobian also sets data.oMf of its frame (no pass over all the model's frames)
-        J = np.array([pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-                      for fid in self.frame_ids])[:, :, 6:]  # (2, 6, n)
-        placements = [data.oMf[fid] for fid in self.frame_ids]
-        R = np.array([p.rotation for p in placements])  # (2, 3, 3) world_R_foot
-        # per foot, the corners then the centre, as arms r from the foot origin (world axes)
-        arms = self._local_points @ R.transpose(0, 2, 1)  # (2, k+1, 3)
-        points = np.array([p.translation for p in placements])[:, None] + arms
-        return SupportState(com=com, vcom=J_com_full @ v, corners=points[:, :-1].reshape(-1, 3),
-                            centres=points[:, -1], rotations=R @ self.local_rotations,
-                            J_feet=J, J_com=J_com_full[:, 6:], arms=arms)
-
-
-def _levi_civita() -> np.ndarray:
-    """(3, 9): ``r @ E`` is the row-major cross-product matrix [r]x, ([r]x)_ik = Σ_j ε_ijk r_j."""
-    eps = np.zeros((3, 3, 3))  # indexed [j, i, k]
-    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        eps[j, i, k], eps[k, i, j] = 1.0, -1.0
-    return eps.reshape(3, 9)
-
-
-_LEVI_CIVITA = _levi_civita()
-
-
-def _sole_rotation(corners: np.ndarray) -> np.ndarray:
-    """foot_R_sole (3, 3) of a planar polygon given in the foot frame: z = outward normal.
-
-    The corners of robot.yaml run around the sole; the normal is oriented towards the foot frame
-    origin (the ankle), i.e. out of the ground into the robot.
-    """
-    return polygon_frame(corners, towards=np.zeros(3))
+#: whole-body control period of the balancing controllers [s] (500 Hz, zero-order hold)
+CONTROL_PERIOD = 0.002
+#: constraint violation [m] still counted as inside (the QP's feasibility tolerance)
+_TOLERANCE = 1e-12
 
 
 def hull_order(points_xy: np.ndarray) -> np.ndarray:
@@ -165,22 +46,84 @@ def project_into_polygon(
 ) -> np.ndarray:
     """Closest point (2,) to ``point`` inside the convex polygon ``vertices`` (k, 2,
     counter-clockwise) shrunk by ``margin`` [m]; the point itself when it already lies inside.
-
-    Solved exactly as a 2-variable QP over the edge half-planes. When the shrunk polygon is empty
-    (feet lifting or crossed while falling) the vertices' mean is returned.
+    When the shrunk polygon is empty (feet lifting or crossed while falling) the vertices' mean
+    is returned. See :func:`_project` (exact).
     """
-    v = np.asarray(vertices, dtype=float)
-    edges = np.take(v, range(1, len(v) + 1), axis=0, mode="wrap") - v
-    normals = edges[:, ::-1] * _OUTWARD  # (e_y, -e_x): outward for counter-clockwise vertices
-    normals /= np.sqrt((normals * normals).sum(axis=1))[:, None]
-    offsets = -(normals * v).sum(axis=1)  # n.x + b <= 0 inside (outward unit normals)
-    p = np.asarray(point, dtype=float)
-    if (normals @ p + offsets).max() <= -margin:
-        return p.copy()
-    try:  # min ½|x - p|²  s.t.  n.x <= -(b + margin)
-        return solve_qp(np.eye(2), -p, normals, -(offsets + margin), np.full(len(v), -INF))
+    xs, ys = np.asarray(vertices, dtype=float).T.tolist()
+    return np.array(_project(float(point[0]), float(point[1]), xs, ys, margin))
+
+
+def _project(px: float, py: float, xs: list[float], ys: list[float],
+             margin: float) -> tuple[float, float]:
+    """:func:`project_into_polygon` on floats: the point (px, py) [m], the vertices' coordinates.
+
+    The problem is the 2-variable QP min |x − p|² subject to the edge half-planes n_i·x ≤ h_i
+    (outward unit normals, offsets moved inwards by ``margin``). Its optimum is p itself, or p
+    projected onto one edge line, or the intersection of two: the candidates are tried in that
+    order (neighbouring edges only for the intersections) and the first that satisfies the
+    optimality (KKT) conditions is the answer — feasible, with non-negative multipliers, so
+    exactly the QP's. When none does (an edge vanished in the shrunk polygon, or it is empty)
+    the QP is solved by DAQP.
+    """
+    k = len(xs)
+    lines = []  # (n_x, n_y, h): n·x <= h inside
+    for i in range(k):
+        j = (i + 1) % k
+        ex, ey = xs[j] - xs[i], ys[j] - ys[i]
+        norm = sqrt(ex * ex + ey * ey)
+        nx, ny = ey / norm, -ex / norm  # outward for counter-clockwise vertices
+        lines.append((nx, ny, nx * xs[i] + ny * ys[i] - margin))
+    excess = [nx * px + ny * py - h for nx, ny, h in lines]
+    if max(excess) <= 0.0:
+        return px, py
+
+    def inside(x: float, y: float) -> bool:
+        return all(nx * x + ny * y - h <= _TOLERANCE for nx, ny, h in lines)
+
+    for (nx, ny, _), e in zip(lines, excess, strict=True):  # onto one edge line (multiplier e)
+        if e > 0.0 and inside(px - e * nx, py - e * ny):
+            return px - e * nx, py - e * ny
+    for i in range(k):  # the corner of edges i - 1 and i
+        (ax, ay, ha), (bx, by, hb) = lines[i - 1], lines[i]
+        det = ax * by - ay * bx
+        if det <= 0.0:
+            continue
+        x, y = (ha * by - hb * ay) / det, (ax * hb - bx * ha) / det
+        dx, dy = px - x, py - y  # = la * n_a + lb * n_b, both multipliers >= 0 at the optimum
+        if dx * by - dy * bx >= 0.0 and ax * dy - ay * dx >= 0.0 and inside(x, y):
+            return x, y
+    normals = np.array([line[:2] for line in lines])
+    offsets = np.array([line[2] for line in lines])
+    try:
+        x = solve_qp(np.eye(2), -np.array([px, py]), normals, offsets, np.full(k, -INF))
+        return float(x[0]), float(x[1])
     except InfeasibleQP:
-        return v.mean(axis=0)
+        return sum(xs) / k, sum(ys) / k
+
+
+def gaf_multipliers(gram: list[list[float]], cop: tuple[float, float],
+                    f_P: tuple[float, float, float]) -> list[list[float]]:
+    """Λ (3, 3) of the GAF distribution ``f_S = A_zᵀ Λ`` (eqs. 21-27), as nested lists.
+
+    ``gram`` (3, 3): A_z A_zᵀ of the contact points, A_z = [x; y; 1] (eq. 21); ``cop`` (2,) the
+    desired CoP [m]; ``f_P`` (3,) the GAF [N]. Each force component is a right pseudo-inverse
+    ``A^# b = Aᵀ (A Aᵀ)⁻¹ b`` (eqs. 22, 25, 26) with A_x = [x; 1] (eq. 23), A_y = [y; 1]
+    (eq. 24), whose Gram matrices are sub-matrices of A_z's: the three small systems are solved
+    in closed form (inverse = adjugate / determinant); Λ holds their multipliers column by column
+    (f_x, f_y, f_z).
+    """
+    (sxx, sxy, sx), (_, syy, sy), (_, _, n) = gram
+    cx, cy = cop
+    fx, fy, fz = f_P
+    # eqs. 25, 26: [[s_uu, s_u], [s_u, n]] λ = f_u (c_u, 1)
+    kx, ky = fx / (sxx * n - sx * sx), fy / (syy * n - sy * sy)
+    # eq. 22: the cofactors of the symmetric Gram matrix, λ = f_z adj(gram) (c_x, c_y, 1) / det
+    a11, a12, a13 = syy * n - sy * sy, sx * sy - sxy * n, sxy * sy - sx * syy
+    a22, a23, a33 = sxx * n - sx * sx, sxy * sx - sxx * sy, sxx * syy - sxy * sxy
+    kz = fz / (sxx * a11 + sxy * a12 + sx * a13)
+    return [[kx * (n * cx - sx), 0.0, kz * (a11 * cx + a12 * cy + a13)],
+            [0.0, ky * (n * cy - sy), kz * (a12 * cx + a22 * cy + a23)],
+            [kx * (sxx - sx * cx), ky * (syy - sy * cy), kz * (a13 * cx + a23 * cy + a33)]]
 
 
 def distribute_gaf(points_xy: np.ndarray, cop: np.ndarray, f_P: np.ndarray) -> np.ndarray:
@@ -189,46 +132,41 @@ def distribute_gaf(points_xy: np.ndarray, cop: np.ndarray, f_P: np.ndarray) -> n
     ``points_xy`` (α, 2) contact point coordinates [m], ``cop`` (2,) the desired CoP [m] (inside
     their convex hull), ``f_P`` (3,) the desired GAF [N]. Returns ``f_S`` (α, 3) [N]: the
     minimum-L2-norm forces with ``sum f_S = f_P`` (eq. 20) and ``sum r_xy f_zS = cop f_zP`` (eq.
-    19), the tangential forces distributed with the same CoP weighting (eqs. 23-26).
-
-    Each is a right pseudo-inverse ``A^# b = Aᵀ (A Aᵀ)⁻¹ b`` (eqs. 22, 25, 26) with
-    A_z = [x; y; 1] (eq. 21), A_x = [x; 1] (eq. 23), A_y = [y; 1] (eq. 24). The Gram matrices of
-    A_x and A_y are sub-matrices of that of A_z; the three small systems are solved in closed
-    form (Cramer's rule) and ``f_S = A_zᵀ Λ`` is one product, Λ (3, 3) holding the multipliers
-    of f_x, f_y, f_z column by column.
+    19), the tangential forces distributed with the same CoP weighting (eqs. 23-26); see
+    :func:`gaf_multipliers`.
     """
     A_z = np.ones((3, len(points_xy)))
     A_z[:2] = np.asarray(points_xy, dtype=float).T  # eq. 21
-    (sxx, sxy, sx), (_, syy, sy), (_, _, n) = (A_z @ A_z.T).tolist()
-    cx, cy = float(cop[0]), float(cop[1])
-    fx, fy, fz = (float(f) for f in f_P)
-    lam_x = _solve2(sxx, sx, n, cx * fx, fx)  # eq. 25
-    lam_y = _solve2(syy, sy, n, cy * fy, fy)  # eq. 26
-    lam_z = _solve3(((sxx, sxy, sx), (sxy, syy, sy), (sx, sy, n)), (cx * fz, cy * fz, fz))  # eq. 22
-    multipliers = np.array([[lam_x[0], 0.0, lam_z[0]], [0.0, lam_y[0], lam_z[1]],
-                            [lam_x[1], lam_y[1], lam_z[2]]])
-    return A_z.T @ multipliers
+    multipliers = gaf_multipliers((A_z @ A_z.T).tolist(), (float(cop[0]), float(cop[1])),
+                                  tuple(float(f) for f in f_P))
+    return A_z.T @ np.array(multipliers)
 
 
-def _solve2(a: float, b: float, d: float, r0: float, r1: float) -> tuple[float, float]:
-    """Solution of the symmetric system [[a, b], [b, d]] x = (r0, r1)."""
-    det = a * d - b * b
-    return (d * r0 - b * r1) / det, (a * r1 - b * r0) / det
+def _sole_sums(xs: list[float], ys: list[float], zs: list[float]) -> tuple[list, list]:
+    """Sums over the corners (coordinates ``xs``, ``ys``, ``zs`` [m]) of one sole: P (3, 3) =
+    Σ_i p_i a_iᵀ and S (3,) = Σ_i a_i with p_i = (x, y, z)_i and a_i = (x, y, 1)_i (eq. 21).
+    """
+    sxx = sxy = syy = szx = szy = 0.0
+    for x, y, z in zip(xs, ys, zs, strict=True):
+        sxx += x * x
+        sxy += x * y
+        syy += y * y
+        szx += z * x
+        szy += z * y
+    sx, sy, sz = sum(xs), sum(ys), sum(zs)
+    return [[sxx, sxy, sx], [sxy, syy, sy], [szx, szy, sz]], [sx, sy, float(len(xs))]
 
 
-def _solve3(m, r) -> tuple[float, float, float]:
-    """Solution of the 3x3 system m x = r by Cramer's rule (m, r: nested tuples of floats)."""
-    def det(c0, c1, c2):
-        return (c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1])
-                + c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]))
-    cols = tuple(zip(*m, strict=True))
-    full = det(*cols)
-    return tuple(det(*(r if j == i else cols[j] for j in range(3))) / full for i in range(3))
-
-
-_OUTWARD = np.array([1.0, -1.0])
-#: whole-body control period of the balancing controllers [s] (500 Hz, zero-order hold)
-CONTROL_PERIOD = 0.002
+def _sole_wrench(P: list, S: list, lam: list) -> list[float]:
+    """[Σ f_i; Σ p_i × f_i] (6,) [N, N m, moment about the world origin] of a sole's corner forces
+    f_i = Λᵀ a_i, from its sums ``P``, ``S`` (:func:`_sole_sums`) and Λ (:func:`gaf_multipliers`):
+    Σ f_i = Λᵀ S, and with Z = P Λ = Σ_i p_i f_iᵀ the moment is ε_ljm Z_jm.
+    """
+    columns = tuple(zip(*lam, strict=True))  # Λ's columns: the multipliers of f_x, f_y, f_z
+    (z00, z01, z02), (z10, z11, z12), (z20, z21, z22) = (
+        [row[0] * c[0] + row[1] * c[1] + row[2] * c[2] for c in columns] for row in P)
+    force = [S[0] * c[0] + S[1] * c[1] + S[2] * c[2] for c in columns]
+    return force + [z12 - z21, z20 - z02, z01 - z10]
 
 
 @dataclass
@@ -254,24 +192,36 @@ class HyonGains:
 @dataclass
 class HyonStep:
     """Diagnostics of the last control step: desired GRF sum (3,) [N], desired CoP (2,) [m],
-    distributed contact forces f_S (α, 3) [N] (applied by the robot), torques (n,) [N m].
+    the multipliers Λ (3, 3) of the distribution (:func:`gaf_multipliers`), the kinematic state
+    and the torques (n,) [N m]. :attr:`f_S` (α, 3) [N]: the distributed contact forces (applied
+    by the robot) at :meth:`SupportState.corners`.
     """
 
-    grf: np.ndarray
-    cop: np.ndarray
-    f_S: np.ndarray
+    grf: tuple[float, float, float]
+    cop: tuple[float, float]
+    multipliers: list[list[float]]
+    state: SupportState
     tau: np.ndarray
+
+    @cached_property
+    def f_S(self) -> np.ndarray:
+        """(α, 3) [N] the corner forces f_S = A_zᵀ Λ (eq. 22-26)."""
+        A_z = np.ones((len(self.state.corners), 3))
+        A_z[:, :2] = self.state.corners[:, :2]
+        return A_z @ np.array(self.multipliers)
 
 
 class HyonController:
     """τ = J_S^T f_S + ζ (eq. 28) with f_S from the CoP-constrained balancer (eqs. 29-32, 22-27).
 
     ``control_period`` [s]: torques are computed every 2 ms (500 Hz) and held in between (the
-    paper does not give the rate of CB's whole-body loop, only its 5 kHz joint torque servos).
+    paper gives CB's local joint torque servos, 5 kHz, and says that all the control processes
+    complete within 1 ms; it does not state the whole-body loop's rate).
 
-    ``kinematics``: the support geometry; ``q_ref`` (nq,): the reference configuration whose CoM
-    (ground projection and height) is the balance target r̄_C; ``ground_z`` [m]: floor height.
-    The support hull's vertex order is taken at ``q_ref`` (feet flat, both in contact).
+    ``kinematics``: the support geometry, Jacobians about the world origin (``pin.WORLD``);
+    ``q_ref`` (nq,): the reference configuration whose CoM (ground projection and height) is the
+    balance target r̄_C; ``ground_z`` [m]: floor height. The support hull's vertex order is taken
+    at ``q_ref`` (feet flat, both in contact).
     """
 
     def __init__(
@@ -281,40 +231,55 @@ class HyonController:
         gains: HyonGains | None = None,
         ground_z: float = 0.0,
     ):
+        if kinematics.reference != pin.WORLD:
+            raise ValueError("HyonController needs SupportKinematics(reference=pin.WORLD)")
         self.kin = kinematics
         self.gains = gains or HyonGains()
         self.q_ref = np.asarray(q_ref, dtype=float).copy()
         self.com_ref = pin.centerOfMass(kinematics.model, kinematics.data, self.q_ref).copy()
         self.ground_z = float(ground_z)
         start = kinematics.update(self.q_ref, np.zeros(kinematics.model.nv))
-        self._hull = hull_order(start.corners[:, :2])
-        self._weight = -kinematics.mass * kinematics.gravity
-        self._kp, self._kd = (
-            np.asarray(self.gains.kp, dtype=float),
-            np.asarray(self.gains.kd, dtype=float),
-        )
+        #: (foot, corner) of the hull vertices, counter-clockwise
+        self._hull = np.divmod(hull_order(start.corners[:, :2]), start.corners_local.shape[2])
+        self._hull = list(zip(*(index.tolist() for index in self._hull), strict=True))
+        self._weight = (-kinematics.mass * kinematics.gravity).tolist()
+        self._com_ref = self.com_ref.tolist()
         self.last: HyonStep | None = None
         self.control_period = CONTROL_PERIOD
 
-    def desired_grf(self, com: np.ndarray, vcom: np.ndarray) -> np.ndarray:
-        """Desired total ground reaction [N]: G-comp plus the CoM PD law (eq. 29, f_P = -GRF)."""
+    def desired_grf(self, com: list[float], vcom: list[float]) -> list[float]:
+        """Desired total ground reaction [N]: G-comp plus the CoM PD law (eq. 29, f_P = -GRF);
+        CoM position [m] and velocity [m/s] as (3,) sequences.
+        """
         g = self.gains
-        grf = self._weight + self._kp * (self.com_ref - com) - self._kd * vcom
+        grf = [w + kp * (ref - c) - kd * dc for w, kp, ref, c, kd, dc
+               in zip(self._weight, g.kp, self._com_ref, com, g.kd, vcom, strict=True)]
         grf[2] = max(grf[2], g.min_normal)
         return grf
 
     def torques(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Joint torques (n,) [N m] at Pinocchio state ``q``, ``v``."""
+        """Joint torques (n,) [N m] at Pinocchio state ``q``, ``v``.
+
+        The planar problem (eqs. 29-32, 19-27) is scalar arithmetic on the 8 corners: on
+        3-vectors one numpy call costs more than the arithmetic it does.
+        """
         s = self.kin.update(q, v)
-        grf = self.desired_grf(s.com, s.vcom)
-        height = s.com[2] - self.ground_z
+        com = s.com.tolist()
+        grf_x, grf_y, grf_z = self.desired_grf(com, s.vcom.tolist())
+        height = com[2] - self.ground_z
+        corners = s.corner_points().tolist()  # [sole][x, y, z, 1][corner]
         # eq. 31 (ZMP with dL = 0), restricted to the support hull (eq. 32): the modified GAF keeps
         # its moment about the CoM zero, so its horizontal part follows the clamped CoP.
-        zmp = s.com[:2] - height * grf[:2] / grf[2]
-        cop = project_into_polygon(zmp, s.corners[self._hull, :2], self.gains.cop_margin)
-        grf[:2] = (s.com[:2] - cop) * grf[2] / height
-        f_S = distribute_gaf(s.corners[:, :2], cop, -grf)
-        zeta = -self.gains.damping * v[6:]  # eq. 15
-        tau = f_S.ravel() @ s.J_corners.reshape(-1, len(zeta)) + zeta  # eq. 28
-        self.last = HyonStep(grf=grf, cop=cop, f_S=f_S, tau=tau)
+        cop = _project(com[0] - height * grf_x / grf_z, com[1] - height * grf_y / grf_z,
+                       [corners[f][0][c] for f, c in self._hull],
+                       [corners[f][1][c] for f, c in self._hull], self.gains.cop_margin)
+        grf = ((com[0] - cop[0]) * grf_z / height, (com[1] - cop[1]) * grf_z / height, grf_z)
+        (P_l, S_l), (P_r, S_r) = (_sole_sums(*sole[:3]) for sole in corners)
+        gram = [[a + b for a, b in zip(rl, rr, strict=True)]
+                for rl, rr in zip(P_l[:2] + [S_l], P_r[:2] + [S_r], strict=True)]
+        multipliers = gaf_multipliers(gram, cop, (-grf[0], -grf[1], -grf_z))
+        wrenches = _sole_wrench(P_l, S_l, multipliers) + _sole_wrench(P_r, S_r, multipliers)
+        # eqs. 28, 15; the CoM rows take -Σ f_S = -f_P = GRF
+        tau = np.array(wrenches + list(grf)) @ s.J - self.gains.damping * v[6:]
+        self.last = HyonStep(grf=grf, cop=cop, multipliers=multipliers, state=s, tau=tau)
         return tau

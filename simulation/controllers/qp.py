@@ -2,9 +2,10 @@
 
     minimize ½ xᵀ H x + fᵀ x   subject to   lower ≤ A x ≤ upper,   A[equality] x = upper[equality]
 
-:class:`DenseQP` keeps one solver workspace per problem structure: :meth:`DenseQP.solve` updates
-the data that changed since the last call (a controller step changes A and the bounds, rarely H)
-and DAQP starts from the previous working set (warm start), so a control step costs the
+:class:`DenseQP` keeps one solver workspace and one set of problem arrays per problem structure:
+the caller writes the entries that changed into the arrays in place (a controller step changes
+blocks of A and the bounds, rarely H), :meth:`DenseQP.solve` hands them to the workspace and
+DAQP starts from the previous working set (warm start), so a control step costs the
 factorisation updates of a few active-set changes instead of a new set-up.
 
 Failures are told apart by DAQP's exit flag: :class:`InfeasibleQP` (the constraints admit no x:
@@ -64,45 +65,51 @@ class DenseQP:
     """One QP structure (n variables, m constraint rows, the first ``n_eq`` of them equalities),
     solved repeatedly with changing data; see the module docstring for the problem form.
 
-    ``H`` (n, n) and ``f`` (n,): the cost, kept until a :meth:`solve` call changes them. Bounds
-    use ±:data:`INF` where absent; equality rows take their value from ``upper``.
+    ``H`` (n, n), ``f`` (n,): the cost; ``A`` (m, n), ``upper``/``lower`` (m,): the constraints,
+    ±:data:`INF` where a bound is absent, equality rows taking their value from ``upper``. The
+    QP keeps its own copies as the attributes ``A``, ``upper`` and ``lower``: the caller writes
+    the entries that change into them, in place, then calls :meth:`solve`.
     """
 
-    def __init__(self, H: np.ndarray, f: np.ndarray, n_eq: int = 0):
-        self.H, self.f = _array(H), _array(f)
+    def __init__(self, H: np.ndarray, f: np.ndarray, A: np.ndarray, upper: np.ndarray,
+                 lower: np.ndarray, n_eq: int = 0):
+        self.H, self.f = _array(H).copy(), _array(f).copy()
+        self.A, self.upper = _array(A).copy(), _array(upper).copy()
+        self.lower = _array(lower).copy()
+        if self.A.shape != (len(self.upper), len(self.f)) or self.lower.shape != self.upper.shape:
+            raise ValueError(f"A {self.A.shape}, upper {self.upper.shape} and lower "
+                             f"{self.lower.shape} do not fit {len(self.f)} variables")
         self.n_eq = n_eq
+        self._sense = np.full(len(self.upper), _INEQUALITY, dtype=np.int32)
+        self._sense[:n_eq] = _EQUALITY
         self._model: daqp.Model | None = None
 
-    def solve(self, A: np.ndarray, upper: np.ndarray, lower: np.ndarray,
-              H: np.ndarray | None = None, f: np.ndarray | None = None) -> np.ndarray:
-        """x* (n,) for constraint rows ``A`` (m, n) and their bounds (m,); ``H``/``f`` given:
-        the new cost. Raises :class:`QPError`.
+    def solve(self, H: np.ndarray | None = None, f: np.ndarray | None = None) -> np.ndarray:
+        """x* (n,) for the current ``A``, ``upper`` and ``lower``; ``H``/``f`` given: the new
+        cost. Raises :class:`QPError`.
 
         The workspace's previous working set is the warm start. When it does not converge (it
         can make the active set cycle on an infeasible problem) the problem is solved cold by
         DAQP's one-shot solver, and the workspace set up anew for the next call.
         """
-        A, upper, lower = _array(A), _array(upper), _array(lower).copy()
-        lower[:self.n_eq] = upper[:self.n_eq]
-        new_cost = {key: _array(value) for key, value in (("H", H), ("f", f)) if value is not None}
-        self.H, self.f = new_cost.get("H", self.H), new_cost.get("f", self.f)
-        if self._model is not None and self._model.update(A=A, bupper=upper, blower=lower,
-                                                          **new_cost) >= 0:
+        self.lower[:self.n_eq] = self.upper[:self.n_eq]
+        new_cost = {}  # given to the workspace only when changed (a new H is refactorised)
+        if H is not None:
+            self.H = new_cost["H"] = _array(H)
+        if f is not None:
+            self.f = new_cost["f"] = _array(f)
+        if self._model is not None and self._model.update(
+                A=self.A, bupper=self.upper, blower=self.lower, **new_cost) >= 0:
             x, _, exitflag, _ = self._model.solve()
             if exitflag not in _NOT_SOLVED:
                 _check(exitflag)
                 return np.asarray(x)
-        x, _, exitflag, _ = daqp.solve(self.H, self.f, A, upper, lower, self._sense(len(upper)))
+        x, _, exitflag, _ = daqp.solve(self.H, self.f, self.A, self.upper, self.lower, self._sense)
         _check(exitflag)
         self._model = daqp.Model()
-        if self._model.setup(self.H, self.f, A, upper, lower, self._sense(len(upper)))[0] < 0:
+        if self._model.setup(self.H, self.f, self.A, self.upper, self.lower, self._sense)[0] < 0:
             self._model = None
         return np.asarray(x)
-
-    def _sense(self, m: int) -> np.ndarray:
-        sense = np.full(m, _INEQUALITY, dtype=np.int32)
-        sense[:self.n_eq] = _EQUALITY
-        return sense
 
 
 def _array(a: np.ndarray) -> np.ndarray:

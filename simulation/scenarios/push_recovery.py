@@ -282,12 +282,13 @@ def settle_standing(scene: Scene, controller) -> None:
 # -- controllers ------------------------------------------------------------------------------
 def make_hyon(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = ()):
     """Scene + Hyon 2007 controller standing in :data:`STANDING_JOINTS`."""
-    from simulation.controllers.hyon import HyonController, SupportKinematics
+    from simulation.controllers.hyon import HyonController
+    from simulation.controllers.support import SupportKinematics
 
     scene = Scene(robot_yaml, objects=objects, options=options)
     q0 = standing_configuration(scene.robot)
     scene.set_state(q0)
-    return scene, HyonController(SupportKinematics.from_robot(scene.robot), q0)
+    return scene, HyonController(SupportKinematics.from_robot(scene.robot, pin.WORLD), q0)
 
 
 def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxObject, ...] = (),
@@ -296,7 +297,7 @@ def make_abi_farraj(robot_yaml: Path, options: SceneOptions, objects: tuple[BoxO
     the ``hand_frames`` under Cartesian compliance.
     """
     from simulation.controllers.abi_farraj import AbiFarrajController
-    from simulation.controllers.hyon import SupportKinematics
+    from simulation.controllers.support import SupportKinematics
 
     scene = scene_class(robot_yaml, objects=objects, options=options)
     q0 = standing_configuration(scene.robot)

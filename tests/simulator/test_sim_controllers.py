@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from simulation.controllers.hyon import distribute_gaf, project_into_polygon
+from simulation.controllers.hyon import distribute_gaf, hull_order, project_into_polygon
+from simulation.controllers.qp import INF, InfeasibleQP, solve_qp
 from simulation.dataset_writer import RunRecorder
 from simulation.scenarios.push_recovery import CONTROLLERS, DEFAULT_ROBOT, Push, simulate
 from simulation.scene import SceneOptions
@@ -84,6 +85,32 @@ def test_com_relative_jacobians_match_finite_differences():
     np.testing.assert_allclose(s0.J_centres[:, 3:] @ dq, omega, atol=1e-6)
 
 
+def test_per_sole_wrench_mapping_is_eq_28_and_eq_7():
+    """The controllers map each sole's summed wrench with one Jacobian product; the result is the
+    papers' per-point form: Hyon τ = J_Sᵀ f_S − D q̇ over the 8 corners (eq. 28), Abi-Farraj
+    τ = −J̄_balᵀ F_bal + joint terms (eq. 7), at a disturbed, moving state with the ZMP clamped.
+    """
+    rng = np.random.default_rng(5)
+    for name in ("hyon", "abi-farraj"):
+        scene, ctrl = _setup(name)
+        q, v = scene.robot_state()
+        q[7:] += rng.normal(0, 0.05, len(q) - 7)
+        v[:] = rng.normal(0, 0.4, len(v))
+        tau = ctrl.torques(q, v)
+        s, n = ctrl.kin.update(q, v), ctrl.kin.n_joints
+        if name == "hyon":
+            step = ctrl.last
+            grf = ctrl.desired_grf(s.com.tolist(), s.vcom.tolist())
+            zmp = s.com[:2] - s.com[2] * np.array(grf[:2]) / grf[2]
+            assert np.linalg.norm(zmp - step.cop) > 0.01  # the ZMP was clamped into the hull
+            expected = step.f_S.ravel() @ s.J_corners.reshape(-1, n) - ctrl.gains.damping * v[6:]
+        else:
+            joint_terms = (ctrl._joint_stiffness * (ctrl.q_ref[7:] - q[7:])
+                           - ctrl._joint_damping * v[6:])
+            expected = -ctrl.last.F_bal.ravel() @ s.J_centres.reshape(12, n) + joint_terms
+        np.testing.assert_allclose(tau, expected, rtol=1e-10, atol=1e-9)
+
+
 def test_cop_projection_into_shrunk_hull():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     np.testing.assert_allclose(project_into_polygon([0.4, 0.5], square, 0.1), [0.4, 0.5])
@@ -93,6 +120,28 @@ def test_cop_projection_into_shrunk_hull():
     np.testing.assert_allclose(
         project_into_polygon([-1.0, -1.0], square, 0.1), [0.1, 0.1], atol=1e-12
     )
+
+
+def test_cop_projection_is_the_qp_optimum():
+    """The closed-form clamp (edge line or corner candidates with their KKT check) against the
+    QP min |x − p|² over the shrunk hull's half-planes, on random hulls and points; with a margin
+    that makes short edges vanish, so that corners of non-neighbouring edges occur too.
+    """
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        points = rng.uniform(-0.2, 0.2, (8, 2))
+        hull = points[hull_order(points)]
+        margin = rng.choice([0.0, 0.015, 0.05])
+        p = rng.uniform(-0.4, 0.4, 2)
+        edges = np.roll(hull, -1, axis=0) - hull
+        normals = np.column_stack([edges[:, 1], -edges[:, 0]])
+        normals /= np.linalg.norm(normals, axis=1)[:, None]
+        offsets = (normals * hull).sum(axis=1) - margin
+        try:
+            expected = solve_qp(np.eye(2), -p, normals, offsets, np.full(len(hull), -INF))
+        except InfeasibleQP:
+            expected = hull.mean(axis=0)
+        np.testing.assert_allclose(project_into_polygon(p, hull, margin), expected, atol=1e-9)
 
 
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
