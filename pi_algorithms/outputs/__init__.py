@@ -15,7 +15,11 @@ from pi_algorithms.outputs.eurobench import (
 )
 from pi_algorithms.outputs.metrics_table import (
     METRICS_COLUMNS,
+    TABLE_WRITERS,
     MetricsCsvWriter,
+    MetricsParquetWriter,
+    TableWriter,
+    open_table_writer,
     read_metrics_csv,
     write_metrics_csv,
     write_metrics_parquet,
@@ -23,8 +27,12 @@ from pi_algorithms.outputs.metrics_table import (
 
 __all__ = [
     "METRICS_COLUMNS",
+    "TABLE_WRITERS",
     "MetricsCsvWriter",
+    "MetricsParquetWriter",
+    "TableWriter",
     "matrix",
+    "open_table_writer",
     "read_metrics_csv",
     "read_pi",
     "scalar",

@@ -11,6 +11,7 @@ the same columns as float64, exactly.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -61,25 +62,61 @@ def ordered_columns(
     return data
 
 
-class MetricsCsvWriter:
-    """``metrics.csv`` written block by block (a run streamed through the pipeline): the header
-    from the first block's columns, which every later block must repeat in the same order.
+class TableWriter(ABC):
+    """A per-frame table written chunk by chunk (a run streamed through the pipeline): the first
+    ``write`` fixes the columns (``METRICS_COLUMNS`` first), every later chunk must have the same
+    ones; ``close`` finishes the file. Usable as a context manager.
     """
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._handle = self.path.open("wb")
         self.columns: list[str] | None = None
+        self.rows = 0
 
     def write(self, table: Mapping[str, np.ndarray] | pd.DataFrame) -> None:
-        """Append the rows of ``table`` (the first call fixes the columns and writes the header)."""
+        """Append the rows of ``table`` (column name -> (N,) array, all the same length)."""
         data = ordered_columns(self.path, table)
         if self.columns is None:
             self.columns = list(data)
-            self._handle.write((",".join(self.columns) + "\n").encode())
+            self._start(self.columns)
         elif list(data) != self.columns:
-            raise ValueError(f"{self.path}: block columns differ from the header's")
+            raise ValueError(f"{self.path}: chunk columns differ from the first chunk's")
+        self.rows += len(data["time"])
+        self._append(data)
+
+    @abstractmethod
+    def close(self) -> None:
+        """Finish the file."""
+
+    @abstractmethod
+    def _start(self, columns: list[str]) -> None:
+        """Begin the file for these columns (called by the first ``write``)."""
+
+    @abstractmethod
+    def _append(self, data: dict[str, np.ndarray]) -> None:
+        """Add the rows of one chunk (columns checked, in ``self.columns`` order)."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class MetricsCsvWriter(TableWriter):
+    """``metrics.csv`` chunk by chunk: the header row once, then the rows of each chunk
+    (``outputs.float_text``, ``BLOCK_ROWS`` rows formatted at a time).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        super().__init__(path)
+        self._handle = self.path.open("wb")
+
+    def _start(self, columns: list[str]) -> None:
+        self._handle.write((",".join(columns) + "\n").encode())
+
+    def _append(self, data: dict[str, np.ndarray]) -> None:
         block = np.column_stack(list(data.values()))
         for start in range(0, len(block), BLOCK_ROWS):
             self._handle.write(format_block(block[start:start + BLOCK_ROWS]))
@@ -88,11 +125,74 @@ class MetricsCsvWriter:
         """Close the file."""
         self._handle.close()
 
-    def __enter__(self) -> MetricsCsvWriter:
-        return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+class MetricsParquetWriter(TableWriter):
+    """``metrics.parquet`` chunk by chunk (float64 columns, exactly the values given): one Parquet
+    row group per ``ROW_GROUP_ROWS`` rows, chunks gathered until then.
+    """
+
+    #: rows per row group (a 75-column group is ~60 MB of float64 before compression)
+    ROW_GROUP_ROWS = 100_000
+
+    def __init__(self, path: str | Path) -> None:
+        require_extra("parquet", "metrics.parquet (--format parquet)")
+        super().__init__(path)
+        self._writer = None
+        self._pending: list[dict[str, np.ndarray]] = []
+        self._pending_rows = 0
+
+    def _start(self, columns: list[str]) -> None:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        schema = pa.schema([(name, pa.float64()) for name in columns])
+        self._writer = pq.ParquetWriter(self.path, schema)
+
+    def _append(self, data: dict[str, np.ndarray]) -> None:
+        self._pending.append(data)
+        self._pending_rows += len(data["time"])
+        if self._pending_rows >= self.ROW_GROUP_ROWS:
+            self._flush()
+
+    def _flush(self) -> None:
+        import pyarrow as pa
+
+        if not self._pending:
+            return
+        columns = {name: np.concatenate([chunk[name] for chunk in self._pending])
+                   for name in self._pending[0]}
+        self._writer.write_table(pa.table(columns))
+        self._pending, self._pending_rows = [], 0
+
+    def close(self) -> None:
+        """Write the rows still gathered and the Parquet footer."""
+        if self._writer is None:  # no chunk: a table without columns
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            pq.write_table(pa.table({}), self.path)
+            return
+        self._flush()
+        self._writer.close()
+
+
+#: --format -> (file name, chunk writer class) of the per-frame table
+TABLE_WRITERS: dict[str, tuple[str, type[TableWriter]]] = {
+    "csv": ("metrics.csv", MetricsCsvWriter),
+    "parquet": ("metrics.parquet", MetricsParquetWriter),
+}
+
+
+def open_table_writer(out_dir: str | Path, table_format: str = "csv") -> TableWriter:
+    """A chunk writer of the per-frame table in ``out_dir`` (``metrics.csv`` or
+    ``metrics.parquet``): ``write(chunk)`` as often as needed, then ``close()``.
+    """
+    if table_format not in TABLE_WRITERS:
+        raise ValueError(
+            f"table format must be one of {tuple(TABLE_WRITERS)}, got {table_format!r}"
+        )
+    file_name, writer = TABLE_WRITERS[table_format]
+    return writer(Path(out_dir) / file_name)
 
 
 def write_metrics_csv(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame) -> Path:
@@ -106,15 +206,9 @@ def write_metrics_csv(path: str | Path, table: Mapping[str, np.ndarray] | pd.Dat
 
 def write_metrics_parquet(path: str | Path, table: Mapping[str, np.ndarray] | pd.DataFrame) -> Path:
     """Write ``table`` as Parquet (float64 columns, ``METRICS_COLUMNS`` first) to ``path``."""
-    require_extra("parquet", "metrics.parquet (--format parquet)")
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    data = ordered_columns(path, table)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    pq.write_table(pa.table(data), path)
-    return path
+    with MetricsParquetWriter(path) as writer:
+        writer.write(table)
+    return writer.path
 
 
 def read_metrics_csv(path: str | Path) -> pd.DataFrame:

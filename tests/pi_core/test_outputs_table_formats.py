@@ -10,7 +10,7 @@ import pytest
 from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
-from pi_algorithms.outputs import METRICS_COLUMNS, MetricsCsvWriter, read_metrics_csv
+from pi_algorithms.outputs import METRICS_COLUMNS, open_table_writer, read_metrics_csv
 from pi_algorithms.outputs.float_text import RELATIVE_ERROR, format_block
 from pi_algorithms.outputs.run_plot import envelope, thin_trajectory
 
@@ -76,17 +76,27 @@ def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):
         assert np.all(np.abs(a[ok] - b[ok]) <= RELATIVE_ERROR * np.abs(a[ok])), name
 
 
-def test_streamed_csv_equals_one_block_and_rejects_other_columns(tmp_path):
+@pytest.mark.parametrize("table_format", ["csv", "parquet"])
+def test_streamed_table_equals_one_chunk_and_rejects_other_columns(tmp_path, table_format):
     rng = np.random.default_rng(3)
     table = {name: rng.normal(size=3000) for name in METRICS_COLUMNS}
-    with MetricsCsvWriter(tmp_path / "streamed.csv") as writer:
+    table["chair_force"] = np.where(rng.random(3000) < 0.1, np.nan, rng.normal(size=3000) * 300)
+    with open_table_writer(tmp_path / "streamed", table_format) as writer:
         for start in range(0, 3000, 700):
             writer.write({k: v[start:start + 700] for k, v in table.items()})
         with pytest.raises(ValueError, match="differ"):
             writer.write({**{k: v[:2] for k, v in table.items()}, "extra": np.zeros(2)})
-    with MetricsCsvWriter(tmp_path / "whole.csv") as writer:
+    assert writer.rows == 3000
+    with open_table_writer(tmp_path / "whole", table_format) as writer:
         writer.write(table)
-    assert (tmp_path / "streamed.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+    name = writer.path.name
+    if table_format == "csv":
+        assert (tmp_path / "streamed" / name).read_bytes() == writer.path.read_bytes()
+        return
+    streamed = pq.read_table(tmp_path / "streamed" / name)
+    assert streamed.num_rows == 3000 and streamed.column_names == list(table)
+    for column, values in table.items():  # float64, exactly the values written
+        np.testing.assert_array_equal(streamed[column].to_numpy(), values)
 
 
 def test_envelope_keeps_every_bins_extremes():
