@@ -32,27 +32,30 @@ BASELINE_REV = "2cf09e8"
 
 
 def standing(dt: float, seconds: float = 3.0) -> float:
-    """REEM-C standing still under joint PD + stance gravity compensation (servo at every
-    physics step, set-points at the controller's period; output at 100 Hz, a multiple of it).
+    """REEM-C standing still under joint PD + stance gravity compensation, output at 100 Hz.
+    This tree: the PD servo in the actuators at every physics step, set-points and feed-forward
+    at the controller's period (``Scene.control_step``); a tree without servos (the baseline):
+    the PD computed by Python at every step.
     """
     from simulation.controllers.joint_pd import JointPD, Support
-    from simulation.scenarios.push_recovery import (
-        DEFAULT_ROBOT,
-        RECORD_PERIOD,
-        control_steps,
-        standing_configuration,
-    )
+    from simulation.scenarios.push_recovery import DEFAULT_ROBOT, standing_configuration
     from simulation.scene import Scene, SceneOptions
 
     scene = Scene(DEFAULT_ROBOT, options=SceneOptions(timestep=dt))
     q0 = standing_configuration(scene.robot)
     scene.set_state(q0)
     pd = JointPD(scene, supports=tuple(Support(scene.robot.wrench_frames[s]) for s in "lr"))
-    targets = pd.servo_targets(q0[7:])
-    period, every = control_steps(scene, pd), max(1, round(RECORD_PERIOD / dt))
+    every = max(1, round(0.01 / dt))
+    period = max(1, round(getattr(pd, "control_period", dt) / dt))
+    servo = hasattr(scene, "control_step")
+    targets = pd.servo_targets(q0[7:]) if servo else None
     for step in range(0, round(seconds / dt), period):
         record = step % every == 0
-        scene.control_step(lambda: pd.apply(targets), remember=record)
+        if servo:
+            scene.control_step(lambda: pd.apply(targets), remember=record)
+        else:  # Scene.step of the baseline remembers every step
+            pd.control(q0[7:])
+            scene.step()
         if record:
             scene.frame()
         if period > 1:

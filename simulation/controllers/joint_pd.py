@@ -80,9 +80,9 @@ class JointPD:
         #: MuJoCo velocity columns of the robot's joints, Pinocchio order (a slice when in order)
         contiguous = np.array_equal(s.dof_adr, np.arange(6, 6 + n))
         self._joints = slice(6, 6 + n) if contiguous else s.dof_adr
-        #: per supports tuple: stacked Jacobians [CoM (3 rows); supports] (rows, MuJoCo nv) and
-        #: the right-hand side [weight; -f] of the joint torques
-        self._buffers: dict[tuple[Support, ...], tuple[np.ndarray, np.ndarray]] = {}
+        #: per supports tuple, the preallocated arrays of its distribution (_Distribution)
+        self._distributions: dict[tuple[Support, ...], _Distribution] = {}
+        self._current: tuple[tuple[Support, ...] | None, _Distribution | None] = (None, None)
         self._points: dict[Support, tuple[int, np.ndarray]] = {}
         self._point = np.empty(3), np.empty(9)  # mj_local2Global's outputs
 
@@ -92,45 +92,40 @@ class JointPD:
         """
         s = self.scene
         m, d = s.model, s.data
-        jac, rhs = self._stacked(self.supports)
-        mujoco.mj_jacSubtreeCom(m, d, jac[:3], s.root_body)
+        dist = self._distribution()
+        mujoco.mj_jacSubtreeCom(m, d, dist.com, s.root_body)
         if self.supports:
-            self._support_jacobian(jac[3:])
-            jb = jac[3:, :6]
-            weighted = support_weights(self.supports)[:, None] * jb
+            point, rot = self._point
+            for body, local, linear, angular in dist.points:
+                mujoco.mj_local2Global(d, point, rot, local, _IDENTITY, body, 0)
+                mujoco.mj_jac(m, d, linear, angular, point, body)
+            weighted = dist.weights * dist.base
             # Jbᵀ W Jb is symmetric positive definite: LAPACK's Cholesky solver, called directly
             # (np.linalg.solve's wrapper costs ~6x more on a 6 x 6 system)
-            g_base = jac[:3, :6].T @ self._weight
-            np.negative(weighted @ lapack.dposv(jb.T @ weighted, g_base)[1], out=rhs[3:])
-        return jac[:, self._joints].T @ rhs
+            g_base = dist.com_base.T @ self._weight
+            np.negative(weighted @ lapack.dposv(dist.base.T @ weighted, g_base)[1],
+                        out=dist.force)
+        return dist.jac[:, self._joints].T @ dist.rhs
 
-    def _stacked(self, supports: tuple[Support, ...]) -> tuple[np.ndarray, np.ndarray]:
-        if supports not in self._buffers:
-            rows = 3 + len(support_weights(supports)) if supports else 3
-            rhs = np.zeros(rows)
-            rhs[:3] = self._weight
-            self._buffers[supports] = np.zeros((rows, self.scene.model.nv)), rhs
-        return self._buffers[supports]
+    def _distribution(self) -> "_Distribution":
+        """The arrays of the current ``supports`` (looked up when the tuple changes: hashing the
+        supports costs more than the update).
+        """
+        supports, dist = self._current
+        if supports is not self.supports:
+            if self.supports not in self._distributions:
+                self._distributions[self.supports] = _Distribution(self, self.supports)
+            dist = self._distributions[self.supports]
+            self._current = (self.supports, dist)
+        return dist
 
     def support_jacobian(self) -> np.ndarray:
         """Stacked Jacobians (rows, MuJoCo nv) of the ``supports`` at MuJoCo's current
         kinematics, world axes: 3 linear and 3 angular rows at a wrench support's frame origin,
-        3 linear rows at a point support.
+        3 linear rows at a point support (as :meth:`gravity_torque` uses them).
         """
-        out = np.empty((len(support_weights(self.supports)), self.scene.model.nv))
-        self._support_jacobian(out)
-        return out
-
-    def _support_jacobian(self, out: np.ndarray) -> None:
-        m, d = self.scene.model, self.scene.data
-        point, rot = self._point
-        row = 0
-        for sup in self.supports:
-            body, local = self._support_point(sup)
-            mujoco.mj_local2Global(d, point, rot, local, _IDENTITY, body, 0)
-            mujoco.mj_jac(m, d, out[row:row + 3], out[row + 3:row + 6] if sup.wrench else None,
-                          point, body)
-            row += 6 if sup.wrench else 3
+        self.gravity_torque()
+        return self._distribution().jac[3:].copy()
 
     def _support_point(self, support: Support) -> tuple[int, np.ndarray]:
         """MuJoCo body of a support's frame and the contact point in that body's frame (m): the
@@ -162,6 +157,32 @@ class JointPD:
     def control(self, q_ref: np.ndarray, qd_ref: np.ndarray | None = None) -> None:
         """:meth:`apply` the servo targets of ``q_ref`` (rad), ``qd_ref`` (rad/s, default 0)."""
         self.apply(self.servo_targets(q_ref, qd_ref))
+
+
+class _Distribution:
+    """Preallocated arrays of the gravity distribution over one supports tuple: ``jac`` (rows,
+    MuJoCo nv) = [CoM Jacobian (3 rows); the supports' Jacobians], its views ``com``,
+    ``com_base`` (CoM, base columns) and ``base`` (supports, base columns); ``rhs`` = [weight;
+    −f] with the view ``force`` (−f); ``weights`` (rows, 1); ``points``: per support its body,
+    contact point in the body frame and the views of its linear and angular (None: a point
+    contact) Jacobian rows.
+    """
+
+    def __init__(self, pd: JointPD, supports: tuple[Support, ...]):
+        rows = len(support_weights(supports)) if supports else 0
+        self.jac = np.zeros((3 + rows, pd.scene.model.nv))
+        self.com, self.com_base, self.base = self.jac[:3], self.jac[:3, :6], self.jac[3:, :6]
+        self.rhs = np.zeros(3 + rows)
+        self.rhs[:3] = pd._weight
+        self.force = self.rhs[3:]
+        self.weights = support_weights(supports)[:, None] if supports else np.zeros((0, 1))
+        self.points = []
+        row = 3
+        for sup in supports:
+            body, local = pd._support_point(sup)
+            angular = self.jac[row + 3:row + 6] if sup.wrench else None
+            self.points.append((body, local, self.jac[row:row + 3], angular))
+            row += 6 if sup.wrench else 3
 
 
 @lru_cache(maxsize=64)
