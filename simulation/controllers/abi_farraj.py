@@ -34,7 +34,7 @@ from pi_algorithms.geometry import skew
 from pi_algorithms.stability.wrench_cone import Contact, contact_wrench_cone, rectangle_face_matrix
 from simulation.controllers.hyon import CONTROL_PERIOD
 from simulation.controllers.qp import INF, DenseQP, InfeasibleQP
-from simulation.controllers.support import SupportKinematics, SupportState, skew_matrices
+from simulation.controllers.support import SupportKinematics, SupportState
 
 #: weight of the CoM wrench balance (eq. 5) once relaxed to a penalty (infeasible QP)
 RELAXED_WEIGHT = 1e4
@@ -112,6 +112,8 @@ class AbiFarrajController:
         s0 = kinematics.update(self.q_ref, np.zeros(model.nv))
         self.com_z = s0.com[2]
         self.R_ref = kinematics.data.oMi[1].rotation.copy()
+        self._base = kinematics.data.oMi[1]  # world_M_pelvis, written in place by update()
+        self._q_ref_joints = self.q_ref[7:]
         self._joint_stiffness, self._joint_damping = self._joint_gains(model)
         self.hand_ids = [model.getFrameId(n) for n in hand_frames]
         self._no_hands = (np.zeros((0, 3)), np.zeros((0, 3, kinematics.n_joints)), np.zeros((0, 3)))
@@ -131,6 +133,9 @@ class AbiFarrajController:
         self._dw_dc[3:] = skew(mg)
         self._w_point = -np.concatenate([mg, np.zeros(3)])
         self._faces_dw_dc = self.faces @ self._dw_dc[:, :2]  # eq. 14: ∂d_i/∂c_xy = -A_i ∂w/∂c_xy
+        self._distances_per_com = -self.faces @ self._dw_dc  # eq. 11 of eq. 12, affine in c
+        self._distances_at_origin = (-self.faces @ self._w_point
+                                     - self._distances_per_com @ self.point)
         self._Q = np.diag([1.0] * 3 + [g.moment_weight] * 3 + [1.0] * 3 + [g.moment_weight] * 3)
         half_weight = -0.5 * kinematics.mass * kinematics.gravity[2]
         self._F_def = np.tile([0.0, 0.0, half_weight, 0.0, 0.0, 0.0], 2)
@@ -174,10 +179,24 @@ class AbiFarrajController:
         w.
         """
         d = -(self.faces @ w)
-        if d.min() <= 0:
-            return float("inf"), np.zeros(2), d
+        return *self._potential_terms(d)[:2], d
+
+    def _potential_terms(self, d: np.ndarray) -> tuple[float, np.ndarray, float]:
+        """H, ∂H/∂c_xy (eqs. 13-14) and the margin min d_i of the distances ``d`` (eq. 11)."""
+        margin = d.min()
+        if margin <= 0:
+            return float("inf"), np.zeros(2), float(margin)
         inverse = 1.0 / d
-        return float(inverse.sum()), (inverse * inverse) @ self._faces_dw_dc, d
+        return float(inverse.sum()), (inverse * inverse) @ self._faces_dw_dc, float(margin)
+
+    def _distances(self, com: np.ndarray, hand_pos: np.ndarray,
+                   hand_forces: np.ndarray) -> np.ndarray:
+        """d_i (eq. 11) of the balancing wrench (eq. 12) at CoM ``com``: without hands the affine
+        map ``d(c) = d(0) + ∂d/∂c c`` (one product).
+        """
+        if len(hand_forces):
+            return -(self.faces @ self.balancing_wrench(com, hand_pos, hand_forces))
+        return self._distances_at_origin + self._distances_per_com @ com
 
     def _potential_hessian(self, com: np.ndarray, hand_forces: np.ndarray,
                            step: float = 1e-4) -> np.ndarray:
@@ -199,21 +218,21 @@ class AbiFarrajController:
         hand_pos, hand_J, hand_vel = self._hands(v)
         hand_forces = (g.hand_stiffness * (self.hand_targets - hand_pos) - g.hand_damping * hand_vel
                        if self.hand_ids else hand_pos)
-        H, grad, d = self.potential(self.balancing_wrench(s.com, hand_pos, hand_forces))
+        H, grad, margin = self._potential_terms(self._distances(s.com, hand_pos, hand_forces))
         (gx, gy), (_, _, cz), (vx, vy, vz) = grad.tolist(), s.com.tolist(), s.vcom.tolist()
         F_c = np.empty(6)
         F_c[:3] = (-self.k_b * gx - g.damping_xy * vx, -self.k_b * gy - g.damping_xy * vy,  # eq. 15
                    g.kz * (self.com_z - cz) - g.dz * vz)
-        R = kin.data.oMi[1].rotation
+        R = self._base.rotation
         F_c[3:] = -g.k_rot * pin.log3(R @ self.R_ref.T) - g.d_rot * (R @ v[3:6])
         F_bal, exact = self._distribute(s, F_c, hand_pos, hand_forces)
         self.relaxed_updates += not exact
-        tau = s.joint_torques(-F_bal, F_bal[0:3] + F_bal[6:9])  # eq. 7
+        tau = s.joint_torques(F_bal @ self._stacked_wrenches)  # eq. 7
         if len(hand_forces):
             tau += hand_forces.ravel() @ hand_J.reshape(-1, hand_J.shape[-1])
-        tau += self._joint_stiffness * (self.q_ref[7:] - q[7:]) - self._joint_damping * v[6:]
+        tau += self._joint_stiffness * (self._q_ref_joints - q[7:]) - self._joint_damping * v[6:]
         self.last = AbiFarrajStep(F_c=F_c, F_bal=F_bal.reshape(2, 6), hand_forces=hand_forces,
-                                  potential=H, margin=float(d.min()), exact=exact)
+                                  potential=H, margin=margin, exact=exact)
         return tau
 
     def diagnostics(self) -> dict[str, int]:
@@ -241,25 +260,36 @@ class AbiFarrajController:
         """Constraint rows of eqs. 5-6 with their constant entries, bounds, and the two solvers
         (exact: eq. 5 as equality; relaxed: eq. 5 as a penalty), which keep their workspaces.
         Per foot the 17 inequality rows are the local ones (16 cone rows, f_z >= f_min) turned
-        into world axes each update (:meth:`_distribute`).
+        into world axes each update (:meth:`_distribute`); the changing entries are written
+        through views into the exact QP's matrix.
         """
         A = np.zeros((6 + 34, 12))  # eq. 5 (6 rows), per foot 16 cone rows + f_z >= f_min
         A[:3, 0:3] = A[:3, 6:9] = np.eye(3)  # Σ forces
         A[3:6, 3:6] = A[3:6, 9:12] = np.eye(3)  # Σ moments + arms x forces
         lower = np.zeros(40)
         lower[[6 + 16, 6 + 33]] = self.gains.min_normal
-        normal = np.array([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]])
-        #: (2, 17, 2, 3) per foot the rows -A w >= 0 (eq. 6) and n.f >= f_min in the sole frame,
-        #: split into force and moment columns
-        self._rows_local = np.stack([np.vstack([-faces, normal]) for faces in self._foot_faces]
-                                    ).reshape(2, 17, 2, 3)
         cost = -self._Q @ self._F_def  # ½ (F − F_def)ᵀ Q (F − F_def) up to a constant (eq. 4)
         self._qp = DenseQP(self._Q, cost, A, np.full(40, INF), lower, n_eq=6)
         self._relaxed = DenseQP(self._Q, cost, A[6:], np.full(34, INF), lower[6:])
-        #: views into the exact QP's matrix: the moment rows' force columns (3, 2, 3) and the
-        #: inequality rows (2, 17, 2, 6) whose diagonal blocks are each foot's
-        self._A_moment_arms = self._qp.A[3:6].reshape(3, 2, 6)[:, :, :3]
-        self._A_feet = self._qp.A[6:].reshape(2, 17, 2, 6)
+        A = self._qp.A
+        # moment rows 3:6, force columns of foot k: [d_k]x, d_k = sole centre - CoM; its six
+        # non-zero entries are d_k @ _arm_signs at these flat indices of A
+        rows, cols, self._arm_signs = _skew_pattern()
+        self._arm_entries = (3 + rows) * 12 + cols + 6 * np.arange(2)[:, None]  # (2, 6)
+        self._A_flat = A.reshape(-1)
+        # (2, 2, 3, 17): per foot the transposed sole-frame rows of eq. 6 (-A w >= 0) and n.f >=
+        # f_min, force then moment columns; the world rows are R_k times them
+        normal = np.array([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0]])
+        self._rows_local_T = np.stack([np.vstack([-faces, normal]).T.reshape(2, 3, 17)
+                                       for faces in self._foot_faces])
+        # the same layout as a view of A's diagonal blocks (rows 6 + 17 k + r, columns 6 k + c)
+        item = A.itemsize
+        self._A_feet_T = np.lib.stride_tricks.as_strided(
+            A[6:], shape=(2, 2, 3, 17), strides=((17 * 12 + 6) * item, 3 * item, item, 12 * item))
+        #: (12, 15): the QP's F_bal to the stacked vector of SupportState.joint_torques, eq. 7:
+        #: −F_bal on the soles, Σ f on the CoM
+        force_sum = np.vstack([np.eye(3), np.zeros((3, 3))] * 2)
+        self._stacked_wrenches = np.hstack([-np.eye(12), force_sum])
 
     def _distribute(self, s: SupportState, F_c: np.ndarray, hand_pos: np.ndarray,
                     hand_forces: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -272,10 +302,9 @@ class AbiFarrajController:
         if len(hand_forces):
             target[:3] += hand_forces.sum(axis=0)
             target[3:] += np.cross(hand_pos - s.com, hand_forces).sum(axis=0)
-        self._A_moment_arms[...] = skew_matrices(s.centres - s.com).transpose(1, 0, 2)
-        # eq. 6 in world axes: the sole-frame rows times blockdiag(R_kᵀ, R_kᵀ)
-        world = self._rows_local @ s.rotations.transpose(0, 2, 1)[:, None]
-        self._A_feet[[0, 1], :, [0, 1], :] = world.reshape(2, 17, 6)
+        self._A_flat[self._arm_entries] = (s.centres - s.com) @ self._arm_signs
+        # eq. 6 in world axes: (rows_local blockdiag(R_kᵀ, R_kᵀ))ᵀ = R_k rows_localᵀ
+        np.matmul(s.placements[:, None, :3, :3], self._rows_local_T, out=self._A_feet_T)
         try:
             return qp.solve(), True
         except InfeasibleQP:
@@ -284,3 +313,15 @@ class AbiFarrajController:
             x = relaxed.solve(H=self._Q + w * A_eq.T @ A_eq,
                               f=-self._Q @ self._F_def - w * A_eq.T @ target)
             return x, False
+
+
+def _skew_pattern() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The non-zero entries of a cross-product matrix [d]x: their rows and columns (6,),
+    row-major, and the (3, 6) matrix S with ``d @ S`` = their values.
+    """
+    probe = skew(np.array([1.0, 2.0, 3.0]))  # ±(k + 1) where [d]x holds ±d_k
+    rows, cols = np.nonzero(probe)
+    entries = probe[rows, cols]
+    signs = np.zeros((3, 6))
+    signs[np.abs(entries).astype(int) - 1, np.arange(6)] = np.sign(entries)
+    return rows, cols, signs

@@ -280,6 +280,6 @@ class HyonController:
         multipliers = gaf_multipliers(gram, cop, (-grf[0], -grf[1], -grf_z))
         wrenches = _sole_wrench(P_l, S_l, multipliers) + _sole_wrench(P_r, S_r, multipliers)
         # eqs. 28, 15; the CoM rows take -Σ f_S = -f_P = GRF
-        tau = np.array(wrenches + list(grf)) @ s.J - self.gains.damping * v[6:]
+        tau = s.joint_torques(wrenches + list(grf)) - self.gains.damping * v[6:]
         self.last = HyonStep(grf=grf, cop=cop, multipliers=multipliers, state=s, tau=tau)
         return tau

@@ -75,12 +75,12 @@ class SupportState:
         """(α, 3) world corners, the left sole's then the right's."""
         return self.corner_points()[:, :3].transpose(0, 2, 1).reshape(-1, 3)
 
-    def joint_torques(self, wrenches: np.ndarray, com_force: np.ndarray) -> np.ndarray:
-        """τ (n,) [N m] = ``wrenches`` (12,) [f_l; m_l; f_r; m_r] mapped by the sole Jacobians
-        plus ``com_force`` (3,) by the CoM's; CoM-relative contact wrenches give
-        ``com_force = −Σ f``.
+    def joint_torques(self, stacked) -> np.ndarray:
+        """τ (n,) [N m] of ``stacked`` (15,) = [f_l; m_l; f_r; m_r; f_com]: the sole wrenches
+        mapped by the sole Jacobians, ``f_com`` by the CoM's; CoM-relative contact wrenches
+        (the module docstring) give ``f_com = −Σ f``. Any sequence of floats.
         """
-        return np.concatenate((wrenches, com_force)) @ self.J
+        return np.dot(stacked, self.J)
 
     def _moment_origins(self) -> np.ndarray:
         """(2, 3): the points the sole Jacobians' moments refer to."""
@@ -137,6 +137,9 @@ class SupportKinematics:
             M.inverse().homogeneous @ np.vstack([c.T, np.ones(len(c))])
             for M, c in zip(self.sole_placements, local, strict=True)])
         self.corners_local[:, 2] = 0.0  # planar soles: exactly in the sole plane
+        # views into self.data (Pinocchio writes them in place): the CoM and world_M_sole
+        self._com = self.data.com[0]
+        self._world_soles = [self.data.oMf[fid] for fid in self.sole_ids]
 
     def _add_sole_frame(self, foot: str, foot_M_sole: pin.SE3) -> int:
         """Add the sole frame of the frame ``foot`` to the model; its frame id."""
@@ -173,8 +176,9 @@ class SupportKinematics:
         J_com = pin.jacobianCenterOfMass(model, data, q)  # also the joint Jacobians data.J
         J = np.concatenate((pin.getFrameJacobian(model, data, left, ref),
                             pin.getFrameJacobian(model, data, right, ref), J_com))
-        placements = np.array((data.oMf[left].homogeneous, data.oMf[right].homogeneous))
-        return SupportState(com=data.com[0].copy(), vcom=J_com @ v, placements=placements,
+        sole_left, sole_right = self._world_soles
+        placements = np.array((sole_left.homogeneous, sole_right.homogeneous))
+        return SupportState(com=self._com.copy(), vcom=J_com @ v, placements=placements,
                             J=J[:, 6:], corners_local=self.corners_local, reference=ref)
 
 
