@@ -9,12 +9,20 @@ Frames and conventions (REFERENCE.md §5):
   ``v = [R^T dp/dt, omega in base axes, joints]``; spatial acceleration
   ``a = [R^T d2p/dt2 - omega x (R^T dp/dt), domega/dt, joints]``.
 - ``Scene.joint_names`` is the Pinocchio (= URDF, = pos.csv) order; actuator ``k`` drives
-  ``joint_names[k]``, so ``data.ctrl`` is a torque vector in that order (N m).
+  ``joint_names[k]``, so ``data.ctrl`` is a vector in that order (N m).
+
+Actuators: actuator ``k`` applies ``clip(ctrl[k] − kp[k] x − kd[k] ẋ, ±effort_limit[k])`` (N m)
+to its joint, x (rad) and ẋ (rad/s) that joint's position and velocity. By default kp = kd = 0:
+``ctrl`` is the joint torque. :meth:`Scene.set_servo` gives the actuators PD gains, so that a
+joint servo runs inside ``mj_step`` at the physics rate (its velocity term integrated implicitly
+by ``implicitfast``) while the controller sets ``ctrl = τ_ff + kp q_ref + kd q̇_ref`` (feed-forward
+and set-points) at its own, slower rate. The effort limit bounds the actuator's total force.
 
 Contact bookkeeping: every robot collision geom belongs to a group (``left_foot``, ``right_foot``,
 ``thigh``, ``left_hand``, ``right_hand``) and every environment geom to an object (``floor``,
 ``chair``, the names of :class:`BoxObject`). :meth:`Scene.contacts` sums the simulator's contact
-forces per group and object.
+forces per group and object (``simulation.contact_sums``); a recorded :class:`Frame` keeps the
+step's raw contacts, which a recorder sums for all its frames at once.
 
 Time consistency: :meth:`Scene.step` remembers the state *before* ``mj_step``; after the step,
 ``data.qacc``, the contact forces, ``data.actuator_force`` and ``data.subtree_com`` all belong to
@@ -35,13 +43,13 @@ import pinocchio as pin
 from pi_algorithms.errors import InputError
 from pi_algorithms.geometry import rotation_from_normal
 from pi_algorithms.model import SIDE_NAMES, SIDES, RobotModel
+from simulation import contact_sums
 
 ROBOT_GROUPS = ("left_foot", "right_foot", "thigh", "left_hand", "right_hand")
 #: geom thickness of the sole boxes (m), above the sole plane
 SOLE_THICKNESS = 0.02
 #: multiplies a wxyz quaternion into its conjugate (the inverse rotation)
 _CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
-
 
 @dataclass(frozen=True)
 class Chair:
@@ -121,11 +129,23 @@ class Contacts:
     foot_slip: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
+    @classmethod
+    def from_arrays(cls, arrays: dict[str, np.ndarray], k: int, objects: list[str]) -> "Contacts":
+        """Frame ``k`` of :func:`simulation.contact_sums.contact_arrays` (``objects``: the
+        object names, in the order of its ``object_force``).
+        """
+        fields = {name: arrays[name][k] for name in contact_sums.FIELDS}
+        return cls(**fields, object_force={name: arrays["object_force"][k, j]
+                                           for j, name in enumerate(objects)})
+
+
 @dataclass
 class Frame:
     """A consistent snapshot (see module docstring): time (s), MuJoCo qpos/qvel/qacc, joint torques
-    applied (N m, Pinocchio joint order), CoM (m, world), the contacts and the external wrenches
-    (:meth:`Scene.external_wrenches`).
+    applied (N m, Pinocchio joint order), CoM (m, world), the raw contacts of the step and the
+    external wrenches known at it (``sources``: pushes, grasps; :meth:`Scene.frame`).
+    :attr:`contacts` and :attr:`external` are summed from them on first use (a recorder sums all
+    its frames at once instead, ``RunRecorder.arrays``).
     """
 
     time: float
@@ -134,8 +154,25 @@ class Frame:
     qacc: np.ndarray
     tau: np.ndarray
     com: np.ndarray
-    contacts: Contacts
-    external: dict[str, np.ndarray] = field(default_factory=dict)
+    raw: contact_sums.RawContacts
+    scene: "Scene" = field(repr=False)
+    sources: dict[str, np.ndarray] = field(default_factory=dict)
+    _contacts: Contacts | None = field(default=None, repr=False)
+
+    @property
+    def contacts(self) -> Contacts:
+        """The contact sums of this frame (:meth:`Scene.contacts`)."""
+        if self._contacts is None:
+            arrays = self.scene.contact_arrays([self.raw])
+            self._contacts = Contacts.from_arrays(arrays, 0, list(self.scene.object_geom))
+        return self._contacts
+
+    @property
+    def external(self) -> dict[str, np.ndarray]:
+        """What the environment applies to the robot besides the floor and the chair, per
+        source (:meth:`Scene.external_arrays`), (9,) each.
+        """
+        return {name: wrench[0] for name, wrench in self.scene.external_arrays([self]).items()}
 
 
 def _urdf_for_mujoco(urdf_path: Path) -> str:
@@ -172,17 +209,6 @@ def clip_symmetric(x: np.ndarray, limit: np.ndarray) -> np.ndarray:
     30 joint torques of a control update).
     """
     return np.minimum(np.maximum(x, -limit), limit)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (np.cross costs ~10x more on small arrays)."""
-    return np.column_stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ]
-    )
 
 
 def sole_box(points: np.ndarray, thickness: float = SOLE_THICKNESS):
@@ -263,7 +289,9 @@ class Scene:
                 joint.damping = [opt.damping, 0, 0]
         for name, limit in zip(self.joint_names, self.effort_limit, strict=True):
             spec.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                              ctrllimited=True, ctrlrange=[-limit, limit])
+                              gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+                              biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+                              forcelimited=True, forcerange=[-limit, limit])
 
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[10, 10, 0.1],
                                 friction=[opt.foot_friction, 0.005, 0.0001])
@@ -354,7 +382,8 @@ class Scene:
         #: MuJoCo qpos / qvel indices of Pinocchio's q / v (quaternion wxyz -> xyzw)
         self._q_gather = np.concatenate([[0, 1, 2, 4, 5, 6, 3], self.qpos_adr])
         self._v_gather = np.concatenate([np.arange(6), self.dof_adr])
-        self._contact_sums()
+        self.pair_tables = contact_sums.PairTables.build(
+            self.geom_group, self.floor_geom, self.chair_geom, list(self.object_geom.values()))
 
     # -- state maps -------------------------------------------------------------------------
     def pinocchio_to_mujoco(self, q: np.ndarray, v: np.ndarray | None = None):
@@ -424,18 +453,30 @@ class Scene:
         return q, v
 
     # -- stepping ---------------------------------------------------------------------------
-    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
-        """Set joint torques (N m, Pinocchio joint order), clipped to the URDF effort limits;
-        returns the clipped torques.
+    def set_servo(self, kp: float | np.ndarray, kd: float | np.ndarray) -> None:
+        """PD gains of the actuators (N m/rad, N m s/rad; scalars or per actuator, Pinocchio
+        joint order): from now on ``ctrl`` is the servo command ``τ_ff + kp q_ref + kd q̇_ref``
+        (module docstring); zero gains make the actuators torque motors again.
         """
-        tau = clip_symmetric(tau, self.effort_limit)
+        bias = self.model.actuator_biasprm[: len(self.joint_names)]
+        bias[:, 1] = -np.asarray(kp, dtype=float)
+        bias[:, 2] = -np.asarray(kd, dtype=float)
+
+    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
+        """Set the actuator commands ``ctrl`` (N m, Pinocchio joint order): the joint torques of
+        torque motors, or a servo's command (:meth:`set_servo`); the actuators bound their force
+        by the URDF effort limits. Returns ``tau`` clipped to those limits (the torques that act,
+        for torque motors).
+        """
         self.data.ctrl[:] = tau
-        return tau
+        return clip_symmetric(tau, self.effort_limit)
 
     def brake(self, tau: np.ndarray) -> np.ndarray:
-        """Safety stop after a fall: joint torques ``tau`` (N m, Pinocchio order) clipped to the
-        effort limits, as :meth:`apply_torques` (drives with dynamics of their own override it).
+        """Safety stop after a fall: the servo gains off (:meth:`set_servo`) and joint torques
+        ``tau`` (N m, Pinocchio order) within the effort limits, as :meth:`apply_torques` (drives
+        with dynamics of their own override it).
         """
+        self.set_servo(0.0, 0.0)
         return self.apply_torques(tau)
 
     def push(self, force: np.ndarray, body: str = "base_link") -> None:
@@ -457,8 +498,9 @@ class Scene:
         contact equilibrium (no sinking into the soft contacts).
         """
         for _ in range(int(round(duration / self.model.opt.timestep / every))):
-            control()
-            mujoco.mj_step(self.model, self.data, nstep=every)
+            self.control_step(control, remember=False)
+            if every > 1:
+                mujoco.mj_step(self.model, self.data, nstep=every - 1)
         self.reset_objects()
         self.data.time = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -474,154 +516,72 @@ class Scene:
             self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
         mujoco.mj_step(self.model, self.data)
 
+    def control_step(self, update: Callable[[], object], remember: bool = True) -> None:
+        """One physics step whose controls ``update()`` sets at the step's own state: MuJoCo's
+        ``mj_step1`` (kinematics, contacts, bias forces of the current state), ``update``, then
+        ``mj_step2`` (actuation, constraint forces, integration): a controller reading MuJoCo's
+        kinematics sees the current state without recomputing it. ``remember``: as :meth:`step`.
+        """
+        if remember:
+            self._prev = (self.data.time, self.data.qpos.copy(), self.data.qvel.copy())
+        mujoco.mj_step1(self.model, self.data)
+        update()
+        mujoco.mj_step2(self.model, self.data)
+
     def frame(self) -> Frame:
         """Consistent snapshot of the state before the last step and the physics computed at it."""
         time, qpos, qvel = self._prev
-        contacts = self.contacts()
-        return Frame(time=time, qpos=qpos, qvel=qvel, qacc=self.data.qacc.copy(),
-                     tau=self.data.actuator_force.copy(),
-                     com=self.data.subtree_com[self.root_body].copy(), contacts=contacts,
-                     external=self.external_wrenches(contacts))
+        d = self.data
+        return Frame(time=time, qpos=qpos, qvel=qvel, qacc=d.qacc.copy(),
+                     tau=d.actuator_force.copy(), com=d.subtree_com[self.root_body].copy(),
+                     raw=self.raw_contacts(), scene=self, sources=self.external_sources())
 
-    def external_wrenches(self, contacts: Contacts) -> dict[str, np.ndarray]:
-        """What the environment applies to the robot besides the floor and the chair, per source:
-        (9,) [force (N), torque about the point (N m), point of application (m)], world axes.
-
-        ``push_<body>``: the :meth:`push` force at the body's CoM (where MuJoCo's
-        ``xfrc_applied`` acts; zero outside the pulse); ``hand_left``/``hand_right`` (scenes with
-        objects): the objects' contact forces on each hand about the mean contact point (the hand
-        link origin while it touches nothing).
+    def external_sources(self) -> dict[str, np.ndarray]:
+        """The external wrenches (:meth:`external_arrays`) known at the current step, not from
+        the contacts: ``push_<body>``, the :meth:`push` force at the body's CoM (where MuJoCo's
+        ``xfrc_applied`` acts; zero outside the pulse). Scenes with other sources add theirs.
         """
         d = self.data
-        out = {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
-               for body, bid in self._pushed.items()}
+        return {f"push_{body}": np.concatenate([d.xfrc_applied[bid], d.xipos[bid]])
+                for body, bid in self._pushed.items()}
+
+    def external_arrays(self, frames: list[Frame],
+                        arrays: dict[str, np.ndarray] | None = None) -> dict[str, np.ndarray]:
+        """What the environment applies to the robot besides the floor and the chair, per
+        source, over ``frames``: (N, 9) [force (N), torque about the point (N m), point of
+        application (m)], world axes. The frames' ``sources`` (:meth:`external_sources`) and, in
+        scenes with objects, ``hand_left``/``hand_right``: the objects' contact forces on each
+        hand about the mean contact point (the hand sphere's centre, the hand link origin, while
+        it touches nothing). ``arrays``: the frames' :meth:`contact_arrays`, if already summed.
+        """
+        out = {name: np.array([f.sources[name] for f in frames]) for name in frames[0].sources}
         if self.objects:
+            if arrays is None:
+                arrays = self.contact_arrays([f.raw for f in frames])
+            wrench = arrays["hand_object"].copy()
+            untouched = np.isnan(wrench[..., 6:])
+            wrench[..., 6:][untouched] = arrays["hand_pos"][untouched]
             for k, side in enumerate(SIDE_NAMES.values()):
-                wrench = contacts.hand_object[k].copy()
-                if np.isnan(wrench[6:]).any():
-                    wrench[6:] = d.geom_xpos[self._hand_geom[k]]
-                out[f"hand_{side}"] = wrench
+                out[f"hand_{side}"] = wrench[:, k]
         return out
 
     # -- contacts ---------------------------------------------------------------------------
+    def raw_contacts(self) -> contact_sums.RawContacts:
+        """The current step's contacts as MuJoCo computed them (``contact_sums.RawContacts``)."""
+        return contact_sums.RawContacts.capture(self.model, self.data, self.pair_tables,
+                                                self.sensor_site, self._sole_geom,
+                                                self._hand_geom)
+
+    def contact_arrays(self, raws: list[contact_sums.RawContacts]) -> dict[str, np.ndarray]:
+        """:func:`simulation.contact_sums.contact_arrays` of this scene's raw contacts."""
+        return contact_sums.contact_arrays(raws, self.pair_tables)
+
     def contacts(self) -> Contacts:
-        """Sum the simulator's contact forces (mj_contactForce) per robot group and object.
-
-        One membership table (:meth:`_contact_sums`) maps each contact's (robot group, other geom)
-        pair to the sums it enters, so all sums are one matrix product.
+        """The simulator's contact forces (mj_contactForce) summed per robot group and object,
+        at the current step (``simulation.contact_sums``).
         """
-        m, d = self.model, self.data
-        n = d.ncon
-        con = d.contact
-        local = np.zeros((n, 6))
-        for i in range(n):
-            mujoco.mj_contactForce(m, d, i, local[i])
-        forces = (local[:, None, :3] @ con.frame[:n].reshape(n, 3, 3))[:, 0]  # world force on geom2
-        geoms = con.geom[:n]
-        group = self.geom_group[geoms]
-        # force on the robot side of each contact (robot geom as geom2: as computed; else negated)
-        robot_is_2 = group[:, 1] >= 0
-        on_robot = forces * np.where(robot_is_2, 1.0, -1.0)[:, None]
-        robot_group = np.where(robot_is_2, group[:, 1], group[:, 0])
-        other = np.where(robot_is_2, geoms[:, 0], geoms[:, 1])
-        membership = self._membership[robot_group + 1, self._geom_sum_class[other]]  # (n, K)
-        sums = membership.T @ np.hstack([on_robot, _cross(con.pos[:n], on_robot)])  # (K, 6)
-        foot_force = sums[:2, :3]  # moments about the world origin -> about the sensor sites
-        foot_wrench = np.hstack([foot_force,
-                                 sums[:2, 3:] - _cross(d.site_xpos[self.sensor_site], foot_force)])
-        floor_force, floor_moment = sums[2, :3], sums[2, 3:]
-        cop = (np.array([-floor_moment[1], floor_moment[0]]) / floor_force[2]
-               if floor_force[2] > 1e-6 else np.full(2, np.nan))
-        object_force = {name: -sums[6 + j, :3] for j, name in enumerate(self.object_geom)}
-        on_sole = membership[:, :2] > 0  # (n, 2): contact of the left/right sole with the floor
-        return Contacts(
-            foot_wrench=foot_wrench,
-            floor_force=floor_force,
-            floor_moment=floor_moment,
-            cop=cop,
-            sensor_wrench=self.sensor_wrench(foot_wrench),
-            chair_force=sums[3, :3],
-            hand_force=sums[4:6, :3],
-            object_force=object_force,
-            hand_object=self._hand_object_wrenches(robot_group, other, con.pos[:n], on_robot),
-            foot_points=on_sole.sum(axis=0),
-            foot_slip=self._sole_slip(con.pos[:n], on_sole),
-        )
-
-    def _sole_slip(self, pos: np.ndarray, on_sole: np.ndarray) -> np.ndarray:
-        """(2,) largest horizontal speed (m/s, world) of each sole's floor contact points ``pos``
-        (n, 3) m, ``on_sole`` (n, 2) bool; 0 without contact. The point velocity of the sole box:
-        v_c + omega x (p - c), from ``mj_objectVelocity`` at its centre c.
-        """
-        slip = np.zeros(2)
-        for k in np.flatnonzero(on_sole.any(axis=0)):
-            geom = self._sole_geom[k]
-            twist = np.empty(6)  # [omega, v_c], world axes
-            mujoco.mj_objectVelocity(
-                self.model, self.data, mujoco.mjtObj.mjOBJ_GEOM, geom, twist, 0
-            )
-            points = pos[on_sole[:, k]]
-            velocity = twist[3:] + _cross(
-                np.broadcast_to(twist[:3], points.shape), points - self.data.geom_xpos[geom]
-            )
-            slip[k] = np.hypot(velocity[:, 0], velocity[:, 1]).max()
-        return slip
-
-    def _hand_object_wrenches(self, robot_group, other, pos, on_robot) -> np.ndarray:
-        """(2, 9) per hand: the objects' contact force on it, its moment about the mean contact
-        point, and that point (NaN without contact): the ``hand_*`` external wrenches.
-        """
-        out = np.zeros((2, 9))
-        out[:, 6:] = np.nan
-        cls = self._geom_sum_class[other]
-        on_object = (cls >= 2) & (cls < 2 + len(self.object_geom))
-        for k in range(2 if self.objects else 0):
-            touch = on_object & (robot_group == 3 + k)
-            if touch.any():
-                point = pos[touch].mean(axis=0)
-                out[k] = np.concatenate(
-                    [
-                        on_robot[touch].sum(axis=0),
-                        _cross(pos[touch] - point, on_robot[touch]).sum(axis=0),
-                        point,
-                    ]
-                )
-        return out
-
-    def _contact_sums(self) -> None:
-        """Membership table of :meth:`contacts`: ``_membership[robot group + 1, class]`` (K,) is 1
-        for each sum a contact enters, with the class of the other geom from
-        ``_geom_sum_class`` (0 floor, 1 chair, 2 + j object j, 2 + len(objects) anything else).
-        Sums (rows of K): 0/1 left/right sole on the floor, 2 any robot geom on the floor, 3 on
-        the chair, 4/5 left/right hand on anything, 6 + j on object j.
-        """
-        n_obj = len(self.object_geom)
-        classes = 3 + n_obj
-        self._geom_sum_class = np.full(self.model.ngeom, classes - 1)
-        self._geom_sum_class[self.floor_geom] = 0
-        if self.chair_geom >= 0:
-            self._geom_sum_class[self.chair_geom] = 1
-        for j, geom in enumerate(self.object_geom.values()):
-            self._geom_sum_class[geom] = 2 + j
-        table = np.zeros((1 + len(ROBOT_GROUPS), classes, 6 + n_obj))  # row 0: no robot geom
-        for g in range(len(ROBOT_GROUPS)):
-            row = table[g + 1]
-            if g < 2:
-                row[0, g] = 1.0
-            row[0, 2] = row[1, 3] = 1.0
-            if g >= 3:
-                row[:, 4 + g - 3] = 1.0
-            for j in range(n_obj):
-                row[2 + j, 6 + j] = 1.0
-        self._membership = table
-
-    def sensor_wrench(self, foot_wrench: np.ndarray) -> np.ndarray:
-        """(2, 6) foot F/T readings [force, torque] (N, N m) in the sensor site frames (= the PI
-        core's ``RobotModel.wrench_frames``): the wrench the floor applies to each foot, about the
-        site. ``foot_wrench``: (2, 6) world axes, moment about the sites (``Contacts``).
-        """
-        rot = self.data.site_xmat[self.sensor_site].reshape(2, 3, 3)
-        return (foot_wrench.reshape(2, 2, 3) @ rot).reshape(2, 6)  # rows: R^T f, R^T tau
+        arrays = self.contact_arrays([self.raw_contacts()])
+        return Contacts.from_arrays(arrays, 0, list(self.object_geom))
 
     # -- Pinocchio helpers ------------------------------------------------------------------
     def mujoco_com(self) -> np.ndarray:
