@@ -83,26 +83,41 @@ def baseline_tree(revision: str, into: Path) -> Path | None:
     return into
 
 
+#: runs ``pi_algorithms.cli`` and writes its peak resident memory (VmHWM of its own address space,
+#: kB) to the file ``PIBENCH_PEAK_FILE`` at exit: the child's ``ru_maxrss`` would include the peak
+#: of this (large) process, which a child started by vfork() inherits at its exec
+RUN_CLI = """
+import atexit, os, runpy
+def peak():
+    with open("/proc/self/status") as status, open(os.environ["PIBENCH_PEAK_FILE"], "w") as out:
+        out.write(next(line for line in status if line.startswith("VmHWM:")).split()[1])
+atexit.register(peak)
+runpy.run_module("pi_algorithms.cli", run_name="__main__", alter_sys=True)
+"""
+
+
 def timed(argv: list[str], pythonpath: Path | None = None) -> dict:
-    """Run ``python -m pi_algorithms.cli ARGV``: wall s, CPU s (user + sys) and peak RSS (MiB)."""
+    """Run ``pibench ARGV`` (``RUN_CLI``): wall s, CPU s (user + sys) and peak RSS (MiB)."""
     env = dict(os.environ)
     if pythonpath is not None:
         env["PYTHONPATH"] = str(pythonpath)
-    start = time.perf_counter()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pi_algorithms.cli", *argv],
-        env=env,
-        cwd=pythonpath or REPO,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    stderr = proc.stderr.read().decode()
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(argv)} failed ({proc.returncode}):\n{stderr[-2000:]}")
-    return {"wall": wall, "cpu": usage.ru_utime + usage.ru_stime, "rss": usage.ru_maxrss / 1024}
+    with tempfile.TemporaryFile() as stderr, tempfile.NamedTemporaryFile() as peak:
+        env["PIBENCH_PEAK_FILE"] = peak.name
+        start = time.perf_counter()
+        proc = subprocess.Popen(  # stderr to a file: a long progress bar would fill a pipe
+            [sys.executable, "-c", RUN_CLI, *argv],
+            env=env,
+            cwd=pythonpath or REPO,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+        )
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        if os.waitstatus_to_exitcode(status) != 0:
+            stderr.seek(0)
+            raise SystemExit(f"{' '.join(argv)} failed:\n{stderr.read().decode()[-2000:]}")
+        rss = int(Path(peak.name).read_text()) / 1024
+    return {"wall": wall, "cpu": usage.ru_utime + usage.ru_stime, "rss": rss}
 
 
 def best(argv: list[str], repeat: int, pythonpath: Path | None = None) -> dict:
