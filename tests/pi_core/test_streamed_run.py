@@ -74,14 +74,12 @@ def awkward_trial(tmp_path_factory):
 
 @pytest.mark.parametrize("chunk_frames", [50, 883])
 def test_streamed_run_equals_the_whole_run(robot, awkward_trial, monkeypatch, chunk_frames):
-    whole = compute_run(robot, awkward_trial)
-    assert whole.quantities.base_acc_differentiated
-    assert "own" in whole.run.chair_alignment or "offset" in whole.run.chair_alignment
+    whole = compute_run(robot, awkward_trial, phases={"rise": (5.0, 9.0)})
+    assert whole.quantities.base_acc_differentiated and whole.run.chair_fit is not None
     monkeypatch.setattr(csv_reader, "BLOCK_BYTES", 1 << 16)  # tables stored on disk in blocks
     writer = Chunks()
     streamed = compute_run_streamed(robot, awkward_trial, lambda: writer,
                                     phases={"rise": (5.0, 9.0)}, chunk_frames=chunk_frames)
-    whole = compute_run(robot, awkward_trial, phases={"rise": (5.0, 9.0)})
     assert writer.closed and len(writer.chunks) == -(-whole.n_frames // chunk_frames)
     table = writer.table()
     assert list(table) == list(whole.table)
@@ -92,6 +90,23 @@ def test_streamed_run_equals_the_whole_run(robot, awkward_trial, monkeypatch, ch
         np.testing.assert_array_equal(values, whole.table[name], err_msg=name)
     assert streamed.pis == whole.pis
     assert streamed.n_frames == whole.n_frames == 883
+
+
+def test_streamed_run_cropped_to_the_common_span(robot, awkward_trial, tmp_path, monkeypatch):
+    """The clock cut at its start (ftl.csv begins 30 rows late): the chunks start at that row."""
+    for path in awkward_trial.iterdir():
+        shutil.copy(path, tmp_path / path.name)
+    lines = (awkward_trial / "ftl.csv").read_text().splitlines()
+    (tmp_path / "ftl.csv").write_text("\n".join([lines[0], *lines[31:]]) + "\n")
+    whole = compute_run(robot, tmp_path, crop_to_common=True)
+    assert whole.n_frames < 883 and "cropped" in whole.pis["computation_notes"]["value"]
+    monkeypatch.setattr(csv_reader, "BLOCK_BYTES", 1 << 16)
+    writer = Chunks()
+    streamed = compute_run_streamed(robot, tmp_path, lambda: writer, crop_to_common=True,
+                                    chunk_frames=64)
+    for name, values in whole.table.items():
+        np.testing.assert_array_equal(writer.table()[name], values, err_msg=name)
+    assert streamed.pis == whole.pis
 
 
 def test_stored_table_reads_back_the_values(tmp_path, monkeypatch):
