@@ -92,7 +92,7 @@ class SupportState:
         """
         arms = points - self._moment_origins()[:, None]
         J = self.J[:12].reshape(2, 6, -1)
-        return J[:, None, :3] - skew_matrices(arms) @ J[:, None, 3:] - self.J[COM_ROWS]
+        return J[:, None, :3] - _skew_matrices(arms) @ J[:, None, 3:] - self.J[COM_ROWS]
 
     @cached_property
     def J_corners(self) -> np.ndarray:
@@ -126,16 +126,15 @@ class SupportKinematics:
         #: gravity (3,) [m/s^2] of the model (robot.yaml ``gravity``, set by the scene)
         self.gravity = model.gravity.linear.copy()
         local = np.asarray(sole_corners, dtype=float)
-        #: foot_M_sole of the left and right sole
-        self.sole_placements = [pin.SE3(polygon_frame(c, towards=np.zeros(3)), c.mean(axis=0))
-                                for c in local]
+        foot_M_sole = [pin.SE3(polygon_frame(c, towards=np.zeros(3)), c.mean(axis=0))
+                       for c in local]
         self.sole_ids = [self._add_sole_frame(name, M)
-                         for name, M in zip(foot_frames, self.sole_placements, strict=True)]
+                         for name, M in zip(foot_frames, foot_M_sole, strict=True)]
         self.data = self.model.createData()
         #: (2, 4, k) the corners in their sole frames, homogeneous columns (x, y, 0, 1)
         self.corners_local = np.stack([
             M.inverse().homogeneous @ np.vstack([c.T, np.ones(len(c))])
-            for M, c in zip(self.sole_placements, local, strict=True)])
+            for M, c in zip(foot_M_sole, local, strict=True)])
         self.corners_local[:, 2] = 0.0  # planar soles: exactly in the sole plane
         # views into self.data (Pinocchio writes them in place): the CoM and world_M_sole
         self._com = self.data.com[0]
@@ -190,9 +189,9 @@ def _levi_civita() -> np.ndarray:
     return eps.reshape(3, 9)
 
 
-LEVI_CIVITA = _levi_civita()
+_SKEW_BASIS = _levi_civita()
 
 
-def skew_matrices(r: np.ndarray) -> np.ndarray:
+def _skew_matrices(r: np.ndarray) -> np.ndarray:
     """Cross-product matrices (..., 3, 3) of vectors r (..., 3), in one product."""
-    return (r @ LEVI_CIVITA).reshape(*r.shape, 3)
+    return (r @ _SKEW_BASIS).reshape(*r.shape, 3)
