@@ -58,13 +58,15 @@ def _load_robot(robot_yaml: tuple[str, int], urdf: tuple[str, int] | None) -> Ro
 
 def write_result_pis(
     pis_of: Callable[[RunResult], dict[str, dict]], inputs: dict[str, Path], out_dir: Path
-) -> None:
-    """Write ``pis_of(load_result(inputs))``, one ``<pi>.yaml`` each, into ``out_dir``: the
-    ``PIProgram.run`` of the scenario and stability programs, as ``partial(write_result_pis,
-    pis_of)``.
+) -> dict[str, dict]:
+    """Write ``pis_of(load_result(inputs))``, one ``<pi>.yaml`` each, into ``out_dir`` and return
+    them: the ``PIProgram.run`` of the scenario and stability programs, as
+    ``partial(write_result_pis, pis_of)``.
     """
-    for name, doc in pis_of(load_result(inputs)).items():
+    pis = pis_of(load_result(inputs))
+    for name, doc in pis.items():
         write_pi(out_dir, name, doc)
+    return pis
 
 
 def run_balance(
@@ -72,13 +74,15 @@ def run_balance(
     out_dir: Path,
     prefixes: tuple[str, ...] | None = None,
     mode: str = "physical",
-) -> None:
-    """Compute the run given by ``inputs`` and write the PIs starting with ``prefixes`` (all when
-    None, then also metrics.csv) to ``out_dir``.
+) -> dict[str, dict]:
+    """Compute the run given by ``inputs``, write the PIs starting with ``prefixes`` (all when
+    None, then also metrics.csv) to ``out_dir`` and return them.
     """
     result = load_result(inputs, mode)
-    names = None if prefixes is None else [n for n in result.pis if n.startswith(prefixes)]
+    names = list(result.pis) if prefixes is None else [
+        n for n in result.pis if n.startswith(prefixes)]
     write_run_outputs(result, out_dir, names=names, metrics_csv=prefixes is None)
+    return {name: result.pis[name] for name in names}
 
 
 def _program(

@@ -52,8 +52,9 @@ class ProgramInfo:
 @dataclass(frozen=True)
 class PIProgram:
     """One PI program: ``run(inputs, out_dir)`` writes ``<pi>.yaml`` files (and maybe metrics.csv)
-    into ``out_dir``; ``inputs`` maps roles of ``INPUT_ROLES`` to files. ``outputs`` lists the PI
-    names (or name patterns such as ``zmp_bos_distance_*``) it writes.
+    into ``out_dir`` and returns the PI values it wrote (name -> EUROBENCH dict, as in the files);
+    ``inputs`` maps roles of ``INPUT_ROLES`` to files. ``outputs`` lists the PI names (or name
+    patterns such as ``zmp_bos_distance_*``) it writes.
     """
 
     name: str
@@ -61,7 +62,7 @@ class PIProgram:
     required_inputs: tuple[str, ...]
     optional_inputs: tuple[str, ...]
     outputs: tuple[str, ...]
-    run: Callable[[dict[str, Path], Path], None]
+    run: Callable[[dict[str, Path], Path], dict[str, dict]]
 
 
 def list_programs() -> list[PIProgram]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 import os
 import re
-import tempfile
+import threading
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -159,16 +159,23 @@ def write_pi(out_dir: str | Path, name: str, doc: dict) -> Path:
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.yaml"
     text = yaml.dump(doc, Dumper=_PiDumper, sort_keys=False, allow_unicode=True, width=1_000_000)
-    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=f".{name}.", suffix=".tmp")
+    # a name of this process and thread: no other writer opens it (O_EXCL checks); os.open and one
+    # write cost half the syscalls of mkstemp + a text file object (a protocol writes ~170 per run)
+    tmp = out_dir / f".{name}.{os.getpid()}.{threading.get_ident()}.tmp"
+    data = text.encode("utf-8")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
     try:
-        # a plain file's mode (mkstemp makes 0600): a service running as another user than the
-        # PI program (the docker runner's container uid) reads it
-        os.fchmod(fd, 0o644)
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        try:
+            # a plain file's mode whatever the umask: a service running as another user than the
+            # PI program (the docker runner's container uid) reads it
+            os.fchmod(fd, 0o644)
+            if os.write(fd, data) != len(data):
+                raise OSError(f"short write to {tmp}")
+        finally:
+            os.close(fd)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
     return path
 

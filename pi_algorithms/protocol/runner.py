@@ -15,7 +15,6 @@ from pathlib import Path
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import find_run_files
 from pi_algorithms.ingest.run import read_condition
-from pi_algorithms.outputs import read_pi
 from pi_algorithms.protocol.schema import Protocol
 from pi_algorithms.registry import check_inputs, get_program
 
@@ -68,20 +67,21 @@ def find_runs(experiment_dir: str | Path, protocol: Protocol | None = None) -> l
 
 
 def compute_run_pis(protocol: Protocol, run: ExperimentRun, out_dir: str | Path) -> ExperimentRun:
-    """Run each ``pi_algo`` program of ``protocol`` on ``run``, writing ``out_dir/<run>/<pi>.yaml``
-    and reading the protocol's PIs back into ``run.pis``. A program whose required inputs are
-    missing, or that raises InputError, is recorded in ``run.errors`` and the others go on.
+    """Run each ``pi_algo`` program of ``protocol`` on ``run``, writing ``out_dir/<run>/<pi>.yaml``;
+    the protocol's PIs among the values the programs wrote go to ``run.pis``. A program whose
+    required inputs are missing, or that raises InputError, is recorded in ``run.errors`` and the
+    others go on.
     """
     run_out = Path(out_dir) / run.name
+    written: dict[str, dict] = {}
     for algo in protocol.pi_algo:
         program = get_program(algo.name)
         try:
             check_inputs(program, run.inputs)
-            program.run(run.inputs, run_out)
+            written.update(program.run(run.inputs, run_out))
         except InputError as exc:
             run.errors.append(f"{algo.name}: {exc}")
-    files = {spec.name: run_out / f"{spec.name}.yaml" for spec in protocol.pis}
-    run.pis = {name: read_pi(path) for name, path in files.items() if path.is_file()}
+    run.pis = {spec.name: written[spec.name] for spec in protocol.pis if spec.name in written}
     return run
 
 
