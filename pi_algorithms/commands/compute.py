@@ -40,8 +40,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "a file shorter than pos.csv (the PI notes say what was cut)",
     )
     parser.add_argument("--format", choices=tuple(TABLE_FILES), default="csv", dest="table_format",
-                        help="per-frame table: metrics.csv (default; 15 significant digits) or "
-                             "metrics.parquet (float64, lossless)")
+                        help="per-frame table: metrics.csv (default; 9 decimals, within 6.2e-10) "
+                             "or metrics.parquet (float64, lossless)")
     parser.add_argument(
         "--no-plot",
         action="store_true",

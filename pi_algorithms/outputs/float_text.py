@@ -1,16 +1,19 @@
-"""Vectorised float64 → CSV text (numpy only, no per-value Python): 15 significant digits.
+"""Vectorised float64 → CSV text (numpy only, no per-value Python): fixed point, 9 decimals.
 
-Every finite non-zero value is written with 15 significant digits, trailing zeros removed:
-``-1.2345e-03``, ``5.5``, ``1``, ``2.5e+12`` (the exponent is left out when it is 0). The written
-decimal is within 1e-14 of the value, relatively (``RELATIVE_ERROR``): the digits are
-``rint(|x| · 10^(14 − e))`` in float64 (at most 0.33 unit of the last digit off the exact product),
-exact integers below 2^53. Zeros are ``0`` (``-0`` for
-negative zero), NaN is ``nan``, infinities are ``inf`` / ``-inf``. Lossless output is Parquet.
+A finite value with |x| < ``LIMIT`` (1e6) is written in fixed point with ``DECIMALS`` (9)
+decimals, trailing zeros and a bare ``.`` dropped: ``-0.034989435``, ``12.345``, ``1``, ``0``. The
+written decimal is ``rint(|x| · 10^9) / 10^9`` with x's sign, so it is within ``ABSOLUTE_ERROR``
+(5e-10, in the column's unit) plus the rounding of the float64 product, 2^-53 · |x|, of the value:
+within 6.2e-10 (read back as float64: 5e-10 + 2^-52 · |x|, < 7.3e-10); a value that rounds to 0 is
+``0``. NaN is ``nan``, infinities are ``inf`` / ``-inf``, and a finite |x| ≥ 1e6 is written as
+Python's ``repr`` (the shortest text that reads back exactly). Lossless output is Parquet.
 
-Each value fills a fixed 32-byte slot: word 0 (sign, lead digit, '.', pad), four 4-digit fraction
-groups (14 digits and 2 pads) gathered from a lookup table, 4 pads, then 8 bytes of exponent and
-separator from another table; a keep-mask built from tables as well zeroes the bytes not to write,
-and ``bytes.translate`` drops them in one pass.
+Each value fills a slot of 4-byte words (little-endian): the integer part in groups of 3 digits
+(leading zeros NUL, the sign in the first byte), then ``.ddd``, ``dddd`` and ``dd`` + separator,
+all gathered from tables (the fraction words from tables with the trailing zeros NUL where the
+rest of the fraction is zero); ``bytes.translate`` drops the NUL bytes in one pass. Its
+per-byte loop is most of the cost (~1.5 ns a byte), so the slot is 4 words (16 bytes) whenever
+every value of the block is below 1000.
 """
 
 from __future__ import annotations
@@ -19,43 +22,53 @@ import sys
 
 import numpy as np
 
-DIGITS = 15
-#: bound of |written − x| / |x| (0.5 unit rounding + 0.33 unit float64 error in the 15th digit)
-RELATIVE_ERROR = 1e-14
-SLOT = 32  # bytes per value: 8 words of 4
-_E_MIN, _E_MAX = -330, 330
+DECIMALS = 9
+#: values at or above this magnitude are written as ``repr`` (below it, |x| · 10^9 < 2^53: the
+#: scaled value is an exact integer but for the product's rounding)
+LIMIT = 1e6
+#: |written − x| ≤ ABSOLUTE_ERROR + 2^-53 · |x| for finite |x| < LIMIT
+ABSOLUTE_ERROR = 0.5 * 10.0**-DECIMALS
 
 if sys.byteorder != "little":  # pragma: no cover - the tables below are little-endian words
     raise ImportError("float_text assumes a little-endian machine")
 
 
-def _table(rows: list[bytes], dtype) -> np.ndarray:
-    """Equal-length byte strings as rows of ``dtype`` words."""
-    return np.frombuffer(b"".join(rows), dtype=dtype).reshape(len(rows), -1)
+def _digit_words(count: int, width: int, trim: str = "", dot: bool = False) -> np.ndarray:
+    """Word k (k < ``count``): k as ``width`` ASCII digits (``'.'`` first with ``dot``) in a 4-byte
+    word, at its end (integer groups: byte 0 stays NUL for the sign) or, with ``dot`` or
+    ``trim="trailing"``, at its start. ``trim="leading"``: leading zeros NUL (0: all NUL);
+    ``"trailing"``: trailing zeros NUL, with the ``'.'`` when no digit is left.
+    """
+    digits = (np.arange(count)[:, None] // 10 ** np.arange(width - 1, -1, -1)) % 10
+    chars = (digits + ord("0")).astype(np.uint8)
+    if trim == "leading":
+        chars[np.cumsum(digits, axis=1) == 0] = 0
+    elif trim == "trailing":
+        chars[np.cumsum(digits[:, ::-1], axis=1)[:, ::-1] == 0] = 0
+    if dot:
+        dots = np.full((count, 1), ord("."), dtype=np.uint8)
+        if trim == "trailing":
+            dots[digits.sum(axis=1) == 0] = 0
+        chars = np.hstack([dots, chars])
+    text = np.zeros((count, 4), dtype=np.uint8)
+    if dot or trim == "trailing" or width == 4:
+        text[:, :chars.shape[1]] = chars
+    else:
+        text[:, 4 - chars.shape[1]:] = chars
+    return text.view("<u4")[:, 0].copy()
 
 
-#: 4-digit group k (0..9999) as 4 ASCII bytes; trailing zero digits of k (k > 0)
-_QUADS = _table([f"{k:04d}".encode() for k in range(10_000)], np.uint32)[:, 0]
-_TRAILING_ZEROS = np.array([4 - len(f"{k:04d}".rstrip("0")) for k in range(10_000)], dtype=np.int8)
-#: significant fraction digits s (0..14) -> keep-mask of the 16 fraction bytes
-_FRACTION_KEEP = _table([bytes([1] * s + [0] * (16 - s)) for s in range(DIGITS)], np.uint32)
-#: decimal exponent e (row e − _E_MIN) -> bytes 24..31: 'e', sign, 3 digits, separator, 2 pads
-_EXPONENT_TEXT = _table([f"e{e:+04d},\0\0".encode() for e in range(_E_MIN, _E_MAX)], np.uint64)[
-    :, 0
-]
-_EXPONENT_KEEP = _table(
-    [
-        bytes([0] * 5 + [1, 0, 0]) if e == 0 else bytes([1, 1, abs(e) >= 100, 1, 1, 1, 0, 0])
-        for e in range(_E_MIN, _E_MAX)
-    ],
-    np.uint64,
-)[:, 0]
-_TENS = 10.0 ** np.arange(-170, 171)  # 10^k at row k + 170 (|k| ≤ 170: finite, normal)
-#: word 0 text (sign, lead digit added, '.', pad) and keep-mask (sign, lead, '.' added)
-_WORD0 = int(np.frombuffer(b"-\0.\0", dtype=np.uint32)[0])
-#: word 0 text and keep-mask (sign byte added) of 0, nan and inf
-_SPECIAL = {"zero": (b"-0\0\0", b"\0\1\0\0"), "nan": (b"\0nan", b"\0\1\1\1"),
-            "inf": (b"-inf", b"\0\1\1\1")}
+#: integer groups: [every digit, leading zeros NUL (0: nothing)], and the last group's (0: "0")
+_INNER_GROUP = np.concatenate([_digit_words(1000, 3), _digit_words(1000, 3, "leading")])
+_LAST_GROUP = _INNER_GROUP.copy()
+_LAST_GROUP[1000] = ord("0") << 24
+#: fraction words, each [every digit, trailing zeros NUL] (the second half for a zero remainder)
+_DOT3 = np.concatenate([_digit_words(1000, 3, dot=True), _digit_words(1000, 3, "trailing", True)])
+_MID4 = np.concatenate([_digit_words(10_000, 4), _digit_words(10_000, 4, "trailing")])
+_TAIL2 = _digit_words(100, 2, "trailing")
+#: the separator goes into byte 2 of the slot's last word (bytes 0-1 are the last 2 decimals)
+_SEPARATOR_SHIFT = 16
+_MINUS = np.uint32(ord("-"))
 
 
 def format_block(values: np.ndarray) -> bytes:
@@ -67,63 +80,71 @@ def format_block(values: np.ndarray) -> bytes:
     if n == 0 or c == 0:
         return b""
     flat = values.ravel()
-    text = np.zeros((flat.size, SLOT // 4), dtype=np.uint32)
-    keep = np.zeros((flat.size, SLOT // 4), dtype=np.uint32)
-    nan, finite = np.isnan(flat), np.isfinite(flat)
-    regular = finite & (flat != 0.0)
-    negative = np.signbit(flat) & ~nan
-    exponent, digits = _decimal(np.where(regular, np.abs(flat), 1.0))
-    lead = np.floor((digits + 0.5) * 1e-14)
-    fraction = digits - lead * 1e14  # 14 digits, exact
-
-    significant = np.zeros(flat.size, dtype=np.int8)  # fraction digits up to the last non-zero one
-    for k, scale in enumerate((1e10, 1e6, 1e2, None)):
-        if scale is None:  # the last 2 digits, then 2 zeros
-            quad = (fraction * 100).astype(np.intp)
-        else:
-            group = np.floor((fraction + 0.5) / scale)
-            fraction -= group * scale
-            quad = group.astype(np.intp)
-        text[:, 1 + k] = _QUADS[quad]
-        np.copyto(significant, 4 * (k + 1) - _TRAILING_ZEROS[quad], where=quad != 0)
-    keep[:, 1:5] = _FRACTION_KEEP[significant]
-    text[:, 0] = _WORD0 | (lead.astype(np.uint32) + ord("0")) << 8
-    keep[:, 0] = negative | np.uint32(0x100) | (significant > 0).astype(np.uint32) << 16
-    index = exponent - _E_MIN
-    text.view(np.uint64)[:, 3] = _EXPONENT_TEXT[index]
-    keep.view(np.uint64)[:, 3] = _EXPONENT_KEEP[index]
-
-    for name, which in (("zero", finite & ~regular), ("nan", nan), ("inf", ~finite & ~nan)):
-        if which.any():
-            word_text, word_keep = (np.frombuffer(w, dtype=np.uint32)[0] for w in _SPECIAL[name])
-            text[which, 0] = word_text
-            keep[which, 0] = word_keep | negative[which]
-            keep[which, 1:5] = 0
-            keep.view(np.uint64)[which, 3] = _EXPONENT_KEEP[-_E_MIN]
-
-    text.view(np.uint8).reshape(n, c, SLOT)[:, -1, 29] = ord("\n")
-    text &= keep * np.uint32(0xFF)  # bytes not kept become NUL, then dropped
+    magnitude = np.abs(flat)
+    irregular = ~(magnitude < LIMIT)  # NaN, infinities, huge values
+    np.copyto(magnitude, 0.0, where=irregular)
+    scaled = np.rint(magnitude * 10.0**DECIMALS).astype(np.int64)
+    integer = scaled // 10**DECIMALS
+    fraction = scaled - integer * 10**DECIMALS
+    groups = max(1, -(-len(str(int(integer.max()))) // 3))
+    index = np.flatnonzero(irregular)
+    special = _special_text(flat[index])
+    words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
+    text = np.zeros((flat.size, words), dtype=np.uint32)
+    _integer_words(text, integer, groups)
+    text[:, 0] |= (np.signbit(flat) & (scaled > 0)) * _MINUS
+    _fraction_words(text[:, words - 3:], fraction)
+    separator = np.full(c, ord(","), dtype=np.uint32)
+    separator[-1] = ord("\n")
+    text.reshape(n, c, words)[:, :, -1] |= separator << _SEPARATOR_SHIFT
+    if index.size:
+        slot = np.zeros((index.size, 4 * words), dtype=np.uint8)
+        slot[:, :special.shape[1]] = special
+        slot[:, -2] = separator[index % c]
+        text[index] = slot.view(np.uint32)
     return text.tobytes().translate(None, b"\0")
 
 
-def _decimal(magnitude: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Decimal exponent e and 15-digit integer d (10^14 ≤ d < 10^15, a float64) of each positive
-    finite value: value ≈ d · 10^(e − 14).
+def _integer_words(text: np.ndarray, integer: np.ndarray, groups: int) -> None:
+    """Words 0..groups-1 of ``text``: the integer part in groups of 3 digits, most significant
+    first, without leading zeros (a zero integer part is ``0``).
     """
-    exponent = np.floor(np.log10(magnitude)).astype(np.intp)
-    digits = np.rint(_scaled(magnitude, DIGITS - 1 - exponent))
-    for _ in range(2):  # log10 may be one off next to powers of ten
-        fix = np.flatnonzero((digits >= 1e15) | (digits < 1e14))
-        if not fix.size:
-            break
-        exponent[fix] += np.where(digits[fix] >= 1e15, 1, -1)
-        digits[fix] = np.rint(_scaled(magnitude[fix], DIGITS - 1 - exponent[fix]))
-    return exponent, digits
+    for g in range(groups):
+        power = 1000 ** (groups - 1 - g)
+        group = integer // power % 1000 if g else integer // power
+        above_zero = integer < power * 1000  # every group before this one is 0
+        table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
+        text[:, g] = table[group + 1000 * above_zero]
 
 
-def _scaled(magnitude: np.ndarray, power: np.ndarray) -> np.ndarray:
-    """``magnitude · 10^power``; in two factors where 10^power alone would overflow."""
-    if -170 <= power.min() and power.max() <= 170:
-        return magnitude * _TENS[power + 170]
-    half = np.where(np.abs(power) > 170, power // 2, 0)
-    return magnitude * _TENS[power - half + 170] * _TENS[half + 170]
+def _fraction_words(text: np.ndarray, fraction: np.ndarray) -> None:
+    """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` of the 9-digit ``fraction``,
+    trailing zeros NUL (and the ``.`` when the fraction is 0).
+    """
+    first = fraction // 1_000_000
+    rest = fraction - first * 1_000_000
+    middle = rest // 100
+    last = rest - middle * 100
+    last_zero = last == 0
+    text[:, 2] = _TAIL2[last]
+    text[:, 1] = _MID4[middle + 10_000 * last_zero]
+    text[:, 0] = _DOT3[first + 1000 * (last_zero & (middle == 0))]
+
+
+def _special_text(values: np.ndarray) -> np.ndarray:
+    """(K, L) uint8, NUL-padded: ``nan``, ``inf``, ``-inf``, else ``repr`` of each value (numpy's
+    shortest round-trip text, used for the few finite values at or above ``LIMIT``).
+    """
+    nan, infinite = np.isnan(values), np.isinf(values)
+    huge = ~(nan | infinite)
+    width = 4
+    if huge.any():
+        spelled = values[huge].astype("S32").view(np.uint8).reshape(-1, 32)
+        width = max(width, int(np.flatnonzero(spelled.any(axis=0)).max()) + 1)
+    text = np.zeros((values.size, width), dtype=np.uint8)
+    text[nan, :3] = np.frombuffer(b"nan", dtype=np.uint8)
+    text[infinite, :4] = np.frombuffer(b"-inf", dtype=np.uint8)
+    text[infinite & (values > 0), 0] = 0  # "inf" (the NUL is dropped)
+    if huge.any():
+        text[huge] = spelled[:, :width]
+    return text

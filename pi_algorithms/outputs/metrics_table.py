@@ -3,10 +3,10 @@ Parquet.
 
 Comma-separated, one header row, SI units (s, m, m/s; ``am_*`` is the angular momentum about the
 CoM normalized by m·l², 1/s), NaN written as ``nan`` where a quantity is undefined. The columns of
-``METRICS_COLUMNS`` come first, in that order; further columns may follow. CSV values have 15
-significant digits (relative error below 1e-14, ``outputs.float_text``), written by vectorised
-formatting in blocks of ``BLOCK_ROWS`` rows; ``metrics.parquet`` (``write_metrics_parquet``) holds
-the same columns as float64, exactly.
+``METRICS_COLUMNS`` come first, in that order; further columns may follow. CSV values are fixed
+point with 9 decimals (within 6.2e-10 of the value in its SI unit below 1e6, exact above;
+``outputs.float_text``), written by vectorised formatting in blocks of ``BLOCK_ROWS`` rows;
+``metrics.parquet`` (``MetricsParquetWriter``) holds the same columns as float64, exactly.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from pi_algorithms.outputs.float_text import format_block
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
 
-#: rows formatted at once (about 2.4 MB of slots for 75 columns)
+#: rows formatted at once (1.2 MB of 16-byte slots for 75 columns: the temporaries stay in cache)
 BLOCK_ROWS = 1024
 
 METRICS_COLUMNS: tuple[str, ...] = (

@@ -14,6 +14,7 @@ from helpers.trials import drop_column, edit_cell, rename_column, small_trial
 from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.outputs import METRICS_COLUMNS, read_metrics_csv, read_pi
+from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR
 from pi_algorithms.registry import classify_inputs
 
 TRIAL = STS_EXPERIMENT / "498_125"
@@ -34,7 +35,9 @@ def test_compute_subprocess_writes_pis_and_metrics(tmp_path):
     assert len(table) == 883 and table["com_z"].between(0.6, 1.0).all()
     mean = read_pi(out / "zmp_bos_distance_mean.yaml")
     assert mean["type"] == "scalar" and mean["unit"] == "m" and 0.0 < mean["value"] < 0.15
-    np.testing.assert_allclose(mean["value"], table["d_bos_zmp"].mean(), rtol=1e-12)
+    # metrics.csv holds each value to 5e-10 m (9 decimals): the mean of the file's values too
+    np.testing.assert_allclose(mean["value"], table["d_bos_zmp"].mean(), rtol=0,
+                               atol=ABSOLUTE_ERROR * 1.001)
     assert read_pi(out / "zmp_bos_distance_integral_rising.yaml")["unit"] == "m*s"
     inside = read_pi(out / "cp_bos_distance_percent_inside.yaml")
     assert inside["unit"] == "%" and inside["value"] == 100.0

@@ -11,7 +11,7 @@ from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
 from pi_algorithms.outputs import METRICS_COLUMNS, open_table_writer, read_metrics_csv
-from pi_algorithms.outputs.float_text import RELATIVE_ERROR, format_block
+from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR, LIMIT, format_block
 from pi_algorithms.outputs.run_plot import envelope, thin_trajectory
 
 
@@ -22,35 +22,37 @@ def _parsed(text: bytes) -> np.ndarray:
 def test_float_text_of_special_and_short_values():
     values = np.array(
         [
-            [0.0, -0.0, 1.0, -3.25, 0.5, 2.5e12, 1e-5, 1e100, 1e-310],
-            [np.nan, np.inf, -np.inf, 123456789.0, 99999999999999.99, 7.0, -1e-100, 5e-324, 0.1],
+            [0.0, -0.0, 1.0, -3.25, 0.5, 2.5e12, 1e-5, 1e100, 1e-310, 999.9999999996, -4e-10],
+            [np.nan, np.inf, -np.inf, 123456.789, 99999999999999.99, 7.0, -1e-100, 5e-324, 0.1,
+             -1234.5678, 1e6],
         ]
     )
     assert format_block(values).decode().splitlines() == [
-        "0,-0,1,-3.25,5e-01,2.5e+12,1e-05,1e+100,1e-310",
-        "nan,inf,-inf,1.23456789e+08,1e+14,7,-1e-100,4.94065645841246e-324,1e-01"]
+        "0,0,1,-3.25,0.5,2500000000000.0,0.00001,1e+100,0,1000,0",
+        "nan,inf,-inf,123456.789,99999999999999.98,7,0,0,0.1,-1234.5678,1000000.0"]
 
 
-def test_float_text_is_repr_rounded_to_15_digits_for_any_double():
+def test_float_text_is_fixed_point_within_the_stated_error_for_any_double():
     rng = np.random.default_rng(7)
     values = np.concatenate([
-        rng.normal(size=20_000) * 10.0 ** rng.integers(-300, 300, 20_000),
+        rng.normal(size=20_000) * 10.0 ** rng.integers(-12, 8, 20_000),
         np.frombuffer(rng.bytes(8 * 20_000), dtype=np.float64),  # every bit pattern, NaN/inf too
         np.round(rng.random(20_000), 6),
         10.0 ** np.arange(-307, 308)])
-    back = _parsed(format_block(values.reshape(-1, 5))).ravel()
-    regular = np.isfinite(values) & (values != 0)
-    np.testing.assert_array_equal(back[~regular], values[~regular])
-    assert np.all(
-        np.abs(back[regular] - values[regular]) <= RELATIVE_ERROR * np.abs(values[regular])
-    )
-    # Python's correctly rounded 15 digits, or at most one unit of the 15th digit off it
-    expected = np.array([float(f"{v:.14e}") for v in values[regular]])
-    unit = 10.0 ** (np.floor(np.log10(np.abs(expected))) - 14)
-    assert np.all(np.abs(back[regular] - expected) <= 1.5 * unit)  # 1 unit + the doubles' rounding
-    assert np.mean(back[regular] == expected) > 0.95
-    # short decimals come back exactly
-    np.testing.assert_array_equal(back[40_000:60_000], values[40_000:60_000])
+    text = format_block(values.reshape(-1, 5))
+    back = _parsed(text).ravel()
+    fixed = np.abs(values) < LIMIT
+    np.testing.assert_array_equal(back[~fixed], values[~fixed])  # repr, nan, inf: exact
+    assert np.all(np.abs(back[fixed] - values[fixed])
+                  <= ABSOLUTE_ERROR + 2.0**-52 * np.abs(values[fixed]))
+    # Python's correctly rounded 9 decimals (trailing zeros dropped), or one unit of the 9th off
+    expected = [f"{v:.9f}".rstrip("0").rstrip(".") for v in values[fixed]]
+    written = np.array(text.decode().replace("\n", ",").split(",")[:-1])[fixed]
+    same = written == np.array([("0" if e == "-0" else e) for e in expected])
+    assert same.mean() > 0.999
+    off = np.abs(back[fixed][~same] - np.array(expected, dtype=float)[~same])
+    assert np.all(off <= 1e-9 + 2.0**-51 * np.abs(values[fixed][~same]))
+    np.testing.assert_array_equal(back[40_000:60_000], values[40_000:60_000])  # short decimals
 
 
 def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):
@@ -73,7 +75,7 @@ def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):
         a, b = parquet[name].to_numpy(), csv[name].to_numpy()
         np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
         ok = ~np.isnan(a)
-        assert np.all(np.abs(a[ok] - b[ok]) <= RELATIVE_ERROR * np.abs(a[ok])), name
+        assert np.all(np.abs(a[ok] - b[ok]) <= ABSOLUTE_ERROR + 2.0**-52 * np.abs(a[ok])), name
 
 
 @pytest.mark.parametrize("table_format", ["csv", "parquet"])
