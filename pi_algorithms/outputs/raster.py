@@ -1,8 +1,11 @@
 """A small line-plot renderer on Pillow: panels with axes, ticks, labels and legends, saved as PNG.
 
-What ``outputs.run_plot`` and ``protocol.report`` need and no more, drawn in a few milliseconds
-(matplotlib's import and
-draw of the same figure take about 1.5 s, more than the PIs of a trial). Everything is drawn at
+What ``outputs.run_plot`` and ``protocol.report`` need and no more. Kept instead of matplotlib
+because of measured time: ``benchmarks/plot_renderers.py`` draws a trial's balance.png in a fresh
+process in 0.18 s CPU with this renderer and in 1.85 s CPU with matplotlib at its fastest (Agg
+canvas without pyplot, imported when drawing, the same downsampled series, fixed legend places and
+layout; load 13-15, both), of which its import alone is ~0.6 s: more than the whole one-trial
+budget of ``pibench compute`` (1 s) for one picture. Everything is drawn at
 ``SUPERSAMPLE`` times the final size and reduced by box filtering, which anti-aliases lines and
 polygons. Text uses matplotlib's DejaVu Sans (found without importing matplotlib), else Pillow's
 default font.
@@ -27,6 +30,10 @@ COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
 TICK_LENGTH = 4  # final pixels
 #: zlib level of the PNG: 3 encodes a figure ~30 % faster than Pillow's default 6, 5 % larger
 PNG_COMPRESSION = 3
+#: colours of the saved PNG's palette: a figure of a few line colours and their anti-aliased
+#: blends needs no more, and 1 byte a pixel encodes in half the time of RGB (Pillow's PNG filter
+#: pass is most of the encoding), the file half the size
+PALETTE_COLORS = 256
 #: tick steps tried, times a power of ten
 NICE_STEPS = (1.0, 2.0, 2.5, 5.0, 10.0)
 
@@ -162,9 +169,14 @@ class Canvas:
             self.text((x + swatch, y), label, points, anchor="lm")
 
     def save(self, path: str | Path) -> Path:
-        """Reduce to the final size (box filter) and write the PNG."""
+        """Reduce to the final size (box filter) and write the PNG (palette of the image's
+        ``PALETTE_COLORS`` most used colours, fast octree).
+        """
         path = Path(path)
-        self.image.reduce(SUPERSAMPLE).save(path, format="PNG", compress_level=PNG_COMPRESSION)
+        final = self.image.reduce(SUPERSAMPLE)
+        final.quantize(PALETTE_COLORS, method=Image.Quantize.FASTOCTREE).save(
+            path, format="PNG", compress_level=PNG_COMPRESSION
+        )
         return path
 
 

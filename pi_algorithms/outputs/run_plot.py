@@ -8,8 +8,8 @@ Long runs are reduced to what the figure can show before drawing: each time seri
 and maximum per column of ``TIME_BINS`` (the envelope a line of every sample would paint), each
 trajectory to the points that move to another cell of a ``TRAJECTORY_GRID`` x ``TRAJECTORY_GRID``
 grid over its range. Legends sit at fixed places (no search over the data). The picture is drawn
-with ``outputs.raster`` (Pillow), not matplotlib: the import and layout of a matplotlib figure
-cost about 1.5 s, longer than computing a trial's PIs.
+with ``outputs.raster`` (Pillow), not matplotlib: 0.18 s against 1.85 s CPU for this figure
+(``benchmarks/plot_renderers.py``), longer than computing a trial's PIs.
 """
 
 from __future__ import annotations
