@@ -155,15 +155,18 @@ def write_pi(out_dir: str | Path, name: str, doc: dict) -> Path:
         raise InputError(f"invalid PI name {name!r}: use 1-{MAX_NAME_LENGTH} characters [a-z0-9_]",
                          key="name")
     validate_pi(doc, source=name)
+    data = pi_yaml_text(doc).encode("utf-8")
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / f"{name}.yaml"
-    text = yaml.dump(doc, Dumper=_PiDumper, sort_keys=False, allow_unicode=True, width=1_000_000)
     # a name of this process and thread: no other writer opens it (O_EXCL checks); os.open and one
     # write cost half the syscalls of mkstemp + a text file object (a protocol writes ~170 per run)
     tmp = out_dir / f".{name}.{os.getpid()}.{threading.get_ident()}.tmp"
-    data = text.encode("utf-8")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL
+    try:
+        fd = os.open(tmp, flags, 0o644)
+    except FileNotFoundError:  # the folder is made on the first write only
+        out_dir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(tmp, flags, 0o644)
     try:
         try:
             # a plain file's mode whatever the umask: a service running as another user than the
@@ -198,6 +201,68 @@ def read_pi(path: str | Path) -> dict:
     doc = load_yaml(text, path, max_bytes=MAX_FILE_BYTES, max_nodes=2 * MAX_NUMBERS, finite=False)
     validate_pi(doc, source=path)
     return doc
+
+
+def pi_yaml_text(doc: dict) -> str:
+    """The YAML text of a validated PI value: block mapping, flow lists of numbers and labels
+    (``value: [1.0, .nan]``), rows and entries as block sequences. Written directly (~10x faster
+    than ``yaml.dump``: a protocol writes ~170 files a run); a document with a string that is
+    neither a plain word nor single-line printable text goes through ``yaml.dump`` (``pi_dumper``).
+    ``yaml.safe_load`` of the text gives ``doc`` back.
+    """
+    try:
+        return "".join(_block(doc, 0))
+    except _NeedsDumper:
+        return yaml.dump(doc, Dumper=_PiDumper, sort_keys=False, allow_unicode=True,
+                         width=1_000_000)
+
+
+class _NeedsDumper(Exception):
+    """A string ``pi_yaml_text`` leaves to PyYAML's emitter."""
+
+
+#: strings written plain: a word that YAML 1.1 does not read as a bool, null or number
+_PLAIN_WORD = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+_YAML_WORDS = frozenset("yes no on off true false null".split())
+#: single-line text YAML reads back as is between single quotes (no line break or control)
+_QUOTABLE = re.compile("[\x20-\x7e\xa0-\u2027\u202a-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]*")
+
+
+def _block(mapping: dict, column: int, first: str | None = None):
+    """Lines of a block mapping whose keys start at ``column``; ``first``: the first key's prefix
+    (``"- "`` at ``column - 2``, an entry of a sequence).
+    """
+    pad = " " * column
+    for k, (key, value) in enumerate(mapping.items()):
+        head = f"{first if k == 0 and first is not None else pad}{key}:"
+        if isinstance(value, list) and value and isinstance(value[0], (list, dict)):
+            yield head + "\n"
+            for item in value:
+                if isinstance(item, dict):
+                    yield from _block(item, column + 2, pad + "- ")
+                else:
+                    yield f"{pad}- {_flow(item)}\n"
+        else:
+            yield f"{head} {_flow(value) if isinstance(value, list) else _scalar(value)}\n"
+
+
+def _flow(items: list) -> str:
+    return "[" + ", ".join(_scalar(item) for item in items) + "]"
+
+
+def _scalar(value) -> str:
+    if type(value) is float:
+        if math.isnan(value):
+            return ".nan"
+        text = repr(value)
+        return text.replace("e", ".0e", 1) if "e" in text and "." not in text else text
+    if type(value) is int:
+        return str(value)
+    if _PLAIN_WORD.fullmatch(value) and value.lower() not in _YAML_WORDS:
+        return value
+    if _QUOTABLE.fullmatch(value):
+        return "'" + value.replace("'", "''") + "'"
+    raise _NeedsDumper
 
 
 def _represent_list(dumper: yaml.SafeDumper, data: list):

@@ -68,6 +68,25 @@ def test_c_and_python_emitters_write_the_same_text():
     assert "value: [1.0, .nan, 3.0]\n" in text(DOCS["vector"], yaml.CSafeDumper)
 
 
+def test_direct_yaml_text_reads_back_as_the_document():
+    odd = [
+        vector([np.nan, -0.0, 1e-300, 1e17, 123456789012345.0, -2.5e-7],
+               label=["a", "b c", "yes", "1", "it's", "é ü"], unit="N·m"),
+        vector([]),
+        string("two\nlines – μ = 0.7; x: y # z"),  # left to PyYAML's emitter
+        string("tab\there"), string("\u2028"), string("Null"), string(""), string("'quoted' - [x]"),
+        *DOCS.values(),
+    ]
+    for doc in odd:
+        text = eurobench.pi_yaml_text(doc)
+        assert yaml.safe_dump(yaml.safe_load(text)) == yaml.safe_dump(doc), text
+    assert eurobench.pi_yaml_text(DOCS["vector_of_matrix"]) == (
+        "type: vector_of_matrix\nvalue:\n- row_label: [a]\n  col_label: [b, c]\n  value:\n"
+        "  - [1.0, 2.0]\n- value:\n  - [5.0]\n")
+    one = eurobench.pi_yaml_text(scalar(1e17, unit="1"))
+    assert one == "type: scalar\nvalue: 1.0e+17\nunit: '1'\n"
+
+
 def test_builders_give_plain_python_values_and_reference_keys(tmp_path):
     doc = DOCS["vector"]
     assert set(doc) == {"type", "value", "label", "unit"}
