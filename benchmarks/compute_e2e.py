@@ -7,8 +7,8 @@
   (``--baseline``, default ``BASELINE``) run from a ``git archive`` of it.
 - one real trial (477_104, 774 frames) through ``pibench compute``, and ``pibench --help`` and
   ``pibench list-pis``: wall and CPU, best of ``--repeat``, now and baseline.
-- the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside
-  pandas' ``DataFrame.to_csv`` (the baseline writer), on the same table.
+- the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside the
+  15-digit text of ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
 - ``--sizes``: ``pibench compute`` at several sizes (e.g. 100000,300000,1000000), time and peak
   RSS per size, to show how the cost grows.
 
@@ -25,6 +25,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import importlib.util  # noqa: E402
 import shutil  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -40,6 +41,8 @@ ROBOT = SAMPLE / "robot.yaml"
 #: main before this round's work on issue 12 (numpy reading, arrays for the table, Pillow picture,
 #: PI catalog); ``--baseline 2cf09e8`` measures against main before any of issue 12
 BASELINE = "d8244fe"
+#: main before this round's fixed-point metrics.csv (the 15-significant-digit vectorised text)
+WRITER_BASELINE = "24ba588"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -79,9 +82,19 @@ def baseline_tree(revision: str, into: Path) -> Path | None:
     return into
 
 
+def compile_bytecode(*trees: Path) -> None:
+    """Byte-compile the packages of ``trees``, as ``pip install`` does: a command then loads them
+    instead of compiling its modules on every start (PYTHONDONTWRITEBYTECODE may be set here).
+    """
+    for tree in trees:
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(tree / "pi_algorithms")],
+                       check=True)
+
+
 def timed(argv: list[str], pythonpath: Path | None = None) -> dict:
     """Run ``python -m pi_algorithms.cli ARGV``: wall s, CPU s (user + sys) and peak RSS (MiB)."""
     env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     if pythonpath is not None:
         env["PYTHONPATH"] = str(pythonpath)
     start = time.perf_counter()
@@ -115,24 +128,53 @@ def core_only(run_dir: Path) -> tuple[float, int]:
     return time.process_time() - start, result.run.n_frames
 
 
+def previous_formatter(revision: str, work: Path):
+    """``format_block`` of ``outputs/float_text.py`` at ``revision`` (None if it has none)."""
+    shown = subprocess.run(
+        ["git", "-C", str(REPO), "show", f"{revision}:pi_algorithms/outputs/float_text.py"],
+        capture_output=True,
+    )
+    if shown.returncode != 0:
+        return None
+    source = work / f"float_text_{revision}.py"
+    source.write_bytes(shown.stdout)
+    spec = importlib.util.spec_from_file_location(f"float_text_{revision}", source)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.format_block
+
+
 def table_writers(run_dir: Path, work: Path) -> list[str]:
-    """metrics.csv (vectorised), metrics.parquet and pandas' to_csv on the same table."""
+    """metrics.csv (vectorised), metrics.parquet, the 15-digit text of ``WRITER_BASELINE`` and
+    pandas' to_csv on the same table, each CPU time on one core.
+    """
     import pandas as pd
 
     from pi_algorithms.outputs import write_metrics_csv, write_metrics_parquet
+    from pi_algorithms.outputs.metrics_table import BLOCK_VALUES
     from pi_algorithms.pipeline import compute_run
 
     table = compute_run(ROBOT, run_dir).table
     values = len(table) * len(table["time"])
-    lines = []
-    for label, write in (
-        ("metrics.csv (vectorised text)", lambda p: write_metrics_csv(p, table)),
+    writers = [
+        ("metrics.csv (9 decimals)", lambda p: write_metrics_csv(p, table)),
         ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
-        (
-            "baseline: DataFrame.to_csv",
-            lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan"),
-        ),
-    ):
+    ]
+    previous = previous_formatter(WRITER_BASELINE, work)
+    if previous is not None:
+        block = np.column_stack(list(table.values()))
+        rows = BLOCK_VALUES // block.shape[1]
+
+        def write_previous(path: Path) -> None:
+            with open(path, "wb") as handle:
+                for start in range(0, len(block), rows):
+                    handle.write(previous(block[start:start + rows]))
+
+        writers.append((f"baseline {WRITER_BASELINE} (15 digits)", write_previous))
+    writers.append(("baseline: DataFrame.to_csv",
+                    lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan")))
+    lines = []
+    for label, write in writers:
         path = work / "table.out"
         start, wall = time.process_time(), time.perf_counter()
         write(path)
@@ -159,6 +201,7 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="pibench_e2e_"))
     try:
         base = None if args.no_baseline else baseline_tree(args.baseline, work / "baseline")
+        compile_bytecode(REPO, *([base] if base else []))
         trial = SAMPLE / "477_104"
         print(
             f"pibench compute, one core, {os.cpu_count()} CPUs on the machine; baseline "

@@ -1,4 +1,4 @@
-"""Runtime of a whole protocol: 24 sit-to-stand runs of 2 s at 200 Hz (target < 10 s).
+"""Runtime of a whole protocol: 24 sit-to-stand runs of 2 s at 200 Hz (target < 3 s).
 
 The experiment is synthesized from the real REEM-C trial 498_125 (sample_data): the 2.02 s around
 its sit-to-stand motion, resampled to 200 Hz, the chair force put on the kinematic clock

@@ -10,10 +10,14 @@ Python's ``repr`` (the shortest text that reads back exactly). Lossless output i
 
 Each value fills a slot of 4-byte words (little-endian): the integer part in groups of 3 digits
 (leading zeros NUL, the sign in the first byte), then ``.ddd``, ``dddd`` and ``dd`` + separator,
-all gathered from tables (the fraction words from tables with the trailing zeros NUL where the
-rest of the fraction is zero); ``bytes.translate`` drops the NUL bytes in one pass. Its
-per-byte loop is most of the cost (~1.5 ns a byte), so the slot is 4 words (16 bytes) whenever
-every value of the block is below 1000.
+all gathered from tables (for the values whose last decimals are 0, from tables with the trailing
+zeros NUL); ``bytes.translate`` drops the NUL bytes in one pass (~1.5 ns a byte, a third of the
+cost: the slot is 4 words whenever every value of the block is below 1000).
+
+Measured on the same 1.5 M-value table (load 14, one core): 6.1 M values/s, against 2.7 for the
+15-digit text this replaced, 3.4 for ``pyarrow.csv.write_csv`` and 8.1 for polars' one-thread
+``write_csv`` (shortest round-trip text, 70 % larger files; not used: a 40 MB dependency whose
+import alone takes 0.3-1.5 s, more than a trial's whole ``pibench compute`` budget).
 """
 
 from __future__ import annotations
@@ -58,17 +62,22 @@ def _digit_words(count: int, width: int, trim: str = "", dot: bool = False) -> n
     return text.view("<u4")[:, 0].copy()
 
 
-#: integer groups: [every digit, leading zeros NUL (0: nothing)], and the last group's (0: "0")
-_INNER_GROUP = np.concatenate([_digit_words(1000, 3), _digit_words(1000, 3, "leading")])
-_LAST_GROUP = _INNER_GROUP.copy()
-_LAST_GROUP[1000] = ord("0") << 24
-#: fraction words, each [every digit, trailing zeros NUL] (the second half for a zero remainder)
-_DOT3 = np.concatenate([_digit_words(1000, 3, dot=True), _digit_words(1000, 3, "trailing", True)])
-_MID4 = np.concatenate([_digit_words(10_000, 4), _digit_words(10_000, 4, "trailing")])
+_FULL3 = _digit_words(1000, 3)  # "\0ddd"
+_LEAD3 = _digit_words(1000, 3, "leading")  # leading zeros NUL, 0: nothing
+_LAST3 = _LEAD3.copy()
+_LAST3[0] = ord("0") << 24  # the units group of a zero integer part: "0"
+#: the first integer group, [positive, negative] ('-' in byte 0), for 1 group and for more
+_FIRST_GROUP = {True: np.concatenate([_LAST3, _LAST3 | ord("-")]),
+                False: np.concatenate([_LEAD3, _LEAD3 | ord("-")])}
+#: a later group: [every digit, leading zeros NUL when every group before it is 0]
+_INNER_GROUP = np.concatenate([_FULL3, _LEAD3])
+_LAST_GROUP = np.concatenate([_FULL3, _LAST3])
+#: fraction words with every digit, and with trailing zeros NUL (where the rest is zero)
+_DOT3, _DOT3_TRIMMED = _digit_words(1000, 3, dot=True), _digit_words(1000, 3, "trailing", True)
+_MID4, _MID4_TRIMMED = _digit_words(10_000, 4), _digit_words(10_000, 4, "trailing")
 _TAIL2 = _digit_words(100, 2, "trailing")
 #: the separator goes into byte 2 of the slot's last word (bytes 0-1 are the last 2 decimals)
 _SEPARATOR_SHIFT = 16
-_MINUS = np.uint32(ord("-"))
 
 
 def format_block(values: np.ndarray) -> bytes:
@@ -80,19 +89,20 @@ def format_block(values: np.ndarray) -> bytes:
     if n == 0 or c == 0:
         return b""
     flat = values.ravel()
-    magnitude = np.abs(flat)
-    irregular = ~(magnitude < LIMIT)  # NaN, infinities, huge values
-    np.copyto(magnitude, 0.0, where=irregular)
-    scaled = np.rint(magnitude * 10.0**DECIMALS).astype(np.int64)
-    integer = scaled // 10**DECIMALS
-    fraction = scaled - integer * 10**DECIMALS
+    scaled = flat * 10.0**DECIMALS
+    regular = np.abs(scaled) < LIMIT * 10.0**DECIMALS  # not NaN, infinite or huge
+    index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
+    scaled[index] = 0.0
+    signed = np.rint(scaled, out=scaled).astype(np.int64)
+    negative = signed < 0  # not for a value that rounds to 0
+    magnitude = np.abs(signed, out=signed)
+    integer = magnitude // 10**DECIMALS
+    fraction = magnitude - integer * 10**DECIMALS
     groups = max(1, -(-len(str(int(integer.max()))) // 3))
-    index = np.flatnonzero(irregular)
     special = _special_text(flat[index])
     words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
-    text = np.zeros((flat.size, words), dtype=np.uint32)
-    _integer_words(text, integer, groups)
-    text[:, 0] |= (np.signbit(flat) & (scaled > 0)) * _MINUS
+    text = np.empty((flat.size, words), dtype=np.uint32)
+    _integer_words(text[:, :words - 3], integer, negative, groups)
     _fraction_words(text[:, words - 3:], fraction)
     separator = np.full(c, ord(","), dtype=np.uint32)
     separator[-1] = ord("\n")
@@ -105,30 +115,38 @@ def format_block(values: np.ndarray) -> bytes:
     return text.tobytes().translate(None, b"\0")
 
 
-def _integer_words(text: np.ndarray, integer: np.ndarray, groups: int) -> None:
-    """Words 0..groups-1 of ``text``: the integer part in groups of 3 digits, most significant
-    first, without leading zeros (a zero integer part is ``0``).
+def _integer_words(text: np.ndarray, integer: np.ndarray, negative: np.ndarray,
+                   groups: int) -> None:
+    """The words before the fraction: the signed integer part in ``groups`` groups of 3 digits,
+    most significant first, without leading zeros (a zero integer part is ``0``), NUL after.
     """
-    for g in range(groups):
+    power = 1000 ** (groups - 1)
+    text[:, 0] = _FIRST_GROUP[groups == 1][integer // power + 1000 * negative]
+    for g in range(1, groups):
         power = 1000 ** (groups - 1 - g)
-        group = integer // power % 1000 if g else integer // power
         above_zero = integer < power * 1000  # every group before this one is 0
         table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
-        text[:, g] = table[group + 1000 * above_zero]
+        text[:, g] = table[integer // power % 1000 + 1000 * above_zero]
+    text[:, groups:] = 0
 
 
 def _fraction_words(text: np.ndarray, fraction: np.ndarray) -> None:
     """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` of the 9-digit ``fraction``,
-    trailing zeros NUL (and the ``.`` when the fraction is 0).
+    trailing zeros NUL (and the ``.`` when the fraction is 0): the words of every digit first,
+    then the few values whose last two digits are 0 trimmed further.
     """
     first = fraction // 1_000_000
     rest = fraction - first * 1_000_000
     middle = rest // 100
     last = rest - middle * 100
-    last_zero = last == 0
+    text[:, 0] = _DOT3[first]
+    text[:, 1] = _MID4[middle]
     text[:, 2] = _TAIL2[last]
-    text[:, 1] = _MID4[middle + 10_000 * last_zero]
-    text[:, 0] = _DOT3[first + 1000 * (last_zero & (middle == 0))]
+    short = np.flatnonzero(last == 0)
+    if short.size:
+        text[short, 1] = _MID4_TRIMMED[middle[short]]
+        shorter = short[middle[short] == 0]
+        text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
 
 
 def _special_text(values: np.ndarray) -> np.ndarray:

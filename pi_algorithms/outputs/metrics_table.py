@@ -5,7 +5,7 @@ Comma-separated, one header row, SI units (s, m, m/s; ``am_*`` is the angular mo
 CoM normalized by m·l², 1/s), NaN written as ``nan`` where a quantity is undefined. The columns of
 ``METRICS_COLUMNS`` come first, in that order; further columns may follow. CSV values are fixed
 point with 9 decimals (within 6.2e-10 of the value in its SI unit below 1e6, exact above;
-``outputs.float_text``), written by vectorised formatting in blocks of ``BLOCK_ROWS`` rows;
+``outputs.float_text``), written by vectorised formatting in blocks of ``BLOCK_VALUES`` values;
 ``metrics.parquet`` (``MetricsParquetWriter``) holds the same columns as float64, exactly.
 """
 
@@ -25,8 +25,9 @@ from pi_algorithms.outputs.float_text import format_block
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
 
-#: rows formatted at once (1.2 MB of 16-byte slots for 75 columns: the temporaries stay in cache)
-BLOCK_ROWS = 1024
+#: values formatted at once: ~30 arrays of 8 bytes a value stay in cache (at 75 columns, 1024-row
+#: blocks wrote 40 % slower than 436-row ones: benchmarks/compute_e2e.py)
+BLOCK_VALUES = 32_768
 
 METRICS_COLUMNS: tuple[str, ...] = (
     "time",
@@ -106,7 +107,7 @@ class TableWriter(ABC):
 
 class MetricsCsvWriter(TableWriter):
     """``metrics.csv`` chunk by chunk: the header row once, then the rows of each chunk
-    (``outputs.float_text``, ``BLOCK_ROWS`` rows formatted at a time).
+    (``outputs.float_text``, ``BLOCK_VALUES`` values formatted at a time).
     """
 
     def __init__(self, path: str | Path) -> None:
@@ -118,8 +119,9 @@ class MetricsCsvWriter(TableWriter):
 
     def _append(self, data: dict[str, np.ndarray]) -> None:
         block = np.column_stack(list(data.values()))
-        for start in range(0, len(block), BLOCK_ROWS):
-            self._handle.write(format_block(block[start:start + BLOCK_ROWS]))
+        rows = max(1, BLOCK_VALUES // block.shape[1])
+        for start in range(0, len(block), rows):
+            self._handle.write(format_block(block[start:start + rows]))
 
     def close(self) -> None:
         """Close the file."""
