@@ -89,7 +89,8 @@ def format_block(values: np.ndarray) -> bytes:
     if n == 0 or c == 0:
         return b""
     flat = values.ravel()
-    scaled = flat * 10.0**DECIMALS
+    with np.errstate(over="ignore"):  # a huge value's product is inf: written as repr below
+        scaled = flat * 10.0**DECIMALS
     regular = np.abs(scaled) < LIMIT * 10.0**DECIMALS  # not NaN, infinite or huge
     index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
     scaled[index] = 0.0
