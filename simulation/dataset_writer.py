@@ -45,7 +45,6 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-import pandas as pd
 import yaml
 from scipy.spatial.transform import Rotation
 
@@ -193,12 +192,13 @@ def _write_ext_wrench(path: Path, time: np.ndarray, external: dict[str, np.ndarr
         return
     values = np.stack([external[s] for s in sources], axis=1)  # (N, S, 9)
     n, k = values.shape[:2]
-    table = pd.DataFrame(values.reshape(n * k, 9), columns=EXT_WRENCH_COLUMNS[3:])
-    table.insert(0, "frame", "world")
-    table.insert(0, "source", np.tile(sources, n))
-    table.insert(0, "time", np.repeat(time, k))
-    table["time"] = table["time"].map("{:.6f}".format)
-    table.to_csv(path, sep=";", index=False, float_format=CSV_FORMAT)
+    rows = np.empty((n * k, 11), dtype=object)  # time, source, the 9 values
+    rows[:, 0] = np.repeat(time, k)
+    rows[:, 1] = np.tile(sources, n)
+    rows[:, 2:] = values.reshape(n * k, 9)
+    # one formatting operation for the whole table (pandas formats value by value)
+    row = ";".join(["%.6f", "%s", "world", *[CSV_FORMAT] * 9]) + "\n"
+    path.write_text(";".join(EXT_WRENCH_COLUMNS) + "\n" + (row * len(rows)) % tuple(rows.ravel()))
 
 
 def contacts_section(scene: Scene) -> str:
