@@ -100,12 +100,18 @@ CASES = {"standing (joint PD)": standing, "sit-to-stand P1 120 %": sit_to_stand_
 
 
 def measure(case: str, dt: float) -> dict:
-    """Run one case in this process: simulated, wall and CPU seconds. The modules are imported
-    before the clocks start (a generator's worker process imports them once for all its runs);
+    """Run one case in this process: simulated, wall and CPU seconds. The modules are imported,
+    and the robot files parsed where the tree caches them (``simulation.scene.load_robot``),
+    before the clocks start (a generator's worker process does both once for all its runs);
     building the scene, simulating and writing the run folder are timed.
     """
     import simulation.scenarios.heavy_interaction  # noqa: F401  (imports MuJoCo, Pinocchio, numpy)
     import simulation.scenarios.sit_to_stand  # noqa: F401
+    from simulation import scene
+    from simulation.scenarios.push_recovery import DEFAULT_ROBOT
+
+    if hasattr(scene, "load_robot"):  # a tree that parses the robot files once per process
+        scene.load_robot(DEFAULT_ROBOT)
 
     wall, cpu = time.perf_counter(), time.process_time()
     simulated = CASES[case](dt)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
@@ -188,6 +189,20 @@ def _urdf_for_mujoco(urdf_path: Path) -> str:
     return re.sub(r"(<robot\b[^>]*>)", r"\1" + flags, text, count=1)
 
 
+def load_robot(robot_yaml: str | Path) -> RobotModel:
+    """The :class:`RobotModel` of a robot.yaml, parsed once per process (again when the file
+    changes): a generator's runs share it. Scenes and controllers only read it (they copy the
+    Pinocchio model before adding frames, and make their own data).
+    """
+    path = Path(robot_yaml).resolve()
+    return _parsed_robot(path, path.stat().st_mtime_ns)
+
+
+@lru_cache(maxsize=8)
+def _parsed_robot(path: Path, mtime_ns: int) -> RobotModel:
+    return RobotModel.from_config(path)
+
+
 def rotate(quat_xyzw: np.ndarray, vec: np.ndarray, inverse: bool = False) -> np.ndarray:
     """Rotate ``vec`` (..., 3) by unit quaternions (..., 4) xyzw (or by their inverse):
     v' = v + 2w (u × v) + 2 u × (u × v), u = (x, y, z).
@@ -244,7 +259,7 @@ class Scene:
 
     def __init__(self, robot_yaml: str | Path, chair: Chair | None = None,
                  objects: tuple[BoxObject, ...] = (), options: SceneOptions = SceneOptions()):
-        self.robot = RobotModel.from_config(robot_yaml)
+        self.robot = load_robot(robot_yaml)
         self.config = self.robot.config
         self.robot_yaml = self.config.path
         self.urdf = self.config.urdf_path
