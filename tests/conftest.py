@@ -11,6 +11,16 @@ import yaml
 from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_TRIALS, service_url
 
 
+@pytest.fixture(scope="session", autouse=True)
+def hypothesis_home(tmp_path_factory) -> None:
+    """Hypothesis (the fuzzing of schemathesis) keeps its caches and example database in the
+    session's temp dir, not in a ``.hypothesis`` folder of the working folder.
+    """
+    from hypothesis.configuration import set_hypothesis_home_dir
+
+    set_hypothesis_home_dir(tmp_path_factory.mktemp("hypothesis"))
+
+
 @pytest.fixture(scope="session")
 def reemc_robot_yaml() -> Path:
     return REEMC_ROBOT_YAML
@@ -35,9 +45,11 @@ def db_url(request, tmp_path_factory):
         yield url
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def browser():
-    """Headless Chromium through Playwright, one per test module."""
+    """Headless Chromium through Playwright, one for the whole session: each test opens its own
+    context (``helpers.browser.new_page``: own cache, cookies and storage), so tests stay apart.
+    """
     from helpers.browser import chromium_path
     from helpers.devserver import CHROMIUM_ARGS
 

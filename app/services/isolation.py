@@ -39,6 +39,8 @@ def _limit_memory(memory_bytes: int) -> None:
 
 def _ready() -> bool:
     """The first task of a new pool: imports the checks' modules (Pinocchio, yourdfpy, pandas)."""
+    import yourdfpy  # noqa: F401  (app.services.urdf imports it where it checks a URDF)
+
     import app.services.pi_core  # noqa: F401
 
     return True

@@ -15,7 +15,6 @@ import math
 from collections.abc import Iterable
 
 from lxml import etree
-from yourdfpy import URDF
 
 from app.core.errors import Invalid
 
@@ -135,6 +134,10 @@ def check_urdf(data: bytes, urdf_name: str, mesh_names: Iterable[str], max_links
     """Raise ``Invalid`` unless ``data`` is a safe, valid URDF of at most ``max_links`` links and
     joints whose meshes are all uploaded.
     """
+    # yourdfpy (trimesh, networkx, scipy: ~2 s of CPU) only where a URDF is checked, in the parse
+    # workers (app.services.isolation): not in every server, worker and command that imports this
+    from yourdfpy import URDF
+
     root = _parse(data, urdf_name)
     _check_counts(root, urdf_name, max_links)
     _check_numbers(root, urdf_name)

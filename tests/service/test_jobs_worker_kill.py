@@ -55,7 +55,10 @@ def alive(pid: int) -> bool:
 
 
 def start_worker(settings, **env_vars: str) -> subprocess.Popen:
-    env = dict(os.environ, **env_vars, PIBENCH_DATA_DIR=str(settings.data_dir),
+    """``pibench worker`` on the test's database; each PI program a fresh interpreter, a child of
+    the worker itself (no warm processes to start for the one job of the run).
+    """
+    env = dict(os.environ, **env_vars, PIBENCH_PI_WARM="0", PIBENCH_DATA_DIR=str(settings.data_dir),
                PIBENCH_JOB_WORK_DIR=str(settings.job_work_dir),
                PIBENCH_DATABASE_URL=settings.database_url, PIBENCH_LEASE_SECONDS="2",
                PIBENCH_HEARTBEAT_SECONDS="0.3", PIBENCH_SWEEP_SECONDS="0.3",

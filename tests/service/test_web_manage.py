@@ -17,9 +17,9 @@ import time
 import httpx
 import pytest
 from helpers.api import URDF, create_experiment, upload_robot, upload_run
-from helpers.browser import accessibility_problems, chromium_path, new_page, shoot
+from helpers.browser import accessibility_problems, new_page, shoot
 from helpers.data import STS_EXPERIMENT
-from helpers.devserver import CHROMIUM_ARGS, running_server
+from helpers.devserver import running_server
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow, pytest.mark.timeout(300)]
 
@@ -60,14 +60,11 @@ def site(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def page(site):
-    sync_api = pytest.importorskip("playwright.sync_api")
-    with sync_api.sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=chromium_path(), args=CHROMIUM_ARGS)
-        page = new_page(browser, site["url"])
-        yield page
-        assert page.js_errors == []
-        browser.close()
+def page(browser, site):
+    page = new_page(browser, site["url"])
+    yield page
+    assert page.js_errors == []
+    page.context.close()
 
 
 def test_robot_rename_label_publish_and_versions(page, site):

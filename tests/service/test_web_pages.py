@@ -315,9 +315,9 @@ def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
     re-runs the job, the page follows it live and shows the results it stored.
     """
     data_dir = tmp_path / "data"
-    with running_server(
-        data_dir, env={"PIBENCH_JOB_TIMEOUT": "0.2", "PIBENCH_MAX_ATTEMPTS": "1"}
-    ) as base:
+    # each program a fresh interpreter (no warm process to start for programs killed at 0.2 s)
+    failing = {"PIBENCH_JOB_TIMEOUT": "0.2", "PIBENCH_MAX_ATTEMPTS": "1", "PIBENCH_PI_WARM": "0"}
+    with running_server(data_dir, env=failing) as base:
         with httpx.Client(base_url=base, timeout=60) as client:
             robot = upload_robot(client).json()
             experiment = create_experiment(client, robot["id"])
@@ -344,7 +344,8 @@ def test_failed_jobs_show_their_log_and_retry_reruns_them(browser, tmp_path):
         assert accessibility_problems(page) == [] and low_contrast(page) == []
         shoot(page, "run-failed")
         page.context.close()
-    with running_server(data_dir) as base:  # the same service restarted with the normal timeout
+    # the same service restarted with the normal timeout (one worker: one job to retry)
+    with running_server(data_dir, env={"PIBENCH_WORKERS": "1"}) as base:
         page = new_page(browser, base)
         page.goto(f"/runs/{run_id}")
         job = page.locator("tr[data-job]", has_text="balance").get_attribute("data-job")
