@@ -10,6 +10,11 @@ from __future__ import annotations
 import argparse
 import importlib
 
+from simulation.parallel import single_threaded_libraries
+
+# before a scenario module loads numpy: forked workers inherit BLAS/OpenMP thread pools as loaded
+single_threaded_libraries()
+
 HELP = "generate MuJoCo reference datasets (sit-to-stand, push-recovery, heavy-interaction, all)"
 
 #: scenario name -> module exposing HELP (its description), add_arguments(parser) and

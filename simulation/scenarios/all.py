@@ -10,8 +10,10 @@ Writes ``OUT/sit_to_stand_P1``, ``OUT/sit_to_stand_P2`` (the two ladders),
 - default: the same, the ladders stopping at their first failed level (as ``sit-to-stand``);
 - ``--quick``: the sizes of ``sample_data/generated`` (3 repetitions at 50 Hz, short series).
 
-All runs are submitted at once to ``--jobs`` workers, so the cores stay busy across scenarios;
-the runs' count, the wall time and the CPU time (workers included) are printed at the end.
+All runs are submitted at once to ``--jobs`` workers, so the cores stay busy across scenarios.
+Each experiment shows its progress bar, then its runs' count and CPU time and the runs done of
+all; at the end the runs' count, the wall time, the CPU time (workers included, and each
+worker's) and the load average.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import os
 import resource
 import time
 from pathlib import Path
+from typing import Callable
 
 from simulation.parallel import Runner, add_run_arguments
 from simulation.scenarios.push_recovery import DEFAULT_ROBOT
@@ -62,22 +65,38 @@ def run(args: argparse.Namespace) -> int:
     """Generate every scenario's experiment into ``--out`` through one process pool; prints wall and
     CPU time.
     """
-    start, cpu = time.perf_counter(), _cpu_seconds()
+    start, cpu, load = time.perf_counter(), _cpu_seconds(), os.getloadavg()[0]
     with Runner(args.jobs) as runner:
-        finishers = []
+        experiments = []  # (folder, index of its first task, of the next one's, its finisher)
         for name, command_lines in scenario_arguments(args).items():
-            module = importlib.import_module(f"simulation.scenarios.{name}")
             for argv in command_lines:
-                parser = argparse.ArgumentParser(prog=f"pibench generate {name}")
-                module.add_arguments(parser)
-                finishers.append(module.start(runner, parser.parse_args(argv)))
-        for finish in finishers:
+                first = runner.submitted
+                finish = start_command(runner, name, argv)
+                experiments.append((argv[argv.index("--out") + 1], first, runner.submitted, finish))
+        for folder, first, stop, finish in experiments:
             finish()
+            simulated = sum(measure is not None for measure in runner.measures()[first:stop])
+            print(f"{Path(folder).name}: {simulated} runs, {runner.task_cpu(first, stop):.1f} s "
+                  f"CPU; {runner.finished}/{runner.submitted} runs done, "
+                  f"{time.perf_counter() - start:.0f} s", flush=True)
     runs = sum(1 for _ in args.out.rglob("condition.yaml"))
+    shares = " + ".join(f"{seconds:.1f}" for seconds in runner.worker_cpu.values())
     print(f"{runs} runs in {args.out}: {time.perf_counter() - start:.1f} s wall, "
-          f"{_cpu_seconds() - cpu:.1f} s CPU (workers included) on {args.jobs} worker(s), "
-          f"load average {os.getloadavg()[0]:.1f}")
+          f"{_cpu_seconds() - cpu:.1f} s CPU (workers included{f': {shares} s' if shares else ''})"
+          f" on {args.jobs} worker(s), load average {load:.1f} at the start, "
+          f"{os.getloadavg()[0]:.1f} at the end")
     return 0
+
+
+def start_command(runner: Runner, name: str, argv: list[str]) -> Callable[[], None]:
+    """Submit the runs of ``pibench generate <name> ARGV`` (``name``: a module of
+    ``simulation.scenarios``) to ``runner``; returns the function that collects them and writes
+    the experiment's summary.
+    """
+    module = importlib.import_module(f"simulation.scenarios.{name}")
+    parser = argparse.ArgumentParser(prog=f"pibench generate {name}")
+    module.add_arguments(parser)
+    return module.start(runner, parser.parse_args(argv))
 
 
 def _cpu_seconds() -> float:

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
+import pytest
 import yaml
 
 from pi_algorithms.cli import main
+from simulation.parallel import Runner
 
 #: a ladder that fails at its third level (P2 35 %), so two workers run the fourth ahead of the
 #: stop, and two short pushes of one controller
@@ -38,3 +41,13 @@ def test_one_and_two_workers_write_identical_files(tmp_path):
     assert summary["score"] == 30
     assert not any(name.startswith("sts/P2_040") for name in trees[2])  # run ahead, removed
     assert {"push/hyon/forward_10Ns/ground_truth.csv", "push/hyon/summary.yaml"} <= trees[2].keys()
+
+
+def test_runner_returns_results_in_task_order_with_each_workers_cpu_time():
+    with Runner(2) as runner:
+        assert list(runner.map(pow, [(2, k) for k in range(12)])) == [2**k for k in range(12)]
+        with pytest.raises(ValueError, match="invalid literal"):
+            list(runner.map(int, [("12",), ("twelve",)]))
+    assert (runner.finished, runner.submitted) == (13, 14)  # the failed task is not finished
+    assert 1 <= len(runner.worker_cpu) <= 2 and os.getpid() not in runner.worker_cpu
+    assert all(0.0 <= cpu < 60.0 for cpu in runner.worker_cpu.values())
