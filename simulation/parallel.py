@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import pickle
 import time
+import traceback
 from concurrent.futures import Future, ProcessPoolExecutor
 from typing import Any, Callable, Iterable, Iterator
 
@@ -130,11 +132,27 @@ class Runner:
 
 
 def _measured(fn: Callable[..., Any], task: tuple) -> tuple[Any, Measure]:
-    """``fn(*task)`` and its :data:`Measure` (in a worker, or here without a pool)."""
+    """``fn(*task)`` and its :data:`Measure` (in a worker, or here without a pool). An exception
+    that would not survive the way back to the submitting process (pickled, rebuilt from its
+    ``args``) comes back as a RuntimeError with its type, message and traceback.
+    """
     start = time.process_time()
-    result = fn(*task)
+    try:
+        result = fn(*task)
+    except Exception as exc:
+        if _survives_pickling(exc):
+            raise
+        raise RuntimeError(f"{type(exc).__name__}: {exc}\n{traceback.format_exc()}") from None
     end = time.process_time()
     return result, (os.getpid(), end - start, end)
+
+
+def _survives_pickling(exc: Exception) -> bool:
+    try:
+        pickle.loads(pickle.dumps(exc))
+    except Exception:
+        return False
+    return True
 
 
 def _ordered(futures: list[Future]) -> Iterator[Any]:

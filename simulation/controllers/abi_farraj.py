@@ -33,7 +33,7 @@ import pinocchio as pin
 from pi_algorithms.geometry import skew
 from pi_algorithms.stability.wrench_cone import Contact, contact_wrench_cone, rectangle_face_matrix
 from simulation.controllers.hyon import CONTROL_PERIOD
-from simulation.controllers.qp import INF, DenseQP, InfeasibleQP
+from simulation.controllers.qp import INF, DenseQP, InfeasibleQP, QPNotSolved
 from simulation.controllers.support import SupportKinematics, SupportState, skew_matrices
 
 #: weight of the CoM wrench balance (eq. 5) once relaxed to a penalty (infeasible QP)
@@ -141,7 +141,7 @@ class AbiFarrajController:
         self.last: AbiFarrajStep | None = None
         self.control_period = CONTROL_PERIOD
         #: control updates (settling included) whose QP was infeasible with eq. 5 as an equality
-        #: (solved relaxed)
+        #: or cycled (solved relaxed)
         self.relaxed_updates = 0
 
     def _joint_gains(self, model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
@@ -264,7 +264,8 @@ class AbiFarrajController:
     def _distribute(self, s: SupportState, F_c: np.ndarray, hand_pos: np.ndarray,
                     hand_forces: np.ndarray) -> tuple[np.ndarray, bool]:
         """Wrench distribution QP (eqs. 4-6): only the configuration-dependent blocks of the
-        constraint matrix are written; relaxes eq. 5 to a heavy penalty when infeasible.
+        constraint matrix are written; relaxes eq. 5 to a heavy penalty when infeasible (or when
+        DAQP's active set cycles on it: the 60 N table push of ``generate all --full``).
         """
         qp = self._qp
         target = qp.upper[:6]
@@ -278,7 +279,7 @@ class AbiFarrajController:
         self._A_feet[[0, 1], :, [0, 1], :] = world.reshape(2, 17, 6)
         try:
             return qp.solve(), True
-        except InfeasibleQP:
+        except (InfeasibleQP, QPNotSolved):
             relaxed, A_eq, w = self._relaxed, qp.A[:6], RELAXED_WEIGHT
             relaxed.A[...] = qp.A[6:]
             x = relaxed.solve(H=self._Q + w * A_eq.T @ A_eq,

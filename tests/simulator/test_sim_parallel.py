@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from pi_algorithms.cli import main
+from simulation.controllers.qp import QPNotSolved
 from simulation.parallel import Runner
 
 #: a ladder that fails at its third level (P2 35 %), so two workers run the fourth ahead of the
@@ -51,3 +52,13 @@ def test_runner_returns_results_in_task_order_with_each_workers_cpu_time():
     assert (runner.finished, runner.submitted) == (13, 14)  # the failed task is not finished
     assert 1 <= len(runner.worker_cpu) <= 2 and os.getpid() not in runner.worker_cpu
     assert all(0.0 <= cpu < 60.0 for cpu in runner.worker_cpu.values())
+
+
+def test_an_error_that_cannot_be_pickled_comes_back_with_its_message():
+    task = (QPNotSolved, ("the active set cycles", -2))  # __init__ needs both: not rebuilt
+    with Runner(2) as runner, pytest.raises(RuntimeError, match=r"QPNotSolved: the active set"):
+        list(runner.map(_raise, [task]))
+
+
+def _raise(error_class, args):
+    raise error_class(*args)
