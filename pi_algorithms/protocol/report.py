@@ -14,11 +14,12 @@ Layout of ``out_dir``:
 
 from __future__ import annotations
 
+import csv
 import json
+import math
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from pi_algorithms.outputs import scalar, string, vector, write_pi
 from pi_algorithms.protocol.schema import Protocol
@@ -36,9 +37,11 @@ def _float_or_nan(value) -> float:
     )
 
 
-def summary_table(summary: dict) -> pd.DataFrame:
-    """One row per condition of a ``summarize_experiment`` result (scalar aggregates only; the
-    bootstrap interval of an aggregate as ``<pi>_<operator>_ci_low`` / ``_ci_high``).
+def summary_table(summary: dict) -> list[dict]:
+    """One row (column -> value) per condition of a ``summarize_experiment`` result: controlled
+    variables, runs, successes, achieved, then the scalar aggregates ``<pi>_<operator>`` (NaN when
+    undefined) and the bootstrap interval of each as ``<pi>_<operator>_ci_low`` / ``_ci_high``
+    (only where there is one).
     """
     rows = []
     for c in summary["conditions"]:
@@ -56,7 +59,23 @@ def summary_table(summary: dict) -> pd.DataFrame:
                 if not isinstance(bounds[0], list):
                     row[f"{pi}_{op}_ci_low"], row[f"{pi}_{op}_ci_high"] = map(_float_or_nan, bounds)
         rows.append(row)
-    return pd.DataFrame(rows)
+    return rows
+
+
+def write_summary_csv(rows: list[dict], path: Path) -> Path:
+    """``summary_table`` rows as CSV: the columns in the order they first appear, an empty cell
+    for a missing or NaN value (as pandas writes them).
+    """
+    columns = list(dict.fromkeys(key for row in rows for key in row))
+
+    def cell(value) -> str:
+        return "" if isinstance(value, float) and math.isnan(value) else str(value)
+
+    with open(path, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        writer.writerows([cell(row.get(name, math.nan)) for name in columns] for row in rows)
+    return path
 
 
 def write_aggregates(summary: dict, protocol: Protocol, out_dir: Path) -> list[Path]:
@@ -154,7 +173,7 @@ def write_report(
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = write_aggregates(summary, protocol, out_dir)
     table = out_dir / "summary.csv"
-    summary_table(summary).to_csv(table, index=False)
+    write_summary_csv(summary_table(summary), table)
     doc = out_dir / "summary.json"
     doc.write_text(json.dumps({**summary, "errors": errors}, indent=1))
     return [*paths, table, doc, plot_summary(summary, protocol, out_dir / "summary.png")]

@@ -116,10 +116,10 @@ def test_summary_gives_sd_and_intervals_of_every_aggregate():
     )
     assert summary["score"]["value"] == 115.0
     assert summary["score"]["statistics"] == {"n": 1, "mean": None, "sd": None, "ci": None}  # "n=1"
-    table = summary_table(summary)  # summary.csv of `pibench protocol`: interval bounds as columns
-    assert table.loc[0, "chair_max_load_mean_ci_low"] == load["ci"]["mean"][0]
-    assert table.loc[0, "chair_max_load_sd"] == load["sd"]
-    assert np.isnan(table.loc[1, "sts_duration_mean_ci_high"])  # n=1
+    rows = summary_table(summary)  # summary.csv of `pibench protocol`: interval bounds as columns
+    assert rows[0]["chair_max_load_mean_ci_low"] == load["ci"]["mean"][0]
+    assert rows[0]["chair_max_load_sd"] == load["sd"]
+    assert "sts_duration_mean_ci_high" not in rows[1]  # n=1: no interval (an empty cell)
 
 
 def test_score_resamples_follow_the_scoring_rule():
