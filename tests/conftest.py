@@ -60,10 +60,11 @@ def browser():
         browser.close()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def computed(tmp_path_factory) -> dict[str, dict]:
     """``pibench compute`` on the real trial 477_104: ``pis`` (PI name -> value, NaN as None as the
-    API serves it) and the ``metrics`` CSV text.
+    API serves it) and the ``metrics`` CSV text; once per session (the service's results are
+    checked against it with the local and the docker runner).
     """
     from helpers.api import TRIAL_FILES
 

@@ -138,9 +138,12 @@ def venv(wheel, tmp_path_factory) -> dict:
         cwd=root,
     )
     python = root / "bin" / "python"
-    # the system's pip, run by the venv's interpreter, installs into the venv
+    # the system's pip, run by the venv's interpreter, installs into the venv (no byte-compiling
+    # of every module: the commands below compile what they import)
     _run(
-        [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)], cwd=root
+        [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index", "--no-compile",
+         str(wheel)],
+        cwd=root,
     )
     site = Path(
         _run(
