@@ -16,12 +16,12 @@ seat_off_time: 1.44
 fall_time: 2.58
 max_torque_ratio:
   hip: 1.0
-  knee: 0.953
-  ankle: 0.9073
+  knee: 0.745
+  ankle: 0.8746
 saturation_fraction:
-  hip: 0.7669
+  hip: 0.7694
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0023
-final_base_height: -0.0514
-final_tilt: 2.6456
+min_cop_margin: -0.0019
+final_base_height: -0.0477
+final_tilt: 2.5982

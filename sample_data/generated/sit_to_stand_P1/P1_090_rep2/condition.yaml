@@ -16,12 +16,12 @@ seat_off_time: 1.44
 fall_time: 2.62
 max_torque_ratio:
   hip: 1.0
-  knee: 0.7854
-  ankle: 0.7645
+  knee: 0.6574
+  ankle: 0.604
 saturation_fraction:
-  hip: 0.7723
+  hip: 0.7731
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0003
-final_base_height: -0.0457
-final_tilt: 2.4823
+min_cop_margin: 0.0001
+final_base_height: -0.0463
+final_tilt: 2.4666

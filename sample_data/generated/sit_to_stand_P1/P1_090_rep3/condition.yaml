@@ -16,12 +16,12 @@ seat_off_time: 1.42
 fall_time: 2.54
 max_torque_ratio:
   hip: 1.0
-  knee: 0.8798
-  ankle: 0.6663
+  knee: 0.7854
+  ankle: 0.6676
 saturation_fraction:
   hip: 0.7604
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0015
-final_base_height: -0.0481
-final_tilt: 2.485
+min_cop_margin: -0.0011
+final_base_height: -0.049
+final_tilt: 2.4949

@@ -16,12 +16,12 @@ seat_off_time: 1.44
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4272
-  ankle: 0.1737
+  knee: 0.4261
+  ankle: 0.1704
 saturation_fraction:
   hip: 0.0588
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0611
+min_cop_margin: 0.0615
 final_base_height: 0.8303
-final_tilt: 0.0071
+final_tilt: 0.007

@@ -16,12 +16,12 @@ seat_off_time: 1.42
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4411
-  ankle: 0.169
+  knee: 0.4395
+  ankle: 0.165
 saturation_fraction:
   hip: 0.0502
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0615
+min_cop_margin: 0.062
 final_base_height: 0.8303
-final_tilt: 0.0068
+final_tilt: 0.0067

@@ -16,12 +16,12 @@ seat_off_time: 1.42
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4362
-  ankle: 0.1674
+  knee: 0.4349
+  ankle: 0.164
 saturation_fraction:
-  hip: 0.0496
+  hip: 0.0502
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0617
+min_cop_margin: 0.0621
 final_base_height: 0.8303
-final_tilt: 0.0065
+final_tilt: 0.0064

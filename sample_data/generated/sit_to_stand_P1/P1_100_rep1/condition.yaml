@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.4
 fall_time: null
 max_torque_ratio:
-  hip: 0.95
-  knee: 0.4775
-  ankle: 0.1602
+  hip: 0.9518
+  knee: 0.4753
+  ankle: 0.1544
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0644
+min_cop_margin: 0.0611
 final_base_height: 0.8304
 final_tilt: 0.0043

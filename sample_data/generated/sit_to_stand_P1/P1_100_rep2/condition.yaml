@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.42
 fall_time: null
 max_torque_ratio:
-  hip: 0.955
-  knee: 0.4768
-  ankle: 0.1588
+  hip: 0.9577
+  knee: 0.4742
+  ankle: 0.153
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0645
+min_cop_margin: 0.0606
 final_base_height: 0.8304
 final_tilt: 0.0046

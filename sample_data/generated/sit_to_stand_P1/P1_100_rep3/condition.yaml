@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.44
 fall_time: null
 max_torque_ratio:
-  hip: 0.9462
-  knee: 0.4756
-  ankle: 0.1624
+  hip: 0.9482
+  knee: 0.4734
+  ankle: 0.1563
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0654
+min_cop_margin: 0.0613
 final_base_height: 0.8304
-final_tilt: 0.0044
+final_tilt: 0.0043

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.48
 fall_time: null
 max_torque_ratio:
-  hip: 0.8297
-  knee: 0.5174
-  ankle: 0.1557
+  hip: 0.8317
+  knee: 0.5155
+  ankle: 0.1706
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0508
+min_cop_margin: 0.0452
 final_base_height: 0.8305
 final_tilt: 0.0028

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.46
 fall_time: null
 max_torque_ratio:
-  hip: 0.808
-  knee: 0.5304
-  ankle: 0.1711
+  hip: 0.8101
+  knee: 0.5295
+  ankle: 0.1872
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0459
+min_cop_margin: 0.0411
 final_base_height: 0.8305
-final_tilt: 0.0029
+final_tilt: 0.003

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 1.46
 fall_time: null
 max_torque_ratio:
-  hip: 0.8268
-  knee: 0.5129
-  ankle: 0.151
+  hip: 0.829
+  knee: 0.5108
+  ankle: 0.1615
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0527
+min_cop_margin: 0.0491
 final_base_height: 0.8305
 final_tilt: 0.0025

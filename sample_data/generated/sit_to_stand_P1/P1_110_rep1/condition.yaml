@@ -16,12 +16,12 @@ seat_off_time: 0.82
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4168
-  ankle: 0.4214
+  knee: 0.4179
+  ankle: 0.4184
 saturation_fraction:
-  hip: 0.0798
+  hip: 0.0866
   knee: 0.0
   ankle: 0.0
 min_cop_margin: -0.0003
 final_base_height: 0.8313
-final_tilt: 0.0194
+final_tilt: 0.019

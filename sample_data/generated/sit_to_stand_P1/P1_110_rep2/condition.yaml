@@ -16,12 +16,12 @@ seat_off_time: 0.82
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4031
-  ankle: 0.4328
+  knee: 0.3997
+  ankle: 0.4403
 saturation_fraction:
-  hip: 0.1637
+  hip: 0.1645
   knee: 0.0
   ankle: 0.0
 min_cop_margin: -0.0002
-final_base_height: 0.8306
-final_tilt: 0.0011
+final_base_height: 0.8305
+final_tilt: 0.0017

@@ -16,12 +16,12 @@ seat_off_time: 0.82
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4168
-  ankle: 0.4505
+  knee: 0.4115
+  ankle: 0.4558
 saturation_fraction:
-  hip: 0.172
+  hip: 0.1743
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0014
-final_base_height: 0.8302
-final_tilt: 0.0112
+min_cop_margin: 0.0028
+final_base_height: 0.8301
+final_tilt: 0.0124

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.8
 fall_time: null
 max_torque_ratio:
-  hip: 0.9581
-  knee: 0.4259
-  ankle: 0.3759
+  hip: 0.9664
+  knee: 0.4255
+  ankle: 0.3789
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
 min_cop_margin: 0.0071
 final_base_height: 0.8312
-final_tilt: 0.0162
+final_tilt: 0.016

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.8
 fall_time: null
 max_torque_ratio:
-  hip: 0.9629
-  knee: 0.426
-  ankle: 0.3749
+  hip: 0.9728
+  knee: 0.4251
+  ankle: 0.3773
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0066
+min_cop_margin: 0.0063
 final_base_height: 0.8312
-final_tilt: 0.0169
+final_tilt: 0.0166

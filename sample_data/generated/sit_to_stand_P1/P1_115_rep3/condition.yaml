@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.8
 fall_time: null
 max_torque_ratio:
-  hip: 0.9211
-  knee: 0.4308
-  ankle: 0.3367
+  hip: 0.9297
+  knee: 0.4301
+  ankle: 0.3428
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0139
+min_cop_margin: 0.0135
 final_base_height: 0.8311
-final_tilt: 0.0149
+final_tilt: 0.0146

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.76
 fall_time: null
 max_torque_ratio:
-  hip: 0.8079
-  knee: 0.4283
-  ankle: 0.2654
+  hip: 0.8111
+  knee: 0.4337
+  ankle: 0.2634
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0348
+min_cop_margin: 0.0349
 final_base_height: 0.831
-final_tilt: 0.0118
+final_tilt: 0.0114

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.76
 fall_time: null
 max_torque_ratio:
-  hip: 0.7933
-  knee: 0.4368
-  ankle: 0.2473
+  hip: 0.7963
+  knee: 0.4413
+  ankle: 0.245
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0414
+min_cop_margin: 0.0415
 final_base_height: 0.831
-final_tilt: 0.0102
+final_tilt: 0.01

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.76
 fall_time: null
 max_torque_ratio:
-  hip: 0.7576
-  knee: 0.4644
-  ankle: 0.2256
+  hip: 0.7613
+  knee: 0.4663
+  ankle: 0.2273
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0541
+min_cop_margin: 0.0533
 final_base_height: 0.8309
 final_tilt: 0.008

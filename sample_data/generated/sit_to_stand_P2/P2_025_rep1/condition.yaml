@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.76
 fall_time: null
 max_torque_ratio:
-  hip: 0.7999
-  knee: 0.4366
-  ankle: 0.2553
+  hip: 0.8036
+  knee: 0.4408
+  ankle: 0.2543
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0389
+min_cop_margin: 0.0387
 final_base_height: 0.8309
 final_tilt: 0.0093

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.74
 fall_time: null
 max_torque_ratio:
-  hip: 0.7756
-  knee: 0.442
-  ankle: 0.2408
+  hip: 0.7761
+  knee: 0.4476
+  ankle: 0.239
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0444
+min_cop_margin: 0.0443
 final_base_height: 0.8309
-final_tilt: 0.0097
+final_tilt: 0.0095

@@ -15,13 +15,13 @@ outcome: standing
 seat_off_time: 0.74
 fall_time: null
 max_torque_ratio:
-  hip: 0.7615
-  knee: 0.4539
-  ankle: 0.2333
+  hip: 0.7623
+  knee: 0.4587
+  ankle: 0.2347
 saturation_fraction:
   hip: 0.0
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0513
+min_cop_margin: 0.051
 final_base_height: 0.8309
-final_tilt: 0.0078
+final_tilt: 0.0077

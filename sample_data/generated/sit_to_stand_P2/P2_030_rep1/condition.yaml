@@ -16,12 +16,12 @@ seat_off_time: 0.8
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.4018
-  ankle: 0.4826
+  knee: 0.4025
+  ankle: 0.4909
 saturation_fraction:
-  hip: 0.219
+  hip: 0.2205
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0006
+min_cop_margin: -0.0004
 final_base_height: 0.8299
-final_tilt: 0.0169
+final_tilt: 0.0186

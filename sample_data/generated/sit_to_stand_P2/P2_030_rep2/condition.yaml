@@ -12,16 +12,16 @@ motion_start_time: 0.5
 chair_start_time: 0.0
 success: true
 outcome: standing
-seat_off_time: 0.8
+seat_off_time: 0.78
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.3985
-  ankle: 0.4783
+  knee: 0.399
+  ankle: 0.4855
 saturation_fraction:
-  hip: 0.2089
+  hip: 0.2096
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0002
+min_cop_margin: 0.0001
 final_base_height: 0.8302
-final_tilt: 0.009
+final_tilt: 0.0106

@@ -16,12 +16,12 @@ seat_off_time: 0.8
 fall_time: null
 max_torque_ratio:
   hip: 1.0
-  knee: 0.3927
-  ankle: 0.4623
+  knee: 0.392
+  ankle: 0.4685
 saturation_fraction:
-  hip: 0.1883
+  hip: 0.1869
   knee: 0.0
   ankle: 0.0
-min_cop_margin: 0.0001
+min_cop_margin: -0.0001
 final_base_height: 0.8309
-final_tilt: 0.0095
+final_tilt: 0.0088

@@ -16,12 +16,12 @@ seat_off_time: 0.82
 fall_time: 2.1
 max_torque_ratio:
   hip: 1.0
-  knee: 0.7871
-  ankle: 0.7303
+  knee: 0.6706
+  ankle: 0.6148
 saturation_fraction:
-  hip: 0.8231
+  hip: 0.8221
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.003
-final_base_height: -0.0447
-final_tilt: 2.473
+min_cop_margin: -0.0031
+final_base_height: -0.043
+final_tilt: 2.4405

@@ -12,16 +12,16 @@ motion_start_time: 0.5
 chair_start_time: 0.0
 success: false
 outcome: fell forward
-seat_off_time: 0.84
-fall_time: 2.04
+seat_off_time: 0.82
+fall_time: 2.02
 max_torque_ratio:
   hip: 1.0
-  knee: 0.9438
-  ankle: 0.6254
+  knee: 0.8731
+  ankle: 0.636
 saturation_fraction:
-  hip: 0.8174
+  hip: 0.8176
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0038
-final_base_height: -0.0509
-final_tilt: 2.4627
+min_cop_margin: -0.004
+final_base_height: -0.0613
+final_tilt: 2.5735

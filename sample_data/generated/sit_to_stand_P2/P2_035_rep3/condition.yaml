@@ -16,12 +16,12 @@ seat_off_time: 0.84
 fall_time: 2.02
 max_torque_ratio:
   hip: 1.0
-  knee: 0.9641
-  ankle: 0.7343
+  knee: 0.8895
+  ankle: 0.6391
 saturation_fraction:
-  hip: 0.8165
+  hip: 0.8132
   knee: 0.0
   ankle: 0.0
-min_cop_margin: -0.0045
-final_base_height: -0.0578
-final_tilt: 2.5464
+min_cop_margin: -0.0033
+final_base_height: -0.0506
+final_tilt: 2.4409

@@ -8,8 +8,8 @@ controller: abi-farraj
 success: true
 outcome: standing
 fall_time: null
-giwc_potential_max: 0.14406324059903594
-giwc_potential_final: 0.12878026567387724
-giwc_margin_max: 71.83709195835996
-giwc_margin_final: 69.88217421338834
+giwc_potential_max: 0.14406324059903597
+giwc_potential_final: 0.12879150690675772
+giwc_margin_max: 71.83711300124122
+giwc_margin_final: 69.91811414737255
 qp_relaxed_updates: 0

@@ -7,9 +7,9 @@ load_time: 1.5
 controller: abi-farraj
 success: false
 outcome: fell
-fall_time: 1.178
-giwc_potential_max: 0.9608323790915855
-giwc_potential_final: 0.9608323790915855
-giwc_margin_max: 72.98959005749107
-giwc_margin_final: -44.58453556517233
-qp_relaxed_updates: 64
+fall_time: 1.176
+giwc_potential_max: 0.5183932538567013
+giwc_potential_final: 0.5183932538567013
+giwc_margin_max: 73.59215232611602
+giwc_margin_final: -52.87316904829436
+qp_relaxed_updates: 65

@@ -9,8 +9,8 @@ controller: abi-farraj
 success: true
 outcome: standing
 fall_time: null
-giwc_potential_max: 0.14685871112489485
+giwc_potential_max: 0.14685871112489476
 giwc_potential_final: 0.1429034697432774
-giwc_margin_max: 71.5723270812242
-giwc_margin_final: 71.53480698592016
+giwc_margin_max: 71.57232708122439
+giwc_margin_final: 71.53480698591996
 qp_relaxed_updates: 0

@@ -9,8 +9,8 @@ controller: abi-farraj
 success: false
 outcome: fell
 fall_time: 1.348
-giwc_potential_max: 0.20593762478449967
-giwc_potential_final: 0.20593762478449967
-giwc_margin_max: 71.05343838016627
-giwc_margin_final: 12.763143476919993
+giwc_potential_max: 0.2059376247055653
+giwc_potential_final: 0.2059376247055653
+giwc_margin_max: 71.0534383801665
+giwc_margin_final: 12.763143489071112
 qp_relaxed_updates: 232

@@ -11,10 +11,10 @@ disturbance_windows:
 success: true
 outcome: recovered
 fall_time: null
-lyapunov_energy_max: 0.5146016488750418
-lyapunov_energy_final: 0.11555903904933122
-lyapunov_energy_elastic_max: 0.5847162138960752
-lyapunov_energy_elastic_final: 0.17637742653220048
+lyapunov_energy_max: 0.5168201157378183
+lyapunov_energy_final: 0.11526726312771159
+lyapunov_energy_elastic_max: 0.5836196772201062
+lyapunov_energy_elastic_final: 0.1761195398266053
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

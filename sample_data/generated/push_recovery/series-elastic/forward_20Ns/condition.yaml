@@ -11,10 +11,10 @@ disturbance_windows:
 success: false
 outcome: moving
 fall_time: null
-lyapunov_energy_max: 2.0857926040595514
-lyapunov_energy_final: 0.671672238517737
-lyapunov_energy_elastic_max: 2.10623325842431
-lyapunov_energy_elastic_final: 0.6361765950382468
+lyapunov_energy_max: 2.097378890339209
+lyapunov_energy_final: 0.6777977858388778
+lyapunov_energy_elastic_max: 2.1081315026157426
+lyapunov_energy_elastic_final: 0.6393251953985057
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

@@ -11,10 +11,10 @@ disturbance_windows:
 success: false
 outcome: moving
 fall_time: null
-lyapunov_energy_max: 5.054369208425297
-lyapunov_energy_final: 3.817253369211784
-lyapunov_energy_elastic_max: 4.9713568821346374
-lyapunov_energy_elastic_final: 3.9288492889254023
+lyapunov_energy_max: 5.077623007164684
+lyapunov_energy_final: 3.816677409596123
+lyapunov_energy_elastic_max: 4.980134009419193
+lyapunov_energy_elastic_final: 3.930228519650864
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239

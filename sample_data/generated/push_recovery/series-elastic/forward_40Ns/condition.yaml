@@ -11,10 +11,10 @@ disturbance_windows:
 success: false
 outcome: fell
 fall_time: 2.002
-lyapunov_energy_max: 9.549336375983794
-lyapunov_energy_final: 7.290164349873725
-lyapunov_energy_elastic_max: 9.141741246308737
-lyapunov_energy_elastic_final: 7.5046280129668475
+lyapunov_energy_max: 9.577452288723139
+lyapunov_energy_final: 7.295236074027081
+lyapunov_energy_elastic_max: 9.149188439538959
+lyapunov_energy_elastic_final: 7.510897305010857
 trigger_energy_front: 0.025996856069185892
 trigger_energy_back: 0.03796493943622545
 lambda_min_TD: 4686.291501015239
