@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -34,6 +35,7 @@ import sys
 import tempfile
 import time
 from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
@@ -66,11 +68,14 @@ def free_port() -> int:
 
 @contextmanager
 def server(data_dir: Path, env: dict[str, str]):
-    """``pibench serve --no-samples`` on a free loopback port; yields its API base URL."""
+    """``pibench serve --no-samples`` on a free loopback port; yields its API base URL, its pid
+    and its log file.
+    """
     port = free_port()
     env = {**os.environ, "PIBENCH_DATA_DIR": str(data_dir), **env}
     env.pop("PIBENCH_DATABASE_URL", None)
-    log = open(data_dir.parent / "server.log", "w")
+    log_path = data_dir.parent / "server.log"
+    log = open(log_path, "w")
     proc = subprocess.Popen(
         [sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples", "--port", str(port)],
         env=env,
@@ -84,14 +89,14 @@ def server(data_dir: Path, env: dict[str, str]):
         while True:
             if proc.poll() is not None or time.monotonic() > deadline:
                 log.flush()
-                output = (data_dir.parent / "server.log").read_text()
+                output = log_path.read_text()
                 raise SystemExit(f"pibench serve did not come up:\n{output}")
             try:
                 if httpx.get(f"{url}/health", timeout=1).status_code == 200:
                     break
             except httpx.HTTPError:
                 time.sleep(0.1)
-        yield url, proc.pid
+        yield url, proc.pid, log_path
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
@@ -138,11 +143,33 @@ def make_experiment(client: httpx.Client) -> int:
     return experiment.json()["id"]
 
 
-def upload_to_results(client: httpx.Client, experiment_id: int) -> tuple[float, float]:
-    """Seconds from the upload request to the last job's outcome stored (its ``finished_at``,
-    set in the transaction that stores its results), every job succeeded; and of that, the
-    upload request itself (files stored and validated, jobs queued).
-    """
+@dataclass
+class Repetition:
+    """One upload → results: seconds from the request (client clock = server clock, one host)."""
+
+    total: float  # the last job's ``finished_at`` (set in the transaction storing its results)
+    accepted: float  # the upload request's response (files stored and validated, jobs queued)
+    recorded: float  # the run row's ``created_at`` (after storing and validating the files)
+    claimed: float  # the first job's ``started_at`` (claimed by a worker)
+    run_id: int
+    cpu: float = 0.0  # CPU seconds of the server's process tree meanwhile
+    worker: list[str] = field(default_factory=list)  # the executor's timeline lines of this run
+
+    def line(self) -> str:
+        """The timeline in ms from the request, then the worker's phases."""
+        ms = lambda s: f"{s * 1000:.0f}"  # noqa: E731
+        worker = "; ".join(self.worker) or "(no executor timeline in the server log)"
+        return (f"run recorded {ms(self.recorded)}, response {ms(self.accepted)}, first job "
+                f"claimed {ms(self.claimed)}, last result {ms(self.total)} ms | worker: {worker}")
+
+
+def stamp(text: str) -> float:
+    """A UTC time stamp of the API as POSIX seconds."""
+    return datetime.fromisoformat(text).timestamp()
+
+
+def upload_to_results(client: httpx.Client, experiment_id: int) -> Repetition:
+    """Upload the trial, wait until every job succeeded; its timeline (see ``Repetition``)."""
     started_at, start = time.time(), time.perf_counter()
     with ExitStack() as stack:
         files = [("files", (n, stack.enter_context(open(TRIAL / n, "rb")))) for n in TRIAL_FILES]
@@ -157,29 +184,42 @@ def upload_to_results(client: httpx.Client, experiment_id: int) -> tuple[float, 
     if run["status"] != "succeeded":
         failures = [(j["pi_program"], j["error"], j["log"][-2000:]) for j in jobs]
         raise SystemExit(f"run {run['status']}: {failures}")
-    finished = max(datetime.fromisoformat(j["finished_at"]).timestamp() for j in jobs)
-    return finished - started_at, accepted
+    return Repetition(
+        total=max(stamp(j["finished_at"]) for j in jobs) - started_at, accepted=accepted,
+        recorded=stamp(run["created_at"]) - started_at,
+        claimed=min(stamp(j["started_at"]) for j in jobs) - started_at, run_id=run["id"])
 
 
-def measure(name: str, env: dict[str, str], repeats: int) -> tuple[list[float], list[float]]:
+def executor_lines(server_log: Path, run_id: int) -> list[str]:
+    """The phases the executor logged for ``run_id`` (``app.jobs.executor``: one line per batch)."""
+    pattern = re.compile(
+        rf"pibench\.jobs: run {run_id}, jobs [\d,]+ \(([^)]*)\), \w+ runner: (.*)$")
+    return [f"{m[1]}: {m[2]}" for m in map(pattern.search, server_log.read_text().splitlines())
+            if m]
+
+
+def measure(name: str, env: dict[str, str], repeats: int) -> list[Repetition]:
     with tempfile.TemporaryDirectory(prefix="pibench-upload-") as tmp:
         with (
-            server(Path(tmp) / "data", env) as (url, pid),
+            server(Path(tmp) / "data", env) as (url, pid, server_log),
             httpx.Client(base_url=url, timeout=600) as client,
         ):
             experiment_id = make_experiment(client)
-            warmup, _ = upload_to_results(client, experiment_id)
-            print(f"  {name:10} warm-up {warmup:6.2f} s  {load()}", flush=True)
-            seconds, cpu = [], []
+            warmup = upload_to_results(client, experiment_id)
+            print(f"  {name:10} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
+            repetitions = []
             for _ in range(repeats):
                 cpu_before = tree_cpu_seconds(pid)
-                total, accepted = upload_to_results(client, experiment_id)
-                seconds.append(total)
-                cpu.append(tree_cpu_seconds(pid) - cpu_before)
-                print(f"  {name:10} {total:6.2f} s (upload request {accepted:.2f} s, jobs "
-                      f"{total - accepted:.2f} s), server CPU {cpu[-1]:.2f} s  {load()}",
+                rep = upload_to_results(client, experiment_id)
+                rep.cpu = tree_cpu_seconds(pid) - cpu_before
+                repetitions.append(rep)
+                print(f"  {name:10} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
+                      f"{rep.total - rep.accepted:.2f} s), server CPU {rep.cpu:.2f} s  {load()}",
                       flush=True)
-    return seconds, cpu
+            time.sleep(0.5)  # the executor logs its line right after storing the last result
+            for rep in repetitions:
+                rep.worker = executor_lines(server_log, rep.run_id)
+    return repetitions
 
 
 def docker_unavailable(image: str) -> str | None:
@@ -217,8 +257,14 @@ def main() -> None:
         print(f"  docker: skipped: {reason}")
         del configs["docker"]
     results = {name: measure(name, env, args.repeats) for name, env in configs.items()}
-    base = np.median(results["local cold"][0]) if "local cold" in results else None
-    for name, (seconds, cpu) in results.items():
+    print("timeline of the median repetition (ms from the upload request):")
+    for name, repetitions in results.items():
+        median = sorted(repetitions, key=lambda rep: rep.total)[len(repetitions) // 2]
+        print(f"  {name:10} {median.line()}")
+    base = (np.median([rep.total for rep in results["local cold"]])
+            if "local cold" in results else None)
+    for name, repetitions in results.items():
+        seconds, cpu = [rep.total for rep in repetitions], [rep.cpu for rep in repetitions]
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
         against = (

@@ -20,12 +20,15 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from yaml.composer import ComposerError
+from yaml.composer import Composer, ComposerError
+from yaml.constructor import SafeConstructor
+from yaml.resolver import Resolver
 
 from pi_algorithms.errors import InputError
 
 #: default budgets: a robot.yaml or condition.yaml is a few KB with a few hundred nodes (PyYAML's
-#: pure-Python parser, whose hooks enforce the caps, reads ~50k nodes/s: these bound it to < 1 s)
+#: composer, whose hooks enforce the caps, reads ~50k nodes/s with its pure-Python parser and ~4x
+#: that on libyaml's events: these bound it to < 1 s)
 MAX_BYTES = 256 * 1024
 MAX_NODES = 10_000
 MAX_DEPTH = 64
@@ -43,13 +46,19 @@ class _Refused:
         self.row = node.start_mark.line + 1
 
 
-class _BudgetLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` without aliases, with node-count and depth caps; values JSON cannot
-    hold are constructed as ``_Refused`` markers (so that the error can name their key).
+class _Budget:
+    """The composer and constructor hooks of a safe loader without aliases, with node-count and
+    depth caps; values JSON cannot hold are constructed as ``_Refused`` markers (so that the
+    error can name their key). Mixed in before a loader whose composer is PyYAML's.
     """
 
-    def __init__(self, stream, max_nodes: int, finite: bool) -> None:
-        super().__init__(stream)
+    max_nodes: int
+    finite: bool
+    nodes: int
+    depth: int
+
+    def budget(self, max_nodes: int, finite: bool) -> None:
+        """Start counting against ``max_nodes``; refuse non-finite floats when ``finite``."""
         self.max_nodes, self.finite = max_nodes, finite
         self.nodes = self.depth = 0
 
@@ -100,11 +109,42 @@ class _BudgetLoader(yaml.SafeLoader):
         return _Refused(kinds.get(kind, f"the tag {node.tag!r}"), node)
 
 
-for _tag in ("timestamp", "binary", "set", "omap", "pairs"):
-    _BudgetLoader.add_constructor(f"tag:yaml.org,2002:{_tag}", _BudgetLoader.construct_refused)
-_BudgetLoader.add_constructor("tag:yaml.org,2002:int", _BudgetLoader.construct_yaml_int)
-_BudgetLoader.add_constructor("tag:yaml.org,2002:float", _BudgetLoader.construct_yaml_float)
-_BudgetLoader.add_constructor(None, _BudgetLoader.construct_refused)
+class _BudgetLoader(_Budget, yaml.SafeLoader):
+    """``yaml.SafeLoader`` within the budget (pure-Python parser)."""
+
+    def __init__(self, stream, max_nodes: int, finite: bool) -> None:
+        yaml.SafeLoader.__init__(self, stream)
+        self.budget(max_nodes, finite)
+
+
+try:
+    from yaml.cyaml import CParser as _CParser
+except ImportError:  # PyYAML built without libyaml
+    _CParser = None
+
+if _CParser is not None:
+    class _CBudgetLoader(_Budget, Composer, _CParser, SafeConstructor, Resolver):
+        """The same loader on libyaml's events (its C scanner and parser; the composer, whose
+        hooks count and refuse, and the constructors stay PyYAML's): the same documents and
+        refusals, ~4x faster.
+        """
+
+        def __init__(self, stream, max_nodes: int, finite: bool) -> None:
+            _CParser.__init__(self, stream)
+            SafeConstructor.__init__(self)
+            Resolver.__init__(self)
+            Composer.__init__(self)
+            self.budget(max_nodes, finite)
+
+#: the loader of ``load_yaml``: on libyaml's parser when PyYAML was built with it
+LOADER: type = _CBudgetLoader if _CParser is not None else _BudgetLoader
+
+for _loader in {_BudgetLoader, LOADER}:
+    for _tag in ("timestamp", "binary", "set", "omap", "pairs"):
+        _loader.add_constructor(f"tag:yaml.org,2002:{_tag}", _Budget.construct_refused)
+    _loader.add_constructor("tag:yaml.org,2002:int", _Budget.construct_yaml_int)
+    _loader.add_constructor("tag:yaml.org,2002:float", _Budget.construct_yaml_float)
+    _loader.add_constructor(None, _Budget.construct_refused)
 
 
 def _check_values(value: Any, file, key: str = "") -> None:
@@ -145,7 +185,7 @@ def load_yaml(text: str | bytes, file: str | Path | None, *, max_bytes: int = MA
             raise InputError(f"not UTF-8 text (byte {exc.start})", file=file) from None
     loader = None
     try:
-        loader = _BudgetLoader(text, max_nodes, finite)
+        loader = LOADER(text, max_nodes, finite)
         doc = loader.get_single_data()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)

@@ -60,6 +60,7 @@ def main(args: argparse.Namespace) -> int:
     import uvicorn
     from sqlalchemy.exc import OperationalError
 
+    from app.commands.logs import log_to_stderr
     from app.commands.samples import load_sample_experiments
     from app.core.config import Settings
     from app.main import create_app
@@ -73,6 +74,7 @@ def main(args: argparse.Namespace) -> int:
     if args.workers is not None:
         overrides["workers"] = args.workers
     settings = Settings(**overrides)
+    log_to_stderr()
     try:
         runtime = Runtime.create(settings)
         if not args.no_samples:

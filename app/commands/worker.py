@@ -21,11 +21,13 @@ def main(args: argparse.Namespace) -> int:
     import signal
     import threading
 
+    from app.commands.logs import log_to_stderr
     from app.core.config import Settings
     from app.jobs.backend import PollingBackend
     from app.runtime import Runtime
 
     overrides = {"data_dir": args.data_dir} if args.data_dir is not None else {}
+    log_to_stderr()
     runtime = Runtime.create(Settings(**overrides), workers=0)
     backend = PollingBackend(runtime.queue)
     stop = threading.Event()

@@ -57,6 +57,9 @@ class Settings(BaseSettings):
     #: false: a fresh interpreter per program
     pi_warm: bool = True
     pi_preload: list[str] = ["pi_algorithms.preload"]
+    #: local runner, warm: ``MODULE:FUNCTION`` called with a run's input files in its run process
+    #: before its programs fork from it (what they share, computed once; None: nothing)
+    pi_prepare: str | None = "pi_algorithms.preload:prepare"
     #: docker runner: the image holding ``run_pi``
     pi_image: str = "pibench/pi:latest"
     #: docker runner: ``uid:gid`` of the PI container, never root (the images' user is 10001)

@@ -4,7 +4,9 @@ job dir, run with heartbeats, collect, finish each in a short transaction.
 
 from __future__ import annotations
 
+import logging
 import threading
+import time
 import traceback
 from pathlib import Path
 
@@ -21,6 +23,36 @@ from app.storage.filestore import FileStore
 from app.storage.names import CONDITION_YAML
 from app.storage.workdir import job_dir, remove_orphans
 from pi_algorithms.errors import InputError
+
+log = logging.getLogger("pibench.jobs")
+
+
+class Laps:
+    """Wall seconds of the consecutive phases of one execution, for its timeline log line."""
+
+    def __init__(self) -> None:
+        self.phases: list[str] = []
+        self._last = time.perf_counter()
+
+    def lap(self, phase: str, detail: str = "") -> None:
+        """End ``phase`` now: it took the time since the previous lap (or the start)."""
+        now = time.perf_counter()
+        self.phases.append((f"{phase} {(now - self._last) * 1000:.0f} ms{detail}"))
+        self._last = now
+
+    def __str__(self) -> str:
+        return ", ".join(self.phases)
+
+
+def cpu_of(claims: list[Claim], results: list[RunnerResult]) -> str:
+    """`` (CPU s: prepare 0.41, balance 0.30, ...)`` where the runner measured them, else ``""``."""
+    parts = [f"{claim.pi_program} {result.cpu_seconds:.2f}"
+             for claim, result in zip(claims, results, strict=True)
+             if result.cpu_seconds is not None]
+    shared = results[0].shared_cpu_seconds if results else None
+    if shared is not None:
+        parts.insert(0, f"prepare {shared:.2f}")
+    return f" (CPU s: {', '.join(parts)})" if parts else ""
 
 
 class Heartbeat(threading.Thread):
@@ -86,18 +118,24 @@ class JobExecutor:
         were stored.
         """
         claims = [claims] if isinstance(claims, Claim) else claims
+        laps = Laps()
         cancels = [threading.Event() for _ in claims]
         beat = Heartbeat(backend, claims, self.settings.heartbeat_seconds, cancels)
         beat.start()
         try:
-            outcomes = self._outcomes(claims, cancels)
+            outcomes = self._outcomes(claims, cancels, laps)
         finally:
             beat.done.set()
             beat.join()
         stored = [backend.complete(c, o) for c, o in zip(claims, outcomes, strict=True)]
+        laps.lap("stored")
+        log.info("run %s, jobs %s (%s), %s runner: %s", claims[0].run_id,
+                 ",".join(str(c.job_id) for c in claims), ",".join(c.pi_program for c in claims),
+                 self.runner.name, laps)
         return all(stored)
 
-    def _outcomes(self, claims: list[Claim], cancels: list[threading.Event]) -> list[JobOutcome]:
+    def _outcomes(self, claims: list[Claim], cancels: list[threading.Event],
+                  laps: Laps) -> list[JobOutcome]:
         try:
             self.remove_orphans()
             with job_dir(self.settings.work_root, claims[0].job_id) as tmp:
@@ -105,8 +143,12 @@ class JobExecutor:
                 jobs = tmp / "jobs"
                 specs = [RunSpec(c.pi_program, inputs, out_dir(jobs, f"job{c.job_id}"), cancel)
                          for c, cancel in zip(claims, cancels, strict=True)]
+                laps.lap("inputs")
                 results = self.runner.run_batch(specs)
-                return [self._outcome(s, r) for s, r in zip(specs, results, strict=True)]
+                laps.lap("programs", cpu_of(claims, results))
+                outcomes = [self._outcome(s, r) for s, r in zip(specs, results, strict=True)]
+                laps.lap("outputs")
+                return outcomes
         except Exception:  # the service's own failure: keep the trace with the jobs
             trace = traceback.format_exc()
             return [JobOutcome(self.runner.name, claim.pi_program, None, None, trace,

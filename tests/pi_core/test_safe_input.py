@@ -10,11 +10,24 @@ import shutil
 import pytest
 from helpers.data import REEMC_ROBOT_YAML
 
+from pi_algorithms import safe_yaml
 from pi_algorithms.errors import InputError
 from pi_algorithms.ingest.robot_config import load_robot_config
 from pi_algorithms.safe_yaml import load_yaml
 
 URDF_NAME = "reemc_identified.urdf"
+
+
+@pytest.fixture(params=["libyaml", "python"])
+def loader(request, monkeypatch):
+    """``load_yaml`` on libyaml's events (the default where PyYAML has it) and on PyYAML's own
+    parser: the same documents and refusals.
+    """
+    if request.param == "libyaml" and safe_yaml.LOADER is safe_yaml._BudgetLoader:
+        pytest.skip("PyYAML without libyaml")
+    if request.param == "python":
+        monkeypatch.setattr(safe_yaml, "LOADER", safe_yaml._BudgetLoader)
+    return request.param
 
 
 @pytest.mark.parametrize("text, message, key, row", [
@@ -30,13 +43,21 @@ URDF_NAME = "reemc_identified.urdf"
     ("a: " + "[" * 65 + "]" * 65 + "\n", "nested deeper than 64", None, 1),
     ("a: [" + "1, " * 10_000 + "1]\n", "more than 10000 values", None, 1),
 ])
-def test_yaml_budget_and_plain_values(text, message, key, row):
+def test_yaml_budget_and_plain_values(loader, text, message, key, row):
     if message is None:
         assert load_yaml(text, "x.yaml") == {"a": -999999999999999999}
         return
     with pytest.raises(InputError, match=message) as err:
         load_yaml(text, "x.yaml")
     assert (err.value.key, err.value.row, str(err.value.file)) == (key, row, "x.yaml")
+
+
+def test_both_loaders_read_the_same_documents(monkeypatch):
+    texts = [REEMC_ROBOT_YAML.read_text(), "value: [1.5, .nan, -.inf, 2]\ntype: vector\n",
+             "a: {b: [x, 'y', 3], c: null, d: true}\n"]
+    default = [load_yaml(text, "x.yaml", finite=False) for text in texts]
+    monkeypatch.setattr(safe_yaml, "LOADER", safe_yaml._BudgetLoader)
+    assert repr(default) == repr([load_yaml(text, "x.yaml", finite=False) for text in texts])
 
 
 def test_yaml_size_cap_and_non_finite_allowed_when_asked():

@@ -47,6 +47,9 @@ PROGRAM = textwrap.dedent('''
         import signal
         os.kill(os.getppid(), signal.SIGKILL)
         time.sleep(60)
+    elif name == "prepared":  # what the run process's prepare left in this (forked) process
+        print("prepared", sys.modules["fake_prepare"].SEEN if "fake_prepare" in sys.modules
+              else None, "in", os.getppid() == sys.modules["fake_prepare"].PID, flush=True)
 ''')
 
 
@@ -162,6 +165,80 @@ def test_local_cancel(runner, job_dir):
     assert "cancelled" in result.error and result.exit_code == -9
 
 
+PREPARE = textwrap.dedent('''
+    import os
+    SEEN, PID = [], None
+
+    def prepare(inputs):
+        global PID
+        SEEN.extend(os.path.basename(p) for p in inputs)
+        PID = os.getpid()
+''')
+
+
+@pytest.fixture
+def batch_runner(tmp_path_factory, monkeypatch) -> LocalRunner:
+    """The warm local runner with a ``prepare`` whose state its programs can print."""
+    folder = tmp_path_factory.mktemp("prepare")
+    (folder / "fake_prepare.py").write_text(PREPARE)
+    (folder / "fake_run_pi.py").write_text(PROGRAM)
+    monkeypatch.setenv("PYTHONPATH", str(folder))  # the warm process's environment passes it on
+    runner = LocalRunner([sys.executable, str(folder / "fake_run_pi.py")], timeout=20,
+                         memory_bytes=400 * 2**20, output_bytes=20 * 2**20, log_bytes=4096,
+                         warm=True, prepare="fake_prepare:prepare")
+    assert runner.batches and runner.wait_warm(60)
+    yield runner
+    runner.close()
+
+
+def batch_specs(job_dir: Path, names: list[str], cancel: dict[int, threading.Event] | None = None
+                ) -> list[RunSpec]:
+    """One spec per program, each with its own job folder, the inputs shared."""
+    inputs = sorted((job_dir / "in").iterdir())
+    return [RunSpec(name, inputs, out_dir(job_dir / "jobs", f"job{i}"),
+                    (cancel or {}).get(i, threading.Event())) for i, name in enumerate(names)]
+
+
+def test_batch_programs_fork_from_one_prepared_run_process(batch_runner, job_dir):
+    """Every program of the run inherits what ``prepare`` computed once in their parent, and each
+    keeps its own exit code, log and outputs.
+    """
+    results = batch_runner.run_batch(batch_specs(job_dir, ["prepared", "fail", "ok", "prepared"]))
+    assert [r.exit_code for r in results] == [0, 3, 0, 0]
+    assert results[1].error.endswith("exit code 3") and "something broke" in results[1].log
+    assert "something broke" not in results[0].log + results[2].log
+    for result in (results[0], results[3]):
+        assert "prepared ['pos.csv', 'robot.yaml'] in True" in result.log
+    assert (job_dir / "jobs" / "job2" / "out" / "x.yaml").is_file()
+    assert not (job_dir / "jobs" / "job0" / "out" / "x.yaml").exists()
+
+
+def test_batch_cancel_stops_that_program_only(batch_runner, job_dir):
+    cancel = threading.Event()
+    threading.Timer(0.5, cancel.set).start()
+    results = batch_runner.run_batch(batch_specs(job_dir, ["sleep", "ok"], {0: cancel}))
+    assert "cancelled" in results[0].error and results[0].exit_code == -9
+    assert results[1].exit_code == 0 and results[1].error is None
+
+
+def test_batch_timeout_and_output_cap_per_program(batch_runner, job_dir):
+    batch_runner.timeout = 1.0
+    results = batch_runner.run_batch(batch_specs(job_dir, ["sleep", "spam", "ok"]))
+    assert results[0].error == "timed out after 1 s" and results[0].exit_code == -9
+    assert results[1].error == f"output exceeds the cap of {20 * 2**20} bytes"
+    assert results[2].exit_code == 0
+
+
+def test_batch_program_killing_its_run_process_fails_alone(batch_runner, job_dir):
+    """The run process dies with the program that killed it: that program fails, the ones after it
+    run alone (a fresh fork of the warm process, which survives).
+    """
+    results = batch_runner.run_batch(batch_specs(job_dir, ["ok", "parricide", "ok"]))
+    assert results[1].error == "the warm run process died while the program ran"
+    assert [results[0].exit_code, results[2].exit_code] == [0, 0]
+    assert len(batch_runner._zygotes) == 1
+
+
 def test_cap_text_keeps_head_and_tail():
     text = cap_text(b"A" * 100 + b"B" * 1000 + b"C" * 100, 200)
     assert text.startswith("A" * 100) and text.endswith("C" * 100) and "1000 bytes cut" in text
@@ -174,7 +251,7 @@ def real_runners():
     limits = dict(memory_bytes=settings.job_memory_bytes, output_bytes=settings.job_output_bytes,
                   log_bytes=settings.job_log_bytes)
     made = {warm: LocalRunner(settings.pi_command, timeout=300, warm=warm,
-                              preload=settings.pi_preload, **limits)
+                              preload=settings.pi_preload, prepare=settings.pi_prepare, **limits)
             for warm in (True, False)}
     assert made[True].warm and made[True].wait_warm(300)
     yield made
@@ -183,7 +260,9 @@ def real_runners():
 
 
 def test_warm_and_cold_programs_write_the_same_files(real_runners, tmp_path):
-    """A real PI program on the REEM-C trial: the warm fork writes exactly the cold run's files."""
+    """A real PI program on the REEM-C trial: forked, after another program, from the warm run
+    process that prepared the run's result, it writes exactly the files of a fresh interpreter.
+    """
     inputs = []
     (tmp_path / "in").mkdir()
     for src in [STS_EXPERIMENT / "robot.yaml", STS_EXPERIMENT / "reemc_identified.urdf",
@@ -192,9 +271,11 @@ def test_warm_and_cold_programs_write_the_same_files(real_runners, tmp_path):
         inputs[-1].write_bytes(src.read_bytes())
     written = {}
     for warm, runner in real_runners.items():
-        out = out_dir(tmp_path / "jobs", f"warm{warm}")
-        result = runner.run(RunSpec("sit_to_stand", inputs, out, threading.Event()))
-        assert result.error is None, result.log
-        written[warm] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+        programs = ["zmp", "sit_to_stand"] if warm else ["sit_to_stand"]
+        specs = [RunSpec(name, inputs, out_dir(tmp_path / f"jobs{warm}", name), threading.Event())
+                 for name in programs]
+        results = runner.run_batch(specs)
+        assert [r.error for r in results] == [None] * len(specs), results[-1].log
+        written[warm] = {p.name: p.read_bytes() for p in sorted(specs[-1].out_dir.iterdir())}
     assert len(written[False]) > 5 and "sts_success.yaml" in written[False]
     assert written[True] == written[False]

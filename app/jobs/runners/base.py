@@ -30,6 +30,9 @@ class RunnerResult:
     program: str  # exact command (local) or image (docker)
     program_version: str | None  # package version (local) or image digest (docker)
     error: str | None  # None: exit 0 within the limits
+    cpu_seconds: float | None = None  # the program's own, where the runner measures it
+    #: a batch's shared preparation before its programs (local warm runner), the same in each
+    shared_cpu_seconds: float | None = None
 
 
 class Runner(ABC):

@@ -31,6 +31,7 @@ import subprocess
 import sys
 import threading
 import time
+from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
 
@@ -40,6 +41,8 @@ from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_s
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 _prctl = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True).prctl
 _ZYGOTE = Path(__file__).with_name("zygote.py")  # run as a script: none of the service is imported
+#: the run process's own output (``prepare``'s errors), in the folder of the run's job folders
+RUN_LOG = "run.log"
 _PASS_ENV = ("PATH", "LANG", "LC_ALL", "PYTHONPATH", "VIRTUAL_ENV", "PIBENCH_PROTOCOLS_DIR")
 
 
@@ -58,7 +61,8 @@ class LocalRunner(Runner):
 
     def __init__(self, command: list[str], timeout: float, memory_bytes: int, output_bytes: int,
                  log_bytes: int, poll: float = 0.05, warm: bool = False,
-                 preload: list[str] | tuple[str, ...] = (), pool_size: int = 1) -> None:
+                 preload: list[str] | tuple[str, ...] = (), pool_size: int = 1,
+                 prepare: str | None = None) -> None:
         self.command = list(command)
         self.timeout = timeout
         self.memory_bytes = memory_bytes
@@ -67,6 +71,9 @@ class LocalRunner(Runner):
         self.poll = poll
         self.warm = warm and os.path.realpath(self.command[0]) == os.path.realpath(sys.executable)
         self.preload = list(preload)
+        self.prepare = prepare
+        #: warm: the worker claims a run's jobs together, and they run in one warm run process
+        self.batches = self.warm
         self._idle: queue.SimpleQueue[subprocess.Popen] = queue.SimpleQueue()
         self._wanted: queue.SimpleQueue[bool] = queue.SimpleQueue()  # True: start one; False: stop
         self._zygotes: list[subprocess.Popen] = []  # every warm process started
@@ -81,7 +88,8 @@ class LocalRunner(Runner):
         """A runner with the command and limits of ``settings``."""
         return cls(settings.pi_command, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_output_bytes, settings.job_log_bytes, warm=settings.pi_warm,
-                   preload=settings.pi_preload, pool_size=settings.workers)
+                   preload=settings.pi_preload, pool_size=settings.workers,
+                   prepare=settings.pi_prepare)
 
     def argv(self, spec: RunSpec) -> list[str]:
         """The command line for ``spec``: the program, the input files, the output folder."""
@@ -91,19 +99,57 @@ class LocalRunner(Runner):
         """Run ``spec`` to completion, timeout, cancellation or a limit; the log goes to
         ``program.log`` beside the outputs.
         """
+        zygote = self._idle_zygote()
+        try:
+            return self._run_one(spec, zygote)
+        finally:
+            if zygote is not None:
+                self._release(zygote)
+
+    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+        """The programs of one run (inputs shared) in one run process forked from an idle warm
+        process: it calls ``prepare`` with the inputs (the run's shared result, computed once),
+        then forks each program in turn with the isolation and limits of :meth:`run`. A program
+        the run process could not run (it died) runs alone afterwards; with no warm process idle
+        each runs as :meth:`run` does.
+        """
+        zygote = self._idle_zygote()
+        if zygote is None:
+            return [self.run(spec) for spec in specs]
+        try:
+            outcomes, prepare_cpu = self._run_warm_batch(zygote, specs)
+            if zygote.poll() is not None:  # it died: the programs not run go to another one
+                self._release(zygote)
+                zygote = self._idle_zygote()
+            return [replace(self._result(spec, *outcome), shared_cpu_seconds=prepare_cpu)
+                    if outcome else self._run_one(spec, zygote)
+                    for spec, outcome in zip(specs, outcomes, strict=True)]
+        finally:
+            if zygote is not None:
+                self._release(zygote)
+
+    def _run_one(self, spec: RunSpec, zygote: subprocess.Popen | None) -> RunnerResult:
+        """Run ``spec`` forked from ``zygote`` (None: as a subprocess)."""
+        env, log_path = self._program_env(spec)
+        if zygote is not None:
+            error, exit_code = self._run_warm(zygote, spec, env, log_path)
+        else:
+            error, exit_code = self._run_cold(spec, env, log_path)
+        return self._result(spec, error, exit_code)
+
+    def _program_env(self, spec: RunSpec) -> tuple[dict[str, str], Path]:
+        """The program's environment (its job folder as home and temp dir) and its fresh log."""
         work = spec.out_dir.parent
         log_path = work / "program.log"
         log_path.write_bytes(b"")
-        env = dict(_base_env(), HOME=str(work), TMPDIR=str(work))
-        zygote = self._idle_zygote()
-        if zygote is not None:
-            error, exit_code = self._run_warm(zygote, spec, env, log_path)
-            self._release(zygote)
-        else:
-            error, exit_code = self._run_cold(spec, env, log_path)
-        return RunnerResult(exit_code, cap_text(log_path.read_bytes(), self.log_bytes),
+        return dict(_base_env(), HOME=str(work), TMPDIR=str(work)), log_path
+
+    def _result(self, spec: RunSpec, error: str | None, exit_code: int | None,
+                cpu_seconds: float | None = None) -> RunnerResult:
+        log = (spec.out_dir.parent / "program.log").read_bytes()
+        return RunnerResult(exit_code, cap_text(log, self.log_bytes),
                             shlex.join([*self.command, spec.pi_program]), _version(),
-                            error or exit_error(exit_code))
+                            error or exit_error(exit_code), cpu_seconds)
 
     def wait_warm(self, timeout: float) -> bool:
         """Wait until a warm process is idle (True), at most ``timeout`` s."""
@@ -195,19 +241,63 @@ class LocalRunner(Runner):
             return "the warm worker process died while the program ran (it is replaced)", None
         return error, program.returncode
 
+    def _run_warm_batch(self, zygote: subprocess.Popen, specs: list[RunSpec]
+                        ) -> tuple[list[_Outcome | None], float | None]:
+        """Run ``specs`` in one run process of ``zygote``: (error, exit code, CPU seconds) of each
+        program, None for a program it did not run (it died before), and the CPU seconds of its
+        ``prepare``; watched as :meth:`_watch` does.
+        """
+        requests = []
+        for key, spec in enumerate(specs):
+            env, log_path = self._program_env(spec)
+            requests.append({"key": key, "argv": self.argv(spec)[1:], "env": env,
+                             "cwd": str(spec.out_dir.parent), "log": str(log_path),
+                             "memory_bytes": self.memory_bytes, "timeout": self.timeout})
+        jobs = specs[0].out_dir.parent.parent
+        request = {"requests": requests, "prepare": self.prepare,
+                   "inputs": [str(path) for path in specs[0].inputs],
+                   "cwd": str(jobs), "env": dict(_base_env(), HOME=str(jobs), TMPDIR=str(jobs)),
+                   "log": str(jobs / RUN_LOG), "memory_bytes": self.memory_bytes}
+        try:
+            zygote.stdin.write(json.dumps(request).encode() + b"\n")
+            run = _ForkedRun(zygote, json.loads(zygote.stdout.readline())["pid"], len(specs))
+        except (OSError, ValueError, KeyError):
+            zygote.kill()
+            zygote.wait()
+            return [None] * len(specs), None
+        # the run's shared result first: as long as one program may take
+        prepare_deadline = time.monotonic() + self.timeout
+        while run.running(self.poll):
+            if not run.started and not run.ended and time.monotonic() > prepare_deadline:
+                run.kill()
+                failed = f"timed out after {self.timeout:g} s preparing the run's programs"
+                return [(failed, None, None)] * len(specs), None
+            for key, pid in list(run.started.items()):
+                log_path = specs[key].out_dir.parent / "program.log"
+                if key not in run.reasons and (reason := self._stop_reason(specs[key], log_path)):
+                    run.reasons[key] = reason
+                    _kill_pid_group(pid)
+        if run.lost:
+            zygote.kill()
+            zygote.wait()
+        return [run.outcome(key, self.timeout) for key in range(len(specs))], run.prepare_cpu
+
+    def _stop_reason(self, spec: RunSpec, log_path: Path) -> str | None:
+        """Why a running program must stop now (cancelled, output past the cap), or None."""
+        if spec.cancel.is_set():
+            return "stopped: the job was cancelled or its lease was lost"
+        if dir_size(spec.out_dir) + log_path.stat().st_size > self.output_bytes:
+            return f"output exceeds the cap of {self.output_bytes} bytes"
+        return None
+
     def _watch(self, running, kill, spec: RunSpec, log_path: Path) -> str | None:
         """Wait while ``running(wait)`` (which returns as soon as the program ends, else after
         ``wait`` s); ``kill()`` and return why on timeout, cancel or output cap.
         """
         deadline = time.monotonic() + self.timeout
         while running(self.poll):
-            reason = None
-            if time.monotonic() > deadline:
-                reason = f"timed out after {self.timeout:g} s"
-            elif spec.cancel.is_set():
-                reason = "stopped: the job was cancelled or its lease was lost"
-            elif dir_size(spec.out_dir) + log_path.stat().st_size > self.output_bytes:
-                reason = f"output exceeds the cap of {self.output_bytes} bytes"
+            reason = (f"timed out after {self.timeout:g} s" if time.monotonic() > deadline
+                      else self._stop_reason(spec, log_path))
             if reason:
                 kill()
                 return reason
@@ -237,6 +327,62 @@ class _ForkedProgram:
         _kill_pid_group(self.pid)
         while self.running(wait=1.0):
             pass
+
+
+#: a program's (error, exit code, CPU seconds)
+_Outcome = tuple[str | None, int | None, float | None]
+
+
+class _ForkedRun:
+    """A run process forked by a warm process (``runners.zygote``, a request with ``requests``):
+    it reports each program's pid when it starts and its exit code when it ended, then the warm
+    process reports the run process's own exit.
+    """
+
+    def __init__(self, zygote: subprocess.Popen, pid: int, programs: int) -> None:
+        self.zygote, self.pid, self.programs = zygote, pid, programs
+        self.started: dict[int, int] = {}  # key: pid, while it runs
+        self.ended: dict[int, dict] = {}  # key: its reply
+        self.reasons: dict[int, str] = {}  # key: why the runner stopped it
+        self.prepare_cpu: float | None = None  # CPU seconds of the run process's prepare
+        self.lost = False  # the warm process ended before reporting the run's end
+        self._done = False
+
+    def running(self, wait: float = 0.0) -> bool:
+        """Read the replies that arrived within ``wait`` s; False once the run process ended."""
+        while not self._done and select.select([self.zygote.stdout], [], [], wait)[0]:
+            wait = 0.0
+            line = self.zygote.stdout.readline()
+            if not line:
+                self.lost = self._done = True
+                break
+            reply = json.loads(line)
+            if "prepared" in reply:
+                self.prepare_cpu = reply["prepared"]
+            elif "key" not in reply:  # the run process's own exit
+                self._done = True
+            elif "pid" in reply:
+                self.started[reply["key"]] = reply["pid"]
+            else:
+                self.started.pop(reply["key"], None)
+                self.ended[reply["key"]] = reply
+        return not self._done
+
+    def kill(self) -> None:
+        """Kill the run process (its programs die with it) and wait for its end to be reported."""
+        _kill_pid_group(self.pid)
+        while self.running(wait=1.0):
+            pass
+
+    def outcome(self, key: int, timeout: float) -> _Outcome | None:
+        """(error, exit code, CPU seconds) of program ``key``; None if it never started."""
+        reply = self.ended.get(key)
+        if reply is not None:
+            timed_out = f"timed out after {timeout:g} s" if reply["timed_out"] else None
+            return self.reasons.get(key) or timed_out, reply["exit"], reply.get("cpu")
+        if key in self.started:
+            return "the warm run process died while the program ran", None, None
+        return None
 
 
 def _running(proc: subprocess.Popen, wait: float) -> bool:

@@ -15,17 +15,31 @@ ARGS`` as ``runpy.run_module``, ``python SCRIPT ARGS`` as ``runpy.run_path``, wi
 Replies (JSON lines on stdout): ``{"pid": P}`` once forked, ``{"exit": CODE}`` when it ended
 (negative: killed by that signal). EOF on stdin ends this process. Standard library only.
 
+A request may also be a whole run (the local runner's batches: every PI program of one run)::
+
+    {"requests": [REQUEST, ...], "prepare": "MODULE:FUNCTION", "inputs": [FILE, ...],
+     "cwd": DIR, "env": {...}, "log": FILE, "memory_bytes": N}
+
+for which it forks one run process (isolated as a child above, its own output into ``log``) that
+calls ``prepare(inputs)`` (what the run's programs share, e.g. its PI-core result: computed
+once, inherited by every program's fork; a failure is printed and left to the programs to
+report), then runs the requests one after the other, each in a forked child as above, and
+replies on the reply channel: ``{"prepared": CPU_SECONDS}`` once prepared, ``{"key": KEY,
+"pid": P}`` when a program starts and ``{"key": KEY, "exit": CODE, "timed_out": BOOL, "cpu":
+CPU_SECONDS}`` when it ended; then this process replies ``{"exit": CODE}`` for the run process.
+
 Batch mode (the docker runner's entry point: every PI program of a job in one container)::
 
     python -P zygote.py --batch '[REQUEST, ...]' MODULE...
 
-imports the ``MODULE``s once, then runs the requests one after the other, each in a forked child
-as above; a request may add ``"timeout"`` (s: the child's process group is killed past it) and
-``"memory_bytes"`` may be null (no ``RLIMIT_AS``: the container's memory limit applies), ``"env"``
-null (this process's environment). The log file is created. One JSON line per request on
-stdout, in order: ``{"key": KEY, "exit": CODE, "timed_out": BOOL}`` (``key`` echoes the
-request's). ``argv[0]`` may also be a command on ``PATH`` (``run_pi``): a Python script runs
-in-process, anything else is exec'd.
+imports the ``MODULE``s once, calls ``$PIBENCH_PREPARE`` (``MODULE:FUNCTION``, if set) with the
+first request's input files (its ``"inputs"``, if any), then runs the requests one after the
+other, each in a forked child as above; a request may add ``"timeout"`` (s: the child's process
+group is killed past it) and ``"memory_bytes"`` may be null (no ``RLIMIT_AS``: the container's
+memory limit applies), ``"env"`` null (this process's environment). The log file is created.
+One JSON line per request on stdout, in order: ``{"key": KEY, "exit": CODE, "timed_out":
+BOOL, "cpu": CPU_SECONDS}`` (``key`` echoes the request's). ``argv[0]`` may also be a command
+on ``PATH`` (``run_pi``): a Python script runs in-process, anything else is exec'd.
 """
 
 from __future__ import annotations
@@ -37,11 +51,11 @@ import json
 import os
 import resource
 import runpy
+import select
 import shutil
 import signal
 import sys
 import tempfile
-import time
 import traceback
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -90,32 +104,50 @@ def _run_program(argv: list[str]) -> int:
         return 1
 
 
-def _child(request: dict, parent: int, channels: tuple[int, ...]) -> None:
-    """In the forked child: isolate, run, exit (never returns)."""
+def _isolate(request: dict, parent: int, channels: tuple[int, ...]) -> None:
+    """In a forked child: close ``channels``, own session, death with ``parent``, the request's
+    address-space limit, working directory, environment, stdin from /dev/null and stdout and
+    stderr into its log.
+    """
+    for fd in channels:
+        os.close(fd)
+    os.setsid()
+    _die_with_parent()
+    if os.getppid() != parent:
+        os._exit(137)
+    limit = request["memory_bytes"]
+    if limit is not None:
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    os.chdir(request["cwd"])
+    if request["env"] is not None:
+        os.environ.clear()
+        os.environ.update(request["env"])
+    tempfile.tempdir = None
+    null = os.open(os.devnull, os.O_RDONLY)
+    log = os.open(request["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    os.dup2(null, 0)
+    os.dup2(log, 1)
+    os.dup2(log, 2)
+    os.close(null)
+    os.close(log)
+
+
+def _child(request: dict, parent: int, channels: tuple[int, ...], replies=None) -> None:
+    """In the forked child: isolate, run the program (or, for a run's request, prepare and run
+    its programs, replying on ``replies``), exit (never returns).
+    """
     code = 1
     try:
-        for fd in channels:
-            os.close(fd)
-        os.setsid()
-        _die_with_parent()
-        if os.getppid() != parent:
-            os._exit(137)
-        limit = request["memory_bytes"]
-        if limit is not None:
-            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-        os.chdir(request["cwd"])
-        if request["env"] is not None:
-            os.environ.clear()
-            os.environ.update(request["env"])
-        tempfile.tempdir = None
-        null = os.open(os.devnull, os.O_RDONLY)
-        log = os.open(request["log"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-        os.dup2(null, 0)
-        os.dup2(log, 1)
-        os.dup2(log, 2)
-        os.close(null)
-        os.close(log)
-        code = _run_program(request["argv"])
+        kept = () if replies is None else (replies.fileno(),)
+        _isolate(request, parent, tuple(fd for fd in channels if fd not in kept))
+        if "requests" in request:
+            before = _cpu_seconds(resource.RUSAGE_SELF)
+            _prepare(request.get("prepare"), request.get("inputs") or [])
+            _reply(replies, {"prepared": _cpu_seconds(resource.RUSAGE_SELF) - before})
+            batch(request["requests"], replies, announce=True)
+            code = 0
+        else:
+            code = _run_program(request["argv"])
     except BaseException:
         traceback.print_exc()
     finally:
@@ -126,33 +158,50 @@ def _child(request: dict, parent: int, channels: tuple[int, ...]) -> None:
             os._exit(code if 0 <= code < 256 else 1)
 
 
+def _prepare(function: str | None, inputs: list[str]) -> None:
+    """Call ``function`` (``"MODULE:FUNCTION"``) with ``inputs`` before a run's programs fork, so
+    that each inherits what it computed; its failure is printed (the programs report their own).
+    """
+    if not function:
+        return
+    module, _, name = function.partition(":")
+    try:
+        getattr(importlib.import_module(module), name)(inputs)
+    except Exception:
+        traceback.print_exc()
+
+
 def serve(requests, replies) -> None:
     """Answer requests (JSON lines of ``requests``) until EOF, replies on ``replies``."""
     me = os.getpid()
     for line in requests:
         request = json.loads(line)
         pid = os.fork()
-        if pid == 0:
-            _child(request, me, (requests.fileno(), replies.fileno()))
-        replies.write(json.dumps({"pid": pid}) + "\n")
-        replies.flush()
+        if pid == 0:  # a run's process keeps the reply channel for its programs' replies
+            _child(request, me, (requests.fileno(), replies.fileno()),
+                   replies if "requests" in request else None)
+        _reply(replies, {"pid": pid})
         _, status = os.waitpid(pid, 0)
-        replies.write(json.dumps({"exit": os.waitstatus_to_exitcode(status)}) + "\n")
-        replies.flush()
+        _reply(replies, {"exit": os.waitstatus_to_exitcode(status)})
 
 
-#: how often the batch mode checks whether a program ended (s)
-_POLL = 0.02
+def _cpu_seconds(who: int) -> float:
+    """User + system CPU seconds of this process (``RUSAGE_SELF``) or of its ended children."""
+    usage = resource.getrusage(who)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _wait(pid: int, timeout: float | None) -> tuple[int, bool]:
-    """Exit code of child ``pid`` (negative: signal) and whether it was killed past ``timeout``."""
-    deadline = None if timeout is None else time.monotonic() + timeout
-    while True:
-        done, status = os.waitpid(pid, 0 if deadline is None else os.WNOHANG)
-        if done:
-            return os.waitstatus_to_exitcode(status), False
-        if deadline is not None and time.monotonic() > deadline:
+    """Exit code of child ``pid`` (negative: signal) and whether it was killed past ``timeout``
+    (waits on a pid file descriptor: no polling).
+    """
+    if timeout is not None:
+        fd = os.pidfd_open(pid)
+        try:
+            ended = select.select([fd], [], [], max(0.0, timeout))[0]
+        finally:
+            os.close(fd)
+        if not ended:
             for kill in (os.killpg, os.kill):
                 try:
                     kill(pid, signal.SIGKILL)
@@ -160,20 +209,30 @@ def _wait(pid: int, timeout: float | None) -> tuple[int, bool]:
                     pass
             _, status = os.waitpid(pid, 0)
             return os.waitstatus_to_exitcode(status), True
-        time.sleep(_POLL)
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status), False
 
 
-def batch(requests: list[dict], replies) -> None:
-    """Run ``requests`` one after the other, each in a forked child; one reply line each."""
+def _reply(replies, message: dict) -> None:
+    replies.write(json.dumps(message) + "\n")
+    replies.flush()
+
+
+def batch(requests: list[dict], replies, announce: bool = False) -> None:
+    """Run ``requests`` one after the other, each in a forked child; one reply line each (and,
+    with ``announce``, one with its pid when it starts).
+    """
     me = os.getpid()
     for request in requests:
         pid = os.fork()
         if pid == 0:
             _child(request, me, (replies.fileno(),))
+        if announce:
+            _reply(replies, {"key": request.get("key"), "pid": pid})
+        before = _cpu_seconds(resource.RUSAGE_CHILDREN)
         code, timed_out = _wait(pid, request.get("timeout"))
-        reply = {"key": request.get("key"), "exit": code, "timed_out": timed_out}
-        replies.write(json.dumps(reply) + "\n")
-        replies.flush()
+        _reply(replies, {"key": request.get("key"), "exit": code, "timed_out": timed_out,
+                         "cpu": _cpu_seconds(resource.RUSAGE_CHILDREN) - before})
 
 
 def main() -> None:
@@ -188,6 +247,7 @@ def main() -> None:
     if requests is not None:
         replies = os.fdopen(os.dup(1), "w")
         os.dup2(2, 1)  # a program's stray output never mixes with the replies
+        _prepare(os.environ.get("PIBENCH_PREPARE"), (requests[:1] or [{}])[0].get("inputs", []))
         batch(requests, replies)
         return
     requests = os.fdopen(os.dup(0), "r")
