@@ -5,9 +5,13 @@ configuration, with a fresh data dir:
 
 - ``local cold``: the local runner, a fresh interpreter per PI program (``PIBENCH_PI_WARM=false``,
   the default before the warm pool; the baseline of this run);
-- ``local warm``: the local runner forking each program from a warm process (the default);
-- ``docker``: the docker runner, every PI program of the run in one container (needs an engine at
-  ``DOCKER_HOST`` and the image, see docs/deployment.md; skipped with the reason otherwise).
+- ``local warm``: the local runner's default: the run's programs forked, one after the other,
+  from one run process of a warm process, which computed their shared PI-core result once;
+- ``docker run``: the docker runner, every PI program of the run in one new container
+  (``PIBENCH_PI_WARM=false``; the baseline of ``docker warm``);
+- ``docker warm``: the docker runner's default, the run's programs in a long-lived warm PI
+  container (both need an engine at ``DOCKER_HOST`` and the image, see docs/deployment.md;
+  skipped with the reason otherwise).
 
 For each: upload the REEM-C robot, make a sit-to-stand experiment, upload the held-out trial
 once (warm-up: page cache, image layers; not counted), then ``--repeats`` times: POST the run's
@@ -16,8 +20,11 @@ time from the request to the last job's ``finished_at`` (stamped in the transact
 its results; all jobs succeeded: balance, sit_to_stand, wrench_cone_margin). It is split into
 the upload request (files stored and validated, jobs queued) and the jobs after it; beside it,
 the CPU seconds the server's process tree used meanwhile (the fair figure on a loaded machine;
-the docker runner's container is outside that tree). Prints p50/p95 per configuration, each
-against the cold baseline, with the 1-minute load average beside every figure.
+the docker runner's container is outside that tree), and the timeline of the median repetition
+(the run recorded, the response, the first claim, the last result; the executor's phases from
+the server's log, with each program's CPU seconds). Prints p50/p95 per configuration, the warm
+ones against their baseline (``local cold``, ``docker run``), with the 1-minute load average
+beside every figure.
 
     python3 benchmarks/upload_to_results.py                     # 5 repetitions each
     DOCKER_HOST=unix:///run/pibench-podman.sock python3 benchmarks/upload_to_results.py --repeats 10
@@ -50,7 +57,9 @@ TRIAL = EXPERIMENT / "477_104"
 TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")
 CONDITION = {"chair_height_pct": "100", "foot_position_pct": "25"}
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
-TARGETS = {"local warm": 1.0, "docker": 2.5}  # s, issue 12 item 3
+TARGETS = {"local warm": 1.0, "docker warm": 2.5}  # s, issue 12 item 3
+#: the baseline each configuration is compared with (same run, same machine)
+BASELINES = {"local warm": "local cold", "docker warm": "docker run"}
 #: how often the run is polled: seldom, so that polling adds little CPU (the time measured is
 #: the jobs' own ``finished_at``, not the poll that saw it)
 POLL_SECONDS = 0.25
@@ -206,14 +215,14 @@ def measure(name: str, env: dict[str, str], repeats: int) -> list[Repetition]:
         ):
             experiment_id = make_experiment(client)
             warmup = upload_to_results(client, experiment_id)
-            print(f"  {name:10} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
+            print(f"  {name:11} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
             repetitions = []
             for _ in range(repeats):
                 cpu_before = tree_cpu_seconds(pid)
                 rep = upload_to_results(client, experiment_id)
                 rep.cpu = tree_cpu_seconds(pid) - cpu_before
                 repetitions.append(rep)
-                print(f"  {name:10} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
+                print(f"  {name:11} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
                       f"{rep.total - rep.accepted:.2f} s), server CPU {rep.cpu:.2f} s  {load()}",
                       flush=True)
             time.sleep(0.5)  # the executor logs its line right after storing the last result
@@ -240,41 +249,46 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--image", default=f"pibench:{VERSION}", help="the docker runner's image")
-    parser.add_argument("--skip", nargs="*", default=[], choices=["cold", "warm", "docker"])
+    parser.add_argument("--skip", nargs="*", default=[],
+                        choices=["cold", "warm", "docker", "docker-run"])
     args = parser.parse_args()
     configs = {
         "local cold": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "false"},
         "local warm": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true"},
-        "docker": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image},
+        "docker run": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
+                       "PIBENCH_PI_WARM": "false"},
+        "docker warm": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
+                        "PIBENCH_PI_WARM": "true"},
     }
-    configs = {k: v for k, v in configs.items() if k.split()[-1] not in args.skip}
+    skipped = {"cold": ["local cold"], "warm": ["local warm"],
+               "docker": ["docker run", "docker warm"], "docker-run": ["docker run"]}
+    configs = {k: v for k, v in configs.items()
+               if not any(k in skipped[name] for name in args.skip)}
     print(
         f"upload -> every result stored, trial {TRIAL.name} (3 PI programs), "
         f"{args.repeats} repetitions, {os.cpu_count()} cores, "
         f"DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}  {load()}"
     )
-    if "docker" in configs and (reason := docker_unavailable(args.image)):
+    docker = [name for name in configs if name.startswith("docker")]
+    if docker and (reason := docker_unavailable(args.image)):
         print(f"  docker: skipped: {reason}")
-        del configs["docker"]
+        for name in docker:
+            del configs[name]
     results = {name: measure(name, env, args.repeats) for name, env in configs.items()}
     print("timeline of the median repetition (ms from the upload request):")
     for name, repetitions in results.items():
         median = sorted(repetitions, key=lambda rep: rep.total)[len(repetitions) // 2]
-        print(f"  {name:10} {median.line()}")
-    base = (np.median([rep.total for rep in results["local cold"]])
-            if "local cold" in results else None)
+        print(f"  {name:11} {median.line()}")
     for name, repetitions in results.items():
         seconds, cpu = [rep.total for rep in repetitions], [rep.cpu for rep in repetitions]
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
-        against = (
-            f", {p50 / base:.2f} x local cold's p50"
-            if base is not None and name != "local cold"
-            else ""
-        )
-        print(f"{name:10}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
-              f"median {np.median(cpu):.2f} s{' (+ the container)' if name == 'docker' else ''}"
-              f"  {load()}")
+        base = BASELINES.get(name)
+        against = (f", {p50 / np.median([rep.total for rep in results[base]]):.2f} x {base}'s p50"
+                   if base in results else "")
+        container = " (+ the container)" if name.startswith("docker") else ""
+        print(f"{name:11}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
+              f"median {np.median(cpu):.2f} s{container}  {load()}")
 
 
 if __name__ == "__main__":

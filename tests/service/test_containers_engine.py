@@ -37,7 +37,8 @@ from helpers.devserver import free_port
 from app.jobs.outputs import json_safe
 from app.jobs.runners import RunSpec
 from app.jobs.runners.base import out_dir
-from app.jobs.runners.docker import DockerRunner
+from app.jobs.runners.docker import IMAGE_ZYGOTE, DockerRunner
+from app.jobs.runners.warm_container import LABEL as WARM_LABEL
 
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
 IMAGE = f"pibench:{VERSION}"
@@ -195,9 +196,10 @@ def assert_run_served(client, run_id: int, computed: dict) -> list[dict]:
 
 
 def test_service_with_the_docker_runner(engine, tmp_path, computed):
+    """One container per run (``PIBENCH_PI_WARM=false``)."""
     image = engine.images.get(IMAGE)
     settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'pibench.db'}", runner="docker",
-                             pi_image=IMAGE, job_work_dir=tmp_path / "jobs")
+                             pi_image=IMAGE, job_work_dir=tmp_path / "jobs", pi_warm=False)
     with api_client(settings) as client:
         assert client.get("/api/v1/health").json()["runner"] == "docker"
         robot = upload_robot(client)
@@ -212,6 +214,47 @@ def test_service_with_the_docker_runner(engine, tmp_path, computed):
     for job in jobs:
         assert job["runner"] == "docker" and job["program"] == IMAGE and job["exit_code"] == 0
         assert job["program_version"] in [*image.attrs.get("RepoDigests", []), image.id]
+    assert_no_container_left(engine)
+
+
+@pytest.fixture(scope="module")
+def warm_image(engine) -> str:
+    """The image, if its entry point has the warm container mode (built from this checkout)."""
+    probe = engine.containers.run(IMAGE, ["grep", "-q", "--", "--fifos", IMAGE_ZYGOTE],
+                                  network_mode="none", detach=True)
+    try:
+        has_it = probe.wait(timeout=120)["StatusCode"] == 0
+    finally:
+        probe.remove(force=True)
+    if not has_it:
+        _unavailable(f"{IMAGE} was built from a checkout without warm containers: "
+                     "run docker/build_images.sh zmp")
+    return IMAGE
+
+
+def warm_containers_created(engine, since: float) -> int:
+    """Warm PI containers the engine created since ``since`` (epoch s)."""
+    events = engine.events(since=int(since) - 1, until=int(time.time()) + 1, decode=True,
+                           filters={"type": "container", "event": "create"})
+    return sum(WARM_LABEL in e.get("Actor", {}).get("Attributes", {}) for e in events)
+
+
+def test_service_with_a_warm_pi_container(engine, warm_image, tmp_path, computed):
+    """The docker runner's default: one long-lived container serves run after run, with the same
+    results as ``pibench compute``; it ends with the service.
+    """
+    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'pibench.db'}", runner="docker",
+                             pi_image=warm_image, job_work_dir=tmp_path / "jobs", workers=1)
+    since = time.time()
+    with api_client(settings) as client:
+        robot = upload_robot(client)
+        experiment = create_experiment(client, robot.json()["id"])
+        for _ in range(2):
+            response = upload_run(client, experiment["id"], TRIAL)
+            assert response.status_code == 201, response.text
+            jobs = assert_run_served(client, response.json()["id"], computed)
+            assert all(job["runner"] == "docker" and job["exit_code"] == 0 for job in jobs)
+    assert warm_containers_created(engine, since) == 1, "one container for both runs"
     assert_no_container_left(engine)
 
 
@@ -239,6 +282,24 @@ elif program == "code":
     pathlib.Path(pi_algorithms.__file__).with_name("injected.py").write_text("x = 1\\n")
 elif program == "inputs":
     pathlib.Path(sys.argv[2]).write_text("0\\n")
+elif program == "stray":  # something left behind for the next run of a warm container
+    import subprocess
+    subprocess.Popen(["sleep", "600"], start_new_session=True)
+    pathlib.Path("/tmp/left.txt").write_text("secret")
+    print("left behind", flush=True)
+    sys.exit(0)
+elif program == "look":  # what this run can see of the ones before it
+    import os
+    mine = {os.getpid(), os.getppid(), 1}
+    others = [pathlib.Path(f"/proc/{p}/cmdline").read_bytes().replace(b"\\0", b" ").decode()
+              for p in os.listdir("/proc") if p.isdigit() and int(p) not in mine]
+    (out / "seen.txt").write_text(repr((others, sorted(os.listdir("/tmp")))))
+    sys.exit(0)
+elif program == "link_out":  # its output folder replaced by a link to the container's /etc
+    import os
+    os.rename(out, out.with_name("moved"))
+    os.symlink("/etc", out)
+    sys.exit(0)
 (out / "escaped.yaml").write_text("type: scalar\\nvalue: 1\\n")
 '''
 
@@ -321,6 +382,42 @@ def test_limits_bite_and_no_container_is_left(engine, hostile_image, tmp_path, p
     assert result.error.endswith(error), result
     assert log in result.log
     assert time.monotonic() - started < 60
+    assert_no_container_left(engine)
+
+
+def test_warm_container_keeps_runs_apart(engine, warm_image, hostile_image, tmp_path):
+    """In one warm container: what a run leaves behind (a process, a file in /tmp) is gone when
+    the next one starts; inputs stay read-only; a link in place of the output folder gives no
+    outputs (and moves nothing of the host); a cancel stops the container and the next batch
+    gets a fresh one.
+    """
+    runner = DockerRunner(hostile_image, **HOSTILE_LIMITS, warm_root=tmp_path / "work")
+    inputs = hostile_inputs(tmp_path, 9)
+
+    def batch(name: str, programs: list[str], cancel: dict | None = None) -> list:
+        specs = [RunSpec(p, inputs, out_dir(tmp_path / name, f"job{i}"),
+                         (cancel or {}).get(i, threading.Event())) for i, p in enumerate(programs)]
+        return specs, runner.run_batch(specs)
+
+    try:
+        specs, results = batch("first", ["stray", "inputs", "link_out"])
+        assert results[0].error is None and "left behind" in results[0].log
+        assert results[1].error.endswith("exit code 1") and "Permission denied" in results[1].log
+        assert inputs[0].read_text() == "9"
+        assert results[2].error is None and list(specs[2].out_dir.iterdir()) == []
+        specs, results = batch("second", ["look"])
+        others, tmp_files = eval((specs[0].out_dir / "seen.txt").read_text())
+        assert not any("sleep" in cmd for cmd in others), others
+        assert tmp_files == []
+        cancel = threading.Event()
+        threading.Timer(1.0, cancel.set).start()
+        _, results = batch("third", ["timeout", "look"], {0: cancel})
+        assert "cancelled" in results[0].error
+        assert results[1].error.startswith("not run: the container was stopped")
+        _, results = batch("fourth", ["look"])
+        assert results[0].error is None
+    finally:
+        runner.close()
     assert_no_container_left(engine)
 
 

@@ -18,7 +18,9 @@ system service``).
 from __future__ import annotations
 
 import json
+import logging
 import os
+import queue
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,6 +28,9 @@ from typing import Any
 
 from app.core.config import Settings
 from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_size, exit_error
+from app.jobs.runners.warm_container import MOUNT, WarmContainer, WarmContainerError
+
+log = logging.getLogger("pibench.jobs")
 
 #: tmpfs of the container's ``/tmp`` (matplotlib's config dir, Python's temp files)
 TMPFS_BYTES = 64 * 1024 * 1024
@@ -33,6 +38,9 @@ TMPFS_BYTES = 64 * 1024 * 1024
 IMAGE_ZYGOTE = "/opt/pibench/zygote.py"
 #: modules the entry point imports once for all the programs of a container
 PRELOAD = ("pi_algorithms.preload",)
+#: what the programs of a run share, computed once in the container before they fork
+#: (``$PIBENCH_PREPARE`` of the batch mode, the run requests' ``prepare`` in a warm container)
+PREPARE = "pi_algorithms.preload:prepare"
 #: a program's log, beside its output folder (as the local runner keeps it)
 LOG = "program.log"
 #: the container's own start-up and imports, on top of the programs' timeouts (s)
@@ -54,7 +62,8 @@ class DockerRunner(Runner):
 
     def __init__(self, image: str, timeout: float, memory_bytes: int, cpus: float, pids: int,
                  output_bytes: int, log_bytes: int, user: str = "10001:10001",
-                 client_factory: Callable[[], Any] = _docker_client, poll: float = 0.2) -> None:
+                 client_factory: Callable[[], Any] = _docker_client, poll: float = 0.2,
+                 warm_root: Path | None = None) -> None:
         self.image = image
         self.timeout = timeout
         self.memory_bytes = memory_bytes
@@ -66,10 +75,16 @@ class DockerRunner(Runner):
         self.client_factory = client_factory
         self.poll = poll
         self._client = None
+        #: warm containers (``runners.warm_container``), their exchange folders below this root;
+        #: None, or a service running as the containers' own uid: one container per run
+        self.warm_root = warm_root if os.geteuid() != int(user.split(":")[0]) else None
+        self._warm_idle: queue.SimpleQueue[WarmContainer] = queue.SimpleQueue()
+        self._warm_all: list[WarmContainer] = []
 
     @classmethod
     def from_settings(cls, settings: Settings, **kwargs: Any) -> DockerRunner:
         """A runner with the image and limits of ``settings``."""
+        kwargs.setdefault("warm_root", settings.work_root if settings.pi_warm else None)
         return cls(settings.pi_image, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_cpus, settings.job_pids, settings.job_output_bytes,
                    settings.job_log_bytes, settings.pi_container_user, **kwargs)
@@ -82,7 +97,9 @@ class DockerRunner(Runner):
         return self._client
 
     def close(self) -> None:
-        """Close the Engine API client (made again on the next job)."""
+        """End the warm containers; close the Engine API client (made again on the next job)."""
+        while self._warm_all:
+            self._warm_all.pop().close()
         if self._client is not None:
             self._client.close()
             self._client = None
@@ -93,12 +110,20 @@ class DockerRunner(Runner):
         """
         in_dir, jobs_dir = specs[0].inputs[0].parent, _jobs_dir(specs)
         return {
-            "image": self.image,
-            "command": ["python", "-P", IMAGE_ZYGOTE, "--batch",
-                        json.dumps(self.batch_requests(specs)), *PRELOAD],
+            **self._hardened(["--batch", json.dumps(self.batch_requests(specs))]),
             "volumes": {str(in_dir): {"bind": "/in", "mode": "ro"},
                         str(jobs_dir): {"bind": "/out", "mode": "rw"}},
             "working_dir": "/out",
+            "labels": {"pibench.pi_program": ",".join(spec.pi_program for spec in specs)},
+        }
+
+    def _hardened(self, mode: list[str]) -> dict[str, Any]:
+        """The container arguments of both modes: the entry point in ``mode``, no network, no
+        capabilities, read-only root, the limits, the fixed user.
+        """
+        return {
+            "image": self.image,
+            "command": ["python", "-P", IMAGE_ZYGOTE, *mode, *PRELOAD],
             # both: podman's Docker API ignores NetworkDisabled and attaches its default network
             "network_disabled": True,
             "network_mode": "none",
@@ -111,8 +136,8 @@ class DockerRunner(Runner):
             "memswap_limit": self.memory_bytes,
             "nano_cpus": int(self.cpus * 1e9),
             "pids_limit": self.pids,
-            "environment": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "HOME": "/tmp"},
-            "labels": {"pibench.pi_program": ",".join(spec.pi_program for spec in specs)},
+            "environment": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "HOME": "/tmp",
+                            "PIBENCH_PREPARE": PREPARE},
             "detach": True,
         }
 
@@ -120,16 +145,17 @@ class DockerRunner(Runner):
         """The entry point's requests (``runners.zygote`` batch mode), container paths: each
         program ``run_pi PI /in/... /out/<job>/out`` in ``/out/<job>``, its log there.
         """
-        requests = []
-        for key, spec in enumerate(specs):
-            job = f"/out/{spec.out_dir.parent.name}"
-            requests.append({
-                "key": key,
-                "argv": ["run_pi", spec.pi_program, *[f"/in/{p.name}" for p in spec.inputs],
-                         f"{job}/{spec.out_dir.name}"],
-                "cwd": job, "log": f"{job}/{LOG}", "env": None, "memory_bytes": None,
-                "timeout": self.timeout})
+        requests = self._requests(specs, "/in", [f"/out/{s.out_dir.parent.name}" for s in specs])
+        requests[0]["inputs"] = [f"/in/{p.name}" for p in specs[0].inputs]  # $PIBENCH_PREPARE's
         return requests
+
+    def _requests(self, specs: list[RunSpec], in_dir: str, jobs: list[str]) -> list[dict]:
+        """Each program ``run_pi PI <in_dir>/... <job>/out`` in its container folder ``job``."""
+        return [{"key": key, "argv": ["run_pi", spec.pi_program,
+                                      *[f"{in_dir}/{p.name}" for p in spec.inputs], f"{job}/out"],
+                 "cwd": job, "log": f"{job}/{LOG}", "env": None, "memory_bytes": None,
+                 "timeout": self.timeout}
+                for key, (spec, job) in enumerate(zip(specs, jobs, strict=True))]
 
     def run(self, spec: RunSpec) -> RunnerResult:
         """Run one program: a container of its own (see :meth:`run_batch`)."""
@@ -147,6 +173,9 @@ class DockerRunner(Runner):
             missing = RunnerResult(None, "", self.image, None, f"image {self.image!r} not found")
             return [missing] * len(specs)
         digest = (image.attrs.get("RepoDigests") or [image.id])[0]
+        warm = self._warm_container() if self.warm_root is not None else None
+        if warm is not None:
+            return self._run_warm(warm, specs)
         # the container's user is not the service's: it may write the job folders, nothing else
         for spec in specs:
             for path in (spec.out_dir.parent.parent, spec.out_dir.parent, spec.out_dir):
@@ -168,6 +197,74 @@ class DockerRunner(Runner):
             results.append(RunnerResult(code, cap_text(log, self.log_bytes), self.image, digest,
                                         error))
         return results
+
+    def _warm_container(self) -> WarmContainer | None:
+        """An idle warm container, or a new one; None when none can start (then, and from then
+        on, one container per run).
+        """
+        try:
+            return self._warm_idle.get_nowait()
+        except queue.Empty:
+            pass
+        if self.warm_root is None:
+            return None
+        try:
+            warm = WarmContainer(self.client, self.image, self._hardened(["--fifos", MOUNT]),
+                                 self.warm_root, START_SECONDS)
+        except WarmContainerError as exc:
+            log.warning("one PI container per run from now on: %s", exc)
+            self.warm_root = None
+            return None
+        self._warm_all.append(warm)
+        return warm
+
+    def _run_warm(self, warm: WarmContainer, specs: list[RunSpec]) -> list[RunnerResult]:
+        """Every program of ``specs`` in the warm container, one after the other (see
+        ``runners.warm_container``); a result per spec, in order.
+        """
+        batch = warm.make_batch(specs)
+        inside = f"{MOUNT}/{batch.name}"
+        try:
+            requests = self._requests(specs, f"{inside}/in",
+                                      [f"{inside}/jobs/job{key}" for key in range(len(specs))])
+            run = warm.request(batch, requests, PREPARE)
+            deadline = time.monotonic() + self.timeout * (len(specs) + 1)
+            stopped: tuple[int | None, str] | None = None
+            while run.running(self.poll) and stopped is None:
+                stopped = self._warm_stop(warm, batch, specs, deadline)
+            if stopped is not None:
+                run.kill()
+            for key, spec in enumerate(specs):
+                warm.take_outputs(batch, key, spec, LOG)
+            run_log = _read(batch / "run.log")
+        finally:
+            warm.remove_batch(batch)
+        if run.lost or stopped is not None:
+            self._warm_all.remove(warm)
+            warm.close()
+        else:
+            self._warm_idle.put(warm)
+        results = []
+        for key, spec in enumerate(specs):
+            code, error = self._program_outcome(key, spec, run.ended.get(key), stopped, None, None)
+            log_bytes = _read(spec.out_dir.parent / LOG) + (run_log if error else b"")
+            results.append(RunnerResult(code, cap_text(log_bytes, self.log_bytes), self.image,
+                                        warm.digest, error, (run.ended.get(key) or {}).get("cpu"),
+                                        run.prepare_cpu))
+        return results
+
+    def _warm_stop(self, warm: WarmContainer, batch: Path, specs: list[RunSpec],
+                   deadline: float) -> tuple[int | None, str] | None:
+        """Why the warm container must be stopped now: ``(index of the job, reason)``, or None."""
+        if time.monotonic() > deadline:
+            return None, f"timed out after {self.timeout * (len(specs) + 1):g} s (the batch of " \
+                         f"{len(specs)} program(s) in the warm container)"
+        for key, spec in enumerate(specs):
+            if spec.cancel.is_set():
+                return key, "stopped: the job was cancelled or its lease was lost"
+            if warm.job_bytes(batch, key) > self.output_bytes:
+                return key, f"output exceeds the cap of {self.output_bytes} bytes"
+        return None
 
     def _program_outcome(self, key: int, spec: RunSpec, reply: dict | None, stopped: tuple | None,
                          memory: str | None, container_exit: int | None

@@ -34,9 +34,11 @@ import time
 from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
+from typing import IO, cast
 
 from app.core.config import Settings
 from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_size, exit_error
+from app.jobs.runners.forked import ForkedRun, Outcome
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 _prctl = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True).prctl
@@ -242,7 +244,7 @@ class LocalRunner(Runner):
         return error, program.returncode
 
     def _run_warm_batch(self, zygote: subprocess.Popen, specs: list[RunSpec]
-                        ) -> tuple[list[_Outcome | None], float | None]:
+                        ) -> tuple[list[Outcome | None], float | None]:
         """Run ``specs`` in one run process of ``zygote``: (error, exit code, CPU seconds) of each
         program, None for a program it did not run (it died before), and the CPU seconds of its
         ``prepare``; watched as :meth:`_watch` does.
@@ -260,7 +262,8 @@ class LocalRunner(Runner):
                    "log": str(jobs / RUN_LOG), "memory_bytes": self.memory_bytes}
         try:
             zygote.stdin.write(json.dumps(request).encode() + b"\n")
-            run = _ForkedRun(zygote, json.loads(zygote.stdout.readline())["pid"], len(specs))
+            pid = json.loads(zygote.stdout.readline())["pid"]
+            run = ForkedRun(cast(IO[bytes], zygote.stdout), lambda: _kill_pid_group(pid))
         except (OSError, ValueError, KeyError):
             zygote.kill()
             zygote.wait()
@@ -327,62 +330,6 @@ class _ForkedProgram:
         _kill_pid_group(self.pid)
         while self.running(wait=1.0):
             pass
-
-
-#: a program's (error, exit code, CPU seconds)
-_Outcome = tuple[str | None, int | None, float | None]
-
-
-class _ForkedRun:
-    """A run process forked by a warm process (``runners.zygote``, a request with ``requests``):
-    it reports each program's pid when it starts and its exit code when it ended, then the warm
-    process reports the run process's own exit.
-    """
-
-    def __init__(self, zygote: subprocess.Popen, pid: int, programs: int) -> None:
-        self.zygote, self.pid, self.programs = zygote, pid, programs
-        self.started: dict[int, int] = {}  # key: pid, while it runs
-        self.ended: dict[int, dict] = {}  # key: its reply
-        self.reasons: dict[int, str] = {}  # key: why the runner stopped it
-        self.prepare_cpu: float | None = None  # CPU seconds of the run process's prepare
-        self.lost = False  # the warm process ended before reporting the run's end
-        self._done = False
-
-    def running(self, wait: float = 0.0) -> bool:
-        """Read the replies that arrived within ``wait`` s; False once the run process ended."""
-        while not self._done and select.select([self.zygote.stdout], [], [], wait)[0]:
-            wait = 0.0
-            line = self.zygote.stdout.readline()
-            if not line:
-                self.lost = self._done = True
-                break
-            reply = json.loads(line)
-            if "prepared" in reply:
-                self.prepare_cpu = reply["prepared"]
-            elif "key" not in reply:  # the run process's own exit
-                self._done = True
-            elif "pid" in reply:
-                self.started[reply["key"]] = reply["pid"]
-            else:
-                self.started.pop(reply["key"], None)
-                self.ended[reply["key"]] = reply
-        return not self._done
-
-    def kill(self) -> None:
-        """Kill the run process (its programs die with it) and wait for its end to be reported."""
-        _kill_pid_group(self.pid)
-        while self.running(wait=1.0):
-            pass
-
-    def outcome(self, key: int, timeout: float) -> _Outcome | None:
-        """(error, exit code, CPU seconds) of program ``key``; None if it never started."""
-        reply = self.ended.get(key)
-        if reply is not None:
-            timed_out = f"timed out after {timeout:g} s" if reply["timed_out"] else None
-            return self.reasons.get(key) or timed_out, reply["exit"], reply.get("cpu")
-        if key in self.started:
-            return "the warm run process died while the program ran", None, None
-        return None
 
 
 def _running(proc: subprocess.Popen, wait: float) -> bool:

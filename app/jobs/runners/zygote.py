@@ -28,6 +28,14 @@ replies on the reply channel: ``{"prepared": CPU_SECONDS}`` once prepared, ``{"k
 "pid": P}`` when a program starts and ``{"key": KEY, "exit": CODE, "timed_out": BOOL, "cpu":
 CPU_SECONDS}`` when it ended; then this process replies ``{"exit": CODE}`` for the run process.
 
+Warm container mode (the docker runner's long-lived PI container)::
+
+    python -P zygote.py --fifos FOLDER MODULE...
+
+serves as above, requests and replies through the FIFOs ``FOLDER/requests`` and
+``FOLDER/replies``; between two requests every other process of the container is killed and
+``/tmp`` emptied.
+
 Batch mode (the docker runner's entry point: every PI program of a job in one container)::
 
     python -P zygote.py --batch '[REQUEST, ...]' MODULE...
@@ -171,8 +179,10 @@ def _prepare(function: str | None, inputs: list[str]) -> None:
         traceback.print_exc()
 
 
-def serve(requests, replies) -> None:
-    """Answer requests (JSON lines of ``requests``) until EOF, replies on ``replies``."""
+def serve(requests, replies, between=None) -> None:
+    """Answer requests (JSON lines of ``requests``) until EOF, replies on ``replies``; call
+    ``between()`` after each request's child ended, before replying its exit.
+    """
     me = os.getpid()
     for line in requests:
         request = json.loads(line)
@@ -182,6 +192,8 @@ def serve(requests, replies) -> None:
                    replies if "requests" in request else None)
         _reply(replies, {"pid": pid})
         _, status = os.waitpid(pid, 0)
+        if between is not None:
+            between()
         _reply(replies, {"exit": os.waitstatus_to_exitcode(status)})
 
 
@@ -235,6 +247,50 @@ def batch(requests: list[dict], replies, announce: bool = False) -> None:
                          "cpu": _cpu_seconds(resource.RUSAGE_CHILDREN) - before})
 
 
+PR_SET_DUMPABLE = 4  # <linux/prctl.h>
+
+
+def _end_the_rest(tmp: str = "/tmp") -> None:
+    """Between two runs of a warm container, whose main process (PID 1) this is: kill every other
+    process of the container (whatever a program left running) and reap them, and empty ``tmp``
+    (whatever it left there), so that nothing of one run reaches the next.
+    """
+    if os.getpid() == 1:
+        try:
+            os.kill(-1, signal.SIGKILL)  # from PID 1: every process of the namespace but itself
+        except ProcessLookupError:
+            pass
+        while True:
+            try:
+                os.waitpid(-1, 0)
+            except ChildProcessError:
+                break
+    for entry in os.scandir(tmp):
+        if entry.is_dir(follow_symlinks=False):
+            shutil.rmtree(entry.path, ignore_errors=True)
+        else:
+            try:
+                os.unlink(entry.path)
+            except OSError:
+                pass
+
+
+def serve_fifos(folder: str) -> None:
+    """The warm container's loop (``--fifos FOLDER``): requests from the FIFO ``FOLDER/requests``,
+    replies on ``FOLDER/replies`` (made by the runner), until the runner closes its end; see
+    :func:`_end_the_rest` for what happens between two requests. This process cannot be traced
+    or read by its programs (not dumpable).
+    """
+    libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+    libc.prctl(PR_SET_DUMPABLE, 0, 0, 0, 0)
+    requests = open(os.path.join(folder, "requests"))  # noqa: SIM115 - for the process's life
+    replies = open(os.path.join(folder, "replies"), "w")  # noqa: SIM115
+    os.dup2(os.open(os.devnull, os.O_RDWR), 0)
+    os.dup2(2, 1)
+    _reply(replies, {"ready": True})
+    serve(requests, replies, between=_end_the_rest)
+
+
 def main() -> None:
     """Zygote process: import the modules named on the command line, then fork one child per request
     read from stdin and report its pid and exit code on stdout.
@@ -242,8 +298,11 @@ def main() -> None:
     _die_with_parent()
     args = sys.argv[1:]
     requests = json.loads(args[1]) if args[:1] == ["--batch"] else None
-    for module in args[2:] if requests is not None else args:
+    for module in args[2:] if args[:1] in (["--batch"], ["--fifos"]) else args:
         importlib.import_module(module)
+    if args[:1] == ["--fifos"]:
+        serve_fifos(args[1])
+        return
     if requests is not None:
         replies = os.fdopen(os.dup(1), "w")
         os.dup2(2, 1)  # a program's stray output never mixes with the replies
