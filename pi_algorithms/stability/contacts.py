@@ -57,6 +57,9 @@ NO_CONTACT_FORCE = 0.05
 #: condition.yaml ``task`` whose hands press on a fixed object from ``load_time``
 PUSH_TASK = "table_push"
 _UP = np.array([0.0, 0.0, 1.0])
+#: the frame of every seat point contact (normal ``_UP``), made once rather than per frame and point
+_UP_FRAME = frames_from_normals(_UP)
+_UP_FRAME.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -274,7 +277,7 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     for row, k in enumerate(rows):
         if seated[k]:
             per_frame[k] = per_frame[k] + [
-                Contact.point(p, _UP, mu_chair) for p in points[row, :n_seat]
+                Contact.point(p, _UP, mu_chair, rotation=_UP_FRAME) for p in points[row, :n_seat]
             ]
         if hands[k]:
             per_frame[k] = per_frame[k] + [

@@ -159,11 +159,14 @@ class Contact:
         return cls(corners=corners, rotation=R, friction=float(friction))
 
     @classmethod
-    def point(cls, position, normal, friction) -> "Contact":
-        """Point contact with friction at ``position`` (m), unit ``normal`` into the robot."""
+    def point(cls, position, normal, friction, rotation: np.ndarray | None = None) -> "Contact":
+        """Point contact with friction at ``position`` (m), unit ``normal`` into the robot;
+        ``rotation``: its frame ``frames_from_normals(normal)``, when the caller made it already
+        (many contacts of one normal).
+        """
         return cls(
             corners=np.asarray(position, dtype=float).reshape(1, 3),
-            rotation=frames_from_normals(normal),
+            rotation=frames_from_normals(normal) if rotation is None else rotation,
             friction=float(friction),
         )
 
