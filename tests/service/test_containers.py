@@ -498,6 +498,12 @@ def test_docker_runner_request_is_hardened(tmp_path):
     assert host["NetworkMode"] == "none"
     assert not host.get("Privileged") and "Devices" not in host and "PortBindings" not in host
     assert not any("docker.sock" in b for b in host["Binds"])
+    # the warm container: the same hardening and limits, its entry point in the FIFO mode
+    warm = runner._hardened(["--fifos", "/x"])
+    assert warm["command"] == ["python", "-P", IMAGE_ZYGOTE, "--fifos", "/x",
+                               "pi_algorithms.preload"]
+    assert {k: v for k, v in warm.items() if k not in ("command", "detach")} == {
+        k: v for k, v in kwargs.items() if k not in ("command", "volumes", "working_dir", "labels")}
 
 
 # ----------------------------------------------------------------------------- compose, for real

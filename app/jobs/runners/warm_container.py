@@ -25,6 +25,7 @@ batch past its time kills the container (the next batch starts another); so does
 from __future__ import annotations
 
 import errno
+import fcntl
 import json
 import os
 import select
@@ -36,6 +37,7 @@ from typing import Any
 
 from app.jobs.runners.base import RunSpec, dir_size
 from app.jobs.runners.forked import ForkedRun
+from app.storage.workdir import LOCK, remove_orphans
 
 #: the container's view of the exchange folder
 MOUNT = "/x"
@@ -52,9 +54,13 @@ class WarmContainer:
 
     def __init__(self, client, image: str, container_args: dict[str, Any], root: Path,
                  start_seconds: float) -> None:
+        remove_orphans(root, "warm-*")  # those of killed runners (their containers ended)
         self.folder = root / f"warm-{uuid.uuid4().hex[:12]}"
         self.folder.mkdir(parents=True)
         self.folder.chmod(0o755)
+        # held while this runner lives: the folder is an orphan once the lock can be taken
+        self._lock = os.open(self.folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+        fcntl.flock(self._lock, fcntl.LOCK_EX)
         for fifo in ("requests", "replies"):
             os.mkfifo(self.folder / fifo, 0o600)
         # the container's user reads the requests and writes the replies, nothing else of these
@@ -199,3 +205,4 @@ class WarmContainer:
         self.remove()
         self._replies.close()
         shutil.rmtree(self.folder, ignore_errors=True)
+        os.close(self._lock)
