@@ -112,7 +112,8 @@ class LocalRunner(Runner):
         """The programs of one run (inputs shared) in one run process forked from an idle warm
         process: it calls ``prepare`` with the inputs (the run's shared result, computed once),
         then forks each program in turn with the isolation and limits of :meth:`run`. A program
-        the run process could not run (it died) runs alone afterwards; with no warm process idle
+        the run process could not run (it died, or preparing took longer than a program may)
+        runs alone afterwards; with no warm process idle
         each runs as :meth:`run` does.
         """
         zygote = self._idle_zygote()
@@ -268,13 +269,12 @@ class LocalRunner(Runner):
             zygote.kill()
             zygote.wait()
             return [None] * len(specs), None
-        # the run's shared result first: as long as one program may take
+        # the run's shared result first, as long as one program may take
         prepare_deadline = time.monotonic() + self.timeout
         while run.running(self.poll):
             if not run.started and not run.ended and time.monotonic() > prepare_deadline:
-                run.kill()
-                failed = f"timed out after {self.timeout:g} s preparing the run's programs"
-                return [(failed, None, None)] * len(specs), None
+                run.kill()  # the programs then run alone, each within its own time
+                return [None] * len(specs), None
             for key, pid in list(run.started.items()):
                 log_path = specs[key].out_dir.parent / "program.log"
                 if key not in run.reasons and (reason := self._stop_reason(specs[key], log_path)):
