@@ -15,7 +15,8 @@ from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_a
 from pi_algorithms.metrics import cop_in_sensor_frame
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, euler_coordinates
-from simulation.scene import Chair, Scene, SceneOptions, sole_box
+from simulation.scenarios.push_recovery import standing_configuration
+from simulation.scene import BoxObject, Chair, Scene, SceneOptions, sole_box
 
 
 @pytest.fixture(scope="module")
@@ -184,6 +185,30 @@ def test_standing_contacts_carry_the_weight_under_the_com():
         "kij,kj->ki", rot, np.column_stack([local, np.zeros(2)]))
     fz = c.sensor_wrench[:, 2]
     np.testing.assert_allclose((feet[:, :2] * fz[:, None]).sum(0) / fz.sum(), c.cop, atol=1e-3)
+
+
+def test_contact_sums_of_many_frames_equal_each_frames_own():
+    """The recorder's sums over all frames at once (one scatter per sum) equal each frame's
+    sums alone, with a table in reach of the hands: forces, moments, counts, mean points, slip.
+    """
+    scene = Scene(REEMC_ROBOT_YAML, objects=(BoxObject("table", (0.55, 0.0, 0.816),
+                                                      (0.3, 0.6, 0.05)),))
+    q0 = standing_configuration(scene.robot)
+    rng = np.random.default_rng(2)
+    raws = []
+    for _ in range(12):
+        q = q0.copy()
+        q[7:] += rng.normal(0.0, 0.3, len(q) - 7)
+        q[0] += rng.uniform(0.0, 0.2)
+        q[2] -= rng.uniform(0.0, 0.01)
+        scene.set_state(q, rng.normal(0.0, 0.5, scene.pin_model.nv))
+        raws.append(scene.raw_contacts())
+    together = scene.contact_arrays(raws)
+    assert (together["hand_object"][:, :, 2] != 0).any() and (together["foot_slip"] > 0).any()
+    for k, raw in enumerate(raws):
+        alone = scene.contact_arrays([raw])
+        for name, values in alone.items():
+            np.testing.assert_allclose(together[name][k], values[0], atol=1e-12, err_msg=name)
 
 
 def test_euler_coordinates_invert_the_core_conversion():
