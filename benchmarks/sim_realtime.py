@@ -151,6 +151,23 @@ def baseline_tree(args: argparse.Namespace):
                            check=False)
 
 
+def rates() -> str:
+    """This tree's control and output rates, from its constants (the baseline ran every
+    controller at every physics step).
+    """
+    from simulation.controllers import abi_farraj, hyon, joint_pd, series_elastic
+    from simulation.scenarios import push_recovery
+
+    def hz(period: float) -> str:
+        return f"{1 / period:g} Hz"
+
+    return (f"rates (this tree): physics at the step; joint PD and series-elastic motor PD in the "
+            f"actuators at every step, set-points {hz(joint_pd.CONTROL_PERIOD)} (joint PD) / "
+            f"{hz(series_elastic.CONTROL_PERIOD)} (series-elastic); Hyon "
+            f"{hz(hyon.CONTROL_PERIOD)}, Abi-Farraj {hz(abi_farraj.CONTROL_PERIOD)}; frames "
+            f"{hz(push_recovery.RECORD_PERIOD)}")
+
+
 def _cell(m: dict | str | None) -> str:
     if m is None:
         return f"{'-':>26s}"
@@ -177,6 +194,7 @@ def main() -> None:
         label = "none" if base is None else args.baseline or args.baseline_rev
         print(f"{os.cpu_count()} cores; baseline: {label}; real-time factor wall / CPU, "
               "CPU ms per simulated s")
+        print(rates())
         head = f"{'wall':>7s} {'CPU':>7s} {'CPU ms/s':>8s}"
         print(f"{'scenario':26s} {'step':>5s}  {'this tree':^26s}  {'baseline':^26s} "
               f"{'CPU speed-up':>12s}  load (1 min)")

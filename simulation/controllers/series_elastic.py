@@ -57,6 +57,10 @@ SAGITTAL_DRIVES = (
     ("leg_left_3_joint", "leg_right_3_joint"),
 )
 
+#: [s]: update period of the commands, i.e. of eq. 5's link-velocity feedback −K_j2 q̇ (500 Hz;
+#: the motor PD runs in the actuators at every physics step)
+CONTROL_PERIOD = 0.002
+
 
 @dataclass(frozen=True)
 class ElasticDrive:
@@ -189,8 +193,7 @@ class SeriesElasticController:
         self._command = np.where(elastic, g.k_m1, g.kp) * self.q_d[7:]
         self._command[self.E] += self.u_gc
         self._command[self.R] += self.g_d[self.R]
-        #: [s]: update period of the link-velocity feedback −K_j2 q̇ (500 Hz)
-        self.control_period = 0.002
+        self.control_period = CONTROL_PERIOD
 
     def initialize(self) -> None:
         """Put the scene at q_d with the motors at θ_d (the closed loop's equilibrium)."""
