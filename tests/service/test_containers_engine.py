@@ -307,11 +307,6 @@ def test_one_container_runs_every_program_each_alone(engine, hostile_image, tmp_
 @pytest.mark.parametrize("program, limits, error, log", [
     ("memory", {}, "memory limit of 268435456 bytes", ""),
     ("timeout", {"timeout": 3.0}, "timed out after 3 s", ""),
-    ("network", {}, "the PI program failed with exit code 1", "Network is unreachable"),
-    ("host_port", {}, "the PI program failed with exit code 1", "Connection refused"),
-    ("output", {}, "output exceeds the cap of 33554432 bytes", ""),
-    ("code", {}, "the PI program failed with exit code 1", "Read-only file system"),
-    ("inputs", {}, "the PI program failed with exit code 1", "Read-only file system"),
 ])
 def test_limits_bite_and_no_container_is_left(engine, hostile_image, tmp_path, program, limits,
                                               error, log):
@@ -320,6 +315,36 @@ def test_limits_bite_and_no_container_is_left(engine, hostile_image, tmp_path, p
         result = hostile_run(hostile_image, tmp_path, program, listener.getsockname()[1], **limits)
     assert result.error.endswith(error), result
     assert log in result.log
+    assert time.monotonic() - started < 60
+    assert_no_container_left(engine)
+
+
+#: what the sandbox refuses: program -> its error and a line of its log. ``output`` last: past its
+#: cap the runner stops the container, and with it the programs after it
+REFUSED = {
+    "network": ("the PI program failed with exit code 1", "Network is unreachable"),
+    "host_port": ("the PI program failed with exit code 1", "Connection refused"),
+    "code": ("the PI program failed with exit code 1", "Read-only file system"),
+    "inputs": ("the PI program failed with exit code 1", "Read-only file system"),
+    "output": ("output exceeds the cap of 33554432 bytes", ""),
+}
+
+
+def test_sandbox_refusals_each_fail_their_program_and_no_container_is_left(engine, hostile_image,
+                                                                           tmp_path):
+    """No network, not even the host's loopback; the installed code and the inputs read-only;
+    the output capped: the programs of one container (a job's batch), each failing with its error.
+    """
+    started = time.monotonic()
+    with socket.create_server(("127.0.0.1", 0)) as listener:
+        inputs = hostile_inputs(tmp_path, listener.getsockname()[1])
+        specs = [RunSpec(name, inputs, out_dir(tmp_path / "jobs", f"job{i}"), threading.Event())
+                 for i, name in enumerate(REFUSED)]
+        results = DockerRunner(hostile_image, **HOSTILE_LIMITS).run_batch(specs)
+    for spec, result, (error, log) in zip(specs, results, REFUSED.values(), strict=True):
+        assert not (spec.out_dir / "escaped.yaml").exists(), (spec.pi_program, result)
+        assert result.error and result.error.endswith(error), (spec.pi_program, result)
+        assert log in result.log, (spec.pi_program, result.log)
     assert time.monotonic() - started < 60
     assert_no_container_left(engine)
 
