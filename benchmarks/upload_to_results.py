@@ -5,9 +5,13 @@ configuration, with a fresh data dir:
 
 - ``local cold``: the local runner, a fresh interpreter per PI program (``PIBENCH_PI_WARM=false``,
   the default before the warm pool; the baseline of this run);
-- ``local warm``: the local runner forking each program from a warm process (the default);
-- ``docker``: the docker runner, every PI program of the run in one container (needs an engine at
-  ``DOCKER_HOST`` and the image, see docs/deployment.md; skipped with the reason otherwise).
+- ``local warm``: the local runner's default: the run's programs forked, one after the other,
+  from one run process of a warm process, which computed their shared PI-core result once;
+- ``docker run``: the docker runner, every PI program of the run in one new container
+  (``PIBENCH_PI_WARM=false``; the baseline of ``docker warm``);
+- ``docker warm``: the docker runner's default, the run's programs in a long-lived warm PI
+  container (both need an engine at ``DOCKER_HOST`` and the image, see docs/deployment.md;
+  skipped with the reason otherwise).
 
 For each: upload the REEM-C robot, make a sit-to-stand experiment, upload the held-out trial
 once (warm-up: page cache, image layers; not counted), then ``--repeats`` times: POST the run's
@@ -16,8 +20,11 @@ time from the request to the last job's ``finished_at`` (stamped in the transact
 its results; all jobs succeeded: balance, sit_to_stand, wrench_cone_margin). It is split into
 the upload request (files stored and validated, jobs queued) and the jobs after it; beside it,
 the CPU seconds the server's process tree used meanwhile (the fair figure on a loaded machine;
-the docker runner's container is outside that tree). Prints p50/p95 per configuration, each
-against the cold baseline, with the 1-minute load average beside every figure.
+the docker runner's container is outside that tree), and the timeline of the median repetition
+(the run recorded, the response, the first claim, the last result; the executor's phases from
+the server's log, with each program's CPU seconds). Prints p50/p95 per configuration, the warm
+ones against their baseline (``local cold``, ``docker run``), with the 1-minute load average
+beside every figure.
 
     python3 benchmarks/upload_to_results.py                     # 5 repetitions each
     DOCKER_HOST=unix:///run/pibench-podman.sock python3 benchmarks/upload_to_results.py --repeats 10
@@ -27,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -34,6 +42,7 @@ import sys
 import tempfile
 import time
 from contextlib import ExitStack, contextmanager
+from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
 
@@ -48,7 +57,9 @@ TRIAL = EXPERIMENT / "477_104"
 TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv", "chair_z_pre.csv")
 CONDITION = {"chair_height_pct": "100", "foot_position_pct": "25"}
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
-TARGETS = {"local warm": 1.0, "docker": 2.5}  # s, issue 12 item 3
+TARGETS = {"local warm": 1.0, "docker warm": 2.5}  # s, issue 12 item 3
+#: the baseline each configuration is compared with (same run, same machine)
+BASELINES = {"local warm": "local cold", "docker warm": "docker run"}
 #: how often the run is polled: seldom, so that polling adds little CPU (the time measured is
 #: the jobs' own ``finished_at``, not the poll that saw it)
 POLL_SECONDS = 0.25
@@ -66,11 +77,14 @@ def free_port() -> int:
 
 @contextmanager
 def server(data_dir: Path, env: dict[str, str]):
-    """``pibench serve --no-samples`` on a free loopback port; yields its API base URL."""
+    """``pibench serve --no-samples`` on a free loopback port; yields its API base URL, its pid
+    and its log file.
+    """
     port = free_port()
     env = {**os.environ, "PIBENCH_DATA_DIR": str(data_dir), **env}
     env.pop("PIBENCH_DATABASE_URL", None)
-    log = open(data_dir.parent / "server.log", "w")
+    log_path = data_dir.parent / "server.log"
+    log = open(log_path, "w")
     proc = subprocess.Popen(
         [sys.executable, "-m", "pi_algorithms.cli", "serve", "--no-samples", "--port", str(port)],
         env=env,
@@ -84,14 +98,14 @@ def server(data_dir: Path, env: dict[str, str]):
         while True:
             if proc.poll() is not None or time.monotonic() > deadline:
                 log.flush()
-                output = (data_dir.parent / "server.log").read_text()
+                output = log_path.read_text()
                 raise SystemExit(f"pibench serve did not come up:\n{output}")
             try:
                 if httpx.get(f"{url}/health", timeout=1).status_code == 200:
                     break
             except httpx.HTTPError:
                 time.sleep(0.1)
-        yield url, proc.pid
+        yield url, proc.pid, log_path
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=60)
@@ -138,11 +152,33 @@ def make_experiment(client: httpx.Client) -> int:
     return experiment.json()["id"]
 
 
-def upload_to_results(client: httpx.Client, experiment_id: int) -> tuple[float, float]:
-    """Seconds from the upload request to the last job's outcome stored (its ``finished_at``,
-    set in the transaction that stores its results), every job succeeded; and of that, the
-    upload request itself (files stored and validated, jobs queued).
-    """
+@dataclass
+class Repetition:
+    """One upload → results: seconds from the request (client clock = server clock, one host)."""
+
+    total: float  # the last job's ``finished_at`` (set in the transaction storing its results)
+    accepted: float  # the upload request's response (files stored and validated, jobs queued)
+    recorded: float  # the run row's ``created_at`` (after storing and validating the files)
+    claimed: float  # the first job's ``started_at`` (claimed by a worker)
+    run_id: int
+    cpu: float = 0.0  # CPU seconds of the server's process tree meanwhile
+    worker: list[str] = field(default_factory=list)  # the executor's timeline lines of this run
+
+    def line(self) -> str:
+        """The timeline in ms from the request, then the worker's phases."""
+        ms = lambda s: f"{s * 1000:.0f}"  # noqa: E731
+        worker = "; ".join(self.worker) or "(no executor timeline in the server log)"
+        return (f"run recorded {ms(self.recorded)}, response {ms(self.accepted)}, first job "
+                f"claimed {ms(self.claimed)}, last result {ms(self.total)} ms | worker: {worker}")
+
+
+def stamp(text: str) -> float:
+    """A UTC time stamp of the API as POSIX seconds."""
+    return datetime.fromisoformat(text).timestamp()
+
+
+def upload_to_results(client: httpx.Client, experiment_id: int) -> Repetition:
+    """Upload the trial, wait until every job succeeded; its timeline (see ``Repetition``)."""
     started_at, start = time.time(), time.perf_counter()
     with ExitStack() as stack:
         files = [("files", (n, stack.enter_context(open(TRIAL / n, "rb")))) for n in TRIAL_FILES]
@@ -157,29 +193,42 @@ def upload_to_results(client: httpx.Client, experiment_id: int) -> tuple[float, 
     if run["status"] != "succeeded":
         failures = [(j["pi_program"], j["error"], j["log"][-2000:]) for j in jobs]
         raise SystemExit(f"run {run['status']}: {failures}")
-    finished = max(datetime.fromisoformat(j["finished_at"]).timestamp() for j in jobs)
-    return finished - started_at, accepted
+    return Repetition(
+        total=max(stamp(j["finished_at"]) for j in jobs) - started_at, accepted=accepted,
+        recorded=stamp(run["created_at"]) - started_at,
+        claimed=min(stamp(j["started_at"]) for j in jobs) - started_at, run_id=run["id"])
 
 
-def measure(name: str, env: dict[str, str], repeats: int) -> tuple[list[float], list[float]]:
+def executor_lines(server_log: Path, run_id: int) -> list[str]:
+    """The phases the executor logged for ``run_id`` (``app.jobs.executor``: one line per batch)."""
+    pattern = re.compile(
+        rf"pibench\.jobs: run {run_id}, jobs [\d,]+ \(([^)]*)\), \w+ runner: (.*)$")
+    return [f"{m[1]}: {m[2]}" for m in map(pattern.search, server_log.read_text().splitlines())
+            if m]
+
+
+def measure(name: str, env: dict[str, str], repeats: int) -> list[Repetition]:
     with tempfile.TemporaryDirectory(prefix="pibench-upload-") as tmp:
         with (
-            server(Path(tmp) / "data", env) as (url, pid),
+            server(Path(tmp) / "data", env) as (url, pid, server_log),
             httpx.Client(base_url=url, timeout=600) as client,
         ):
             experiment_id = make_experiment(client)
-            warmup, _ = upload_to_results(client, experiment_id)
-            print(f"  {name:10} warm-up {warmup:6.2f} s  {load()}", flush=True)
-            seconds, cpu = [], []
+            warmup = upload_to_results(client, experiment_id)
+            print(f"  {name:11} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
+            repetitions = []
             for _ in range(repeats):
                 cpu_before = tree_cpu_seconds(pid)
-                total, accepted = upload_to_results(client, experiment_id)
-                seconds.append(total)
-                cpu.append(tree_cpu_seconds(pid) - cpu_before)
-                print(f"  {name:10} {total:6.2f} s (upload request {accepted:.2f} s, jobs "
-                      f"{total - accepted:.2f} s), server CPU {cpu[-1]:.2f} s  {load()}",
+                rep = upload_to_results(client, experiment_id)
+                rep.cpu = tree_cpu_seconds(pid) - cpu_before
+                repetitions.append(rep)
+                print(f"  {name:11} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
+                      f"{rep.total - rep.accepted:.2f} s), server CPU {rep.cpu:.2f} s  {load()}",
                       flush=True)
-    return seconds, cpu
+            time.sleep(0.5)  # the executor logs its line right after storing the last result
+            for rep in repetitions:
+                rep.worker = executor_lines(server_log, rep.run_id)
+    return repetitions
 
 
 def docker_unavailable(image: str) -> str | None:
@@ -200,35 +249,46 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--image", default=f"pibench:{VERSION}", help="the docker runner's image")
-    parser.add_argument("--skip", nargs="*", default=[], choices=["cold", "warm", "docker"])
+    parser.add_argument("--skip", nargs="*", default=[],
+                        choices=["cold", "warm", "docker", "docker-run"])
     args = parser.parse_args()
     configs = {
         "local cold": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "false"},
         "local warm": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true"},
-        "docker": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image},
+        "docker run": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
+                       "PIBENCH_PI_WARM": "false"},
+        "docker warm": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
+                        "PIBENCH_PI_WARM": "true"},
     }
-    configs = {k: v for k, v in configs.items() if k.split()[-1] not in args.skip}
+    skipped = {"cold": ["local cold"], "warm": ["local warm"],
+               "docker": ["docker run", "docker warm"], "docker-run": ["docker run"]}
+    configs = {k: v for k, v in configs.items()
+               if not any(k in skipped[name] for name in args.skip)}
     print(
         f"upload -> every result stored, trial {TRIAL.name} (3 PI programs), "
         f"{args.repeats} repetitions, {os.cpu_count()} cores, "
         f"DOCKER_HOST={os.environ.get('DOCKER_HOST', '(default)')}  {load()}"
     )
-    if "docker" in configs and (reason := docker_unavailable(args.image)):
+    docker = [name for name in configs if name.startswith("docker")]
+    if docker and (reason := docker_unavailable(args.image)):
         print(f"  docker: skipped: {reason}")
-        del configs["docker"]
+        for name in docker:
+            del configs[name]
     results = {name: measure(name, env, args.repeats) for name, env in configs.items()}
-    base = np.median(results["local cold"][0]) if "local cold" in results else None
-    for name, (seconds, cpu) in results.items():
+    print("timeline of the median repetition (ms from the upload request):")
+    for name, repetitions in results.items():
+        median = sorted(repetitions, key=lambda rep: rep.total)[len(repetitions) // 2]
+        print(f"  {name:11} {median.line()}")
+    for name, repetitions in results.items():
+        seconds, cpu = [rep.total for rep in repetitions], [rep.cpu for rep in repetitions]
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
-        against = (
-            f", {p50 / base:.2f} x local cold's p50"
-            if base is not None and name != "local cold"
-            else ""
-        )
-        print(f"{name:10}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
-              f"median {np.median(cpu):.2f} s{' (+ the container)' if name == 'docker' else ''}"
-              f"  {load()}")
+        base = BASELINES.get(name)
+        against = (f", {p50 / np.median([rep.total for rep in results[base]]):.2f} x {base}'s p50"
+                   if base in results else "")
+        container = " (+ the container)" if name.startswith("docker") else ""
+        print(f"{name:11}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
+              f"median {np.median(cpu):.2f} s{container}  {load()}")
 
 
 if __name__ == "__main__":
