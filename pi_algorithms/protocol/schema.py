@@ -255,8 +255,7 @@ def parse_protocol(data, file: Path) -> Protocol:
     if scoring.min_successes is not None and scoring.min_successes > doc.repetitions:
         raise fail("scoring.min_successes", f"exceeds repetitions ({doc.repetitions})")
     for i, name in enumerate(doc.plot):
-        if name not in names:
-            raise fail(f"plot[{i}]", f"'{name}' is not one of the protocol's pis")
+        _require_member(name, names, f"plot[{i}]", PIS, fail)
     return Protocol(
         id=doc.id,
         name=doc.name,
@@ -295,6 +294,16 @@ def parse_protocol(data, file: Path) -> Protocol:
     )
 
 
+#: what a reference names, in the error of a reference to nothing
+PIS, VARIABLES = "one of the protocol's pis", "a controlled variable"
+
+
+def _require_member(name: str, allowed, key: str, what: str, fail) -> None:
+    """Raise ``fail(key, ...)`` unless ``name`` (a reference in the protocol) is in ``allowed``."""
+    if name not in allowed:
+        raise fail(key, f"'{name}' is not {what}")
+
+
 def _inter_run(ops: list[list[int | str]], key: str, fail) -> tuple[tuple[int, str], ...]:
     for i, op in enumerate(ops):
         if not (len(op) == 2 and isinstance(op[0], int) and op[1] in OPERATORS):
@@ -305,13 +314,10 @@ def _inter_run(ops: list[list[int | str]], key: str, fail) -> tuple[tuple[int, s
 
 
 def _scoring(spec: ScoringYaml, variables: set[str], pis: set[str], fail) -> Scoring:
-    if spec.variable not in variables:
-        raise fail("scoring.variable", f"'{spec.variable}' is not a controlled variable")
-    if spec.success_pi not in pis:
-        raise fail("scoring.success_pi", f"'{spec.success_pi}' is not one of the protocol's pis")
+    _require_member(spec.variable, variables, "scoring.variable", VARIABLES, fail)
+    _require_member(spec.success_pi, pis, "scoring.success_pi", PIS, fail)
     for i, g in enumerate(spec.group_by):
-        if g not in variables:
-            raise fail(f"scoring.group_by[{i}]", f"'{g}' is not a controlled variable")
+        _require_member(g, variables, f"scoring.group_by[{i}]", VARIABLES, fail)
     return Scoring(
         variable=spec.variable,
         harder=spec.harder,
