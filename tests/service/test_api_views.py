@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import time
+from contextlib import contextmanager
 
 import pytest
 from helpers.api import create_experiment, make_settings, upload_robot, upload_run
@@ -18,6 +19,19 @@ from app.services.results import metrics_json
 from app.services.views import TTL_SECONDS, ViewCache
 from pi_algorithms.errors import InputError
 from pi_algorithms.outputs.metrics_table import METRICS_COLUMNS
+
+
+def _settings(tmp_path):
+    """A SQLite service without a job backend: the jobs stay queued unless a test completes them."""
+    return make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
+
+
+@contextmanager
+def _client_and_queued_run(tmp_path):
+    """A client of that service and a real trial uploaded to it (its jobs queued)."""
+    with api_client(_settings(tmp_path)) as client:
+        experiment = create_experiment(client, upload_robot(client).json()["id"])
+        yield client, upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
 
 
 def test_view_cache_refresh_protocol():
@@ -41,10 +55,7 @@ def test_view_cache_refresh_protocol():
 
 
 def test_results_view_follows_jobs_within_the_ttl(tmp_path):
-    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
-    with api_client(settings) as client:
-        experiment = create_experiment(client, upload_robot(client).json()["id"])
-        run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
+    with _client_and_queued_run(tmp_path) as (client, run):
         url = f"/api/v1/runs/{run['id']}/results"
         assert client.get(url).json() == {"run_id": run["id"], "status": "queued", "pis": {},
                                           "by_program": {}}
@@ -92,8 +103,7 @@ def test_fresh_views_are_answered_before_routing(tmp_path):
     """The CachedViews middleware: byte-identical answers from memory; stale entries go through
     the route, which re-checks them (peek never claims the re-check). The run is published.
     """
-    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
-    with api_client(settings) as client:
+    with api_client(_settings(tmp_path)) as client:
         robot_id = upload_robot(client).json()["id"]
         experiment = create_experiment(client, robot_id)
         client.patch(f"/api/v1/robots/{robot_id}", json={"published": True})
@@ -122,10 +132,7 @@ def test_fresh_views_are_answered_before_routing(tmp_path):
 
 
 def test_a_job_finished_in_this_process_shows_at_once(tmp_path):
-    settings = make_settings(tmp_path, f"sqlite:///{tmp_path / 'db.sqlite'}", job_backend="none")
-    with api_client(settings) as client:
-        experiment = create_experiment(client, upload_robot(client).json()["id"])
-        run = upload_run(client, experiment["id"], STS_EXPERIMENT / "477_104").json()
+    with _client_and_queued_run(tmp_path) as (client, run):
         url = f"/api/v1/runs/{run['id']}/results"
         assert client.get(url).json()["pis"] == {}  # cached now
         backend = client.app.state.runtime.backend
