@@ -12,14 +12,13 @@ when one alternative is not strong copyleft.
 from __future__ import annotations
 
 import functools
+import importlib.util
 import re
 from importlib import metadata
 from pathlib import Path
 
 import pytest
 import tomllib
-from packaging.requirements import Requirement
-from packaging.utils import canonicalize_name
 
 REPO = Path(__file__).resolve().parents[1]
 #: extras that are development tools, not something the project runs with
@@ -50,51 +49,30 @@ def strong_copyleft(
     return bool(_STRONG_TEXT.search(first_line)) and "LGPL" not in first_line.upper()
 
 
-def extra_requirements(project: dict, extra: str) -> list[str]:
-    """The requirements of ``pibench[extra]`` beyond the base, a self-reference
-    (``pibench[sim,service]``) replaced by those extras' requirements.
-    """
-    out = []
-    for text in project["optional-dependencies"][extra]:
-        requirement = Requirement(text)
-        if canonicalize_name(requirement.name) == canonicalize_name(project["name"]):
-            out += [r for e in sorted(requirement.extras) for r in extra_requirements(project, e)]
-        else:
-            out.append(text)
-    return out
+def _load_freeze_constraints():
+    """docker/freeze_constraints.py, whose requirement walk constraints.txt is made with."""
+    spec = importlib.util.spec_from_file_location(
+        "freeze_constraints", REPO / "docker" / "freeze_constraints.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
-@functools.cache
-def _distribution(name: str) -> metadata.Distribution:
-    return metadata.distribution(name)
+FREEZE = _load_freeze_constraints()
 
 
 @functools.cache
 def runtime_closure(extra: str | None = None) -> dict[str, metadata.Distribution]:
     """Installed distributions that the base install (``extra`` None) or ``pibench[extra]``
     requires at run time, by name: requirements walked through the installed metadata, with the
-    extras each one is asked for (``uvicorn[standard]`` brings uvloop).
+    extras each one is asked for (``uvicorn[standard]`` brings uvloop), as constraints.txt's
+    (``freeze_constraints.installed_closure``).
     """
     project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]
-    roots = list(project["dependencies"]) + (extra_requirements(project, extra) if extra else [])
-    found: dict[str, metadata.Distribution] = {}
-    asked: dict[str, set[str]] = {}
-    todo = [
-        r for r in map(Requirement, roots) if r.marker is None or r.marker.evaluate({"extra": ""})
-    ]
-    while todo:
-        req = todo.pop()
-        name = canonicalize_name(req.name)
-        if name in found and set(req.extras) <= asked[name]:
-            continue
-        found.setdefault(name, _distribution(name))
-        asked.setdefault(name, set()).update(req.extras)
-        for child in map(Requirement, found[name].requires or []):
-            if child.marker is None or any(
-                child.marker.evaluate({"extra": e}) for e in {"", *asked[name]}
-            ):
-                todo.append(child)
-    return found
+    extra_roots = FREEZE.extra_requirements(project, extra) if extra else []
+    names = FREEZE.installed_closure(list(project["dependencies"]) + extra_roots)
+    return {name: metadata.distribution(name) for name in names}
 
 
 @pytest.mark.parametrize(
