@@ -32,6 +32,7 @@ leaves out falls back as below, and the PI's ``cwc_notes`` say what each contact
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -43,9 +44,12 @@ from pi_algorithms.pipeline import RunResult
 from pi_algorithms.stability.payload import carried_payload
 from pi_algorithms.stability.wrench_cone import (
     Contact,
+    ContactTrack,
+    contacts_of_tracks,
     frames_from_normals,
     point_force_wrench,
     polygon_normals,
+    rectangle_corners,
 )
 
 #: friction-pyramid coefficient when robot.yaml has no ``friction``
@@ -64,16 +68,16 @@ _UP_FRAME.setflags(write=False)
 
 @dataclass(frozen=True)
 class ActiveContacts:
-    """``per_frame[k]``: the contacts of frame k (may be empty); ``seated``, ``hands`` (N,) bool:
-    the
-    frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the
+    """``tracks``: every contact (feet, seat points, hands) through the frames, active where it
+    touches (``per_frame[k]``: the contacts of frame k, may be empty); ``seated``, ``hands`` (N,)
+    bool: the frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the
     force a carried payload applies to the robot at ``load_point`` (N, 3) m (zero without payload);
     ``external`` (N, 6) ``[f; tau_O]``: the external wrench the contacts hold besides the
     gravito-inertial one (measured, else the payload's); ``no_force`` (N,) bool: frames left out for
     want of contact force; ``notes``: what was modelled.
     """
 
-    per_frame: list[list[Contact]]
+    tracks: list[ContactTrack]
     seated: np.ndarray
     hands: np.ndarray
     load_force: np.ndarray
@@ -81,6 +85,11 @@ class ActiveContacts:
     external: np.ndarray
     no_force: np.ndarray
     notes: list[str]
+
+    @cached_property
+    def per_frame(self) -> list[list[Contact]]:
+        """The contacts of every frame (``contacts_of_tracks``)."""
+        return contacts_of_tracks(self.tracks, len(self.seated))
 
 
 def friction(robot: RobotModel, side: str = "l") -> tuple[float, str]:
@@ -123,34 +132,21 @@ def declared_friction(robot: RobotModel, entry: str, fallback: float) -> tuple[f
     return fallback, f"{entry} friction {fallback:g} (the left foot's)"
 
 
-def foot_contacts(result: RunResult) -> tuple[list[list[Contact]], list[str]]:
-    """Per frame, the contact polygons (world) of the feet in contact as flat contacts
-    (``foot_polygon``, ``friction``), and a note per foot.
+def foot_tracks(result: RunResult) -> tuple[list[ContactTrack], list[str]]:
+    """The contact polygons (world) of the feet as contact tracks (``foot_polygon``,
+    ``friction``), active where the PI core has the foot in contact (``contact_l/r``), and a note
+    per foot.
     """
     fq, table, robot = result.quantities, result.metrics, result.robot
-    feet, notes = {}, []
+    tracks, notes = [], []
     for s in SIDES:
         polygon, where = foot_polygon(robot, s)
         mu, mu_note = friction(robot, s)
         corners = fq.foot_points(s, polygon)
-        feet[s] = (
-            corners,
-            frames_from_normals(polygon_normals(corners)),
-            table[f"contact_{s}"].to_numpy() > 0,
-            mu,
-        )
+        tracks.append(ContactTrack(corners, frames_from_normals(polygon_normals(corners)), mu,
+                                   table[f"contact_{s}"].to_numpy() > 0))
         notes.append(f"foot {s}: {where}, {mu_note}")
-    return (
-        [
-            [
-                Contact(corners[k], rotation[k], mu)
-                for corners, rotation, contact, mu in feet.values()
-                if contact[k]
-            ]
-            for k in range(result.run.n_frames)
-        ],
-        notes,
-    )
+    return tracks, notes
 
 
 def no_contact_force(result: RunResult, external: np.ndarray) -> np.ndarray:
@@ -168,7 +164,9 @@ def frame_placements(
     robot: RobotModel, q: np.ndarray, frames: list[str]
 ) -> tuple[np.ndarray, np.ndarray]:
     """World positions (N, K, 3) m and rotations world_R_frame (N, K, 3, 3) of the URDF ``frames``
-    at the configurations ``q`` (N, nq): one ``pin.framesForwardKinematics`` per configuration.
+    at the configurations ``q`` (N, nq): per configuration one ``pin.forwardKinematics`` and the
+    placements of these frames only (``pin.updateFramePlacement``, the arithmetic of
+    ``framesForwardKinematics``).
     """
     import pinocchio as pin  # here: ``pibench list-pis`` does not load Pinocchio
 
@@ -176,9 +174,10 @@ def frame_placements(
     ids = [model.getFrameId(name) for name in frames]
     positions, rotations = np.empty((len(q), len(ids), 3)), np.empty((len(q), len(ids), 3, 3))
     for k, qk in enumerate(q):
-        pin.framesForwardKinematics(model, data, qk)
-        positions[k] = [data.oMf[i].translation for i in ids]
-        rotations[k] = [data.oMf[i].rotation for i in ids]
+        pin.forwardKinematics(model, data, qk)
+        for j, frame_id in enumerate(ids):
+            placement = pin.updateFramePlacement(model, data, frame_id)
+            positions[k, j], rotations[k, j] = placement.translation, placement.rotation
     return positions, rotations
 
 
@@ -224,7 +223,7 @@ def active_contacts(result: RunResult) -> ActiveContacts:
     that need them.
     """
     robot, run = result.robot, result.run
-    per_frame, notes = foot_contacts(result)
+    tracks, notes = foot_tracks(result)
     mu_chair, chair_note = declared_friction(robot, "chair", friction(robot, "l")[0])
     mu_hands, hands_note = declared_friction(robot, "hands", friction(robot, "l")[0])
     measured = result.quantities.external_wrench
@@ -274,18 +273,16 @@ def active_contacts(result: RunResult) -> ActiveContacts:
             f"{int(carried.sum())} frames, moving with them, weight ramped in from condition.yaml "
             "load_start to load_time"
         )
-    for row, k in enumerate(rows):
-        if seated[k]:
-            per_frame[k] = per_frame[k] + [
-                Contact.point(p, _UP, mu_chair, rotation=_UP_FRAME) for p in points[row, :n_seat]
-            ]
-        if hands[k]:
-            per_frame[k] = per_frame[k] + [
-                placed_hand_contact(
-                    h, points[row, n_seat + j], rotations[row, n_seat + j], mu_hands
-                )
-                for j, h in enumerate(hand_specs)
-            ]
+    n = run.n_frames
+    tracks += [
+        ContactTrack(placed_points(n, rows, points[:, j, None]), np.broadcast_to(_UP_FRAME, (n, 3, 3)),
+                     mu_chair, seated.copy())
+        for j in range(n_seat)
+    ]
+    tracks += [
+        hand_track(h, n, rows, points[:, n_seat + j], rotations[:, n_seat + j], mu_hands, hands)
+        for j, h in enumerate(hand_specs)
+    ]
     external = measured if measured is not None else point_force_wrench(load_force, load_point)
     no_force = no_contact_force(result, external)
     if no_force.any():
@@ -294,20 +291,29 @@ def active_contacts(result: RunResult) -> ActiveContacts:
             "weight: "
             "free fall) left out"
         )
-    for k in np.flatnonzero(no_force | (seated & (seat is None))):
-        per_frame[k] = []
-    return ActiveContacts(per_frame=per_frame, seated=seated, hands=hands, load_force=load_force,
+    for track in tracks:
+        track.active[no_force | (seated & (seat is None))] = False
+    return ActiveContacts(tracks=tracks, seated=seated, hands=hands, load_force=load_force,
                           load_point=load_point, external=external, no_force=no_force, notes=notes)
 
 
-def placed_hand_contact(
-    spec: HandContact, point: np.ndarray, frame_rotation: np.ndarray, mu: float
-) -> Contact:
-    """The world contact of ``spec`` at ``point`` (3,) m, world (its ``point`` placed with its
-    frame), its frame turned by ``frame_rotation`` world_R_frame (3, 3); friction its own or ``mu``.
+def placed_points(n_frames: int, rows: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(N, ...) array of ``values`` (len(rows), ...) at the frames ``rows``, NaN elsewhere."""
+    placed = np.full((n_frames, *values.shape[1:]), np.nan)
+    placed[rows] = values
+    return placed
+
+
+def hand_track(spec: HandContact, n_frames: int, rows: np.ndarray, points: np.ndarray,
+               frame_rotations: np.ndarray, mu: float, active: np.ndarray) -> ContactTrack:
+    """The world contact of ``spec`` through the frames, placed at ``rows``: at ``points``
+    (len(rows), 3) m, world (its ``point`` placed with its frame), its frame turned by
+    ``frame_rotations`` world_R_frame (len(rows), 3, 3); friction its own or ``mu``; active at
+    ``active`` (N,) bool (a subset of ``rows``).
     """
-    rotation = frame_rotation @ spec.rotation
-    friction_h = mu if spec.friction is None else spec.friction
-    if spec.half_size is None:
-        return Contact(corners=point.reshape(1, 3), rotation=rotation, friction=friction_h)
-    return Contact.rectangle(point, rotation, spec.half_size[0], spec.half_size[1], friction_h)
+    rotation = frame_rotations @ spec.rotation
+    corners = points[:, None] if spec.half_size is None else rectangle_corners(
+        points, rotation, spec.half_size[0], spec.half_size[1])
+    return ContactTrack(placed_points(n_frames, rows, corners),
+                        placed_points(n_frames, rows, rotation),
+                        mu if spec.friction is None else spec.friction, active.copy())

@@ -28,7 +28,7 @@ def contact_margin(result: RunResult) -> tuple[ConeMargin, ActiveContacts]:
     """
     fq = result.quantities
     active = active_contacts(result)
-    margin = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, active.per_frame,
+    margin = margin_over_frames(fq.mass, fq.com, fq.com_acc, fq.ang_mom_rate, active.tracks,
                                 result.robot.config.gravity, active.external)
     return margin, active
 

@@ -137,6 +137,15 @@ def normalize_rows(A: np.ndarray) -> np.ndarray:
     return A[keep] / norms[keep, None]
 
 
+def rectangle_corners(centre, rotation, half_length, half_width) -> np.ndarray:
+    """Corners (..., 4, 3) m, in turn around it, of rectangles centred at ``centre`` (..., 3) m with
+    half sizes (m) along the x and y axes of their frames world_R_contact ``rotation`` (..., 3, 3).
+    """
+    R = np.asarray(rotation, dtype=float)
+    local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float) * [half_length, half_width]
+    return np.asarray(centre, dtype=float)[..., None, :] + local @ np.swapaxes(R[..., :, :2], -1, -2)
+
+
 @dataclass(frozen=True)
 class Contact:
     """A flat contact: corner points (k, 3) in the world, normal = world_R_contact[:, 2], friction
@@ -153,9 +162,7 @@ class Contact:
     def rectangle(cls, centre, rotation, half_length, half_width, friction) -> "Contact":
         """Rectangle of half sizes (m) along the contact frame's x and y, centred at ``centre``."""
         R = np.asarray(rotation, dtype=float)
-        signs = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float)
-        local = signs * [half_length, half_width]
-        corners = np.asarray(centre, dtype=float) + local @ R[:, :2].T
+        corners = rectangle_corners(centre, R, half_length, half_width)
         return cls(corners=corners, rotation=R, friction=float(friction))
 
     @classmethod
@@ -364,46 +371,123 @@ def rotation_vectors(rotation: np.ndarray) -> np.ndarray:
     return vectors
 
 
-def canonical_keys(
-    contacts_per_frame: list[list[Contact]],
-) -> tuple[np.ndarray, np.ndarray, list[tuple | None]]:
-    """Per frame: the centroid (3,) of all contact corners (NaN without contact), the rotation
-    ``contact_frames`` of its first contact (identity without), and the key of its contacts'
-    geometry in that frame (None without contact): per contact its corners there in units of
-    GEOMETRY_RESOLUTION and its rotation vector in units of ORIENTATION_RESOLUTION (rounded
-    integers), its friction. Frames with the same contact layout are done at once.
+@dataclass(frozen=True)
+class ContactTrack:
+    """One contact through the frames of a run: corners (N, k, 3) m and rotations world_R_contact
+    (N, 3, 3) in the world, friction mu, and the frames (N,) bool where it is active (the corners
+    and rotation of the others are not read).
     """
-    n = len(contacts_per_frame)
-    centres = np.full((n, 3), np.nan)
-    frames = np.tile(np.eye(3), (n, 1, 1))
-    keys: list[tuple | None] = [None] * n
-    layouts: dict[tuple, list[int]] = {}
+
+    corners: np.ndarray
+    rotation: np.ndarray
+    friction: float
+    active: np.ndarray
+
+    def contact(self, k: int) -> Contact:
+        """The contact at frame ``k``."""
+        return Contact(corners=self.corners[k], rotation=self.rotation[k], friction=self.friction)
+
+
+@dataclass(frozen=True)
+class ContactLayout:
+    """Frames ``members`` (m,) (ascending) whose contacts have the same corner counts and
+    frictions, ``layout`` ``((k, mu), ...)`` one per contact: all their corners (m, K, 3), contact
+    after contact, and rotations (m, C, 3, 3).
+    """
+
+    members: np.ndarray
+    layout: tuple[tuple[int, float], ...]
+    corners: np.ndarray
+    rotations: np.ndarray
+
+
+def layouts_of_frames(contacts_per_frame: list[list[Contact]]) -> list[ContactLayout]:
+    """The ``ContactLayout`` s of per-frame contact lists (frames without contact in none)."""
+    members: dict[tuple, list[int]] = {}
     for k, contacts in enumerate(contacts_per_frame):
         if contacts:
-            layouts.setdefault(tuple((len(c.corners), c.friction) for c in contacts), []).append(k)
-    for layout, members in layouts.items():
-        corners = np.stack([np.vstack([c.corners for c in contacts_per_frame[k]]) for k in members])
-        rotations = np.stack(
-            [np.stack([c.rotation for c in contacts_per_frame[k]]) for k in members]
+            members.setdefault(tuple((len(c.corners), c.friction) for c in contacts), []).append(k)
+    return [
+        ContactLayout(
+            members=np.asarray(frames),
+            layout=layout,
+            corners=np.stack([np.vstack([c.corners for c in contacts_per_frame[k]]) for k in frames]),
+            rotations=np.stack(
+                [np.stack([c.rotation for c in contacts_per_frame[k]]) for k in frames]
+            ),
         )
-        centre = corners.mean(axis=1)
-        frame = contact_frames(corners[:, : layout[0][0]], rotations[:, 0])
+        for layout, frames in members.items()
+    ]
+
+
+def layouts_of_tracks(tracks: list[ContactTrack]) -> list[ContactLayout]:
+    """The ``ContactLayout`` s of contact tracks, one per set of active tracks (frames without an
+    active track in none); a frame's contacts are its active tracks in their order, as
+    ``contacts_of_tracks`` lists them. Array slicing only: no per-frame work.
+    """
+    if not tracks:
+        return []
+    active = np.stack([t.active for t in tracks], axis=1)
+    codes = active @ (1 << np.arange(len(tracks)))  # the set of active tracks, one bit each
+    layouts = []
+    for code in np.unique(codes[codes > 0]):
+        frames = np.flatnonzero(codes == code)
+        on = [t for t, a in zip(tracks, active[frames[0]], strict=True) if a]
+        layouts.append(
+            ContactLayout(
+                members=frames,
+                layout=tuple((t.corners.shape[1], t.friction) for t in on),
+                corners=np.concatenate([t.corners[frames] for t in on], axis=1),
+                rotations=np.stack([t.rotation[frames] for t in on], axis=1),
+            )
+        )
+    return layouts
+
+
+def contacts_of_tracks(tracks: list[ContactTrack], n_frames: int) -> list[list[Contact]]:
+    """Per frame, its active tracks' contacts, in the tracks' order."""
+    return [[t.contact(k) for t in tracks if t.active[k]] for k in range(n_frames)]
+
+
+def canonical_keys(
+    layouts: list[ContactLayout], n_frames: int
+) -> tuple[np.ndarray, np.ndarray, dict[tuple, np.ndarray]]:
+    """Per frame: the centroid (3,) of all contact corners (NaN without contact) and the rotation
+    ``contact_frames`` of its first contact (identity without); and the frames (ascending) of each
+    key of contact geometry in that frame: per contact its corners there in units of
+    GEOMETRY_RESOLUTION and its rotation vector in units of ORIENTATION_RESOLUTION (rounded
+    integers), its friction. Vectorized over the frames of each layout.
+    """
+    centres = np.full((n_frames, 3), np.nan)
+    frames = np.tile(np.eye(3), (n_frames, 1, 1))
+    groups: dict[tuple, list[np.ndarray]] = {}
+    for block in layouts:
+        m, layout = len(block.members), block.layout
+        centre = block.corners.mean(axis=1)
+        frame = contact_frames(block.corners[:, : layout[0][0]], block.rotations[:, 0])
         local = np.round(
-            np.einsum("mkj,mji->mki", corners - centre[:, None], frame) / GEOMETRY_RESOLUTION
+            np.einsum("mkj,mji->mki", block.corners - centre[:, None], frame) / GEOMETRY_RESOLUTION
         )
         turn = np.round(
-            rotation_vectors(np.einsum("mji,mcjk->mcik", frame, rotations)) / ORIENTATION_RESOLUTION
+            rotation_vectors(np.einsum("mji,mcjk->mcik", frame, block.rotations))
+            / ORIENTATION_RESOLUTION
         )
-        local, turn = local.astype(np.int64), turn.astype(np.int64)
+        rows = np.hstack([local.reshape(m, -1), turn.reshape(m, -1)]).astype(np.int64)
+        order = np.lexsort(rows.T)  # stable: the frames of one key stay ascending
+        rows = rows[order]
+        starts = np.flatnonzero(np.r_[True, np.any(rows[1:] != rows[:-1], axis=1)])
         bounds = np.cumsum([0, *(count for count, _ in layout)])
-        for row, k in enumerate(members):
-            keys[k] = tuple(
-                (local[row, bounds[j] : bounds[j + 1]].tobytes(), turn[row, j].tobytes(), friction)
+        for start, stop in zip(starts, [*starts[1:], m], strict=True):
+            corners = rows[start, : 3 * bounds[-1]].reshape(-1, 3)
+            turns = rows[start, 3 * bounds[-1] :].reshape(-1, 3)
+            key = tuple(
+                (corners[bounds[j] : bounds[j + 1]].tobytes(), turns[j].tobytes(), friction)
                 for j, (_, friction) in enumerate(layout)
             )
-        centres[members] = centre
-        frames[members] = frame
-    return centres, frames, keys
+            groups.setdefault(key, []).append(block.members[order[start:stop]])
+        centres[block.members] = centre
+        frames[block.members] = frame
+    return centres, frames, {key: np.sort(np.concatenate(parts)) for key, parts in groups.items()}
 
 
 def canonical_contacts(key: tuple) -> list[Contact]:
@@ -463,10 +547,10 @@ def point_force_wrench(force, point) -> np.ndarray:
 
 
 def margin_over_frames(
-    mass, com, com_acc, dL, contacts_per_frame, gravity=(0.0, 0.0, -9.81), external_wrench=None
+    mass, com, com_acc, dL, contacts, gravity=(0.0, 0.0, -9.81), external_wrench=None
 ) -> ConeMargin:
-    """Cone margin of every frame; ``contacts_per_frame[k]`` lists frame k's active contacts (may be
-    empty).
+    """Cone margin of every frame; ``contacts[k]`` lists frame k's active contacts (may be empty),
+    or ``contacts`` is a list of ``ContactTrack`` (each frame's contacts: its active tracks).
 
     The contacts hold the robot's gravito-inertial wrench minus the external wrench on the robot:
     ``external_wrench`` (N, 6) ``[f; tau_O]`` (N, N m, world axes, moment about the world origin),
@@ -483,11 +567,9 @@ def margin_over_frames(
     """
     com = np.asarray(com, dtype=float)
     n = len(com)
-    centres, frames, keys = canonical_keys(contacts_per_frame)
-    groups: dict[tuple, list[int]] = {}
-    for k, key in enumerate(keys):
-        if key is not None:
-            groups.setdefault(key, []).append(k)
+    tracks = bool(contacts) and isinstance(contacts[0], ContactTrack)
+    layouts = layouts_of_tracks(contacts) if tracks else layouts_of_frames(contacts)
+    centres, frames, groups = canonical_keys(layouts, n)
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
     if external_wrench is not None:
         f = np.asarray(external_wrench, dtype=float)[:, :3]
@@ -497,8 +579,7 @@ def margin_over_frames(
     )
     margin = np.full(n, np.nan)
     potential = np.full(n, np.nan)
-    for key, members in groups.items():
-        idx = np.asarray(members)
+    for key, idx in groups.items():
         m = cone_margin(face_distances(canonical_cone(key), w_local[idx]))
         margin[idx] = m.margin
         potential[idx] = m.potential

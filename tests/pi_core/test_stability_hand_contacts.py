@@ -30,7 +30,7 @@ from pi_algorithms.stability.contacts import (
     active_contacts,
     frame_placements,
     hand_contact_frames,
-    placed_hand_contact,
+    hand_track,
 )
 from pi_algorithms.stability.programs import contact_margin, wrench_cone_pis
 from pi_algorithms.stability.wrench_cone import (
@@ -143,7 +143,9 @@ def test_declared_palm_rectangle_turns_with_its_frame(tmp_path):
     spec = load_robot_config(tmp_path / "robot.yaml").hand_contacts[0]
     yaw = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # world_R_frame
     frame_origin = np.array([0.3, 0.2, 0.9])
-    palm = placed_hand_contact(spec, frame_origin + yaw @ spec.point, yaw, mu=0.7)
+    one = np.array([True])
+    palm = hand_track(spec, 1, np.flatnonzero(one), (frame_origin + yaw @ spec.point)[None], yaw[None],
+                      0.7, one).contact(0)
     # frame x turned to world y
     np.testing.assert_allclose(palm.rotation[:, 2], [0, 1, 0], atol=1e-12)
     # frame y turned to world -x
