@@ -6,16 +6,20 @@ its sit-to-stand motion, resampled to 200 Hz, the chair force put on the kinemat
 ``pibench protocol sts_chair_height`` does: every PI program of the protocol on every run
 (sit_to_stand, wrench_cone_margin), the inter-run aggregates, the score and the report files.
 
-Beside it, the same script of the baseline revision (``--baseline``, a ``git archive`` of it) on
-the same experiment, in a fresh process; every line carries the 1-minute load average.
+Each measurement runs in a fresh process (nothing imported or cached before it): serial and with
+the runs over every core (``--jobs``, a process pool; the same PI values), the CPU time counting
+the workers'. Beside them, the same script of the baseline revision (``--baseline``, a
+``git archive`` of it) on the same experiment, serial; every line carries the 1-minute load
+average.
 
-    python3 benchmarks/protocol_runtime.py [--jobs N] [--keep DIR] [--baseline REV | --no-baseline]
+    python3 benchmarks/protocol_runtime.py [--jobs N ...] [--keep DIR] [--baseline REV | --no-baseline]
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import subprocess
 import sys
@@ -79,35 +83,38 @@ def synthesize(out: Path) -> int:
     return len(grid)
 
 
+def cpu_seconds() -> float:
+    """CPU time (s) of this process and of its children that have ended (the workers)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def run_protocol(experiment: Path, results: Path, jobs: int) -> str:
     """Time what ``pibench protocol`` does on ``experiment``; the line to print."""
     protocol = load_protocol("sts_chair_height")
-    start, cpu = time.perf_counter(), time.process_time()
+    start, cpu = time.perf_counter(), cpu_seconds()
     runs = compute_runs(protocol, find_runs(experiment, protocol), results, jobs=jobs)
     summary = summarize_experiment(protocol, [(r.condition, r.pis) for r in runs])
     write_report(summary, protocol, results, {r.name: r.errors for r in runs if r.errors})
-    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
+    elapsed, cpu = time.perf_counter() - start, cpu_seconds() - cpu
     frames = len(
         np.loadtxt(experiment / runs[0].name / "pos.csv", delimiter=";", skiprows=1, usecols=0)
     )
     return (
         f"{len(runs)} runs x {frames} frames ({frames / RATE:.2f} s at {RATE:g} Hz), "
         f"programs {', '.join(a.name for a in protocol.pi_algo)}, {jobs} job(s): "
-        f"{elapsed:.2f} s wall, {cpu:.2f} s CPU of this process "
+        f"{elapsed:.2f} s wall, {cpu:.2f} s CPU (this process and its workers) "
         f"({elapsed / len(runs) * 1000:.0f} ms per run; target < 3 s); "
         f"score {summary['score']['value']} (load {os.getloadavg()[0]:.1f})"
     )
 
 
-def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, work: Path) -> str:
-    """``run_protocol`` of the baseline revision's code on the same experiment (a fresh process)."""
-    tree = work / "baseline"
-    archive = subprocess.run(["git", "-C", str(REPO), "archive", revision], capture_output=True)
-    if archive.returncode != 0:
-        return f"baseline {revision}: not available ({archive.stderr.decode().strip()})"
-    tree.mkdir()
-    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
-    # this script's timing code on the baseline's pi_algorithms (PYTHONPATH precedes the editable
+def measured_line(tree: Path, experiment: Path, results: Path, jobs: int) -> str:
+    """``run_protocol`` of the ``pi_algorithms`` in ``tree`` in a fresh process (nothing imported
+    or cached before), or why it failed.
+    """
+    # this script's timing code on the tree's pi_algorithms (PYTHONPATH precedes the editable
     # install)
     code = (
         "import importlib.util, pathlib, pi_algorithms\n"
@@ -125,28 +132,46 @@ def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, wor
         text=True,
     )
     if done.returncode != 0:
-        return f"baseline {revision}: failed: {done.stderr.strip().splitlines()[-1:]}"
-    return f"baseline {revision}: {done.stdout.strip().splitlines()[-1]}"
+        return f"failed: {done.stderr.strip().splitlines()[-1:]}"
+    return done.stdout.strip().splitlines()[-1]
+
+
+def baseline_line(revision: str, experiment: Path, results: Path, jobs: int, work: Path) -> str:
+    """``run_protocol`` of the baseline revision's code on the same experiment (a fresh process)."""
+    tree = work / "baseline"
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", revision], capture_output=True)
+    if archive.returncode != 0:
+        return f"baseline {revision}: not available ({archive.stderr.decode().strip()})"
+    tree.mkdir()
+    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
+    return f"baseline {revision}: {measured_line(tree, experiment, results, jobs)}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--keep", type=Path, help="write the experiment and results here (kept)")
     parser.add_argument(
-        "--jobs", type=int, default=1, help="runs in parallel (pibench protocol --jobs)"
+        "--jobs",
+        type=int,
+        nargs="+",
+        default=sorted({1, os.cpu_count() or 1}),
+        help="runs in parallel (pibench protocol --jobs), one measurement each (default: 1 and "
+        "the number of cores)",
     )
     parser.add_argument(
-        "--baseline", default=BASELINE, help="git revision measured in the same run"
+        "--baseline", default=BASELINE, help="git revision measured in the same run (serial)"
     )
     parser.add_argument("--no-baseline", action="store_true")
     args = parser.parse_args()
     root = args.keep or Path(tempfile.mkdtemp(prefix="pibench_protocol_"))
     experiment = root / "experiment"
     synthesize(experiment)
-    print(f"now:      {run_protocol(experiment, root / 'results', args.jobs)}", flush=True)
+    for jobs in args.jobs:
+        line = measured_line(REPO, experiment, root / f"results_{jobs}_jobs", jobs)
+        print(f"now:      {line}", flush=True)
     if not args.no_baseline:
         print(
-            baseline_line(args.baseline, experiment, root / "results_baseline", args.jobs, root),
+            baseline_line(args.baseline, experiment, root / "results_baseline", 1, root),
             flush=True,
         )
     if args.keep is None:

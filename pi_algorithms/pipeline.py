@@ -344,10 +344,12 @@ def _stat_unit(unit: str, stat: str) -> str:
 
 
 def aggregate_pis(
-    result: RunResult, phases: dict[str, tuple[float, float]] | None = None
+    result: RunResult, phases: dict[str, tuple[float, float]] | None = None,
+    suffixes: tuple[str, ...] | None = None,
 ) -> dict[str, dict]:
     """EUROBENCH PI values: the aggregates of ``AGGREGATED`` (per run and per phase), the peak
-    torque usage per joint and a ``computation_notes`` string.
+    torque usage per joint and a ``computation_notes`` string; with ``suffixes``, only the
+    aggregates whose names end with one of them.
     """
     table, time = result.table, result.table["time"]
     pis: dict[str, dict] = {}
@@ -360,7 +362,10 @@ def aggregate_pis(
         flat = aggregates.aggregate_phases(metric, table[column], time, phases,
                                            bos_distance=bos)
         pis.update({name: scalar(value, unit=_stat_unit(unit, stat_of[name]))
-                    for name, value in flat.items()})
+                    for name, value in flat.items()
+                    if suffixes is None or name.endswith(suffixes)})
+    if suffixes is not None:
+        return pis
     if result.torque_peak:
         pis["torque_usage_peak"] = vector(np.array(list(result.torque_peak.values())),
                                           label=[c[3:] for c in result.torque_peak], unit="1")

@@ -88,7 +88,11 @@ def compute_run_pis(protocol: Protocol, run: ExperimentRun, out_dir: str | Path)
 def compute_runs(protocol: Protocol, runs: list[ExperimentRun], out_dir: str | Path, jobs: int = 1,
                  progress: Callable[[ExperimentRun], None] | None = None) -> list[ExperimentRun]:
     """:func:`compute_run_pis` for every run, in ``jobs`` processes; ``progress`` is called as each
-    run finishes. Returns the runs in their order.
+    run finishes. Returns the runs in their order, the same values whatever ``jobs``.
+
+    With ``jobs`` > 1 this process imports what the PI programs use (``pi_algorithms.preload``)
+    before it starts the workers, which inherit it where processes are forked (Linux) instead of
+    each importing it again.
     """
     if jobs <= 1:
         done = []
@@ -97,6 +101,8 @@ def compute_runs(protocol: Protocol, runs: list[ExperimentRun], out_dir: str | P
             if progress:
                 progress(run)
         return done
+    import pi_algorithms.preload  # noqa: F401  (see above)
+
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         futures = [pool.submit(compute_run_pis, protocol, run, out_dir) for run in runs]
         for future in as_completed(futures):

@@ -63,9 +63,15 @@ def despiked_max(
     """
     if force is None:
         return np.nan, f"{name}: no data"
-    clean, replaced = despike(force)
-    value, raw = sts.window_max(time, clean, t0, t1), sts.window_max(time, force, t0, t1)
-    inside = int((replaced & (time >= t0) & (time <= t1)).sum())
+    span = np.flatnonzero((time >= t0) & (time <= t1))
+    if not len(span):
+        return np.nan, f"{name} 0 samples replaced"
+    # the window and HALF_WIDTH samples either side: each despiked sample of the window sees the
+    # same neighbours as in the whole signal
+    cut = slice(max(int(span[0]) - HALF_WIDTH, 0), int(span[-1]) + HALF_WIDTH + 1)
+    clean, replaced = despike(force[cut])
+    value, raw = sts.window_max(time[cut], clean, t0, t1), sts.window_max(time, force, t0, t1)
+    inside = int((replaced & (time[cut] >= t0) & (time[cut] <= t1)).sum())
     changed = f" (raw max {raw:.1f} N)" if np.isfinite(raw) and raw != value else ""
     return value, f"{name} {inside} samples replaced{changed}"
 
@@ -115,11 +121,7 @@ def sit_to_stand_pis(result: RunResult) -> dict[str, dict]:
     bounds = {"motion": (events.start, events.end), "phase1": (events.start, events.seat_off),
               "phase2": (events.seat_off, events.end)}
     phases = {k: b for k, b in bounds.items() if np.all(np.isfinite(b))}
-    pis = {
-        name: doc
-        for name, doc in aggregate_pis(result, phases).items()
-        if name.endswith(_PHASE_SUFFIXES)
-    }
+    pis = aggregate_pis(result, phases, suffixes=_PHASE_SUFFIXES)
     feet = feet_normal_force(run)
     weight = robot.config.mass * float(np.linalg.norm(robot.config.gravity))
     success = sts.sts_success(events, run.time, run.q[:, 2], robot.config.leg_length, feet, weight)

@@ -137,14 +137,14 @@ def foot_tracks(result: RunResult) -> tuple[list[ContactTrack], list[str]]:
     ``friction``), active where the PI core has the foot in contact (``contact_l/r``), and a note
     per foot.
     """
-    fq, table, robot = result.quantities, result.metrics, result.robot
+    fq, table, robot = result.quantities, result.table, result.robot
     tracks, notes = [], []
     for s in SIDES:
         polygon, where = foot_polygon(robot, s)
         mu, mu_note = friction(robot, s)
         corners = fq.foot_points(s, polygon)
         tracks.append(ContactTrack(corners, frames_from_normals(polygon_normals(corners)), mu,
-                                   table[f"contact_{s}"].to_numpy() > 0))
+                                   table[f"contact_{s}"] > 0))
         notes.append(f"foot {s}: {where}, {mu_note}")
     return tracks, notes
 

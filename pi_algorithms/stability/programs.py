@@ -184,7 +184,7 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
             )
         }
     ankle_x = 0.5 * (fq.foot_position["l"][:, 0] + fq.foot_position["r"][:, 0])
-    x_cop = result.metrics["cop_x"].to_numpy() - ankle_x
+    x_cop = result.table["cop_x"] - ankle_x
     polygons = np.vstack([fq.foot_points(s, foot_polygon(robot, s)[0])[eq] for s in SIDES])
     front, rear = polygons[:, 0].max() - ankle_x[eq], polygons[:, 0].min() - ankle_x[eq]
     x_d = float(x_cop[eq]) if np.isfinite(x_cop[eq]) else 0.0
@@ -197,7 +197,7 @@ def lyapunov_pis(result: RunResult) -> dict[str, dict]:
     bound = k_bound * np.sqrt(np.maximum(v_t + e_0, 0.0))
     feet = lyapunov.flat_contact(
         {s: fq.foot_points(s, foot_polygon(robot, s)[0]) for s in SIDES},
-        {s: result.metrics[[f"cop_{s}_x", f"cop_{s}_y"]].to_numpy() for s in SIDES},
+        {s: np.column_stack([result.table[f"cop_{s}_{a}"] for a in "xy"]) for s in SIDES},
         eq,
     )
     within = (np.abs(x_cop - x_d) <= bound) & ~feet.violated  # False where the CoP is undefined too

@@ -15,7 +15,7 @@ from pi_algorithms.cli import main
 from pi_algorithms.errors import InputError
 from pi_algorithms.outputs import read_pi
 from pi_algorithms.protocol import load_protocol
-from pi_algorithms.protocol.runner import find_runs
+from pi_algorithms.protocol.runner import compute_runs, find_runs
 
 GENERATED_P1 = SAMPLE_DATA / "generated" / "sit_to_stand_P1"
 
@@ -57,6 +57,21 @@ def test_generated_experiment_report_files(generated_result):
     assert (out / "summary.png").stat().st_size > 10_000
     # feet, and the seat contacts of robot.yaml's chair_contact while seated (docs/protocols.md §5)
     assert read_pi(out / "P1_120_rep1" / "cwc_inside_pct.yaml")["value"] >= 99.0
+
+
+def test_runs_in_two_processes_write_the_serial_files(generated_result, tmp_path):
+    """Three runs of P1 computed by a pool of 2 workers give, byte for byte, the PI files of the
+    serial ``pibench protocol`` run, and return the protocol's PIs as those files hold them.
+    """
+    protocol = load_protocol("sts_chair_height")
+    runs = compute_runs(protocol, find_runs(GENERATED_P1, protocol)[:3], tmp_path, jobs=2)
+    for run in runs:
+        files = sorted((tmp_path / run.name).glob("*.yaml"))
+        assert len(files) > 50 and len(run.pis) > 5 and not run.errors
+        for file in files:
+            assert file.read_bytes() == (generated_result / run.name / file.name).read_bytes()
+        written = {name: read_pi(tmp_path / run.name / f"{name}.yaml") for name in run.pis}
+        assert json.dumps(run.pis, sort_keys=True) == json.dumps(written, sort_keys=True)  # NaN too
 
 
 def test_real_reemc_sample_reproduces_the_documented_results(tmp_path, capsys):
