@@ -76,7 +76,7 @@ def main() -> None:
     tracemalloc.stop()
     print(f"REEM-C ({robot.nv} DoF), {n} frames, mode {args.mode}, 1 thread, CPU time "
           f"(wall {wall:.2f} s, load average {os.getloadavg()[0]:.1f})")
-    print(f"  Pinocchio pass (dccrba + feet)  {dynamics:7.3f} s  {n / dynamics:10,.0f} frames/s")
+    print(f"  Pinocchio pass (centroidal+feet) {dynamics:7.3f} s  {n / dynamics:10,.0f} frames/s")
     print(f"  per-frame metrics (vectorized)  {metrics:7.3f} s  {n / metrics:10,.0f} frames/s")
     print(
         f"  aggregate PIs                   {aggregates:7.3f} s  {n / aggregates:10,.0f} frames/s"

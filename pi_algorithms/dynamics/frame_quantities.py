@@ -1,15 +1,20 @@
 """The one Pinocchio pass per frame that feeds every per-frame metric.
 
-Per frame, ``pin.dccrba(model, data, q, v)`` gives the CoM c, the centroidal momentum matrix A_g,
-its time derivative Ȧ_g (about the CoM, world axes) and the joint placements; the foot frames are
-composed from their parent joints' placements. Momentum and its rate follow in vectorized form:
-h_g = A_g v, ḣ_g = A_g a + Ȧ_g v, with ḣ_g.linear = m c̈ and ḣ_g.angular = L̇ (gravity not
-included). The composite rotational inertia about the CoM follows from A_g's free-flyer columns
-(base velocity in the base frame, rotation R = world_R_base): A_g[:3, :3] = m R and
-A_g[3:, 3:6] = I_c R, so I_c = A_g[3:, 3:6] A_g[:3, :3]ᵀ / m.
+Per frame, ``pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)`` (forward
+kinematics with velocities and accelerations, then one backward pass summing the bodies'
+momenta and their rates) gives the CoM c, the centroidal momentum h_g and its rate ḣ_g (about
+the CoM, world axes: h_g.linear = m ċ, h_g.angular = L, ḣ_g.linear = m c̈, ḣ_g.angular = L̇;
+gravity not included) and the placement of every joint in the world, oMi.
 
-The loop copies from arrays that view Pinocchio's data (A_g, Ȧ_g, c, the joints' rotations and
-translations are updated in place by each call): no Python object is made per frame.
+The composite rotational inertia about the CoM (world axes) is summed over the bodies after the
+loop, vectorized over frames, from the joint placements and the bodies' constant inertias
+(``composite_inertia``): with A_j = [R_j | p_j − c] (3×4) the placement of joint j relative to
+the CoM and K_j (4×4) the constant pseudo-inertia of its body in the joint frame, the second
+moment of the mass about the CoM is P = Σ_j A_j K_j A_jᵀ and I_c = tr(P) E − P.
+
+The loop copies from arrays that view Pinocchio's data (h_g, ḣ_g, c and, as one
+(njoints, 4, 3) array, every joint placement: ``joint_placements_view``), which each call
+updates in place: four copies and no Python object per frame.
 """
 
 from __future__ import annotations
@@ -26,8 +31,8 @@ from pi_algorithms.ingest.run import RunData
 from pi_algorithms.model import SIDES, RobotModel
 
 MODES = ("physical", "reference")
-#: frames per block of the vectorized momentum products (bounds memory at ~2 MB per block)
-BLOCK = 512
+#: frames per block of the vectorized inertia sums (bounds memory at ~0.4 MB per block)
+BLOCK = 128
 #: runs shorter than this show no progress bar (they take well under a second; tqdm's import alone
 #: is a tenth of one)
 PROGRESS_MIN_FRAMES = 20_000
@@ -106,6 +111,72 @@ def progress_bar(frames: int):
     return tqdm(total=frames, unit="frame", desc="dynamics", file=sys.stderr)
 
 
+def joint_placements_view(data) -> np.ndarray:
+    """A read-only (njoints, 4, 3) array viewing the world placements oMi of every joint in
+    ``data`` (updated in place by each kinematics call; ``data`` must outlive it):
+    ``view[j, b, a]`` is R_j[a, b] for b < 3 (the rotation's columns) and p_j[a] for b = 3, so
+    ``view[j]`` is A_jᵀ = [R_j | p_j]ᵀ.
+
+    Pinocchio keeps ``data.oMi`` as one contiguous vector of SE3 (a column-major rotation then
+    the translation, 12 float64); the view is built from the addresses of its first two entries
+    and checked entry by entry against the bindings' own arrays: call it after a kinematics call
+    (``RuntimeError`` where a Pinocchio build lays them out otherwise).
+    """
+    first, second = data.oMi[0].rotation, data.oMi[1].rotation
+    step = first.itemsize
+    view = np.lib.stride_tricks.as_strided(
+        first, shape=(len(data.oMi), 4, 3),
+        strides=(second.ctypes.data - first.ctypes.data, 3 * step, step), writeable=False)
+    for j, placement in enumerate(data.oMi):
+        if not (np.array_equal(view[j, :3].T, placement.rotation)
+                and np.array_equal(view[j, 3], placement.translation)):
+            raise RuntimeError("this Pinocchio build does not store data.oMi as contiguous "
+                               f"(rotation, translation) pairs (joint {j} differs)")
+    return view
+
+
+def pseudo_inertias(model) -> np.ndarray:
+    """(njoints, 4, 4) constant pseudo-inertia K_j of the body of each joint, in its joint frame
+    (kg, kg·m, kg·m²): [[Σ + m l lᵀ, m l], [m lᵀ, m]] with m the mass, l the CoM in the joint
+    frame and Σ = tr(I)/2 E − I the second moment about the body's CoM of its rotational inertia
+    I (so that ∫ x xᵀ dm over the body = A K Aᵀ for x in the frame of A = [R | p]).
+    """
+    out = np.zeros((len(model.inertias), 4, 4))
+    for j, body in enumerate(model.inertias):
+        lever, inertia = np.asarray(body.lever), np.asarray(body.inertia)
+        out[j, :3, :3] = (np.trace(inertia) / 2 * np.eye(3) - inertia
+                          + body.mass * np.outer(lever, lever))
+        out[j, :3, 3] = out[j, 3, :3] = body.mass * lever
+        out[j, 3, 3] = body.mass
+    return out
+
+
+def composite_inertia(placements: np.ndarray, com: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) whole-body rotational inertia about the CoM, world axes, kg·m².
+
+    ``placements``: (N, njoints, 4, 3) per frame the A_jᵀ of ``joint_placements_view`` (world);
+    ``com``: (N, 3) CoM, m; ``weights``: (njoints, 12, 12) the Kronecker products K_j ⊗ E of the
+    ``pseudo_inertias`` with the 3×3 identity. P = Σ_j A'_j K_j A'_jᵀ with A'_j = [R_j | p_j − c]
+    is the second moment of the mass about the CoM; I_c = tr(P) E − P. K_j A'_jᵀ is one matrix
+    product per joint over all frames (the 12 values of A'_jᵀ times K_j ⊗ E, symmetric), P one
+    (3 × 4 njoints)(4 njoints × 3) product per frame.
+    """
+    n, joints = placements.shape[:2]
+    centred = placements.copy()
+    for axis in range(3):  # per axis: numpy's broadcast over a last axis of 3 is slow
+        centred[:, :, 3, axis] -= com[:, axis, None]
+    flat = centred.reshape(n, joints, 12)
+    weighted = np.empty_like(flat)
+    np.matmul(flat.transpose(1, 0, 2), weights, out=weighted.transpose(1, 0, 2))
+    moment = np.matmul(centred.reshape(n, 4 * joints, 3).transpose(0, 2, 1),
+                       weighted.reshape(n, 4 * joints, 3))
+    inertia = -moment
+    trace = np.trace(moment, axis1=1, axis2=2)
+    for axis in range(3):
+        inertia[:, axis, axis] += trace
+    return inertia
+
+
 def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physical",
                              progress: bool = False, bar=None) -> FrameQuantities:
     """Run the Pinocchio pass over all frames of ``run`` (see module docstring); ``progress``
@@ -116,7 +187,7 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
 
     acc, derived = base_acceleration(run, mode)
     model, data = robot.model, robot.model.createData()
-    n, nv = run.n_frames, robot.nv
+    n = run.n_frames
     frames = {("foot", s): robot.foot_frames[s] for s in SIDES}
     frames.update({("wrench", s): robot.wrench_frames[s] for s in SIDES})
     ext = run.ext_wrench
@@ -124,7 +195,7 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
         frames.update(
             {("ext", name): model.getFrameId(name) for name in ext.frames if name != WORLD}
         )
-    # frames are placed after the loop from their parent joints' placements (one copy per joint)
+    # frames are placed after the loop from their parent joints' placements
     joints = sorted({model.frames[fid].parentJoint for fid in frames.values()})
     joint_rotation = np.empty((len(joints), n, 3, 3))
     joint_position = np.empty((len(joints), n, 3))
@@ -132,15 +203,14 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
     inertia = np.empty((n, 3, 3))
     momentum = np.empty((n, 6))
     rate = np.empty((n, 6))
-    ag = np.empty((BLOCK, 6, nv))
-    dag = np.empty((BLOCK, 6, nv))
+    weights = np.kron(pseudo_inertias(model), np.eye(3))
+    placements = np.empty((BLOCK, model.njoints, 4, 3))
     q_all, v_all = run.q, run.v
     mass = robot.model_mass
-    dccrba = pin.dccrba
-    dccrba(model, data, q_all[0], v_all[0])  # the views below are of arrays it fills
-    ag_view, dag_view, com_view = data.Ag, data.dAg, data.com[0]
-    joint_views = [(k, data.oMi[jid].rotation, data.oMi[jid].translation)
-                   for k, jid in enumerate(joints)]
+    centroidal = pin.computeCentroidalMomentumTimeVariation
+    centroidal(model, data, q_all[0], v_all[0], acc[0])  # the views below are of arrays it fills
+    momentum_view, rate_view, com_view = data.hg.vector, data.dhg.vector, data.com[0]
+    placement_view = joint_placements_view(data)
     own_bar = progress_bar(n) if progress and bar is None else None
     bar = own_bar or bar
     for start in range(0, n, BLOCK):
@@ -148,19 +218,15 @@ def compute_frame_quantities(robot: RobotModel, run: RunData, mode: str = "physi
         if bar is not None:
             bar.update(stop - start)
         for i in range(start, stop):
-            dccrba(model, data, q_all[i], v_all[i])
-            ag[i - start] = ag_view
-            dag[i - start] = dag_view
+            centroidal(model, data, q_all[i], v_all[i], acc[i])
+            momentum[i] = momentum_view
+            rate[i] = rate_view
             com[i] = com_view
-            for k, rotation, translation in joint_views:
-                joint_rotation[k, i] = rotation
-                joint_position[k, i] = translation
-        k = stop - start
-        v_block, a_block = v_all[start:stop], acc[start:stop]
-        momentum[start:stop] = np.einsum("nij,nj->ni", ag[:k], v_block)
-        rate[start:stop] = (np.einsum("nij,nj->ni", ag[:k], a_block)
-                            + np.einsum("nij,nj->ni", dag[:k], v_block))
-        inertia[start:stop] = ag[:k, 3:, 3:6] @ ag[:k, :3, :3].transpose(0, 2, 1) / mass
+            placements[i - start] = placement_view
+        block = placements[: stop - start]
+        joint_rotation[:, start:stop] = block[:, joints, :3].transpose(1, 0, 3, 2)
+        joint_position[:, start:stop] = block[:, joints, 3].transpose(1, 0, 2)
+        inertia[start:stop] = composite_inertia(block, com[start:stop], weights)
     if own_bar is not None:
         own_bar.close()
     rotations, positions = {}, {}

@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
+from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT, STS_TRIALS
 from helpers.trials import base_trajectory
 
 from pi_algorithms.dynamics import compute_frame_quantities
+from pi_algorithms.dynamics.frame_quantities import BLOCK
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.base_motion import base_rotation, base_velocity_acceleration
 from pi_algorithms.model import RobotModel
@@ -90,24 +92,70 @@ def reemc_run():
     return robot, read_run(STS_EXPERIMENT / "498_125", robot)
 
 
-def test_matches_pinocchio_centroidal_time_variation(reemc_run):
-    """dccrba-based momentum and rate = computeCentroidalMomentumTimeVariation (another
-    algorithm).
+def _dccrba_quantities(robot: RobotModel, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> dict:
+    """Per frame, what ``pin.dccrba`` (another algorithm: the centroidal map A_g, its derivative
+    and the composite inertia Ig) gives: CoM, h_g = A_g v, ḣ_g = A_g a + Ȧ_g v, Ig's rotational
+    inertia about the CoM, and the right foot's placement.
+    """
+    model, data = robot.model, robot.model.createData()
+    out = {key: [] for key in ("com", "momentum", "rate", "inertia", "foot_rotation",
+                               "foot_position")}
+    for qi, vi, ai in zip(q, v, a, strict=True):
+        pin.dccrba(model, data, qi, vi)
+        out["com"].append(data.com[0].copy())
+        out["momentum"].append(data.Ag @ vi)
+        out["rate"].append(data.Ag @ ai + data.dAg @ vi)
+        out["inertia"].append(data.Ig.inertia)
+        pin.updateFramePlacements(model, data)
+        foot = data.oMf[robot.foot_frames["r"]]
+        out["foot_rotation"].append(foot.rotation.copy())
+        out["foot_position"].append(foot.translation.copy())
+    return {key: np.array(values) for key, values in out.items()}
+
+
+def _assert_matches_dccrba(robot: RobotModel, run, fq) -> None:
+    expected = _dccrba_quantities(robot, run.q, run.v, run.a)
+    mass = robot.model_mass
+    np.testing.assert_allclose(fq.com, expected["com"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fq.com_vel * mass, expected["momentum"][:, :3], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fq.ang_mom, expected["momentum"][:, 3:], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fq.com_acc * mass, expected["rate"][:, :3], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fq.ang_mom_rate, expected["rate"][:, 3:], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fq.inertia_com, expected["inertia"], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fq.foot_rotation["r"], expected["foot_rotation"], rtol=0,
+                               atol=1e-14)
+    np.testing.assert_allclose(fq.foot_position["r"], expected["foot_position"], rtol=0,
+                               atol=1e-14)
+
+
+@pytest.mark.parametrize("trial", STS_TRIALS)
+def test_matches_dccrba_on_the_real_trials(trial):
+    """The pass (computeCentroidalMomentumTimeVariation + the composite inertia summed over the
+    bodies in numpy) = dccrba's A_g v, A_g a + Ȧ_g v and Ig on every frame of a real trial.
+    """
+    robot = RobotModel.from_config(REEMC_ROBOT_YAML)
+    run = read_run(STS_EXPERIMENT / trial, robot)
+    _assert_matches_dccrba(robot, run, compute_frame_quantities(robot, run, "reference"))
+
+
+def test_matches_dccrba_on_random_states(reemc_run):
+    """The same on random configurations (base anywhere within 5 m of the origin, any
+    orientation; joints within their limits), velocities and accelerations, over more frames
+    than one block.
     """
     robot, run = reemc_run
-    fq = compute_frame_quantities(robot, run, "reference")
-    data = robot.model.createData()
-    for i in (0, 300, 500, 650, len(run.time) - 1):
-        pin.computeCentroidalMomentumTimeVariation(robot.model, data, run.q[i], run.v[i], run.a[i])
-        np.testing.assert_allclose(fq.com[i], data.com[0], atol=1e-13)
-        np.testing.assert_allclose(fq.com_vel[i], data.vcom[0], atol=1e-12)
-        np.testing.assert_allclose(fq.ang_mom[i], data.hg.angular, atol=1e-11)
-        np.testing.assert_allclose(fq.com_acc[i] * fq.mass, data.dhg.linear, atol=1e-9)
-        np.testing.assert_allclose(fq.ang_mom_rate[i], data.dhg.angular, atol=1e-9)
-        pin.framesForwardKinematics(robot.model, data, run.q[i])
-        foot = data.oMf[robot.foot_frames["r"]]
-        np.testing.assert_allclose(fq.foot_rotation["r"][i], foot.rotation, atol=1e-14)
-        np.testing.assert_allclose(fq.foot_position["r"][i], foot.translation, atol=1e-14)
+    model = robot.model
+    n = BLOCK + 37
+    rng = np.random.default_rng(12)
+    np.random.seed(12)  # pin.randomConfiguration draws from numpy's global generator
+    low, high = model.lowerPositionLimit.copy(), model.upperPositionLimit.copy()
+    low[:3], high[:3] = -5.0, 5.0
+    q = np.array([pin.randomConfiguration(model, low, high) for _ in range(n)])
+    v, a = rng.normal(0.0, 2.0, (2, n, model.nv))
+    random_run = dataclasses.replace(run, time=np.arange(n) * 0.01, q=q, v=v, a=a, tau=None,
+                                     wrench_l=None, wrench_r=None, chair_force=None)
+    _assert_matches_dccrba(robot, random_run,
+                           compute_frame_quantities(robot, random_run, "reference"))
 
 
 def test_static_pose_zmp_is_com_ground_projection(reemc_run):
