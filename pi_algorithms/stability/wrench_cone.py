@@ -333,13 +333,21 @@ def cone_margin(distances: np.ndarray) -> ConeMargin:
     A cone without faces (F = 0: the contacts can hold any wrench, e.g. hands pressing on opposite
     sides) has margin +inf and H = 0.
     """
-    d = np.atleast_2d(np.asarray(distances, dtype=float))
-    margin = np.min(d, axis=1, initial=np.inf)
-    inside = margin > 0
     with np.errstate(divide="ignore", invalid="ignore"):
-        potential = np.where(inside, np.sum(1.0 / d, axis=1), np.inf)
+        margin, inverse_sum = _min_and_inverse_sum(np.atleast_2d(np.asarray(distances, float)))
+    return ConeMargin(margin=margin, potential=_potential(margin, inverse_sum), inside=margin > 0)
+
+
+def _min_and_inverse_sum(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of face distances (N, F): min_i d_i (+inf for F = 0) and sum_i 1/d_i."""
+    return np.min(d, axis=1, initial=np.inf), np.sum(1.0 / d, axis=1)
+
+
+def _potential(margin: np.ndarray, inverse_sum: np.ndarray) -> np.ndarray:
+    """H: sum 1/d_i where the margin is positive, +inf where not, NaN where the margin is."""
+    potential = np.where(margin > 0, inverse_sum, np.inf)
     potential[np.isnan(margin)] = np.nan
-    return ConeMargin(margin=margin, potential=potential, inside=inside)
+    return potential
 
 
 def contact_frames(corners: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -577,12 +585,12 @@ def margin_over_frames(
     w_local = np.hstack(
         [np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])]
     )
-    margin = np.full(n, np.nan)
-    potential = np.full(n, np.nan)
-    for key, idx in groups.items():
-        m = cone_margin(face_distances(canonical_cone(key), w_local[idx]))
-        margin[idx] = m.margin
-        potential[idx] = m.potential
+    margin, inverse_sum = np.full(n, np.nan), np.full(n, np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for key, idx in groups.items():
+            margin[idx], inverse_sum[idx] = _min_and_inverse_sum(
+                face_distances(canonical_cone(key), w_local[idx]))
+    potential = _potential(margin, inverse_sum)
     normal_force = np.maximum(w_local[:, 2], 0.0)  # along the first contact's normal, N
     inside = np.nan_to_num(margin, nan=-np.inf) > -BOUNDARY_TOLERANCE * normal_force
     return ConeMargin(margin=margin, potential=potential, inside=inside)
