@@ -200,7 +200,7 @@ class Contact:
         rays = self.force_rays()
         forces = np.tile(rays, (len(self.corners), 1))
         arms = np.repeat(self.corners - np.asarray(point, dtype=float), len(rays), axis=0)
-        return np.hstack([forces, np.cross(arms, forces)])
+        return np.hstack([forces, cross(arms, forces)])
 
 
 def face_matrix_from_generators(generators: np.ndarray) -> np.ndarray:
@@ -269,9 +269,12 @@ def _faces_through_origin(rays: np.ndarray) -> np.ndarray:
 
 
 def _unique_rows(A: np.ndarray) -> np.ndarray:
+    """The rows of ``A`` but those equal, to ``_FACE_TOL``, to an earlier one (in their order)."""
     keys = np.round(A / _FACE_TOL**0.5, 0)
-    _, index = np.unique(keys, axis=0, return_index=True)
-    return A[np.sort(index)]
+    order = np.lexsort(keys.T)  # stable: each run of equal keys starts with its first row
+    ordered = keys[order]
+    first = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)] if len(A) else []
+    return A[np.sort(order[first])]
 
 
 def contact_wrench_cone(contacts: list[Contact], point: np.ndarray) -> np.ndarray:
@@ -293,7 +296,7 @@ def gravito_inertial_wrench(mass, com, com_acc, dL, point, gravity=(0.0, 0.0, -9
     """
     f = float(mass) * (np.asarray(gravity, dtype=float) - np.asarray(com_acc, dtype=float))
     arm = np.asarray(com, dtype=float) - np.asarray(point, dtype=float)
-    return np.hstack([f, np.cross(arm, f) - np.asarray(dL, dtype=float)])
+    return np.hstack([f, cross(arm, f) - np.asarray(dL, dtype=float)])
 
 
 def face_distances(faces: np.ndarray, contact_wrench: np.ndarray) -> np.ndarray:
@@ -504,15 +507,15 @@ def canonical_contacts(key: tuple) -> list[Contact]:
     """
     from scipy.spatial.transform import Rotation
 
+    turns = np.stack([np.frombuffer(rotation, dtype=np.int64) for _, rotation, _ in key])
+    rotations = Rotation.from_rotvec(turns * ORIENTATION_RESOLUTION).as_matrix()
     return [
         Contact(
             corners=np.frombuffer(corners, dtype=np.int64).reshape(-1, 3) * GEOMETRY_RESOLUTION,
-            rotation=Rotation.from_rotvec(
-                np.frombuffer(rotation, dtype=np.int64) * ORIENTATION_RESOLUTION
-            ).as_matrix(),
+            rotation=rotation,
             friction=friction,
         )
-        for corners, rotation, friction in key
+        for (corners, _, friction), rotation in zip(key, rotations, strict=True)
     ]
 
 
@@ -551,7 +554,7 @@ def point_force_wrench(force, point) -> np.ndarray:
     origin.
     """
     f = np.asarray(force, dtype=float)
-    return np.hstack([f, np.cross(np.asarray(point, dtype=float), f)])
+    return np.hstack([f, cross(point, f)])
 
 
 def margin_over_frames(
@@ -581,7 +584,7 @@ def margin_over_frames(
     w = -gravito_inertial_wrench(mass, com, com_acc, dL, centres, gravity)
     if external_wrench is not None:
         f = np.asarray(external_wrench, dtype=float)[:, :3]
-        w -= np.hstack([f, np.asarray(external_wrench, dtype=float)[:, 3:] - np.cross(centres, f)])
+        w -= np.hstack([f, np.asarray(external_wrench, dtype=float)[:, 3:] - cross(centres, f)])
     w_local = np.hstack(
         [np.einsum("nji,nj->ni", frames, w[:, :3]), np.einsum("nji,nj->ni", frames, w[:, 3:])]
     )
