@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
+from functools import lru_cache
 
 import numpy as np
 
@@ -34,8 +35,11 @@ SERIES_STATS = ("mean", "std", "min", "max", "integral", "duration", "l2_per_dur
 BOS_STATS = ("percent_inside", "percent_outside")
 
 
+@lru_cache(maxsize=4096)
 def pi_name(metric: str, stat: str, phase: str | None = None) -> str:
-    """The PI name of a statistic: ``<metric>_<stat>`` or ``<metric>_<stat>_<phase>``."""
+    """The PI name of a statistic: ``<metric>_<stat>`` or ``<metric>_<stat>_<phase>`` (kept: a
+    run's aggregates ask for the same few hundred names, ~20 µs each to check).
+    """
     parts = [metric, stat] if phase is None else [metric, stat, phase]
     for part in parts:
         if not isinstance(part, str) or not _NAME_PART.fullmatch(part):
