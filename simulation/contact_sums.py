@@ -27,6 +27,7 @@ import numpy as np
 LEVI_CIVITA = np.zeros((3, 3, 3))
 LEVI_CIVITA[0, 1, 2] = LEVI_CIVITA[1, 2, 0] = LEVI_CIVITA[2, 0, 1] = 1.0
 LEVI_CIVITA[0, 2, 1] = LEVI_CIVITA[2, 1, 0] = LEVI_CIVITA[1, 0, 2] = -1.0
+_LEVI_CIVITA_FLAT = LEVI_CIVITA.reshape(3, 9)
 #: fields of :class:`~simulation.scene.Contacts` that :func:`contact_arrays` stacks
 FIELDS = ("foot_wrench", "floor_force", "floor_moment", "cop", "sensor_wrench", "chair_force",
           "hand_force", "hand_object", "foot_points", "foot_slip")
@@ -35,6 +36,13 @@ FIELDS = ("foot_wrench", "floor_force", "floor_moment", "cop", "sensor_wrench", 
 def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Cross product a × b over the last axis of broadcastable (..., 3) arrays (one call)."""
     return np.einsum("ijk,...j,...k->...i", LEVI_CIVITA, a, b)
+
+
+def moment_sum(arms: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Σ_n arms_n × forces_n (3,) of (n, 3) arrays, in two products: (Σ a × f)_i = ε_ijk (Aᵀ F)_jk
+    (``np.cross(...).sum(axis=0)`` costs ~10x more on a few vectors: a control update's hands).
+    """
+    return _LEVI_CIVITA_FLAT @ (arms.T @ forces).ravel()
 
 
 @dataclass(frozen=True)

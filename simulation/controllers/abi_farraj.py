@@ -32,6 +32,7 @@ import pinocchio as pin
 
 from pi_algorithms.geometry import skew
 from pi_algorithms.stability.wrench_cone import Contact, contact_wrench_cone, rectangle_face_matrix
+from simulation.contact_sums import moment_sum
 from simulation.controllers.hyon import CONTROL_PERIOD
 from simulation.controllers.qp import INF, DenseQP, InfeasibleQP, QPNotSolved
 from simulation.controllers.support import SupportKinematics, SupportState
@@ -171,7 +172,7 @@ class AbiFarrajController:
         w = self._w_point + self._dw_dc @ (com - self.point)  # −[m g; (c − P) × m g]
         if len(hand_forces):
             w[:3] += hand_forces.sum(axis=0)
-            w[3:] += np.cross(hand_pos - self.point, hand_forces).sum(axis=0)
+            w[3:] += moment_sum(hand_pos - self.point, hand_forces)
         return w
 
     def potential(self, w: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -302,7 +303,7 @@ class AbiFarrajController:
         np.subtract(F_c, self._gravity_wrench, out=target)
         if len(hand_forces):
             target[:3] += hand_forces.sum(axis=0)
-            target[3:] += np.cross(hand_pos - s.com, hand_forces).sum(axis=0)
+            target[3:] += moment_sum(hand_pos - s.com, hand_forces)
         self._A_flat[self._arm_entries] = (s.centres - s.com) @ self._arm_signs
         # eq. 6 in world axes: (rows_local blockdiag(R_kᵀ, R_kᵀ))ᵀ = R_k rows_localᵀ
         np.matmul(s.placements[:, None, :3, :3], self._rows_local_T, out=self._A_feet_T)

@@ -162,11 +162,16 @@ def _sole_wrench(P: list, S: list, lam: list) -> list[float]:
     f_i = Λᵀ a_i, from its sums ``P``, ``S`` (:func:`_sole_sums`) and Λ (:func:`gaf_multipliers`):
     Σ f_i = Λᵀ S, and with Z = P Λ = Σ_i p_i f_iᵀ the moment is ε_ljm Z_jm.
     """
-    columns = tuple(zip(*lam, strict=True))  # Λ's columns: the multipliers of f_x, f_y, f_z
-    (z00, z01, z02), (z10, z11, z12), (z20, z21, z22) = (
-        [row[0] * c[0] + row[1] * c[1] + row[2] * c[2] for c in columns] for row in P)
-    force = [S[0] * c[0] + S[1] * c[1] + S[2] * c[2] for c in columns]
-    return force + [z12 - z21, z20 - z02, z01 - z10]
+    (l00, l01, l02), (l10, l11, l12), (l20, l21, l22) = lam  # columns: f_x, f_y, f_z
+    (p00, p01, p02), (p10, p11, p12), (p20, p21, p22) = P
+    s0, s1, s2 = S
+    # straight-line scalar code (the six entries of Z the moment needs): a loop over the
+    # rows and columns costs 3x more in the interpreter
+    z01, z02 = p00 * l01 + p01 * l11 + p02 * l21, p00 * l02 + p01 * l12 + p02 * l22
+    z10, z12 = p10 * l00 + p11 * l10 + p12 * l20, p10 * l02 + p11 * l12 + p12 * l22
+    z20, z21 = p20 * l00 + p21 * l10 + p22 * l20, p20 * l01 + p21 * l11 + p22 * l21
+    return [s0 * l00 + s1 * l10 + s2 * l20, s0 * l01 + s1 * l11 + s2 * l21,
+            s0 * l02 + s1 * l12 + s2 * l22, z12 - z21, z20 - z02, z01 - z10]
 
 
 @dataclass

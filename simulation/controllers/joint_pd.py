@@ -77,6 +77,7 @@ class JointPD:
         s.set_servo(self.kp, self.kd)
         #: the robot's weight [N, world]
         self._weight = -s.robot_mass * s.model.opt.gravity
+        self._minus_weight = -self._weight
         #: MuJoCo velocity columns of the robot's joints, Pinocchio order (a slice when in order)
         contiguous = np.array_equal(s.dof_adr, np.arange(6, 6 + n))
         self._joints = slice(6, 6 + n) if contiguous else s.dof_adr
@@ -99,13 +100,14 @@ class JointPD:
             for body, local, linear, angular in dist.points:
                 mujoco.mj_local2Global(d, point, rot, local, _IDENTITY, body, 0)
                 mujoco.mj_jac(m, d, linear, angular, point, body)
-            weighted = dist.weights * dist.base
-            # Jbᵀ W Jb is symmetric positive definite: LAPACK's Cholesky solver, called directly
-            # (np.linalg.solve's wrapper costs ~6x more on a 6 x 6 system)
-            g_base = dist.com_base.T @ self._weight
-            np.negative(weighted @ lapack.dposv(dist.base.T @ weighted, g_base)[1],
-                        out=dist.force)
-        return dist.jac[:, self._joints].T @ dist.rhs
+            weighted = np.multiply(dist.weights, dist.base, out=dist.weighted)  # W Jb
+            # −f = W Jb (Jbᵀ W Jb)⁻¹ (−g_b), −g_b = −Jc_bᵀ m g: Jbᵀ W Jb is symmetric positive
+            # definite, LAPACK's Cholesky solver called directly (np.linalg.solve's wrapper
+            # costs ~6x more on a 6 x 6 system); np.dot: the fewest temporaries on these sizes
+            minus_g_base = np.dot(self._minus_weight, dist.com_base)
+            np.dot(weighted, lapack.dposv(np.dot(dist.base.T, weighted), minus_g_base)[1],
+                   out=dist.force)
+        return np.dot(dist.rhs, dist.jac[:, self._joints])
 
     def _distribution(self) -> "_Distribution":
         """The arrays of the current ``supports`` (looked up when the tuple changes: hashing the
@@ -163,7 +165,8 @@ class _Distribution:
     """Preallocated arrays of the gravity distribution over one supports tuple: ``jac`` (rows,
     MuJoCo nv) = [CoM Jacobian (3 rows); the supports' Jacobians], its views ``com``,
     ``com_base`` (CoM, base columns) and ``base`` (supports, base columns); ``rhs`` = [weight;
-    −f] with the view ``force`` (−f); ``weights`` (rows, 1); ``points``: per support its body,
+    −f] with the view ``force`` (−f); ``weights`` (rows, 1) and ``weighted`` (W ``base``, the
+    update's buffer); ``points``: per support its body,
     contact point in the body frame and the views of its linear and angular (None: a point
     contact) Jacobian rows.
     """
@@ -176,6 +179,7 @@ class _Distribution:
         self.rhs[:3] = pd._weight
         self.force = self.rhs[3:]
         self.weights = support_weights(supports)[:, None] if supports else np.zeros((0, 1))
+        self.weighted = np.empty_like(self.base)  # W Jb
         self.points = []
         row = 3
         for sup in supports:

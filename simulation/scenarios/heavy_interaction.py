@@ -81,7 +81,8 @@ class GraspScene(Scene):
 
     The box's CoM lies on the line through both grasp points (no gravity moment about it) and the
     box does not collide (it is carried by the two grasps only). :meth:`support` sets the share
-    of its weight a helper carries (1 at first: the box floats at rest).
+    of its weight a helper carries (1 at first: the box floats at rest). ``payload_body``: the
+    box's MuJoCo body id.
     """
 
     def _build_spec(self) -> mujoco.MjSpec:
@@ -94,40 +95,44 @@ class GraspScene(Scene):
                               name2="payload", objtype=mujoco.mjtObj.mjOBJ_BODY, active=False)
         return spec
 
+    def _index(self) -> None:
+        super()._index()
+        m = self.model  # name lookups cost ~20 us each: once, not per recorded frame
+        self.payload_body = m.body("payload").id
+        #: per side (left, right): the grasp equality and the hand link's body
+        self._grasps = [(m.equality(f"grasp_{side}").id, m.body(link).id)
+                        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links,
+                                              strict=True)]
+
     def grasp(self) -> None:
         """Weld the payload box to both hands where they touch it (MuJoCo equality constraints)."""
         m, d = self.model, self.data
-        box = m.body("payload").id
+        box = self.payload_body
         R, p = d.xmat[box].reshape(3, 3), d.xpos[box]
-        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
-            eq = m.equality(f"grasp_{side}").id
+        for eq, hand in self._grasps:
             m.eq_data[eq, :3] = 0.0  # the hand link origin ...
             # ... stays where it is on the box
-            m.eq_data[eq, 3:6] = R.T @ (d.xpos[m.body(link).id] - p)
+            m.eq_data[eq, 3:6] = R.T @ (d.xpos[hand] - p)
             d.eq_active[eq] = 1
 
     def support(self, share: float) -> None:
         """An upward force of ``share`` times the payload's weight at its CoM (MuJoCo's
         ``gravcomp`` of the box body), until changed.
         """
-        if not hasattr(self, "_payload_body"):  # name lookups cost ~20 us: once
-            self._payload_body = self.model.body("payload").id
-        self.model.body_gravcomp[self._payload_body] = share
+        self.model.body_gravcomp[self.payload_body] = share
 
     def grasp_forces(self) -> dict[str, float]:
         """Force (N, world) the payload applies to each hand through the grasp, as ground-truth
         columns ``{l,r}grasp_f{x,y,z}`` (MuJoCo's constraint force on the hand body).
         """
-        m, d = self.model, self.data
+        d = self.data
+        equality = np.flatnonzero(d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        owner = d.efc_id[equality]
         out = {}
-        for side in SIDE_NAMES.values():
-            eq = m.equality(f"grasp_{side}").id
-            rows = np.where((d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-                            & (d.efc_id[:d.nefc] == eq))[0]
-            force = d.efc_force[rows] if len(rows) == 3 else np.zeros(3)
-            out.update(
-                {f"{side[0]}grasp_f{a}": float(f) for a, f in zip("xyz", force, strict=True)}
-            )
+        for side, (eq, _) in zip(SIDE_NAMES.values(), self._grasps, strict=True):
+            rows = equality[owner == eq]
+            force = d.efc_force[rows].tolist() if len(rows) == 3 else [0.0] * 3
+            out.update({f"{side[0]}grasp_f{a}": f for a, f in zip("xyz", force, strict=True)})
         return out
 
     def external_sources(self) -> dict[str, np.ndarray]:
@@ -137,11 +142,9 @@ class GraspScene(Scene):
         """
         out = super().external_sources()
         forces = self.grasp_forces()
-        for side, link in zip(SIDE_NAMES.values(), self.options.hand_links, strict=True):
+        for side, (_, hand) in zip(SIDE_NAMES.values(), self._grasps, strict=True):
             force = [forces[f"{side[0]}grasp_f{a}"] for a in "xyz"]
-            out[f"payload_{side}"] = np.concatenate(
-                [force, np.zeros(3), self.data.xpos[self.model.body(link).id]]
-            )
+            out[f"payload_{side}"] = np.concatenate([force, np.zeros(3), self.data.xpos[hand]])
         return out
 
 
@@ -251,7 +254,7 @@ def run_interaction(task: str, load: float, run_dir: Path, robot_yaml: Path = DE
                        probe=scene.grasp_forces if lift else None)
     success = outcome.success
     if lift and success:
-        box_z = scene.data.xpos[scene.model.body("payload").id][2]
+        box_z = scene.data.xpos[scene.payload_body][2]
         success = bool(box_z > HANDS_Z - 0.2)
     condition = {"protocol": "heavy_interaction", "task": TASK_NAMES[task],
                  "hand_force": hand_force(task, load, gravity),
