@@ -13,6 +13,7 @@ from pi_algorithms.errors import InputError
 from pi_algorithms.ingest import read_run
 from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_acceleration
 from pi_algorithms.metrics import cop_in_sensor_frame
+from simulation.contact_sums import moment_sum
 from simulation.controllers.joint_pd import JointPD, Support
 from simulation.dataset_writer import RunRecorder, euler_coordinates
 from simulation.scenarios.push_recovery import standing_configuration
@@ -209,6 +210,19 @@ def test_contact_sums_of_many_frames_equal_each_frames_own():
         alone = scene.contact_arrays([raw])
         for name, values in alone.items():
             np.testing.assert_allclose(together[name][k], values[0], atol=1e-12, err_msg=name)
+
+
+def test_moment_sum_is_the_sum_of_cross_products():
+    """contact_sums.moment_sum (Abi-Farraj's hand moments) against the cross products by hand,
+    for a known case and random arms and forces.
+    """
+    arms = np.array([[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    forces = np.array([[0.0, 3.0, 0.0], [0.0, 0.0, 5.0]])  # x × 3y = 3z, 2y × 5z = 10x
+    np.testing.assert_array_equal(moment_sum(arms, forces), [10.0, 0.0, 3.0])
+    rng = np.random.default_rng(7)
+    arms, forces = rng.normal(size=(2, 5, 3))
+    np.testing.assert_allclose(moment_sum(arms, forces), np.cross(arms, forces).sum(axis=0),
+                               atol=1e-12)
 
 
 def test_euler_coordinates_invert_the_core_conversion():
