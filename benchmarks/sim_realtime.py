@@ -5,6 +5,7 @@ against a baseline revision measured in the same run.
     python3 benchmarks/sim_realtime.py --dt 0.001     # one step size
     python3 benchmarks/sim_realtime.py --baseline-rev main~3 | --baseline /path/to/checkout \
         | --no-baseline
+    python3 benchmarks/sim_realtime.py --dt 0.001 --breakdown   # + where this tree's CPU goes
 
 Each figure includes the controller, the contact bookkeeping and (for the scenarios) writing the
 run folder, i.e. what ``pibench generate`` costs. Target: >= 10x at the 1 ms step on one core.
@@ -119,12 +120,57 @@ def measure(case: str, dt: float) -> dict:
             "cpu": time.process_time() - cpu}
 
 
-def run_case(case: str, dt: float, root: Path) -> dict | str:
-    """One case in a fresh process importing the code of ``root``; the measurement, or the
-    error's last line.
+#: the parts of a run's CPU time that ``--breakdown`` separates (the rest: the scenario's loop,
+#: logged energies, building the scene and the controller)
+PARTS = ("physics", "control", "frames", "write")
+
+
+def measure_parts(case: str, dt: float) -> dict:
+    """:func:`measure` with the CPU time (s) of its parts (:data:`PARTS`): MuJoCo's ``mj_step``,
+    ``mj_step1`` and ``mj_step2`` (physics); the controller updates inside
+    ``Scene.control_step`` (its time less the physics in it: settling included); the recorded
+    frames (``Scene.frame``: state copies, raw contacts); writing the run folder
+    (``RunRecorder.write``: contact sums, CSV files). Each timed call costs ~1 us more (the
+    timers), so the total is a little above :func:`measure`'s.
+    """
+    import mujoco
+
+    from simulation.dataset_writer import RunRecorder
+    from simulation.scene import Scene
+
+    spent = dict.fromkeys(PARTS, 0.0)
+
+    def timed(function, part):
+        def call(*args, **kwargs):
+            start = time.process_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[part] += time.process_time() - start
+        return call
+
+    for name in ("mj_step", "mj_step1", "mj_step2"):  # the modules call mujoco.<name>
+        setattr(mujoco, name, timed(getattr(mujoco, name), "physics"))
+    control_step = Scene.control_step
+
+    def control(self, update, remember=True):
+        physics, start = spent["physics"], time.process_time()
+        control_step(self, update, remember)
+        spent["control"] += time.process_time() - start - (spent["physics"] - physics)
+
+    Scene.control_step = control
+    Scene.frame = timed(Scene.frame, "frames")
+    RunRecorder.write = timed(RunRecorder.write, "write")
+    return {**measure(case, dt), **spent}
+
+
+def run_case(case: str, dt: float, root: Path, breakdown: bool = False) -> dict | str:
+    """One case in a fresh process importing the code of ``root``; the measurement (with its
+    parts: :func:`measure_parts`), or the error's last line.
     """
     env = {**os.environ, "PYTHONPATH": str(root), "OMP_NUM_THREADS": "1"}
-    proc = subprocess.run([sys.executable, __file__, "--worker", case, str(dt)], env=env,
+    worker = ["--breakdown-worker" if breakdown else "--worker", case, str(dt)]
+    proc = subprocess.run([sys.executable, __file__, *worker], env=env,
                           cwd=tempfile.gettempdir(), capture_output=True, text=True)
     if proc.returncode:
         return (proc.stderr.strip().splitlines() or ["failed"])[-1]
@@ -184,10 +230,14 @@ def main() -> None:
     parser.add_argument("--baseline-rev", default=BASELINE_REV, help="git revision of the baseline")
     parser.add_argument("--baseline", type=Path, help="a checkout to use as the baseline instead")
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--breakdown", action="store_true",
+                        help="also where this tree's CPU time goes (one more run per case)")
     parser.add_argument("--worker", nargs=2, metavar=("CASE", "DT"), help=argparse.SUPPRESS)
+    parser.add_argument("--breakdown-worker", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.worker:
-        print(json.dumps(measure(args.worker[0], float(args.worker[1]))))
+    if args.worker or args.breakdown_worker:
+        case, dt = args.worker or args.breakdown_worker
+        print(json.dumps((measure if args.worker else measure_parts)(case, float(dt))))
         return
     steps, cases = args.dt or [0.002, 0.001], args.case or list(CASES)
     with baseline_tree(args) as base:
@@ -207,6 +257,27 @@ def main() -> None:
                         if isinstance(new, dict) and isinstance(old, dict) else f"{'-':>12s}")
                 print(f"{case:26s} {dt * 1e3:>3g} ms  {_cell(new)}  {_cell(old)} {gain}  "
                       f"{os.getloadavg()[0]:.1f}", flush=True)
+        if args.breakdown:
+            print_breakdown(cases, steps)
+
+
+def print_breakdown(cases: list[str], steps: list[float]) -> None:
+    """This tree's CPU ms per simulated s by part (:func:`measure_parts`), one run per case."""
+    print(f"\nwhere this tree's CPU goes (CPU ms per simulated s; {', '.join(PARTS)}: "
+          "measure_parts)")
+    print(f"{'scenario':26s} {'step':>5s} {'total':>6s} "
+          + " ".join(f"{part:>8s}" for part in PARTS) + f" {'rest':>6s}  load (1 min)")
+    for case in cases:
+        for dt in steps:
+            m = run_case(case, dt, REPO, breakdown=True)
+            if isinstance(m, str):
+                print(f"{case:26s} {dt * 1e3:>3g} ms  error: {m}")
+                continue
+            per_s = {k: 1e3 * m[k] / m["simulated"] for k in ("cpu", *PARTS)}
+            rest = per_s["cpu"] - sum(per_s[part] for part in PARTS)
+            print(f"{case:26s} {dt * 1e3:>3g} ms {per_s['cpu']:>6.0f} "
+                  + " ".join(f"{per_s[part]:>8.0f}" for part in PARTS)
+                  + f" {rest:>6.0f}  {os.getloadavg()[0]:.1f}", flush=True)
 
 
 if __name__ == "__main__":
