@@ -7,8 +7,11 @@ the 1-based line number (header = line 1) and the column.
 The text is parsed in blocks of about ``BLOCK_BYTES`` (whole lines): by polars' float parser for
 big blocks when polars is installed (the ``fastcsv`` extra; about twice numpy's speed), by numpy's
 C parser otherwise; both round correctly, so the values are the same bit for bit. A block with a
-bad cell is parsed again as text to name it. With a ``store_dir`` a table of more than one block
-is kept on disk as float64 (``StoredTable``), to read a long run in bounded memory.
+bad cell is parsed again as text to name it. The values are column-major (polars' own layout:
+a column, or a span of neighbouring columns, is a view). With a ``store_dir`` a table of more than
+one block is kept on disk as float64 (``StoredTable``), to read a long run in bounded memory; a
+file of one block (up to ~150,000 rows of REEM-C's 37 columns) is read in one piece and stays in
+memory.
 """
 
 from __future__ import annotations
@@ -31,8 +34,9 @@ from pi_algorithms.errors import InputError
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
 
-#: text bytes parsed at once (whole lines); bounds the reader's working memory
-BLOCK_BYTES = 1 << 24
+#: text bytes parsed at once (whole lines); bounds the reader's working memory (a block's text,
+#: polars' columns and their float64 copy: ~2.5 times this)
+BLOCK_BYTES = 1 << 26
 #: blocks of at least this many bytes go to polars when it is installed (below, its import costs
 #: more than it saves), of at least ``POLARS_LOADED_MIN_BYTES`` once it is imported
 POLARS_MIN_BYTES = 1 << 23
@@ -62,8 +66,13 @@ class Table:
         return self.values[:, self.index(name)]
 
     def select(self, names: list[str]) -> np.ndarray:
-        """The columns ``names`` in that order, (N, len(names))."""
-        return self.values[:, [self.index(n) for n in names]]
+        """The columns ``names`` in that order, (N, len(names)): a view when they are neighbours
+        in the file's order (as a run's joint columns are), else a copy.
+        """
+        indices = [self.index(n) for n in names]
+        if indices and indices == list(range(indices[0], indices[0] + len(indices))):
+            return self.values[:, indices[0]:indices[0] + len(indices)]
+        return self.values[:, indices]
 
     @property
     def time(self) -> np.ndarray:
@@ -182,13 +191,19 @@ def _read_table(path: Path, required, store_dir: Path | None) -> Table | StoredT
         if second is None:  # one block: in memory
             table = Table(path=path, columns=columns, values=first)
         elif store_dir is None:
-            values = np.concatenate([first, second, *blocks])
-            table = Table(path=path, columns=columns, values=values)
+            table = Table(path=path, columns=columns, values=_stacked([first, second, *blocks]))
         else:
             table = StoredTable.write(path, columns, [first, second], blocks, store_dir)
     if "time" in columns:
         check_increasing(table.time, path, "time")
     return table
+
+
+def _stacked(blocks: list[np.ndarray]) -> np.ndarray:
+    """The value blocks (rows, columns) one under the other, column-major."""
+    values = np.empty((sum(len(b) for b in blocks), blocks[0].shape[1]), order="F")
+    np.concatenate(blocks, out=values)
+    return values
 
 
 def file_separator(path: Path) -> str:
@@ -218,7 +233,7 @@ def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str
             data, rest = (data[:end], data[end:]) if end else (b"", data)
         else:
             rest = b""
-        if data.strip():
+        if data and not data.isspace():  # (isspace stops at the first other byte)
             values = _parse_numbers(data, sep, len(columns))
             if values is None:  # a bad cell or row: located in the text
                 values = cells_to_float(parse_text(header + data, sep, path, rows_before),
@@ -264,7 +279,7 @@ def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
         frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema)
     except (pl.exceptions.PolarsError, ValueError):
         return None
-    return frame.to_numpy(order="c")
+    return frame.to_numpy(order="fortran")
 
 
 def parse_text(source: str | Path | bytes, sep: str, path: Path | None = None,
