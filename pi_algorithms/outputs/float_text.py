@@ -76,78 +76,121 @@ _LAST_GROUP = np.concatenate([_FULL3, _LAST3])
 _DOT3, _DOT3_TRIMMED = _digit_words(1000, 3, dot=True), _digit_words(1000, 3, "trailing", True)
 _MID4, _MID4_TRIMMED = _digit_words(10_000, 4), _digit_words(10_000, 4, "trailing")
 _TAIL2 = _digit_words(100, 2, "trailing")
-#: the separator goes into byte 2 of the slot's last word (bytes 0-1 are the last 2 decimals)
-_SEPARATOR_SHIFT = 16
+#: the last 2 decimals and the separator in byte 2 of the slot's last word
+_TAIL2_COMMA, _TAIL2_NEWLINE = _TAIL2 | ord(",") << 16, _TAIL2 | ord("\n") << 16
 
 
 def format_block(values: np.ndarray) -> bytes:
     r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
-    each line ending with ``\n``.
+    each line ending with ``\n`` (``BlockFormatter``, for one block).
     """
-    values = np.ascontiguousarray(values, dtype=np.float64)
-    n, c = values.shape
-    if n == 0 or c == 0:
-        return b""
-    flat = values.ravel()
-    with np.errstate(over="ignore"):  # a huge value's product is inf: written as repr below
-        scaled = flat * 10.0**DECIMALS
-    regular = np.abs(scaled) < LIMIT * 10.0**DECIMALS  # not NaN, infinite or huge
-    index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
-    scaled[index] = 0.0
-    signed = np.rint(scaled, out=scaled).astype(np.int64)
-    negative = signed < 0  # not for a value that rounds to 0
-    magnitude = np.abs(signed, out=signed)
-    integer = magnitude // 10**DECIMALS
-    fraction = magnitude - integer * 10**DECIMALS
-    groups = max(1, -(-len(str(int(integer.max()))) // 3))
-    special = _special_text(flat[index])
-    words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
-    text = np.empty((flat.size, words), dtype=np.uint32)
-    _integer_words(text[:, :words - 3], integer, negative, groups)
-    _fraction_words(text[:, words - 3:], fraction)
-    separator = np.full(c, ord(","), dtype=np.uint32)
-    separator[-1] = ord("\n")
-    text.reshape(n, c, words)[:, :, -1] |= separator << _SEPARATOR_SHIFT
-    if index.size:
-        slot = np.zeros((index.size, 4 * words), dtype=np.uint8)
-        slot[:, :special.shape[1]] = special
-        slot[:, -2] = separator[index % c]
-        text[index] = slot.view(np.uint32)
-    return text.tobytes().translate(None, b"\0")
+    return BlockFormatter()(values)
 
 
-def _integer_words(text: np.ndarray, integer: np.ndarray, negative: np.ndarray,
-                   groups: int) -> None:
-    """The words before the fraction: the signed integer part in ``groups`` groups of 3 digits,
-    most significant first, without leading zeros (a zero integer part is ``0``), NUL after.
+class BlockFormatter:
+    r"""``format_block`` for a stream of blocks: its work arrays are kept from block to block, as
+    large as the largest block yet. A fresh array for every step of every block would cost more
+    than the step (its pages are mapped and zeroed anew by the kernel each time: 2.3 times the
+    time of the whole formatting, benchmarks/compute_e2e.py's writer figures).
     """
-    power = 1000 ** (groups - 1)
-    text[:, 0] = _FIRST_GROUP[groups == 1][integer // power + 1000 * negative]
-    for g in range(1, groups):
-        power = 1000 ** (groups - 1 - g)
-        above_zero = integer < power * 1000  # every group before this one is 0
-        table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
-        text[:, g] = table[integer // power % 1000 + 1000 * above_zero]
-    text[:, groups:] = 0
 
+    def __init__(self) -> None:
+        self._size = 0
+        self._text = np.empty(0, dtype=np.uint32)
 
-def _fraction_words(text: np.ndarray, fraction: np.ndarray) -> None:
-    """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` of the 9-digit ``fraction``,
-    trailing zeros NUL (and the ``.`` when the fraction is 0): the words of every digit first,
-    then the few values whose last two digits are 0 trimmed further.
-    """
-    first = fraction // 1_000_000
-    rest = fraction - first * 1_000_000
-    middle = rest // 100
-    last = rest - middle * 100
-    text[:, 0] = _DOT3[first]
-    text[:, 1] = _MID4[middle]
-    text[:, 2] = _TAIL2[last]
-    short = np.flatnonzero(last == 0)
-    if short.size:
-        text[short, 1] = _MID4_TRIMMED[middle[short]]
-        shorter = short[middle[short] == 0]
-        text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
+    def _arrays(self, size: int) -> None:
+        """Work arrays for blocks of ``size`` values."""
+        if size > self._size:
+            self._size = size
+            self._scaled, self._work = np.empty(size), np.empty(size)
+            self._magnitude, self._integer, self._fraction, self._first, self._other = (
+                np.empty(size, dtype=np.int64) for _ in range(5))
+            self._negative = np.empty(size, dtype=bool)
+            self._regular = np.empty(size, dtype=bool)
+
+    def __call__(self, values: np.ndarray) -> bytes:
+        r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
+        each line ending with ``\n``.
+        """
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        n, c = values.shape
+        if n == 0 or c == 0:
+            return b""
+        flat = values.ravel()
+        self._arrays(flat.size)
+        m = flat.size
+        scaled, regular = self._scaled[:m], self._regular[:m]
+        with np.errstate(over="ignore", invalid="ignore"):  # huge: inf, written as repr below
+            np.multiply(flat, 10.0**DECIMALS, out=scaled)
+            np.less(np.abs(scaled, out=self._work[:m]), LIMIT * 10.0**DECIMALS, out=regular)
+        index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
+        scaled[index] = 0.0
+        magnitude, negative = self._magnitude[:m], self._negative[:m]
+        np.copyto(magnitude, np.rint(scaled, out=scaled), casting="unsafe")
+        np.less(magnitude, 0, out=negative)  # not for a value that rounds to 0
+        np.abs(magnitude, out=magnitude)
+        integer, fraction = self._integer[:m], self._fraction[:m]
+        np.floor_divide(magnitude, 10**DECIMALS, out=integer)
+        np.subtract(magnitude, np.multiply(integer, 10**DECIMALS, out=fraction), out=fraction)
+        groups = max(1, -(-len(str(int(integer.max()))) // 3))
+        special = _special_text(flat[index])
+        words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
+        if self._text.size < m * words:
+            self._text = np.empty(m * words, dtype=np.uint32)
+        text = self._text[:m * words].reshape(m, words)
+        self._integer_words(text[:, :words - 3], groups)
+        self._fraction_words(text[:, words - 3:], c)
+        if index.size:
+            separator = np.full(c, ord(","), dtype=np.uint8)
+            separator[-1] = ord("\n")
+            slot = np.zeros((index.size, 4 * words), dtype=np.uint8)
+            slot[:, :special.shape[1]] = special
+            slot[:, -2] = separator[index % c]
+            text[index] = slot.view(np.uint32)
+        return text.tobytes().translate(None, b"\0")
+
+    def _integer_words(self, text: np.ndarray, groups: int) -> None:
+        """The words before the fraction: the signed integer part in ``groups`` groups of 3
+        digits, most significant first, without leading zeros (a zero integer part is ``0``), NUL
+        after.
+        """
+        m = len(text)
+        integer, first = self._integer[:m], self._first[:m]
+        np.multiply(self._negative[:m], 1000, out=first)
+        if groups == 1:
+            text[:, 0] = _FIRST_GROUP[True][np.add(first, integer, out=first)]
+            return
+        power = 1000 ** (groups - 1)
+        text[:, 0] = _FIRST_GROUP[False][np.add(first, integer // power, out=first)]
+        for g in range(1, groups):
+            power = 1000 ** (groups - 1 - g)
+            above_zero = integer < power * 1000  # every group before this one is 0
+            table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
+            text[:, g] = table[integer // power % 1000 + 1000 * above_zero]
+        text[:, groups:] = 0
+
+    def _fraction_words(self, text: np.ndarray, columns: int) -> None:
+        """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` + separator (``,``, ``\n``
+        in the last of the ``columns``) of the 9-digit fraction, trailing zeros NUL (and the
+        ``.`` when the fraction is 0): the words of every digit first, then the few values whose
+        last two digits are 0 trimmed further.
+        """
+        m = len(text)
+        rest, first, other = self._fraction[:m], self._first[:m], self._other[:m]
+        np.floor_divide(rest, 1_000_000, out=first)
+        np.subtract(rest, np.multiply(first, 1_000_000, out=other), out=rest)
+        text[:, 0] = _DOT3[first]
+        middle = np.floor_divide(rest, 100, out=other)
+        last = np.subtract(rest, np.multiply(middle, 100, out=self._magnitude[:m]), out=rest)
+        text[:, 1] = _MID4[middle]
+        tail, last_by_row = text[:, 2].reshape(-1, columns), last.reshape(-1, columns)
+        tail[:, :-1] = _TAIL2_COMMA[last_by_row[:, :-1]]
+        tail[:, -1] = _TAIL2_NEWLINE[last_by_row[:, -1]]
+        short = np.flatnonzero(last == 0)
+        if short.size:
+            text[short, 1] = _MID4_TRIMMED[middle[short]]
+            shorter = short[middle[short] == 0]
+            text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
 
 
 def _special_text(values: np.ndarray) -> np.ndarray:

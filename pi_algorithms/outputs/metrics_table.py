@@ -20,7 +20,7 @@ import numpy as np
 
 from pi_algorithms.errors import InputError
 from pi_algorithms.extras import require_extra
-from pi_algorithms.outputs.float_text import format_block
+from pi_algorithms.outputs.float_text import BlockFormatter
 
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
@@ -113,15 +113,21 @@ class MetricsCsvWriter(TableWriter):
     def __init__(self, path: str | Path) -> None:
         super().__init__(path)
         self._handle = self.path.open("wb")
+        self._format = BlockFormatter()
+        self._block = np.empty(0)
 
     def _start(self, columns: list[str]) -> None:
         self._handle.write((",".join(columns) + "\n").encode())
 
     def _append(self, data: dict[str, np.ndarray]) -> None:
-        block = np.column_stack(list(data.values()))
-        rows = max(1, BLOCK_VALUES // block.shape[1])
-        for start in range(0, len(block), rows):
-            self._handle.write(format_block(block[start:start + rows]))
+        columns = list(data.values())
+        rows = max(1, BLOCK_VALUES // len(columns))
+        if self._block.shape != (rows, len(columns)):  # rows of the columns, kept for each block
+            self._block = np.empty((rows, len(columns)))
+        for start in range(0, len(columns[0]), rows):
+            block = self._block[:len(columns[0][start:start + rows])]
+            np.stack([column[start:start + len(block)] for column in columns], axis=1, out=block)
+            self._handle.write(self._format(block))
 
     def close(self) -> None:
         """Close the file."""
