@@ -296,9 +296,13 @@ def _ground_truth(rec: dict[str, np.ndarray], hands: bool):
 
 
 def _write_csv(path: Path, columns: list[str], time: np.ndarray, values: np.ndarray) -> None:
+    """``;``-separated table: the header, then per row the time (``%.6f``) and the values
+    (:data:`CSV_FORMAT`), formatted in one operation for the whole table (the same text as
+    ``np.savetxt``, which formats row by row: ~6x slower on a run's 200-300 rows).
+    """
     table = np.hstack([time[:, None], values])
-    fmt = ["%.6f"] + [CSV_FORMAT] * values.shape[1]
-    np.savetxt(path, table, fmt=fmt, delimiter=";", header=";".join(columns), comments="")
+    row = ";".join(["%.6f"] + [CSV_FORMAT] * values.shape[1]) + "\n"
+    path.write_text(";".join(columns) + "\n" + (row * len(table)) % tuple(table.ravel().tolist()))
 
 
 def _plain(value):
