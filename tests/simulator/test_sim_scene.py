@@ -15,7 +15,7 @@ from pi_algorithms.ingest.base_motion import base_configuration, base_velocity_a
 from pi_algorithms.metrics import cop_in_sensor_frame
 from simulation.contact_sums import moment_sum
 from simulation.controllers.joint_pd import JointPD, Support
-from simulation.dataset_writer import RunRecorder, euler_coordinates
+from simulation.dataset_writer import CSV_FORMAT, RunRecorder, _write_csv, euler_coordinates
 from simulation.scenarios.push_recovery import standing_configuration
 from simulation.scene import BoxObject, Chair, Scene, SceneOptions, sole_box
 
@@ -223,6 +223,22 @@ def test_moment_sum_is_the_sum_of_cross_products():
     arms, forces = rng.normal(size=(2, 5, 3))
     np.testing.assert_allclose(moment_sum(arms, forces), np.cross(arms, forces).sum(axis=0),
                                atol=1e-12)
+
+
+def test_csv_tables_are_the_text_numpy_savetxt_writes(tmp_path):
+    """The writer's one-operation formatting against np.savetxt (independent): the same bytes,
+    values from 1e-12 to 1e8 with nan, inf and -0.
+    """
+    rng = np.random.default_rng(8)
+    values = rng.normal(size=(30, 7)) * 10.0 ** rng.integers(-12, 8, size=(30, 7))
+    values[1, 2], values[3, 4], values[5, 6] = np.nan, np.inf, -0.0
+    time = np.arange(30) * 0.01
+    columns = ["time"] + [f"c{k}" for k in range(7)]
+    _write_csv(tmp_path / "ours.csv", columns, time, values)
+    np.savetxt(tmp_path / "numpy.csv", np.column_stack([time, values]),
+               fmt=["%.6f"] + [CSV_FORMAT] * 7, delimiter=";", header=";".join(columns),
+               comments="")
+    assert (tmp_path / "ours.csv").read_bytes() == (tmp_path / "numpy.csv").read_bytes()
 
 
 def test_euler_coordinates_invert_the_core_conversion():
