@@ -12,7 +12,8 @@ the workers'. Beside them, the same script of the baseline revision (``--baselin
 ``git archive`` of it) on the same experiment, serial; every line carries the 1-minute load
 average.
 
-    python3 benchmarks/protocol_runtime.py [--jobs N ...] [--keep DIR] [--baseline REV | --no-baseline]
+    python3 benchmarks/protocol_runtime.py [--jobs N ...] [--keep DIR]
+        [--baseline REV | --no-baseline]
 """
 
 from __future__ import annotations

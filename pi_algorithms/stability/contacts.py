@@ -70,11 +70,11 @@ _UP_FRAME.setflags(write=False)
 class ActiveContacts:
     """``tracks``: every contact (feet, seat points, hands) through the frames, active where it
     touches (``per_frame[k]``: the contacts of frame k, may be empty); ``seated``, ``hands`` (N,)
-    bool: the frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N, world: the
-    force a carried payload applies to the robot at ``load_point`` (N, 3) m (zero without payload);
-    ``external`` (N, 6) ``[f; tau_O]``: the external wrench the contacts hold besides the
-    gravito-inertial one (measured, else the payload's); ``no_force`` (N,) bool: frames left out for
-    want of contact force; ``notes``: what was modelled.
+    bool: the frames with the chair loaded / the hand contacts active; ``load_force`` (N, 3) N,
+    world: the force a carried payload applies to the robot at ``load_point`` (N, 3) m (zero
+    without payload); ``external`` (N, 6) ``[f; tau_O]``: the external wrench the contacts hold
+    besides the gravito-inertial one (measured, else the payload's); ``no_force`` (N,) bool: frames
+    left out for want of contact force; ``notes``: what was modelled.
     """
 
     tracks: list[ContactTrack]
@@ -275,8 +275,8 @@ def active_contacts(result: RunResult) -> ActiveContacts:
         )
     n = run.n_frames
     tracks += [
-        ContactTrack(placed_points(n, rows, points[:, j, None]), np.broadcast_to(_UP_FRAME, (n, 3, 3)),
-                     mu_chair, seated.copy())
+        ContactTrack(placed_points(n, rows, points[:, j, None]),
+                     np.broadcast_to(_UP_FRAME, (n, 3, 3)), mu_chair, seated.copy())
         for j in range(n_seat)
     ]
     tracks += [

@@ -143,7 +143,8 @@ def rectangle_corners(centre, rotation, half_length, half_width) -> np.ndarray:
     """
     R = np.asarray(rotation, dtype=float)
     local = np.array([[1, 1], [1, -1], [-1, -1], [-1, 1]], dtype=float) * [half_length, half_width]
-    return np.asarray(centre, dtype=float)[..., None, :] + local @ np.swapaxes(R[..., :, :2], -1, -2)
+    centre = np.asarray(centre, dtype=float)
+    return centre[..., None, :] + local @ np.swapaxes(R[..., :, :2], -1, -2)
 
 
 @dataclass(frozen=True)
@@ -422,7 +423,9 @@ def layouts_of_frames(contacts_per_frame: list[list[Contact]]) -> list[ContactLa
         ContactLayout(
             members=np.asarray(frames),
             layout=layout,
-            corners=np.stack([np.vstack([c.corners for c in contacts_per_frame[k]]) for k in frames]),
+            corners=np.stack(
+                [np.vstack([c.corners for c in contacts_per_frame[k]]) for k in frames]
+            ),
             rotations=np.stack(
                 [np.stack([c.rotation for c in contacts_per_frame[k]]) for k in frames]
             ),

@@ -144,8 +144,8 @@ def test_declared_palm_rectangle_turns_with_its_frame(tmp_path):
     yaw = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # world_R_frame
     frame_origin = np.array([0.3, 0.2, 0.9])
     one = np.array([True])
-    palm = hand_track(spec, 1, np.flatnonzero(one), (frame_origin + yaw @ spec.point)[None], yaw[None],
-                      0.7, one).contact(0)
+    palm = hand_track(spec, 1, np.flatnonzero(one), (frame_origin + yaw @ spec.point)[None],
+                      yaw[None], 0.7, one).contact(0)
     # frame x turned to world y
     np.testing.assert_allclose(palm.rotation[:, 2], [0, 1, 0], atol=1e-12)
     # frame y turned to world -x
