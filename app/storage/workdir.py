@@ -32,12 +32,20 @@ def job_dir(root: Path, job_id: int) -> Iterator[Path]:
 
 @contextmanager
 def locked_dir(root: Path, prefix: str) -> Iterator[Path]:
-    """A fresh folder ``root/<prefix>-*`` locked by this process; removed on exit."""
+    """A fresh folder ``root/<prefix>-*`` locked by this process; removed on exit.
+
+    The lock file gets its name only once it is locked (made under a temporary name, locked, then
+    renamed): a sweep of another worker or thread never finds it unlocked, which would let it
+    remove the folder of a live job (until then the folder has no lock file, and a young folder
+    without one is left alone, see ``GRACE_SECONDS``).
+    """
     root.mkdir(parents=True, exist_ok=True)
     path = Path(tempfile.mkdtemp(prefix=f"{prefix}-", dir=root))
-    fd = os.open(path / LOCK, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+    unnamed = path / f"{LOCK}.new"
+    fd = os.open(unnamed, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
+        unnamed.rename(path / LOCK)
         yield path
     finally:
         shutil.rmtree(path, ignore_errors=True)

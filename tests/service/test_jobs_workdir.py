@@ -10,7 +10,7 @@ import subprocess
 import sys
 import time
 
-from app.storage.workdir import GRACE_SECONDS, LOCK, job_dir, remove_orphans
+from app.storage.workdir import GRACE_SECONDS, LOCK, job_dir, locked_dir, remove_orphans
 
 HOLDER = """
 import sys, time
@@ -28,6 +28,30 @@ def test_a_live_job_dir_is_kept_and_removed_at_exit(tmp_path):
         (path / "in").mkdir()
         assert remove_orphans(tmp_path) == [] and path.is_dir()  # another thread's sweep: kept
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_sweep_between_any_two_steps_of_making_a_job_dir_keeps_it(tmp_path):
+    """Another worker thread's sweep may run at any moment while a job dir is made: a line tracer
+    sweeps before every line of ``locked_dir`` (no timing luck needed), and none removes the
+    folder (a lock file found before it is locked would let the sweep remove a live job's folder,
+    which its job then re-creates without a lock file: left behind by every later sweep).
+    """
+    body = locked_dir.__wrapped__.__code__
+    swept = []
+
+    def sweep_each_line(frame, event, arg):
+        if event == "line":
+            swept.extend(remove_orphans(tmp_path))
+        return sweep_each_line
+
+    previous = sys.gettrace()
+    sys.settrace(lambda frame, event, arg: sweep_each_line if frame.f_code is body else None)
+    try:
+        with job_dir(tmp_path, 4) as path:
+            assert (path / LOCK).is_file() and swept == []
+    finally:
+        sys.settrace(previous)
+    assert swept == [] and list(tmp_path.iterdir()) == []
 
 
 def test_the_dir_of_a_killed_process_is_removed(tmp_path):
