@@ -15,7 +15,6 @@ from app.jobs.backend import EmbeddedBackend, JobBackend, PollingBackend
 from app.jobs.queue import JobQueue
 from app.jobs.runners import Runner, make_runner
 from app.jobs.worker import Worker, make_worker
-from app.services import isolation
 from app.services.accounts import LocalAdmin, ensure_local_admin
 from app.services.protocols import sync_protocols
 from app.services.views import MAX_METRICS_ENTRIES, ViewCache
@@ -83,11 +82,13 @@ class Runtime:
         return make_worker(backend, self.sessions, self.store, self.settings, self.runner, suffix)
 
     def close(self) -> None:
-        """Stop the job backend and the isolation pool, dispose of the database engine."""
+        """Stop the job backend, dispose of the database engine. The parse workers of
+        ``app.services.isolation`` belong to the process, not to one runtime: they stop when it
+        exits.
+        """
         self.backend.stop()
         if self._runner is not None:
             self._runner.close()
-        isolation.shutdown()
         self.engine.dispose()
 
 

@@ -2,7 +2,9 @@
 time and memory budget, off the server's interpreter: a hostile upload can neither hold the
 interpreter lock (``/health`` keeps answering) nor grow the server's memory.
 
-Workers are spawned (not forked from the threaded server), capped with ``RLIMIT_AS`` at
+Workers are spawned (not forked from the threaded server) once per process, shared by its
+runtimes (an app started again in the same process, as the tests do, finds them warm) and stopped
+when the process exits; capped with ``RLIMIT_AS`` at
 ``Settings.parse_memory_bytes`` and recycled after ``TASKS_PER_WORKER`` calls. A call that takes
 longer than ``Settings.parse_timeout`` seconds gets its worker killed; it, a worker running out of
 memory or dying, answers ``Invalid`` (HTTP 422) saying which budget the upload exceeded.
@@ -10,6 +12,7 @@ memory or dying, answers ``Invalid`` (HTTP 422) saying which budget the upload e
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import resource
 import threading
@@ -78,8 +81,9 @@ def _discard(pool: ProcessPoolExecutor) -> None:
             _pool = None
 
 
+@atexit.register
 def shutdown() -> None:
-    """Stop the workers (at the end of a server process)."""
+    """Stop the workers (at the end of the process)."""
     global _pool
     with _lock:
         if _pool is not None:
