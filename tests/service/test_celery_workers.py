@@ -1,5 +1,7 @@
 """The Celery job backend for real: Redis (CI's, see .ci/run), two ``celery worker`` processes,
-jobs submitted through the HTTP API (ASGI client), real PI programs, SQLite and PostgreSQL.
+jobs submitted through the HTTP API (ASGI client), real PI programs, on PostgreSQL (the database
+of workers on several hosts; a worker killed on SQLite: test_jobs_worker_kill.py; the queue's
+claims, leases and stores on both: test_jobs_queue.py).
 
 Messages the broker lost are re-sent from the database by a worker's sweeper. A worker killed
 mid-job (SIGKILL of its whole process tree) loses nothing: the surviving worker's sweeper
@@ -106,6 +108,7 @@ def wait_for(predicate, timeout: float, what: str):
     return value
 
 
+@pytest.mark.parametrize("db_url", ["postgres"], indirect=True)
 def test_two_workers_one_killed_mid_job_every_job_completes_once(tmp_path, db_url, monkeypatch):
     with cluster(tmp_path, db_url, monkeypatch, pi_command=SLOW_PI_COMMAND) as (
         c,

@@ -1,7 +1,9 @@
 """A standalone ``pibench worker`` killed (SIGKILL) in the middle of a job: its PI program dies
 with it, the lease expires, another worker process re-runs the job, stores its results exactly
 once and removes the dead worker's job dir. Cancelling a running job stops the program and keeps
-its log. SQLite and PostgreSQL, real PI programs on a real REEM-C trial.
+its log. Real PI programs on a real REEM-C trial; the kill on SQLite (on PostgreSQL:
+test_celery_workers.py), the cancel on PostgreSQL; the queue's claims, leases and cancels on both:
+test_jobs_queue.py.
 """
 
 from __future__ import annotations
@@ -81,6 +83,7 @@ def data_dir(db_url, tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("data")
 
 
+@pytest.mark.parametrize("db_url", ["sqlite"], indirect=True)
 def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url, data_dir):
     settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
                              base_programs=[],
@@ -143,6 +146,7 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url, data_dir):
         assert results["pis"]["zmp_bos_distance_mean"]["type"] == "scalar"
 
 
+@pytest.mark.parametrize("db_url", ["postgres"], indirect=True)
 def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
     """Cancel through the API: the worker's heartbeat sees it and kills the program at once."""
     from app.jobs.backend import PollingBackend
