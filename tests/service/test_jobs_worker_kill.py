@@ -153,8 +153,9 @@ def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
     from app.jobs.executor import JobExecutor
     from app.jobs.runners.local import LocalRunner
 
-    slow = tmp_path / "slow_run_pi.py"
-    slow.write_text("import time\nprint('computing', flush=True)\ntime.sleep(60)\n")
+    slow, printed = tmp_path / "slow_run_pi.py", tmp_path / "printed"
+    slow.write_text(f"import pathlib, time\nprint('computing', flush=True)\n"
+                    f"pathlib.Path({str(printed)!r}).touch()\ntime.sleep(60)\n")
     settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
                              base_programs=[], pi_command=[sys.executable, str(slow)],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
@@ -169,7 +170,10 @@ def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
         stored: list[bool] = []
         worker = threading.Thread(target=lambda: stored.append(executor.execute(claim, backend)))
         worker.start()
-        time.sleep(1.0)
+        deadline = time.monotonic() + 60
+        while not printed.exists():  # it printed its line: the log has it (load may delay it)
+            assert time.monotonic() < deadline and worker.is_alive(), "the program did not start"
+            time.sleep(0.02)
         assert client.get(f"/api/v1/jobs/{claim.job_id}").json()["status"] == "running"
         started = time.monotonic()
         assert client.post(f"/api/v1/jobs/{claim.job_id}/cancel").json()["status"] == "cancelled"
