@@ -6,10 +6,11 @@ inside), the normalized centroidal angular momentum (1/s) and, when recorded, th
 
 Long runs are reduced to what the figure can show before drawing: each time series to its minimum
 and maximum per column of ``TIME_BINS`` (the envelope a line of every sample would paint), each
-trajectory to the points that move to another cell of a ``TRAJECTORY_GRID`` x ``TRAJECTORY_GRID``
-grid over its range. Legends sit at fixed places (no search over the data). The picture is drawn
-with ``outputs.raster`` (Pillow), not matplotlib: 0.18 s against 1.85 s CPU for this figure
-(``benchmarks/plot_renderers.py``), longer than computing a trial's PIs.
+trajectory to its steps between the cells of a ``TRAJECTORY_GRID`` x ``TRAJECTORY_GRID`` grid over
+its range, each step once (a repeated motion is drawn once). Legends sit at fixed places (no
+search over the data). The picture is drawn with ``outputs.raster`` (Pillow), not matplotlib:
+0.18 s against 1.85 s CPU for this figure (``benchmarks/plot_renderers.py``), longer than
+computing a trial's PIs.
 """
 
 from __future__ import annotations
@@ -52,20 +53,44 @@ def envelope(
 def thin_trajectory(
     x: np.ndarray, y: np.ndarray, grid: int = TRAJECTORY_GRID
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The points of the path ``(x, y)`` that lie in another grid cell than the point before
-    (cells: ``grid`` per axis over the finite range); NaN points are kept (they break the line).
+    """The path ``(x, y)`` as the figure can show it: every point snapped to the centre of its cell
+    of a ``grid`` x ``grid`` grid over the finite range, and every step between two cells kept
+    once (a path that passes over the same cells again, e.g. a repeated motion, adds nothing to
+    the picture). Returns the kept steps in path order as polylines with NaN between them (a NaN
+    of the path breaks it as before), then once each cell the path only rests in (no step leaves
+    or enters it), alone between NaN. Paths of at most ``2 * grid`` finite points are returned
+    as they are.
     """
     finite = np.isfinite(x) & np.isfinite(y)
     if finite.sum() <= 2 * grid:
         return x, y
-    cells = []
+    index, centres = [], []
     for axis in (x, y):
         low, high = np.min(axis[finite]), np.max(axis[finite])
-        cells.append(np.floor((axis - low) / max(high - low, 1e-12) * (grid - 1)))
-    moved = np.ones(len(x), dtype=bool)
-    moved[1:] = (cells[0][1:] != cells[0][:-1]) | (cells[1][1:] != cells[1][:-1])
-    moved[-1] = True
-    return x[moved | ~finite], y[moved | ~finite]
+        size = max(high - low, 1e-12) / (grid - 1)
+        cell = np.floor((np.where(finite, axis, low) - low) / size)
+        index.append(cell.astype(np.int64))
+        centres.append(low + (cell + 0.5) * size)
+    key = np.where(finite, index[0] * grid + index[1], -1)
+    moved = np.r_[True, key[1:] != key[:-1]]  # the path without the points that stay in a cell
+    key, centres = key[moved], [centre[moved] for centre in centres]
+    step = np.flatnonzero((key[:-1] >= 0) & (key[1:] >= 0)) + 1  # the step from point step - 1
+    pair = np.minimum(key[step - 1], key[step]) * grid**2 + np.maximum(key[step - 1], key[step])
+    kept = np.sort(step[np.unique(pair, return_index=True)[1]])
+    starts = np.ones(len(kept), dtype=bool)  # a step not continuing the previous one
+    starts[1:] = kept[1:] != kept[:-1] + 1
+    order = np.repeat(kept, np.where(starts, 3, 1))  # start: NaN, its first point, its end
+    ends = np.cumsum(np.where(starts, 3, 1)) - 1
+    order[ends[starts] - 1] = kept[starts] - 1
+    order[ends[starts] - 2] = -1
+    visited = np.concatenate([key[kept - 1], key[kept]])
+    resting = np.flatnonzero((key >= 0) & ~np.isin(key, visited, kind="table"))
+    resting = resting[np.unique(key[resting], return_index=True)[1]]
+    order = np.concatenate([order, np.column_stack([np.full(len(resting), -1),
+                                                     resting]).ravel()])[1:]  # no leading NaN
+    drawn = order >= 0
+    return (np.where(drawn, centres[0][order], np.nan),
+            np.where(drawn, centres[1][order], np.nan))
 
 
 def support_polygon_at(result, frame: int) -> np.ndarray:
@@ -74,7 +99,8 @@ def support_polygon_at(result, frame: int) -> np.ndarray:
     """
     fq, robot, table = result.quantities, result.robot, result.table
     sides = [s for s in SIDES if bool(table[f"contact_{s}"][frame])] or list(SIDES)
-    corners = [fq.foot_points(s, robot.bos_polygons[s])[frame] for s in sides]
+    corners = [fq.foot_position[s][frame] + robot.bos_polygons[s] @ fq.foot_rotation[s][frame].T
+               for s in sides]
     return convex_hull_vertices(np.vstack(corners)[:, :2])
 
 

@@ -117,14 +117,39 @@ def test_envelope_keeps_every_bins_extremes():
     assert envelope(short, short, bins=1000)[1] is short
 
 
-def test_thinned_trajectory_stays_within_one_grid_cell():
-    angle = np.linspace(0, 40 * np.pi, 200_000)
-    x, y = np.cos(angle) * 0.1, np.sin(angle) * 0.05
-    tx, ty = thin_trajectory(x, y, grid=500)
-    assert len(tx) < len(x) / 4 and (tx[0], tx[-1]) == (x[0], x[-1])
-    cell = 0.2 / 499
-    # every dropped point lies in the grid cell of a kept one: nearest kept point within a cell
-    kept = np.column_stack([tx, ty])
-    sample = np.column_stack([x, y])[::997]
-    nearest = np.min(np.linalg.norm(sample[:, None] - kept[None], axis=2), axis=1)
-    assert nearest.max() <= np.hypot(cell, cell * 0.5)
+def _cell_steps(x, y, grid, low, size):
+    """The unordered pairs of different grid cells that consecutive finite points join."""
+    cells = np.floor((np.column_stack([x, y]) - low) / size).astype(int)
+    ok = np.isfinite(x) & np.isfinite(y)
+    joined = ok[1:] & ok[:-1] & np.any(cells[1:] != cells[:-1], axis=1)
+    ends = [tuple(map(tuple, pair)) for pair in zip(cells[:-1][joined], cells[1:][joined],
+                                                     strict=True)]
+    return {tuple(sorted(pair)) for pair in ends}
+
+
+def test_thinned_trajectory_draws_every_step_between_cells_once():
+    """Every step of the path between two grid cells is drawn between those cells' centres (within
+    half a cell of the points), once: the path repeated 20 times thins to the path once.
+    """
+    angle = np.linspace(0, 2 * np.pi, 10_000)
+    x, y = np.cos(angle) * 0.1, np.sin(angle) * 0.05 + 0.01 * np.sin(7 * angle)
+    x[5000:5010] = np.nan  # a gap breaks the line
+    grid = 500
+    low = np.array([np.nanmin(x), np.nanmin(y)])
+    size = (np.array([np.nanmax(x), np.nanmax(y)]) - low) / (grid - 1)
+    tx, ty = thin_trajectory(x, y, grid=grid)
+    assert len(tx) < len(x) / 4
+    assert _cell_steps(tx, ty, grid, low, size) == _cell_steps(x, y, grid, low, size)
+    finite = np.isfinite(tx)
+    offsets = (np.column_stack([tx, ty])[finite] - low) / size % 1.0
+    np.testing.assert_allclose(offsets, 0.5, atol=1e-6)  # cell centres
+    repeated = thin_trajectory(np.tile(x, 20), np.tile(y, 20), grid=grid)
+    np.testing.assert_array_equal(repeated[0], tx)
+    np.testing.assert_array_equal(repeated[1], ty)
+
+
+def test_a_resting_trajectory_stays_a_point():
+    """A path that never leaves its cell is kept as that cell's centre."""
+    x, y = np.full(5000, 0.3), np.full(5000, -0.1)
+    tx, ty = thin_trajectory(x, y, grid=100)
+    assert len(tx) == 1 and abs(tx[0] - 0.3) < 1e-8 and abs(ty[0] + 0.1) < 1e-8
