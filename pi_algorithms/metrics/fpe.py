@@ -95,26 +95,36 @@ def step_direction(com_vel: np.ndarray, ang_mom_com: np.ndarray, mass: float,
     return np.stack([n_xy[:, 1], -n_xy[:, 0]], axis=1)
 
 
-def _reduced_residual(phi, j_n, omega_n, v_u, v_k, h, mass, gravity_norm):
-    """f(φ)/cos φ, finite and strictly negative at φ = π/2."""
-    c, s = np.cos(phi), np.sin(phi)
-    momentum = c * j_n * omega_n + h * mass * (s * v_k + c * v_u)
-    return (
-        c * momentum**2 / (c * c * j_n + h * h * mass) + 2.0 * (c - 1.0) * gravity_norm * h * mass
-    )
-
-
 def _bisect(j_n, omega_n, v_u, v_k, h, mass, gravity_norm, tol):
-    args = (j_n, omega_n, v_u, v_k, h, mass, gravity_norm)
-    lo = np.zeros_like(h)
-    hi = np.full_like(h, 0.5 * math.pi)
-    at_zero = _reduced_residual(lo, *args) <= 0  # root at φ = 0 (no momentum in the plane)
+    """φ ∈ [0, π/2) with g(φ) = 0 (module docstring, step 3), bisected on all frames at once.
+
+    Every bracket [lo, lo + w] has the same width w at each step, so the midpoint is lo + w/2 and
+    its cosine and sine follow from those of lo by the angle-addition formulas with the scalars
+    cos(w/2), sin(w/2): no trigonometric function of an array in the loop.
+    """
+    turning_along = j_n * omega_n + h * mass * v_u  # J ω_n + h m v_u
+    up = h * mass * v_k
+    point = h * h * mass
+    weight = 2.0 * gravity_norm * h * mass
+
+    def reduced_residual(cos, sin):
+        """g(φ) = f(φ)/cos φ, finite and strictly negative at φ = π/2."""
+        momentum = cos * turning_along + sin * up
+        return cos * momentum**2 / (cos * cos * j_n + point) + (cos - 1.0) * weight
+
+    at_zero = reduced_residual(1.0, 0.0) <= 0  # root at φ = 0 (no momentum in the plane)
+    lo, cos_lo, sin_lo = np.zeros_like(h), np.ones_like(h), np.zeros_like(h)
+    width = 0.5 * math.pi
     for _ in range(max(1, math.ceil(math.log2(0.5 * math.pi / tol)))):
-        mid = 0.5 * (lo + hi)
-        positive = _reduced_residual(mid, *args) > 0
-        lo = np.where(positive, mid, lo)
-        hi = np.where(positive, hi, mid)
-    return np.where(at_zero, 0.0, 0.5 * (lo + hi))
+        width *= 0.5
+        cos_step, sin_step = math.cos(width), math.sin(width)
+        cos_mid = cos_lo * cos_step - sin_lo * sin_step
+        sin_mid = sin_lo * cos_step + cos_lo * sin_step
+        positive = reduced_residual(cos_mid, sin_mid) > 0  # the root is above the midpoint
+        lo += positive * width
+        cos_lo += positive * (cos_mid - cos_lo)
+        sin_lo += positive * (sin_mid - sin_lo)
+    return np.where(at_zero, 0.0, lo + 0.5 * width)
 
 
 def _solve(matrix: np.ndarray, vector: np.ndarray) -> np.ndarray:

@@ -79,13 +79,14 @@ def _hull_edges(poly: np.ndarray, tol: float):
         ax, ay, a_len = np.zeros(m), np.zeros(m), np.zeros(m)
         for j in range(k):
             bx, by = px[j] - cx, py[j] - cy
-            b_len = np.hypot(bx, by)
+            b_len = np.sqrt(bx * bx + by * by)
             cross = ax * by - ay * bx
             slack = tol * np.maximum(a_len, b_len)
-            replace = (cross < -slack) | ((np.abs(cross) <= slack) & (b_len > a_len + tol))
-            ax = np.where(replace, bx, ax)
-            ay = np.where(replace, by, ay)
-            a_len = np.where(replace, b_len, a_len)
+            # clockwise of the best so far, or collinear with it (|cross| ≤ slack) and farther
+            replace = (cross < -slack) | ((cross <= slack) & (b_len > a_len + tol))
+            np.copyto(ax, bx, where=replace)
+            np.copyto(ay, by, where=replace)
+            np.copyto(a_len, b_len, where=replace)
         ax[closed] = 0.0
         ay[closed] = 0.0
         sx[t], sy[t], ex[t], ey[t] = cx, cy, ax, ay
@@ -98,21 +99,30 @@ def _hull_edges(poly: np.ndarray, tol: float):
 
 
 def _signed_distance(x: np.ndarray, hull, tol: float) -> np.ndarray:
-    """x: (N, Q, 2) query points; hull from :func:`_hull_edges` with M = N or 1. Returns (Q, N)."""
+    """x: (N, Q, 2) query points; hull from :func:`_hull_edges` with M = N or 1. Returns (Q, N).
+
+    One hull edge at a time over all frames and queries (arrays of Q x N that stay in cache):
+    the running minimum of the distances to the edges' lines (inside) and of the squared
+    distances to the edges as segments (outside).
+    """
     sx, sy, ex, ey, degenerate, empty = hull
-    qx = x[..., 0].T[:, None, :]  # (Q, 1, N)
-    qy = x[..., 1].T[:, None, :]
-    length = np.hypot(ex, ey)  # (K, M)
+    qx, qy = x[..., 0].T, x[..., 1].T  # (Q, N)
+    length = np.sqrt(ex * ex + ey * ey)  # (K, M)
     real = length > tol
     inv_len = np.where(real, 1.0 / np.where(real, length, 1.0), 0.0)
-    rx, ry = qx - sx, qy - sy  # (Q, K, N)
-    line = np.where(real, (ex * ry - ey * rx) * inv_len, np.inf)
-    inside_dist = np.min(line, axis=1)  # (Q, N)
+    never = np.where(real, 0.0, np.inf)  # zero-length edges bound nothing inside
+    ux, uy = ex * inv_len, ey * inv_len  # unit edge directions
+    inside_dist = np.full(qx.shape, np.inf)
+    outside_sq = np.full(qx.shape, np.inf)
+    for edge in range(len(sx)):
+        rx, ry = qx - sx[edge], qy - sy[edge]
+        np.minimum(inside_dist, ux[edge] * ry - uy[edge] * rx + never[edge], out=inside_dist)
+        along = np.clip((rx * ux[edge] + ry * uy[edge]) * inv_len[edge], 0.0, 1.0)
+        dx, dy = rx - along * ex[edge], ry - along * ey[edge]
+        np.minimum(outside_sq, dx * dx + dy * dy, out=outside_sq)
     inside = (inside_dist >= 0) & ~degenerate
-    t = np.clip((rx * ex + ry * ey) * inv_len * inv_len, 0.0, 1.0)
-    outside_dist = np.min(np.hypot(rx - t * ex, ry - t * ey), axis=1)
-    result = np.where(inside, inside_dist, -outside_dist)
-    undefined = ~(np.isfinite(qx[:, 0]) & np.isfinite(qy[:, 0])) | empty
+    result = np.where(inside, inside_dist, -np.sqrt(outside_sq))
+    undefined = ~(np.isfinite(qx) & np.isfinite(qy)) | empty
     return np.where(undefined, np.nan, result)
 
 
