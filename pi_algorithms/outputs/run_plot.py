@@ -28,6 +28,9 @@ POINTS = (("zmp", "ZMP"), ("cop", "CoP"), ("cp", "capture point"), ("fpe", "FPE"
 TIME_BINS = 2000
 #: cells per axis of the grid a trajectory is thinned on (> the ~650 pixels of the x-y axes)
 TRAJECTORY_GRID = 2000
+#: gaps of at most this many steps already drawn between two new ones are drawn again (one
+#: polyline instead of two)
+BRIDGE_STEPS = 16
 #: picture size (pixels) and the layout of the three time panels on the right
 WIDTH, HEIGHT = 1320, 715
 RIGHT_LEFT, RIGHT_WIDTH, PANEL_HEIGHT, PANEL_STEP = 650, 655, 180, 228
@@ -56,10 +59,10 @@ def thin_trajectory(
     """The path ``(x, y)`` as the figure can show it: every point snapped to the centre of its cell
     of a ``grid`` x ``grid`` grid over the finite range, and every step between two cells kept
     once (a path that passes over the same cells again, e.g. a repeated motion, adds nothing to
-    the picture). Returns the kept steps in path order as polylines with NaN between them (a NaN
-    of the path breaks it as before), then once each cell the path only rests in (no step leaves
-    or enters it), alone between NaN. Paths of at most ``2 * grid`` finite points are returned
-    as they are.
+    the picture; a short run of such steps between two new ones is drawn again, ``_bridged``).
+    Returns the kept steps in path order as polylines with NaN between them (a NaN of the path
+    breaks it as before), then once each cell the path only rests in (no step leaves or enters
+    it), alone between NaN. Paths of at most ``2 * grid`` finite points are returned as they are.
     """
     finite = np.isfinite(x) & np.isfinite(y)
     if finite.sum() <= 2 * grid:
@@ -77,6 +80,7 @@ def thin_trajectory(
     step = np.flatnonzero((key[:-1] >= 0) & (key[1:] >= 0)) + 1  # the step from point step - 1
     pair = np.minimum(key[step - 1], key[step]) * grid**2 + np.maximum(key[step - 1], key[step])
     kept = np.sort(step[np.unique(pair, return_index=True)[1]])
+    kept = _bridged(kept, key)
     starts = np.ones(len(kept), dtype=bool)  # a step not continuing the previous one
     starts[1:] = kept[1:] != kept[:-1] + 1
     order = np.repeat(kept, np.where(starts, 3, 1))  # start: NaN, its first point, its end
@@ -91,6 +95,21 @@ def thin_trajectory(
     drawn = order >= 0
     return (np.where(drawn, centres[0][order], np.nan),
             np.where(drawn, centres[1][order], np.nan))
+
+
+def _bridged(kept: np.ndarray, key: np.ndarray) -> np.ndarray:
+    """The steps ``kept`` (sorted) of the path of cells ``key`` (-1: NaN) with the steps of every
+    gap of at most ``BRIDGE_STEPS`` steps without a NaN between two of them: drawing a step again
+    paints the same pixels, and one polyline is much cheaper to draw than many short ones.
+    """
+    if len(kept) < 2:
+        return kept
+    nan_before = np.cumsum(key < 0)
+    start, stop = kept[:-1], kept[1:]  # the points start .. stop - 1 join them
+    bridge = (stop - start - 1 <= BRIDGE_STEPS) & (nan_before[stop - 1] == nan_before[start])
+    counts = np.where(bridge, stop - start - 1, 0)
+    filled = np.repeat(start + 1 - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+    return np.union1d(kept, filled)
 
 
 def support_polygon_at(result, frame: int) -> np.ndarray:
