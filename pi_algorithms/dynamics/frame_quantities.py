@@ -124,6 +124,9 @@ def joint_placements_view(data) -> np.ndarray:
     """
     first, second = data.oMi[0].rotation, data.oMi[1].rotation
     step = first.itemsize
+    if first.flags.owndata or second.flags.owndata or (
+            second.ctypes.data - first.ctypes.data < 12 * step):
+        raise RuntimeError("this Pinocchio build's data.oMi[j].rotation is not a view of data")
     view = np.lib.stride_tricks.as_strided(
         first, shape=(len(data.oMi), 4, 3),
         strides=(second.ctypes.data - first.ctypes.data, 3 * step, step), writeable=False)
