@@ -5,6 +5,7 @@ Sizes are in bytes, durations in seconds.
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -60,6 +61,9 @@ class Settings(BaseSettings):
     #: local runner, warm: ``MODULE:FUNCTION`` called with a run's input files in its run process
     #: before its programs fork from it (what they share, computed once; None: nothing)
     pi_prepare: str | None = "pi_algorithms.preload:prepare"
+    #: local runner, warm: how many programs of a run its run process runs at once (default:
+    #: the cores this process may use)
+    pi_parallel: int = Field(default_factory=lambda: len(os.sched_getaffinity(0)), ge=1)
     #: docker runner: the image holding ``run_pi``
     pi_image: str = "pibench/pi:latest"
     #: docker runner: ``uid:gid`` of the PI container, never root (the images' user is 10001)

@@ -27,29 +27,30 @@ from pi_algorithms.errors import InputError
 log = logging.getLogger("pibench.jobs")
 
 
-class Laps:
-    """Wall seconds of the consecutive phases of one execution, for its timeline log line."""
+class Timeline:
+    """Milliseconds since the start of one execution at which its steps ended, for its log line:
+    ``inputs 12 ms, balance ran 310 ms stored 350 ms, ...``.
+    """
 
     def __init__(self) -> None:
-        self.phases: list[str] = []
-        self._last = time.perf_counter()
+        self.steps: list[str] = []
+        self._start = time.perf_counter()
 
-    def lap(self, phase: str, detail: str = "") -> None:
-        """End ``phase`` now: it took the time since the previous lap (or the start)."""
-        now = time.perf_counter()
-        self.phases.append((f"{phase} {(now - self._last) * 1000:.0f} ms{detail}"))
-        self._last = now
+    def mark(self, step: str) -> None:
+        """``step`` ended now."""
+        self.steps.append(f"{step} {(time.perf_counter() - self._start) * 1000:.0f} ms")
 
     def __str__(self) -> str:
-        return ", ".join(self.phases)
+        return ", ".join(self.steps)
 
 
-def cpu_of(claims: list[Claim], results: list[RunnerResult]) -> str:
+def cpu_of(claims: list[Claim], results: dict[int, RunnerResult]) -> str:
     """`` (CPU s: prepare 0.41, balance 0.30, ...)`` where the runner measured them, else ``""``."""
-    parts = [f"{claim.pi_program} {result.cpu_seconds:.2f}"
-             for claim, result in zip(claims, results, strict=True)
-             if result.cpu_seconds is not None]
-    shared = results[0].shared_cpu_seconds if results else None
+    parts = [f"{claim.pi_program} {results[key].cpu_seconds:.2f}"
+             for key, claim in enumerate(claims)
+             if key in results and results[key].cpu_seconds is not None]
+    shared = next((r.shared_cpu_seconds for r in results.values()
+                   if r.shared_cpu_seconds is not None), None)
     if shared is not None:
         parts.insert(0, f"prepare {shared:.2f}")
     return f" (CPU s: {', '.join(parts)})" if parts else ""
@@ -65,12 +66,20 @@ class Heartbeat(threading.Thread):
         super().__init__(daemon=True, name=f"heartbeat-{claims[0].job_id}")
         self.backend, self.claims, self.interval, self.cancels = backend, claims, interval, cancels
         self.done = threading.Event()
+        self._released: set[int] = set()  # job ids whose outcome is being stored
+
+    def release(self, claim: Claim) -> None:
+        """No more heartbeats for ``claim`` (its outcome is stored now)."""
+        self._released.add(claim.job_id)
 
     def run(self) -> None:
         """Heartbeat until ``done`` is set; a lost lease sets its claim's cancel event."""
         live = list(zip(self.claims, self.cancels, strict=True))
         while live and not self.done.wait(self.interval):
             for claim, cancel in list(live):
+                if claim.job_id in self._released:
+                    live.remove((claim, cancel))
+                    continue
                 try:
                     alive = self.backend.heartbeat(claim)
                 except Exception:  # database briefly unavailable: keep trying until the lease ends
@@ -78,6 +87,24 @@ class Heartbeat(threading.Thread):
                 if not alive:
                     cancel.set()
                     live.remove((claim, cancel))
+
+
+class _Execution:
+    """The state of one ``JobExecutor.execute``: its claims, each one's runner result and whether
+    its outcome was stored (by key, the claim's index), and its timeline.
+    """
+
+    def __init__(self, claims: list[Claim], backend, beat: Heartbeat) -> None:
+        self.claims, self.backend, self.beat = claims, backend, beat
+        self.results: dict[int, RunnerResult] = {}
+        self.stored: dict[int, bool] = {}
+        self.timeline = Timeline()
+
+    def complete(self, key: int, outcome: JobOutcome) -> None:
+        """Store the outcome of claim ``key`` (its heartbeats end first)."""
+        self.beat.release(self.claims[key])
+        self.stored[key] = self.backend.complete(self.claims[key], outcome)
+        self.timeline.mark("stored")
 
 
 class JobExecutor:
@@ -114,28 +141,30 @@ class JobExecutor:
 
     def execute(self, claims: Claim | list[Claim], backend) -> bool:
         """Run the jobs (of one run) to their outcomes outside any database transaction, heartbeats
-        beside them, and hand each to ``backend.complete`` (one short write each); True if all
-        were stored.
+        beside them, and hand each to ``backend.complete`` (one short write each) as soon as its
+        program ended and its outputs are read, while the others may still run; True if all were
+        stored.
         """
         claims = [claims] if isinstance(claims, Claim) else claims
-        laps = Laps()
         cancels = [threading.Event() for _ in claims]
         beat = Heartbeat(backend, claims, self.settings.heartbeat_seconds, cancels)
+        execution = _Execution(claims, backend, beat)
         beat.start()
         try:
-            outcomes = self._outcomes(claims, cancels, laps)
+            self._run(execution, cancels)
         finally:
             beat.done.set()
             beat.join()
-        stored = [backend.complete(c, o) for c, o in zip(claims, outcomes, strict=True)]
-        laps.lap("stored")
-        log.info("run %s, jobs %s (%s), %s runner: %s", claims[0].run_id,
+        log.info("run %s, jobs %s (%s), %s runner: %s%s", claims[0].run_id,
                  ",".join(str(c.job_id) for c in claims), ",".join(c.pi_program for c in claims),
-                 self.runner.name, laps)
-        return all(stored)
+                 self.runner.name, execution.timeline, cpu_of(claims, execution.results))
+        return len(execution.stored) == len(claims) and all(execution.stored.values())
 
-    def _outcomes(self, claims: list[Claim], cancels: list[threading.Event],
-                  laps: Laps) -> list[JobOutcome]:
+    def _run(self, execution: _Execution, cancels: list[threading.Event]) -> None:
+        """Write the inputs, run the programs and complete each job as its program ends; on the
+        service's own failure, every job not completed yet gets the trace.
+        """
+        claims = execution.claims
         try:
             self.remove_orphans()
             with job_dir(self.settings.work_root, claims[0].job_id) as tmp:
@@ -143,16 +172,23 @@ class JobExecutor:
                 jobs = tmp / "jobs"
                 specs = [RunSpec(c.pi_program, inputs, out_dir(jobs, f"job{c.job_id}"), cancel)
                          for c, cancel in zip(claims, cancels, strict=True)]
-                laps.lap("inputs")
-                results = self.runner.run_batch(specs)
-                laps.lap("programs", cpu_of(claims, results))
-                outcomes = [self._outcome(s, r) for s, r in zip(specs, results, strict=True)]
-                laps.lap("outputs")
-                return outcomes
+                execution.timeline.mark("inputs")
+
+                def finish(key: int, result: RunnerResult) -> None:
+                    execution.results[key] = result
+                    execution.timeline.mark(f"{claims[key].pi_program} ran")
+                    execution.complete(key, self._outcome(specs[key], result))
+
+                for key, result in enumerate(self.runner.run_batch(specs, finish)):
+                    if key not in execution.results:  # a runner that tells them at the end
+                        finish(key, result)
         except Exception:  # the service's own failure: keep the trace with the jobs
             trace = traceback.format_exc()
-            return [JobOutcome(self.runner.name, claim.pi_program, None, None, trace,
-                               "internal error while running the job") for claim in claims]
+            for key, claim in enumerate(claims):
+                if key not in execution.stored:
+                    execution.complete(key, JobOutcome(self.runner.name, claim.pi_program, None,
+                                                       None, trace,
+                                                       "internal error while running the job"))
 
     def _outcome(self, spec: RunSpec, result: RunnerResult) -> JobOutcome:
         """The job's outcome: the runner's result, and on success the PI values and output files."""

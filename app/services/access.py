@@ -16,7 +16,7 @@ from sqlalchemy.orm import Session
 
 from app.core.errors import Forbidden, NotFound
 from app.db.models import Experiment, Job, Robot, Run
-from app.services.lookup import get_or_not_found
+from app.services.lookup import get_or_not_found, in_db_range
 
 SCOPES = ("read", "write", "admin")
 Owned = TypeVar("Owned", Robot, Experiment)
@@ -111,15 +111,17 @@ def readable_run(session: Session, principal: Principal, run_id: int) -> Run:
     return run
 
 
-def run_is_public(session: Session, run_id: int) -> bool:
-    """Whether the run's experiment is published (its views may then be served to anyone)."""
-    return bool(
-        session.scalar(
-            select(Experiment.published)
-            .join(Run, Run.experiment_id == Experiment.id)
-            .where(Run.id == run_id)
-        )
-    )
+def readable_run_experiment(session: Session, principal: Principal, run_id: int) -> Experiment:
+    """The experiment of the run if it is readable (else 404, as :func:`readable_run`): one
+    query, without loading the run's files and jobs (the check before each of a run's views,
+    which clients poll while its jobs run).
+    """
+    experiment = session.scalar(
+        select(Experiment).join(Run, Run.experiment_id == Experiment.id).where(Run.id == run_id)
+    ) if in_db_range(run_id) else None
+    if experiment is None or not principal.can_read(experiment):
+        raise NotFound(f"run {run_id} does not exist", run_id=run_id)
+    return experiment
 
 
 def writable_job(session: Session, principal: Principal, job_id: int) -> Job:
@@ -137,7 +139,7 @@ def readable_job(session: Session, principal: Principal, job_id: int) -> Job:
     """The job ``job_id`` if the caller may read its run; 404 otherwise."""
     job = get_or_not_found(session, Job, job_id, "job")
     try:
-        readable_run(session, principal, job.run_id)
+        readable_run_experiment(session, principal, job.run_id)
     except NotFound:
         raise NotFound(f"job {job_id} does not exist", job_id=job_id) from None
     return job

@@ -47,6 +47,11 @@ PROGRAM = textwrap.dedent('''
         import signal
         os.kill(os.getppid(), signal.SIGKILL)
         time.sleep(60)
+    elif name == "meet":  # waits until every "meet" program of its run is running too
+        here = os.path.join(out, "..", "..")
+        open(os.path.join(here, f"arrived-{os.getpid()}"), "w").close()
+        while sum(n.startswith("arrived-") for n in os.listdir(here)) < 2:
+            time.sleep(0.01)
     elif name == "prepared":  # what the run process's prepare left in this (forked) process
         print("prepared", sys.modules["fake_prepare"].SEEN if "fake_prepare" in sys.modules
               else None, "in", os.getppid() == sys.modules["fake_prepare"].PID, flush=True)
@@ -185,7 +190,7 @@ def batch_runner(tmp_path_factory, monkeypatch) -> LocalRunner:
     monkeypatch.setenv("PYTHONPATH", str(folder))  # the warm process's environment passes it on
     runner = LocalRunner([sys.executable, str(folder / "fake_run_pi.py")], timeout=20,
                          memory_bytes=400 * 2**20, output_bytes=20 * 2**20, log_bytes=4096,
-                         warm=True, prepare="fake_prepare:prepare")
+                         warm=True, prepare="fake_prepare:prepare", parallel=2)
     assert runner.batches and runner.wait_warm(60)
     yield runner
     runner.close()
@@ -213,6 +218,20 @@ def test_batch_programs_fork_from_one_prepared_run_process(batch_runner, job_dir
     assert not (job_dir / "jobs" / "job0" / "out" / "x.yaml").exists()
 
 
+def test_batch_runs_programs_at_once_and_reports_each_as_it_ends(batch_runner, job_dir):
+    """Two programs that each wait for the other (one after the other, the first would time out)
+    run side by side, the second starting when the quick one between them ended; each result is
+    handed over as its program ends.
+    """
+    batch_runner.timeout = 10.0
+    reported = []
+    results = batch_runner.run_batch(batch_specs(job_dir, ["meet", "ok", "meet"]),
+                                     lambda key, result: reported.append((key, result)))
+    assert [r.error for r in results] == [None, None, None]
+    assert reported[0][0] == 1 and sorted(key for key, _ in reported) == [0, 1, 2]
+    assert [result for _, result in sorted(reported, key=lambda item: item[0])] == results
+
+
 def test_batch_cancel_stops_that_program_only(batch_runner, job_dir):
     cancel = threading.Event()
     threading.Timer(0.5, cancel.set).start()
@@ -233,6 +252,7 @@ def test_batch_program_killing_its_run_process_fails_alone(batch_runner, job_dir
     """The run process dies with the program that killed it: that program fails, the ones after it
     run alone (a fresh fork of the warm process, which survives).
     """
+    batch_runner.parallel = 1
     results = batch_runner.run_batch(batch_specs(job_dir, ["ok", "parricide", "ok"]))
     assert results[1].error == "the warm run process died while the program ran"
     assert [results[0].exit_code, results[2].exit_code] == [0, 0]

@@ -14,7 +14,7 @@ from app.runtime import Runtime
 from app.schemas.resources import RetractIn, RunOut, RunResults, run_out
 from app.services import moderation, views
 from app.services import results as service
-from app.services.access import Principal, readable_run, run_is_public
+from app.services.access import Principal, readable_run_experiment
 from app.services.runs import run_status
 
 router = APIRouter(prefix="/runs", tags=["runs"])
@@ -35,8 +35,8 @@ async def _view(runtime: Runtime, principal: Principal, name: str, run_id: int, 
 def _checked_view(runtime: Runtime, principal: Principal, cache, name: str, run_id: int) -> bytes:
     try:
         with runtime.sessions() as session:
-            readable_run(session, principal, run_id)
-            public = runtime.settings.public_read and run_is_public(session, run_id)
+            experiment = readable_run_experiment(session, principal, run_id)
+            public = runtime.settings.public_read and experiment.published
     except BaseException:
         cache.release((name, run_id))  # a re-check this request claimed: let the next one try
         raise
@@ -83,7 +83,7 @@ async def read_metrics(run_id: int, runtime: RuntimeDep, principal: ReaderDep,
 
 def _metrics_file(runtime: Runtime, principal: Principal, run_id: int):
     with runtime.sessions() as session:
-        readable_run(session, principal, run_id)
+        readable_run_experiment(session, principal, run_id)
         return service.metrics_file(session, run_id)
 
 
@@ -92,7 +92,7 @@ def read_file(
     run_id: int, name: str, session: SessionDep, runtime: RuntimeDep, principal: ReaderDep
 ):
     """An input file of the run, or a file its PI programs wrote."""
-    readable_run(session, principal, run_id)
+    readable_run_experiment(session, principal, run_id)
     link = service.run_file(session, run_id, name)
     return FileResponse(runtime.store.path(link.file.storage_key), media_type=link.file.media_type,
                         filename=link.name)

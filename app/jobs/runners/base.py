@@ -5,8 +5,12 @@ from __future__ import annotations
 import stat
 import threading
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+
+#: ``on_result(index, result)`` of :meth:`Runner.run_batch`
+ResultHandler = Callable[[int, "RunnerResult"], None]
 
 
 @dataclass(frozen=True)
@@ -47,11 +51,19 @@ class Runner(ABC):
         failures of the program itself.
         """
 
-    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+    def run_batch(self, specs: list[RunSpec], on_result: ResultHandler | None = None
+                  ) -> list[RunnerResult]:
         """Run several programs on the same inputs (their out dirs made by :func:`out_dir`);
-        a result per spec, in order.
+        a result per spec, in order. ``on_result(index, result)`` is called, in this thread, for
+        each program whose result the runner knows before the batch ends (here: every one, as it
+        ends), so that the caller can take its outputs while the others run.
         """
-        return [self.run(spec) for spec in specs]
+        results = []
+        for index, spec in enumerate(specs):
+            results.append(self.run(spec))
+            if on_result is not None:
+                on_result(index, results[-1])
+        return results
 
     def close(self) -> None:  # noqa: B027 - optional: a runner that keeps nothing has nothing to do
         """Release what the runner keeps between jobs (warm processes, engine connections)."""

@@ -27,7 +27,15 @@ from pathlib import Path
 from typing import Any
 
 from app.core.config import Settings
-from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_size, exit_error
+from app.jobs.runners.base import (
+    ResultHandler,
+    Runner,
+    RunnerResult,
+    RunSpec,
+    cap_text,
+    dir_size,
+    exit_error,
+)
 from app.jobs.runners.warm_container import MOUNT, WarmContainer, WarmContainerError
 
 log = logging.getLogger("pibench.jobs")
@@ -161,9 +169,11 @@ class DockerRunner(Runner):
         """Run one program: a container of its own (see :meth:`run_batch`)."""
         return self.run_batch([spec])[0]
 
-    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+    def run_batch(self, specs: list[RunSpec], on_result: ResultHandler | None = None
+                  ) -> list[RunnerResult]:
         """Every program of ``specs`` in one container, one after the other (libraries imported
-        once); a result per spec, in order.
+        once); a result per spec, in order, all known when the container is done (``on_result``
+        is not called).
         """
         import docker.errors
 

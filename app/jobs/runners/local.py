@@ -37,7 +37,15 @@ from pathlib import Path
 from typing import IO, cast
 
 from app.core.config import Settings
-from app.jobs.runners.base import Runner, RunnerResult, RunSpec, cap_text, dir_size, exit_error
+from app.jobs.runners.base import (
+    ResultHandler,
+    Runner,
+    RunnerResult,
+    RunSpec,
+    cap_text,
+    dir_size,
+    exit_error,
+)
 from app.jobs.runners.forked import ForkedRun, Outcome
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -64,7 +72,7 @@ class LocalRunner(Runner):
     def __init__(self, command: list[str], timeout: float, memory_bytes: int, output_bytes: int,
                  log_bytes: int, poll: float = 0.05, warm: bool = False,
                  preload: list[str] | tuple[str, ...] = (), pool_size: int = 1,
-                 prepare: str | None = None) -> None:
+                 prepare: str | None = None, parallel: int = 1) -> None:
         self.command = list(command)
         self.timeout = timeout
         self.memory_bytes = memory_bytes
@@ -74,6 +82,8 @@ class LocalRunner(Runner):
         self.warm = warm and os.path.realpath(self.command[0]) == os.path.realpath(sys.executable)
         self.preload = list(preload)
         self.prepare = prepare
+        #: warm: how many programs of a run its run process runs at once
+        self.parallel = max(1, parallel)
         #: warm: the worker claims a run's jobs together, and they run in one warm run process
         self.batches = self.warm
         self._idle: queue.SimpleQueue[subprocess.Popen] = queue.SimpleQueue()
@@ -91,7 +101,7 @@ class LocalRunner(Runner):
         return cls(settings.pi_command, settings.job_timeout, settings.job_memory_bytes,
                    settings.job_output_bytes, settings.job_log_bytes, warm=settings.pi_warm,
                    preload=settings.pi_preload, pool_size=settings.workers,
-                   prepare=settings.pi_prepare)
+                   prepare=settings.pi_prepare, parallel=settings.pi_parallel)
 
     def argv(self, spec: RunSpec) -> list[str]:
         """The command line for ``spec``: the program, the input files, the output folder."""
@@ -108,25 +118,34 @@ class LocalRunner(Runner):
             if zygote is not None:
                 self._release(zygote)
 
-    def run_batch(self, specs: list[RunSpec]) -> list[RunnerResult]:
+    def run_batch(self, specs: list[RunSpec], on_result: ResultHandler | None = None
+                  ) -> list[RunnerResult]:
         """The programs of one run (inputs shared) in one run process forked from an idle warm
         process: it calls ``prepare`` with the inputs (the run's shared result, computed once),
-        then forks each program in turn with the isolation and limits of :meth:`run`. A program
-        the run process could not run (it died, or preparing took longer than a program may)
-        runs alone afterwards; with no warm process idle
-        each runs as :meth:`run` does.
+        then forks the programs, ``parallel`` at once, each with the isolation and limits of
+        :meth:`run`; ``on_result`` gets each result as its program ends. A program the run
+        process could not run (it died, or preparing took longer than a program may) runs alone
+        afterwards; with no warm process idle each runs as :meth:`run` does.
         """
         zygote = self._idle_zygote()
         if zygote is None:
-            return [self.run(spec) for spec in specs]
+            return super().run_batch(specs, on_result)
+        results: dict[int, RunnerResult] = {}
+
+        def report(key: int, result: RunnerResult) -> None:
+            results[key] = result
+            if on_result is not None:
+                on_result(key, result)
+
         try:
-            outcomes, prepare_cpu = self._run_warm_batch(zygote, specs)
+            self._run_warm_batch(zygote, specs, report)
             if zygote.poll() is not None:  # it died: the programs not run go to another one
                 self._release(zygote)
                 zygote = self._idle_zygote()
-            return [replace(self._result(spec, *outcome), shared_cpu_seconds=prepare_cpu)
-                    if outcome else self._run_one(spec, zygote)
-                    for spec, outcome in zip(specs, outcomes, strict=True)]
+            for key, spec in enumerate(specs):
+                if key not in results:
+                    report(key, self._run_one(spec, zygote))
+            return [results[key] for key in range(len(specs))]
         finally:
             if zygote is not None:
                 self._release(zygote)
@@ -244,11 +263,11 @@ class LocalRunner(Runner):
             return "the warm worker process died while the program ran (it is replaced)", None
         return error, program.returncode
 
-    def _run_warm_batch(self, zygote: subprocess.Popen, specs: list[RunSpec]
-                        ) -> tuple[list[Outcome | None], float | None]:
-        """Run ``specs`` in one run process of ``zygote``: (error, exit code, CPU seconds) of each
-        program, None for a program it did not run (it died before), and the CPU seconds of its
-        ``prepare``; watched as :meth:`_watch` does.
+    def _run_warm_batch(self, zygote: subprocess.Popen, specs: list[RunSpec],
+                        report: ResultHandler) -> None:
+        """Run ``specs`` in one run process of ``zygote``, ``report``-ing each program's result
+        as it ends (with the CPU seconds of the run's ``prepare``); a program it did not run (it
+        died before) is not reported. Watched as :meth:`_watch` does.
         """
         requests = []
         for key, spec in enumerate(specs):
@@ -257,7 +276,7 @@ class LocalRunner(Runner):
                              "cwd": str(spec.out_dir.parent), "log": str(log_path),
                              "memory_bytes": self.memory_bytes, "timeout": self.timeout})
         jobs = specs[0].out_dir.parent.parent
-        request = {"requests": requests, "prepare": self.prepare,
+        request = {"requests": requests, "prepare": self.prepare, "parallel": self.parallel,
                    "inputs": [str(path) for path in specs[0].inputs],
                    "cwd": str(jobs), "env": dict(_base_env(), HOME=str(jobs), TMPDIR=str(jobs)),
                    "log": str(jobs / RUN_LOG), "memory_bytes": self.memory_bytes}
@@ -268,13 +287,23 @@ class LocalRunner(Runner):
         except (OSError, ValueError, KeyError):
             zygote.kill()
             zygote.wait()
-            return [None] * len(specs), None
+            return
+        reported: set[int] = set()
+
+        def report_ended(keys) -> None:
+            for key in [key for key in keys if key not in reported]:
+                reported.add(key)
+                outcome = cast(Outcome, run.outcome(key, self.timeout))
+                report(key, replace(self._result(specs[key], *outcome),
+                                    shared_cpu_seconds=run.prepare_cpu))
+
         # the run's shared result first, as long as one program may take
         prepare_deadline = time.monotonic() + self.timeout
         while run.running(self.poll):
             if not run.started and not run.ended and time.monotonic() > prepare_deadline:
                 run.kill()  # the programs then run alone, each within its own time
-                return [None] * len(specs), None
+                return
+            report_ended(run.ended)
             for key, pid in list(run.started.items()):
                 log_path = specs[key].out_dir.parent / "program.log"
                 if key not in run.reasons and (reason := self._stop_reason(specs[key], log_path)):
@@ -283,7 +312,8 @@ class LocalRunner(Runner):
         if run.lost:
             zygote.kill()
             zygote.wait()
-        return [run.outcome(key, self.timeout) for key in range(len(specs))], run.prepare_cpu
+        report_ended(run.ended)
+        report_ended(run.started)  # the run process died while they ran
 
     def _stop_reason(self, spec: RunSpec, log_path: Path) -> str | None:
         """Why a running program must stop now (cancelled, output past the cap), or None."""

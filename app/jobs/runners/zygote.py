@@ -18,15 +18,16 @@ Replies (JSON lines on stdout): ``{"pid": P}`` once forked, ``{"exit": CODE}`` w
 A request may also be a whole run (the local runner's batches: every PI program of one run)::
 
     {"requests": [REQUEST, ...], "prepare": "MODULE:FUNCTION", "inputs": [FILE, ...],
-     "cwd": DIR, "env": {...}, "log": FILE, "memory_bytes": N}
+     "cwd": DIR, "env": {...}, "log": FILE, "memory_bytes": N, "parallel": N}
 
 for which it forks one run process (isolated as a child above, its own output into ``log``) that
 calls ``prepare(inputs)`` (what the run's programs share, e.g. its PI-core result: computed
 once, inherited by every program's fork; a failure is printed and left to the programs to
-report), then runs the requests one after the other, each in a forked child as above, and
-replies on the reply channel: ``{"prepared": CPU_SECONDS}`` once prepared, ``{"key": KEY,
-"pid": P}`` when a program starts and ``{"key": KEY, "exit": CODE, "timed_out": BOOL, "cpu":
-CPU_SECONDS}`` when it ended; then this process replies ``{"exit": CODE}`` for the run process.
+report), then runs the requests, each in a forked child as above, ``parallel`` (default 1) at
+once in list order, and replies on the reply channel: ``{"prepared": CPU_SECONDS}`` once
+prepared, ``{"key": KEY, "pid": P}`` when a program starts and ``{"key": KEY, "exit": CODE,
+"timed_out": BOOL, "cpu": CPU_SECONDS}`` when it ended (in the order they end); then this
+process replies ``{"exit": CODE}`` for the run process.
 
 Warm container mode (the docker runner's long-lived PI container)::
 
@@ -56,6 +57,7 @@ import ctypes
 import ctypes.util
 import importlib
 import json
+import math
 import os
 import resource
 import runpy
@@ -64,6 +66,7 @@ import shutil
 import signal
 import sys
 import tempfile
+import time
 import traceback
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
@@ -149,10 +152,11 @@ def _child(request: dict, parent: int, channels: tuple[int, ...], replies=None) 
         kept = () if replies is None else (replies.fileno(),)
         _isolate(request, parent, tuple(fd for fd in channels if fd not in kept))
         if "requests" in request:
-            before = _cpu_seconds(resource.RUSAGE_SELF)
+            before = _cpu_seconds()
             _prepare(request.get("prepare"), request.get("inputs") or [])
-            _reply(replies, {"prepared": _cpu_seconds(resource.RUSAGE_SELF) - before})
-            batch(request["requests"], replies, announce=True)
+            _reply(replies, {"prepared": _cpu_seconds() - before})
+            batch(request["requests"], replies, announce=True,
+                  parallel=request.get("parallel", 1))
             code = 0
         else:
             code = _run_program(request["argv"])
@@ -197,32 +201,10 @@ def serve(requests, replies, between=None) -> None:
         _reply(replies, {"exit": os.waitstatus_to_exitcode(status)})
 
 
-def _cpu_seconds(who: int) -> float:
-    """User + system CPU seconds of this process (``RUSAGE_SELF``) or of its ended children."""
-    usage = resource.getrusage(who)
+def _cpu_seconds() -> float:
+    """User + system CPU seconds of this process so far."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
     return usage.ru_utime + usage.ru_stime
-
-
-def _wait(pid: int, timeout: float | None) -> tuple[int, bool]:
-    """Exit code of child ``pid`` (negative: signal) and whether it was killed past ``timeout``
-    (waits on a pid file descriptor: no polling).
-    """
-    if timeout is not None:
-        fd = os.pidfd_open(pid)
-        try:
-            ended = select.select([fd], [], [], max(0.0, timeout))[0]
-        finally:
-            os.close(fd)
-        if not ended:
-            for kill in (os.killpg, os.kill):
-                try:
-                    kill(pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-            _, status = os.waitpid(pid, 0)
-            return os.waitstatus_to_exitcode(status), True
-    _, status = os.waitpid(pid, 0)
-    return os.waitstatus_to_exitcode(status), False
 
 
 def _reply(replies, message: dict) -> None:
@@ -230,21 +212,48 @@ def _reply(replies, message: dict) -> None:
     replies.flush()
 
 
-def batch(requests: list[dict], replies, announce: bool = False) -> None:
-    """Run ``requests`` one after the other, each in a forked child; one reply line each (and,
-    with ``announce``, one with its pid when it starts).
+def batch(requests: list[dict], replies, announce: bool = False, parallel: int = 1) -> None:
+    """Run ``requests``, each in a forked child, at most ``parallel`` at once (started in list
+    order); one reply line each as it ends (and, with ``announce``, one with its pid when it
+    starts). A child still running past its request's ``"timeout"`` (s) has its process group
+    killed. Waits on pid file descriptors: no polling.
     """
     me = os.getpid()
-    for request in requests:
-        pid = os.fork()
-        if pid == 0:
-            _child(request, me, (replies.fileno(),))
-        if announce:
-            _reply(replies, {"key": request.get("key"), "pid": pid})
-        before = _cpu_seconds(resource.RUSAGE_CHILDREN)
-        code, timed_out = _wait(pid, request.get("timeout"))
-        _reply(replies, {"key": request.get("key"), "exit": code, "timed_out": timed_out,
-                         "cpu": _cpu_seconds(resource.RUSAGE_CHILDREN) - before})
+    waiting = list(requests)
+    running: dict[int, tuple[dict, int, float]] = {}  # pidfd: (request, pid, deadline)
+    while waiting or running:
+        while waiting and len(running) < max(1, parallel):
+            request = waiting.pop(0)
+            pid = os.fork()
+            if pid == 0:
+                _child(request, me, (replies.fileno(), *running))
+            if announce:
+                _reply(replies, {"key": request.get("key"), "pid": pid})
+            timeout = request.get("timeout")
+            running[os.pidfd_open(pid)] = (
+                request, pid, math.inf if timeout is None else time.monotonic() + timeout)
+        wait = min(deadline for _, _, deadline in running.values()) - time.monotonic()
+        ended = select.select(list(running), [], [],
+                              None if wait == math.inf else max(0.0, wait))[0]
+        now = time.monotonic()
+        for fd in [fd for fd in running if fd in ended or running[fd][2] <= now]:
+            request, pid, deadline = running.pop(fd)
+            os.close(fd)
+            timed_out = fd not in ended
+            if timed_out:
+                _kill_group(pid)
+            _, status, usage = os.wait4(pid, 0)
+            _reply(replies, {"key": request.get("key"), "exit": os.waitstatus_to_exitcode(status),
+                             "timed_out": timed_out, "cpu": usage.ru_utime + usage.ru_stime})
+
+
+def _kill_group(pid: int) -> None:
+    """SIGKILL the process group led by ``pid`` (and ``pid``, in case it has not made it yet)."""
+    for kill in (os.killpg, os.kill):
+        try:
+            kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
 
 
 PR_SET_DUMPABLE = 4  # <linux/prctl.h>
