@@ -5,8 +5,9 @@ configuration, with a fresh data dir:
 
 - ``local cold``: the local runner, a fresh interpreter per PI program (``PIBENCH_PI_WARM=false``,
   the default before the warm pool; the baseline of this run);
-- ``local warm``: the local runner's default: the run's programs forked, one after the other,
-  from one run process of a warm process, which computed their shared PI-core result once;
+- ``local warm``: the local runner's default: the run's programs forked, as many at once as
+  there are cores, from one run process of a warm process, which computed their shared PI-core
+  result once; each job stored as its program ends;
 - ``docker run``: the docker runner, every PI program of the run in one new container
   (``PIBENCH_PI_WARM=false``; the baseline of ``docker warm``);
 - ``docker warm``: the docker runner's default, the run's programs in a long-lived warm PI
@@ -21,7 +22,7 @@ its results; all jobs succeeded: balance, sit_to_stand, wrench_cone_margin). It 
 the upload request (files stored and validated, jobs queued) and the jobs after it; beside it,
 the CPU seconds the server's process tree used meanwhile (the fair figure on a loaded machine;
 the docker runner's container is outside that tree), and the timeline of the median repetition
-(the run recorded, the response, the first claim, the last result; the executor's phases from
+(the run recorded, the response, the first claim, the last result; the executor's steps from
 the server's log, with each program's CPU seconds). Prints p50/p95 per configuration, the warm
 ones against their baseline (``local cold``, ``docker run``), with the 1-minute load average
 beside every figure.
@@ -165,7 +166,7 @@ class Repetition:
     worker: list[str] = field(default_factory=list)  # the executor's timeline lines of this run
 
     def line(self) -> str:
-        """The timeline in ms from the request, then the worker's phases."""
+        """The timeline in ms from the request, then the worker's steps."""
         ms = lambda s: f"{s * 1000:.0f}"  # noqa: E731
         worker = "; ".join(self.worker) or "(no executor timeline in the server log)"
         return (f"run recorded {ms(self.recorded)}, response {ms(self.accepted)}, first job "
@@ -200,7 +201,7 @@ def upload_to_results(client: httpx.Client, experiment_id: int) -> Repetition:
 
 
 def executor_lines(server_log: Path, run_id: int) -> list[str]:
-    """The phases the executor logged for ``run_id`` (``app.jobs.executor``: one line per batch)."""
+    """The steps the executor logged for ``run_id`` (``app.jobs.executor``: one line per batch)."""
     pattern = re.compile(
         rf"pibench\.jobs: run {run_id}, jobs [\d,]+ \(([^)]*)\), \w+ runner: (.*)$")
     return [f"{m[1]}: {m[2]}" for m in map(pattern.search, server_log.read_text().splitlines())

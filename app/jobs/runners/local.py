@@ -13,7 +13,9 @@ in the background as soon as it exists, each of which imported the ``preload`` m
 program is a fork of an idle one running the command in-process, with the same isolation
 (session, group kill, ``RLIMIT_AS``, environment, working dir, log; it dies with its warm process,
 which dies with the runner's process). While none is idle (starting, all busy, or they cannot
-start), a program runs as a fresh subprocess, as other commands always do.
+start), a program runs as a fresh subprocess, as other commands always do. A run's programs
+(``run_batch``) fork from one run process of a warm process, which prepared what they share,
+``parallel`` (``PIBENCH_PI_PARALLEL``, default the cores) at once.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import json
+import math
 import os
 import queue
 import resource
@@ -82,8 +85,10 @@ class LocalRunner(Runner):
         self.warm = warm and os.path.realpath(self.command[0]) == os.path.realpath(sys.executable)
         self.preload = list(preload)
         self.prepare = prepare
-        #: warm: how many programs of a run its run process runs at once
+        #: warm: how many programs of a run its run process runs at once, the ones that took
+        #: the most CPU seconds last time (``_cpu``, by program) first
         self.parallel = max(1, parallel)
+        self._cpu: dict[str, float] = {}
         #: warm: the worker claims a run's jobs together, and they run in one warm run process
         self.batches = self.warm
         self._idle: queue.SimpleQueue[subprocess.Popen] = queue.SimpleQueue()
@@ -122,8 +127,9 @@ class LocalRunner(Runner):
                   ) -> list[RunnerResult]:
         """The programs of one run (inputs shared) in one run process forked from an idle warm
         process: it calls ``prepare`` with the inputs (the run's shared result, computed once),
-        then forks the programs, ``parallel`` at once, each with the isolation and limits of
-        :meth:`run`; ``on_result`` gets each result as its program ends. A program the run
+        then forks the programs, ``parallel`` at once (those that took the most CPU time last
+        time first), each with the isolation and limits of :meth:`run`; ``on_result`` gets each
+        result as its program ends. A program the run
         process could not run (it died, or preparing took longer than a program may) runs alone
         afterwards; with no warm process idle each runs as :meth:`run` does.
         """
@@ -270,7 +276,8 @@ class LocalRunner(Runner):
         died before) is not reported. Watched as :meth:`_watch` does.
         """
         requests = []
-        for key, spec in enumerate(specs):
+        for key, spec in sorted(enumerate(specs), key=lambda item: -self._cpu.get(
+                item[1].pi_program, math.inf)):  # the longest first: the run ends sooner
             env, log_path = self._program_env(spec)
             requests.append({"key": key, "argv": self.argv(spec)[1:], "env": env,
                              "cwd": str(spec.out_dir.parent), "log": str(log_path),
@@ -294,6 +301,8 @@ class LocalRunner(Runner):
             for key in [key for key in keys if key not in reported]:
                 reported.add(key)
                 outcome = cast(Outcome, run.outcome(key, self.timeout))
+                if outcome[2] is not None:
+                    self._cpu[specs[key].pi_program] = outcome[2]
                 report(key, replace(self._result(specs[key], *outcome),
                                     shared_cpu_seconds=run.prepare_cpu))
 
