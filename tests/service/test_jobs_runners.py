@@ -232,6 +232,23 @@ def test_batch_runs_programs_at_once_and_reports_each_as_it_ends(batch_runner, j
     assert [result for _, result in sorted(reported, key=lambda item: item[0])] == results
 
 
+def test_batch_whose_result_handler_fails_leaves_nothing_running(batch_runner, job_dir):
+    """A failing ``on_result`` ends the call with its error; the run's other program is killed
+    with it, and the warm process serves the next run.
+    """
+    def fail(key, result):
+        raise RuntimeError("cannot store")
+
+    started = time.monotonic()
+    with pytest.raises(RuntimeError, match="cannot store"):
+        batch_runner.run_batch(batch_specs(job_dir, ["ok", "sleep"]), fail)
+    assert time.monotonic() - started < 30
+    again = RunSpec("ok", sorted((job_dir / "in").iterdir()), out_dir(job_dir / "again", "job0"),
+                    threading.Event())
+    assert batch_runner.run_batch([again])[0].error is None
+    assert len(batch_runner._zygotes) == 1
+
+
 def test_batch_cancel_stops_that_program_only(batch_runner, job_dir):
     cancel = threading.Event()
     threading.Timer(0.5, cancel.set).start()

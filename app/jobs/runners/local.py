@@ -308,16 +308,21 @@ class LocalRunner(Runner):
 
         # the run's shared result first, as long as one program may take
         prepare_deadline = time.monotonic() + self.timeout
-        while run.running(self.poll):
-            if not run.started and not run.ended and time.monotonic() > prepare_deadline:
-                run.kill()  # the programs then run alone, each within its own time
-                return
-            report_ended(run.ended)
-            for key, pid in list(run.started.items()):
-                log_path = specs[key].out_dir.parent / "program.log"
-                if key not in run.reasons and (reason := self._stop_reason(specs[key], log_path)):
-                    run.reasons[key] = reason
-                    _kill_pid_group(pid)
+        try:
+            while run.running(self.poll):
+                if not run.started and not run.ended and time.monotonic() > prepare_deadline:
+                    run.kill()  # the programs then run alone, each within its own time
+                    return
+                report_ended(run.ended)
+                for key, pid in list(run.started.items()):
+                    log_path = specs[key].out_dir.parent / "program.log"
+                    if key not in run.reasons and (
+                            reason := self._stop_reason(specs[key], log_path)):
+                        run.reasons[key] = reason
+                        _kill_pid_group(pid)
+        except BaseException:  # ``report`` failed: no program of this run outlives the call
+            run.kill()
+            raise
         if run.lost:
             zygote.kill()
             zygote.wait()
