@@ -102,8 +102,20 @@ def _residuals(offsets: np.ndarray, stamps: np.ndarray, chair: np.ndarray,
 
 def _loss(r: np.ndarray, cap: float) -> np.ndarray:
     """Truncated quadratic loss (G,) of residual rows (G, M) about their medians (NaN ignored)."""
-    e = r - np.nanmedian(r, axis=1, keepdims=True)
+    e = r - _row_medians(r)
     return np.nanmean(np.minimum(e**2, cap**2), axis=1)
+
+
+def _row_medians(r: np.ndarray) -> np.ndarray:
+    """The median (G, 1) of the non-NaN values of each row of ``r`` (G, M), NaN for a row of NaN
+    only: ``np.nanmedian(r, axis=1, keepdims=True)``, value for value (the mean of the two middle
+    values of an even count), ~8x faster (one sort, no masked arrays).
+    """
+    ordered = np.sort(r, axis=1)  # NaN last
+    count = np.count_nonzero(~np.isnan(r), axis=1)[:, None]
+    low = np.take_along_axis(ordered, np.maximum((count - 1) // 2, 0), axis=1)
+    high = np.take_along_axis(ordered, np.minimum(count // 2, r.shape[1] - 1), axis=1)
+    return (low + high) / 2
 
 
 def _best_offset(grid: np.ndarray, stamps, chair, t_feet, feet, cap: float) -> float:

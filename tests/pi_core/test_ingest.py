@@ -24,6 +24,7 @@ from pi_algorithms.ingest.base_motion import (
     base_rotation,
     base_velocity_acceleration,
 )
+from pi_algorithms.ingest.chair_alignment import _row_medians
 from pi_algorithms.ingest.csv_reader import read_table
 from pi_algorithms.ingest.robot_config import REQUIRED_KEYS
 from pi_algorithms.model import RobotModel
@@ -467,3 +468,17 @@ def test_crop_to_common_keeps_the_span_every_file_covers(tmp_path, robot):
     with pytest.raises(InputError) as err:
         read_run(run_dir, robot)
     assert err.value.key == "crop_to_common"
+
+
+def test_chair_fit_row_medians_are_numpys_nanmedian():
+    """The chair fit's row medians equal ``np.nanmedian`` exactly: odd and even counts of values,
+    NaN at either end (offsets past the foot data), a row of NaN only.
+    """
+    rng = np.random.default_rng(7)
+    r = rng.normal(size=(6, 9)) * 100
+    r[1, :2] = r[2, -3:] = r[3, :4] = np.nan
+    r[4, :] = np.nan
+    with pytest.warns(RuntimeWarning, match="All-NaN slice"):
+        expected = np.nanmedian(r, axis=1, keepdims=True)
+    np.testing.assert_array_equal(_row_medians(r), expected)
+
