@@ -8,6 +8,8 @@ configuration, with a fresh data dir:
 - ``local warm``: the local runner's default: the run's programs forked, as many at once as
   there are cores, from one run process of a warm process, which computed their shared PI-core
   result once; each job stored as its program ends;
+- ``local serial``: the same, one program at a time (``PIBENCH_PI_PARALLEL=1``: the warm
+  runner before its programs ran side by side; a second baseline of ``local warm``);
 - ``docker run``: the docker runner, every PI program of the run in one new container
   (``PIBENCH_PI_WARM=false``; the baseline of ``docker warm``);
 - ``docker warm``: the docker runner's default, the run's programs in a long-lived warm PI
@@ -59,8 +61,8 @@ TRIAL_FILES = ("pos.csv", "vel.csv", "acc.csv", "trq.csv", "ftl.csv", "ftr.csv",
 CONDITION = {"chair_height_pct": "100", "foot_position_pct": "25"}
 VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
 TARGETS = {"local warm": 1.0, "docker warm": 2.5}  # s, issue 12 item 3
-#: the baseline each configuration is compared with (same run, same machine)
-BASELINES = {"local warm": "local cold", "docker warm": "docker run"}
+#: the baselines each configuration is compared with (same run, same machine)
+BASELINES = {"local warm": ["local cold", "local serial"], "docker warm": ["docker run"]}
 #: how often the run is polled: seldom, so that polling adds little CPU (the time measured is
 #: the jobs' own ``finished_at``, not the poll that saw it)
 POLL_SECONDS = 0.25
@@ -216,14 +218,14 @@ def measure(name: str, env: dict[str, str], repeats: int) -> list[Repetition]:
         ):
             experiment_id = make_experiment(client)
             warmup = upload_to_results(client, experiment_id)
-            print(f"  {name:11} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
+            print(f"  {name:12} warm-up {warmup.total:6.2f} s  {load()}", flush=True)
             repetitions = []
             for _ in range(repeats):
                 cpu_before = tree_cpu_seconds(pid)
                 rep = upload_to_results(client, experiment_id)
                 rep.cpu = tree_cpu_seconds(pid) - cpu_before
                 repetitions.append(rep)
-                print(f"  {name:11} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
+                print(f"  {name:12} {rep.total:6.2f} s (upload request {rep.accepted:.2f} s, jobs "
                       f"{rep.total - rep.accepted:.2f} s), server CPU {rep.cpu:.2f} s  {load()}",
                       flush=True)
             time.sleep(0.5)  # the executor logs its line right after storing the last result
@@ -251,17 +253,19 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--image", default=f"pibench:{VERSION}", help="the docker runner's image")
     parser.add_argument("--skip", nargs="*", default=[],
-                        choices=["cold", "warm", "docker", "docker-run"])
+                        choices=["cold", "warm", "serial", "docker", "docker-run"])
     args = parser.parse_args()
     configs = {
         "local cold": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "false"},
         "local warm": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true"},
+        "local serial": {"PIBENCH_RUNNER": "local", "PIBENCH_PI_WARM": "true",
+                         "PIBENCH_PI_PARALLEL": "1"},
         "docker run": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
                        "PIBENCH_PI_WARM": "false"},
         "docker warm": {"PIBENCH_RUNNER": "docker", "PIBENCH_PI_IMAGE": args.image,
                         "PIBENCH_PI_WARM": "true"},
     }
-    skipped = {"cold": ["local cold"], "warm": ["local warm"],
+    skipped = {"cold": ["local cold"], "warm": ["local warm"], "serial": ["local serial"],
                "docker": ["docker run", "docker warm"], "docker-run": ["docker run"]}
     configs = {k: v for k, v in configs.items()
                if not any(k in skipped[name] for name in args.skip)}
@@ -279,16 +283,16 @@ def main() -> None:
     print("timeline of the median repetition (ms from the upload request):")
     for name, repetitions in results.items():
         median = sorted(repetitions, key=lambda rep: rep.total)[len(repetitions) // 2]
-        print(f"  {name:11} {median.line()}")
+        print(f"  {name:12} {median.line()}")
     for name, repetitions in results.items():
         seconds, cpu = [rep.total for rep in repetitions], [rep.cpu for rep in repetitions]
         p50, p95 = np.percentile(seconds, [50, 95])
         target = f", target < {TARGETS[name]:.1f} s" if name in TARGETS else ""
-        base = BASELINES.get(name)
-        against = (f", {p50 / np.median([rep.total for rep in results[base]]):.2f} x {base}'s p50"
-                   if base in results else "")
+        against = "".join(
+            f", {p50 / np.median([rep.total for rep in results[base]]):.2f} x {base}'s p50"
+            for base in BASELINES.get(name, []) if base in results)
         container = " (+ the container)" if name.startswith("docker") else ""
-        print(f"{name:11}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
+        print(f"{name:12}: p50 {p50:.2f} s, p95 {p95:.2f} s{target}{against}; server CPU "
               f"median {np.median(cpu):.2f} s{container}  {load()}")
 
 
