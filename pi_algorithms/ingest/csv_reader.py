@@ -224,6 +224,12 @@ def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str
     whole lines of about ``BLOCK_BYTES``: arrays (rows, columns); ``InputError`` at the first bad
     cell or row (its line counted from the file's start).
     """
+    text_bytes = path.stat().st_size - len(header)
+    if text_bytes <= BLOCK_BYTES and text_bytes >= _polars_min_bytes():  # one block, from the file
+        values = _finite(_parse_polars(path, sep, len(columns)), len(columns))
+        if values is not None:
+            yield values
+            return
     rows_before, rest = 0, b""
     while True:
         chunk = handle.read(BLOCK_BYTES)
@@ -250,9 +256,7 @@ def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
     parser otherwise, the same bits); None otherwise (an empty, non-numeric or non-finite cell, a
     row of another length).
     """
-    loaded = "polars" in sys.modules
-    big = len(data) >= (POLARS_LOADED_MIN_BYTES if loaded else POLARS_MIN_BYTES)
-    values = _parse_polars(data, sep, n_columns) if big else None
+    values = _parse_polars(data, sep, n_columns) if len(data) >= _polars_min_bytes() else None
     if values is None:
         try:
             with warnings.catch_warnings():  # "input contained no data": reported by the caller
@@ -261,14 +265,26 @@ def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
                                     dtype=np.float64, comments=None, ndmin=2)
         except ValueError:  # a non-numeric cell or a malformed row
             return None
-    if values.shape[0] == 0 or values.shape[1] != n_columns or not np.isfinite(values).all():
+    return _finite(values, n_columns)
+
+
+def _polars_min_bytes() -> int:
+    """The smallest text parsed by polars: ``POLARS_LOADED_MIN_BYTES`` once it is imported."""
+    return POLARS_LOADED_MIN_BYTES if "polars" in sys.modules else POLARS_MIN_BYTES
+
+
+def _finite(values: np.ndarray | None, n_columns: int) -> np.ndarray | None:
+    """``values`` when it has rows, ``n_columns`` columns and only finite numbers, else None."""
+    if (values is None or values.shape[0] == 0 or values.shape[1] != n_columns
+            or not np.isfinite(values).all()):
         return None
     return values
 
 
-def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
-    """``_parse_numbers`` by polars (Rust, correctly rounded), None without polars or when it
-    refuses the text (the numpy path then decides).
+def _parse_polars(data: bytes | Path, sep: str, n_columns: int) -> np.ndarray | None:
+    """``_parse_numbers`` by polars (Rust, correctly rounded) of the lines ``data``, or of the
+    CSV file ``data`` after its header line (read by polars itself, without a copy of its text);
+    None without polars or when it refuses the text (the numpy path then decides).
     """
     try:
         import polars as pl
@@ -276,7 +292,8 @@ def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
         return None
     schema = {f"c{k}": pl.Float64 for k in range(n_columns)}
     try:
-        frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema)
+        frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema,
+                            skip_rows=1 if isinstance(data, Path) else 0)
     except (pl.exceptions.PolarsError, ValueError):
         return None
     return frame.to_numpy(order="fortran")

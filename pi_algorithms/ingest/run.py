@@ -189,10 +189,11 @@ class RunSource:
         n = stop - start
         q = np.zeros((n, robot.nq))
         q[:, :7] = base_configuration(pos[:, :6], cfg.base_rotation_order)
-        q[:, robot.joint_q_indices] = pos[:, 6:]
+        q[:, _as_slice(robot.joint_q_indices)] = pos[:, 6:]
         v, a = np.zeros((n, robot.nv)), np.zeros((n, robot.nv))
         v[:, :6], a[:, :6] = v_base, a_base
-        v[:, robot.joint_v_indices], a[:, robot.joint_v_indices] = vel[:, 6:], acc[:, 6:]
+        joints_v = _as_slice(robot.joint_v_indices)
+        v[:, joints_v], a[:, joints_v] = vel[:, 6:], acc[:, 6:]
         span = slice(start, stop)
         optional = {role: self.on_clock(role, names, start, stop)
                     for role, names in (("trq", robot.joint_names), ("ftl", WRENCH_COLUMNS),
@@ -276,6 +277,15 @@ def open_run(
         source.reference = _read_joint_table(files["reference"], columns, robot,
                                              require_all=False)
     return source
+
+
+def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
+    """``indices`` as a slice when they are consecutive (a copy into a slice of columns is
+    several times faster than into a list of them), else themselves.
+    """
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
+        return slice(int(indices[0]), int(indices[0]) + len(indices))
+    return indices
 
 
 def base_acceleration_from_velocity(source: RunSource) -> np.ndarray | None:
