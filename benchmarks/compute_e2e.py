@@ -8,7 +8,8 @@
 - one real trial (477_104, 774 frames) through ``pibench compute``, and ``pibench --help`` and
   ``pibench list-pis``: wall and CPU, best of ``--repeat``, now and baseline.
 - the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside the
-  15-digit text of ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
+  same text by the formatter of ``FIXED_POINT_BASELINE``, the 15-digit text of
+  ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
 - ``--sizes``: ``pibench compute`` at several sizes (e.g. 100000,300000,1000000), time and peak
   RSS per size, to show how the cost grows (linear: µs per frame constant; RSS bounded by the
   chunks of ``pipeline.compute_run_streamed``), each beside the baseline's up to
@@ -47,6 +48,8 @@ ROBOT = SAMPLE / "robot.yaml"
 BASELINE = "d8244fe"
 #: main before this round's fixed-point metrics.csv (the 15-significant-digit vectorised text)
 WRITER_BASELINE = "24ba588"
+#: main with the first fixed-point writer (the same text as now, a fresh array for every step)
+FIXED_POINT_BASELINE = "21b24b0"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -163,9 +166,17 @@ def previous_formatter(revision: str, work: Path):
     return module.format_block
 
 
+def write_blocks(path: Path, format_block, block: np.ndarray, rows: int) -> None:
+    """The rows of ``block`` as text by ``format_block``, ``rows`` at a time, to ``path``."""
+    with open(path, "wb") as handle:
+        for start in range(0, len(block), rows):
+            handle.write(format_block(block[start:start + rows]))
+
+
 def table_writers(run_dir: Path, work: Path) -> list[str]:
-    """metrics.csv (vectorised), metrics.parquet, the 15-digit text of ``WRITER_BASELINE`` and
-    pandas' to_csv on the same table, each CPU time on one core.
+    """metrics.csv (vectorised), metrics.parquet, the same fixed-point text by the formatter of
+    ``FIXED_POINT_BASELINE``, the 15-digit text of ``WRITER_BASELINE`` and pandas' to_csv on the
+    same table, each CPU time on one core.
     """
     import pandas as pd
 
@@ -179,17 +190,14 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
         ("metrics.csv (9 decimals)", lambda p: write_metrics_csv(p, table)),
         ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
     ]
-    previous = previous_formatter(WRITER_BASELINE, work)
-    if previous is not None:
-        block = np.column_stack(list(table.values()))
-        rows = BLOCK_VALUES // block.shape[1]
-
-        def write_previous(path: Path) -> None:
-            with open(path, "wb") as handle:
-                for start in range(0, len(block), rows):
-                    handle.write(previous(block[start:start + rows]))
-
-        writers.append((f"baseline {WRITER_BASELINE} (15 digits)", write_previous))
+    block = np.column_stack(list(table.values()))
+    rows = BLOCK_VALUES // block.shape[1]
+    for revision, label in ((FIXED_POINT_BASELINE, "9 decimals"), (WRITER_BASELINE, "15 digits")):
+        previous = previous_formatter(revision, work)
+        if previous is not None:
+            writers.append((f"baseline {revision} ({label})",
+                            lambda path, previous=previous: write_blocks(path, previous, block,
+                                                                         rows)))
     writers.append(("baseline: DataFrame.to_csv",
                     lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan")))
     lines = []

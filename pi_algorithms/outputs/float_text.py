@@ -89,9 +89,9 @@ def format_block(values: np.ndarray) -> bytes:
 
 class BlockFormatter:
     r"""``format_block`` for a stream of blocks: its work arrays are kept from block to block, as
-    large as the largest block yet. A fresh array for every step of every block would cost more
-    than the step (its pages are mapped and zeroed anew by the kernel each time: 2.3 times the
-    time of the whole formatting, benchmarks/compute_e2e.py's writer figures).
+    large as the largest block yet (a fresh array for every step of every block has its pages
+    mapped and zeroed anew by the kernel each time), and the digit tables are read with
+    ``take(mode="clip")`` into them (the indices are in range by construction).
     """
 
     def __init__(self) -> None:
@@ -107,6 +107,7 @@ class BlockFormatter:
                 np.empty(size, dtype=np.int64) for _ in range(5))
             self._negative = np.empty(size, dtype=bool)
             self._regular = np.empty(size, dtype=bool)
+            self._word = np.empty(size, dtype=np.uint32)
 
     def __call__(self, values: np.ndarray) -> bytes:
         r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
@@ -158,7 +159,7 @@ class BlockFormatter:
         integer, first = self._integer[:m], self._first[:m]
         np.multiply(self._negative[:m], 1000, out=first)
         if groups == 1:
-            text[:, 0] = _FIRST_GROUP[True][np.add(first, integer, out=first)]
+            text[:, 0] = _gather(_FIRST_GROUP[True], np.add(first, integer, out=first), self._word[:m])
             return
         power = 1000 ** (groups - 1)
         text[:, 0] = _FIRST_GROUP[False][np.add(first, integer // power, out=first)]
@@ -179,18 +180,23 @@ class BlockFormatter:
         rest, first, other = self._fraction[:m], self._first[:m], self._other[:m]
         np.floor_divide(rest, 1_000_000, out=first)
         np.subtract(rest, np.multiply(first, 1_000_000, out=other), out=rest)
-        text[:, 0] = _DOT3[first]
+        text[:, 0] = _gather(_DOT3, first, self._word[:m])
         middle = np.floor_divide(rest, 100, out=other)
         last = np.subtract(rest, np.multiply(middle, 100, out=self._magnitude[:m]), out=rest)
-        text[:, 1] = _MID4[middle]
-        tail, last_by_row = text[:, 2].reshape(-1, columns), last.reshape(-1, columns)
-        tail[:, :-1] = _TAIL2_COMMA[last_by_row[:, :-1]]
-        tail[:, -1] = _TAIL2_NEWLINE[last_by_row[:, -1]]
+        text[:, 1] = _gather(_MID4, middle, self._word[:m])
+        tail = _gather(_TAIL2_COMMA, last, self._word[:m]).reshape(-1, columns)
+        tail[:, -1] = _TAIL2_NEWLINE[last.reshape(-1, columns)[:, -1]]
+        text[:, 2] = tail.ravel()
         short = np.flatnonzero(last == 0)
         if short.size:
             text[short, 1] = _MID4_TRIMMED[middle[short]]
             shorter = short[middle[short] == 0]
             text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
+
+
+def _gather(table: np.ndarray, index: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``table[index]`` into ``out`` (``index`` in range: not checked again, 3 times faster)."""
+    return table.take(index, out=out, mode="clip")
 
 
 def _special_text(values: np.ndarray) -> np.ndarray:

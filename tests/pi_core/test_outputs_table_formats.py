@@ -11,7 +11,7 @@ from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
 from pi_algorithms.outputs import METRICS_COLUMNS, open_table_writer, read_metrics_csv
-from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR, LIMIT, format_block
+from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR, LIMIT, BlockFormatter, format_block
 from pi_algorithms.outputs.run_plot import envelope, thin_trajectory
 
 
@@ -53,6 +53,25 @@ def test_float_text_is_fixed_point_within_the_stated_error_for_any_double():
     off = np.abs(back[fixed][~same] - np.array(expected, dtype=float)[~same])
     assert np.all(off <= 1e-9 + 2.0**-51 * np.abs(values[fixed][~same]))
     np.testing.assert_array_equal(back[40_000:60_000], values[40_000:60_000])  # short decimals
+
+
+def test_a_formatter_kept_from_block_to_block_writes_each_block_as_alone():
+    """Its work arrays, kept from a larger block, hold nothing of it into a smaller one."""
+    rng = np.random.default_rng(3)
+    big = rng.normal(size=(300, 7)) * 1e4  # 2 groups of integer digits
+    big[::7, 2] = np.nan
+    blocks = [big, rng.normal(size=(40, 7)), np.zeros((3, 7)), rng.normal(size=(41, 3)) * 1e9,
+              rng.normal(size=(5, 7))]
+    formatter = BlockFormatter()
+    for block in blocks:
+        text = formatter(block)
+        assert text == format_block(block)
+        back = _parsed(text)
+        assert back.shape == block.shape
+        fixed = np.abs(block) < LIMIT
+        assert np.all(np.abs(back[fixed] - block[fixed])
+                      <= ABSOLUTE_ERROR + 2.0**-52 * np.abs(block[fixed]))
+        np.testing.assert_array_equal(back[~fixed], block[~fixed])
 
 
 def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):

@@ -142,3 +142,22 @@ def test_polars_values_equal_numpy_values(monkeypatch):
         monkeypatch.setattr(csv_reader, limit, 0)
     for name, expected in numpy_tables.items():
         np.testing.assert_array_equal(read_table(TRIAL / f"{name}.csv").values, expected.values)
+
+
+@pytest.mark.skipif(util.find_spec("polars") is None, reason="polars (the fastcsv extra) absent")
+@pytest.mark.parametrize("cell", ["0.1x", "nan", ""])
+def test_a_bad_cell_is_named_when_polars_reads_the_whole_file(tmp_path, monkeypatch, cell):
+    """A file of one block goes to polars from the file itself; a cell it refuses ("0.1x") or
+    reads as a non-finite or missing number sends the file through the text path, which names it.
+    """
+    for limit in ("POLARS_MIN_BYTES", "POLARS_LOADED_MIN_BYTES"):
+        monkeypatch.setattr(csv_reader, limit, 0)
+    lines = (TRIAL / "vel.csv").read_text().splitlines()
+    cells = lines[700].split(";")
+    cells[5] = cell
+    lines[700] = ";".join(cells)
+    path = tmp_path / "vel.csv"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError) as err:
+        read_table(path)
+    assert (err.value.row, err.value.column) == (701, lines[0].split(";")[5])
