@@ -14,10 +14,13 @@ all gathered from tables (for the values whose last decimals are 0, from tables 
 zeros NUL); ``bytes.translate`` drops the NUL bytes in one pass (~1.5 ns a byte, a third of the
 cost: the slot is 4 words whenever every value of the block is below 1000).
 
-Measured on the same 1.5 M-value table (load 14, one core): 6.1 M values/s, against 2.7 for the
-15-digit text this replaced, 3.4 for ``pyarrow.csv.write_csv`` and 8.1 for polars' one-thread
-``write_csv`` (shortest round-trip text, 70 % larger files; not used: a 40 MB dependency whose
-import alone takes 0.3-1.5 s, more than a trial's whole ``pibench compute`` budget).
+``benchmarks/compute_e2e.py`` on the 7.3 M values of its 100,000-frame run, one core, at load
+10.5 (a shared machine): the whole metrics.csv writer 4.84 M values/s CPU; in the same run the
+formatter of 21b24b0 (the same text, a fresh array for every step) 5.21 on blocks stacked
+beforehand, the 15-digit text this replaced 2.17 and ``DataFrame.to_csv`` 0.22 (quiet machine:
+5.25 for the 21b24b0 writer). Not used: ``pyarrow.csv.write_csv`` (3.4 M values/s at load 14)
+and polars' one-thread ``write_csv`` (8.1 for the shortest round-trip text, 70 % larger files;
+slower than this with ``float_precision=9``).
 """
 
 from __future__ import annotations
