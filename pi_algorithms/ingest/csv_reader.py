@@ -222,10 +222,11 @@ def file_separator(path: Path) -> str:
 def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str]):
     """The values of the data lines of the open file ``handle`` (after ``header``), blocks of
     whole lines of about ``BLOCK_BYTES``: arrays (rows, columns); ``InputError`` at the first bad
-    cell or row (its line counted from the file's start).
+    cell or row (its line counted from the file's start). A file of one block big enough for
+    polars is given to polars as a file first (one block); the text is read only if it refuses.
     """
     text_bytes = path.stat().st_size - len(header)
-    if text_bytes <= BLOCK_BYTES and text_bytes >= _polars_min_bytes():  # one block, from the file
+    if _polars_min_bytes() <= text_bytes <= BLOCK_BYTES:
         values = _finite(_parse_polars(path, sep, len(columns)), len(columns))
         if values is not None:
             yield values
