@@ -20,6 +20,7 @@ One core: the BLAS and polars thread pools are set to one thread.
 Every line carries the 1-minute load average (the machine may be shared).
 
     python3 benchmarks/compute_e2e.py [--frames 100000] [--sizes 100000,300000] [--no-baseline]
+    python3 benchmarks/compute_e2e.py --short-only --repeat 3   # the one-trial lines only
 """
 
 from __future__ import annotations
@@ -230,6 +231,8 @@ def main() -> None:
     )
     parser.add_argument("--baseline", default=BASELINE, help="git revision of the baseline")
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--short-only", action="store_true",
+                        help="only the one-trial, list-pis and --help lines")
     parser.add_argument("--baseline-max-frames", type=int, default=300_000,
                         help="largest --sizes run also measured for the baseline")
     args = parser.parse_args()
@@ -256,6 +259,8 @@ def main() -> None:
                 then = best(argv, args.repeat, base)
                 line += f"  | baseline {then['wall']:6.2f} s wall, {then['cpu']:5.2f} s CPU"
             print(f"{line} ({load()})", flush=True)
+        if args.short_only:
+            return
 
         run_dir = tiled_run_folder(args.frames, work / f"run{args.frames}")
         argv = ["compute", "--robot", str(ROBOT), str(run_dir), str(work / "out")]
