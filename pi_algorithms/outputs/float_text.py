@@ -14,10 +14,13 @@ all gathered from tables (for the values whose last decimals are 0, from tables 
 zeros NUL); ``bytes.translate`` drops the NUL bytes in one pass (~1.5 ns a byte, a third of the
 cost: the slot is 4 words whenever every value of the block is below 1000).
 
-Measured on the same 1.5 M-value table (load 14, one core): 6.1 M values/s, against 2.7 for the
-15-digit text this replaced, 3.4 for ``pyarrow.csv.write_csv`` and 8.1 for polars' one-thread
-``write_csv`` (shortest round-trip text, 70 % larger files; not used: a 40 MB dependency whose
-import alone takes 0.3-1.5 s, more than a trial's whole ``pibench compute`` budget).
+``benchmarks/compute_e2e.py`` on the 7.3 M values of its 100,000-frame run, one core, at load
+10.5 (a shared machine): the whole metrics.csv writer 4.84 M values/s CPU; in the same run the
+formatter of 21b24b0 (the same text, a fresh array for every step) 5.21 on blocks stacked
+beforehand, the 15-digit text this replaced 2.17 and ``DataFrame.to_csv`` 0.22 (quiet machine:
+5.25 for the 21b24b0 writer). Not used: ``pyarrow.csv.write_csv`` (3.4 M values/s at load 14)
+and polars' one-thread ``write_csv`` (8.1 for the shortest round-trip text, 70 % larger files;
+slower than this with ``float_precision=9``).
 """
 
 from __future__ import annotations
@@ -89,9 +92,9 @@ def format_block(values: np.ndarray) -> bytes:
 
 class BlockFormatter:
     r"""``format_block`` for a stream of blocks: its work arrays are kept from block to block, as
-    large as the largest block yet. A fresh array for every step of every block would cost more
-    than the step (its pages are mapped and zeroed anew by the kernel each time: 2.3 times the
-    time of the whole formatting, benchmarks/compute_e2e.py's writer figures).
+    large as the largest block yet (a fresh array for every step of every block has its pages
+    mapped and zeroed anew by the kernel each time), and the digit tables are read with
+    ``take(mode="clip")`` into them (the indices are in range by construction).
     """
 
     def __init__(self) -> None:
@@ -107,6 +110,7 @@ class BlockFormatter:
                 np.empty(size, dtype=np.int64) for _ in range(5))
             self._negative = np.empty(size, dtype=bool)
             self._regular = np.empty(size, dtype=bool)
+            self._word = np.empty(size, dtype=np.uint32)
 
     def __call__(self, values: np.ndarray) -> bytes:
         r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
@@ -158,7 +162,7 @@ class BlockFormatter:
         integer, first = self._integer[:m], self._first[:m]
         np.multiply(self._negative[:m], 1000, out=first)
         if groups == 1:
-            text[:, 0] = _FIRST_GROUP[True][np.add(first, integer, out=first)]
+            text[:, 0] = _gather(_FIRST_GROUP[True], np.add(first, integer, out=first), self._word[:m])
             return
         power = 1000 ** (groups - 1)
         text[:, 0] = _FIRST_GROUP[False][np.add(first, integer // power, out=first)]
@@ -179,18 +183,23 @@ class BlockFormatter:
         rest, first, other = self._fraction[:m], self._first[:m], self._other[:m]
         np.floor_divide(rest, 1_000_000, out=first)
         np.subtract(rest, np.multiply(first, 1_000_000, out=other), out=rest)
-        text[:, 0] = _DOT3[first]
+        text[:, 0] = _gather(_DOT3, first, self._word[:m])
         middle = np.floor_divide(rest, 100, out=other)
         last = np.subtract(rest, np.multiply(middle, 100, out=self._magnitude[:m]), out=rest)
-        text[:, 1] = _MID4[middle]
-        tail, last_by_row = text[:, 2].reshape(-1, columns), last.reshape(-1, columns)
-        tail[:, :-1] = _TAIL2_COMMA[last_by_row[:, :-1]]
-        tail[:, -1] = _TAIL2_NEWLINE[last_by_row[:, -1]]
+        text[:, 1] = _gather(_MID4, middle, self._word[:m])
+        tail = _gather(_TAIL2_COMMA, last, self._word[:m]).reshape(-1, columns)
+        tail[:, -1] = _TAIL2_NEWLINE[last.reshape(-1, columns)[:, -1]]
+        text[:, 2] = tail.ravel()
         short = np.flatnonzero(last == 0)
         if short.size:
             text[short, 1] = _MID4_TRIMMED[middle[short]]
             shorter = short[middle[short] == 0]
             text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
+
+
+def _gather(table: np.ndarray, index: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``table[index]`` into ``out`` (``index`` in range: not checked again, 3 times faster)."""
+    return table.take(index, out=out, mode="clip")
 
 
 def _special_text(values: np.ndarray) -> np.ndarray:
