@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -195,6 +196,7 @@ def baseline_tree(args: argparse.Namespace):
         finally:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force", str(tmp)],
                            check=False)
+            shutil.rmtree(tmp.parent, ignore_errors=True)  # the temporary folder around it
 
 
 def rates() -> str:
