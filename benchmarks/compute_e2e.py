@@ -7,6 +7,8 @@
   (``--baseline``, default ``BASELINE``) run from a ``git archive`` of it.
 - one real trial (477_104, 774 frames) through ``pibench compute``, and ``pibench --help`` and
   ``pibench list-pis``: wall and CPU, best of ``--repeat``, now and baseline.
+- the read path of the big run (``open_run`` + ``frames`` of every chunk, as ``pibench compute``
+  reads it), CPU, beside that of ``READ_BASELINE``.
 - the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside the
   same text by the formatter of ``FIXED_POINT_BASELINE``, the 15-digit text of
   ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
@@ -50,6 +52,8 @@ BASELINE = "d8244fe"
 WRITER_BASELINE = "24ba588"
 #: main with the first fixed-point writer (the same text as now, a fresh array for every step)
 FIXED_POINT_BASELINE = "21b24b0"
+#: main before this round's reading (16 MiB blocks, every long table stored on disk, row-major)
+READ_BASELINE = "21b24b0"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -139,6 +143,31 @@ def timed(argv: list[str], pythonpath: Path | None = None) -> dict:
 def best(argv: list[str], repeat: int, pythonpath: Path | None = None) -> dict:
     runs = [timed(argv, pythonpath) for _ in range(repeat)]
     return {key: min(r[key] for r in runs) for key in runs[0]}
+
+
+#: reads a run as ``pibench compute`` does (``open_run`` with a store folder, then ``frames`` of
+#: every chunk) and prints the CPU seconds, polars' import included (the reader imports it)
+READ_PATH = """
+import sys, tempfile, time
+from pathlib import Path
+from pi_algorithms.ingest.run import find_run_files, open_run
+from pi_algorithms.pipeline import CHUNK_FRAMES, load_robot
+robot, files = load_robot(sys.argv[1]), find_run_files(sys.argv[2])
+start = time.process_time()
+with tempfile.TemporaryDirectory() as store:
+    source = open_run(files, robot, store_dir=Path(store))
+    for span in source.spans(CHUNK_FRAMES):
+        source.frames(*span)
+print(time.process_time() - start)
+"""
+
+
+def read_path(run_dir: Path, tree: Path) -> float:
+    """CPU s of ``READ_PATH`` on ``run_dir`` with the ``pi_algorithms`` of ``tree``."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    done = subprocess.run([sys.executable, "-c", READ_PATH, str(ROBOT), str(run_dir)], env=env,
+                          cwd=tree, capture_output=True, text=True, check=True)
+    return float(done.stdout.split()[-1])
 
 
 def core_only(run_dir: Path) -> tuple[float, int]:
@@ -268,6 +297,12 @@ def main() -> None:
             f"{load()})",
             flush=True,
         )
+        read_base = None if args.no_baseline else baseline_tree(READ_BASELINE, work / "read_base")
+        line = f"  read path (open_run + frames)   {n / read_path(run_dir, REPO):9,.0f} frames/s CPU"
+        if read_base:
+            then = read_path(run_dir, read_base)
+            line += f"  | baseline {READ_BASELINE} {n / then:9,.0f} frames/s CPU"
+        print(f"{line} ({load()})", flush=True)
         cpu, _ = core_only(run_dir)
         print(
             f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU "
