@@ -7,8 +7,11 @@
   (``--baseline``, default ``BASELINE``) run from a ``git archive`` of it.
 - one real trial (477_104, 774 frames) through ``pibench compute``, and ``pibench --help`` and
   ``pibench list-pis``: wall and CPU, best of ``--repeat``, now and baseline.
+- the read path of the big run (``open_run`` + ``frames`` of every chunk, as ``pibench compute``
+  reads it), CPU, beside that of ``READ_BASELINE``.
 - the per-frame table of the big run written as metrics.csv (values/s) and Parquet, beside the
-  15-digit text of ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
+  same text by the formatter of ``FIXED_POINT_BASELINE``, the 15-digit text of
+  ``WRITER_BASELINE`` and pandas' ``DataFrame.to_csv``, on the same table.
 - ``--sizes``: ``pibench compute`` at several sizes (e.g. 100000,300000,1000000), time and peak
   RSS per size, to show how the cost grows (linear: µs per frame constant; RSS bounded by the
   chunks of ``pipeline.compute_run_streamed``), each beside the baseline's up to
@@ -19,6 +22,7 @@ One core: the BLAS and polars thread pools are set to one thread.
 Every line carries the 1-minute load average (the machine may be shared).
 
     python3 benchmarks/compute_e2e.py [--frames 100000] [--sizes 100000,300000] [--no-baseline]
+    python3 benchmarks/compute_e2e.py --short-only --repeat 3   # the one-trial lines only
 """
 
 from __future__ import annotations
@@ -47,6 +51,10 @@ ROBOT = SAMPLE / "robot.yaml"
 BASELINE = "d8244fe"
 #: main before this round's fixed-point metrics.csv (the 15-significant-digit vectorised text)
 WRITER_BASELINE = "24ba588"
+#: main with the first fixed-point writer (the same text as now, a fresh array for every step)
+FIXED_POINT_BASELINE = "21b24b0"
+#: main before this round's reading (16 MiB blocks, every long table stored on disk, row-major)
+READ_BASELINE = "21b24b0"
 TABLES = ("pos", "vel", "acc", "trq", "ftl", "ftr")
 
 
@@ -138,6 +146,31 @@ def best(argv: list[str], repeat: int, pythonpath: Path | None = None) -> dict:
     return {key: min(r[key] for r in runs) for key in runs[0]}
 
 
+#: reads a run as ``pibench compute`` does (``open_run`` with a store folder, then ``frames`` of
+#: every chunk) and prints the CPU seconds, polars' import included (the reader imports it)
+READ_PATH = """
+import sys, tempfile, time
+from pathlib import Path
+from pi_algorithms.ingest.run import find_run_files, open_run
+from pi_algorithms.pipeline import CHUNK_FRAMES, load_robot
+robot, files = load_robot(sys.argv[1]), find_run_files(sys.argv[2])
+start = time.process_time()
+with tempfile.TemporaryDirectory() as store:
+    source = open_run(files, robot, store_dir=Path(store))
+    for span in source.spans(CHUNK_FRAMES):
+        source.frames(*span)
+print(time.process_time() - start)
+"""
+
+
+def read_path(run_dir: Path, tree: Path) -> float:
+    """CPU s of ``READ_PATH`` on ``run_dir`` with the ``pi_algorithms`` of ``tree``."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    done = subprocess.run([sys.executable, "-c", READ_PATH, str(ROBOT), str(run_dir)], env=env,
+                          cwd=tree, capture_output=True, text=True, check=True)
+    return float(done.stdout.split()[-1])
+
+
 def core_only(run_dir: Path) -> tuple[float, int]:
     """CPU s of reading + dynamics + metrics + aggregates in this process, and the frames."""
     from pi_algorithms.pipeline import compute_run
@@ -163,9 +196,17 @@ def previous_formatter(revision: str, work: Path):
     return module.format_block
 
 
+def write_blocks(path: Path, format_block, block: np.ndarray, rows: int) -> None:
+    """The rows of ``block`` as text by ``format_block``, ``rows`` at a time, to ``path``."""
+    with open(path, "wb") as handle:
+        for start in range(0, len(block), rows):
+            handle.write(format_block(block[start:start + rows]))
+
+
 def table_writers(run_dir: Path, work: Path) -> list[str]:
-    """metrics.csv (vectorised), metrics.parquet, the 15-digit text of ``WRITER_BASELINE`` and
-    pandas' to_csv on the same table, each CPU time on one core.
+    """metrics.csv (vectorised), metrics.parquet, the same fixed-point text by the formatter of
+    ``FIXED_POINT_BASELINE``, the 15-digit text of ``WRITER_BASELINE`` and pandas' to_csv on the
+    same table, each CPU time on one core.
     """
     import pandas as pd
 
@@ -179,17 +220,14 @@ def table_writers(run_dir: Path, work: Path) -> list[str]:
         ("metrics.csv (9 decimals)", lambda p: write_metrics_csv(p, table)),
         ("metrics.parquet (pyarrow)", lambda p: write_metrics_parquet(p, table)),
     ]
-    previous = previous_formatter(WRITER_BASELINE, work)
-    if previous is not None:
-        block = np.column_stack(list(table.values()))
-        rows = BLOCK_VALUES // block.shape[1]
-
-        def write_previous(path: Path) -> None:
-            with open(path, "wb") as handle:
-                for start in range(0, len(block), rows):
-                    handle.write(previous(block[start:start + rows]))
-
-        writers.append((f"baseline {WRITER_BASELINE} (15 digits)", write_previous))
+    block = np.column_stack(list(table.values()))
+    rows = BLOCK_VALUES // block.shape[1]
+    for revision, label in ((FIXED_POINT_BASELINE, "9 decimals"), (WRITER_BASELINE, "15 digits")):
+        previous = previous_formatter(revision, work)
+        if previous is not None:
+            writers.append((f"baseline {revision} ({label})",
+                            lambda path, previous=previous: write_blocks(path, previous, block,
+                                                                         rows)))
     writers.append(("baseline: DataFrame.to_csv",
                     lambda p: pd.DataFrame(table).to_csv(p, index=False, na_rep="nan")))
     lines = []
@@ -222,6 +260,8 @@ def main() -> None:
     )
     parser.add_argument("--baseline", default=BASELINE, help="git revision of the baseline")
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--short-only", action="store_true",
+                        help="only the one-trial, list-pis and --help lines")
     parser.add_argument("--baseline-max-frames", type=int, default=300_000,
                         help="largest --sizes run also measured for the baseline")
     args = parser.parse_args()
@@ -248,6 +288,8 @@ def main() -> None:
                 then = best(argv, args.repeat, base)
                 line += f"  | baseline {then['wall']:6.2f} s wall, {then['cpu']:5.2f} s CPU"
             print(f"{line} ({load()})", flush=True)
+        if args.short_only:
+            return
 
         run_dir = tiled_run_folder(args.frames, work / f"run{args.frames}")
         argv = ["compute", "--robot", str(ROBOT), str(run_dir), str(work / "out")]
@@ -260,6 +302,12 @@ def main() -> None:
             f"{load()})",
             flush=True,
         )
+        read_base = None if args.no_baseline else baseline_tree(READ_BASELINE, work / "read_base")
+        line = f"  read path (open_run + frames)   {n / read_path(run_dir, REPO):9,.0f} frames/s CPU"
+        if read_base:
+            then = read_path(run_dir, read_base)
+            line += f"  | baseline {READ_BASELINE} {n / then:9,.0f} frames/s CPU"
+        print(f"{line} ({load()})", flush=True)
         cpu, _ = core_only(run_dir)
         print(
             f"  core only (read+dynamics+metrics+aggregates) {n / cpu:9,.0f} frames/s CPU "

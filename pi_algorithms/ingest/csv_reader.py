@@ -7,8 +7,11 @@ the 1-based line number (header = line 1) and the column.
 The text is parsed in blocks of about ``BLOCK_BYTES`` (whole lines): by polars' float parser for
 big blocks when polars is installed (the ``fastcsv`` extra; about twice numpy's speed), by numpy's
 C parser otherwise; both round correctly, so the values are the same bit for bit. A block with a
-bad cell is parsed again as text to name it. With a ``store_dir`` a table of more than one block
-is kept on disk as float64 (``StoredTable``), to read a long run in bounded memory.
+bad cell is parsed again as text to name it. The values are column-major (polars' own layout:
+a column, or a span of neighbouring columns, is a view). With a ``store_dir`` a table of more than
+one block is kept on disk as float64 (``StoredTable``), to read a long run in bounded memory; a
+file of one block (up to ~150,000 rows of REEM-C's 37 columns) is read in one piece and stays in
+memory.
 """
 
 from __future__ import annotations
@@ -31,8 +34,9 @@ from pi_algorithms.errors import InputError
 if TYPE_CHECKING:  # imported where used: ``pibench list-pis`` and ``--help`` do not load pandas
     import pandas as pd
 
-#: text bytes parsed at once (whole lines); bounds the reader's working memory
-BLOCK_BYTES = 1 << 24
+#: text bytes parsed at once (whole lines); bounds the reader's working memory (a block's text,
+#: polars' columns and their float64 copy: ~2.5 times this)
+BLOCK_BYTES = 1 << 26
 #: blocks of at least this many bytes go to polars when it is installed (below, its import costs
 #: more than it saves), of at least ``POLARS_LOADED_MIN_BYTES`` once it is imported
 POLARS_MIN_BYTES = 1 << 23
@@ -62,8 +66,13 @@ class Table:
         return self.values[:, self.index(name)]
 
     def select(self, names: list[str]) -> np.ndarray:
-        """The columns ``names`` in that order, (N, len(names))."""
-        return self.values[:, [self.index(n) for n in names]]
+        """The columns ``names`` in that order, (N, len(names)): a view when they are neighbours
+        in the file's order (as a run's joint columns are), else a copy.
+        """
+        indices = [self.index(n) for n in names]
+        if indices and indices == list(range(indices[0], indices[0] + len(indices))):
+            return self.values[:, indices[0]:indices[0] + len(indices)]
+        return self.values[:, indices]
 
     @property
     def time(self) -> np.ndarray:
@@ -182,13 +191,19 @@ def _read_table(path: Path, required, store_dir: Path | None) -> Table | StoredT
         if second is None:  # one block: in memory
             table = Table(path=path, columns=columns, values=first)
         elif store_dir is None:
-            values = np.concatenate([first, second, *blocks])
-            table = Table(path=path, columns=columns, values=values)
+            table = Table(path=path, columns=columns, values=_stacked([first, second, *blocks]))
         else:
             table = StoredTable.write(path, columns, [first, second], blocks, store_dir)
     if "time" in columns:
         check_increasing(table.time, path, "time")
     return table
+
+
+def _stacked(blocks: list[np.ndarray]) -> np.ndarray:
+    """The value blocks (rows, columns) one under the other, column-major."""
+    values = np.empty((sum(len(b) for b in blocks), blocks[0].shape[1]), order="F")
+    np.concatenate(blocks, out=values)
+    return values
 
 
 def file_separator(path: Path) -> str:
@@ -207,8 +222,15 @@ def file_separator(path: Path) -> str:
 def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str]):
     """The values of the data lines of the open file ``handle`` (after ``header``), blocks of
     whole lines of about ``BLOCK_BYTES``: arrays (rows, columns); ``InputError`` at the first bad
-    cell or row (its line counted from the file's start).
+    cell or row (its line counted from the file's start). A file of one block big enough for
+    polars is given to polars as a file first (one block); the text is read only if it refuses.
     """
+    text_bytes = path.stat().st_size - len(header)
+    if _polars_min_bytes() <= text_bytes <= BLOCK_BYTES:
+        values = _finite(_parse_polars(path, sep, len(columns)), len(columns))
+        if values is not None:
+            yield values
+            return
     rows_before, rest = 0, b""
     while True:
         chunk = handle.read(BLOCK_BYTES)
@@ -218,7 +240,7 @@ def _value_blocks(path: Path, handle, header: bytes, sep: str, columns: list[str
             data, rest = (data[:end], data[end:]) if end else (b"", data)
         else:
             rest = b""
-        if data.strip():
+        if data and not data.isspace():  # (isspace stops at the first other byte)
             values = _parse_numbers(data, sep, len(columns))
             if values is None:  # a bad cell or row: located in the text
                 values = cells_to_float(parse_text(header + data, sep, path, rows_before),
@@ -235,9 +257,7 @@ def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
     parser otherwise, the same bits); None otherwise (an empty, non-numeric or non-finite cell, a
     row of another length).
     """
-    loaded = "polars" in sys.modules
-    big = len(data) >= (POLARS_LOADED_MIN_BYTES if loaded else POLARS_MIN_BYTES)
-    values = _parse_polars(data, sep, n_columns) if big else None
+    values = _parse_polars(data, sep, n_columns) if len(data) >= _polars_min_bytes() else None
     if values is None:
         try:
             with warnings.catch_warnings():  # "input contained no data": reported by the caller
@@ -246,14 +266,26 @@ def _parse_numbers(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
                                     dtype=np.float64, comments=None, ndmin=2)
         except ValueError:  # a non-numeric cell or a malformed row
             return None
-    if values.shape[0] == 0 or values.shape[1] != n_columns or not np.isfinite(values).all():
+    return _finite(values, n_columns)
+
+
+def _polars_min_bytes() -> int:
+    """The smallest text parsed by polars: ``POLARS_LOADED_MIN_BYTES`` once it is imported."""
+    return POLARS_LOADED_MIN_BYTES if "polars" in sys.modules else POLARS_MIN_BYTES
+
+
+def _finite(values: np.ndarray | None, n_columns: int) -> np.ndarray | None:
+    """``values`` when it has rows, ``n_columns`` columns and only finite numbers, else None."""
+    if (values is None or values.shape[0] == 0 or values.shape[1] != n_columns
+            or not np.isfinite(values).all()):
         return None
     return values
 
 
-def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
-    """``_parse_numbers`` by polars (Rust, correctly rounded), None without polars or when it
-    refuses the text (the numpy path then decides).
+def _parse_polars(data: bytes | Path, sep: str, n_columns: int) -> np.ndarray | None:
+    """``_parse_numbers`` by polars (Rust, correctly rounded) of the lines ``data``, or of the
+    CSV file ``data`` after its header line (read by polars itself, without a copy of its text);
+    None without polars or when it refuses the text (the numpy path then decides).
     """
     try:
         import polars as pl
@@ -261,10 +293,11 @@ def _parse_polars(data: bytes, sep: str, n_columns: int) -> np.ndarray | None:
         return None
     schema = {f"c{k}": pl.Float64 for k in range(n_columns)}
     try:
-        frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema)
+        frame = pl.read_csv(data, has_header=False, separator=sep, schema=schema,
+                            skip_rows=1 if isinstance(data, Path) else 0)
     except (pl.exceptions.PolarsError, ValueError):
         return None
-    return frame.to_numpy(order="c")
+    return frame.to_numpy(order="fortran")
 
 
 def parse_text(source: str | Path | bytes, sep: str, path: Path | None = None,

@@ -14,10 +14,13 @@ all gathered from tables (for the values whose last decimals are 0, from tables 
 zeros NUL); ``bytes.translate`` drops the NUL bytes in one pass (~1.5 ns a byte, a third of the
 cost: the slot is 4 words whenever every value of the block is below 1000).
 
-Measured on the same 1.5 M-value table (load 14, one core): 6.1 M values/s, against 2.7 for the
-15-digit text this replaced, 3.4 for ``pyarrow.csv.write_csv`` and 8.1 for polars' one-thread
-``write_csv`` (shortest round-trip text, 70 % larger files; not used: a 40 MB dependency whose
-import alone takes 0.3-1.5 s, more than a trial's whole ``pibench compute`` budget).
+``benchmarks/compute_e2e.py`` on the 7.3 M values of its 100,000-frame run, one core, at load
+10.5 (a shared machine): the whole metrics.csv writer 4.84 M values/s CPU; in the same run the
+formatter of 21b24b0 (the same text, a fresh array for every step) 5.21 on blocks stacked
+beforehand, the 15-digit text this replaced 2.17 and ``DataFrame.to_csv`` 0.22 (quiet machine:
+5.25 for the 21b24b0 writer). Not used: ``pyarrow.csv.write_csv`` (3.4 M values/s at load 14)
+and polars' one-thread ``write_csv`` (8.1 for the shortest round-trip text, 70 % larger files;
+slower than this with ``float_precision=9``).
 """
 
 from __future__ import annotations
@@ -76,78 +79,127 @@ _LAST_GROUP = np.concatenate([_FULL3, _LAST3])
 _DOT3, _DOT3_TRIMMED = _digit_words(1000, 3, dot=True), _digit_words(1000, 3, "trailing", True)
 _MID4, _MID4_TRIMMED = _digit_words(10_000, 4), _digit_words(10_000, 4, "trailing")
 _TAIL2 = _digit_words(100, 2, "trailing")
-#: the separator goes into byte 2 of the slot's last word (bytes 0-1 are the last 2 decimals)
-_SEPARATOR_SHIFT = 16
+#: the last 2 decimals and the separator in byte 2 of the slot's last word
+_TAIL2_COMMA, _TAIL2_NEWLINE = _TAIL2 | ord(",") << 16, _TAIL2 | ord("\n") << 16
 
 
 def format_block(values: np.ndarray) -> bytes:
     r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
-    each line ending with ``\n``.
+    each line ending with ``\n`` (``BlockFormatter``, for one block).
     """
-    values = np.ascontiguousarray(values, dtype=np.float64)
-    n, c = values.shape
-    if n == 0 or c == 0:
-        return b""
-    flat = values.ravel()
-    with np.errstate(over="ignore"):  # a huge value's product is inf: written as repr below
-        scaled = flat * 10.0**DECIMALS
-    regular = np.abs(scaled) < LIMIT * 10.0**DECIMALS  # not NaN, infinite or huge
-    index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
-    scaled[index] = 0.0
-    signed = np.rint(scaled, out=scaled).astype(np.int64)
-    negative = signed < 0  # not for a value that rounds to 0
-    magnitude = np.abs(signed, out=signed)
-    integer = magnitude // 10**DECIMALS
-    fraction = magnitude - integer * 10**DECIMALS
-    groups = max(1, -(-len(str(int(integer.max()))) // 3))
-    special = _special_text(flat[index])
-    words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
-    text = np.empty((flat.size, words), dtype=np.uint32)
-    _integer_words(text[:, :words - 3], integer, negative, groups)
-    _fraction_words(text[:, words - 3:], fraction)
-    separator = np.full(c, ord(","), dtype=np.uint32)
-    separator[-1] = ord("\n")
-    text.reshape(n, c, words)[:, :, -1] |= separator << _SEPARATOR_SHIFT
-    if index.size:
-        slot = np.zeros((index.size, 4 * words), dtype=np.uint8)
-        slot[:, :special.shape[1]] = special
-        slot[:, -2] = separator[index % c]
-        text[index] = slot.view(np.uint32)
-    return text.tobytes().translate(None, b"\0")
+    return BlockFormatter()(values)
 
 
-def _integer_words(text: np.ndarray, integer: np.ndarray, negative: np.ndarray,
-                   groups: int) -> None:
-    """The words before the fraction: the signed integer part in ``groups`` groups of 3 digits,
-    most significant first, without leading zeros (a zero integer part is ``0``), NUL after.
+class BlockFormatter:
+    r"""``format_block`` for a stream of blocks: its work arrays are kept from block to block, as
+    large as the largest block yet (a fresh array for every step of every block has its pages
+    mapped and zeroed anew by the kernel each time), and the digit tables are read with
+    ``take(mode="clip")`` into them (the indices are in range by construction).
     """
-    power = 1000 ** (groups - 1)
-    text[:, 0] = _FIRST_GROUP[groups == 1][integer // power + 1000 * negative]
-    for g in range(1, groups):
-        power = 1000 ** (groups - 1 - g)
-        above_zero = integer < power * 1000  # every group before this one is 0
-        table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
-        text[:, g] = table[integer // power % 1000 + 1000 * above_zero]
-    text[:, groups:] = 0
+
+    def __init__(self) -> None:
+        self._size = 0
+        self._text = np.empty(0, dtype=np.uint32)
+
+    def _arrays(self, size: int) -> None:
+        """Work arrays for blocks of ``size`` values."""
+        if size > self._size:
+            self._size = size
+            self._scaled, self._work = np.empty(size), np.empty(size)
+            self._magnitude, self._integer, self._fraction, self._first, self._other = (
+                np.empty(size, dtype=np.int64) for _ in range(5))
+            self._negative = np.empty(size, dtype=bool)
+            self._regular = np.empty(size, dtype=bool)
+            self._word = np.empty(size, dtype=np.uint32)
+
+    def __call__(self, values: np.ndarray) -> bytes:
+        r"""CSV text of the rows of ``values`` (N, C) float64: C fields per line, comma-separated,
+        each line ending with ``\n``.
+        """
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        n, c = values.shape
+        if n == 0 or c == 0:
+            return b""
+        flat = values.ravel()
+        self._arrays(flat.size)
+        m = flat.size
+        scaled, regular = self._scaled[:m], self._regular[:m]
+        with np.errstate(over="ignore", invalid="ignore"):  # huge: inf, written as repr below
+            np.multiply(flat, 10.0**DECIMALS, out=scaled)
+            np.less(np.abs(scaled, out=self._work[:m]), LIMIT * 10.0**DECIMALS, out=regular)
+        index = np.flatnonzero(~regular) if not regular.all() else np.empty(0, dtype=np.intp)
+        scaled[index] = 0.0
+        magnitude, negative = self._magnitude[:m], self._negative[:m]
+        np.copyto(magnitude, np.rint(scaled, out=scaled), casting="unsafe")
+        np.less(magnitude, 0, out=negative)  # not for a value that rounds to 0
+        np.abs(magnitude, out=magnitude)
+        integer, fraction = self._integer[:m], self._fraction[:m]
+        np.floor_divide(magnitude, 10**DECIMALS, out=integer)
+        np.subtract(magnitude, np.multiply(integer, 10**DECIMALS, out=fraction), out=fraction)
+        groups = max(1, -(-len(str(int(integer.max()))) // 3))
+        special = _special_text(flat[index])
+        words = max(groups + 3, -(-(special.shape[1] + 2) // 4))
+        if self._text.size < m * words:
+            self._text = np.empty(m * words, dtype=np.uint32)
+        text = self._text[:m * words].reshape(m, words)
+        self._integer_words(text[:, :words - 3], groups)
+        self._fraction_words(text[:, words - 3:], c)
+        if index.size:
+            separator = np.full(c, ord(","), dtype=np.uint8)
+            separator[-1] = ord("\n")
+            slot = np.zeros((index.size, 4 * words), dtype=np.uint8)
+            slot[:, :special.shape[1]] = special
+            slot[:, -2] = separator[index % c]
+            text[index] = slot.view(np.uint32)
+        return text.tobytes().translate(None, b"\0")
+
+    def _integer_words(self, text: np.ndarray, groups: int) -> None:
+        """The words before the fraction: the signed integer part in ``groups`` groups of 3
+        digits, most significant first, without leading zeros (a zero integer part is ``0``), NUL
+        after.
+        """
+        m = len(text)
+        integer, first = self._integer[:m], self._first[:m]
+        np.multiply(self._negative[:m], 1000, out=first)
+        if groups == 1:
+            text[:, 0] = _gather(_FIRST_GROUP[True], np.add(first, integer, out=first), self._word[:m])
+            return
+        power = 1000 ** (groups - 1)
+        text[:, 0] = _FIRST_GROUP[False][np.add(first, integer // power, out=first)]
+        for g in range(1, groups):
+            power = 1000 ** (groups - 1 - g)
+            above_zero = integer < power * 1000  # every group before this one is 0
+            table = _LAST_GROUP if g == groups - 1 else _INNER_GROUP
+            text[:, g] = table[integer // power % 1000 + 1000 * above_zero]
+        text[:, groups:] = 0
+
+    def _fraction_words(self, text: np.ndarray, columns: int) -> None:
+        """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` + separator (``,``, ``\n``
+        in the last of the ``columns``) of the 9-digit fraction, trailing zeros NUL (and the
+        ``.`` when the fraction is 0): the words of every digit first, then the few values whose
+        last two digits are 0 trimmed further.
+        """
+        m = len(text)
+        rest, first, other = self._fraction[:m], self._first[:m], self._other[:m]
+        np.floor_divide(rest, 1_000_000, out=first)
+        np.subtract(rest, np.multiply(first, 1_000_000, out=other), out=rest)
+        text[:, 0] = _gather(_DOT3, first, self._word[:m])
+        middle = np.floor_divide(rest, 100, out=other)
+        last = np.subtract(rest, np.multiply(middle, 100, out=self._magnitude[:m]), out=rest)
+        text[:, 1] = _gather(_MID4, middle, self._word[:m])
+        tail = _gather(_TAIL2_COMMA, last, self._word[:m]).reshape(-1, columns)
+        tail[:, -1] = _TAIL2_NEWLINE[last.reshape(-1, columns)[:, -1]]
+        text[:, 2] = tail.ravel()
+        short = np.flatnonzero(last == 0)
+        if short.size:
+            text[short, 1] = _MID4_TRIMMED[middle[short]]
+            shorter = short[middle[short] == 0]
+            text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
 
 
-def _fraction_words(text: np.ndarray, fraction: np.ndarray) -> None:
-    """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` of the 9-digit ``fraction``,
-    trailing zeros NUL (and the ``.`` when the fraction is 0): the words of every digit first,
-    then the few values whose last two digits are 0 trimmed further.
-    """
-    first = fraction // 1_000_000
-    rest = fraction - first * 1_000_000
-    middle = rest // 100
-    last = rest - middle * 100
-    text[:, 0] = _DOT3[first]
-    text[:, 1] = _MID4[middle]
-    text[:, 2] = _TAIL2[last]
-    short = np.flatnonzero(last == 0)
-    if short.size:
-        text[short, 1] = _MID4_TRIMMED[middle[short]]
-        shorter = short[middle[short] == 0]
-        text[shorter, 0] = _DOT3_TRIMMED[first[shorter]]
+def _gather(table: np.ndarray, index: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``table[index]`` into ``out`` (``index`` in range: not checked again, 3 times faster)."""
+    return table.take(index, out=out, mode="clip")
 
 
 def _special_text(values: np.ndarray) -> np.ndarray:
