@@ -11,7 +11,7 @@ from helpers.data import REEMC_ROBOT_YAML, STS_EXPERIMENT
 
 from pi_algorithms.cli import main
 from pi_algorithms.outputs import METRICS_COLUMNS, open_table_writer, read_metrics_csv
-from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR, LIMIT, format_block
+from pi_algorithms.outputs.float_text import ABSOLUTE_ERROR, LIMIT, BlockFormatter, format_block
 from pi_algorithms.outputs.run_plot import envelope, thin_trajectory
 
 
@@ -53,6 +53,25 @@ def test_float_text_is_fixed_point_within_the_stated_error_for_any_double():
     off = np.abs(back[fixed][~same] - np.array(expected, dtype=float)[~same])
     assert np.all(off <= 1e-9 + 2.0**-51 * np.abs(values[fixed][~same]))
     np.testing.assert_array_equal(back[40_000:60_000], values[40_000:60_000])  # short decimals
+
+
+def test_a_formatter_kept_from_block_to_block_writes_each_block_as_alone():
+    """Its work arrays, kept from a larger block, hold nothing of it into a smaller one."""
+    rng = np.random.default_rng(3)
+    big = rng.normal(size=(300, 7)) * 1e4  # 2 groups of integer digits
+    big[::7, 2] = np.nan
+    blocks = [big, rng.normal(size=(40, 7)), np.zeros((3, 7)), rng.normal(size=(41, 3)) * 1e9,
+              rng.normal(size=(5, 7))]
+    formatter = BlockFormatter()
+    for block in blocks:
+        text = formatter(block)
+        assert text == format_block(block)
+        back = _parsed(text)
+        assert back.shape == block.shape
+        fixed = np.abs(block) < LIMIT
+        assert np.all(np.abs(back[fixed] - block[fixed])
+                      <= ABSOLUTE_ERROR + 2.0**-52 * np.abs(block[fixed]))
+        np.testing.assert_array_equal(back[~fixed], block[~fixed])
 
 
 def test_metrics_csv_and_parquet_hold_the_same_values(tmp_path):
@@ -117,14 +136,39 @@ def test_envelope_keeps_every_bins_extremes():
     assert envelope(short, short, bins=1000)[1] is short
 
 
-def test_thinned_trajectory_stays_within_one_grid_cell():
-    angle = np.linspace(0, 40 * np.pi, 200_000)
-    x, y = np.cos(angle) * 0.1, np.sin(angle) * 0.05
-    tx, ty = thin_trajectory(x, y, grid=500)
-    assert len(tx) < len(x) / 4 and (tx[0], tx[-1]) == (x[0], x[-1])
-    cell = 0.2 / 499
-    # every dropped point lies in the grid cell of a kept one: nearest kept point within a cell
-    kept = np.column_stack([tx, ty])
-    sample = np.column_stack([x, y])[::997]
-    nearest = np.min(np.linalg.norm(sample[:, None] - kept[None], axis=2), axis=1)
-    assert nearest.max() <= np.hypot(cell, cell * 0.5)
+def _cell_steps(x, y, grid, low, size):
+    """The unordered pairs of different grid cells that consecutive finite points join."""
+    cells = np.floor((np.column_stack([x, y]) - low) / size).astype(int)
+    ok = np.isfinite(x) & np.isfinite(y)
+    joined = ok[1:] & ok[:-1] & np.any(cells[1:] != cells[:-1], axis=1)
+    ends = [tuple(map(tuple, pair)) for pair in zip(cells[:-1][joined], cells[1:][joined],
+                                                     strict=True)]
+    return {tuple(sorted(pair)) for pair in ends}
+
+
+def test_thinned_trajectory_draws_every_step_between_cells_once():
+    """Every step of the path between two grid cells is drawn between those cells' centres (within
+    half a cell of the points), once: the path repeated 20 times thins to the path once.
+    """
+    angle = np.linspace(0, 2 * np.pi, 10_000)
+    x, y = np.cos(angle) * 0.1, np.sin(angle) * 0.05 + 0.01 * np.sin(7 * angle)
+    x[5000:5010] = np.nan  # a gap breaks the line
+    grid = 500
+    low = np.array([np.nanmin(x), np.nanmin(y)])
+    size = (np.array([np.nanmax(x), np.nanmax(y)]) - low) / (grid - 1)
+    tx, ty = thin_trajectory(x, y, grid=grid)
+    assert len(tx) < len(x) / 4
+    assert _cell_steps(tx, ty, grid, low, size) == _cell_steps(x, y, grid, low, size)
+    finite = np.isfinite(tx)
+    offsets = (np.column_stack([tx, ty])[finite] - low) / size % 1.0
+    np.testing.assert_allclose(offsets, 0.5, atol=1e-6)  # cell centres
+    repeated = thin_trajectory(np.tile(x, 20), np.tile(y, 20), grid=grid)
+    np.testing.assert_array_equal(repeated[0], tx)
+    np.testing.assert_array_equal(repeated[1], ty)
+
+
+def test_a_resting_trajectory_stays_a_point():
+    """A path that never leaves its cell is kept as that cell's centre."""
+    x, y = np.full(5000, 0.3), np.full(5000, -0.1)
+    tx, ty = thin_trajectory(x, y, grid=100)
+    assert len(tx) == 1 and abs(tx[0] - 0.3) < 1e-8 and abs(ty[0] + 0.1) < 1e-8
