@@ -1,7 +1,9 @@
 """A standalone ``pibench worker`` killed (SIGKILL) in the middle of a job: its PI program dies
 with it, the lease expires, another worker process re-runs the job, stores its results exactly
 once and removes the dead worker's job dir. Cancelling a running job stops the program and keeps
-its log. SQLite and PostgreSQL, real PI programs on a real REEM-C trial.
+its log. Real PI programs on a real REEM-C trial; the kill on SQLite (on PostgreSQL:
+test_celery_workers.py), the cancel on PostgreSQL; the queue's claims, leases and cancels on both:
+test_jobs_queue.py.
 """
 
 from __future__ import annotations
@@ -81,6 +83,7 @@ def data_dir(db_url, tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("data")
 
 
+@pytest.mark.parametrize("db_url", ["sqlite"], indirect=True)
 def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url, data_dir):
     settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
                              base_programs=[],
@@ -143,14 +146,16 @@ def test_killed_worker_job_is_rerun_and_stored_once(tmp_path, db_url, data_dir):
         assert results["pis"]["zmp_bos_distance_mean"]["type"] == "scalar"
 
 
+@pytest.mark.parametrize("db_url", ["postgres"], indirect=True)
 def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
     """Cancel through the API: the worker's heartbeat sees it and kills the program at once."""
     from app.jobs.backend import PollingBackend
     from app.jobs.executor import JobExecutor
     from app.jobs.runners.local import LocalRunner
 
-    slow = tmp_path / "slow_run_pi.py"
-    slow.write_text("import time\nprint('computing', flush=True)\ntime.sleep(60)\n")
+    slow, printed = tmp_path / "slow_run_pi.py", tmp_path / "printed"
+    slow.write_text(f"import pathlib, time\nprint('computing', flush=True)\n"
+                    f"pathlib.Path({str(printed)!r}).touch()\ntime.sleep(60)\n")
     settings = make_settings(tmp_path, db_url, data_dir=data_dir, job_backend="none",
                              base_programs=[], pi_command=[sys.executable, str(slow)],
                              protocols_dir=one_program_protocol(tmp_path / "protocols"))
@@ -165,7 +170,10 @@ def test_cancel_stops_a_running_job(tmp_path, db_url, data_dir):
         stored: list[bool] = []
         worker = threading.Thread(target=lambda: stored.append(executor.execute(claim, backend)))
         worker.start()
-        time.sleep(1.0)
+        deadline = time.monotonic() + 60
+        while not printed.exists():  # it printed its line: the log has it (load may delay it)
+            assert time.monotonic() < deadline and worker.is_alive(), "the program did not start"
+            time.sleep(0.02)
         assert client.get(f"/api/v1/jobs/{claim.job_id}").json()["status"] == "running"
         started = time.monotonic()
         assert client.post(f"/api/v1/jobs/{claim.job_id}/cancel").json()["status"] == "cancelled"
