@@ -303,7 +303,8 @@ def main() -> None:
             flush=True,
         )
         read_base = None if args.no_baseline else baseline_tree(READ_BASELINE, work / "read_base")
-        line = f"  read path (open_run + frames)   {n / read_path(run_dir, REPO):9,.0f} frames/s CPU"
+        now_read = n / read_path(run_dir, REPO)
+        line = f"  read path (open_run + frames)   {now_read:9,.0f} frames/s CPU"
         if read_base:
             then = read_path(run_dir, read_base)
             line += f"  | baseline {READ_BASELINE} {n / then:9,.0f} frames/s CPU"

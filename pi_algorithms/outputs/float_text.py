@@ -162,7 +162,8 @@ class BlockFormatter:
         integer, first = self._integer[:m], self._first[:m]
         np.multiply(self._negative[:m], 1000, out=first)
         if groups == 1:
-            text[:, 0] = _gather(_FIRST_GROUP[True], np.add(first, integer, out=first), self._word[:m])
+            lookup = np.add(first, integer, out=first)
+            text[:, 0] = _gather(_FIRST_GROUP[True], lookup, self._word[:m])
             return
         power = 1000 ** (groups - 1)
         text[:, 0] = _FIRST_GROUP[False][np.add(first, integer // power, out=first)]
@@ -174,7 +175,7 @@ class BlockFormatter:
         text[:, groups:] = 0
 
     def _fraction_words(self, text: np.ndarray, columns: int) -> None:
-        """The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` + separator (``,``, ``\n``
+        r"""The 3 last words of each slot: ``.ddd``, ``dddd``, ``dd`` + separator (``,``, ``\n``
         in the last of the ``columns``) of the 9-digit fraction, trailing zeros NUL (and the
         ``.`` when the fraction is 0): the words of every digit first, then the few values whose
         last two digits are 0 trimmed further.
