@@ -103,16 +103,13 @@ def writable(
 
 
 def readable_run(session: Session, principal: Principal, run_id: int) -> Run:
-    """The run if its experiment is readable (else 404)."""
-    run = get_or_not_found(session, Run, run_id, "run")
-    experiment = session.get_one(Experiment, run.experiment_id)
-    if not principal.can_read(experiment):
-        raise NotFound(f"run {run_id} does not exist", run_id=run_id)
-    return run
+    """The run if its experiment is readable (else 404, :func:`readable_run_experiment`)."""
+    readable_run_experiment(session, principal, run_id)
+    return session.get_one(Run, run_id)
 
 
 def readable_run_experiment(session: Session, principal: Principal, run_id: int) -> Experiment:
-    """The experiment of the run if it is readable (else 404, as :func:`readable_run`): one
+    """The experiment of the run if it is readable (else 404 "run N does not exist"): one
     query, without loading the run's files and jobs (the check before each of a run's views,
     which clients poll while its jobs run).
     """
