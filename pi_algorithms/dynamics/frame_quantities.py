@@ -68,13 +68,13 @@ class FrameQuantities:
     base_acc_differentiated: bool = False
     external_wrench: np.ndarray | None = None
 
-    def foot_points(self, side: str, local: np.ndarray) -> np.ndarray:
+    def foot_points(self, side: str, local: np.ndarray, frames: int | slice = slice(None)
+                    ) -> np.ndarray:
         """World positions (N, K, 3), m, of the points ``local`` (K, 3), m, given in the foot frame
-        of ``side``.
+        of ``side``, at the frames ``frames`` (all by default; one frame: (K, 3)).
         """
-        return self.foot_position[side][:, None, :] + local @ self.foot_rotation[side].transpose(
-            0, 2, 1
-        )
+        position, rotation = self.foot_position[side][frames], self.foot_rotation[side][frames]
+        return position[..., None, :] + local @ np.swapaxes(rotation, -1, -2)
 
 
 def base_acceleration(run: RunData, mode: str) -> tuple[np.ndarray, bool]:

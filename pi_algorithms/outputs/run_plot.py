@@ -118,8 +118,7 @@ def support_polygon_at(result, frame: int) -> np.ndarray:
     """
     fq, robot, table = result.quantities, result.robot, result.table
     sides = [s for s in SIDES if bool(table[f"contact_{s}"][frame])] or list(SIDES)
-    corners = [fq.foot_position[s][frame] + robot.bos_polygons[s] @ fq.foot_rotation[s][frame].T
-               for s in sides]
+    corners = [fq.foot_points(s, robot.bos_polygons[s], frame) for s in sides]
     return convex_hull_vertices(np.vstack(corners)[:, :2])
 
 
