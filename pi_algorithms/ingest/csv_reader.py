@@ -22,7 +22,7 @@ import re
 import sys
 import tempfile
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,6 +42,15 @@ BLOCK_BYTES = 1 << 26
 POLARS_MIN_BYTES = 1 << 23
 POLARS_LOADED_MIN_BYTES = 1 << 16
 _CSV_OPTIONS = dict(keep_default_na=False, skipinitialspace=True, encoding="utf-8-sig")
+
+
+def as_slice(indices: Sequence[int] | np.ndarray) -> slice | Sequence[int] | np.ndarray:
+    """``indices`` as a slice when they are consecutive (columns by a slice: a view, and a copy
+    into or out of them several times faster than by a list), else themselves.
+    """
+    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
+        return slice(int(indices[0]), int(indices[0]) + len(indices))
+    return indices
 
 
 @dataclass(frozen=True)
@@ -69,10 +78,7 @@ class Table:
         """The columns ``names`` in that order, (N, len(names)): a view when they are neighbours
         in the file's order (as a run's joint columns are), else a copy.
         """
-        indices = [self.index(n) for n in names]
-        if indices and indices == list(range(indices[0], indices[0] + len(indices))):
-            return self.values[:, indices[0]:indices[0] + len(indices)]
-        return self.values[:, indices]
+        return self.values[:, as_slice([self.index(n) for n in names])]
 
     @property
     def time(self) -> np.ndarray:

@@ -29,7 +29,13 @@ from pi_algorithms.ingest.base_motion import (
     velocity_derivative,
 )
 from pi_algorithms.ingest.chair_alignment import ChairFit, fit_chair_offset
-from pi_algorithms.ingest.csv_reader import StoredTable, Table, check_increasing, read_table
+from pi_algorithms.ingest.csv_reader import (
+    StoredTable,
+    Table,
+    as_slice,
+    check_increasing,
+    read_table,
+)
 from pi_algorithms.ingest.ext_wrench import ExternalWrenches, read_ext_wrench
 from pi_algorithms.roles import KINEMATIC_ROLES, OPTIONAL_FRAME_ROLES, PREFIX_ROLES
 from pi_algorithms.safe_yaml import load_yaml_mapping
@@ -189,10 +195,10 @@ class RunSource:
         n = stop - start
         q = np.zeros((n, robot.nq))
         q[:, :7] = base_configuration(pos[:, :6], cfg.base_rotation_order)
-        q[:, _as_slice(robot.joint_q_indices)] = pos[:, 6:]
+        q[:, as_slice(robot.joint_q_indices)] = pos[:, 6:]
         v, a = np.zeros((n, robot.nv)), np.zeros((n, robot.nv))
         v[:, :6], a[:, :6] = v_base, a_base
-        joints_v = _as_slice(robot.joint_v_indices)
+        joints_v = as_slice(robot.joint_v_indices)
         v[:, joints_v], a[:, joints_v] = vel[:, 6:], acc[:, 6:]
         span = slice(start, stop)
         optional = {role: self.on_clock(role, names, start, stop)
@@ -277,15 +283,6 @@ def open_run(
         source.reference = _read_joint_table(files["reference"], columns, robot,
                                              require_all=False)
     return source
-
-
-def _as_slice(indices: np.ndarray) -> slice | np.ndarray:
-    """``indices`` as a slice when they are consecutive (a copy into a slice of columns is
-    several times faster than into a list of them), else themselves.
-    """
-    if len(indices) and np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
-        return slice(int(indices[0]), int(indices[0]) + len(indices))
-    return indices
 
 
 def base_acceleration_from_velocity(source: RunSource) -> np.ndarray | None:
